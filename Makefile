@@ -1,0 +1,70 @@
+# YAMIDAMA: two commands.
+#   make play   build (release) and play; without a display, renders the demo to out/play.png
+#   make test   fmt + clippy + the whole test suite, on lavapipe unless GPU=1
+# Both first install the Debian/Ubuntu packages they need, only those missing.
+
+SHELL := /bin/bash
+CARGO ?= cargo
+# Shared by debug, release and CI builds: shaderc (built from source, ~9 min on 2 cores) is
+# compiled once and its static library kept here.
+SHADERC_LIB_DIR ?= $(HOME)/.cache/yamidama/shaderc
+export SHADERC_LIB_DIR
+LVP_ICD := $(firstword $(wildcard /usr/share/vulkan/icd.d/lvp_icd.*.json))
+
+BUILD_PACKAGES := cmake ninja-build python3 git g++ make
+RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 \
+	libxkbcommon0 libxkbcommon-x11-0
+TEST_PACKAGES := vulkan-validationlayers xvfb xauth
+
+.PHONY: play test build lint deps-play deps-test shaderc-cache clean-shaderc
+
+play: deps-play
+	$(CARGO) build --release
+	@$(MAKE) --no-print-directory shaderc-cache
+	"$${CARGO_TARGET_DIR:-target}/release/yamidama" play $(ARGS)
+
+build: deps-play
+	$(CARGO) build
+	@$(MAKE) --no-print-directory shaderc-cache
+
+# Tests pin lavapipe (VK_DRIVER_FILES) so Mesa's hardware drivers are not probed and results
+# are the same everywhere; `make test GPU=1` uses the machine's real devices instead.
+test: deps-test
+	$(CARGO) fmt --check
+	$(CARGO) build --all-targets
+	@$(MAKE) --no-print-directory shaderc-cache
+	$(CARGO) clippy --all-targets -- -D warnings
+	$(if $(GPU),,VK_DRIVER_FILES=$(LVP_ICD)) YAMIDAMA_REQUIRE_VALIDATION=1 \
+		xvfb-run -a -s "-screen 0 1280x1024x24" $(CARGO) test -- $(TEST_ARGS)
+
+lint:
+	$(CARGO) fmt --check
+	$(CARGO) clippy --all-targets -- -D warnings
+
+# Installs, with apt-get, the packages of $(1) that are not installed yet.
+define apt_install
+	@missing=""; for p in $(1); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+		echo "installing:$$missing"; \
+		if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
+		$$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust 1.85 or newer (https://rustup.rs)"; exit 1; }
+	@mkdir -p "$(SHADERC_LIB_DIR)"
+endef
+
+deps-play:
+	$(call apt_install,$(BUILD_PACKAGES) $(RUNTIME_PACKAGES))
+
+deps-test:
+	$(call apt_install,$(BUILD_PACKAGES) $(RUNTIME_PACKAGES) $(TEST_PACKAGES))
+
+# After the first build, keep shaderc's static library so no later build compiles it again.
+shaderc-cache:
+	@if [ ! -f "$(SHADERC_LIB_DIR)/libshaderc_combined.a" ]; then \
+		lib=$$(find "$${CARGO_TARGET_DIR:-target}" -path '*shaderc-sys-*' -name libshaderc_combined.a 2>/dev/null | head -n1); \
+		if [ -n "$$lib" ]; then mkdir -p "$(SHADERC_LIB_DIR)" && cp "$$lib" "$(SHADERC_LIB_DIR)/" && echo "cached shaderc in $(SHADERC_LIB_DIR)"; fi; \
+	fi
+
+clean-shaderc:
+	rm -rf "$(SHADERC_LIB_DIR)"

@@ -1,0 +1,23 @@
+#version 460
+// G-buffer pass, fragment stage: writes surface attributes; lighting happens later in compute.
+#include "frame.glsl"
+#include "octahedral.glsl"
+
+layout(push_constant, std430) uniform Draw {
+    mat4 model;
+    vec4 base_color;
+    vec4 material;
+} draw;
+
+layout(location = 0) in vec3 in_normal;
+
+layout(location = 0) out vec4 out_albedo;    // R8G8B8A8_SRGB: base colour, occlusion
+layout(location = 1) out vec2 out_normal;    // R16G16_SFLOAT: octahedral world normal
+layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughness
+
+void main() {
+    vec3 n = gl_FrontFacing ? in_normal : -in_normal;
+    out_albedo = vec4(clamp(draw.base_color.rgb, 0.0, 1.0), clamp(draw.base_color.a, 0.0, 1.0));
+    out_normal = oct_encode(n);
+    out_material = vec4(clamp(draw.material.xy, 0.0, 1.0), 0.0, 1.0);
+}

@@ -1,0 +1,76 @@
+#version 460
+// Lighting pass (compute): one directional light and ambient over the G-buffer, written to the
+// HDR target. Issue 4 replaces this with tiled PBR; the inputs and output stay the same.
+#include "frame.glsl"
+#include "octahedral.glsl"
+
+layout(local_size_x = SCREEN_GROUP_SIZE, local_size_y = SCREEN_GROUP_SIZE) in;
+
+// Set 1 (per pass).
+layout(set = 1, binding = 0) uniform sampler2D g_depth;
+layout(set = 1, binding = 1) uniform sampler2D g_albedo;
+layout(set = 1, binding = 2) uniform sampler2D g_normal;
+layout(set = 1, binding = 3) uniform sampler2D g_material;
+layout(set = 1, binding = 4, rgba16f) uniform writeonly image2D hdr_out;
+
+vec3 world_position(ivec2 pixel, float depth) {
+    vec2 uv = (vec2(pixel) + 0.5) / vec2(frame.viewport.xy);
+    vec4 clip = vec4(uv * 2.0 - 1.0, depth, 1.0);
+    vec4 w = frame.inv_view_proj * clip;
+    return w.xyz / w.w;
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(uvec2(pixel), frame.viewport.xy))) {
+        return;
+    }
+    float depth = texelFetch(g_depth, pixel, 0).r;
+    uint view = frame.viewport.z;
+
+    if (view == VIEW_DEPTH) {
+        // Reversed Z is nearly all in [0, 0.01] for a scene a few metres deep: show its log.
+        float d = depth > 0.0 ? clamp(1.0 + log2(depth) / 16.0, 0.0, 1.0) : 0.0;
+        imageStore(hdr_out, pixel, vec4(vec3(d), 1.0));
+        return;
+    }
+    if (depth <= 0.0) {
+        // Nothing was drawn here. The sky pass fills these pixels when the scene has a sky.
+        if ((frame.viewport.w & FRAME_FLAG_SKY_PASS) == 0u) {
+            imageStore(hdr_out, pixel, vec4(0.0, 0.0, 0.0, 1.0));
+        }
+        return;
+    }
+
+    vec4 albedo_ao = texelFetch(g_albedo, pixel, 0);
+    vec3 n = oct_decode(texelFetch(g_normal, pixel, 0).rg);
+    vec2 metal_rough = texelFetch(g_material, pixel, 0).rg;
+
+    vec3 result;
+    if (view == VIEW_ALBEDO) {
+        result = albedo_ao.rgb;
+    } else if (view == VIEW_NORMAL) {
+        result = n * 0.5 + 0.5;
+    } else if (view == VIEW_ROUGHNESS) {
+        result = vec3(metal_rough.y);
+    } else if (view == VIEW_METALLIC) {
+        result = vec3(metal_rough.x);
+    } else {
+        vec3 p = world_position(pixel, depth);
+        vec3 v = normalize(frame.camera_pos.xyz - p);
+        vec3 l = frame.sun_dir.xyz;
+        float n_dot_l = max(dot(n, l), 0.0);
+        vec3 diffuse_color = albedo_ao.rgb * (1.0 - metal_rough.x);
+        // Blinn-Phong stand-in for the specular lobe until the PBR BRDF arrives.
+        vec3 h = normalize(l + v);
+        float shininess = exp2(12.0 * (1.0 - metal_rough.y) + 1.0);
+        vec3 f0 = mix(vec3(0.04), albedo_ao.rgb, metal_rough.x);
+        vec3 spec = f0 * pow(max(dot(n, h), 0.0), shininess) * (shininess + 8.0) / 25.13274;
+        vec3 sun = frame.sun_color.rgb * frame.sun_dir.w * n_dot_l;
+        // Hemispherical ambient: brighter from above.
+        float hemi = 0.5 + 0.5 * n.y;
+        vec3 ambient = frame.sun_color.w * mix(vec3(0.03, 0.025, 0.02), vec3(0.09, 0.1, 0.16), hemi);
+        result = (diffuse_color / 3.14159265) * sun + spec * sun + (diffuse_color + f0 * 0.25) * ambient * albedo_ao.a;
+    }
+    imageStore(hdr_out, pixel, vec4(result, 1.0));
+}

@@ -1,0 +1,18 @@
+// Set 0 (per frame): the frame's uniforms. Must match `FrameUniforms` in src/render/frame_data.rs;
+// the test `shader_layouts` checks every member offset against the SPIR-V, so they cannot drift.
+#ifndef FRAME_GLSL
+#define FRAME_GLSL
+
+#include "shared_constants.glsl"
+
+layout(set = 0, binding = 0, std140) uniform FrameUniforms {
+    mat4 view_proj;      // world -> clip, reversed Z (near = 1, far = 0), Vulkan Y-down
+    mat4 inv_view_proj;  // clip -> world
+    vec4 camera_pos;     // xyz: eye in world space
+    vec4 sun_dir;        // xyz: unit vector towards the sun; w: sun illuminance
+    vec4 sun_color;      // rgb: sun colour; w: ambient intensity
+    uvec4 viewport;      // x, y: size in pixels; z: debug view; w: FRAME_FLAG_* bits
+    vec4 params;         // x: exposure (EV multiplier); y: time in seconds
+} frame;
+
+#endif

@@ -1,0 +1,40 @@
+#version 460
+// Tonemap pass: HDR target -> display target. Exposure, ACES fit, then the output encoding.
+#include "frame.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D hdr_in;
+
+// encode_srgb = 1 when the target is a UNORM format, so the shader must apply the sRGB curve
+// itself; 0 when the target is an _SRGB format that encodes on store.
+layout(push_constant, std430) uniform Tonemap {
+    uint encode_srgb;
+} pc;
+
+layout(location = 0) in vec2 in_uv;
+layout(location = 0) out vec4 out_color;
+
+// Narkowicz's fit of the ACES filmic curve.
+vec3 aces_fitted(vec3 x) {
+    return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
+}
+
+vec3 linear_to_srgb(vec3 c) {
+    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
+}
+
+void main() {
+    vec3 hdr = texelFetch(hdr_in, ivec2(gl_FragCoord.xy), 0).rgb;
+    // NaN or Inf must never reach a pixel: replace them with a loud magenta in debug views and
+    // black in the lit view (max() drops NaN on every GPU we target, isnan catches the rest).
+    bool bad = any(isnan(hdr)) || any(isinf(hdr));
+    vec3 c;
+    if (frame.viewport.z == VIEW_LIT) {
+        c = bad ? vec3(0.0) : aces_fitted(max(hdr, vec3(0.0)) * frame.params.x);
+    } else {
+        c = bad ? vec3(1.0, 0.0, 1.0) : clamp(hdr, 0.0, 1.0);
+    }
+    if (pc.encode_srgb != 0u) {
+        c = linear_to_srgb(c);
+    }
+    out_color = vec4(c, 1.0);
+}

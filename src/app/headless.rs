@@ -1,0 +1,102 @@
+//! `yamidama render`: frames without a window, the last one written to PNG.
+
+use std::path::PathBuf;
+
+use anyhow::{Context as _, Result};
+
+use super::{create_context, write_stats, DeviceOptions};
+use crate::render::frame_data::{Camera, View};
+use crate::render::stats::Stats;
+use crate::render::{OutputKind, Renderer, RendererOptions};
+use crate::scene::Scene;
+use crate::settings::Settings;
+
+#[derive(Clone, Debug)]
+pub struct RenderArgs {
+    pub scene: Option<String>,
+    pub out: Option<PathBuf>,
+    pub width: u32,
+    pub height: u32,
+    pub frames: u32,
+    pub view: View,
+    pub settings: Settings,
+    pub stats_json: Option<PathBuf>,
+    pub device: DeviceOptions,
+}
+
+impl Default for RenderArgs {
+    fn default() -> Self {
+        RenderArgs {
+            scene: None,
+            out: None,
+            width: 1280,
+            height: 720,
+            frames: 1,
+            view: View::Lit,
+            settings: Settings::default(),
+            stats_json: None,
+            device: DeviceOptions::default(),
+        }
+    }
+}
+
+pub struct RenderOutput {
+    pub image: image::RgbaImage,
+    /// With validation counts taken after the device and instance were destroyed, so leaks
+    /// reported at destruction count too.
+    pub stats: Stats,
+    pub validation_messages: Vec<String>,
+    /// Raw target contents requested through `RenderArgs`-independent hooks (tests).
+    pub targets: Vec<(crate::render::graph::ResourceId, Vec<u8>)>,
+}
+
+/// Renders `args.frames` frames and returns the last image and the stats. Reads back the
+/// targets in `read_targets` after the last frame (for tests).
+pub fn render(args: &RenderArgs, read_targets: &[crate::render::graph::ResourceId]) -> Result<RenderOutput> {
+    let scene = Scene::load(args.scene.as_deref())?;
+    let ctx = create_context(&args.device, Vec::new(), false)?;
+    let validation = ctx.instance.validation_enabled;
+    let counters = ctx.counters.clone();
+    let (image, mut stats, targets) = {
+        let mut renderer = Renderer::new(
+            &ctx.gpu,
+            &scene,
+            RendererOptions {
+                width: args.width,
+                height: args.height,
+                output: OutputKind::Offscreen,
+                view: args.view,
+                settings: args.settings.clone(),
+            },
+        )
+        .context("creating the renderer")?;
+        let camera = Camera::looking_at(scene.camera.position, scene.camera.target, scene.camera.fov_y_degrees);
+        let frames = args.frames.max(1);
+        let progress = frames >= 50;
+        for f in 0..frames {
+            renderer.render_offscreen(&camera).with_context(|| format!("rendering frame {f}"))?;
+            if progress && (f + 1) % (frames / 10).max(1) == 0 {
+                eprintln!("  frame {}/{frames}", f + 1);
+            }
+        }
+        let image = renderer.read_output()?;
+        let mut targets = Vec::new();
+        for id in read_targets {
+            targets.push((*id, renderer.read_target(*id)?));
+        }
+        (image, renderer.stats(), targets)
+    };
+    // Tear down everything before reading the counters, so destruction-time reports count.
+    drop(ctx);
+    stats.set_validation(validation, counters.counts());
+    if let Some(path) = &args.out {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        image.save(path).with_context(|| format!("writing {}", path.display()))?;
+    }
+    if let Some(path) = &args.stats_json {
+        write_stats(path, &stats)?;
+    }
+    Ok(RenderOutput { image, stats, validation_messages: counters.messages(), targets })
+}

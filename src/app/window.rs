@@ -1,0 +1,450 @@
+//! `yamidama play`: a window, a swapchain and a fly camera. Resizing, minimising and
+//! out-of-date swapchains are ordinary flow; Esc quits.
+
+use std::collections::HashSet;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context as _, Result};
+use ash::{khr, vk};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{DeviceEvent, DeviceId, ElementState, MouseButton, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use winit::window::{Window, WindowId};
+
+use super::{create_context, Context, DeviceOptions};
+use crate::render::frame_data::{Camera, View};
+use crate::render::stats::Stats;
+use crate::render::{FrameOutcome, OutputKind, Renderer, RendererOptions};
+use crate::scene::Scene;
+use crate::settings::{PresentMode, Settings};
+use crate::vk::swapchain::Swapchain;
+
+#[derive(Clone, Debug)]
+pub struct PlayArgs {
+    pub scene: Option<String>,
+    pub width: u32,
+    pub height: u32,
+    pub view: View,
+    pub settings: Settings,
+    pub device: DeviceOptions,
+}
+
+/// True when some display server is reachable (X11 or Wayland).
+pub fn display_available() -> bool {
+    std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty())
+        || std::env::var_os("WAYLAND_DISPLAY").is_some_and(|d| !d.is_empty())
+}
+
+/// What a scripted driver (tests, demos) asks the window to do next.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriverAction {
+    Continue,
+    Resize(u32, u32),
+    Minimize,
+    Restore,
+    /// Behave as if the window manager reported a zero-sized window (a window dragged to
+    /// nothing, or minimised where minimising reports size 0).
+    ZeroSize,
+    Exit,
+}
+
+/// What the driver sees each tick.
+#[derive(Clone, Copy, Debug)]
+pub struct WindowState {
+    pub tick: u64,
+    pub frames_presented: u64,
+    /// The window has zero area and nothing is being rendered.
+    pub paused: bool,
+    pub size: (u32, u32),
+}
+
+pub trait WindowDriver {
+    fn next(&mut self, state: &WindowState) -> DriverAction;
+}
+
+#[derive(Debug)]
+pub struct WindowReport {
+    pub frames_presented: u64,
+    pub swapchain_recreations: u64,
+    pub ticks_paused: u64,
+    /// Stats of the last renderer, validation counted after the device was destroyed.
+    pub stats: Option<Stats>,
+    pub validation_messages: Vec<String>,
+}
+
+struct Running {
+    // Field order is drop order after `Drop::drop` below has released the GPU side.
+    window: Arc<Window>,
+    renderer: Option<Renderer>,
+    swapchain: Option<Swapchain>,
+    surface_loader: khr::surface::Instance,
+    surface: vk::SurfaceKHR,
+    context: Option<Context>,
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        self.renderer = None;
+        self.swapchain = None;
+        // SAFETY: the swapchain made from this surface is gone; the instance still lives.
+        unsafe { self.surface_loader.destroy_surface(self.surface, None) };
+        self.context = None;
+    }
+}
+
+#[derive(Default)]
+struct Input {
+    keys: HashSet<KeyCode>,
+    looking: bool,
+    mouse_delta: (f64, f64),
+}
+
+struct App {
+    args: PlayArgs,
+    scene: Scene,
+    camera: Camera,
+    input: Input,
+    running: Option<Running>,
+    driver: Option<Box<dyn WindowDriver>>,
+    error: Option<anyhow::Error>,
+    needs_swapchain: bool,
+    /// The size the window reports; zero while minimised.
+    size: (u32, u32),
+    tick: u64,
+    frames: u64,
+    recreations: u64,
+    ticks_paused: u64,
+    last_frame: Instant,
+    title_timer: Instant,
+    title_frames: u32,
+    final_stats: Option<Stats>,
+    messages: Vec<String>,
+}
+
+impl App {
+    fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
+        let attrs = Window::default_attributes()
+            .with_title("YAMIDAMA")
+            .with_inner_size(PhysicalSize::new(self.args.width, self.args.height));
+        let window = Arc::new(event_loop.create_window(attrs).context("creating the window")?);
+        let display = window.display_handle().context("getting the display handle")?.as_raw();
+        let handle = window.window_handle().context("getting the window handle")?.as_raw();
+        let exts = ash_window::enumerate_required_extensions(display).context("finding surface extensions")?;
+        // SAFETY: ash_window returns static NUL-terminated extension names.
+        let exts = exts.iter().map(|p| unsafe { std::ffi::CStr::from_ptr(*p) }).collect();
+        let context = create_context(&self.args.device, exts, true)?;
+        // SAFETY: the handles come from a live window that outlives the surface (Running's Drop).
+        let surface = unsafe {
+            ash_window::create_surface(&context.instance.entry, &context.instance.raw, display, handle, None)
+        }
+        .context("creating the window surface")?;
+        let surface_loader = khr::surface::Instance::new(&context.instance.entry, &context.instance.raw);
+        let size = window.inner_size();
+        self.size = (size.width, size.height);
+        self.running =
+            Some(Running { window, renderer: None, swapchain: None, surface_loader, surface, context: Some(context) });
+        self.needs_swapchain = true;
+        Ok(())
+    }
+
+    /// (Re)creates the swapchain and sizes the renderer to it; false while the window has no area.
+    fn ensure_swapchain(&mut self) -> Result<bool> {
+        let Some(run) = self.running.as_mut() else {
+            return Ok(false);
+        };
+        if !self.needs_swapchain && run.swapchain.is_some() {
+            return Ok(true);
+        }
+        if self.size.0 == 0 || self.size.1 == 0 {
+            return Ok(false);
+        }
+        let gpu = run.context.as_ref().map(|c| c.gpu.clone()).context("no device")?;
+        let present = match self.args.settings.present {
+            PresentMode::Fifo => vk::PresentModeKHR::FIFO,
+            PresentMode::Mailbox => vk::PresentModeKHR::MAILBOX,
+            PresentMode::Immediate => vk::PresentModeKHR::IMMEDIATE,
+        };
+        let old = run.swapchain.take();
+        let new = Swapchain::new(&gpu, &run.surface_loader, run.surface, self.size, present, old.as_ref())?;
+        drop(old);
+        let Some(sc) = new else { return Ok(false) };
+        let (w, h) = (sc.extent.width, sc.extent.height);
+        let format_changed =
+            run.renderer.as_ref().map(|r| r.output() != OutputKind::Swapchain(sc.format)).unwrap_or(true);
+        if format_changed {
+            run.renderer = None;
+            let mut r = Renderer::new(
+                &gpu,
+                &self.scene,
+                RendererOptions {
+                    width: w,
+                    height: h,
+                    output: OutputKind::Swapchain(sc.format),
+                    view: self.args.view,
+                    settings: self.args.settings.clone(),
+                },
+            )?;
+            r.bind_outputs(&sc.views)?;
+            run.renderer = Some(r);
+        } else if let Some(r) = run.renderer.as_mut() {
+            r.resize(w, h, &sc.views)?;
+        }
+        run.swapchain = Some(sc);
+        self.needs_swapchain = false;
+        self.recreations += 1;
+        Ok(true)
+    }
+
+    fn update_camera(&mut self, dt: f32) {
+        let i = &mut self.input;
+        if i.looking {
+            self.camera.yaw -= i.mouse_delta.0 as f32 * 0.003;
+            self.camera.pitch = (self.camera.pitch - i.mouse_delta.1 as f32 * 0.003).clamp(-1.5, 1.5);
+        }
+        i.mouse_delta = (0.0, 0.0);
+        let speed = if i.keys.contains(&KeyCode::ShiftLeft) { 12.0 } else { 4.0 } * dt;
+        let (f, r) = (self.camera.forward(), self.camera.right());
+        let mut m = glam::Vec3::ZERO;
+        let k = |c| i.keys.contains(&c);
+        if k(KeyCode::KeyW) {
+            m += f;
+        }
+        if k(KeyCode::KeyS) {
+            m -= f;
+        }
+        if k(KeyCode::KeyD) {
+            m += r;
+        }
+        if k(KeyCode::KeyA) {
+            m -= r;
+        }
+        if k(KeyCode::KeyE) || k(KeyCode::Space) {
+            m += glam::Vec3::Y;
+        }
+        if k(KeyCode::KeyQ) || k(KeyCode::ControlLeft) {
+            m -= glam::Vec3::Y;
+        }
+        self.camera.position += m.normalize_or_zero() * speed;
+    }
+
+    fn frame(&mut self) -> Result<()> {
+        let now = Instant::now();
+        let dt = (now - self.last_frame).as_secs_f32().min(0.1);
+        self.last_frame = now;
+        self.update_camera(dt);
+        if !self.ensure_swapchain()? {
+            return Ok(());
+        }
+        let camera = self.camera;
+        let Some(run) = self.running.as_mut() else {
+            return Ok(());
+        };
+        let (Some(renderer), Some(sc)) = (run.renderer.as_mut(), run.swapchain.as_ref()) else {
+            return Ok(());
+        };
+        match renderer.render_to_swapchain(sc, &camera)? {
+            FrameOutcome::Presented => self.frames += 1,
+            FrameOutcome::RecreateSwapchain => self.needs_swapchain = true,
+        }
+        self.title_frames += 1;
+        let elapsed = self.title_timer.elapsed();
+        if elapsed >= Duration::from_millis(500) {
+            let ms = elapsed.as_secs_f64() * 1e3 / self.title_frames as f64;
+            let gpu = run.context.as_ref().map(|c| c.gpu.info.name.clone()).unwrap_or_default();
+            run.window.set_title(&format!("YAMIDAMA - {} - {ms:.2} ms ({:.0} fps) - {gpu}", self.scene.name, 1e3 / ms));
+            self.title_timer = Instant::now();
+            self.title_frames = 0;
+        }
+        Ok(())
+    }
+
+    fn set_size(&mut self, w: u32, h: u32) {
+        if (w, h) != self.size {
+            self.size = (w, h);
+            self.needs_swapchain = true;
+        }
+    }
+
+    fn drive(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(driver) = self.driver.as_mut() else {
+            return;
+        };
+        let paused = self.size.0 == 0 || self.size.1 == 0;
+        let state = WindowState { tick: self.tick, frames_presented: self.frames, paused, size: self.size };
+        let action = driver.next(&state);
+        let window = self.running.as_ref().map(|r| r.window.clone());
+        match action {
+            DriverAction::Continue => {}
+            DriverAction::Resize(w, h) => {
+                if let Some(win) = window {
+                    let _ = win.request_inner_size(PhysicalSize::new(w, h));
+                }
+            }
+            DriverAction::Minimize => {
+                if let Some(win) = window {
+                    win.set_minimized(true);
+                }
+            }
+            DriverAction::Restore => {
+                if let Some(win) = window {
+                    win.set_minimized(false);
+                    let s = win.inner_size();
+                    self.set_size(s.width, s.height);
+                }
+            }
+            DriverAction::ZeroSize => self.set_size(0, 0),
+            DriverAction::Exit => event_loop.exit(),
+        }
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
+        if self.error.is_none() {
+            self.error = Some(e);
+        }
+        event_loop.exit();
+    }
+
+    fn shut_down(&mut self) {
+        let Some(mut run) = self.running.take() else {
+            return;
+        };
+        let stats = run.renderer.as_ref().map(|r| r.stats());
+        let (counters, validation) = run
+            .context
+            .as_ref()
+            .map(|c| (Some(c.counters.clone()), c.instance.validation_enabled))
+            .unwrap_or((None, false));
+        run.renderer = None;
+        drop(run);
+        if let (Some(mut s), Some(c)) = (stats, counters.as_ref()) {
+            s.set_validation(validation, c.counts());
+            self.final_stats = Some(s);
+        }
+        if let Some(c) = counters {
+            self.messages = c.messages();
+        }
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.running.is_none() {
+            if let Err(e) = self.start(event_loop) {
+                self.fail(event_loop, e);
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => self.set_size(size.width, size.height),
+            WindowEvent::KeyboardInput { event, .. } => {
+                if let PhysicalKey::Code(code) = event.physical_key {
+                    if code == KeyCode::Escape && event.state == ElementState::Pressed {
+                        event_loop.exit();
+                    }
+                    match event.state {
+                        ElementState::Pressed => self.input.keys.insert(code),
+                        ElementState::Released => self.input.keys.remove(&code),
+                    };
+                }
+            }
+            WindowEvent::MouseInput { state, button: MouseButton::Right | MouseButton::Left, .. } => {
+                self.input.looking = state == ElementState::Pressed;
+            }
+            WindowEvent::Focused(false) => self.input = Input::default(),
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame() {
+                    self.fail(event_loop, e);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn device_event(&mut self, _event_loop: &ActiveEventLoop, _id: DeviceId, event: DeviceEvent) {
+        if let DeviceEvent::MouseMotion { delta } = event {
+            self.input.mouse_delta.0 += delta.0;
+            self.input.mouse_delta.1 += delta.1;
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        self.tick += 1;
+        let paused = self.size.0 == 0 || self.size.1 == 0;
+        if paused {
+            self.ticks_paused += 1;
+        }
+        self.drive(event_loop);
+        if paused && self.driver.is_none() {
+            // Minimised: sleep until the window manager tells us something.
+            event_loop.set_control_flow(ControlFlow::Wait);
+        } else if paused {
+            // Scripted: keep ticking so the driver can restore the window.
+            event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + Duration::from_millis(5)));
+        } else {
+            event_loop.set_control_flow(ControlFlow::Poll);
+            if let Some(run) = &self.running {
+                run.window.request_redraw();
+            }
+        }
+    }
+
+    fn exiting(&mut self, _event_loop: &ActiveEventLoop) {
+        self.shut_down();
+    }
+}
+
+/// Opens the window and plays until it is closed (or the driver says exit).
+pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<WindowReport> {
+    let scene = Scene::load(args.scene.as_deref())?;
+    let mut builder = EventLoop::builder();
+    // Tests drive the window from a test thread; Linux backends allow that when asked.
+    #[cfg(target_os = "linux")]
+    {
+        use winit::platform::wayland::EventLoopBuilderExtWayland;
+        use winit::platform::x11::EventLoopBuilderExtX11;
+        EventLoopBuilderExtX11::with_any_thread(&mut builder, true);
+        EventLoopBuilderExtWayland::with_any_thread(&mut builder, true);
+    }
+    let event_loop = builder.build().context("opening a connection to the display")?;
+    let camera = Camera::looking_at(scene.camera.position, scene.camera.target, scene.camera.fov_y_degrees);
+    let mut app = App {
+        args,
+        scene,
+        camera,
+        input: Input::default(),
+        running: None,
+        driver,
+        error: None,
+        needs_swapchain: true,
+        size: (0, 0),
+        tick: 0,
+        frames: 0,
+        recreations: 0,
+        ticks_paused: 0,
+        last_frame: Instant::now(),
+        title_timer: Instant::now(),
+        title_frames: 0,
+        final_stats: None,
+        messages: Vec::new(),
+    };
+    let run_result = event_loop.run_app(&mut app);
+    app.shut_down();
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    run_result.context("running the event loop")?;
+    Ok(WindowReport {
+        frames_presented: app.frames,
+        swapchain_recreations: app.recreations,
+        ticks_paused: app.ticks_paused,
+        stats: app.final_stats.take(),
+        validation_messages: std::mem::take(&mut app.messages),
+    })
+}

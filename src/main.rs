@@ -1,0 +1,179 @@
+//! The `yamidama` command line: `play` (default), `render`, `gpus`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+
+use yamidama::app::headless::{render, RenderArgs};
+use yamidama::app::window::{display_available, play, PlayArgs};
+use yamidama::app::{list_gpus, parse_size, DeviceOptions};
+use yamidama::render::frame_data::View;
+use yamidama::settings::{help_text, Settings};
+use yamidama::vk::{GpuChoice, VkError};
+
+#[derive(Parser)]
+#[command(
+    name = "yamidama",
+    version,
+    about = "YAMIDAMA: a dark-fantasy action game on an explicit Vulkan tiled-deferred renderer"
+)]
+#[command(
+    after_help = "Without a subcommand, `play` runs. Run `yamidama <command> --help` for each command's options."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    play: PlayOpts,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Play in a window (the default). Without a display, renders the demo headless instead.
+    Play(PlayOpts),
+    /// Render frames without a window and write the last one to PNG.
+    #[command(after_help = help_text())]
+    Render(RenderOpts),
+    /// List the Vulkan devices and which one is chosen by default.
+    Gpus,
+}
+
+#[derive(Args, Clone)]
+struct Common {
+    /// Scene to load (built-in: demo). Default: demo.
+    #[arg(long)]
+    scene: Option<String>,
+    /// GPU to use: an index from `yamidama gpus`, or part of its name. Default: the best one.
+    #[arg(long)]
+    gpu: Option<String>,
+    /// Set a knob, KEY=VALUE (repeatable); `yamidama render --help` lists the keys.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// What to show: lit, albedo, normal, depth, roughness, metallic.
+    #[arg(long, default_value = "lit")]
+    view: String,
+}
+
+#[derive(Args, Clone)]
+struct PlayOpts {
+    #[command(flatten)]
+    common: Common,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+}
+
+#[derive(Args, Clone)]
+struct RenderOpts {
+    #[command(flatten)]
+    common: Common,
+    /// PNG file to write.
+    #[arg(long, default_value = "out/render.png")]
+    out: PathBuf,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Frames to render (GPU times are medians over them); the last one is written.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Write stats (device, per-pass GPU ms, validation counts, GPU memory) as JSON here.
+    #[arg(long, value_name = "FILE")]
+    stats_json: Option<PathBuf>,
+}
+
+fn device_options(common: &Common, settings: &Settings) -> DeviceOptions {
+    DeviceOptions {
+        gpu: common.gpu.as_deref().map(GpuChoice::parse).unwrap_or_default(),
+        validation: settings.validation_enabled(),
+        require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
+    }
+}
+
+fn render_args(opts: &RenderOpts) -> Result<RenderArgs> {
+    let settings = Settings::from_pairs(&opts.common.set)?;
+    let (width, height) = parse_size(&opts.size)?;
+    if opts.frames == 0 {
+        anyhow::bail!("--frames must be at least 1");
+    }
+    Ok(RenderArgs {
+        scene: opts.common.scene.clone(),
+        out: Some(opts.out.clone()),
+        width,
+        height,
+        frames: opts.frames,
+        view: View::parse(&opts.common.view)?,
+        device: device_options(&opts.common, &settings),
+        settings,
+        stats_json: opts.stats_json.clone(),
+    })
+}
+
+fn run_render(opts: &RenderOpts) -> Result<()> {
+    let args = render_args(opts)?;
+    let out = render(&args, &[])?;
+    let s = &out.stats;
+    println!(
+        "{} on {} ({}): {}x{}, {} frame(s)",
+        s.scene, s.device.name, s.device.device_type, s.size[0], s.size[1], s.frames
+    );
+    for p in &s.passes {
+        match p.gpu_ms {
+            Some(ms) => println!("  {:<10} {ms:8.3} ms", p.name),
+            None => println!("  {:<10}      n/a", p.name),
+        }
+    }
+    println!("wrote {}", opts.out.display());
+    if let Some(p) = &opts.stats_json {
+        println!("wrote {}", p.display());
+    }
+    if s.validation.errors + s.validation.warnings > 0 {
+        eprintln!("validation: {} error(s), {} warning(s)", s.validation.errors, s.validation.warnings);
+    }
+    Ok(())
+}
+
+fn run_play(opts: &PlayOpts) -> Result<()> {
+    let settings = Settings::from_pairs(&opts.common.set)?;
+    let (width, height) = parse_size(&opts.size)?;
+    let view = View::parse(&opts.common.view)?;
+    if !display_available() {
+        let out = PathBuf::from("out/play.png");
+        eprintln!("no display found (neither DISPLAY nor WAYLAND_DISPLAY is set): rendering the demo headless instead");
+        let ropts = RenderOpts {
+            common: opts.common.clone(),
+            out: out.clone(),
+            size: opts.size.clone(),
+            frames: 1,
+            stats_json: None,
+        };
+        run_render(&ropts)?;
+        let abs = std::fs::canonicalize(&out).unwrap_or(out);
+        println!("no window was opened; the frame is at {}", abs.display());
+        return Ok(());
+    }
+    let device = device_options(&opts.common, &settings);
+    let report = play(PlayArgs { scene: opts.common.scene.clone(), width, height, view, settings, device }, None)?;
+    println!("played {} frames", report.frames_presented);
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        None => run_play(&cli.play),
+        Some(Command::Play(p)) => run_play(p),
+        Some(Command::Render(r)) => run_render(r),
+        Some(Command::Gpus) => list_gpus().map(|s| print!("{s}")),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            let missing_driver = e.chain().any(|c| c.downcast_ref::<VkError>().is_some_and(VkError::is_missing_driver));
+            ExitCode::from(if missing_driver { 2 } else { 1 })
+        }
+    }
+}

@@ -1,0 +1,298 @@
+//! The frame as a list of passes. Each pass declares the resources it reads and writes; the
+//! graph allocates only the targets those declarations name, and derives every barrier and
+//! layout transition from them (through `vk::barrier`), in one place: `Graph::record_pass`.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::vk::barrier::{Access, BarrierBatch, ResourceState, Target};
+use crate::vk::resources::{Buffer, BufferDesc, Image, ImageDesc};
+use crate::vk::{Gpu, VkError, VkResult};
+
+/// Every resource a pass can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ResourceId {
+    /// D32_SFLOAT, reversed Z.
+    Depth,
+    GbufferAlbedo,
+    GbufferNormal,
+    GbufferMaterial,
+    /// Linear HDR radiance the lighting pass writes.
+    Hdr,
+    /// The displayed image: a swapchain image, or an offscreen target for headless frames.
+    Output,
+    /// Host-visible copy of `Output` (headless frames only).
+    Readback,
+}
+
+impl ResourceId {
+    pub fn name(self) -> &'static str {
+        match self {
+            ResourceId::Depth => "depth",
+            ResourceId::GbufferAlbedo => "gbuffer.albedo",
+            ResourceId::GbufferNormal => "gbuffer.normal",
+            ResourceId::GbufferMaterial => "gbuffer.material",
+            ResourceId::Hdr => "hdr",
+            ResourceId::Output => "output",
+            ResourceId::Readback => "readback",
+        }
+    }
+
+    /// The format of each screen-sized image; `Output` depends on where the frame goes.
+    pub fn format(self, output: vk::Format) -> vk::Format {
+        match self {
+            ResourceId::Depth => vk::Format::D32_SFLOAT,
+            ResourceId::GbufferAlbedo => vk::Format::R8G8B8A8_SRGB,
+            ResourceId::GbufferNormal => vk::Format::R16G16_SFLOAT,
+            ResourceId::GbufferMaterial => vk::Format::R8G8B8A8_UNORM,
+            ResourceId::Hdr => vk::Format::R16G16B16A16_SFLOAT,
+            ResourceId::Output | ResourceId::Readback => output,
+        }
+    }
+}
+
+/// What passes may use while recording.
+pub struct Targets {
+    pub extent: vk::Extent2D,
+    images: BTreeMap<ResourceId, Image>,
+    pub readback: Option<Buffer>,
+    /// The current output image when it is external (swapchain).
+    external_output: Option<(vk::Image, vk::ImageView)>,
+}
+
+impl Targets {
+    pub fn image(&self, id: ResourceId) -> &Image {
+        // A pass asking for a target it did not declare is a bug in that pass.
+        self.images.get(&id).unwrap_or_else(|| panic!("target {} was not declared by any pass", id.name()))
+    }
+
+    pub fn view(&self, id: ResourceId) -> vk::ImageView {
+        match (id, self.external_output) {
+            (ResourceId::Output, Some((_, view))) => view,
+            _ => self.image(id).view,
+        }
+    }
+
+    fn raw(&self, id: ResourceId) -> Option<Target> {
+        match (id, self.external_output) {
+            (ResourceId::Readback, _) => self.readback.as_ref().map(|b| Target::Buffer(b.raw)),
+            (ResourceId::Output, Some((image, _))) => Some(Target::Image(image, vk::ImageAspectFlags::COLOR)),
+            _ => self.images.get(&id).map(|i| Target::Image(i.raw, i.desc.aspect())),
+        }
+    }
+
+    pub fn allocated(&self) -> impl Iterator<Item = ResourceId> + '_ {
+        self.images.keys().copied().chain(self.readback.as_ref().map(|_| ResourceId::Readback))
+    }
+}
+
+/// Per frame, what a pass records with.
+pub struct RecordContext<'a> {
+    pub gpu: &'a Gpu,
+    pub cmd: vk::CommandBuffer,
+    pub targets: &'a Targets,
+    /// Set 0 for this frame slot.
+    pub frame_set: vk::DescriptorSet,
+    /// Which output image (swapchain index, or 0) this frame renders to.
+    pub output_index: usize,
+    pub scene: &'a super::scene_gpu::SceneGpu,
+}
+
+/// What changes from frame to frame.
+pub struct FrameInputs<'a> {
+    pub cmd: vk::CommandBuffer,
+    pub frame_set: vk::DescriptorSet,
+    pub output_index: usize,
+    pub scene: &'a super::scene_gpu::SceneGpu,
+}
+
+/// One pass of the frame: one module, one entry point (`record`).
+pub trait Pass {
+    fn name(&self) -> &'static str;
+    /// What the pass reads and writes, in the order it does so. Writes of whole targets that
+    /// do not need the old contents are flagged by `discards`.
+    fn accesses(&self) -> &'static [(ResourceId, Access)];
+    fn discards(&self, _id: ResourceId) -> bool {
+        false
+    }
+    /// Called when targets are (re)created: rebuild descriptor sets and framebuffers.
+    /// `outputs` are the views of every output image (all swapchain images, or one).
+    fn bind_targets(&mut self, targets: &Targets, outputs: &[vk::ImageView]) -> VkResult<()>;
+    fn record(&mut self, ctx: &RecordContext<'_>);
+}
+
+/// The pass list, its targets and the tracked state of each resource.
+pub struct Graph {
+    gpu: Arc<Gpu>,
+    pub passes: Vec<Box<dyn Pass>>,
+    pub targets: Targets,
+    states: BTreeMap<ResourceId, ResourceState>,
+    output_format: vk::Format,
+    /// `Output` is a swapchain image set each frame rather than a target of ours.
+    external_output: bool,
+}
+
+impl Graph {
+    /// Allocates exactly the targets the passes declare, each with the union of the usages
+    /// its accesses need. `external_output` means `Output` is a swapchain image.
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        passes: Vec<Box<dyn Pass>>,
+        extent: vk::Extent2D,
+        output_format: vk::Format,
+        external_output: bool,
+    ) -> VkResult<Graph> {
+        let targets = Self::allocate(gpu, &passes, extent, output_format, external_output)?;
+        Ok(Graph { gpu: gpu.clone(), passes, targets, states: BTreeMap::new(), output_format, external_output })
+    }
+
+    fn allocate(
+        gpu: &Arc<Gpu>,
+        passes: &[Box<dyn Pass>],
+        extent: vk::Extent2D,
+        output_format: vk::Format,
+        external_output: bool,
+    ) -> VkResult<Targets> {
+        let mut usage: BTreeMap<ResourceId, vk::ImageUsageFlags> = BTreeMap::new();
+        for p in passes {
+            for (id, access) in p.accesses() {
+                *usage.entry(*id).or_default() |= access.image_usage();
+            }
+        }
+        let mut images = BTreeMap::new();
+        let mut readback = None;
+        for (id, usage) in usage {
+            match id {
+                ResourceId::Readback => {
+                    let size = extent.width as u64 * extent.height as u64 * 4;
+                    readback = Some(Buffer::new(gpu, BufferDesc::readback(size), "readback")?);
+                }
+                ResourceId::Output if external_output => {}
+                _ => {
+                    let desc = ImageDesc::render_target(id.format(output_format), extent.width, extent.height, usage);
+                    images.insert(id, Image::new(gpu, desc, id.name())?);
+                }
+            }
+        }
+        Ok(Targets { extent, images, readback, external_output: None })
+    }
+
+    /// Re-creates every target at a new size (the old ones are released once the frames
+    /// using them finish) and rebinds the passes.
+    pub fn resize(&mut self, extent: vk::Extent2D, outputs: &[vk::ImageView]) -> VkResult<()> {
+        self.targets = Self::allocate(&self.gpu, &self.passes, extent, self.output_format, self.external_output)?;
+        // New images start undefined; remembering the old ones' states would be wrong.
+        self.states.clear();
+        self.bind(outputs)
+    }
+
+    pub fn bind(&mut self, outputs: &[vk::ImageView]) -> VkResult<()> {
+        for p in &mut self.passes {
+            p.bind_targets(&self.targets, outputs)?;
+        }
+        Ok(())
+    }
+
+    pub fn output_view(&self) -> Option<vk::ImageView> {
+        self.targets.images.get(&ResourceId::Output).map(|i| i.view)
+    }
+
+    /// Sets the swapchain image this frame renders to; its contents start undefined, with the
+    /// acquire semaphore waited at COLOR_ATTACHMENT_OUTPUT.
+    pub fn set_external_output(&mut self, image: vk::Image, view: vk::ImageView) {
+        self.targets.external_output = Some((image, view));
+        self.states.insert(ResourceId::Output, ResourceState::acquired());
+    }
+
+    /// Records every pass in order: for each, the barriers its declarations need, a debug
+    /// label, timestamps around it, then the pass itself.
+    pub fn record(&mut self, frame: &FrameInputs<'_>, timer: &mut crate::vk::timestamps::GpuTimer) {
+        let Graph { gpu, passes, targets, states, .. } = self;
+        let ctx = RecordContext {
+            gpu,
+            cmd: frame.cmd,
+            targets,
+            frame_set: frame.frame_set,
+            output_index: frame.output_index,
+            scene: frame.scene,
+        };
+        for pass in passes.iter_mut() {
+            let mut batch = BarrierBatch::default();
+            for (id, access) in pass.accesses() {
+                if let Some(target) = ctx.targets.raw(*id) {
+                    let state = states.entry(*id).or_insert_with(ResourceState::undefined);
+                    batch.transition(target, state, *access, pass.discards(*id));
+                }
+            }
+            let name = pass.name();
+            let q = timer.begin(ctx.cmd, name);
+            gpu.begin_label(ctx.cmd, name);
+            batch.record(&gpu.raw, ctx.cmd);
+            pass.record(&ctx);
+            gpu.end_label(ctx.cmd);
+            timer.end(ctx.cmd, q);
+        }
+    }
+
+    /// Moves a resource to a final access after the passes (present, or host read-back).
+    pub fn finish(&mut self, cmd: vk::CommandBuffer, id: ResourceId, access: Access) {
+        let Some(target) = self.targets.raw(id) else {
+            return;
+        };
+        let state = self.states.entry(id).or_insert_with(ResourceState::undefined);
+        let mut batch = BarrierBatch::default();
+        batch.transition(target, state, access, false);
+        batch.record(&self.gpu.raw, cmd);
+    }
+
+    /// Copies a target to host memory through a one-shot submission (tests and debugging).
+    /// Returns tightly packed texels: 4 bytes for D32/RGBA8/RG16F, 8 for RGBA16F.
+    pub fn copy_to_host(&mut self, id: ResourceId) -> VkResult<Vec<u8>> {
+        let image = self
+            .targets
+            .images
+            .get(&id)
+            .ok_or_else(|| VkError::Unsupported(format!("target {} does not exist in this frame", id.name())))?;
+        let texel = match image.desc.format {
+            vk::Format::R16G16B16A16_SFLOAT => 4 * 2,
+            _ => 4,
+        };
+        let extent = image.desc.extent();
+        let size = extent.width as u64 * extent.height as u64 * texel;
+        let buffer = Buffer::new(&self.gpu, BufferDesc::readback(size), &format!("{} copy", id.name()))?;
+        let (raw, aspect) = (image.raw, image.desc.aspect());
+        let state = self.states.entry(id).or_insert_with(ResourceState::undefined);
+        let gpu = &self.gpu;
+        gpu.one_shot(&format!("read back {}", id.name()), |cmd| {
+            let mut buffer_state = ResourceState::undefined();
+            let mut before = BarrierBatch::default();
+            before.transition(Target::Image(raw, aspect), state, Access::TransferSrc, false);
+            before.transition(Target::Buffer(buffer.raw), &mut buffer_state, Access::TransferDst, true);
+            before.record(&gpu.raw, cmd);
+            let region = [vk::BufferImageCopy {
+                image_subresource: vk::ImageSubresourceLayers {
+                    aspect_mask: aspect,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                },
+                image_extent: vk::Extent3D { width: extent.width, height: extent.height, depth: 1 },
+                ..Default::default()
+            }];
+            // SAFETY: the image is in TRANSFER_SRC_OPTIMAL after the barrier above.
+            unsafe {
+                gpu.raw.cmd_copy_image_to_buffer(cmd, raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &region)
+            };
+            let mut after = BarrierBatch::default();
+            after.transition(Target::Buffer(buffer.raw), &mut buffer_state, Access::HostRead, false);
+            after.record(&gpu.raw, cmd);
+        })?;
+        Ok(buffer.mapped().map(|m| m[..size as usize].to_vec()).unwrap_or_default())
+    }
+
+    pub fn pass_names(&self) -> Vec<&'static str> {
+        self.passes.iter().map(|p| p.name()).collect()
+    }
+}

@@ -1,0 +1,297 @@
+//! The renderer: a frame is the list of passes `passes::plan` picks for the scene's effects,
+//! run through `graph::Graph`, which allocates their targets and places their barriers.
+
+pub mod frame_data;
+pub mod graph;
+pub mod passes;
+pub mod scene_gpu;
+pub mod shared_constants;
+pub mod stats;
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use ash::vk;
+
+use crate::scene::{Effect, Effects, Scene, Sun};
+use crate::settings::Settings;
+use crate::vk::barrier::Access;
+use crate::vk::descriptors::{write_set, Descriptor, DescriptorPool, DescriptorSetLayout};
+use crate::vk::frames::{Frames, FRAMES_IN_FLIGHT};
+use crate::vk::pipeline::PipelineCache;
+use crate::vk::resources::{Buffer, BufferDesc};
+use crate::vk::swapchain::{Acquired, Swapchain};
+use crate::vk::{Gpu, VkError, VkResult};
+use frame_data::{Camera, FrameUniforms, View, FRAME_BINDINGS};
+use graph::{FrameInputs, Graph, ResourceId};
+pub use passes::OutputKind;
+use scene_gpu::SceneGpu;
+use stats::{median, PassStat, Stats, ValidationStats};
+
+pub struct RendererOptions {
+    pub width: u32,
+    pub height: u32,
+    pub output: OutputKind,
+    pub view: View,
+    pub settings: Settings,
+}
+
+/// What happened to a windowed frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameOutcome {
+    Presented,
+    /// The swapchain is out of date or suboptimal: recreate it, then render again.
+    RecreateSwapchain,
+}
+
+pub struct Renderer {
+    gpu: Arc<Gpu>,
+    cache: PipelineCache,
+    frames: Frames,
+    graph: Graph,
+    /// Set 0's layout; the passes' pipeline layouts were made with it.
+    _frame_layout: DescriptorSetLayout,
+    _frame_pool: DescriptorPool,
+    frame_sets: Vec<vk::DescriptorSet>,
+    uniforms: Vec<Buffer>,
+    scene: SceneGpu,
+    scene_name: String,
+    sun: Sun,
+    effects: Effects,
+    pub view: View,
+    pub settings: Settings,
+    output: OutputKind,
+    gpu_times: BTreeMap<&'static str, Vec<f64>>,
+    cpu_times: Vec<f64>,
+    started: Instant,
+}
+
+impl Renderer {
+    pub fn new(gpu: &Arc<Gpu>, scene: &Scene, options: RendererOptions) -> VkResult<Renderer> {
+        if options.width == 0 || options.height == 0 {
+            return Err(VkError::Unsupported(format!("cannot render {}x{} pixels", options.width, options.height)));
+        }
+        let depth_ok =
+            unsafe { gpu.instance.raw.get_physical_device_format_properties(gpu.physical, vk::Format::D32_SFLOAT) }
+                .optimal_tiling_features
+                .contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT | vk::FormatFeatureFlags::SAMPLED_IMAGE);
+        if !depth_ok {
+            return Err(VkError::Unsupported(format!("{} cannot render and sample D32_SFLOAT depth", gpu.info.name)));
+        }
+        let cache = PipelineCache::load(gpu)?;
+        let frames = Frames::new(gpu)?;
+        let frame_layout = DescriptorSetLayout::new(gpu, FRAME_BINDINGS, "set 0 (per frame)")?;
+        let (frame_pool, frame_sets) =
+            DescriptorPool::for_sets(gpu, &frame_layout, FRAMES_IN_FLIGHT as u32, "set 0 (per frame)")?;
+        let size = std::mem::size_of::<FrameUniforms>() as u64;
+        let mut uniforms = Vec::new();
+        for (i, set) in frame_sets.iter().enumerate() {
+            let b = Buffer::new(
+                gpu,
+                BufferDesc::upload(size, vk::BufferUsageFlags::UNIFORM_BUFFER).category("uniforms"),
+                &format!("frame {i} uniforms"),
+            )?;
+            write_set(gpu, &frame_layout, *set, &[(0, Descriptor::UniformBuffer(b.raw, size))]);
+            uniforms.push(b);
+        }
+        let scene_gpu = SceneGpu::upload(gpu, scene)?;
+        let passes = passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output)?;
+        let extent = vk::Extent2D { width: options.width, height: options.height };
+        let external = matches!(options.output, OutputKind::Swapchain(_));
+        let graph = Graph::new(gpu, passes, extent, options.output.format(), external)?;
+        let mut r = Renderer {
+            gpu: gpu.clone(),
+            cache,
+            frames,
+            graph,
+            _frame_layout: frame_layout,
+            _frame_pool: frame_pool,
+            frame_sets,
+            uniforms,
+            scene: scene_gpu,
+            scene_name: scene.name.clone(),
+            sun: scene.sun,
+            effects: scene.effects.clone(),
+            view: options.view,
+            settings: options.settings,
+            output: options.output,
+            gpu_times: BTreeMap::new(),
+            cpu_times: Vec::new(),
+            started: Instant::now(),
+        };
+        if !external {
+            let view = r.graph.output_view().into_iter().collect::<Vec<_>>();
+            r.graph.bind(&view)?;
+        }
+        r.cache.save();
+        Ok(r)
+    }
+
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        &self.gpu
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        self.graph.targets.extent
+    }
+
+    pub fn output(&self) -> OutputKind {
+        self.output
+    }
+
+    /// New target size; `outputs` are the new swapchain views (ignored offscreen).
+    pub fn resize(&mut self, width: u32, height: u32, outputs: &[vk::ImageView]) -> VkResult<()> {
+        let extent = vk::Extent2D { width, height };
+        if matches!(self.output, OutputKind::Offscreen) {
+            self.graph.resize(extent, &[])?;
+            let view = self.graph.output_view().into_iter().collect::<Vec<_>>();
+            self.graph.bind(&view)
+        } else {
+            self.graph.resize(extent, outputs)
+        }
+    }
+
+    /// Binds swapchain views without resizing (after the first swapchain is made).
+    pub fn bind_outputs(&mut self, outputs: &[vk::ImageView]) -> VkResult<()> {
+        self.graph.bind(outputs)
+    }
+
+    fn write_uniforms(&mut self, slot: usize, camera: &Camera) -> VkResult<()> {
+        let e = self.extent();
+        let vp = camera.projection(e.width as f32 / e.height as f32) * camera.view();
+        let sky = self.effects.contains(&Effect::Sky);
+        let u = FrameUniforms {
+            view_proj: vp.to_cols_array(),
+            inv_view_proj: vp.inverse().to_cols_array(),
+            camera_pos: camera.position.extend(1.0).to_array(),
+            sun_dir: self.sun.direction.normalize_or(glam::Vec3::Y).extend(self.settings.sun_intensity).to_array(),
+            sun_color: self.sun.color.extend(self.sun.ambient).to_array(),
+            viewport: [
+                e.width,
+                e.height,
+                self.view.shader_value(),
+                if sky { shared_constants::FRAME_FLAG_SKY_PASS } else { 0 },
+            ],
+            params: [self.settings.exposure, self.started.elapsed().as_secs_f32(), 0.0, 0.0],
+        };
+        self.uniforms[slot].write_bytes(u.as_bytes())
+    }
+
+    fn record_times(&mut self, times: Vec<(&'static str, f64)>) {
+        for (name, ms) in times {
+            self.gpu_times.entry(name).or_default().push(ms);
+        }
+    }
+
+    /// Renders one frame into the offscreen target and copies it to the read-back buffer.
+    pub fn render_offscreen(&mut self, camera: &Camera) -> VkResult<()> {
+        let t0 = Instant::now();
+        let (slot, times) = self.frames.begin()?;
+        let (slot_index, cmd) = (slot.index, slot.cmd);
+        self.record_times(times);
+        self.write_uniforms(slot_index, camera)?;
+        let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: 0, scene: &self.scene };
+        self.graph.record(&inputs, &mut self.frames.current().timer);
+        self.graph.finish(cmd, ResourceId::Readback, Access::HostRead);
+        self.frames.submit(&[], &[])?;
+        self.cpu_times.push(t0.elapsed().as_secs_f64() * 1e3);
+        Ok(())
+    }
+
+    /// Renders one frame into the next swapchain image and presents it.
+    pub fn render_to_swapchain(&mut self, swapchain: &Swapchain, camera: &Camera) -> VkResult<FrameOutcome> {
+        let t0 = Instant::now();
+        let (slot, times) = self.frames.begin()?;
+        let (slot_index, cmd, acquire_sem) = (slot.index, slot.cmd, slot.image_available);
+        self.record_times(times);
+        let image_index = match swapchain.acquire(acquire_sem)? {
+            Acquired::Image(i) => i,
+            // Nothing was submitted; the slot's recording is discarded by the next begin.
+            Acquired::OutOfDate => return Ok(FrameOutcome::RecreateSwapchain),
+        };
+        self.write_uniforms(slot_index, camera)?;
+        let i = image_index as usize;
+        self.graph.set_external_output(swapchain.images[i], swapchain.views[i]);
+        let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: i, scene: &self.scene };
+        self.graph.record(&inputs, &mut self.frames.current().timer);
+        self.graph.finish(cmd, ResourceId::Output, Access::Present);
+        self.frames.submit(
+            &[(acquire_sem, vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)],
+            &[swapchain.render_finished[i]],
+        )?;
+        let recreate = swapchain.present(image_index)?;
+        self.cpu_times.push(t0.elapsed().as_secs_f64() * 1e3);
+        Ok(if recreate { FrameOutcome::RecreateSwapchain } else { FrameOutcome::Presented })
+    }
+
+    /// Waits for the GPU and returns the last offscreen frame as RGBA8 (sRGB-encoded) pixels.
+    pub fn read_output(&mut self) -> VkResult<image::RgbaImage> {
+        self.finish_frames()?;
+        let e = self.extent();
+        let buffer = self
+            .graph
+            .targets
+            .readback
+            .as_ref()
+            .ok_or_else(|| VkError::Unsupported("this renderer draws to a window; it has no read-back".into()))?;
+        let bytes =
+            buffer.mapped().ok_or_else(|| VkError::Unsupported("read-back buffer is not host-visible".into()))?;
+        let n = (e.width * e.height * 4) as usize;
+        image::RgbaImage::from_raw(e.width, e.height, bytes[..n].to_vec())
+            .ok_or_else(|| VkError::Unsupported("read-back buffer too small".into()))
+    }
+
+    /// Waits for every frame in flight and collects their timings.
+    pub fn finish_frames(&mut self) -> VkResult<()> {
+        for t in self.frames.finish()? {
+            self.record_times(t);
+        }
+        Ok(())
+    }
+
+    /// Copies a target's current contents to the CPU (depth as f32, colour as bytes), for
+    /// tests and debugging. Waits for the GPU.
+    pub fn read_target(&mut self, id: ResourceId) -> VkResult<Vec<u8>> {
+        self.finish_frames()?;
+        self.graph.copy_to_host(id)
+    }
+
+    pub fn stats(&self) -> Stats {
+        let passes: Vec<PassStat> = self
+            .graph
+            .pass_names()
+            .into_iter()
+            .map(|name| {
+                let samples = self.gpu_times.get(name).map(Vec::as_slice).unwrap_or(&[]);
+                PassStat { name: name.to_string(), gpu_ms: median(samples), samples: samples.len() }
+            })
+            .collect();
+        let gpu_frame_ms = passes.iter().map(|p| p.gpu_ms).sum::<Option<f64>>();
+        let e = self.extent();
+        Stats {
+            schema_version: stats::SCHEMA_VERSION,
+            device: self.gpu.info.clone(),
+            scene: self.scene_name.clone(),
+            size: [e.width, e.height],
+            frames: self.frames.frame_number,
+            view: self.view,
+            effects: self.effects.iter().map(|e| e.name().to_string()).collect(),
+            passes,
+            gpu_frame_ms,
+            cpu_frame_ms: median(&self.cpu_times),
+            validation: ValidationStats { enabled: self.gpu.instance.validation_enabled, errors: 0, warnings: 0 },
+            gpu_memory_bytes: self.gpu.memory_by_category(),
+            targets: self.graph.targets.allocated().map(|t| t.name().to_string()).collect(),
+            draws: self.scene.draws.len() as u64,
+            triangles: self.scene.triangle_count,
+        }
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        let _ = self.gpu.wait_idle();
+        self.cache.save();
+    }
+}

@@ -1,0 +1,183 @@
+//! G-buffer pass (raster): draws every mesh once, writing depth and surface attributes.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::PipelineLayoutDesc;
+use crate::render::frame_data::FRAME_BINDINGS;
+use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
+use crate::render::scene_gpu::DrawPush;
+use crate::scene::Vertex;
+use crate::vk::barrier::Access;
+use crate::vk::descriptors::DescriptorSetLayout;
+use crate::vk::pipeline::{GraphicsDesc, Pipeline, PipelineCache, PipelineLayout};
+use crate::vk::render_pass::{Framebuffer, RenderPass, RenderPassDesc};
+use crate::vk::{Gpu, VkResult};
+
+pub const NAME: &str = "gbuffer";
+
+pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
+    name: NAME,
+    shaders: &["deferred/gbuffer.vert", "deferred/gbuffer.frag"],
+    sets: &[FRAME_BINDINGS],
+    push_constants: Some((
+        vk::ShaderStageFlags::from_raw(vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw()),
+        std::mem::size_of::<DrawPush>() as u32,
+    )),
+};
+
+/// Colour attachments in shader output order, then depth.
+const COLORS: [ResourceId; 3] = [ResourceId::GbufferAlbedo, ResourceId::GbufferNormal, ResourceId::GbufferMaterial];
+
+const ACCESSES: &[(ResourceId, Access)] = &[
+    (ResourceId::GbufferAlbedo, Access::ColorAttachmentWrite),
+    (ResourceId::GbufferNormal, Access::ColorAttachmentWrite),
+    (ResourceId::GbufferMaterial, Access::ColorAttachmentWrite),
+    (ResourceId::Depth, Access::DepthAttachmentWrite),
+];
+
+pub struct GbufferPass {
+    gpu: Arc<Gpu>,
+    render_pass: RenderPass,
+    layout: PipelineLayout,
+    pipeline: Pipeline,
+    framebuffer: Option<Framebuffer>,
+}
+
+impl GbufferPass {
+    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout) -> VkResult<Self> {
+        let out = vk::Format::UNDEFINED; // G-buffer formats do not depend on the output
+        let render_pass = RenderPass::new(
+            gpu,
+            RenderPassDesc {
+                colors: COLORS.iter().map(|c| c.format(out)).collect(),
+                depth: Some(ResourceId::Depth.format(out)),
+                load: vk::AttachmentLoadOp::CLEAR,
+            },
+            "gbuffer render pass",
+        )?;
+        let (_own_sets, layout) = LAYOUT.create(gpu, frame_layout)?;
+        let bindings = [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: std::mem::size_of::<Vertex>() as u32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }];
+        let attributes = [
+            vk::VertexInputAttributeDescription {
+                location: 0,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: std::mem::offset_of!(Vertex, position) as u32,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 1,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: std::mem::offset_of!(Vertex, normal) as u32,
+            },
+        ];
+        let pipeline = cache.graphics(
+            &GraphicsDesc {
+                vertex: LAYOUT.shaders[0],
+                fragment: LAYOUT.shaders[1],
+                vertex_bindings: &bindings,
+                vertex_attributes: &attributes,
+                layout: &layout,
+                render_pass: render_pass.raw,
+                color_attachments: COLORS.len() as u32,
+                // Reversed Z: nearer is larger.
+                depth_test: Some(vk::CompareOp::GREATER),
+                cull: vk::CullModeFlags::BACK,
+            },
+            "gbuffer pipeline",
+        )?;
+        Ok(GbufferPass { gpu: gpu.clone(), render_pass, layout, pipeline, framebuffer: None })
+    }
+}
+
+impl Pass for GbufferPass {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+
+    fn accesses(&self) -> &'static [(ResourceId, Access)] {
+        ACCESSES
+    }
+
+    fn discards(&self, _id: ResourceId) -> bool {
+        true // every target is cleared
+    }
+
+    fn bind_targets(&mut self, targets: &Targets, _outputs: &[vk::ImageView]) -> VkResult<()> {
+        let mut views: Vec<_> = COLORS.iter().map(|c| targets.view(*c)).collect();
+        views.push(targets.view(ResourceId::Depth));
+        self.framebuffer =
+            Some(Framebuffer::new(&self.gpu, &self.render_pass, &views, targets.extent, "gbuffer framebuffer")?);
+        Ok(())
+    }
+
+    fn record(&mut self, ctx: &RecordContext<'_>) {
+        let Some(fb) = &self.framebuffer else { return };
+        let d = &ctx.gpu.raw;
+        let extent = fb.extent;
+        let clear = [
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+            // Reversed Z: clear to the far plane, 0.
+            vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } },
+        ];
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(self.render_pass.raw)
+            .framebuffer(fb.raw)
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
+            .clear_values(&clear);
+        let scene = ctx.scene;
+        // SAFETY: recording outside a render pass; every bound object is alive for the frame.
+        unsafe {
+            d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
+            set_viewport(d, ctx.cmd, extent);
+            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            d.cmd_bind_descriptor_sets(
+                ctx.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.layout.raw,
+                0,
+                &[ctx.frame_set],
+                &[],
+            );
+            d.cmd_bind_vertex_buffers(ctx.cmd, 0, &[scene.vertices.raw], &[0]);
+            d.cmd_bind_index_buffer(ctx.cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+            for draw in &scene.draws {
+                d.cmd_push_constants(
+                    ctx.cmd,
+                    self.layout.raw,
+                    LAYOUT.push_constants.map(|p| p.0).unwrap_or_default(),
+                    0,
+                    draw.push.as_bytes(),
+                );
+                d.cmd_draw_indexed(ctx.cmd, draw.index_count, 1, draw.first_index, draw.vertex_offset, 0);
+            }
+            d.cmd_end_render_pass(ctx.cmd);
+        }
+    }
+}
+
+/// Full-target viewport and scissor (both dynamic in every raster pipeline).
+pub(crate) fn set_viewport(d: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
+    let viewport = [vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent.width as f32,
+        height: extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    let scissor = [vk::Rect2D { offset: vk::Offset2D::default(), extent }];
+    // SAFETY: cmd is recording.
+    unsafe {
+        d.cmd_set_viewport(cmd, 0, &viewport);
+        d.cmd_set_scissor(cmd, 0, &scissor);
+    }
+}

@@ -1,0 +1,86 @@
+//! Lighting pass (compute): shades every G-buffer pixel into the HDR target. For now one
+//! directional light and ambient; the tiled PBR pass replaces the shader, not the interface.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::screen_compute::ScreenCompute;
+use super::PipelineLayoutDesc;
+use crate::render::frame_data::FRAME_BINDINGS;
+use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
+use crate::vk::barrier::Access;
+use crate::vk::descriptors::{BindingDesc, Descriptor, DescriptorSetLayout};
+use crate::vk::pipeline::PipelineCache;
+use crate::vk::{Gpu, VkResult};
+
+pub const NAME: &str = "lighting";
+
+const CS: vk::ShaderStageFlags = vk::ShaderStageFlags::COMPUTE;
+const SAMPLED: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+
+/// Set 1 of lighting.comp.
+const BINDINGS: &[BindingDesc] = &[
+    BindingDesc::new(0, SAMPLED, CS, "g_depth"),
+    BindingDesc::new(1, SAMPLED, CS, "g_albedo"),
+    BindingDesc::new(2, SAMPLED, CS, "g_normal"),
+    BindingDesc::new(3, SAMPLED, CS, "g_material"),
+    BindingDesc::new(4, vk::DescriptorType::STORAGE_IMAGE, CS, "hdr_out"),
+];
+
+pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
+    name: NAME,
+    shaders: &["deferred/lighting.comp"],
+    sets: &[FRAME_BINDINGS, BINDINGS],
+    push_constants: None,
+};
+
+const ACCESSES: &[(ResourceId, Access)] = &[
+    (ResourceId::Depth, Access::SampledCompute),
+    (ResourceId::GbufferAlbedo, Access::SampledCompute),
+    (ResourceId::GbufferNormal, Access::SampledCompute),
+    (ResourceId::GbufferMaterial, Access::SampledCompute),
+    (ResourceId::Hdr, Access::StorageWriteCompute),
+];
+
+pub struct LightingPass {
+    compute: ScreenCompute,
+}
+
+impl LightingPass {
+    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout) -> VkResult<Self> {
+        Ok(LightingPass { compute: ScreenCompute::new(gpu, cache, frame_layout, &LAYOUT)? })
+    }
+}
+
+impl Pass for LightingPass {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+
+    fn accesses(&self) -> &'static [(ResourceId, Access)] {
+        ACCESSES
+    }
+
+    fn discards(&self, id: ResourceId) -> bool {
+        id == ResourceId::Hdr // every pixel is written (here or by the sky pass)
+    }
+
+    fn bind_targets(&mut self, targets: &Targets, _outputs: &[vk::ImageView]) -> VkResult<()> {
+        let s = self.compute.sampler.raw;
+        self.compute.bind(
+            &[
+                (0, Descriptor::SampledImage(targets.view(ResourceId::Depth), s)),
+                (1, Descriptor::SampledImage(targets.view(ResourceId::GbufferAlbedo), s)),
+                (2, Descriptor::SampledImage(targets.view(ResourceId::GbufferNormal), s)),
+                (3, Descriptor::SampledImage(targets.view(ResourceId::GbufferMaterial), s)),
+                (4, Descriptor::StorageImage(targets.view(ResourceId::Hdr))),
+            ],
+            targets.extent,
+        )
+    }
+
+    fn record(&mut self, ctx: &RecordContext<'_>) {
+        self.compute.dispatch(ctx.cmd, ctx.frame_set);
+    }
+}

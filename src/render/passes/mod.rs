@@ -1,0 +1,130 @@
+//! The passes of a frame, one module each, and the plan that picks them.
+
+pub mod gbuffer;
+pub mod lighting;
+pub mod readback;
+pub mod screen_compute;
+pub mod sky;
+pub mod tonemap;
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::scene::{Effect, Effects};
+use crate::vk::descriptors::{BindingDesc, DescriptorSetLayout};
+use crate::vk::pipeline::{PipelineCache, PipelineLayout};
+use crate::vk::{Gpu, VkResult};
+
+use super::graph::Pass;
+
+/// A pipeline's interface written by hand: its shaders, set layouts and push constants. The
+/// pass creates its Vulkan layout from this, and the test `shader_layouts` checks it against
+/// the SPIR-V of `shaders`.
+pub struct PipelineLayoutDesc {
+    pub name: &'static str,
+    pub shaders: &'static [&'static str],
+    /// Set layouts by set number (0 = per frame, 1 = per pass, 2 = per draw).
+    pub sets: &'static [&'static [BindingDesc]],
+    /// (stages, size in bytes); offsets are 0.
+    pub push_constants: Option<(vk::ShaderStageFlags, u32)>,
+}
+
+impl PipelineLayoutDesc {
+    /// Creates the set layouts other than set 0 (shared, passed in) and the pipeline layout.
+    pub fn create(
+        &self,
+        gpu: &Arc<Gpu>,
+        frame_layout: &DescriptorSetLayout,
+    ) -> VkResult<(Vec<DescriptorSetLayout>, PipelineLayout)> {
+        let mut own = Vec::new();
+        for (i, set) in self.sets.iter().enumerate().skip(1) {
+            own.push(DescriptorSetLayout::new(gpu, set, &format!("{} set {i}", self.name))?);
+        }
+        let mut refs: Vec<&DescriptorSetLayout> = vec![frame_layout];
+        refs.extend(own.iter());
+        let ranges: Vec<_> = self
+            .push_constants
+            .iter()
+            .map(|(stages, size)| vk::PushConstantRange { stage_flags: *stages, offset: 0, size: *size })
+            .collect();
+        let layout = PipelineLayout::new(gpu, &refs, &ranges, &format!("{} layout", self.name))?;
+        Ok((own, layout))
+    }
+}
+
+/// Every pipeline layout of every pass, for the layout test.
+pub fn all_pipeline_layouts() -> Vec<&'static PipelineLayoutDesc> {
+    vec![&gbuffer::LAYOUT, &lighting::LAYOUT, &sky::LAYOUT, &tonemap::LAYOUT]
+}
+
+/// Where a frame's output goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputKind {
+    /// A swapchain image of this format.
+    Swapchain(vk::Format),
+    /// An offscreen RGBA8 sRGB image, copied to a host buffer after each frame.
+    Offscreen,
+}
+
+impl OutputKind {
+    pub fn format(self) -> vk::Format {
+        match self {
+            OutputKind::Swapchain(f) => f,
+            OutputKind::Offscreen => vk::Format::R8G8B8A8_SRGB,
+        }
+    }
+}
+
+/// Names of the passes a frame will run, in order, for the scene's effects and output.
+/// The renderer creates exactly these; anything not listed is never created.
+pub fn plan(effects: &Effects, output: OutputKind) -> Vec<&'static str> {
+    let mut names = vec![gbuffer::NAME, lighting::NAME];
+    if effects.contains(&Effect::Sky) {
+        names.push(sky::NAME);
+    }
+    names.push(tonemap::NAME);
+    if output == OutputKind::Offscreen {
+        names.push(readback::NAME);
+    }
+    names
+}
+
+/// Creates the planned passes.
+pub fn create(
+    gpu: &Arc<Gpu>,
+    cache: &PipelineCache,
+    frame_layout: &DescriptorSetLayout,
+    effects: &Effects,
+    output: OutputKind,
+) -> VkResult<Vec<Box<dyn Pass>>> {
+    let mut passes: Vec<Box<dyn Pass>> = Vec::new();
+    for name in plan(effects, output) {
+        let pass: Box<dyn Pass> = match name {
+            gbuffer::NAME => Box::new(gbuffer::GbufferPass::new(gpu, cache, frame_layout)?),
+            lighting::NAME => Box::new(lighting::LightingPass::new(gpu, cache, frame_layout)?),
+            sky::NAME => Box::new(sky::SkyPass::new(gpu, cache, frame_layout)?),
+            tonemap::NAME => Box::new(tonemap::TonemapPass::new(gpu, cache, frame_layout, output.format())?),
+            readback::NAME => Box::new(readback::ReadbackPass),
+            other => unreachable!("plan() named an unknown pass '{other}'"),
+        };
+        passes.push(pass);
+    }
+    Ok(passes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_runs_only_what_the_scene_and_output_need() {
+        let none = Effects::new();
+        let sky: Effects = [Effect::Sky].into_iter().collect();
+        assert_eq!(
+            plan(&none, OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB)),
+            vec!["gbuffer", "lighting", "tonemap"]
+        );
+        assert_eq!(plan(&sky, OutputKind::Offscreen), vec!["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+    }
+}

@@ -1,0 +1,83 @@
+//! The one `--stats-json` schema, documented in docs/stats.md. Later issues add keys; none is
+//! renamed or removed.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::frame_data::View;
+use crate::vk::{GpuInfo, ValidationCounts};
+
+pub const SCHEMA_VERSION: u32 = 1;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct PassStat {
+    pub name: String,
+    /// Median GPU time over the measured frames; null when the queue has no timestamps.
+    pub gpu_ms: Option<f64>,
+    /// How many frames the median is over.
+    pub samples: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ValidationStats {
+    pub enabled: bool,
+    pub errors: u32,
+    pub warnings: u32,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Stats {
+    pub schema_version: u32,
+    pub device: GpuInfo,
+    pub scene: String,
+    /// [width, height] in pixels.
+    pub size: [u32; 2],
+    pub frames: u64,
+    pub view: View,
+    /// Effects the scene asked for.
+    pub effects: Vec<String>,
+    /// Passes that ran, in order, with their median GPU time.
+    pub passes: Vec<PassStat>,
+    /// Sum of the passes' median GPU times.
+    pub gpu_frame_ms: Option<f64>,
+    /// Median CPU time per frame (recording, submission and waiting), in milliseconds.
+    pub cpu_frame_ms: Option<f64>,
+    pub validation: ValidationStats,
+    /// GPU memory allocated through the allocator, by category, at the last frame.
+    pub gpu_memory_bytes: BTreeMap<String, u64>,
+    /// Render targets that exist (only those some pass declared).
+    pub targets: Vec<String>,
+    pub draws: u64,
+    pub triangles: u64,
+}
+
+impl Stats {
+    pub fn set_validation(&mut self, enabled: bool, counts: ValidationCounts) {
+        self.validation = ValidationStats { enabled, errors: counts.errors, warnings: counts.warnings };
+    }
+}
+
+pub fn median(values: &[f64]) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    Some(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn median_of_odd_even_and_empty() {
+        assert_eq!(super::median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(super::median(&[4.0, 1.0, 2.0, 3.0]), Some(2.5));
+        assert_eq!(super::median(&[]), None);
+        assert_eq!(super::median(&[f64::NAN, 1.0]), Some(1.0));
+    }
+}

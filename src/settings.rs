@@ -1,0 +1,125 @@
+//! `--set key=value` knobs. Every key is listed here with its meaning; an unknown key or a
+//! value of the wrong kind is an error that lists what is accepted.
+
+use anyhow::{bail, Context as _, Result};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Multiplier on scene radiance before tonemapping.
+    pub exposure: f32,
+    /// Sun illuminance multiplier.
+    pub sun_intensity: f32,
+    /// Window present mode: fifo (vsync, default), mailbox, immediate.
+    pub present: PresentMode,
+    /// Validation layer: on, off, or auto (on in debug builds).
+    pub validation: Option<bool>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PresentMode {
+    Fifo,
+    Mailbox,
+    Immediate,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings { exposure: 1.0, sun_intensity: 3.0, present: PresentMode::Fifo, validation: None }
+    }
+}
+
+/// (key, what it takes, what it does): printed by `--help` and in error messages.
+pub const KEYS: &[(&str, &str, &str)] = &[
+    ("exposure", "number > 0", "multiplier on scene radiance before tonemapping (default 1)"),
+    ("sun_intensity", "number >= 0", "sun illuminance multiplier (default 3)"),
+    ("present", "fifo|mailbox|immediate", "window present mode (default fifo: vsync)"),
+    ("validation", "on|off|auto", "Vulkan validation layer (auto: on in debug builds)"),
+];
+
+pub fn help_text() -> String {
+    let mut s = String::from("Knobs for --set key=value:\n");
+    for (k, v, d) in KEYS {
+        s.push_str(&format!("  {k:<14} {v:<24} {d}\n"));
+    }
+    s
+}
+
+fn number(key: &str, value: &str) -> Result<f32> {
+    let v: f32 = value.parse().with_context(|| format!("--set {key}={value}: '{value}' is not a number"))?;
+    if !v.is_finite() {
+        bail!("--set {key}={value}: the value must be finite");
+    }
+    Ok(v)
+}
+
+impl Settings {
+    pub fn apply(&mut self, pair: &str) -> Result<()> {
+        let Some((key, value)) = pair.split_once('=') else {
+            bail!("--set {pair}: expected key=value\n{}", help_text());
+        };
+        let (key, value) = (key.trim(), value.trim());
+        match key {
+            "exposure" => {
+                self.exposure = number(key, value)?;
+                if self.exposure <= 0.0 {
+                    bail!("--set exposure={value}: must be greater than 0");
+                }
+            }
+            "sun_intensity" => {
+                self.sun_intensity = number(key, value)?;
+                if self.sun_intensity < 0.0 {
+                    bail!("--set sun_intensity={value}: must not be negative");
+                }
+            }
+            "present" => {
+                self.present = match value {
+                    "fifo" => PresentMode::Fifo,
+                    "mailbox" => PresentMode::Mailbox,
+                    "immediate" => PresentMode::Immediate,
+                    _ => bail!("--set present={value}: expected fifo, mailbox or immediate"),
+                }
+            }
+            "validation" => {
+                self.validation = match value {
+                    "on" | "true" | "1" => Some(true),
+                    "off" | "false" | "0" => Some(false),
+                    "auto" => None,
+                    _ => bail!("--set validation={value}: expected on, off or auto"),
+                }
+            }
+            _ => bail!("--set {key}: unknown key\n{}", help_text()),
+        }
+        Ok(())
+    }
+
+    pub fn from_pairs<S: AsRef<str>>(pairs: &[S]) -> Result<Settings> {
+        let mut s = Settings::default();
+        for p in pairs {
+            s.apply(p.as_ref())?;
+        }
+        Ok(s)
+    }
+
+    pub fn validation_enabled(&self) -> bool {
+        self.validation.unwrap_or(cfg!(debug_assertions))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_keys_parse_and_unknown_ones_fail_with_the_list() {
+        let s = Settings::from_pairs(&["exposure=2", "present=mailbox", "validation=off"]).unwrap();
+        assert_eq!(s.exposure, 2.0);
+        assert_eq!(s.present, PresentMode::Mailbox);
+        assert_eq!(s.validation, Some(false));
+        let e = Settings::from_pairs(&["bogus=1"]).unwrap_err().to_string();
+        assert!(e.contains("unknown key") && e.contains("exposure"), "{e}");
+        assert!(Settings::from_pairs(&["exposure=abc"]).is_err());
+        assert!(Settings::from_pairs(&["exposure=-1"]).is_err());
+        assert!(Settings::from_pairs(&["exposure=nan"]).is_err());
+        assert!(Settings::from_pairs(&["exposure"]).is_err());
+    }
+}

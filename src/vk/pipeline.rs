@@ -1,0 +1,228 @@
+//! Shader modules, pipeline layouts, compute and graphics pipelines, and the on-disk
+//! pipeline cache.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::descriptors::DescriptorSetLayout;
+use super::device::{Garbage, Gpu};
+use super::error::{VkError, VkResult, VkResultExt};
+
+/// SPIR-V compiled by build.rs, by path under `shaders_glsl/` (e.g. "deferred/lighting.comp").
+pub fn spirv(name: &str) -> VkResult<Vec<u32>> {
+    let bytes = crate::shaders::get(name)
+        .ok_or_else(|| VkError::Unsupported(format!("no shader named '{name}' was compiled")))?;
+    ash::util::read_spv(&mut std::io::Cursor::new(bytes))
+        .map_err(|e| VkError::Unsupported(format!("shader '{name}' is not valid SPIR-V: {e}")))
+}
+
+fn shader_module(gpu: &Gpu, name: &str) -> VkResult<vk::ShaderModule> {
+    let code = spirv(name)?;
+    let info = vk::ShaderModuleCreateInfo::default().code(&code);
+    // SAFETY: the code is SPIR-V produced by shaderc at build time.
+    let m = unsafe { gpu.raw.create_shader_module(&info, None) }.vk("creating a shader module")?;
+    gpu.set_name(m, name);
+    Ok(m)
+}
+
+/// A shader module that exists only while pipelines are created from it.
+struct TempModule<'a>(&'a Gpu, vk::ShaderModule);
+impl Drop for TempModule<'_> {
+    fn drop(&mut self) {
+        // SAFETY: pipelines keep no reference to their modules once created.
+        unsafe { self.0.raw.destroy_shader_module(self.1, None) };
+    }
+}
+
+pub struct PipelineLayout {
+    gpu: Arc<Gpu>,
+    pub raw: vk::PipelineLayout,
+}
+
+impl PipelineLayout {
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        sets: &[&DescriptorSetLayout],
+        push_constants: &[vk::PushConstantRange],
+        name: &str,
+    ) -> VkResult<Self> {
+        let set_layouts: Vec<_> = sets.iter().map(|s| s.raw).collect();
+        let info =
+            vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts).push_constant_ranges(push_constants);
+        // SAFETY: valid device and create info.
+        let raw = unsafe { gpu.raw.create_pipeline_layout(&info, None) }.vk("creating a pipeline layout")?;
+        gpu.set_name(raw, name);
+        Ok(PipelineLayout { gpu: gpu.clone(), raw })
+    }
+}
+
+impl Drop for PipelineLayout {
+    fn drop(&mut self) {
+        self.gpu.retire(Garbage::PipelineLayout(self.raw));
+    }
+}
+
+pub struct Pipeline {
+    gpu: Arc<Gpu>,
+    pub raw: vk::Pipeline,
+    pub bind_point: vk::PipelineBindPoint,
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        self.gpu.retire(Garbage::Pipeline(self.raw));
+    }
+}
+
+/// The driver's pipeline cache, loaded from and saved to the user's cache folder. The file
+/// starts with the cache header (vendor, device, UUID), checked before the data is used.
+pub struct PipelineCache {
+    gpu: Arc<Gpu>,
+    pub raw: vk::PipelineCache,
+    path: Option<PathBuf>,
+}
+
+fn cache_dir() -> Option<PathBuf> {
+    std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .map(|d| d.join("yamidama"))
+}
+
+impl PipelineCache {
+    pub fn load(gpu: &Arc<Gpu>) -> VkResult<PipelineCache> {
+        let path =
+            cache_dir().map(|d| d.join(format!("pipelines-{:04x}-{:04x}.bin", gpu.info.vendor_id, gpu.info.device_id)));
+        let data =
+            path.as_ref().and_then(|p| std::fs::read(p).ok()).filter(|d| header_matches(d, gpu)).unwrap_or_default();
+        let info = vk::PipelineCacheCreateInfo::default().initial_data(&data);
+        // SAFETY: the data's header was checked against this device.
+        let raw = unsafe { gpu.raw.create_pipeline_cache(&info, None) }.vk("creating the pipeline cache")?;
+        gpu.set_name(raw, "pipeline cache");
+        Ok(PipelineCache { gpu: gpu.clone(), raw, path })
+    }
+
+    /// Writes the cache to disk; failure only costs the next start some compile time.
+    pub fn save(&self) {
+        let Some(path) = &self.path else { return };
+        // SAFETY: valid cache.
+        let Ok(data) = (unsafe { self.gpu.raw.get_pipeline_cache_data(self.raw) }) else {
+            return;
+        };
+        if let Some(dir) = path.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let tmp = path.with_extension("tmp");
+        if std::fs::write(&tmp, &data).and_then(|_| std::fs::rename(&tmp, path)).is_err() {
+            log::debug!("could not save the pipeline cache to {}", path.display());
+        }
+    }
+
+    pub fn compute(&self, layout: &PipelineLayout, shader: &str, name: &str) -> VkResult<Pipeline> {
+        let gpu = &self.gpu;
+        let module = TempModule(gpu, shader_module(gpu, shader)?);
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module.1)
+            .name(c"main");
+        let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw)];
+        // SAFETY: valid module and layout.
+        let raw = unsafe { gpu.raw.create_compute_pipelines(self.raw, &info, None) }
+            .map_err(|(_, result)| VkError::Call { what: format!("creating pipeline '{name}'"), result })?[0];
+        gpu.set_name(raw, name);
+        Ok(Pipeline { gpu: gpu.clone(), raw, bind_point: vk::PipelineBindPoint::COMPUTE })
+    }
+
+    pub fn graphics(&self, desc: &GraphicsDesc<'_>, name: &str) -> VkResult<Pipeline> {
+        let gpu = &self.gpu;
+        let vs = TempModule(gpu, shader_module(gpu, desc.vertex)?);
+        let fs = TempModule(gpu, shader_module(gpu, desc.fragment)?);
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs.1).name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fs.1)
+                .name(c"main"),
+        ];
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(desc.vertex_bindings)
+            .vertex_attribute_descriptions(desc.vertex_attributes);
+        let input_assembly =
+            vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(desc.cull)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample =
+            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(desc.depth_test.is_some())
+            .depth_write_enable(desc.depth_test.is_some())
+            .depth_compare_op(desc.depth_test.unwrap_or(vk::CompareOp::ALWAYS));
+        let blend_attachments: Vec<_> = (0..desc.color_attachments)
+            .map(|_| {
+                vk::PipelineColorBlendAttachmentState::default()
+                    .blend_enable(false)
+                    .color_write_mask(vk::ColorComponentFlags::RGBA)
+            })
+            .collect();
+        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let info = [vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .dynamic_state(&dynamic)
+            .layout(desc.layout.raw)
+            .render_pass(desc.render_pass)
+            .subpass(0)];
+        // SAFETY: every referenced state struct lives across the call.
+        let raw = unsafe { gpu.raw.create_graphics_pipelines(self.raw, &info, None) }
+            .map_err(|(_, result)| VkError::Call { what: format!("creating pipeline '{name}'"), result })?[0];
+        gpu.set_name(raw, name);
+        Ok(Pipeline { gpu: gpu.clone(), raw, bind_point: vk::PipelineBindPoint::GRAPHICS })
+    }
+}
+
+fn header_matches(data: &[u8], gpu: &Gpu) -> bool {
+    // VkPipelineCacheHeaderVersionOne: length, version, vendor, device, uuid[16].
+    if data.len() < 32 {
+        return false;
+    }
+    let word = |i: usize| u32::from_le_bytes([data[i], data[i + 1], data[i + 2], data[i + 3]]);
+    word(4) == 1
+        && word(8) == gpu.info.vendor_id
+        && word(12) == gpu.info.device_id
+        && data[16..32] == gpu.info.pipeline_cache_uuid
+}
+
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        // SAFETY: pipeline creation is synchronous; no use of the cache can be pending.
+        unsafe { self.gpu.raw.destroy_pipeline_cache(self.raw, None) };
+    }
+}
+
+/// The few things our raster pipelines differ in.
+pub struct GraphicsDesc<'a> {
+    pub vertex: &'a str,
+    pub fragment: &'a str,
+    pub vertex_bindings: &'a [vk::VertexInputBindingDescription],
+    pub vertex_attributes: &'a [vk::VertexInputAttributeDescription],
+    pub layout: &'a PipelineLayout,
+    pub render_pass: vk::RenderPass,
+    pub color_attachments: u32,
+    /// Depth test and write with this compare op; None disables depth.
+    pub depth_test: Option<vk::CompareOp>,
+    pub cull: vk::CullModeFlags,
+}

@@ -1,0 +1,304 @@
+//! Buffers, images and samplers described by `Desc` structs. Dropping one queues its handles
+//! for destruction after the frames that may still use it have finished (`Gpu::retire`).
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+pub use gpu_allocator::MemoryLocation;
+
+use super::device::{Garbage, Gpu};
+use super::error::{VkError, VkResult, VkResultExt};
+
+/// What a buffer is, where it lives and which memory category it counts under in stats.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct BufferDesc {
+    pub size: u64,
+    pub usage: vk::BufferUsageFlags,
+    pub location: MemoryLocation,
+    pub category: &'static str,
+}
+
+impl BufferDesc {
+    /// Device-local memory, filled through a staging copy.
+    pub fn gpu_only(size: u64, usage: vk::BufferUsageFlags) -> Self {
+        BufferDesc { size, usage, location: MemoryLocation::GpuOnly, category: "buffers" }
+    }
+    /// Host-visible memory the CPU writes every frame (uniforms, staging).
+    pub fn upload(size: u64, usage: vk::BufferUsageFlags) -> Self {
+        BufferDesc { size, usage, location: MemoryLocation::CpuToGpu, category: "buffers" }
+    }
+    /// Host-visible memory the GPU writes and the CPU reads back (screenshots, test results).
+    pub fn readback(size: u64) -> Self {
+        BufferDesc {
+            size,
+            usage: vk::BufferUsageFlags::TRANSFER_DST,
+            location: MemoryLocation::GpuToCpu,
+            category: "readback",
+        }
+    }
+    pub fn category(mut self, category: &'static str) -> Self {
+        self.category = category;
+        self
+    }
+}
+
+pub struct Buffer {
+    gpu: Arc<Gpu>,
+    pub raw: vk::Buffer,
+    allocation: Option<Allocation>,
+    pub desc: BufferDesc,
+}
+
+impl Buffer {
+    pub fn new(gpu: &Arc<Gpu>, desc: BufferDesc, name: &str) -> VkResult<Buffer> {
+        let info = vk::BufferCreateInfo::default()
+            .size(desc.size.max(4))
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: valid device and create info.
+        let raw = unsafe { gpu.raw.create_buffer(&info, None) }.vk("creating a buffer")?;
+        let requirements = unsafe { gpu.raw.get_buffer_memory_requirements(raw) };
+        let allocation = gpu.allocator().allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location: desc.location,
+            linear: true,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(source) => {
+                unsafe { gpu.raw.destroy_buffer(raw, None) };
+                return Err(VkError::Alloc { what: format!("allocating buffer '{name}'"), source });
+            }
+        };
+        // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
+        unsafe { gpu.raw.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) }
+            .vk("binding buffer memory")?;
+        gpu.count_memory(desc.category, allocation.size() as i64);
+        gpu.set_name(raw, name);
+        Ok(Buffer { gpu: gpu.clone(), raw, allocation: Some(allocation), desc })
+    }
+
+    /// The CPU view of a host-visible buffer; None for device-local memory.
+    pub fn mapped(&self) -> Option<&[u8]> {
+        self.allocation.as_ref().and_then(|a| a.mapped_slice())
+    }
+
+    pub fn mapped_mut(&mut self) -> Option<&mut [u8]> {
+        self.allocation.as_mut().and_then(|a| a.mapped_slice_mut())
+    }
+
+    /// Copies `bytes` to the start of a host-visible buffer.
+    pub fn write_bytes(&mut self, bytes: &[u8]) -> VkResult<()> {
+        let dst = self
+            .mapped_mut()
+            .ok_or_else(|| VkError::Unsupported("write_bytes on a buffer that is not host-visible".into()))?;
+        if bytes.len() > dst.len() {
+            return Err(VkError::Unsupported(format!("{} bytes do not fit a {}-byte buffer", bytes.len(), dst.len())));
+        }
+        dst[..bytes.len()].copy_from_slice(bytes);
+        Ok(())
+    }
+
+    /// Creates a device-local buffer holding `bytes`, through a staging copy.
+    pub fn with_data(gpu: &Arc<Gpu>, desc: BufferDesc, bytes: &[u8], name: &str) -> VkResult<Buffer> {
+        let desc =
+            BufferDesc { size: bytes.len() as u64, usage: desc.usage | vk::BufferUsageFlags::TRANSFER_DST, ..desc };
+        let buffer = Buffer::new(gpu, desc, name)?;
+        let mut staging = Buffer::new(
+            gpu,
+            BufferDesc::upload(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC).category("staging"),
+            &format!("{name} (staging)"),
+        )?;
+        staging.write_bytes(bytes)?;
+        if bytes.is_empty() {
+            return Ok(buffer);
+        }
+        gpu.one_shot(&format!("upload {name}"), |cmd| {
+            let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: bytes.len() as u64 }];
+            // The copy must be visible to whatever reads the buffer in later submissions.
+            let barrier = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::MEMORY_READ)];
+            // SAFETY: both buffers are live and large enough; one_shot waits for completion.
+            unsafe {
+                gpu.raw.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &region);
+                gpu.raw.cmd_pipeline_barrier(
+                    cmd,
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::PipelineStageFlags::ALL_COMMANDS,
+                    vk::DependencyFlags::empty(),
+                    &barrier,
+                    &[],
+                    &[],
+                )
+            };
+        })?;
+        Ok(buffer)
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        if let Some(a) = self.allocation.take() {
+            self.gpu.retire(Garbage::Buffer(self.raw, a, self.desc.category));
+        }
+    }
+}
+
+/// A 2D image with one mip level and one default view.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct ImageDesc {
+    pub width: u32,
+    pub height: u32,
+    pub format: vk::Format,
+    pub usage: vk::ImageUsageFlags,
+    pub category: &'static str,
+}
+
+impl ImageDesc {
+    /// A screen-sized target a pass renders or writes into.
+    pub fn render_target(format: vk::Format, width: u32, height: u32, usage: vk::ImageUsageFlags) -> Self {
+        ImageDesc { width, height, format, usage, category: "render_targets" }
+    }
+    pub fn aspect(&self) -> vk::ImageAspectFlags {
+        if is_depth_format(self.format) {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        }
+    }
+    pub fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D { width: self.width, height: self.height }
+    }
+}
+
+pub fn is_depth_format(format: vk::Format) -> bool {
+    matches!(
+        format,
+        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM | vk::Format::D24_UNORM_S8_UINT | vk::Format::D32_SFLOAT_S8_UINT
+    )
+}
+
+pub struct Image {
+    gpu: Arc<Gpu>,
+    pub raw: vk::Image,
+    pub view: vk::ImageView,
+    allocation: Option<Allocation>,
+    pub desc: ImageDesc,
+}
+
+impl Image {
+    pub fn new(gpu: &Arc<Gpu>, desc: ImageDesc, name: &str) -> VkResult<Image> {
+        if desc.width == 0 || desc.height == 0 {
+            return Err(VkError::Unsupported(format!("image '{name}' would be {}x{}", desc.width, desc.height)));
+        }
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid device and create info.
+        let raw = unsafe { gpu.raw.create_image(&info, None) }.vk("creating an image")?;
+        let requirements = unsafe { gpu.raw.get_image_memory_requirements(raw) };
+        let allocation = match gpu.allocator().allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location: MemoryLocation::GpuOnly,
+            linear: false,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        }) {
+            Ok(a) => a,
+            Err(source) => {
+                unsafe { gpu.raw.destroy_image(raw, None) };
+                return Err(VkError::Alloc { what: format!("allocating image '{name}'"), source });
+            }
+        };
+        // SAFETY: the allocation satisfies the image's requirements.
+        unsafe { gpu.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
+            .vk("binding image memory")?;
+        gpu.count_memory(desc.category, allocation.size() as i64);
+        gpu.set_name(raw, name);
+        let view = create_view(gpu, raw, desc.format, desc.aspect(), name)?;
+        Ok(Image { gpu: gpu.clone(), raw, view, allocation: Some(allocation), desc })
+    }
+
+    pub fn subresource_range(&self) -> vk::ImageSubresourceRange {
+        full_range(self.desc.aspect())
+    }
+}
+
+pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
+}
+
+/// A 2D view of a whole single-level image (also used for swapchain images).
+pub fn create_view(
+    gpu: &Gpu,
+    image: vk::Image,
+    format: vk::Format,
+    aspect: vk::ImageAspectFlags,
+    name: &str,
+) -> VkResult<vk::ImageView> {
+    let info = vk::ImageViewCreateInfo::default()
+        .image(image)
+        .view_type(vk::ImageViewType::TYPE_2D)
+        .format(format)
+        .subresource_range(full_range(aspect));
+    // SAFETY: valid image of this device.
+    let view = unsafe { gpu.raw.create_image_view(&info, None) }.vk("creating an image view")?;
+    gpu.set_name(view, &format!("{name} view"));
+    Ok(view)
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        self.gpu.retire(Garbage::ImageView(self.view));
+        if let Some(a) = self.allocation.take() {
+            self.gpu.retire(Garbage::Image(self.raw, a, self.desc.category));
+        }
+    }
+}
+
+pub struct Sampler {
+    gpu: Arc<Gpu>,
+    pub raw: vk::Sampler,
+}
+
+impl Sampler {
+    /// Point sampling with clamped edges: for reading targets texel by texel.
+    pub fn nearest_clamp(gpu: &Arc<Gpu>, name: &str) -> VkResult<Sampler> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::NEAREST)
+            .min_filter(vk::Filter::NEAREST)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        // SAFETY: valid device and create info.
+        let raw = unsafe { gpu.raw.create_sampler(&info, None) }.vk("creating a sampler")?;
+        gpu.set_name(raw, name);
+        Ok(Sampler { gpu: gpu.clone(), raw })
+    }
+}
+
+impl Drop for Sampler {
+    fn drop(&mut self) {
+        self.gpu.retire(Garbage::Sampler(self.raw));
+    }
+}

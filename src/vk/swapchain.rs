@@ -1,0 +1,181 @@
+//! The window's swapchain. `SUBOPTIMAL` and `OUT_OF_DATE` are ordinary control flow: the caller
+//! recreates the swapchain and carries on.
+
+use std::sync::Arc;
+
+use ash::{khr, vk};
+
+use super::device::Gpu;
+use super::error::{VkError, VkResult, VkResultExt};
+
+pub struct Swapchain {
+    gpu: Arc<Gpu>,
+    loader: khr::swapchain::Device,
+    pub raw: vk::SwapchainKHR,
+    pub images: Vec<vk::Image>,
+    pub views: Vec<vk::ImageView>,
+    /// One per image: signalled when rendering to that image is done, waited by present.
+    pub render_finished: Vec<vk::Semaphore>,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub present_mode: vk::PresentModeKHR,
+}
+
+pub enum Acquired {
+    Image(u32),
+    /// The surface changed: recreate and try again.
+    OutOfDate,
+}
+
+impl Swapchain {
+    /// Creates (or re-creates, when `old` is given) a swapchain of about `size` pixels.
+    /// Returns None while the surface has zero area (minimised window).
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        surface_loader: &khr::surface::Instance,
+        surface: vk::SurfaceKHR,
+        size: (u32, u32),
+        present_mode: vk::PresentModeKHR,
+        old: Option<&Swapchain>,
+    ) -> VkResult<Option<Swapchain>> {
+        let loader = gpu
+            .swapchain_ext
+            .clone()
+            .ok_or_else(|| VkError::Unsupported("the device was created without VK_KHR_swapchain".into()))?;
+        let pd = gpu.physical;
+        // SAFETY: valid physical device and surface.
+        let (caps, formats, modes, supported) = unsafe {
+            (
+                surface_loader.get_physical_device_surface_capabilities(pd, surface).vk("querying the surface")?,
+                surface_loader.get_physical_device_surface_formats(pd, surface).vk("querying surface formats")?,
+                surface_loader.get_physical_device_surface_present_modes(pd, surface).vk("querying present modes")?,
+                surface_loader
+                    .get_physical_device_surface_support(pd, gpu.queue_family, surface)
+                    .vk("querying present support")?,
+            )
+        };
+        if !supported {
+            return Err(VkError::Unsupported(format!(
+                "{} cannot present to this window from its graphics queue",
+                gpu.info.name
+            )));
+        }
+        let extent = if caps.current_extent.width != u32::MAX {
+            caps.current_extent
+        } else {
+            vk::Extent2D {
+                width: size.0.clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: size.1.clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+            }
+        };
+        if extent.width == 0 || extent.height == 0 {
+            return Ok(None);
+        }
+        // sRGB formats encode on store; UNORM ones make the tonemapper encode (see tonemap.frag).
+        let format = formats
+            .iter()
+            .find(|f| f.format == vk::Format::B8G8R8A8_SRGB && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR)
+            .or_else(|| formats.iter().find(|f| f.format == vk::Format::R8G8B8A8_SRGB))
+            .or_else(|| formats.first())
+            .copied()
+            .ok_or_else(|| VkError::Unsupported("the surface offers no formats".into()))?;
+        let present_mode = if modes.contains(&present_mode) { present_mode } else { vk::PresentModeKHR::FIFO };
+        let mut image_count = caps.min_image_count + 1;
+        if caps.max_image_count > 0 {
+            image_count = image_count.min(caps.max_image_count);
+        }
+        let composite = if caps.supported_composite_alpha.contains(vk::CompositeAlphaFlagsKHR::OPAQUE) {
+            vk::CompositeAlphaFlagsKHR::OPAQUE
+        } else {
+            vk::CompositeAlphaFlagsKHR::INHERIT
+        };
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(surface)
+            .min_image_count(image_count)
+            .image_format(format.format)
+            .image_color_space(format.color_space)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(vk::ImageUsageFlags::COLOR_ATTACHMENT)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(composite)
+            .present_mode(present_mode)
+            .clipped(true)
+            .old_swapchain(old.map(|o| o.raw).unwrap_or_default());
+        // SAFETY: valid surface; `old` (if any) is retired by the caller after this call.
+        let raw = unsafe { loader.create_swapchain(&info, None) }.vk("creating the swapchain")?;
+        gpu.set_name(raw, "swapchain");
+        let images = unsafe { loader.get_swapchain_images(raw) }.vk("getting swapchain images")?;
+        let mut views = Vec::new();
+        let mut render_finished = Vec::new();
+        for (i, img) in images.iter().enumerate() {
+            gpu.set_name(*img, &format!("swapchain image {i}"));
+            views.push(super::resources::create_view(
+                gpu,
+                *img,
+                format.format,
+                vk::ImageAspectFlags::COLOR,
+                &format!("swapchain image {i}"),
+            )?);
+            let s = unsafe { gpu.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                .vk("creating a semaphore")?;
+            gpu.set_name(s, &format!("swapchain image {i} render finished"));
+            render_finished.push(s);
+        }
+        Ok(Some(Swapchain {
+            gpu: gpu.clone(),
+            loader,
+            raw,
+            images,
+            views,
+            render_finished,
+            format: format.format,
+            extent,
+            present_mode,
+        }))
+    }
+
+    pub fn acquire(&self, signal: vk::Semaphore) -> VkResult<Acquired> {
+        // SAFETY: valid swapchain; the semaphore is unsignalled (its last wait has been submitted).
+        match unsafe { self.loader.acquire_next_image(self.raw, u64::MAX, signal, vk::Fence::null()) } {
+            // Suboptimal still gives an image with a signalled semaphore: use it, then recreate.
+            Ok((index, _suboptimal)) => Ok(Acquired::Image(index)),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
+            Err(result) => Err(VkError::Call { what: "acquiring a swapchain image".into(), result }),
+        }
+    }
+
+    /// Presents `index`; returns true when the swapchain should be recreated.
+    pub fn present(&self, index: u32) -> VkResult<bool> {
+        let waits = [self.render_finished[index as usize]];
+        let swapchains = [self.raw];
+        let indices = [index];
+        let info =
+            vk::PresentInfoKHR::default().wait_semaphores(&waits).swapchains(&swapchains).image_indices(&indices);
+        // SAFETY: the image was acquired and rendered; the semaphore is signalled by that submit.
+        match unsafe { self.loader.queue_present(self.gpu.queue, &info) } {
+            Ok(suboptimal) => Ok(suboptimal),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(true),
+            Err(result) => Err(VkError::Call { what: "presenting".into(), result }),
+        }
+    }
+}
+
+impl Drop for Swapchain {
+    fn drop(&mut self) {
+        // Presentation has no fence to wait for, so the swapchain waits for the whole device.
+        // That only happens on resize and exit, where a stall is acceptable.
+        // SAFETY: the device is idle, so nothing uses these objects.
+        unsafe {
+            let _ = self.gpu.raw.device_wait_idle();
+            for v in &self.views {
+                self.gpu.raw.destroy_image_view(*v, None);
+            }
+            for s in &self.render_finished {
+                self.gpu.raw.destroy_semaphore(*s, None);
+            }
+            self.loader.destroy_swapchain(self.raw, None);
+        }
+    }
+}

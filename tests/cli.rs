@@ -1,0 +1,117 @@
+//! The `yamidama` binary: help, clear errors for bad input, the no-display fallback and the
+//! missing-driver exit code.
+
+use std::process::Command;
+
+fn yamidama() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_yamidama"));
+    c.env("YAMIDAMA_REQUIRE_VALIDATION", "1");
+    c
+}
+
+fn run(c: &mut Command) -> (i32, String, String) {
+    let o = c.output().expect("run yamidama");
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn every_command_has_help() {
+    for args in [&["--help"][..], &["play", "--help"], &["render", "--help"], &["gpus", "--help"]] {
+        let (code, out, _) = run(yamidama().args(args));
+        assert_eq!(code, 0, "{args:?}");
+        assert!(out.contains("Usage"), "{args:?}: {out}");
+    }
+    let (_, out, _) = run(yamidama().args(["render", "--help"]));
+    assert!(out.contains("exposure") && out.contains("--stats-json"), "{out}");
+}
+
+#[test]
+fn bad_input_gets_a_clear_error() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["render", "--size", "12"], "expected WIDTHxHEIGHT"),
+        (&["render", "--size", "0x10"], "expected WIDTHxHEIGHT"),
+        (&["render", "--view", "bogus"], "unknown --view 'bogus'"),
+        (&["render", "--set", "nope=1"], "unknown key"),
+        (&["render", "--set", "exposure=abc"], "not a number"),
+        (&["render", "--scene", "/no/such/scene.toml"], "cannot read scene '/no/such/scene.toml'"),
+        (&["render", "--frames", "0"], "--frames must be at least 1"),
+    ];
+    for (args, want) in cases {
+        let (code, _, err) = run(yamidama().args(*args));
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: expected '{want}' in: {err}");
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    }
+}
+
+#[test]
+fn no_driver_is_one_sentence_and_exit_code_2() {
+    // Point the loader at a driver manifest that does not exist: no device can be found.
+    let (code, _, err) = run(yamidama()
+        .args(["render", "--size", "8x8", "--out", "target-test-out/none.png"])
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json"));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("install a Vulkan driver") && err.contains("mesa-vulkan-drivers"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn play_without_a_display_renders_headless_and_exits_0() {
+    let dir = tempdir();
+    let (code, out, err) = run(yamidama()
+        .current_dir(&dir)
+        .args(["play", "--size", "64x40", "--set", "validation=on"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY"));
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(err.contains("no display found"), "{err}");
+    let png = dir.join("out/play.png");
+    assert!(out.contains("out/play.png"), "{out}");
+    let img = image::open(&png).expect("the fallback wrote a PNG").to_rgba8();
+    assert_eq!(img.dimensions(), (64, 40));
+    assert!(!err.contains("validation:"), "validation messages: {err}");
+}
+
+#[test]
+fn render_writes_png_and_documented_stats() {
+    let dir = tempdir();
+    let (code, out, err) = run(yamidama().current_dir(&dir).args([
+        "render",
+        "--size",
+        "40x24",
+        "--frames",
+        "2",
+        "--out",
+        "shot.png",
+        "--stats-json",
+        "stats.json",
+        "--set",
+        "validation=on",
+    ]));
+    assert_eq!(code, 0, "{out}\n{err}");
+    let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("stats.json")).unwrap()).unwrap();
+    for key in ["device", "passes", "validation", "gpu_memory_bytes", "frames", "size"] {
+        assert!(stats.get(key).is_some(), "stats.json lacks '{key}': {stats}");
+    }
+    assert!(stats["device"]["name"].is_string() && stats["device"]["type"].is_string());
+    assert_eq!(stats["frames"], 2);
+    assert_eq!(stats["size"], serde_json::json!([40, 24]));
+    assert_eq!(stats["validation"]["errors"], 0);
+    assert_eq!(stats["validation"]["warnings"], 0);
+    assert!(stats["passes"].as_array().unwrap().iter().all(|p| p["name"].is_string() && p["gpu_ms"].is_number()));
+    assert!(image::open(dir.join("shot.png")).is_ok());
+}
+
+fn tempdir() -> std::path::PathBuf {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    static N: AtomicU32 = AtomicU32::new(0);
+    let d =
+        std::env::temp_dir().join(format!("yamidama-cli-{}-{}", std::process::id(), N.fetch_add(1, Ordering::Relaxed)));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

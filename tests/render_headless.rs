@@ -1,0 +1,116 @@
+//! Headless renders of the built-in scene on whatever Vulkan device exists (lavapipe in CI),
+//! checked by properties, with validation counting.
+
+mod common;
+
+use common::{assert_no_validation_messages, small_render};
+use yamidama::app::headless::render;
+use yamidama::render::frame_data::View;
+use yamidama::render::graph::ResourceId;
+
+fn f32s(bytes: &[u8]) -> Vec<f32> {
+    bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
+}
+
+fn f16_to_f32(bits: u16) -> f32 {
+    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = ((bits >> 10) & 0x1f) as i32;
+    let frac = (bits & 0x3ff) as f32;
+    match exp {
+        0 => sign * frac * 2f32.powi(-24),
+        31 => {
+            if frac == 0.0 {
+                sign * f32::INFINITY
+            } else {
+                f32::NAN
+            }
+        }
+        e => sign * (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+#[test]
+fn demo_frame_is_plausible_and_validation_clean() {
+    let (w, h) = (96u32, 64u32);
+    let args = small_render(w, h);
+    let targets = [ResourceId::Depth, ResourceId::GbufferNormal, ResourceId::GbufferAlbedo, ResourceId::Hdr];
+    let out = render(&args, &targets).expect("render");
+    assert_no_validation_messages(&out.stats, &out.validation_messages);
+
+    // The image is not uniform: geometry, sky and shading differ.
+    let px: Vec<[u8; 4]> = out.image.pixels().map(|p| p.0).collect();
+    let distinct: std::collections::HashSet<_> = px.iter().collect();
+    assert!(distinct.len() > 50, "only {} distinct colours", distinct.len());
+    assert!(px.iter().all(|p| p[3] == 255), "output must be opaque");
+
+    let get = |id| &out.targets.iter().find(|(t, _)| *t == id).expect("target read").1;
+    let depth = f32s(get(ResourceId::Depth));
+    assert_eq!(depth.len(), (w * h) as usize);
+    // The camera looks slightly down at a floor under an open sky: the top row is sky (far
+    // plane, depth exactly 0 with reversed Z), the bottom row is floor (0 < depth <= 1).
+    let row = |y: u32| &depth[(y * w) as usize..((y + 1) * w) as usize];
+    assert!(row(0).iter().all(|d| *d == 0.0), "top row should be sky: {:?}", row(0));
+    assert!(row(h - 1).iter().all(|d| *d > 0.0 && *d <= 1.0), "bottom row should be floor: {:?}", row(h - 1));
+    assert!(depth.iter().all(|d| d.is_finite() && (0.0..=1.0).contains(d)));
+
+    // Floor normals (bottom row) decode to +Y; the octahedral encoding of +Y is (0, 1)
+    // in the xy of the map... (for n.z >= 0 the encoding is n.xy / |n|_1).
+    let normals: Vec<u16> =
+        get(ResourceId::GbufferNormal).chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]])).collect();
+    let centre_bottom = ((h - 1) * w + w / 2) as usize;
+    let (nx, ny) = (f16_to_f32(normals[2 * centre_bottom]), f16_to_f32(normals[2 * centre_bottom + 1]));
+    assert!(nx.abs() < 0.01 && (ny - 1.0).abs() < 0.01, "floor normal encodes as ({nx}, {ny})");
+
+    // Albedo of the floor is the stone colour, written as sRGB: about (0.32, 0.30, 0.28) linear.
+    let albedo = get(ResourceId::GbufferAlbedo);
+    let a = &albedo[4 * centre_bottom..4 * centre_bottom + 4];
+    let lin = |b: u8| {
+        let c = b as f32 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    assert!((lin(a[0]) - 0.32).abs() < 0.02 && (lin(a[2]) - 0.28).abs() < 0.02, "floor albedo {a:?}");
+
+    // No NaN or Inf anywhere in the HDR target.
+    let hdr: Vec<f32> =
+        get(ResourceId::Hdr).chunks_exact(2).map(|c| f16_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect();
+    assert!(hdr.iter().all(|v| v.is_finite()), "HDR target holds NaN/Inf");
+
+    // Every pass has a GPU time, measured over the frames.
+    let names: Vec<_> = out.stats.passes.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+    for p in &out.stats.passes {
+        let ms = p.gpu_ms.unwrap_or_else(|| panic!("pass {} has no GPU time", p.name));
+        assert!(ms.is_finite() && ms >= 0.0 && p.samples >= 1, "{}: {ms} ms over {} frames", p.name, p.samples);
+    }
+    assert!(out.stats.gpu_memory_bytes.get("render_targets").copied().unwrap_or(0) > 0);
+    assert_eq!(out.stats.frames, 3);
+}
+
+#[test]
+fn debug_views_show_gbuffer_channels() {
+    let mut images = Vec::new();
+    for view in [View::Lit, View::Albedo, View::Normal, View::Depth] {
+        let mut args = small_render(48, 32);
+        args.frames = 1;
+        args.view = view;
+        let out = render(&args, &[]).expect("render");
+        assert_no_validation_messages(&out.stats, &out.validation_messages);
+        images.push((view, out.image));
+    }
+    for i in 0..images.len() {
+        for j in i + 1..images.len() {
+            assert_ne!(images[i].1, images[j].1, "{:?} and {:?} look the same", images[i].0, images[j].0);
+        }
+    }
+    // In the normal view the floor (bottom centre) faces +Y: (0.5, 1.0, 0.5) -> green-dominant.
+    let (_, normal) = &images[2];
+    let p = normal.get_pixel(24, 31).0;
+    assert!(p[1] > 240 && p[0] > 150 && p[0] < 220, "floor normal colour {p:?}");
+    // In the depth view the sky is black.
+    let (_, depth) = &images[3];
+    assert_eq!(depth.get_pixel(24, 0).0, [0, 0, 0, 255]);
+}

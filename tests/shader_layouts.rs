@@ -1,0 +1,85 @@
+//! The descriptor set layouts and push constants written by hand in each pass module must
+//! match what the compiled SPIR-V declares, and `FrameUniforms` must match the GLSL block.
+
+use yamidama::render::frame_data::FrameUniforms;
+use yamidama::render::passes::all_pipeline_layouts;
+use yamidama::vk::pipeline::spirv;
+use yamidama::vk::reflect::reflect;
+
+#[test]
+fn hand_written_layouts_match_the_spirv() {
+    let mut checked = 0;
+    for desc in all_pipeline_layouts() {
+        let mut used = std::collections::HashSet::new();
+        let mut push_size = None;
+        for shader in desc.shaders {
+            let r = reflect(&spirv(shader).unwrap()).unwrap_or_else(|e| panic!("{shader}: {e}"));
+            for b in &r.bindings {
+                let set = desc.sets.get(b.set as usize).unwrap_or_else(|| {
+                    panic!("{}: {shader} uses set {} which the layout does not have", desc.name, b.set)
+                });
+                let d = set.iter().find(|d| d.binding == b.binding).unwrap_or_else(|| {
+                    panic!(
+                        "{}: {shader} uses set {} binding {} ({}) missing from the layout",
+                        desc.name, b.set, b.binding, b.name
+                    )
+                });
+                assert_eq!(d.ty, b.ty, "{}: set {} binding {} ({}) type", desc.name, b.set, b.binding, b.name);
+                assert_eq!(d.count, b.count, "{}: set {} binding {} count", desc.name, b.set, b.binding);
+                assert!(
+                    d.stages.contains(r.stage),
+                    "{}: binding {} not visible to {:?}",
+                    desc.name,
+                    b.binding,
+                    r.stage
+                );
+                if b.set > 0 {
+                    assert_eq!(d.name, b.name, "{}: set {} binding {} name", desc.name, b.set, b.binding);
+                }
+                used.insert((b.set, b.binding));
+                checked += 1;
+            }
+            if let Some(size) = r.push_constant_size {
+                let (stages, declared) =
+                    desc.push_constants.unwrap_or_else(|| panic!("{}: {shader} has push constants", desc.name));
+                assert!(stages.contains(r.stage), "{}: push constants not visible to {:?}", desc.name, r.stage);
+                assert!(
+                    size <= declared,
+                    "{}: {shader} reads {size} push-constant bytes, range has {declared}",
+                    desc.name
+                );
+                push_size = Some(push_size.unwrap_or(0).max(size));
+            }
+        }
+        // Every binding of a pass's own sets is used by one of its shaders (no dead entries).
+        for (set, bindings) in desc.sets.iter().enumerate().skip(1) {
+            for b in *bindings {
+                assert!(
+                    used.contains(&(set as u32, b.binding)),
+                    "{}: set {set} binding {} is never used",
+                    desc.name,
+                    b.binding
+                );
+            }
+        }
+        assert_eq!(push_size, desc.push_constants.map(|p| p.1), "{}: push-constant size", desc.name);
+    }
+    assert!(checked >= 8, "only {checked} bindings were checked");
+}
+
+#[test]
+fn frame_uniforms_match_the_glsl_block() {
+    let r = reflect(&spirv("deferred/lighting.comp").unwrap()).unwrap();
+    let block = r.blocks.get("FrameUniforms").expect("FrameUniforms block in lighting.comp");
+    let rust = FrameUniforms::member_offsets();
+    let glsl: Vec<(&str, u32)> = block.iter().map(|(n, o)| (n.as_str(), *o)).collect();
+    assert_eq!(glsl, rust, "FrameUniforms: GLSL (left) and Rust (right) differ");
+    let last = block.last().unwrap().1 + 16;
+    assert_eq!(last as usize, std::mem::size_of::<FrameUniforms>());
+}
+
+#[test]
+fn reflection_rejects_garbage() {
+    assert!(reflect(&[1, 2, 3]).is_err());
+    assert!(reflect(&[0x0723_0203, 0, 0, 0, 0, 0xffff_0000]).is_err());
+}
