@@ -70,6 +70,10 @@ fn window_resizes_minimises_restores_and_closes_cleanly() {
         device: common::validated(),
     };
     let report = play(args, Some(Box::new(script))).expect("window run");
+    eprintln!(
+        "presented {} frames, {} swapchain creations, {} paused ticks",
+        report.frames_presented, report.swapchain_recreations, report.ticks_paused
+    );
     let stats = report.stats.expect("stats from the window's renderer");
     common::assert_no_validation_messages(&stats, &report.validation_messages);
     assert!(report.frames_presented >= 20, "only {} frames presented", report.frames_presented);

@@ -171,6 +171,8 @@ impl Graph {
                 }
                 ResourceId::Output if external_output => {}
                 _ => {
+                    // TRANSFER_SRC on every target keeps each one inspectable (copy_to_host).
+                    let usage = usage | vk::ImageUsageFlags::TRANSFER_SRC;
                     let desc = ImageDesc::render_target(id.format(output_format), extent.width, extent.height, usage);
                     images.insert(id, Image::new(gpu, desc, id.name())?);
                 }

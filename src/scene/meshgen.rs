@@ -47,7 +47,13 @@ pub fn sphere(segments: u32, rings: u32) -> Mesh {
         for s in 0..segments {
             let a = r * row + s;
             let b = a + row;
-            m.indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+            // The triangle touching a pole with two vertices is degenerate: leave it out.
+            if r > 0 {
+                m.indices.extend_from_slice(&[a, b, a + 1]);
+            }
+            if r + 1 < rings {
+                m.indices.extend_from_slice(&[a + 1, b, b + 1]);
+            }
         }
     }
     m
@@ -80,9 +86,8 @@ mod tests {
                 + Vec3::from(m.vertices[t[1] as usize].normal)
                 + Vec3::from(m.vertices[t[2] as usize].normal);
             let face = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
-            if face.length() > 1e-9 {
-                assert!(face.dot(n) > 0.0, "{}: triangle {t:?} winds clockwise", m.name);
-            }
+            assert!(face.length() > 1e-6, "{}: triangle {t:?} is degenerate", m.name);
+            assert!(face.dot(n) > 0.0, "{}: triangle {t:?} winds clockwise", m.name);
         }
     }
 

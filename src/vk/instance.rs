@@ -92,7 +92,11 @@ unsafe extern "system" fn on_message(
         (text, &*(user as *const ValidationCounters))
     };
     let line = format!("[vulkan {kind:?}] {text}");
-    if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+    if kind == vk::DebugUtilsMessageTypeFlagsEXT::GENERAL {
+        // Loader chatter ("Found no drivers!") repeats what our own error then says clearly;
+        // it is still counted below.
+        log::debug!("{line}");
+    } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
         log::error!("{line}");
     } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
         log::warn!("{line}");
