@@ -24,14 +24,14 @@ pub enum PresentMode {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { exposure: 1.0, sun_intensity: 3.0, present: PresentMode::Fifo, validation: None }
+        Settings { exposure: 1.0, sun_intensity: 2.0, present: PresentMode::Fifo, validation: None }
     }
 }
 
 /// (key, what it takes, what it does): printed by `--help` and in error messages.
 pub const KEYS: &[(&str, &str, &str)] = &[
     ("exposure", "number > 0", "multiplier on scene radiance before tonemapping (default 1)"),
-    ("sun_intensity", "number >= 0", "sun illuminance multiplier (default 3)"),
+    ("sun_intensity", "number >= 0", "sun illuminance multiplier (default 2)"),
     ("present", "fifo|mailbox|immediate", "window present mode (default fifo: vsync)"),
     ("validation", "on|off|auto", "Vulkan validation layer (auto: on in debug builds)"),
 ];

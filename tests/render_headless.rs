@@ -61,7 +61,7 @@ fn demo_frame_is_plausible_and_validation_clean() {
     let (nx, ny) = (f16_to_f32(normals[2 * centre_bottom]), f16_to_f32(normals[2 * centre_bottom + 1]));
     assert!(nx.abs() < 0.01 && (ny - 1.0).abs() < 0.01, "floor normal encodes as ({nx}, {ny})");
 
-    // Albedo of the floor is the stone colour, written as sRGB: about (0.32, 0.30, 0.28) linear.
+    // Albedo of the floor is the stone colour, written as sRGB: about (0.20, 0.19, 0.18) linear.
     let albedo = get(ResourceId::GbufferAlbedo);
     let a = &albedo[4 * centre_bottom..4 * centre_bottom + 4];
     let lin = |b: u8| {
@@ -72,7 +72,7 @@ fn demo_frame_is_plausible_and_validation_clean() {
             ((c + 0.055) / 1.055).powf(2.4)
         }
     };
-    assert!((lin(a[0]) - 0.32).abs() < 0.02 && (lin(a[2]) - 0.28).abs() < 0.02, "floor albedo {a:?}");
+    assert!((lin(a[0]) - 0.20).abs() < 0.02 && (lin(a[2]) - 0.18).abs() < 0.02, "floor albedo {a:?}");
 
     // No NaN or Inf anywhere in the HDR target.
     let hdr: Vec<f32> =

@@ -62,15 +62,22 @@ void main() {
         float n_dot_l = max(dot(n, l), 0.0);
         vec3 diffuse_color = albedo_ao.rgb * (1.0 - metal_rough.x);
         // Blinn-Phong stand-in for the specular lobe until the PBR BRDF arrives.
-        vec3 h = normalize(l + v);
+        // l + v is zero when looking straight into the sun: avoid normalize(0) = NaN.
+        vec3 lv = l + v;
+        vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-12));
         float shininess = exp2(12.0 * (1.0 - metal_rough.y) + 1.0);
         vec3 f0 = mix(vec3(0.04), albedo_ao.rgb, metal_rough.x);
         vec3 spec = f0 * pow(max(dot(n, h), 0.0), shininess) * (shininess + 8.0) / 25.13274;
         vec3 sun = frame.sun_color.rgb * frame.sun_dir.w * n_dot_l;
-        // Hemispherical ambient: brighter from above.
-        float hemi = 0.5 + 0.5 * n.y;
-        vec3 ambient = frame.sun_color.w * mix(vec3(0.03, 0.025, 0.02), vec3(0.09, 0.1, 0.16), hemi);
-        result = (diffuse_color / 3.14159265) * sun + spec * sun + (diffuse_color + f0 * 0.25) * ambient * albedo_ao.a;
+        // Hemispherical ambient, brighter from above; metals reflect it along the mirror
+        // direction. A stand-in for image-based lighting.
+        vec3 sky_amb = vec3(0.10, 0.11, 0.16);
+        vec3 ground_amb = vec3(0.03, 0.025, 0.02);
+        vec3 diffuse_amb = mix(ground_amb, sky_amb, 0.5 + 0.5 * n.y);
+        vec3 r = reflect(-v, n);
+        vec3 spec_amb = mix(ground_amb, sky_amb, smoothstep(-0.2, 0.4, r.y)) * (1.0 - 0.6 * metal_rough.y);
+        vec3 ambient = frame.sun_color.w * albedo_ao.a * (diffuse_color * diffuse_amb + f0 * spec_amb * 2.0);
+        result = (diffuse_color / 3.14159265) * sun + spec * sun + ambient;
     }
     imageStore(hdr_out, pixel, vec4(result, 1.0));
 }

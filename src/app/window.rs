@@ -76,11 +76,18 @@ pub struct WindowReport {
     pub validation_messages: Vec<String>,
 }
 
+/// Presents after which a replaced swapchain is destroyed.
+const RETIRED_SWAPCHAIN_PRESENTS: u64 = 8;
+
 struct Running {
     // Field order is drop order after `Drop::drop` below has released the GPU side.
     window: Arc<Window>,
     renderer: Option<Renderer>,
     swapchain: Option<Swapchain>,
+    /// Replaced swapchains, kept for a few presents: the presentation engine may still wait
+    /// on their semaphores, and without VK_EXT_swapchain_maintenance1 nothing says when it
+    /// is done. (frame number when replaced, swapchain)
+    retired: Vec<(u64, Swapchain)>,
     surface_loader: khr::surface::Instance,
     surface: vk::SurfaceKHR,
     context: Option<Context>,
@@ -90,6 +97,7 @@ impl Drop for Running {
     fn drop(&mut self) {
         self.renderer = None;
         self.swapchain = None;
+        self.retired.clear();
         // SAFETY: the swapchain made from this surface is gone; the instance still lives.
         unsafe { self.surface_loader.destroy_surface(self.surface, None) };
         self.context = None;
@@ -112,6 +120,8 @@ struct App {
     driver: Option<Box<dyn WindowDriver>>,
     error: Option<anyhow::Error>,
     needs_swapchain: bool,
+    /// Hidden (Wayland sends this instead of a zero size when minimised): render nothing.
+    occluded: bool,
     /// The size the window reports; zero while minimised.
     size: (u32, u32),
     tick: u64,
@@ -145,8 +155,15 @@ impl App {
         let surface_loader = khr::surface::Instance::new(&context.instance.entry, &context.instance.raw);
         let size = window.inner_size();
         self.size = (size.width, size.height);
-        self.running =
-            Some(Running { window, renderer: None, swapchain: None, surface_loader, surface, context: Some(context) });
+        self.running = Some(Running {
+            window,
+            renderer: None,
+            swapchain: None,
+            retired: Vec::new(),
+            surface_loader,
+            surface,
+            context: Some(context),
+        });
         self.needs_swapchain = true;
         Ok(())
     }
@@ -168,9 +185,16 @@ impl App {
             PresentMode::Mailbox => vk::PresentModeKHR::MAILBOX,
             PresentMode::Immediate => vk::PresentModeKHR::IMMEDIATE,
         };
+        // A minimised window can report zero area before the resize event arrives: keep the
+        // old swapchain until the surface has area again.
+        if !Swapchain::surface_has_area(&gpu, &run.surface_loader, run.surface)? {
+            return Ok(false);
+        }
         let old = run.swapchain.take();
         let new = Swapchain::new(&gpu, &run.surface_loader, run.surface, self.size, present, old.as_ref())?;
-        drop(old);
+        if let Some(old) = old {
+            run.retired.push((self.frames, old));
+        }
         let Some(sc) = new else { return Ok(false) };
         let (w, h) = (sc.extent.width, sc.extent.height);
         let format_changed =
@@ -239,10 +263,15 @@ impl App {
         if !self.ensure_swapchain()? {
             return Ok(());
         }
+        if self.occluded {
+            return Ok(());
+        }
         let camera = self.camera;
         let Some(run) = self.running.as_mut() else {
             return Ok(());
         };
+        let frames = self.frames;
+        run.retired.retain(|(replaced_at, _)| frames < replaced_at + RETIRED_SWAPCHAIN_PRESENTS);
         let (Some(renderer), Some(sc)) = (run.renderer.as_mut(), run.swapchain.as_ref()) else {
             return Ok(());
         };
@@ -343,6 +372,7 @@ impl ApplicationHandler for App {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => self.set_size(size.width, size.height),
+            WindowEvent::Occluded(occluded) => self.occluded = occluded,
             WindowEvent::KeyboardInput { event, .. } => {
                 if let PhysicalKey::Code(code) = event.physical_key {
                     if code == KeyCode::Escape && event.state == ElementState::Pressed {
@@ -376,7 +406,7 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         self.tick += 1;
-        let paused = self.size.0 == 0 || self.size.1 == 0;
+        let paused = self.size.0 == 0 || self.size.1 == 0 || self.occluded;
         if paused {
             self.ticks_paused += 1;
         }
@@ -423,6 +453,7 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         driver,
         error: None,
         needs_swapchain: true,
+        occluded: false,
         size: (0, 0),
         tick: 0,
         frames: 0,

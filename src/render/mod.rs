@@ -205,8 +205,8 @@ impl Renderer {
         let (slot, times) = self.frames.begin()?;
         let (slot_index, cmd, acquire_sem) = (slot.index, slot.cmd, slot.image_available);
         self.record_times(times);
-        let image_index = match swapchain.acquire(acquire_sem)? {
-            Acquired::Image(i) => i,
+        let (image_index, suboptimal) = match swapchain.acquire(acquire_sem)? {
+            Acquired::Image(i, suboptimal) => (i, suboptimal),
             // Nothing was submitted; the slot's recording is discarded by the next begin.
             Acquired::OutOfDate => return Ok(FrameOutcome::RecreateSwapchain),
         };
@@ -220,7 +220,7 @@ impl Renderer {
             &[(acquire_sem, vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)],
             &[swapchain.render_finished[i]],
         )?;
-        let recreate = swapchain.present(image_index)?;
+        let recreate = swapchain.present(image_index)? || suboptimal;
         self.cpu_times.push(t0.elapsed().as_secs_f64() * 1e3);
         Ok(if recreate { FrameOutcome::RecreateSwapchain } else { FrameOutcome::Presented })
     }

@@ -9,7 +9,7 @@ pub fn demo() -> Scene {
     let meshes = vec![meshgen::plane(), meshgen::cube(), meshgen::sphere(48, 24)];
     let (plane, cube, sphere) = (0, 1, 2);
     let mut draws = Vec::new();
-    let stone = Material::dielectric(Vec3::new(0.32, 0.30, 0.28), 0.85);
+    let stone = Material::dielectric(Vec3::new(0.20, 0.19, 0.18), 0.85);
     draws.push(Draw { mesh: plane, transform: Mat4::from_scale(Vec3::new(40.0, 1.0, 40.0)), material: stone });
 
     // Pillars along both sides.
@@ -23,7 +23,7 @@ pub fn demo() -> Scene {
             draws.push(Draw {
                 mesh: cube,
                 transform: t,
-                material: Material::dielectric(Vec3::new(0.45, 0.42, 0.38), 0.9),
+                material: Material::dielectric(Vec3::new(0.30, 0.28, 0.26), 0.9),
             });
         }
     }
@@ -66,7 +66,7 @@ pub fn demo() -> Scene {
         name: "demo".into(),
         meshes,
         draws,
-        sun: Sun { direction: Vec3::new(-0.4, 0.55, 0.5).normalize(), color: Vec3::new(0.9, 0.92, 1.0), ambient: 1.0 },
+        sun: Sun { direction: Vec3::new(-0.7, 0.45, 0.3).normalize(), color: Vec3::new(0.85, 0.9, 1.0), ambient: 1.0 },
         camera: CameraStart {
             position: Vec3::new(0.0, 2.6, 8.5),
             target: Vec3::new(0.0, 0.8, -1.5),

@@ -64,14 +64,15 @@ pub fn enumerate(instance: &Instance) -> VkResult<Vec<(vk::PhysicalDevice, GpuIn
     let devices = unsafe { instance.raw.enumerate_physical_devices() }.vk("listing physical devices")?;
     let mut out = Vec::new();
     for (index, pd) in devices.into_iter().enumerate() {
-        let mut driver = vk::PhysicalDeviceDriverProperties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
-        // SAFETY: valid physical device, chain of valid structs.
-        unsafe { instance.raw.get_physical_device_properties2(pd, &mut props2) };
-        let p = props2.properties;
+        // SAFETY: valid physical device; the 1.2 driver-properties struct is only chained for
+        // devices that report 1.2.
+        let p = unsafe { instance.raw.get_physical_device_properties(pd) };
         if p.api_version < vk::API_VERSION_1_2 {
             continue;
         }
+        let mut driver = vk::PhysicalDeviceDriverProperties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+        unsafe { instance.raw.get_physical_device_properties2(pd, &mut props2) };
         let (type_str, rank) = type_name(p.device_type);
         let cstr = |c: &[std::ffi::c_char]| {
             // SAFETY: Vulkan returns NUL-terminated fixed arrays.
@@ -367,7 +368,8 @@ impl Gpu {
     pub fn wait_idle(&self) -> VkResult<()> {
         // SAFETY: valid device.
         unsafe { self.raw.device_wait_idle() }.vk("waiting for the device")?;
-        self.completed(self.next_serial.load(Ordering::Acquire));
+        // Everything submitted so far is done; the next serial has not been submitted yet.
+        self.completed(self.next_serial.load(Ordering::Acquire).saturating_sub(1));
         Ok(())
     }
 

@@ -74,8 +74,11 @@ impl Buffer {
             }
         };
         // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
-        unsafe { gpu.raw.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) }
-            .vk("binding buffer memory")?;
+        if let Err(e) = unsafe { gpu.raw.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) } {
+            let _ = gpu.allocator().free(allocation);
+            unsafe { gpu.raw.destroy_buffer(raw, None) };
+            return Err(VkError::Call { what: format!("binding memory to buffer '{name}'"), result: e });
+        }
         gpu.count_memory(desc.category, allocation.size() as i64);
         gpu.set_name(raw, name);
         Ok(Buffer { gpu: gpu.clone(), raw, allocation: Some(allocation), desc })
@@ -223,12 +226,18 @@ impl Image {
             }
         };
         // SAFETY: the allocation satisfies the image's requirements.
-        unsafe { gpu.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
-            .vk("binding image memory")?;
+        if let Err(e) = unsafe { gpu.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) } {
+            let _ = gpu.allocator().free(allocation);
+            unsafe { gpu.raw.destroy_image(raw, None) };
+            return Err(VkError::Call { what: format!("binding memory to image '{name}'"), result: e });
+        }
         gpu.count_memory(desc.category, allocation.size() as i64);
         gpu.set_name(raw, name);
-        let view = create_view(gpu, raw, desc.format, desc.aspect(), name)?;
-        Ok(Image { gpu: gpu.clone(), raw, view, allocation: Some(allocation), desc })
+        // From here on Drop releases what exists (a null view is skipped by Vulkan).
+        let mut image =
+            Image { gpu: gpu.clone(), raw, view: vk::ImageView::null(), allocation: Some(allocation), desc };
+        image.view = create_view(gpu, raw, image.desc.format, image.desc.aspect(), name)?;
+        Ok(image)
     }
 
     pub fn subresource_range(&self) -> vk::ImageSubresourceRange {
@@ -267,7 +276,9 @@ pub fn create_view(
 
 impl Drop for Image {
     fn drop(&mut self) {
-        self.gpu.retire(Garbage::ImageView(self.view));
+        if self.view != vk::ImageView::null() {
+            self.gpu.retire(Garbage::ImageView(self.view));
+        }
         if let Some(a) = self.allocation.take() {
             self.gpu.retire(Garbage::Image(self.raw, a, self.desc.category));
         }

@@ -22,7 +22,9 @@ pub struct Swapchain {
 }
 
 pub enum Acquired {
-    Image(u32),
+    /// The image index, and whether the swapchain no longer matches the surface exactly
+    /// (the image is still usable; recreate after presenting it).
+    Image(u32, bool),
     /// The surface changed: recreate and try again.
     OutOfDate,
 }
@@ -84,11 +86,15 @@ impl Swapchain {
         if caps.max_image_count > 0 {
             image_count = image_count.min(caps.max_image_count);
         }
-        let composite = if caps.supported_composite_alpha.contains(vk::CompositeAlphaFlagsKHR::OPAQUE) {
-            vk::CompositeAlphaFlagsKHR::OPAQUE
-        } else {
-            vk::CompositeAlphaFlagsKHR::INHERIT
-        };
+        let composite = [
+            vk::CompositeAlphaFlagsKHR::OPAQUE,
+            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
+            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
+            vk::CompositeAlphaFlagsKHR::INHERIT,
+        ]
+        .into_iter()
+        .find(|c| caps.supported_composite_alpha.contains(*c))
+        .ok_or_else(|| VkError::Unsupported("the surface supports no composite alpha mode".into()))?;
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(surface)
             .min_image_count(image_count)
@@ -106,41 +112,49 @@ impl Swapchain {
         // SAFETY: valid surface; `old` (if any) is retired by the caller after this call.
         let raw = unsafe { loader.create_swapchain(&info, None) }.vk("creating the swapchain")?;
         gpu.set_name(raw, "swapchain");
-        let images = unsafe { loader.get_swapchain_images(raw) }.vk("getting swapchain images")?;
-        let mut views = Vec::new();
-        let mut render_finished = Vec::new();
-        for (i, img) in images.iter().enumerate() {
-            gpu.set_name(*img, &format!("swapchain image {i}"));
-            views.push(super::resources::create_view(
-                gpu,
-                *img,
-                format.format,
-                vk::ImageAspectFlags::COLOR,
-                &format!("swapchain image {i}"),
-            )?);
-            let s = unsafe { gpu.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
-                .vk("creating a semaphore")?;
-            gpu.set_name(s, &format!("swapchain image {i} render finished"));
-            render_finished.push(s);
-        }
-        Ok(Some(Swapchain {
+        // Built up in place so that an error half-way is cleaned up by Drop.
+        let mut sc = Swapchain {
             gpu: gpu.clone(),
             loader,
             raw,
-            images,
-            views,
-            render_finished,
+            images: Vec::new(),
+            views: Vec::new(),
+            render_finished: Vec::new(),
             format: format.format,
             extent,
             present_mode,
-        }))
+        };
+        sc.images = unsafe { sc.loader.get_swapchain_images(raw) }.vk("getting swapchain images")?;
+        for (i, img) in sc.images.clone().into_iter().enumerate() {
+            let name = format!("swapchain image {i}");
+            gpu.set_name(img, &name);
+            sc.views.push(super::resources::create_view(gpu, img, format.format, vk::ImageAspectFlags::COLOR, &name)?);
+            let s = unsafe { gpu.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                .vk("creating a semaphore")?;
+            gpu.set_name(s, &format!("{name} render finished"));
+            sc.render_finished.push(s);
+        }
+        Ok(Some(sc))
+    }
+
+    /// The surface's current size; (0, 0) while the window is minimised on most platforms.
+    /// Asked before recreating, so a minimised window keeps its old swapchain.
+    pub fn surface_has_area(
+        gpu: &Gpu,
+        surface_loader: &khr::surface::Instance,
+        surface: vk::SurfaceKHR,
+    ) -> VkResult<bool> {
+        // SAFETY: valid physical device and surface.
+        let caps = unsafe { surface_loader.get_physical_device_surface_capabilities(gpu.physical, surface) }
+            .vk("querying the surface")?;
+        Ok(caps.current_extent.width != 0 && caps.current_extent.height != 0)
     }
 
     pub fn acquire(&self, signal: vk::Semaphore) -> VkResult<Acquired> {
         // SAFETY: valid swapchain; the semaphore is unsignalled (its last wait has been submitted).
         match unsafe { self.loader.acquire_next_image(self.raw, u64::MAX, signal, vk::Fence::null()) } {
             // Suboptimal still gives an image with a signalled semaphore: use it, then recreate.
-            Ok((index, _suboptimal)) => Ok(Acquired::Image(index)),
+            Ok((index, suboptimal)) => Ok(Acquired::Image(index, suboptimal)),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
             Err(result) => Err(VkError::Call { what: "acquiring a swapchain image".into(), result }),
         }
@@ -165,7 +179,10 @@ impl Swapchain {
 impl Drop for Swapchain {
     fn drop(&mut self) {
         // Presentation has no fence to wait for, so the swapchain waits for the whole device.
-        // That only happens on resize and exit, where a stall is acceptable.
+        // That only happens on resize and exit, where a stall is acceptable. The presentation
+        // engine may still wait on `render_finished` after the device is idle; the window keeps
+        // a replaced swapchain alive for a few more presents before dropping it (see
+        // app/window.rs) since VK_EXT_swapchain_maintenance1 is not required.
         // SAFETY: the device is idle, so nothing uses these objects.
         unsafe {
             let _ = self.gpu.raw.device_wait_idle();
