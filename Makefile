@@ -16,7 +16,7 @@ RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libx11-6 libx11-xcb1 libxcurs
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: play test build lint deps-play deps-test shaderc-cache clean-shaderc
+.PHONY: play test build lint docs-images deps-play deps-test shaderc-cache clean-shaderc
 
 play: deps-play
 	$(CARGO) build --release
@@ -40,6 +40,12 @@ test: deps-test
 lint:
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets -- -D warnings
+
+# The README's pictures, rendered by the project itself.
+docs-images: build
+	bin="$${CARGO_TARGET_DIR:-target}/debug/yamidama"; \
+	$$bin render --size 1280x720 --out docs/images/demo.png && \
+	for v in albedo normal depth roughness; do $$bin render --size 320x180 --view $$v --out docs/images/view-$$v.png || exit 1; done
 
 # Installs, with apt-get, the packages of $(1) that are not installed yet.
 define apt_install

@@ -151,27 +151,13 @@ pub fn write_set(gpu: &Gpu, layout: &DescriptorSetLayout, set: vk::DescriptorSet
         // Writing a binding the layout does not declare is a bug in the pass module.
         assert_eq!(declared.map(|b| b.ty), Some(ty), "binding {binding} does not match its layout");
     }
-    let mut writes = Vec::new();
-    for (binding, info) in &buffer_infos {
-        let ty = layout.bindings.iter().find(|b| b.binding == *binding).map(|b| b.ty).unwrap_or_default();
-        writes.push(
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(*binding)
-                .descriptor_type(ty)
-                .buffer_info(std::slice::from_ref(info)),
-        );
-    }
-    for (binding, info) in &image_infos {
-        let ty = layout.bindings.iter().find(|b| b.binding == *binding).map(|b| b.ty).unwrap_or_default();
-        writes.push(
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(*binding)
-                .descriptor_type(ty)
-                .image_info(std::slice::from_ref(info)),
-        );
-    }
+    let ty_of = |binding: u32| layout.bindings.iter().find(|b| b.binding == binding).map(|b| b.ty).unwrap_or_default();
+    let write = |binding: u32| {
+        vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty_of(binding))
+    };
+    let mut writes: Vec<_> =
+        buffer_infos.iter().map(|(binding, info)| write(*binding).buffer_info(std::slice::from_ref(info))).collect();
+    writes.extend(image_infos.iter().map(|(binding, info)| write(*binding).image_info(std::slice::from_ref(info))));
     // SAFETY: the set is not in use by the GPU (fresh, or its frame's fence was waited for).
     unsafe { gpu.raw.update_descriptor_sets(&writes, &[]) };
 }

@@ -373,30 +373,39 @@ impl Gpu {
         Ok(())
     }
 
+    /// A transient command pool with one primary command buffer, both named.
+    pub fn command_pool_with_buffer(&self, name: &str) -> VkResult<(vk::CommandPool, vk::CommandBuffer)> {
+        let d = &self.raw;
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(self.queue_family)
+            .flags(vk::CommandPoolCreateFlags::TRANSIENT);
+        // SAFETY: valid device; the caller owns (and destroys) the pool.
+        let pool = unsafe { d.create_command_pool(&info, None) }.vk("creating a command pool")?;
+        self.set_name(pool, &format!("{name} pool"));
+        let alloc = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        match unsafe { d.allocate_command_buffers(&alloc) } {
+            Ok(cmds) => {
+                self.set_name(cmds[0], name);
+                Ok((pool, cmds[0]))
+            }
+            Err(result) => {
+                unsafe { d.destroy_command_pool(pool, None) };
+                Err(VkError::Call { what: format!("allocating command buffer '{name}'"), result })
+            }
+        }
+    }
+
     /// Records commands into a throw-away command buffer, submits them and waits. For uploads
     /// at load time, never inside a frame.
     pub fn one_shot(&self, what: &str, record: impl FnOnce(vk::CommandBuffer)) -> VkResult<()> {
         let d = &self.raw;
+        let (pool, cmd) = self.command_pool_with_buffer(what)?;
         // SAFETY: objects created here are destroyed here after the fence wait.
-        unsafe {
-            let pool = d
-                .create_command_pool(
-                    &vk::CommandPoolCreateInfo::default()
-                        .queue_family_index(self.queue_family)
-                        .flags(vk::CommandPoolCreateFlags::TRANSIENT),
-                    None,
-                )
-                .vk("creating a one-shot command pool")?;
-            let result = (|| {
-                let cmd = d
-                    .allocate_command_buffers(
-                        &vk::CommandBufferAllocateInfo::default()
-                            .command_pool(pool)
-                            .level(vk::CommandBufferLevel::PRIMARY)
-                            .command_buffer_count(1),
-                    )
-                    .vk("allocating a one-shot command buffer")?[0];
-                self.set_name(cmd, what);
+        let result = unsafe {
+            (|| {
                 d.begin_command_buffer(
                     cmd,
                     &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
@@ -418,10 +427,11 @@ impl Gpu {
                 r?;
                 self.completed(serial);
                 Ok(())
-            })();
-            d.destroy_command_pool(pool, None);
-            result
-        }
+            })()
+        };
+        // SAFETY: the submission (if any) has completed or failed; nothing uses the pool.
+        unsafe { d.destroy_command_pool(pool, None) };
+        result
     }
 }
 

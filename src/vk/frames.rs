@@ -38,24 +38,7 @@ impl Frames {
         for index in 0..FRAMES_IN_FLIGHT {
             // SAFETY: plain object creation; destroyed in Drop after the device is idle.
             unsafe {
-                let pool = d
-                    .create_command_pool(
-                        &vk::CommandPoolCreateInfo::default()
-                            .queue_family_index(gpu.queue_family)
-                            .flags(vk::CommandPoolCreateFlags::TRANSIENT),
-                        None,
-                    )
-                    .vk("creating a frame command pool")?;
-                gpu.set_name(pool, &format!("frame {index} command pool"));
-                let cmd = d
-                    .allocate_command_buffers(
-                        &vk::CommandBufferAllocateInfo::default()
-                            .command_pool(pool)
-                            .level(vk::CommandBufferLevel::PRIMARY)
-                            .command_buffer_count(1),
-                    )
-                    .vk("allocating a frame command buffer")?[0];
-                gpu.set_name(cmd, &format!("frame {index} commands"));
+                let (pool, cmd) = gpu.command_pool_with_buffer(&format!("frame {index} commands"))?;
                 let fence = d
                     .create_fence(&vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED), None)
                     .vk("creating a frame fence")?;
