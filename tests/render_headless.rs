@@ -106,10 +106,11 @@ fn debug_views_show_gbuffer_channels() {
             assert_ne!(images[i].1, images[j].1, "{:?} and {:?} look the same", images[i].0, images[j].0);
         }
     }
-    // In the normal view the floor (bottom centre) faces +Y: (0.5, 1.0, 0.5) -> green-dominant.
+    // In the normal view the floor (bottom centre) faces +Y: n * 0.5 + 0.5 = (0.5, 1.0, 0.5),
+    // shown as the bytes (128, 255, 128): data views show the stored value, not sRGB-encoded.
     let (_, normal) = &images[2];
     let p = normal.get_pixel(24, 31).0;
-    assert!(p[1] > 240 && p[0] > 150 && p[0] < 220, "floor normal colour {p:?}");
+    assert!(p[1] >= 253 && (126..=130).contains(&p[0]) && (126..=130).contains(&p[2]), "floor normal colour {p:?}");
     // In the depth view the sky is black.
     let (_, depth) = &images[3];
     assert_eq!(depth.get_pixel(24, 0).0, [0, 0, 0, 255]);

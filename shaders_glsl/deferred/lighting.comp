@@ -20,6 +20,16 @@ vec3 world_position(ivec2 pixel, float depth) {
     return w.xyz / w.w;
 }
 
+// Data views (normals, depth, roughness...) should show value v as the byte v * 255, but the
+// output target applies the sRGB curve: undo it here so what is seen is the number stored.
+vec3 data_view(vec3 v) {
+    v = clamp(v, 0.0, 1.0);
+    return mix(v / 12.92, pow((v + 0.055) / 1.055, vec3(2.4)), greaterThan(v, vec3(0.04045)));
+}
+float data_view(float v) {
+    return data_view(vec3(v)).x;
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(uvec2(pixel), frame.viewport.xy))) {
@@ -29,9 +39,11 @@ void main() {
     uint view = frame.viewport.z;
 
     if (view == VIEW_DEPTH) {
-        // Reversed Z is nearly all in [0, 0.01] for a scene a few metres deep: show its log.
-        float d = depth > 0.0 ? clamp(1.0 + log2(depth) / 16.0, 0.0, 1.0) : 0.0;
-        imageStore(hdr_out, pixel, vec4(vec3(d), 1.0));
+        // With infinite reversed Z, depth = near / distance. Show distance on a log scale,
+        // white at the camera to black at 128 m and beyond (sky).
+        float dist = depth > 0.0 ? frame.params.z / depth : 1e30;
+        float d = clamp(1.0 - log2(1.0 + dist) / 7.0, 0.0, 1.0);
+        imageStore(hdr_out, pixel, vec4(vec3(data_view(d)), 1.0));
         return;
     }
     if (depth <= 0.0) {
@@ -50,11 +62,11 @@ void main() {
     if (view == VIEW_ALBEDO) {
         result = albedo_ao.rgb;
     } else if (view == VIEW_NORMAL) {
-        result = n * 0.5 + 0.5;
+        result = data_view(n * 0.5 + 0.5);
     } else if (view == VIEW_ROUGHNESS) {
-        result = vec3(metal_rough.y);
+        result = data_view(vec3(metal_rough.y));
     } else if (view == VIEW_METALLIC) {
-        result = vec3(metal_rough.x);
+        result = data_view(vec3(metal_rough.x));
     } else {
         vec3 p = world_position(pixel, depth);
         vec3 v = normalize(frame.camera_pos.xyz - p);

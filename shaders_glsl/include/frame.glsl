@@ -12,7 +12,7 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     vec4 sun_dir;        // xyz: unit vector towards the sun; w: sun illuminance
     vec4 sun_color;      // rgb: sun colour; w: ambient intensity
     uvec4 viewport;      // x, y: size in pixels; z: debug view; w: FRAME_FLAG_* bits
-    vec4 params;         // x: exposure (EV multiplier); y: time in seconds
+    vec4 params;         // x: exposure multiplier; y: time in seconds; z: camera near plane (m)
 } frame;
 
 #endif

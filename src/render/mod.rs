@@ -173,7 +173,7 @@ impl Renderer {
                 self.view.shader_value(),
                 if sky { shared_constants::FRAME_FLAG_SKY_PASS } else { 0 },
             ],
-            params: [self.settings.exposure, self.started.elapsed().as_secs_f32(), 0.0, 0.0],
+            params: [self.settings.exposure, self.started.elapsed().as_secs_f32(), camera.near, 0.0],
         };
         self.uniforms[slot].write_bytes(u.as_bytes())
     }
