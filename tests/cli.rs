@@ -75,6 +75,7 @@ fn play_without_a_display_renders_headless_and_exits_0() {
     let img = image::open(&png).expect("the fallback wrote a PNG").to_rgba8();
     assert_eq!(img.dimensions(), (64, 40));
     assert!(!err.contains("validation:"), "validation messages: {err}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -105,6 +106,7 @@ fn render_writes_png_and_documented_stats() {
     assert_eq!(stats["validation"]["warnings"], 0);
     assert!(stats["passes"].as_array().unwrap().iter().all(|p| p["name"].is_string() && p["gpu_ms"].is_number()));
     assert!(image::open(dir.join("shot.png")).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn tempdir() -> std::path::PathBuf {

@@ -4,7 +4,7 @@
 mod common;
 
 use common::{assert_no_validation_messages, small_render};
-use yamidama::app::headless::render;
+use yamidama::app::headless::{render, render_scene};
 use yamidama::render::frame_data::View;
 use yamidama::render::graph::ResourceId;
 
@@ -114,4 +114,21 @@ fn debug_views_show_gbuffer_channels() {
     // In the depth view the sky is black.
     let (_, depth) = &images[3];
     assert_eq!(depth.get_pixel(24, 0).0, [0, 0, 0, 255]);
+}
+
+#[test]
+fn a_scene_without_sky_never_creates_the_sky_pass() {
+    let mut scene = yamidama::scene::demo::demo();
+    scene.effects.clear();
+    let mut args = small_render(48, 32);
+    args.frames = 1;
+    let out = render_scene(&scene, &args, &[]).expect("render");
+    assert_no_validation_messages(&out.stats, &out.validation_messages);
+    let names: Vec<_> = out.stats.passes.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["gbuffer", "lighting", "tonemap", "readback"]);
+    assert!(out.stats.effects.is_empty());
+    // With no sky the empty pixels stay black; with it they are not.
+    assert_eq!(out.image.get_pixel(24, 0).0, [0, 0, 0, 255]);
+    let with_sky = render(&args, &[]).expect("render");
+    assert_ne!(with_sky.image.get_pixel(24, 0).0, [0, 0, 0, 255]);
 }

@@ -6,6 +6,7 @@ use anyhow::{Context as _, Result};
 
 use super::{create_context, write_stats, DeviceOptions};
 use crate::render::frame_data::{Camera, View};
+use crate::render::graph::ResourceId;
 use crate::render::stats::Stats;
 use crate::render::{OutputKind, Renderer, RendererOptions};
 use crate::scene::Scene;
@@ -46,21 +47,26 @@ pub struct RenderOutput {
     /// reported at destruction count too.
     pub stats: Stats,
     pub validation_messages: Vec<String>,
-    /// Raw target contents requested through `RenderArgs`-independent hooks (tests).
-    pub targets: Vec<(crate::render::graph::ResourceId, Vec<u8>)>,
+    /// Contents of the targets asked for in `read_targets`, as `Graph::copy_to_host` packs them.
+    pub targets: Vec<(ResourceId, Vec<u8>)>,
 }
 
-/// Renders `args.frames` frames and returns the last image and the stats. Reads back the
-/// targets in `read_targets` after the last frame (for tests).
-pub fn render(args: &RenderArgs, read_targets: &[crate::render::graph::ResourceId]) -> Result<RenderOutput> {
+/// Renders `args.frames` frames of the scene `args.scene` names and returns the last image and
+/// the stats. Reads back the targets in `read_targets` after the last frame (tests, debugging).
+pub fn render(args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOutput> {
     let scene = Scene::load(args.scene.as_deref())?;
+    render_scene(&scene, args, read_targets)
+}
+
+/// As `render`, for a scene already in memory (`args.scene` is ignored).
+pub fn render_scene(scene: &Scene, args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOutput> {
     let ctx = create_context(&args.device, Vec::new(), false)?;
     let validation = ctx.instance.validation_enabled;
     let counters = ctx.counters.clone();
     let (image, mut stats, targets) = {
         let mut renderer = Renderer::new(
             &ctx.gpu,
-            &scene,
+            scene,
             RendererOptions {
                 width: args.width,
                 height: args.height,

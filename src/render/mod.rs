@@ -282,6 +282,7 @@ impl Renderer {
             cpu_frame_ms: median(&self.cpu_times),
             validation: ValidationStats { enabled: self.gpu.instance.validation_enabled, errors: 0, warnings: 0 },
             gpu_memory_bytes: self.gpu.memory_by_category(),
+            gpu_memory_reserved_bytes: self.gpu.memory_reserved(),
             targets: self.graph.targets.allocated().map(|t| t.name().to_string()).collect(),
             draws: self.scene.draws.len() as u64,
             triangles: self.scene.triangle_count,

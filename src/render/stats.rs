@@ -46,6 +46,8 @@ pub struct Stats {
     pub validation: ValidationStats,
     /// GPU memory allocated through the allocator, by category, at the last frame.
     pub gpu_memory_bytes: BTreeMap<String, u64>,
+    /// Device memory the allocator has reserved in blocks (allocated or free), in bytes.
+    pub gpu_memory_reserved_bytes: u64,
     /// Render targets that exist (only those some pass declared).
     pub targets: Vec<String>,
     pub draws: u64,

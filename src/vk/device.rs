@@ -297,6 +297,11 @@ impl Gpu {
             .unwrap_or_default()
     }
 
+    /// Device memory the allocator holds in blocks (allocated or not), in bytes.
+    pub fn memory_reserved(&self) -> u64 {
+        self.allocator().generate_report().total_capacity_bytes
+    }
+
     /// The serial the next submission will carry; call `submitted` right after submitting.
     pub fn next_serial(&self) -> u64 {
         self.next_serial.load(Ordering::Acquire)
