@@ -132,3 +132,47 @@ fn a_scene_without_sky_never_creates_the_sky_pass() {
     let with_sky = render(&args, &[]).expect("render");
     assert_ne!(with_sky.image.get_pixel(24, 0).0, [0, 0, 0, 255]);
 }
+
+/// Resizing while frames are in flight replaces every target; the old ones must stay alive
+/// until the frames using them finish (deferred release), or validation reports use-after-free.
+#[test]
+fn resizing_mid_flight_releases_old_targets_safely() {
+    use yamidama::app::create_context;
+    use yamidama::render::frame_data::Camera;
+    use yamidama::render::{OutputKind, Renderer, RendererOptions};
+
+    let ctx = create_context(&common::validated(), Vec::new(), false).expect("device");
+    let counters = ctx.counters.clone();
+    let scene = yamidama::scene::demo::demo();
+    let camera = Camera::looking_at(scene.camera.position, scene.camera.target, scene.camera.fov_y_degrees);
+    let sizes = [(40, 30), (64, 20), (17, 33), (40, 30)];
+    {
+        let mut r = Renderer::new(
+            &ctx.gpu,
+            &scene,
+            RendererOptions {
+                width: sizes[0].0,
+                height: sizes[0].1,
+                output: OutputKind::Offscreen,
+                view: View::Lit,
+                settings: Default::default(),
+            },
+        )
+        .expect("renderer");
+        let memory_before = r.stats().gpu_memory_bytes.get("render_targets").copied();
+        for (w, h) in sizes.iter().skip(1).copied() {
+            r.render_offscreen(&camera).expect("frame");
+            r.render_offscreen(&camera).expect("frame");
+            // No wait: the two frames above may still be running.
+            r.resize(w, h, &[]).expect("resize");
+            r.render_offscreen(&camera).expect("frame");
+            let img = r.read_output().expect("read");
+            assert_eq!(img.dimensions(), (w, h));
+        }
+        // Back at the first size with everything finished: the old targets were freed.
+        assert_eq!(r.stats().gpu_memory_bytes.get("render_targets").copied(), memory_before);
+    }
+    drop(ctx);
+    let c = counters.counts();
+    assert_eq!((c.errors, c.warnings), (0, 0), "{}", counters.messages().join("\n---\n"));
+}
