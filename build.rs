@@ -55,9 +55,10 @@ fn main() {
         options.set_target_spirv(shaderc::SpirvVersion::V1_5);
         options.set_source_language(shaderc::SourceLanguage::GLSL);
         options.set_warnings_as_errors();
-        if release {
-            options.set_optimization_level(shaderc::OptimizationLevel::Performance);
-        } else {
+        // Optimised in every profile, so the tests validate the SPIR-V that ships (an
+        // unoptimised build once hid an interface mismatch the optimiser exposed).
+        options.set_optimization_level(shaderc::OptimizationLevel::Performance);
+        if !release {
             // Readable names and source lines in RenderDoc captures.
             options.set_generate_debug_info();
         }

@@ -1,9 +1,8 @@
 #version 460
-// One triangle that covers the screen; no vertex buffer.
-layout(location = 0) out vec2 out_uv;
+// One triangle that covers the screen; no vertex buffer. Passes that need UVs derive them from
+// gl_FragCoord (an unread varying is a validation performance warning).
 
 void main() {
     vec2 uv = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);
-    out_uv = uv;
     gl_Position = vec4(uv * 2.0 - 1.0, 0.0, 1.0);
 }

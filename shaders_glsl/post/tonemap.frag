@@ -10,7 +10,6 @@ layout(push_constant, std430) uniform Tonemap {
     uint encode_srgb;
 } pc;
 
-layout(location = 0) in vec2 in_uv;
 layout(location = 0) out vec4 out_color;
 
 // Narkowicz's fit of the ACES filmic curve.

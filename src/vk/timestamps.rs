@@ -51,8 +51,12 @@ impl GpuTimer {
             return None;
         }
         self.names.push(name);
+        // BOTTOM_OF_PIPE, not TOP_OF_PIPE: the start is written once everything recorded
+        // before has finished, so a pass's interval never includes the tail of earlier work
+        // it overlaps (on NVIDIA a TOP_OF_PIPE stamp of a frame's first pass is written while
+        // the previous frame still runs). Per-pass times then add up to the frame.
         // SAFETY: the query was reset at frame start.
-        unsafe { self.gpu.raw.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, pool, 2 * i) };
+        unsafe { self.gpu.raw.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 2 * i) };
         Some(i)
     }
 
