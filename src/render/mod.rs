@@ -128,10 +128,6 @@ impl Renderer {
         Ok(r)
     }
 
-    pub fn gpu(&self) -> &Arc<Gpu> {
-        &self.gpu
-    }
-
     pub fn extent(&self) -> vk::Extent2D {
         self.graph.targets.extent
     }
@@ -180,7 +176,7 @@ impl Renderer {
 
     fn record_times(&mut self, times: Vec<(&'static str, f64)>) {
         for (name, ms) in times {
-            self.gpu_times.entry(name).or_default().push(ms);
+            keep_recent(self.gpu_times.entry(name).or_default(), ms);
         }
     }
 
@@ -195,7 +191,7 @@ impl Renderer {
         self.graph.record(&inputs, &mut self.frames.current().timer);
         self.graph.finish(cmd, ResourceId::Readback, Access::HostRead);
         self.frames.submit(&[], &[])?;
-        self.cpu_times.push(t0.elapsed().as_secs_f64() * 1e3);
+        keep_recent(&mut self.cpu_times, t0.elapsed().as_secs_f64() * 1e3);
         Ok(())
     }
 
@@ -221,7 +217,7 @@ impl Renderer {
             &[swapchain.render_finished[i]],
         )?;
         let recreate = swapchain.present(image_index)? || suboptimal;
-        self.cpu_times.push(t0.elapsed().as_secs_f64() * 1e3);
+        keep_recent(&mut self.cpu_times, t0.elapsed().as_secs_f64() * 1e3);
         Ok(if recreate { FrameOutcome::RecreateSwapchain } else { FrameOutcome::Presented })
     }
 
@@ -288,6 +284,17 @@ impl Renderer {
             triangles: self.scene.triangle_count,
         }
     }
+}
+
+/// Timing samples kept per pass: medians are over the most recent frames, and a window left
+/// open for hours does not grow without bound.
+const MAX_TIMING_SAMPLES: usize = 4096;
+
+fn keep_recent(samples: &mut Vec<f64>, value: f64) {
+    if samples.len() >= MAX_TIMING_SAMPLES {
+        samples.drain(..MAX_TIMING_SAMPLES / 2);
+    }
+    samples.push(value);
 }
 
 impl Drop for Renderer {

@@ -68,7 +68,8 @@ pub struct Instance {
     pub raw: ash::Instance,
     debug_utils: Option<ext::debug_utils::Instance>,
     messenger: vk::DebugUtilsMessengerEXT,
-    /// Boxed so the messenger's user-data pointer stays valid for the instance's life.
+    /// Shared (Arc) so the messenger's user-data pointer stays valid for the instance's life,
+    /// and callers can read the counts after the instance is gone.
     counters: Arc<ValidationCounters>,
     pub validation_enabled: bool,
     pub debug_utils_enabled: bool,
