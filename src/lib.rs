@@ -4,6 +4,7 @@
 //! graph), `scene` (what is drawn), `app` (headless rendering and the window).
 
 pub mod app;
+pub mod assets;
 pub mod render;
 pub mod scene;
 pub mod settings;

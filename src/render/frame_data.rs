@@ -120,7 +120,9 @@ impl Camera {
             yaw: (-d.x).atan2(-d.z),
             pitch: d.y.clamp(-1.0, 1.0).asin(),
             fov_y: fov_y_degrees.to_radians(),
-            near: 0.05,
+            // 5 cm, or less for a camera framing something small up close (glTF models come
+            // in any unit), so the near plane never cuts what it looks at.
+            near: ((target - position).length() * 0.01).clamp(1e-5, 0.05),
         }
     }
 

@@ -99,18 +99,22 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Looks a scene up by the name `--scene` gives. Only the built-in demo exists until scene
-    /// files land (issue 3); a path that exists is refused with that reason.
+    /// Looks a scene up by what `--scene` gives: a built-in name (`demo`) or a `.gltf`/`.glb`
+    /// file, shown framed by a camera with default lights and sky. Scene files come later.
     pub fn load(name: Option<&str>) -> anyhow::Result<Scene> {
         match name {
             None | Some("demo") => Ok(demo::demo()),
             Some(other) => {
                 let path = std::path::Path::new(other);
-                match std::fs::metadata(path) {
-                    Err(e) => anyhow::bail!("cannot read scene '{other}': {e} (built-in scenes: demo)"),
-                    Ok(_) => anyhow::bail!(
-                        "cannot load scene '{other}': this build reads no scene files yet, only the \
-                         built-in scene 'demo'"
+                let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+                if let Err(e) = std::fs::metadata(path) {
+                    anyhow::bail!("cannot read scene '{other}': {e} (built-in scenes: demo)");
+                }
+                match ext.as_deref() {
+                    Some("gltf" | "glb") => Ok(crate::assets::gltf_scene::load(path)?),
+                    _ => anyhow::bail!(
+                        "cannot load scene '{other}': expected a .gltf or .glb file or the built-in \
+                         scene 'demo' (scene files are not read yet)"
                     ),
                 }
             }

@@ -1,0 +1,402 @@
+//! glTF 2.0 files (`.gltf`, `.glb`) as scenes: meshes, metallic-roughness material factors and
+//! the node hierarchy, framed by a camera with default lights and sky.
+//!
+//! Not yet read (the content issue goes on): textures, vertex colours, second UV sets,
+//! skins, animations, morph targets, cameras and punctual lights from the file, and
+//! KHR_mesh_quantization (refused by name). On the glTF-Validator corpus 43 of 69 valid files
+//! load: most of the rest hit limits of the `gltf` crate's parser (accessors without a
+//! bufferView, animation targets without a node), which needs our own pre-pass to lift; and
+//! 123 of 173 invalid files are refused (`tests/gltf.rs` prints both lists).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::{Mat4, Vec3};
+
+use super::AssetError;
+use crate::scene::{CameraStart, Draw, Effect, Material, Mesh, Scene, Sun, Vertex};
+
+/// Extensions a file may *require* and still be drawn correctly (those we read, or those
+/// that only add information we can ignore without drawing anything wrong).
+const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength", "KHR_materials_unlit"];
+
+/// Loads a glTF file; any error (malformed file, missing buffer, unsupported required
+/// extension, bad indices...) names the file. Never panics: the third-party parser runs
+/// behind `catch_unwind` as a last guard.
+pub fn load(path: &Path) -> Result<Scene, AssetError> {
+    match quiet_catch_unwind(|| load_inner(path)) {
+        Ok(r) => r,
+        Err(msg) => Err(AssetError::new(path, format!("malformed file: the glTF parser crashed on it ({msg})"))),
+    }
+}
+
+thread_local! {
+    static GUARDED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `catch_unwind` that keeps the default hook from printing a panic that is about to be
+/// turned into an ordinary error (the parser crate panics on some malformed files).
+fn quiet_catch_unwind<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Result<T, String> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !GUARDED.with(|g| g.get()) {
+                default(info);
+            }
+        }));
+    });
+    GUARDED.with(|g| g.set(true));
+    let r = std::panic::catch_unwind(f);
+    GUARDED.with(|g| g.set(false));
+    r.map_err(|p| {
+        p.downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".into())
+    })
+}
+
+fn load_inner(path: &Path) -> Result<Scene, AssetError> {
+    let err = |m: String| AssetError::new(path, m);
+    let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
+    let mut bytes = bytes;
+    if bytes.starts_with(b"glTF") {
+        let length = check_glb(&bytes).map_err(|m| err(format!("not a valid GLB file: {m}")))?;
+        if length < bytes.len() {
+            log::warn!("{}: {} bytes after the end of the GLB container ignored", path.display(), bytes.len() - length);
+            bytes.truncate(length);
+        }
+    }
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
+    for ext in gltf.extensions_required() {
+        if !SUPPORTED_REQUIRED_EXTENSIONS.contains(&ext) {
+            return Err(err(format!("requires the extension {ext}, which this program does not support")));
+        }
+    }
+    // The parser's accessors unwrap fields the JSON may lack; check those first.
+    for (i, image) in gltf.document.as_json().images.iter().enumerate() {
+        if image.uri.is_none() && image.buffer_view.is_none() {
+            return Err(err(format!("image {i} has neither a uri nor a bufferView")));
+        }
+    }
+    let base = path.parent();
+    let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
+        .map_err(|e| err(format!("cannot load its buffers: {e}")))?;
+    // Textures are not drawn yet, so images are not decoded; an undecodable image will be a
+    // warning (the validator counts it as one), not a refusal.
+
+    let doc = &gltf.document;
+    let mut builder = Builder {
+        path,
+        buffers: &buffers,
+        meshes: Vec::new(),
+        draws: Vec::new(),
+        cache: HashMap::new(),
+        skipped_modes: 0,
+    };
+    match doc.default_scene().or_else(|| doc.scenes().next()) {
+        Some(scene) => {
+            for node in scene.nodes() {
+                builder.visit(&node, Mat4::IDENTITY, 0)?;
+            }
+        }
+        // Valid glTF: a file may hold only a library of meshes or materials.
+        None => log::warn!("{}: has no scene, so nothing is drawn", path.display()),
+    }
+    if builder.skipped_modes > 0 {
+        log::warn!(
+            "{}: {} point or line primitive(s) skipped (only triangles are drawn)",
+            path.display(),
+            builder.skipped_modes
+        );
+    }
+    let Builder { meshes, draws, .. } = builder;
+    let camera = frame_camera(&meshes, &draws);
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
+    Ok(Scene {
+        name,
+        meshes,
+        draws,
+        sun: Sun { direction: Vec3::new(-0.5, 0.75, 0.45).normalize(), color: Vec3::ONE, ambient: 2.0 },
+        camera,
+        effects: [Effect::Sky].into_iter().collect(),
+    })
+}
+
+/// The GLB container's structure (glTF 2.0 spec, "Binary glTF Layout"), checked before the
+/// parser sees it: the parser trusts chunk lengths and can panic on a truncated file.
+/// Returns the container's length (trailing bytes beyond it are only worth a warning).
+fn check_glb(b: &[u8]) -> Result<usize, String> {
+    fn word_at(b: &[u8], i: usize) -> Option<u32> {
+        b.get(i..i + 4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+    }
+    let word = |i: usize| word_at(b, i);
+    if b.len() < 12 {
+        return Err(format!("{} bytes is shorter than the 12-byte header", b.len()));
+    }
+    let (version, length) = (word(4).unwrap_or(0), word(8).unwrap_or(0) as usize);
+    if version != 2 {
+        return Err(format!("container version {version}, expected 2"));
+    }
+    if length > b.len() || length < 12 {
+        return Err(format!("header says {length} bytes, the file has {}", b.len()));
+    }
+    let b = &b[..length];
+    let word = |i: usize| word_at(b, i);
+    let mut offset = 12;
+    let mut chunk = 0;
+    while offset < b.len() {
+        let (Some(len), Some(kind)) = (word(offset), word(offset + 4)) else {
+            return Err(format!("chunk {chunk} header is cut off at byte {offset}"));
+        };
+        let len = len as usize;
+        if len % 4 != 0 {
+            return Err(format!("chunk {chunk} length {len} is not a multiple of 4"));
+        }
+        if offset + 8 + len > b.len() {
+            return Err(format!("chunk {chunk} ({len} bytes) runs past the end of the file"));
+        }
+        const JSON: u32 = 0x4E4F_534A;
+        const BIN: u32 = 0x004E_4942;
+        match (chunk, kind) {
+            (0, JSON) if len > 0 => {}
+            (0, _) => return Err("the first chunk must be a non-empty JSON chunk".into()),
+            (1, BIN) => {}
+            _ => {} // later or unknown chunks are ignored, as the spec says
+        }
+        offset += 8 + len;
+        chunk += 1;
+    }
+    if chunk == 0 {
+        return Err("no JSON chunk".into());
+    }
+    Ok(length)
+}
+
+/// Deep enough for any real file; a cycle (invalid glTF) would otherwise recurse forever.
+const MAX_NODE_DEPTH: usize = 64;
+
+struct Builder<'a> {
+    path: &'a Path,
+    buffers: &'a [gltf::buffer::Data],
+    meshes: Vec<Mesh>,
+    draws: Vec<Draw>,
+    /// (mesh index, primitive index, mirrored) -> our mesh, so instances share geometry.
+    cache: HashMap<(usize, usize, bool), usize>,
+    skipped_modes: usize,
+}
+
+impl Builder<'_> {
+    fn err(&self, m: String) -> AssetError {
+        AssetError::new(self.path, m)
+    }
+
+    fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize) -> Result<(), AssetError> {
+        if depth > MAX_NODE_DEPTH {
+            return Err(self.err(format!("node hierarchy deeper than {MAX_NODE_DEPTH} (a cycle?)")));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if !world.is_finite() {
+            return Err(self.err(format!("node {} has a non-finite transform", node.index())));
+        }
+        if let Some(mesh) = node.mesh() {
+            // A mirroring transform flips triangle winding; build the mesh with it flipped back.
+            let mirrored = world.determinant() < 0.0;
+            for prim in mesh.primitives() {
+                let key = (mesh.index(), prim.index(), mirrored);
+                let index = match self.cache.get(&key) {
+                    Some(i) => Some(*i),
+                    None => {
+                        let m = self.primitive(&mesh, &prim, mirrored)?;
+                        m.map(|m| {
+                            self.meshes.push(m);
+                            self.cache.insert(key, self.meshes.len() - 1);
+                            self.meshes.len() - 1
+                        })
+                    }
+                };
+                if let Some(mesh_index) = index {
+                    self.draws.push(Draw { mesh: mesh_index, transform: world, material: material(&prim.material()) });
+                }
+            }
+        }
+        for child in node.children() {
+            self.visit(&child, world, depth + 1)?;
+        }
+        Ok(())
+    }
+
+    /// Our mesh for one primitive, or None for primitives we do not draw (points, lines, or
+    /// no positions).
+    fn primitive(
+        &mut self,
+        mesh: &gltf::Mesh<'_>,
+        prim: &gltf::Primitive<'_>,
+        mirrored: bool,
+    ) -> Result<Option<Mesh>, AssetError> {
+        use gltf::mesh::Mode;
+        let what = format!("mesh {} primitive {}", mesh.index(), prim.index());
+        let mode = prim.mode();
+        if matches!(mode, Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip) {
+            self.skipped_modes += 1;
+            return Ok(None);
+        }
+        let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else { return Ok(None) };
+        check_accessor(&pos_acc, gltf::accessor::Dimensions::Vec3)
+            .map_err(|m| self.err(format!("{what}: POSITION {m}")))?;
+        let reader = prim.reader(|b| self.buffers.get(b.index()).map(|d| &d.0[..]));
+        let positions: Vec<[f32; 3]> =
+            reader.read_positions().ok_or_else(|| self.err(format!("{what}: POSITION data is missing")))?.collect();
+        if positions.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(self.err(format!("{what}: POSITION holds NaN or infinity")));
+        }
+        let normals: Option<Vec<[f32; 3]>> = match prim.get(&gltf::Semantic::Normals) {
+            Some(acc) => {
+                check_accessor(&acc, gltf::accessor::Dimensions::Vec3)
+                    .map_err(|m| self.err(format!("{what}: NORMAL {m}")))?;
+                let n: Vec<[f32; 3]> = reader.read_normals().map(|r| r.collect()).unwrap_or_default();
+                if n.len() != positions.len() {
+                    return Err(self.err(format!(
+                        "{what}: NORMAL has {} entries for {} positions",
+                        n.len(),
+                        positions.len()
+                    )));
+                }
+                Some(n)
+            }
+            None => None,
+        };
+        let list: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..positions.len() as u32).collect(),
+        };
+        if let Some(bad) = list.iter().find(|i| **i as usize >= positions.len()) {
+            return Err(self.err(format!("{what}: index {bad} is out of range ({} vertices)", positions.len())));
+        }
+        let mut triangles = to_triangle_list(mode, &list);
+        if mirrored {
+            for t in triangles.chunks_exact_mut(3) {
+                t.swap(1, 2);
+            }
+        }
+        let name = format!("{} #{}", mesh.name().unwrap_or("mesh"), prim.index());
+        Ok(Some(match normals {
+            Some(n) => Mesh {
+                name,
+                vertices: positions
+                    .iter()
+                    .zip(&n)
+                    .map(|(p, n)| Vertex { position: *p, normal: safe_normal(*n) })
+                    .collect(),
+                indices: triangles,
+            },
+            None => flat_shaded(name, &positions, &triangles),
+        }))
+    }
+}
+
+/// Positions and normals must be float VEC3 here; quantized data (KHR_mesh_quantization) is
+/// refused clearly rather than misread.
+fn check_accessor(acc: &gltf::Accessor<'_>, dims: gltf::accessor::Dimensions) -> Result<(), String> {
+    if acc.dimensions() != dims {
+        return Err(format!("must be {dims:?}, is {:?}", acc.dimensions()));
+    }
+    if acc.data_type() != gltf::accessor::DataType::F32 {
+        return Err(format!("must be FLOAT, is {:?} (quantized attributes are not supported yet)", acc.data_type()));
+    }
+    Ok(())
+}
+
+fn safe_normal(n: [f32; 3]) -> [f32; 3] {
+    let v = Vec3::from(n);
+    if v.is_finite() && v.length_squared() > 1e-12 {
+        v.normalize().to_array()
+    } else {
+        [0.0, 1.0, 0.0]
+    }
+}
+
+/// Strips and fans to a plain triangle list, keeping every triangle counter-clockwise.
+pub fn to_triangle_list(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
+    use gltf::mesh::Mode;
+    match mode {
+        Mode::TriangleStrip => (2..idx.len())
+            .flat_map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] })
+            .collect(),
+        Mode::TriangleFan => (2..idx.len()).flat_map(|i| [idx[0], idx[i - 1], idx[i]]).collect(),
+        _ => idx[..idx.len() / 3 * 3].to_vec(),
+    }
+}
+
+/// No NORMAL attribute: the spec asks for flat normals, so every triangle gets its own three
+/// vertices with the face normal.
+fn flat_shaded(name: String, positions: &[[f32; 3]], triangles: &[u32]) -> Mesh {
+    let mut m = Mesh { name, ..Default::default() };
+    for t in triangles.chunks_exact(3) {
+        let p = |i: u32| Vec3::from(positions[i as usize]);
+        let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+        let n = safe_normal(n.to_array());
+        for i in t {
+            m.indices.push(m.vertices.len() as u32);
+            m.vertices.push(Vertex { position: positions[*i as usize], normal: n });
+        }
+    }
+    m
+}
+
+fn material(m: &gltf::Material<'_>) -> Material {
+    let pbr = m.pbr_metallic_roughness();
+    let c = pbr.base_color_factor();
+    let clamp01 = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+    Material {
+        base_color: Vec3::new(clamp01(c[0]), clamp01(c[1]), clamp01(c[2])),
+        metallic: clamp01(pbr.metallic_factor()),
+        roughness: clamp01(pbr.roughness_factor()),
+        occlusion: 1.0,
+    }
+}
+
+/// A camera that sees the whole model: in front of and above the bounds' centre, far enough
+/// for the bounding sphere to fit the vertical field of view.
+fn frame_camera(meshes: &[Mesh], draws: &[Draw]) -> CameraStart {
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for d in draws {
+        for v in &meshes[d.mesh].vertices {
+            let p = d.transform.transform_point3(Vec3::from(v.position));
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = (Vec3::splat(-1.0), Vec3::splat(1.0));
+    }
+    let centre = (lo + hi) * 0.5;
+    let radius = ((hi - lo).length() * 0.5).max(1e-3);
+    let fov_y_degrees = 45.0f32;
+    let distance = radius / (fov_y_degrees.to_radians() * 0.5).sin() * 1.1;
+    let dir = Vec3::new(0.35, 0.35, 1.0).normalize();
+    CameraStart { position: centre + dir * distance, target: centre, fov_y_degrees }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gltf::mesh::Mode;
+
+    #[test]
+    fn strips_and_fans_become_ccw_triangles() {
+        assert_eq!(to_triangle_list(Mode::TriangleStrip, &[0, 1, 2, 3, 4]), vec![0, 1, 2, 2, 1, 3, 2, 3, 4]);
+        assert_eq!(to_triangle_list(Mode::TriangleFan, &[0, 1, 2, 3]), vec![0, 1, 2, 0, 2, 3]);
+        assert_eq!(to_triangle_list(Mode::Triangles, &[0, 1, 2, 3]), vec![0, 1, 2]);
+        assert!(to_triangle_list(Mode::TriangleStrip, &[0, 1]).is_empty());
+    }
+
+    #[test]
+    fn flat_normals_face_out_of_ccw_triangles() {
+        let m = flat_shaded("t".into(), &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2]);
+        assert_eq!(m.vertices.len(), 3);
+        assert!(m.vertices.iter().all(|v| v.normal == [0.0, 0.0, 1.0]));
+    }
+}

@@ -1,0 +1,19 @@
+//! Loading content from files. Every failure names the file and what is wrong with it.
+
+pub mod gltf_scene;
+
+use std::path::{Path, PathBuf};
+
+/// A file that could not be loaded, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {message}", path.display())]
+pub struct AssetError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+impl AssetError {
+    pub fn new(path: &Path, message: impl Into<String>) -> Self {
+        AssetError { path: path.to_path_buf(), message: message.into() }
+    }
+}
