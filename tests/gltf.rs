@@ -123,3 +123,74 @@ fn malformed_corpus_is_refused_cleanly_and_valid_files_load() {
     assert!(valid_ok >= 43, "only {valid_ok} valid files load (was 43)");
     assert!(invalid_refused >= 123, "only {invalid_refused} invalid files refused (was 123)");
 }
+
+/// A small deterministic mutation fuzzer over self-contained sample files: flipped bytes,
+/// truncations and splices must give Ok or an error naming the file, never an escaped panic
+/// or a hang. (A coverage-guided `cargo fuzz` target needs a nightly toolchain, which this
+/// project's machines do not have.)
+#[test]
+fn mutated_files_never_panic_or_hang() {
+    let root = assets_ref();
+    let seeds = [
+        "Box/glTF-Binary/Box.glb",
+        "BoxInterleaved/glTF-Binary/BoxInterleaved.glb",
+        "Triangle/glTF-Embedded/Triangle.gltf",
+        "Box/glTF-Embedded/Box.gltf",
+        "BoxVertexColors/glTF-Binary/BoxVertexColors.glb",
+    ];
+    let dir = std::env::temp_dir().join(format!("yamidama-fuzz-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut ok, mut refused) = (0, 0);
+    for seed in seeds {
+        let original = std::fs::read(root.join(seed)).unwrap_or_else(|e| panic!("{seed}: {e}"));
+        let ext = Path::new(seed).extension().unwrap().to_str().unwrap();
+        for case in 0..150 {
+            let mut bytes = original.clone();
+            match next() % 4 {
+                0 => {
+                    for _ in 0..1 + next() % 8 {
+                        let i = (next() as usize) % bytes.len();
+                        bytes[i] ^= 1 << (next() % 8);
+                    }
+                }
+                1 => bytes.truncate((next() as usize) % bytes.len()),
+                2 => {
+                    let i = (next() as usize) % bytes.len();
+                    let junk: Vec<u8> = (0..1 + next() % 16).map(|_| next() as u8).collect();
+                    bytes.splice(i..i, junk);
+                }
+                _ => {
+                    // Overwrite a 4-byte field with an extreme value (lengths, counts, offsets).
+                    let i = (next() as usize) % bytes.len().saturating_sub(4).max(1);
+                    let v = [0u32, 1, u32::MAX, 0x7fff_ffff, 4][(next() % 5) as usize];
+                    for (k, b) in v.to_le_bytes().iter().enumerate() {
+                        if let Some(x) = bytes.get_mut(i + k) {
+                            *x = *b;
+                        }
+                    }
+                }
+            }
+            let f = dir.join(format!("case-{case}.{ext}"));
+            std::fs::write(&f, &bytes).unwrap();
+            let t0 = Instant::now();
+            match gltf_scene::load(&f) {
+                Ok(_) => ok += 1,
+                Err(e) => {
+                    assert!(e.to_string().starts_with(&f.display().to_string()), "{e}");
+                    refused += 1;
+                }
+            }
+            assert!(t0.elapsed() < Duration::from_secs(10), "{seed} case {case} took {:?}", t0.elapsed());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("mutations: {ok} loaded, {refused} refused");
+    assert_eq!(ok + refused, 750);
+}
