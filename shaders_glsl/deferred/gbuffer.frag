@@ -9,7 +9,12 @@ layout(push_constant, std430) uniform Draw {
     vec4 material;
 } draw;
 
+// Set 2 (per material). Untextured materials get 1x1 white textures, so factors pass through.
+layout(set = 2, binding = 0) uniform sampler2D base_color_tex;          // sRGB
+layout(set = 2, binding = 1) uniform sampler2D metallic_roughness_tex;  // G: roughness, B: metallic
+
 layout(location = 0) in vec3 in_normal;
+layout(location = 1) in vec2 in_uv;
 
 layout(location = 0) out vec4 out_albedo;    // R8G8B8A8_SRGB: base colour, occlusion
 layout(location = 1) out vec2 out_normal;    // R16G16_SFLOAT: octahedral world normal
@@ -17,7 +22,9 @@ layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughn
 
 void main() {
     vec3 n = gl_FrontFacing ? in_normal : -in_normal;
-    out_albedo = vec4(clamp(draw.base_color.rgb, 0.0, 1.0), clamp(draw.base_color.a, 0.0, 1.0));
+    vec3 base = draw.base_color.rgb * texture(base_color_tex, in_uv).rgb;
+    vec4 mr = texture(metallic_roughness_tex, in_uv);
+    out_albedo = vec4(clamp(base, 0.0, 1.0), clamp(draw.base_color.a, 0.0, 1.0));
     out_normal = oct_encode(n);
-    out_material = vec4(clamp(draw.material.xy, 0.0, 1.0), 0.0, 1.0);
+    out_material = vec4(clamp(draw.material.x * mr.b, 0.0, 1.0), clamp(draw.material.y * mr.g, 0.0, 1.0), 0.0, 1.0);
 }

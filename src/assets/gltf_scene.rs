@@ -1,7 +1,9 @@
-//! glTF 2.0 files (`.gltf`, `.glb`) as scenes: meshes, metallic-roughness material factors and
-//! the node hierarchy, framed by a camera with default lights and sky.
+//! glTF 2.0 files (`.gltf`, `.glb`) as scenes: meshes, metallic-roughness materials (factors,
+//! base-colour and metallic-roughness textures with their samplers) and the node hierarchy,
+//! framed by a camera with default lights and sky.
 //!
-//! Not yet read (the content issue goes on): textures, vertex colours, second UV sets,
+//! Not yet read (the content issue goes on): normal, occlusion and emissive maps, vertex
+//! colours, second UV sets,
 //! skins, animations, morph targets, cameras and punctual lights from the file, and
 //! KHR_mesh_quantization (refused by name). On the glTF-Validator corpus 43 of 69 valid files
 //! load: most of the rest hit limits of the `gltf` crate's parser (accessors without a
@@ -14,7 +16,9 @@ use std::path::Path;
 use glam::{Mat4, Vec3};
 
 use super::AssetError;
-use crate::scene::{CameraStart, Draw, Effect, Material, Mesh, Scene, Sun, Vertex};
+use crate::scene::{
+    CameraStart, Draw, Effect, ImageData, Material, Mesh, SamplerDesc, Scene, Sun, TextureRef, Vertex, Wrap,
+};
 
 /// Extensions a file may *require* and still be drawn correctly (those we read, or those
 /// that only add information we can ignore without drawing anything wrong).
@@ -89,10 +93,13 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     let doc = &gltf.document;
     let mut builder = Builder {
         path,
+        base,
         buffers: &buffers,
         meshes: Vec::new(),
         draws: Vec::new(),
+        images: Vec::new(),
         cache: HashMap::new(),
+        image_cache: HashMap::new(),
         skipped_modes: 0,
     };
     match doc.default_scene().or_else(|| doc.scenes().next()) {
@@ -111,13 +118,14 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
             builder.skipped_modes
         );
     }
-    let Builder { meshes, draws, .. } = builder;
+    let Builder { meshes, draws, images, .. } = builder;
     let camera = frame_camera(&meshes, &draws);
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
     Ok(Scene {
         name,
         meshes,
         draws,
+        images,
         sun: Sun { direction: Vec3::new(-0.5, 0.75, 0.45).normalize(), color: Vec3::ONE, ambient: 2.0 },
         camera,
         effects: [Effect::Sky].into_iter().collect(),
@@ -179,9 +187,13 @@ const MAX_NODE_DEPTH: usize = 64;
 
 struct Builder<'a> {
     path: &'a Path,
+    base: Option<&'a Path>,
     buffers: &'a [gltf::buffer::Data],
     meshes: Vec<Mesh>,
     draws: Vec<Draw>,
+    images: Vec<ImageData>,
+    /// (glTF image index, sRGB) -> index in `images`; None when it could not be decoded.
+    image_cache: HashMap<(usize, bool), Option<usize>>,
     /// (mesh index, primitive index, mirrored) -> our mesh, so instances share geometry.
     cache: HashMap<(usize, usize, bool), usize>,
     skipped_modes: usize,
@@ -190,6 +202,72 @@ struct Builder<'a> {
 impl Builder<'_> {
     fn err(&self, m: String) -> AssetError {
         AssetError::new(self.path, m)
+    }
+
+    fn material(&mut self, m: &gltf::Material<'_>) -> Material {
+        let pbr = m.pbr_metallic_roughness();
+        let c = pbr.base_color_factor();
+        let clamp01 = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+        Material {
+            base_color: Vec3::new(clamp01(c[0]), clamp01(c[1]), clamp01(c[2])),
+            metallic: clamp01(pbr.metallic_factor()),
+            roughness: clamp01(pbr.roughness_factor()),
+            occlusion: 1.0,
+            base_color_texture: pbr.base_color_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), true)),
+            metallic_roughness_texture: pbr
+                .metallic_roughness_texture()
+                .and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
+        }
+    }
+
+    /// The texture's image, decoded once per (image, colour space). An image that cannot be
+    /// decoded is a warning and the material goes untextured (the validator's verdict too).
+    fn texture(&mut self, t: &gltf::Texture<'_>, tex_coord: u32, srgb: bool) -> Option<TextureRef> {
+        if tex_coord != 0 {
+            log::warn!(
+                "{}: texture {} uses TEXCOORD_{tex_coord}; only set 0 is read yet",
+                self.path.display(),
+                t.index()
+            );
+            return None;
+        }
+        let image = t.source()?; // a texture without a source (allowed by extensions) draws untextured
+        let key = (image.index(), srgb);
+        let index = match self.image_cache.get(&key) {
+            Some(i) => *i,
+            None => {
+                let decoded = gltf::image::Data::from_source(image.source(), self.base, self.buffers)
+                    .map_err(|e| e.to_string())
+                    .and_then(|d| {
+                        let rgba8 = to_rgba8(&d).ok_or_else(|| "pixel data is shorter than its size".to_string())?;
+                        Ok(ImageData {
+                            name: image.name().map(str::to_owned).unwrap_or_else(|| format!("image {}", image.index())),
+                            width: d.width,
+                            height: d.height,
+                            rgba8,
+                            srgb,
+                        })
+                    });
+                let i = match decoded {
+                    Ok(data) if data.width > 0 && data.height > 0 => {
+                        self.images.push(data);
+                        Some(self.images.len() - 1)
+                    }
+                    Ok(_) => None,
+                    Err(e) => {
+                        log::warn!(
+                            "{}: image {} cannot be decoded ({e}); drawn untextured",
+                            self.path.display(),
+                            image.index()
+                        );
+                        None
+                    }
+                };
+                self.image_cache.insert(key, i);
+                i
+            }
+        }?;
+        Some(TextureRef { image: index, sampler: sampler_desc(&t.sampler()) })
     }
 
     fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize) -> Result<(), AssetError> {
@@ -218,7 +296,8 @@ impl Builder<'_> {
                     }
                 };
                 if let Some(mesh_index) = index {
-                    self.draws.push(Draw { mesh: mesh_index, transform: world, material: material(&prim.material()) });
+                    let material = self.material(&prim.material());
+                    self.draws.push(Draw { mesh: mesh_index, transform: world, material });
                 }
             }
         }
@@ -268,6 +347,22 @@ impl Builder<'_> {
             }
             None => None,
         };
+        // TEXCOORD_0 in any of its allowed types (float, or normalized u8/u16); a count that
+        // does not match the positions is an error, no UVs means (0, 0) everywhere.
+        let uvs: Vec<[f32; 2]> = match reader.read_tex_coords(0) {
+            Some(t) => {
+                let uv: Vec<[f32; 2]> = t.into_f32().collect();
+                if uv.len() != positions.len() {
+                    return Err(self.err(format!(
+                        "{what}: TEXCOORD_0 has {} entries for {} positions",
+                        uv.len(),
+                        positions.len()
+                    )));
+                }
+                uv.into_iter().map(|[u, v]| if u.is_finite() && v.is_finite() { [u, v] } else { [0.0, 0.0] }).collect()
+            }
+            None => vec![[0.0, 0.0]; positions.len()],
+        };
         let list: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
             None => (0..positions.len() as u32).collect(),
@@ -288,11 +383,12 @@ impl Builder<'_> {
                 vertices: positions
                     .iter()
                     .zip(&n)
-                    .map(|(p, n)| Vertex { position: *p, normal: safe_normal(*n) })
+                    .zip(&uvs)
+                    .map(|((p, n), uv)| Vertex { position: *p, normal: safe_normal(*n), uv: *uv })
                     .collect(),
                 indices: triangles,
             },
-            None => flat_shaded(name, &positions, &triangles),
+            None => flat_shaded(name, &positions, &uvs, &triangles),
         }))
     }
 }
@@ -332,7 +428,7 @@ pub fn to_triangle_list(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
 
 /// No NORMAL attribute: the spec asks for flat normals, so every triangle gets its own three
 /// vertices with the face normal.
-fn flat_shaded(name: String, positions: &[[f32; 3]], triangles: &[u32]) -> Mesh {
+fn flat_shaded(name: String, positions: &[[f32; 3]], uvs: &[[f32; 2]], triangles: &[u32]) -> Mesh {
     let mut m = Mesh { name, ..Default::default() };
     for t in triangles.chunks_exact(3) {
         let p = |i: u32| Vec3::from(positions[i as usize]);
@@ -340,22 +436,80 @@ fn flat_shaded(name: String, positions: &[[f32; 3]], triangles: &[u32]) -> Mesh 
         let n = safe_normal(n.to_array());
         for i in t {
             m.indices.push(m.vertices.len() as u32);
-            m.vertices.push(Vertex { position: positions[*i as usize], normal: n });
+            m.vertices.push(Vertex { position: positions[*i as usize], normal: n, uv: uvs[*i as usize] });
         }
     }
     m
 }
 
-fn material(m: &gltf::Material<'_>) -> Material {
-    let pbr = m.pbr_metallic_roughness();
-    let c = pbr.base_color_factor();
-    let clamp01 = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
-    Material {
-        base_color: Vec3::new(clamp01(c[0]), clamp01(c[1]), clamp01(c[2])),
-        metallic: clamp01(pbr.metallic_factor()),
-        roughness: clamp01(pbr.roughness_factor()),
-        occlusion: 1.0,
+fn sampler_desc(s: &gltf::texture::Sampler<'_>) -> SamplerDesc {
+    use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        WrappingMode::Repeat => Wrap::Repeat,
+    };
+    let (min_linear, mip_linear) = match s.min_filter() {
+        Some(MinFilter::Nearest) => (false, None),
+        Some(MinFilter::Linear) => (true, None),
+        Some(MinFilter::NearestMipmapNearest) => (false, Some(false)),
+        Some(MinFilter::LinearMipmapNearest) => (true, Some(false)),
+        Some(MinFilter::NearestMipmapLinear) => (false, Some(true)),
+        // Unset: the viewer picks; trilinear looks best.
+        Some(MinFilter::LinearMipmapLinear) | None => (true, Some(true)),
+    };
+    SamplerDesc {
+        mag_linear: !matches!(s.mag_filter(), Some(MagFilter::Nearest)),
+        min_linear,
+        mip_linear,
+        wrap_u: wrap(s.wrap_s()),
+        wrap_v: wrap(s.wrap_t()),
     }
+}
+
+/// Converts any glTF image format to RGBA8 (16-bit and float channels are scaled down).
+fn to_rgba8(d: &gltf::image::Data) -> Option<Vec<u8>> {
+    use gltf::image::Format as F;
+    let n = (d.width as usize).checked_mul(d.height as usize)?;
+    let px = &d.pixels;
+    let u16_at = |i: usize| u16::from_le_bytes([px[2 * i], px[2 * i + 1]]);
+    let f32_at = |i: usize| f32::from_le_bytes([px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]]);
+    let (channels, size) = match d.format {
+        F::R8 => (1, 1),
+        F::R8G8 => (2, 1),
+        F::R8G8B8 => (3, 1),
+        F::R8G8B8A8 => (4, 1),
+        F::R16 => (1, 2),
+        F::R16G16 => (2, 2),
+        F::R16G16B16 => (3, 2),
+        F::R16G16B16A16 => (4, 2),
+        F::R32G32B32FLOAT => (3, 4),
+        F::R32G32B32A32FLOAT => (4, 4),
+    };
+    if px.len() < n * channels * size {
+        return None;
+    }
+    let mut out = vec![255u8; n * 4];
+    for i in 0..n {
+        for c in 0..channels {
+            let k = i * channels + c;
+            out[i * 4 + c] = match size {
+                1 => px[k],
+                2 => (u16_at(k) >> 8) as u8,
+                _ => (f32_at(k).clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
+            };
+        }
+        if channels < 3 {
+            // Grey (and grey + alpha): spread the first channel to RGB.
+            let g = out[i * 4];
+            out[i * 4 + 1] = g;
+            out[i * 4 + 2] = g;
+            if channels == 2 {
+                out[i * 4 + 3] = px[(i * 2 + 1) * size + size - 1];
+            }
+        }
+    }
+    Some(out)
 }
 
 /// A camera that sees the whole model: in front of and above the bounds' centre, far enough
@@ -395,7 +549,8 @@ mod tests {
 
     #[test]
     fn flat_normals_face_out_of_ccw_triangles() {
-        let m = flat_shaded("t".into(), &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2]);
+        let m =
+            flat_shaded("t".into(), &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[[0.0; 2]; 3], &[0, 1, 2]);
         assert_eq!(m.vertices.len(), 3);
         assert!(m.vertices.iter().all(|v| v.normal == [0.0, 0.0, 1.0]));
     }

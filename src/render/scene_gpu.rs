@@ -1,11 +1,16 @@
-//! The scene's geometry on the GPU: one vertex buffer, one index buffer, and a draw list.
+//! The scene on the GPU: one vertex buffer, one index buffer, the textures with their mips
+//! and samplers, one material set per distinct texture pair, and the draw list.
 
 use std::sync::Arc;
 
 use ash::vk;
 
-use crate::scene::{Scene, Vertex};
-use crate::vk::resources::{Buffer, BufferDesc};
+use std::collections::HashMap;
+
+use super::passes::gbuffer::MATERIAL_BINDINGS;
+use crate::scene::{SamplerDesc, Scene, TextureRef, Vertex, Wrap};
+use crate::vk::descriptors::{write_set, Descriptor, DescriptorPool, DescriptorSetLayout};
+use crate::vk::resources::{Buffer, BufferDesc, Image, Sampler};
 use crate::vk::{Gpu, VkResult};
 
 /// Push constants of one G-buffer draw (`Draw` in gbuffer.vert/frag): 96 bytes, std430.
@@ -29,6 +34,8 @@ pub struct GpuDraw {
     pub index_count: u32,
     pub vertex_offset: i32,
     pub push: DrawPush,
+    /// Set 2: the material's textures.
+    pub material_set: vk::DescriptorSet,
 }
 
 pub struct SceneGpu {
@@ -36,6 +43,34 @@ pub struct SceneGpu {
     pub indices: Buffer,
     pub draws: Vec<GpuDraw>,
     pub triangle_count: u64,
+    /// Scene images, then the two 1x1 white defaults.
+    _textures: Vec<Image>,
+    _samplers: Vec<Sampler>,
+    _material_layout: DescriptorSetLayout,
+    _material_pool: Option<DescriptorPool>,
+}
+
+fn sampler_info(d: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
+    let filter = |linear| if linear { vk::Filter::LINEAR } else { vk::Filter::NEAREST };
+    let wrap = |w| match w {
+        Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+        Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+        Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+    };
+    vk::SamplerCreateInfo::default()
+        .mag_filter(filter(d.mag_linear))
+        .min_filter(filter(d.min_linear))
+        .mipmap_mode(if d.mip_linear == Some(true) {
+            vk::SamplerMipmapMode::LINEAR
+        } else {
+            vk::SamplerMipmapMode::NEAREST
+        })
+        .address_mode_u(wrap(d.wrap_u))
+        .address_mode_v(wrap(d.wrap_v))
+        .address_mode_w(vk::SamplerAddressMode::REPEAT)
+        .min_lod(0.0)
+        // No mip filtering in glTF terms means level 0 only.
+        .max_lod(if d.mip_linear.is_some() { vk::LOD_CLAMP_NONE } else { 0.0 })
 }
 
 impl SceneGpu {
@@ -48,6 +83,62 @@ impl SceneGpu {
             vertices.extend_from_slice(&m.vertices);
             indices.extend_from_slice(&m.indices);
         }
+        // Textures: every scene image, plus white defaults so untextured materials sample 1.0.
+        let mut textures = Vec::new();
+        for (i, img) in scene.images.iter().enumerate() {
+            let format = if img.srgb { vk::Format::R8G8B8A8_SRGB } else { vk::Format::R8G8B8A8_UNORM };
+            textures.push(Image::texture(
+                gpu,
+                format,
+                img.width,
+                img.height,
+                &img.rgba8,
+                &format!("{} image {i} ({})", scene.name, img.name),
+            )?);
+        }
+        let white_srgb = textures.len();
+        textures.push(Image::texture(gpu, vk::Format::R8G8B8A8_SRGB, 1, 1, &[255; 4], "white (sRGB)")?);
+        let white_linear = textures.len();
+        textures.push(Image::texture(gpu, vk::Format::R8G8B8A8_UNORM, 1, 1, &[255; 4], "white (linear)")?);
+
+        let mut sampler_index: HashMap<SamplerDesc, usize> = HashMap::new();
+        let mut samplers: Vec<Sampler> = Vec::new();
+        let mut sampler_for = |d: SamplerDesc| -> VkResult<vk::Sampler> {
+            if let Some(i) = sampler_index.get(&d) {
+                return Ok(samplers[*i].raw);
+            }
+            samplers.push(Sampler::new(gpu, &sampler_info(&d), &format!("material sampler {}", samplers.len()))?);
+            sampler_index.insert(d, samplers.len() - 1);
+            Ok(samplers[samplers.len() - 1].raw)
+        };
+
+        // One set per distinct (base colour, metallic-roughness) texture pair.
+        let material_layout = DescriptorSetLayout::new(gpu, MATERIAL_BINDINGS, "set 2 (per material)")?;
+        let mut keys: Vec<(Option<TextureRef>, Option<TextureRef>)> = Vec::new();
+        for d in &scene.draws {
+            let k = (d.material.base_color_texture, d.material.metallic_roughness_texture);
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        let (material_pool, sets) = if keys.is_empty() {
+            (None, Vec::new())
+        } else {
+            let (pool, sets) = DescriptorPool::for_sets(gpu, &material_layout, keys.len() as u32, "materials")?;
+            for (key, set) in keys.iter().zip(&sets) {
+                let mut bind = |t: Option<TextureRef>, white: usize| -> VkResult<Descriptor> {
+                    let (image, sampler) = match t {
+                        Some(t) if t.image < white_srgb => (t.image, t.sampler),
+                        _ => (white, SamplerDesc::default()),
+                    };
+                    Ok(Descriptor::SampledImage(textures[image].view, sampler_for(sampler)?))
+                };
+                let writes = [(0, bind(key.0, white_srgb)?), (1, bind(key.1, white_linear)?)];
+                write_set(gpu, &material_layout, *set, &writes);
+            }
+            (Some(pool), sets)
+        };
+
         let mut triangle_count = 0;
         let draws = scene
             .draws
@@ -56,6 +147,8 @@ impl SceneGpu {
                 let (first_index, index_count, vertex_offset) = *ranges.get(d.mesh)?;
                 triangle_count += index_count as u64 / 3;
                 let m = &d.material;
+                let key = (m.base_color_texture, m.metallic_roughness_texture);
+                let material_set = sets[keys.iter().position(|k| *k == key)?];
                 Some(GpuDraw {
                     first_index,
                     index_count,
@@ -65,6 +158,7 @@ impl SceneGpu {
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
                         material: [m.metallic, m.roughness, 0.0, 0.0],
                     },
+                    material_set,
                 })
             })
             .collect();
@@ -87,6 +181,15 @@ impl SceneGpu {
             ibytes,
             &format!("{} indices", scene.name),
         )?;
-        Ok(SceneGpu { vertices, indices, draws, triangle_count })
+        Ok(SceneGpu {
+            vertices,
+            indices,
+            draws,
+            triangle_count,
+            _textures: textures,
+            _samplers: samplers,
+            _material_layout: material_layout,
+            _material_pool: material_pool,
+        })
     }
 }

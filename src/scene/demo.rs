@@ -66,6 +66,7 @@ pub fn demo() -> Scene {
         name: "demo".into(),
         meshes,
         draws,
+        images: Vec::new(),
         sun: Sun { direction: Vec3::new(-0.7, 0.45, 0.3).normalize(), color: Vec3::new(0.85, 0.9, 1.0), ambient: 1.0 },
         camera: CameraStart {
             position: Vec3::new(0.0, 2.6, 8.5),

@@ -4,8 +4,8 @@ use glam::Vec3;
 
 use super::{Mesh, Vertex};
 
-fn v(p: Vec3, n: Vec3) -> Vertex {
-    Vertex { position: p.to_array(), normal: n.to_array() }
+fn v(p: Vec3, n: Vec3, uv: [f32; 2]) -> Vertex {
+    Vertex { position: p.to_array(), normal: n.to_array(), uv }
 }
 
 /// A unit cube centred on the origin (extent -0.5..0.5), 24 vertices so each face is flat.
@@ -24,7 +24,7 @@ pub fn cube() -> Mesh {
         let base = m.vertices.len() as u32;
         let c = n * 0.5;
         for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-            m.vertices.push(v(c + right * (0.5 * sx) + up * (0.5 * sy), n));
+            m.vertices.push(v(c + right * (0.5 * sx) + up * (0.5 * sy), n, [0.5 + 0.5 * sx, 0.5 - 0.5 * sy]));
         }
         m.indices.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
     }
@@ -39,7 +39,7 @@ pub fn sphere(segments: u32, rings: u32) -> Mesh {
         for s in 0..=segments {
             let phi = std::f32::consts::TAU * s as f32 / segments as f32;
             let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
-            m.vertices.push(v(n * 0.5, n));
+            m.vertices.push(v(n * 0.5, n, [s as f32 / segments as f32, r as f32 / rings as f32]));
         }
     }
     let row = segments + 1;
@@ -65,10 +65,10 @@ pub fn plane() -> Mesh {
     Mesh {
         name: "plane".into(),
         vertices: vec![
-            v(Vec3::new(-0.5, 0.0, 0.5), n),
-            v(Vec3::new(0.5, 0.0, 0.5), n),
-            v(Vec3::new(0.5, 0.0, -0.5), n),
-            v(Vec3::new(-0.5, 0.0, -0.5), n),
+            v(Vec3::new(-0.5, 0.0, 0.5), n, [0.0, 1.0]),
+            v(Vec3::new(0.5, 0.0, 0.5), n, [1.0, 1.0]),
+            v(Vec3::new(0.5, 0.0, -0.5), n, [1.0, 0.0]),
+            v(Vec3::new(-0.5, 0.0, -0.5), n, [0.0, 0.0]),
         ],
         indices: vec![0, 1, 2, 0, 2, 3],
     }

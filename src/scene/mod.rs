@@ -39,6 +39,8 @@ pub type Effects = BTreeSet<Effect>;
 pub struct Vertex {
     pub position: [f32; 3],
     pub normal: [f32; 3],
+    /// First texture coordinate set (glTF TEXCOORD_0): (0, 0) is the image's top left.
+    pub uv: [f32; 2],
 }
 
 #[derive(Clone, Debug, Default)]
@@ -50,19 +52,85 @@ pub struct Mesh {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
-    /// Linear RGB.
+    /// Linear RGB; multiplies the base colour texture.
     pub base_color: Vec3,
     pub metallic: f32,
     pub roughness: f32,
     pub occlusion: f32,
+    /// sRGB colour texture (RGB) with its sampler.
+    pub base_color_texture: Option<TextureRef>,
+    /// Linear texture: G = roughness, B = metallic (glTF's packing); multiplies the factors.
+    pub metallic_roughness_texture: Option<TextureRef>,
+}
+
+/// How a texture is filtered and wrapped (glTF sampler semantics).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SamplerDesc {
+    pub mag_linear: bool,
+    pub min_linear: bool,
+    /// Filter between mip levels (None: use only level 0).
+    pub mip_linear: Option<bool>,
+    pub wrap_u: Wrap,
+    pub wrap_v: Wrap,
+}
+
+impl Default for SamplerDesc {
+    fn default() -> Self {
+        SamplerDesc {
+            mag_linear: true,
+            min_linear: true,
+            mip_linear: Some(true),
+            wrap_u: Wrap::Repeat,
+            wrap_v: Wrap::Repeat,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Wrap {
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+}
+
+/// A texture a material uses: an index into `Scene::images`, and how to sample it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TextureRef {
+    pub image: usize,
+    pub sampler: SamplerDesc,
+}
+
+/// Decoded pixels, RGBA8, row-major from the top.
+#[derive(Clone, Debug)]
+pub struct ImageData {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    pub rgba8: Vec<u8>,
+    /// Colour data (decode sRGB on sampling) rather than numbers.
+    pub srgb: bool,
 }
 
 impl Material {
     pub fn dielectric(base_color: Vec3, roughness: f32) -> Material {
-        Material { base_color, metallic: 0.0, roughness, occlusion: 1.0 }
+        Material { base_color, metallic: 0.0, roughness, ..Material::default() }
     }
     pub fn metal(base_color: Vec3, roughness: f32) -> Material {
-        Material { base_color, metallic: 1.0, roughness, occlusion: 1.0 }
+        Material { base_color, metallic: 1.0, roughness, ..Material::default() }
+    }
+}
+
+impl Default for Material {
+    /// glTF's default material: white, fully metallic and rough, untextured.
+    fn default() -> Self {
+        Material {
+            base_color: Vec3::ONE,
+            metallic: 1.0,
+            roughness: 1.0,
+            occlusion: 1.0,
+            base_color_texture: None,
+            metallic_roughness_texture: None,
+        }
     }
 }
 
@@ -93,6 +161,8 @@ pub struct Scene {
     pub name: String,
     pub meshes: Vec<Mesh>,
     pub draws: Vec<Draw>,
+    /// Images the materials' textures point into.
+    pub images: Vec<ImageData>,
     pub sun: Sun,
     pub camera: CameraStart,
     pub effects: Effects,

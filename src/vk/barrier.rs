@@ -119,6 +119,34 @@ impl ResourceState {
     }
 }
 
+/// One image barrier over mip levels `base..base + count` (colour aspect), for uploads that
+/// walk a mip chain outside the frame graph.
+pub fn mip_barrier(
+    image: vk::Image,
+    base: u32,
+    count: u32,
+    old: vk::ImageLayout,
+    new: vk::ImageLayout,
+    src: vk::AccessFlags,
+    dst: vk::AccessFlags,
+) -> vk::ImageMemoryBarrier<'static> {
+    vk::ImageMemoryBarrier::default()
+        .src_access_mask(src)
+        .dst_access_mask(dst)
+        .old_layout(old)
+        .new_layout(new)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(vk::ImageSubresourceRange {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            base_mip_level: base,
+            level_count: count,
+            base_array_layer: 0,
+            layer_count: 1,
+        })
+}
+
 /// Barriers gathered for one pass, recorded with one command.
 #[derive(Default)]
 pub struct BarrierBatch {

@@ -158,13 +158,26 @@ pub struct ImageDesc {
     pub height: u32,
     pub format: vk::Format,
     pub usage: vk::ImageUsageFlags,
+    pub mip_levels: u32,
     pub category: &'static str,
 }
 
 impl ImageDesc {
     /// A screen-sized target a pass renders or writes into.
     pub fn render_target(format: vk::Format, width: u32, height: u32, usage: vk::ImageUsageFlags) -> Self {
-        ImageDesc { width, height, format, usage, category: "render_targets" }
+        ImageDesc { width, height, format, usage, mip_levels: 1, category: "render_targets" }
+    }
+
+    /// A sampled texture with a full mip chain (filled by `Image::texture`).
+    pub fn texture(format: vk::Format, width: u32, height: u32) -> Self {
+        ImageDesc {
+            width,
+            height,
+            format,
+            usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC,
+            mip_levels: 32 - width.max(height).max(1).leading_zeros(),
+            category: "textures",
+        }
     }
     pub fn aspect(&self) -> vk::ImageAspectFlags {
         if is_depth_format(self.format) {
@@ -202,7 +215,7 @@ impl Image {
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
-            .mip_levels(1)
+            .mip_levels(desc.mip_levels.max(1))
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -245,17 +258,18 @@ impl Image {
     }
 }
 
+/// Every mip level and layer of an image.
 pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
     vk::ImageSubresourceRange {
         aspect_mask: aspect,
         base_mip_level: 0,
-        level_count: 1,
+        level_count: vk::REMAINING_MIP_LEVELS,
         base_array_layer: 0,
         layer_count: 1,
     }
 }
 
-/// A 2D view of a whole single-level image (also used for swapchain images).
+/// A 2D view of a whole image, every mip level (also used for swapchain images).
 pub fn create_view(
     gpu: &Gpu,
     image: vk::Image,
@@ -272,6 +286,121 @@ pub fn create_view(
     let view = unsafe { gpu.raw.create_image_view(&info, None) }.vk("creating an image view")?;
     gpu.set_name(view, &format!("{name} view"));
     Ok(view)
+}
+
+impl Image {
+    /// A texture from tightly packed RGBA8 pixels (`format` is an RGBA8 format, sRGB or
+    /// UNORM), with its mip chain made by blits on the GPU. Ends in SHADER_READ_ONLY_OPTIMAL,
+    /// visible to every later submission.
+    pub fn texture(
+        gpu: &Arc<Gpu>,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        rgba8: &[u8],
+        name: &str,
+    ) -> VkResult<Image> {
+        let expected = width as usize * height as usize * 4;
+        if rgba8.len() != expected {
+            return Err(VkError::Unsupported(format!(
+                "texture '{name}': {} bytes for {width}x{height} RGBA8",
+                rgba8.len()
+            )));
+        }
+        // Mips need linear blits from and to this format; without them, level 0 only.
+        let features = unsafe { gpu.instance.raw.get_physical_device_format_properties(gpu.physical, format) }
+            .optimal_tiling_features;
+        let blit = vk::FormatFeatureFlags::BLIT_SRC
+            | vk::FormatFeatureFlags::BLIT_DST
+            | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+        let mut desc = ImageDesc::texture(format, width, height);
+        if !features.contains(blit) {
+            desc.mip_levels = 1;
+        }
+        let levels = desc.mip_levels;
+        let image = Image::new(gpu, desc, name)?;
+        let mut staging = Buffer::new(
+            gpu,
+            BufferDesc::upload(rgba8.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC).category("staging"),
+            &format!("{name} (staging)"),
+        )?;
+        staging.write_bytes(rgba8)?;
+        let d = &gpu.raw;
+        gpu.one_shot(&format!("upload {name}"), |cmd| {
+            use super::barrier::mip_barrier;
+            use vk::AccessFlags as A;
+            use vk::ImageLayout as L;
+            use vk::PipelineStageFlags as S;
+            let all = |old, new, src, dst| mip_barrier(image.raw, 0, levels, old, new, src, dst);
+            let one = |level, old, new, src, dst| mip_barrier(image.raw, level, 1, old, new, src, dst);
+            let size = |level: u32| ((width >> level).max(1) as i32, (height >> level).max(1) as i32);
+            let layers = |level| vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: level,
+                base_array_layer: 0,
+                layer_count: 1,
+            };
+            // SAFETY: the image and staging buffer live until one_shot has waited.
+            unsafe {
+                let b = [all(L::UNDEFINED, L::TRANSFER_DST_OPTIMAL, A::empty(), A::TRANSFER_WRITE)];
+                d.cmd_pipeline_barrier(cmd, S::TOP_OF_PIPE, S::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &b);
+                let region = [vk::BufferImageCopy {
+                    image_subresource: layers(0),
+                    image_extent: vk::Extent3D { width, height, depth: 1 },
+                    ..Default::default()
+                }];
+                d.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, L::TRANSFER_DST_OPTIMAL, &region);
+                for level in 1..levels {
+                    let b = [one(
+                        level - 1,
+                        L::TRANSFER_DST_OPTIMAL,
+                        L::TRANSFER_SRC_OPTIMAL,
+                        A::TRANSFER_WRITE,
+                        A::TRANSFER_READ,
+                    )];
+                    d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &b);
+                    let ((sw, sh), (dw, dh)) = (size(level - 1), size(level));
+                    let blit = [vk::ImageBlit {
+                        src_subresource: layers(level - 1),
+                        src_offsets: [vk::Offset3D::default(), vk::Offset3D { x: sw, y: sh, z: 1 }],
+                        dst_subresource: layers(level),
+                        dst_offsets: [vk::Offset3D::default(), vk::Offset3D { x: dw, y: dh, z: 1 }],
+                    }];
+                    d.cmd_blit_image(
+                        cmd,
+                        image.raw,
+                        L::TRANSFER_SRC_OPTIMAL,
+                        image.raw,
+                        L::TRANSFER_DST_OPTIMAL,
+                        &blit,
+                        vk::Filter::LINEAR,
+                    );
+                }
+                // Levels below the last are TRANSFER_SRC now, the last TRANSFER_DST.
+                let mut b = Vec::new();
+                if levels > 1 {
+                    b.push(mip_barrier(
+                        image.raw,
+                        0,
+                        levels - 1,
+                        L::TRANSFER_SRC_OPTIMAL,
+                        L::SHADER_READ_ONLY_OPTIMAL,
+                        A::TRANSFER_READ,
+                        A::SHADER_READ,
+                    ));
+                }
+                b.push(one(
+                    levels - 1,
+                    L::TRANSFER_DST_OPTIMAL,
+                    L::SHADER_READ_ONLY_OPTIMAL,
+                    A::TRANSFER_WRITE,
+                    A::SHADER_READ,
+                ));
+                d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::ALL_COMMANDS, vk::DependencyFlags::empty(), &[], &[], &b);
+            }
+        })?;
+        Ok(image)
+    }
 }
 
 impl Drop for Image {
@@ -291,6 +420,13 @@ pub struct Sampler {
 }
 
 impl Sampler {
+    pub fn new(gpu: &Arc<Gpu>, info: &vk::SamplerCreateInfo<'_>, name: &str) -> VkResult<Sampler> {
+        // SAFETY: valid device and create info.
+        let raw = unsafe { gpu.raw.create_sampler(info, None) }.vk("creating a sampler")?;
+        gpu.set_name(raw, name);
+        Ok(Sampler { gpu: gpu.clone(), raw })
+    }
+
     /// Point sampling with clamped edges: for reading targets texel by texel.
     pub fn nearest_clamp(gpu: &Arc<Gpu>, name: &str) -> VkResult<Sampler> {
         let info = vk::SamplerCreateInfo::default()

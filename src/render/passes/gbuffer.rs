@@ -10,17 +10,30 @@ use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
 use crate::render::scene_gpu::DrawPush;
 use crate::scene::Vertex;
 use crate::vk::barrier::Access;
-use crate::vk::descriptors::DescriptorSetLayout;
+use crate::vk::descriptors::{BindingDesc, DescriptorSetLayout};
 use crate::vk::pipeline::{GraphicsDesc, Pipeline, PipelineCache, PipelineLayout};
 use crate::vk::render_pass::{Framebuffer, RenderPass, RenderPassDesc};
 use crate::vk::{Gpu, VkResult};
 
 pub const NAME: &str = "gbuffer";
 
+/// Set 2 (per material) of gbuffer.frag. `SceneGpu` makes one set per distinct material
+/// texture pair from this same table (identically defined layouts are compatible).
+pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
+    BindingDesc::new(0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT, "base_color_tex"),
+    BindingDesc::new(
+        1,
+        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+        vk::ShaderStageFlags::FRAGMENT,
+        "metallic_roughness_tex",
+    ),
+];
+
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     name: NAME,
     shaders: &["deferred/gbuffer.vert", "deferred/gbuffer.frag"],
-    sets: &[FRAME_BINDINGS],
+    // Set 1 (per pass) is empty: the G-buffer pass reads no targets.
+    sets: &[FRAME_BINDINGS, &[], MATERIAL_BINDINGS],
     push_constants: Some((
         vk::ShaderStageFlags::from_raw(vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw()),
         std::mem::size_of::<DrawPush>() as u32,
@@ -40,6 +53,8 @@ const ACCESSES: &[(ResourceId, Access)] = &[
 pub struct GbufferPass {
     gpu: Arc<Gpu>,
     render_pass: RenderPass,
+    /// Sets 1 and 2's layouts, kept while the pipeline layout made with them lives.
+    _set_layouts: Vec<DescriptorSetLayout>,
     layout: PipelineLayout,
     pipeline: Pipeline,
     framebuffer: Option<Framebuffer>,
@@ -57,7 +72,7 @@ impl GbufferPass {
             },
             "gbuffer render pass",
         )?;
-        let (_own_sets, layout) = LAYOUT.create(gpu, frame_layout)?;
+        let (set_layouts, layout) = LAYOUT.create(gpu, frame_layout)?;
         let bindings = [vk::VertexInputBindingDescription {
             binding: 0,
             stride: std::mem::size_of::<Vertex>() as u32,
@@ -76,6 +91,12 @@ impl GbufferPass {
                 format: vk::Format::R32G32B32_SFLOAT,
                 offset: std::mem::offset_of!(Vertex, normal) as u32,
             },
+            vk::VertexInputAttributeDescription {
+                location: 2,
+                binding: 0,
+                format: vk::Format::R32G32_SFLOAT,
+                offset: std::mem::offset_of!(Vertex, uv) as u32,
+            },
         ];
         let pipeline = cache.graphics(
             &GraphicsDesc {
@@ -92,7 +113,14 @@ impl GbufferPass {
             },
             "gbuffer pipeline",
         )?;
-        Ok(GbufferPass { gpu: gpu.clone(), render_pass, layout, pipeline, framebuffer: None })
+        Ok(GbufferPass {
+            gpu: gpu.clone(),
+            render_pass,
+            _set_layouts: set_layouts,
+            layout,
+            pipeline,
+            framebuffer: None,
+        })
     }
 }
 
@@ -150,6 +178,14 @@ impl Pass for GbufferPass {
             d.cmd_bind_vertex_buffers(ctx.cmd, 0, &[scene.vertices.raw], &[0]);
             d.cmd_bind_index_buffer(ctx.cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
             for draw in &scene.draws {
+                d.cmd_bind_descriptor_sets(
+                    ctx.cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.layout.raw,
+                    2,
+                    &[draw.material_set],
+                    &[],
+                );
                 d.cmd_push_constants(
                     ctx.cmd,
                     self.layout.raw,
