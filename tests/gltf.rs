@@ -194,3 +194,25 @@ fn mutated_files_never_panic_or_hang() {
     eprintln!("mutations: {ok} loaded, {refused} refused");
     assert_eq!(ok + refused, 750);
 }
+
+/// Texture orientation and colour space, through the real pipeline: the Khronos
+/// TextureCoordinateTest shows four labelled squares, yellow top-left, red top-right, blue
+/// bottom-left, green bottom-right. In the albedo view each quadrant shows its colour.
+#[test]
+fn textures_are_sampled_the_right_way_up() {
+    let path = assets_ref().join("TextureCoordinateTest/glTF/TextureCoordinateTest.gltf");
+    let scene = gltf_scene::load(&path).expect("load");
+    assert!(!scene.images.is_empty(), "the test model's texture was not read");
+    let mut args = common::small_render(96, 72);
+    args.frames = 1;
+    args.view = yamidama::render::frame_data::View::Albedo;
+    let out = render_scene(&scene, &args, &[]).expect("render");
+    common::assert_no_validation_messages(&out.stats, &out.validation_messages);
+    let px = |x, y| out.image.get_pixel(x, y).0;
+    let (tl, tr, bl, br) = (px(36, 22), px(61, 24), px(37, 45), px(60, 48));
+    let msg = format!("top-left {tl:?}, top-right {tr:?}, bottom-left {bl:?}, bottom-right {br:?}");
+    assert!(tl[0] > 180 && tl[1] > 180 && tl[2] < 90, "yellow expected top-left: {msg}");
+    assert!(tr[0] > 180 && tr[1] < 110 && tr[2] < 90, "red expected top-right: {msg}");
+    assert!(bl[2] > 180 && bl[0] < 90, "blue expected bottom-left: {msg}");
+    assert!(br[1] > 180 && br[0] < 90 && br[2] < 90, "green expected bottom-right: {msg}");
+}
