@@ -15,6 +15,7 @@ layout(set = 2, binding = 1) uniform sampler2D metallic_roughness_tex;  // G: ro
 
 layout(location = 0) in vec3 in_normal;
 layout(location = 1) in vec2 in_uv;
+layout(location = 2) in vec3 in_color;
 
 layout(location = 0) out vec4 out_albedo;    // R8G8B8A8_SRGB: base colour, occlusion
 layout(location = 1) out vec2 out_normal;    // R16G16_SFLOAT: octahedral world normal
@@ -22,7 +23,7 @@ layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughn
 
 void main() {
     vec3 n = gl_FrontFacing ? in_normal : -in_normal;
-    vec3 base = draw.base_color.rgb * texture(base_color_tex, in_uv).rgb;
+    vec3 base = draw.base_color.rgb * texture(base_color_tex, in_uv).rgb * in_color;
     vec4 mr = texture(metallic_roughness_tex, in_uv);
     out_albedo = vec4(clamp(base, 0.0, 1.0), clamp(draw.base_color.a, 0.0, 1.0));
     out_normal = oct_encode(n);

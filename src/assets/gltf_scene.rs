@@ -1,9 +1,10 @@
-//! glTF 2.0 files (`.gltf`, `.glb`) as scenes: meshes, metallic-roughness materials (factors,
-//! base-colour and metallic-roughness textures with their samplers) and the node hierarchy,
+//! glTF 2.0 files (`.gltf`, `.glb`) as scenes: meshes (with vertex colours), metallic-roughness
+//! materials (factors, base-colour and metallic-roughness textures with their samplers) and
+//! the node hierarchy,
 //! framed by a camera with default lights and sky.
 //!
-//! Not yet read (the content issue goes on): normal, occlusion and emissive maps, vertex
-//! colours, second UV sets,
+//! Not yet read (the content issue goes on): normal, occlusion and emissive maps, second UV
+//! sets,
 //! skins, animations, morph targets, cameras and punctual lights from the file, and
 //! KHR_mesh_quantization (refused by name). On the glTF-Validator corpus 43 of 69 valid files
 //! load: most of the rest hit limits of the `gltf` crate's parser (accessors without a
@@ -363,6 +364,20 @@ impl Builder<'_> {
             }
             None => vec![[0.0, 0.0]; positions.len()],
         };
+        let colors: Vec<[f32; 4]> = match reader.read_colors(0) {
+            Some(c) => {
+                let c: Vec<[f32; 4]> = c.into_rgba_f32().collect();
+                if c.len() != positions.len() {
+                    return Err(self.err(format!(
+                        "{what}: COLOR_0 has {} entries for {} positions",
+                        c.len(),
+                        positions.len()
+                    )));
+                }
+                c.into_iter().map(|c| c.map(|x| if x.is_finite() { x.clamp(0.0, 1.0) } else { 1.0 })).collect()
+            }
+            None => vec![[1.0; 4]; positions.len()],
+        };
         let list: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
             None => (0..positions.len() as u32).collect(),
@@ -384,11 +399,12 @@ impl Builder<'_> {
                     .iter()
                     .zip(&n)
                     .zip(&uvs)
-                    .map(|((p, n), uv)| Vertex { position: *p, normal: safe_normal(*n), uv: *uv })
+                    .zip(&colors)
+                    .map(|(((p, n), uv), c)| Vertex { position: *p, normal: safe_normal(*n), uv: *uv, color: *c })
                     .collect(),
                 indices: triangles,
             },
-            None => flat_shaded(name, &positions, &uvs, &triangles),
+            None => flat_shaded(name, &positions, &uvs, &colors, &triangles),
         }))
     }
 }
@@ -428,7 +444,7 @@ pub fn to_triangle_list(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
 
 /// No NORMAL attribute: the spec asks for flat normals, so every triangle gets its own three
 /// vertices with the face normal.
-fn flat_shaded(name: String, positions: &[[f32; 3]], uvs: &[[f32; 2]], triangles: &[u32]) -> Mesh {
+fn flat_shaded(name: String, positions: &[[f32; 3]], uvs: &[[f32; 2]], colors: &[[f32; 4]], triangles: &[u32]) -> Mesh {
     let mut m = Mesh { name, ..Default::default() };
     for t in triangles.chunks_exact(3) {
         let p = |i: u32| Vec3::from(positions[i as usize]);
@@ -436,7 +452,8 @@ fn flat_shaded(name: String, positions: &[[f32; 3]], uvs: &[[f32; 2]], triangles
         let n = safe_normal(n.to_array());
         for i in t {
             m.indices.push(m.vertices.len() as u32);
-            m.vertices.push(Vertex { position: positions[*i as usize], normal: n, uv: uvs[*i as usize] });
+            let i = *i as usize;
+            m.vertices.push(Vertex { position: positions[i], normal: n, uv: uvs[i], color: colors[i] });
         }
     }
     m
@@ -549,8 +566,13 @@ mod tests {
 
     #[test]
     fn flat_normals_face_out_of_ccw_triangles() {
-        let m =
-            flat_shaded("t".into(), &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[[0.0; 2]; 3], &[0, 1, 2]);
+        let m = flat_shaded(
+            "t".into(),
+            &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            &[[0.0; 2]; 3],
+            &[[1.0; 4]; 3],
+            &[0, 1, 2],
+        );
         assert_eq!(m.vertices.len(), 3);
         assert!(m.vertices.iter().all(|v| v.normal == [0.0, 0.0, 1.0]));
     }

@@ -5,7 +5,7 @@ use glam::Vec3;
 use super::{Mesh, Vertex};
 
 fn v(p: Vec3, n: Vec3, uv: [f32; 2]) -> Vertex {
-    Vertex { position: p.to_array(), normal: n.to_array(), uv }
+    Vertex { position: p.to_array(), normal: n.to_array(), uv, color: [1.0; 4] }
 }
 
 /// A unit cube centred on the origin (extent -0.5..0.5), 24 vertices so each face is flat.

@@ -41,6 +41,8 @@ pub struct Vertex {
     pub normal: [f32; 3],
     /// First texture coordinate set (glTF TEXCOORD_0): (0, 0) is the image's top left.
     pub uv: [f32; 2],
+    /// Linear RGBA vertex colour (glTF COLOR_0), multiplying the base colour; white if absent.
+    pub color: [f32; 4],
 }
 
 #[derive(Clone, Debug, Default)]

@@ -97,6 +97,12 @@ impl GbufferPass {
                 format: vk::Format::R32G32_SFLOAT,
                 offset: std::mem::offset_of!(Vertex, uv) as u32,
             },
+            vk::VertexInputAttributeDescription {
+                location: 3,
+                binding: 0,
+                format: vk::Format::R32G32B32A32_SFLOAT,
+                offset: std::mem::offset_of!(Vertex, color) as u32,
+            },
         ];
         let pipeline = cache.graphics(
             &GraphicsDesc {
