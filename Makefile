@@ -16,7 +16,7 @@ RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libx11-6 libx11-xcb1 libxcurs
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: play test build lint docs-images deps-play deps-test shaderc-cache clean-shaderc
+.PHONY: play test build lint docs-images gallery deps-play deps-test shaderc-cache clean-shaderc
 
 play: deps-play
 	$(CARGO) build --release
@@ -46,6 +46,10 @@ docs-images: build
 	bin="$${CARGO_TARGET_DIR:-target}/debug/yamidama"; \
 	$$bin render --size 1280x720 --out docs/images/demo.png && \
 	for v in albedo normal depth roughness; do $$bin render --size 320x180 --view $$v --out docs/images/view-$$v.png || exit 1; done
+
+# docs/gallery.md: every sample model of ../shared/assets-ref rendered by the project.
+gallery: build
+	tools/gallery.sh "$${CARGO_TARGET_DIR:-target}/debug/yamidama"
 
 # Installs, with apt-get, the packages of $(1) that are not installed yet.
 define apt_install
