@@ -216,3 +216,27 @@ fn textures_are_sampled_the_right_way_up() {
     assert!(bl[2] > 180 && bl[0] < 90, "blue expected bottom-left: {msg}");
     assert!(br[1] > 180 && br[0] < 90 && br[2] < 90, "green expected bottom-right: {msg}");
 }
+
+/// A double-sided material is drawn from behind too; forcing it single-sided culls it there.
+#[test]
+fn double_sided_materials_show_their_back_face() {
+    let path = assets_ref().join("TwoSidedPlane/glTF/TwoSidedPlane.gltf");
+    let mut scene = gltf_scene::load(&path).expect("load");
+    assert!(scene.draws.iter().all(|d| d.material.double_sided), "TwoSidedPlane's material is double-sided");
+    // Look at the plane from below its centre.
+    let c = scene.camera.target;
+    scene.camera.position = c + (scene.camera.position - c).reflect(glam::Vec3::Y);
+    let mut args = common::small_render(48, 36);
+    args.frames = 1;
+    args.view = yamidama::render::frame_data::View::Depth;
+    let centre = |scene: &yamidama::scene::Scene| {
+        let out = render_scene(scene, &args, &[]).expect("render");
+        common::assert_no_validation_messages(&out.stats, &out.validation_messages);
+        out.image.get_pixel(24, 18).0
+    };
+    assert_ne!(centre(&scene), [0, 0, 0, 255], "the back face should be drawn (depth view is black only for sky)");
+    for d in &mut scene.draws {
+        d.material.double_sided = false;
+    }
+    assert_eq!(centre(&scene), [0, 0, 0, 255], "single-sided, the back face is culled");
+}

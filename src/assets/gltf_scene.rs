@@ -218,6 +218,7 @@ impl Builder<'_> {
             metallic_roughness_texture: pbr
                 .metallic_roughness_texture()
                 .and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
+            double_sided: m.double_sided(),
         }
     }
 

@@ -36,6 +36,7 @@ pub struct GpuDraw {
     pub push: DrawPush,
     /// Set 2: the material's textures.
     pub material_set: vk::DescriptorSet,
+    pub double_sided: bool,
 }
 
 pub struct SceneGpu {
@@ -159,6 +160,7 @@ impl SceneGpu {
                         material: [m.metallic, m.roughness, 0.0, 0.0],
                     },
                     material_set,
+                    double_sided: m.double_sided,
                 })
             })
             .collect();

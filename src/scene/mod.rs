@@ -63,6 +63,8 @@ pub struct Material {
     pub base_color_texture: Option<TextureRef>,
     /// Linear texture: G = roughness, B = metallic (glTF's packing); multiplies the factors.
     pub metallic_roughness_texture: Option<TextureRef>,
+    /// Draw both faces (no back-face culling); the back face is lit with the flipped normal.
+    pub double_sided: bool,
 }
 
 /// How a texture is filtered and wrapped (glTF sampler semantics).
@@ -132,6 +134,7 @@ impl Default for Material {
             occlusion: 1.0,
             base_color_texture: None,
             metallic_roughness_texture: None,
+            double_sided: false,
         }
     }
 }

@@ -56,7 +56,9 @@ pub struct GbufferPass {
     /// Sets 1 and 2's layouts, kept while the pipeline layout made with them lives.
     _set_layouts: Vec<DescriptorSetLayout>,
     layout: PipelineLayout,
+    /// Back faces culled; and the same for double-sided materials with culling off.
     pipeline: Pipeline,
+    pipeline_double_sided: Pipeline,
     framebuffer: Option<Framebuffer>,
 }
 
@@ -104,27 +106,28 @@ impl GbufferPass {
                 offset: std::mem::offset_of!(Vertex, color) as u32,
             },
         ];
-        let pipeline = cache.graphics(
-            &GraphicsDesc {
-                vertex: LAYOUT.shaders[0],
-                fragment: LAYOUT.shaders[1],
-                vertex_bindings: &bindings,
-                vertex_attributes: &attributes,
-                layout: &layout,
-                render_pass: render_pass.raw,
-                color_attachments: COLORS.len() as u32,
-                // Reversed Z: nearer is larger.
-                depth_test: Some(vk::CompareOp::GREATER),
-                cull: vk::CullModeFlags::BACK,
-            },
-            "gbuffer pipeline",
-        )?;
+        let desc = |cull| GraphicsDesc {
+            vertex: LAYOUT.shaders[0],
+            fragment: LAYOUT.shaders[1],
+            vertex_bindings: &bindings,
+            vertex_attributes: &attributes,
+            layout: &layout,
+            render_pass: render_pass.raw,
+            color_attachments: COLORS.len() as u32,
+            // Reversed Z: nearer is larger.
+            depth_test: Some(vk::CompareOp::GREATER),
+            cull,
+        };
+        let pipeline = cache.graphics(&desc(vk::CullModeFlags::BACK), "gbuffer pipeline")?;
+        let pipeline_double_sided =
+            cache.graphics(&desc(vk::CullModeFlags::NONE), "gbuffer pipeline (double-sided)")?;
         Ok(GbufferPass {
             gpu: gpu.clone(),
             render_pass,
             _set_layouts: set_layouts,
             layout,
             pipeline,
+            pipeline_double_sided,
             framebuffer: None,
         })
     }
@@ -183,7 +186,13 @@ impl Pass for GbufferPass {
             );
             d.cmd_bind_vertex_buffers(ctx.cmd, 0, &[scene.vertices.raw], &[0]);
             d.cmd_bind_index_buffer(ctx.cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+            let mut double_sided = false;
             for draw in &scene.draws {
+                if draw.double_sided != double_sided {
+                    double_sided = draw.double_sided;
+                    let p = if double_sided { &self.pipeline_double_sided } else { &self.pipeline };
+                    d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, p.raw);
+                }
                 d.cmd_bind_descriptor_sets(
                     ctx.cmd,
                     vk::PipelineBindPoint::GRAPHICS,
