@@ -130,6 +130,8 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         sun: Sun { direction: Vec3::new(-0.5, 0.75, 0.45).normalize(), color: Vec3::ONE, ambient: 2.0 },
         camera,
         effects: [Effect::Sky].into_iter().collect(),
+        lights: Vec::new(),
+        spawns: Vec::new(),
     })
 }
 

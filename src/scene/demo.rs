@@ -74,5 +74,7 @@ pub fn demo() -> Scene {
             fov_y_degrees: 60.0,
         },
         effects: [Effect::Sky].into_iter().collect(),
+        lights: Vec::new(),
+        spawns: Vec::new(),
     }
 }

@@ -2,6 +2,7 @@
 //! and the effects it asks for. Scene files and glTF arrive later; the built-in demo is here.
 
 pub mod demo;
+pub mod file;
 pub mod meshgen;
 
 use std::collections::BTreeSet;
@@ -171,11 +172,32 @@ pub struct Scene {
     pub sun: Sun,
     pub camera: CameraStart,
     pub effects: Effects,
+    /// Point lights the scene adds (the tiled lighting pass draws them; issue 4).
+    pub lights: Vec<PointLight>,
+    pub spawns: Vec<SpawnPoint>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointLight {
+    pub position: Vec3,
+    /// Linear RGB.
+    pub color: Vec3,
+    pub intensity: f32,
+    /// Beyond this distance the light contributes exactly nothing.
+    pub radius: f32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpawnPoint {
+    pub name: String,
+    pub position: Vec3,
+    pub yaw_degrees: f32,
 }
 
 impl Scene {
-    /// Looks a scene up by what `--scene` gives: a built-in name (`demo`) or a `.gltf`/`.glb`
-    /// file, shown framed by a camera with default lights and sky. Scene files come later.
+    /// Looks a scene up by what `--scene` gives: a built-in name (`demo`), a scene file
+    /// (`.toml`, see `file.rs`), or a `.gltf`/`.glb` file shown framed by a camera with default
+    /// lights and sky.
     pub fn load(name: Option<&str>) -> anyhow::Result<Scene> {
         match name {
             None | Some("demo") => Ok(demo::demo()),
@@ -187,9 +209,10 @@ impl Scene {
                 }
                 match ext.as_deref() {
                     Some("gltf" | "glb") => Ok(crate::assets::gltf_scene::load(path)?),
+                    Some("toml") => Ok(file::load(path)?),
                     _ => anyhow::bail!(
-                        "cannot load scene '{other}': expected a .gltf or .glb file or the built-in \
-                         scene 'demo' (scene files are not read yet)"
+                        "cannot load scene '{other}': expected a scene file (.toml), a .gltf or .glb \
+                         file, or the built-in scene 'demo'"
                     ),
                 }
             }
