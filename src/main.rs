@@ -51,7 +51,7 @@ struct Common {
     /// Set a knob, KEY=VALUE (repeatable); `yamidama render --help` lists the keys.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// What to show: lit, albedo, normal, depth, roughness, metallic.
+    /// What to show: lit, albedo, normal, depth, roughness, metallic, emission.
     #[arg(long, default_value = "lit")]
     view: String,
 }

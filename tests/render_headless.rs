@@ -176,3 +176,38 @@ fn resizing_mid_flight_releases_old_targets_safely() {
     let c = counters.counts();
     assert_eq!((c.errors, c.warnings), (0, 0), "{}", counters.messages().join("\n---\n"));
 }
+
+/// Unlit materials show their base colour whatever the lights do; emission adds to lit ones.
+#[test]
+fn unlit_and_emissive_materials() {
+    use glam::{Mat4, Vec3};
+    use yamidama::scene::{meshgen, CameraStart, Draw, Material, Scene, Sun};
+    let scene_with = |material: Material| Scene {
+        name: "material test".into(),
+        meshes: vec![meshgen::plane()],
+        draws: vec![Draw { mesh: 0, transform: Mat4::from_scale(Vec3::splat(50.0)), material }],
+        images: Vec::new(),
+        sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient: 1.0 },
+        camera: CameraStart { position: Vec3::new(0.0, 3.0, 0.01), target: Vec3::ZERO, fov_y_degrees: 60.0 },
+        effects: Default::default(),
+        lights: Vec::new(),
+        spawns: Vec::new(),
+    };
+    let centre = |scene: &Scene, sun: f32| {
+        let mut args = small_render(16, 16);
+        args.frames = 1;
+        args.settings.sun_intensity = sun;
+        let out = render_scene(scene, &args, &[]).expect("render");
+        assert_no_validation_messages(&out.stats, &out.validation_messages);
+        out.image.get_pixel(8, 8).0
+    };
+    let unlit = scene_with(Material { unlit: true, ..Material::dielectric(Vec3::new(0.5, 0.2, 0.1), 0.5) });
+    let (dark, bright) = (centre(&unlit, 0.0), centre(&unlit, 8.0));
+    assert_eq!(dark, bright, "an unlit material must not change with the sun");
+    let lit = scene_with(Material::dielectric(Vec3::new(0.5, 0.2, 0.1), 0.5));
+    assert_ne!(centre(&lit, 0.0), centre(&lit, 8.0), "a lit one does");
+    let glowing =
+        scene_with(Material { emissive: Vec3::new(0.0, 2.0, 0.0), ..Material::dielectric(Vec3::splat(0.1), 0.5) });
+    let (g, l) = (centre(&glowing, 0.0), centre(&scene_with(Material::dielectric(Vec3::splat(0.1), 0.5)), 0.0));
+    assert!(g[1] > l[1] + 100 && g[0] < g[1], "emission adds green: {g:?} vs {l:?}");
+}

@@ -83,8 +83,19 @@ fn bad_scene_files_name_the_file_and_line() {
         ("bad_effect.toml", "effects = [\"sky\",\n  \"bloom-ish\"]\n".into(), "line 2: unknown effect 'bloom-ish'"),
         ("missing_model.toml", "\n[[model]]\nfile = \"nowhere/none.glb\"\n".into(), "line 3: model"),
         ("zero_sun.toml", "[sun]\ndirection = [0.0, 0.0, 0.0]\n".into(), "line 2: sun direction"),
-        ("bad_radius.toml", "[[light]]\nposition = [0.0, 1.0, 0.0]\nintensity = 1.0\nradius = -2.0\n".into(), "line 4: light radius"),
-        ("bad_model.toml", format!("[[model]]\nfile = \"{}\"\n", r.join("_glTF-Validator-tests/base/data/glb/empty_file.glb").display()), "line 2: "),
+        (
+            "bad_radius.toml",
+            "[[light]]\nposition = [0.0, 1.0, 0.0]\nintensity = 1.0\nradius = -2.0\n".into(),
+            "line 4: light radius",
+        ),
+        (
+            "bad_model.toml",
+            format!(
+                "[[model]]\nfile = \"{}\"\n",
+                r.join("_glTF-Validator-tests/base/data/glb/empty_file.glb").display()
+            ),
+            "line 2: ",
+        ),
         ("syntax.toml", "name = \n".into(), "line 1"),
     ];
     for (name, text, want) in cases {

@@ -7,11 +7,13 @@ layout(push_constant, std430) uniform Draw {
     mat4 model;
     vec4 base_color;
     vec4 material;
+    vec4 emissive;
 } draw;
 
 // Set 2 (per material). Untextured materials get 1x1 white textures, so factors pass through.
 layout(set = 2, binding = 0) uniform sampler2D base_color_tex;          // sRGB
 layout(set = 2, binding = 1) uniform sampler2D metallic_roughness_tex;  // G: roughness, B: metallic
+layout(set = 2, binding = 2) uniform sampler2D emissive_tex;            // sRGB
 
 layout(location = 0) in vec3 in_normal;
 layout(location = 1) in vec2 in_uv;
@@ -19,7 +21,8 @@ layout(location = 2) in vec3 in_color;
 
 layout(location = 0) out vec4 out_albedo;    // R8G8B8A8_SRGB: base colour, occlusion
 layout(location = 1) out vec2 out_normal;    // R16G16_SFLOAT: octahedral world normal
-layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughness
+layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughness, unlit
+layout(location = 3) out vec4 out_emission;  // R16G16B16A16_SFLOAT: emitted radiance
 
 void main() {
     vec3 n = gl_FrontFacing ? in_normal : -in_normal;
@@ -28,4 +31,13 @@ void main() {
     out_albedo = vec4(clamp(base, 0.0, 1.0), clamp(draw.base_color.a, 0.0, 1.0));
     out_normal = oct_encode(n);
     out_material = vec4(clamp(draw.material.x * mr.b, 0.0, 1.0), clamp(draw.material.y * mr.g, 0.0, 1.0), 0.0, 1.0);
+    // Finite and non-negative whatever the material says: NaN must never reach a pixel.
+    vec3 e = max(draw.emissive.rgb * texture(emissive_tex, in_uv).rgb, vec3(0.0));
+    if (draw.material.z > 0.5) {
+        // Unlit: the base colour is the result; no light may add to it.
+        e += base;
+        out_albedo.rgb = vec3(0.0);
+        out_material = vec4(0.0, 1.0, 1.0, 1.0);  // z = 1 marks the pixel unlit
+    }
+    out_emission = vec4(min(e, vec3(65000.0)), 1.0);
 }

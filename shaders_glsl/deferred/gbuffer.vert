@@ -11,7 +11,8 @@ layout(location = 3) in vec4 in_color;
 layout(push_constant, std430) uniform Draw {
     mat4 model;
     vec4 base_color;  // rgb: linear base colour; a: occlusion
-    vec4 material;    // x: metallic; y: roughness
+    vec4 material;    // x: metallic; y: roughness; z: 1 = unlit
+    vec4 emissive;    // rgb: emitted radiance
 } draw;
 
 layout(location = 0) out vec3 out_normal;

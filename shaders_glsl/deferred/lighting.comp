@@ -12,6 +12,7 @@ layout(set = 1, binding = 1) uniform sampler2D g_albedo;
 layout(set = 1, binding = 2) uniform sampler2D g_normal;
 layout(set = 1, binding = 3) uniform sampler2D g_material;
 layout(set = 1, binding = 4, rgba16f) uniform writeonly image2D hdr_out;
+layout(set = 1, binding = 5) uniform sampler2D g_emission;
 
 vec3 world_position(ivec2 pixel, float depth) {
     vec2 uv = (vec2(pixel) + 0.5) / vec2(frame.viewport.xy);
@@ -56,7 +57,9 @@ void main() {
 
     vec4 albedo_ao = texelFetch(g_albedo, pixel, 0);
     vec3 n = oct_decode(texelFetch(g_normal, pixel, 0).rg);
-    vec2 metal_rough = texelFetch(g_material, pixel, 0).rg;
+    vec3 material = texelFetch(g_material, pixel, 0).rgb;
+    vec2 metal_rough = material.rg;
+    bool unlit = material.b > 0.5;
 
     vec3 result;
     if (view == VIEW_ALBEDO) {
@@ -67,6 +70,11 @@ void main() {
         result = data_view(vec3(metal_rough.y));
     } else if (view == VIEW_METALLIC) {
         result = data_view(vec3(metal_rough.x));
+    } else if (view == VIEW_EMISSION) {
+        result = texelFetch(g_emission, pixel, 0).rgb;
+    } else if (unlit) {
+        // KHR_materials_unlit: its colour was written as emission; no light adds to it.
+        result = texelFetch(g_emission, pixel, 0).rgb;
     } else {
         vec3 p = world_position(pixel, depth);
         vec3 v = normalize(frame.camera_pos.xyz - p);
@@ -89,7 +97,7 @@ void main() {
         vec3 r = reflect(-v, n);
         vec3 spec_amb = mix(ground_amb, sky_amb, smoothstep(-0.2, 0.4, r.y)) * (1.0 - 0.6 * metal_rough.y);
         vec3 ambient = frame.sun_color.w * albedo_ao.a * (diffuse_color * diffuse_amb + f0 * spec_amb * 2.0);
-        result = (diffuse_color / 3.14159265) * sun + spec * sun + ambient;
+        result = (diffuse_color / 3.14159265) * sun + spec * sun + ambient + texelFetch(g_emission, pixel, 0).rgb;
     }
     imageStore(hdr_out, pixel, vec4(result, 1.0));
 }

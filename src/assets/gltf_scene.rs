@@ -3,8 +3,8 @@
 //! the node hierarchy,
 //! framed by a camera with default lights and sky.
 //!
-//! Not yet read (the content issue goes on): normal, occlusion and emissive maps, second UV
-//! sets,
+//! Emission (factor, KHR_materials_emissive_strength, texture) and KHR_materials_unlit are
+//! read. Not yet read (the content issue goes on): normal and occlusion maps, second UV sets,
 //! skins, animations, morph targets, cameras and punctual lights from the file, and
 //! KHR_mesh_quantization (refused by name). On the glTF-Validator corpus 43 of 69 valid files
 //! load: most of the rest hit limits of the `gltf` crate's parser (accessors without a
@@ -221,6 +221,16 @@ impl Builder<'_> {
                 .metallic_roughness_texture()
                 .and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
             double_sided: m.double_sided(),
+            emissive: {
+                let e = Vec3::from(m.emissive_factor()) * m.emissive_strength().unwrap_or(1.0);
+                if e.is_finite() {
+                    e.max(Vec3::ZERO)
+                } else {
+                    Vec3::ZERO
+                }
+            },
+            emissive_texture: m.emissive_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), true)),
+            unlit: m.unlit(),
         }
     }
 

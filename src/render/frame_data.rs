@@ -64,11 +64,12 @@ pub enum View {
     Depth,
     Roughness,
     Metallic,
+    Emission,
 }
 
 impl View {
     pub const ALL: &'static [View] =
-        &[View::Lit, View::Albedo, View::Normal, View::Depth, View::Roughness, View::Metallic];
+        &[View::Lit, View::Albedo, View::Normal, View::Depth, View::Roughness, View::Metallic, View::Emission];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -78,6 +79,7 @@ impl View {
             View::Depth => "depth",
             View::Roughness => "roughness",
             View::Metallic => "metallic",
+            View::Emission => "emission",
         }
     }
 
@@ -96,6 +98,7 @@ impl View {
             View::Depth => sc::VIEW_DEPTH,
             View::Roughness => sc::VIEW_ROUGHNESS,
             View::Metallic => sc::VIEW_METALLIC,
+            View::Emission => sc::VIEW_EMISSION,
         }
     }
 }

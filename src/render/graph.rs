@@ -19,6 +19,8 @@ pub enum ResourceId {
     GbufferAlbedo,
     GbufferNormal,
     GbufferMaterial,
+    /// Emitted radiance (RGBA16F): emissive materials, and unlit ones' colour.
+    GbufferEmission,
     /// Linear HDR radiance the lighting pass writes.
     Hdr,
     /// The displayed image: a swapchain image, or an offscreen target for headless frames.
@@ -34,6 +36,7 @@ impl ResourceId {
             ResourceId::GbufferAlbedo => "gbuffer.albedo",
             ResourceId::GbufferNormal => "gbuffer.normal",
             ResourceId::GbufferMaterial => "gbuffer.material",
+            ResourceId::GbufferEmission => "gbuffer.emission",
             ResourceId::Hdr => "hdr",
             ResourceId::Output => "output",
             ResourceId::Readback => "readback",
@@ -47,6 +50,7 @@ impl ResourceId {
             ResourceId::GbufferAlbedo => vk::Format::R8G8B8A8_SRGB,
             ResourceId::GbufferNormal => vk::Format::R16G16_SFLOAT,
             ResourceId::GbufferMaterial => vk::Format::R8G8B8A8_UNORM,
+            ResourceId::GbufferEmission => vk::Format::R16G16B16A16_SFLOAT,
             ResourceId::Hdr => vk::Format::R16G16B16A16_SFLOAT,
             ResourceId::Output | ResourceId::Readback => output,
         }

@@ -13,13 +13,16 @@ use crate::vk::descriptors::{write_set, Descriptor, DescriptorPool, DescriptorSe
 use crate::vk::resources::{Buffer, BufferDesc, Image, Sampler};
 use crate::vk::{Gpu, VkResult};
 
-/// Push constants of one G-buffer draw (`Draw` in gbuffer.vert/frag): 96 bytes, std430.
+/// Push constants of one G-buffer draw (`Draw` in gbuffer.vert/frag): 112 bytes, std430.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DrawPush {
     pub model: [f32; 16],
     pub base_color: [f32; 4],
+    /// x: metallic, y: roughness, z: 1 for unlit materials.
     pub material: [f32; 4],
+    /// rgb: emitted radiance.
+    pub emissive: [f32; 4],
 }
 
 impl DrawPush {
@@ -113,11 +116,11 @@ impl SceneGpu {
             Ok(samplers[samplers.len() - 1].raw)
         };
 
-        // One set per distinct (base colour, metallic-roughness) texture pair.
+        // One set per distinct combination of textures.
         let material_layout = DescriptorSetLayout::new(gpu, MATERIAL_BINDINGS, "set 2 (per material)")?;
-        let mut keys: Vec<(Option<TextureRef>, Option<TextureRef>)> = Vec::new();
+        let mut keys: Vec<[Option<TextureRef>; 3]> = Vec::new();
         for d in &scene.draws {
-            let k = (d.material.base_color_texture, d.material.metallic_roughness_texture);
+            let k = d.material.textures();
             if !keys.contains(&k) {
                 keys.push(k);
             }
@@ -134,7 +137,8 @@ impl SceneGpu {
                     };
                     Ok(Descriptor::SampledImage(textures[image].view, sampler_for(sampler)?))
                 };
-                let writes = [(0, bind(key.0, white_srgb)?), (1, bind(key.1, white_linear)?)];
+                let writes =
+                    [(0, bind(key[0], white_srgb)?), (1, bind(key[1], white_linear)?), (2, bind(key[2], white_srgb)?)];
                 write_set(gpu, &material_layout, *set, &writes);
             }
             (Some(pool), sets)
@@ -148,7 +152,7 @@ impl SceneGpu {
                 let (first_index, index_count, vertex_offset) = *ranges.get(d.mesh)?;
                 triangle_count += index_count as u64 / 3;
                 let m = &d.material;
-                let key = (m.base_color_texture, m.metallic_roughness_texture);
+                let key = m.textures();
                 let material_set = sets[keys.iter().position(|k| *k == key)?];
                 Some(GpuDraw {
                     first_index,
@@ -157,7 +161,8 @@ impl SceneGpu {
                     push: DrawPush {
                         model: d.transform.to_cols_array(),
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
-                        material: [m.metallic, m.roughness, 0.0, 0.0],
+                        material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, 0.0],
+                        emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],
                     },
                     material_set,
                     double_sided: m.double_sided,

@@ -9,6 +9,7 @@ pub const VIEW_NORMAL: u32 = 2;
 pub const VIEW_DEPTH: u32 = 3;
 pub const VIEW_ROUGHNESS: u32 = 4;
 pub const VIEW_METALLIC: u32 = 5;
+pub const VIEW_EMISSION: u32 = 6;
 
 /// Bits of `FrameUniforms.viewport.w`.
 pub const FRAME_FLAG_SKY_PASS: u32 = 1;

@@ -254,8 +254,7 @@ fn append(scene: &mut Scene, model: &Scene, placement: Mat4, offsets: Option<(us
         let mut d = d.clone();
         d.mesh += mesh_base;
         d.transform = placement * d.transform;
-        for t in [&mut d.material.base_color_texture, &mut d.material.metallic_roughness_texture].into_iter().flatten()
-        {
+        for t in d.material.textures_mut().into_iter().flatten() {
             t.image += image_base;
         }
         scene.draws.push(d);

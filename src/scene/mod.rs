@@ -66,6 +66,23 @@ pub struct Material {
     pub metallic_roughness_texture: Option<TextureRef>,
     /// Draw both faces (no back-face culling); the back face is lit with the flipped normal.
     pub double_sided: bool,
+    /// Emitted radiance, linear RGB (glTF emissiveFactor times KHR_materials_emissive_strength).
+    pub emissive: Vec3,
+    /// sRGB texture multiplying `emissive`.
+    pub emissive_texture: Option<TextureRef>,
+    /// KHR_materials_unlit: shown as its base colour, untouched by lights.
+    pub unlit: bool,
+}
+
+impl Material {
+    /// The textures a material samples, in set 2's binding order.
+    pub fn textures(&self) -> [Option<TextureRef>; 3] {
+        [self.base_color_texture, self.metallic_roughness_texture, self.emissive_texture]
+    }
+
+    pub fn textures_mut(&mut self) -> [&mut Option<TextureRef>; 3] {
+        [&mut self.base_color_texture, &mut self.metallic_roughness_texture, &mut self.emissive_texture]
+    }
 }
 
 /// How a texture is filtered and wrapped (glTF sampler semantics).
@@ -136,6 +153,9 @@ impl Default for Material {
             base_color_texture: None,
             metallic_roughness_texture: None,
             double_sided: false,
+            emissive: Vec3::ZERO,
+            emissive_texture: None,
+            unlit: false,
         }
     }
 }

@@ -19,14 +19,13 @@ pub const NAME: &str = "gbuffer";
 
 /// Set 2 (per material) of gbuffer.frag. `SceneGpu` makes one set per distinct material
 /// texture pair from this same table (identically defined layouts are compatible).
+const FS: vk::ShaderStageFlags = vk::ShaderStageFlags::FRAGMENT;
+const TEXTURE: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+
 pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
-    BindingDesc::new(0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT, "base_color_tex"),
-    BindingDesc::new(
-        1,
-        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-        vk::ShaderStageFlags::FRAGMENT,
-        "metallic_roughness_tex",
-    ),
+    BindingDesc::new(0, TEXTURE, FS, "base_color_tex"),
+    BindingDesc::new(1, TEXTURE, FS, "metallic_roughness_tex"),
+    BindingDesc::new(2, TEXTURE, FS, "emissive_tex"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
@@ -41,12 +40,14 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
 };
 
 /// Colour attachments in shader output order, then depth.
-const COLORS: [ResourceId; 3] = [ResourceId::GbufferAlbedo, ResourceId::GbufferNormal, ResourceId::GbufferMaterial];
+const COLORS: [ResourceId; 4] =
+    [ResourceId::GbufferAlbedo, ResourceId::GbufferNormal, ResourceId::GbufferMaterial, ResourceId::GbufferEmission];
 
 const ACCESSES: &[(ResourceId, Access)] = &[
     (ResourceId::GbufferAlbedo, Access::ColorAttachmentWrite),
     (ResourceId::GbufferNormal, Access::ColorAttachmentWrite),
     (ResourceId::GbufferMaterial, Access::ColorAttachmentWrite),
+    (ResourceId::GbufferEmission, Access::ColorAttachmentWrite),
     (ResourceId::Depth, Access::DepthAttachmentWrite),
 ];
 
@@ -159,6 +160,7 @@ impl Pass for GbufferPass {
         let d = &ctx.gpu.raw;
         let extent = fb.extent;
         let clear = [
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
             vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
             vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
             vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },

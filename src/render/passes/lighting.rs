@@ -26,6 +26,7 @@ const BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(2, SAMPLED, CS, "g_normal"),
     BindingDesc::new(3, SAMPLED, CS, "g_material"),
     BindingDesc::new(4, vk::DescriptorType::STORAGE_IMAGE, CS, "hdr_out"),
+    BindingDesc::new(5, SAMPLED, CS, "g_emission"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
@@ -40,6 +41,7 @@ const ACCESSES: &[(ResourceId, Access)] = &[
     (ResourceId::GbufferAlbedo, Access::SampledCompute),
     (ResourceId::GbufferNormal, Access::SampledCompute),
     (ResourceId::GbufferMaterial, Access::SampledCompute),
+    (ResourceId::GbufferEmission, Access::SampledCompute),
     (ResourceId::Hdr, Access::StorageWriteCompute),
 ];
 
@@ -75,6 +77,7 @@ impl Pass for LightingPass {
                 (2, Descriptor::SampledImage(targets.view(ResourceId::GbufferNormal), s)),
                 (3, Descriptor::SampledImage(targets.view(ResourceId::GbufferMaterial), s)),
                 (4, Descriptor::StorageImage(targets.view(ResourceId::Hdr))),
+                (5, Descriptor::SampledImage(targets.view(ResourceId::GbufferEmission), s)),
             ],
             targets.extent,
         )
