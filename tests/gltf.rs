@@ -240,3 +240,45 @@ fn double_sided_materials_show_their_back_face() {
     }
     assert_eq!(centre(&scene), [0, 0, 0, 255], "single-sided, the back face is culled");
 }
+
+/// KHR_lights_punctual and cameras from the file: point and spot lights join the scene, the
+/// first directional light becomes the sun, the first perspective camera the start view.
+#[test]
+fn punctual_lights_and_cameras_are_read() {
+    let json = r#"{
+      "asset": {"version": "2.0"},
+      "extensionsUsed": ["KHR_lights_punctual"],
+      "extensions": {"KHR_lights_punctual": {"lights": [
+        {"type": "point", "color": [1.0, 0.5, 0.25], "intensity": 4.0, "range": 3.0},
+        {"type": "spot", "intensity": 100.0, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}},
+        {"type": "directional", "intensity": 2.0}
+      ]}},
+      "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+      "scenes": [{"nodes": [0, 1, 2, 3]}],
+      "nodes": [
+        {"translation": [1.0, 2.0, 3.0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+        {"rotation": [-0.7071068, 0.0, 0.0, 0.7071068], "extensions": {"KHR_lights_punctual": {"light": 1}}},
+        {"rotation": [-0.7071068, 0.0, 0.0, 0.7071068], "extensions": {"KHR_lights_punctual": {"light": 2}}},
+        {"translation": [0.0, 1.0, 5.0], "camera": 0}
+      ]
+    }"#;
+    let dir = std::env::temp_dir().join(format!("yamidama-lights-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("lights.gltf");
+    std::fs::write(&path, json).unwrap();
+    let scene = gltf_scene::load(&path).expect("load");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(scene.lights.len(), 2);
+    let point = &scene.lights[0];
+    assert!((point.position - glam::Vec3::new(1.0, 2.0, 3.0)).length() < 1e-5);
+    assert_eq!((point.intensity, point.radius, point.spot), (4.0, 3.0, None));
+    let (dir, inner, outer) = scene.lights[1].spot.expect("a spot light");
+    // Rotated -90 degrees about X, the light's -Z points straight down.
+    assert!((dir - glam::Vec3::NEG_Y).length() < 1e-4, "{dir}");
+    assert!((inner - 0.2f32.cos()).abs() < 1e-6 && (outer - 0.5f32.cos()).abs() < 1e-6);
+    assert!(scene.lights[1].radius > 1.0, "a light without range still gets a finite radius");
+    // The sun is the directional light: shining down, so the direction towards it is up.
+    assert!((scene.sun.direction - glam::Vec3::Y).length() < 1e-4, "{}", scene.sun.direction);
+    assert!((scene.camera.position - glam::Vec3::new(0.0, 1.0, 5.0)).length() < 1e-5);
+    assert!((scene.camera.fov_y_degrees - 0.8f32.to_degrees()).abs() < 1e-3);
+}

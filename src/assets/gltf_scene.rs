@@ -1,15 +1,15 @@
 //! glTF 2.0 files (`.gltf`, `.glb`) as scenes: meshes (with vertex colours), metallic-roughness
-//! materials (factors, base-colour and metallic-roughness textures with their samplers) and
-//! the node hierarchy,
-//! framed by a camera with default lights and sky.
+//! materials (factors, base-colour, metallic-roughness and emissive textures with their
+//! samplers, KHR_materials_emissive_strength, KHR_materials_unlit, double-sided), the node
+//! hierarchy, KHR_lights_punctual lights (the first directional one becomes the sun) and the
+//! first perspective camera; without a camera, one frames the bounds, with default sky.
 //!
-//! Emission (factor, KHR_materials_emissive_strength, texture) and KHR_materials_unlit are
-//! read. Not yet read (the content issue goes on): normal and occlusion maps, second UV sets,
-//! skins, animations, morph targets, cameras and punctual lights from the file, and
-//! KHR_mesh_quantization (refused by name). On the glTF-Validator corpus 43 of 69 valid files
-//! load: most of the rest hit limits of the `gltf` crate's parser (accessors without a
-//! bufferView, animation targets without a node), which needs our own pre-pass to lift; and
-//! 123 of 173 invalid files are refused (`tests/gltf.rs` prints both lists).
+//! Not yet read (the content issue goes on): normal and occlusion maps, second UV sets, skins,
+//! animations, morph targets, and KHR_mesh_quantization (refused by name). On the
+//! glTF-Validator corpus 43 of 69 valid files load: most of the rest hit limits of the `gltf`
+//! crate's parser (accessors without a bufferView, animation targets without a node), which
+//! needs our own pre-pass to lift; and 123 of 173 invalid files are refused (`tests/gltf.rs`
+//! prints both lists).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -18,7 +18,7 @@ use glam::{Mat4, Vec3};
 
 use super::AssetError;
 use crate::scene::{
-    CameraStart, Draw, Effect, ImageData, Material, Mesh, SamplerDesc, Scene, Sun, TextureRef, Vertex, Wrap,
+    CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef, Vertex, Wrap,
 };
 
 /// Extensions a file may *require* and still be drawn correctly (those we read, or those
@@ -99,6 +99,9 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         meshes: Vec::new(),
         draws: Vec::new(),
         images: Vec::new(),
+        lights: Vec::new(),
+        sun: None,
+        camera: None,
         cache: HashMap::new(),
         image_cache: HashMap::new(),
         skipped_modes: 0,
@@ -119,18 +122,18 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
             builder.skipped_modes
         );
     }
-    let Builder { meshes, draws, images, .. } = builder;
-    let camera = frame_camera(&meshes, &draws);
+    let Builder { meshes, draws, images, lights, sun, camera, .. } = builder;
+    let camera = camera.unwrap_or_else(|| frame_camera(&meshes, &draws));
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
     Ok(Scene {
         name,
         meshes,
         draws,
         images,
-        sun: Sun { direction: Vec3::new(-0.5, 0.75, 0.45).normalize(), color: Vec3::ONE, ambient: 2.0 },
+        sun: sun.unwrap_or(Sun { direction: Vec3::new(-0.5, 0.75, 0.45).normalize(), color: Vec3::ONE, ambient: 2.0 }),
         camera,
         effects: [Effect::Sky].into_iter().collect(),
-        lights: Vec::new(),
+        lights,
         spawns: Vec::new(),
     })
 }
@@ -195,6 +198,11 @@ struct Builder<'a> {
     meshes: Vec<Mesh>,
     draws: Vec<Draw>,
     images: Vec<ImageData>,
+    lights: Vec<PointLight>,
+    /// The first directional light, which becomes the sun.
+    sun: Option<Sun>,
+    /// The first perspective camera in the scene graph, which becomes the start view.
+    camera: Option<CameraStart>,
     /// (glTF image index, sRGB) -> index in `images`; None when it could not be decoded.
     image_cache: HashMap<(usize, bool), Option<usize>>,
     /// (mesh index, primitive index, mirrored) -> our mesh, so instances share geometry.
@@ -205,6 +213,37 @@ struct Builder<'a> {
 impl Builder<'_> {
     fn err(&self, m: String) -> AssetError {
         AssetError::new(self.path, m)
+    }
+
+    /// KHR_lights_punctual: point and spot lights join the scene's lights; the first
+    /// directional light becomes the sun (glTF lights point down their node's -Z).
+    fn light(&mut self, light: &gltf::khr_lights_punctual::Light<'_>, world: Mat4) {
+        use gltf::khr_lights_punctual::Kind;
+        let color = Vec3::from(light.color());
+        let intensity = light.intensity();
+        let position = world.transform_point3(Vec3::ZERO);
+        let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or(Vec3::NEG_Z);
+        if !(color.is_finite() && intensity.is_finite() && position.is_finite()) {
+            log::warn!("{}: light {} has non-finite values; ignored", self.path.display(), light.index());
+            return;
+        }
+        let radius =
+            light.range().filter(|r| r.is_finite() && *r > 0.0).unwrap_or_else(|| PointLight::radius_for(intensity));
+        match light.kind() {
+            Kind::Directional => {
+                if self.sun.is_none() {
+                    self.sun = Some(Sun { direction: -direction, color, ambient: 1.0 });
+                }
+            }
+            Kind::Point => self.lights.push(PointLight { position, color, intensity, radius, spot: None }),
+            Kind::Spot { inner_cone_angle, outer_cone_angle } => self.lights.push(PointLight {
+                position,
+                color,
+                intensity,
+                radius,
+                spot: Some((direction, inner_cone_angle.cos(), outer_cone_angle.cos())),
+            }),
+        }
     }
 
     fn material(&mut self, m: &gltf::Material<'_>) -> Material {
@@ -292,6 +331,19 @@ impl Builder<'_> {
         let world = parent * local;
         if !world.is_finite() {
             return Err(self.err(format!("node {} has a non-finite transform", node.index())));
+        }
+        if let Some(light) = node.light() {
+            self.light(&light, world);
+        }
+        if let (Some(camera), None) = (node.camera(), self.camera) {
+            if let gltf::camera::Projection::Perspective(p) = camera.projection() {
+                let eye = world.transform_point3(Vec3::ZERO);
+                let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or(Vec3::NEG_Z);
+                let fov = p.yfov().to_degrees();
+                if eye.is_finite() && fov.is_finite() && fov > 1.0 && fov < 179.0 {
+                    self.camera = Some(CameraStart { position: eye, target: eye + forward, fov_y_degrees: fov });
+                }
+            }
         }
         if let Some(mesh) = node.mesh() {
             // A mirroring transform flips triangle winding; build the mesh with it flipped back.

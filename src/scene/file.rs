@@ -227,7 +227,8 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
             position: Vec3::from(l.position),
             color: Vec3::from(l.color),
             intensity: l.intensity,
-            radius: *l.radius.get_ref(),
+            radius,
+            spot: None,
         });
     }
     for s in &file.spawn {

@@ -205,6 +205,16 @@ pub struct PointLight {
     pub intensity: f32,
     /// Beyond this distance the light contributes exactly nothing.
     pub radius: f32,
+    /// For spot lights: (unit direction the light points in, cos inner angle, cos outer angle).
+    pub spot: Option<(Vec3, f32, f32)>,
+}
+
+impl PointLight {
+    /// A radius for a light without one (glTF's `range` is optional): where its inverse-square
+    /// falloff drops below 1/256 of the intensity at 1 m, at least 1 m.
+    pub fn radius_for(intensity: f32) -> f32 {
+        (intensity.max(0.0) * 256.0).sqrt().max(1.0)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
