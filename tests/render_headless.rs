@@ -211,3 +211,55 @@ fn unlit_and_emissive_materials() {
     let (g, l) = (centre(&glowing, 0.0), centre(&scene_with(Material::dielectric(Vec3::splat(0.1), 0.5)), 0.0));
     assert!(g[1] > l[1] + 100 && g[0] < g[1], "emission adds green: {g:?} vs {l:?}");
 }
+
+/// Normal mapping through the real pipeline, on a floor whose tangent (MikkTSpace) is +X: a
+/// flat normal map changes nothing, and a map pointing along tangent space +X turns the
+/// shaded normal to world +X (the normal view shows (1, 0.5, 0.5)).
+#[test]
+fn normal_maps_follow_the_tangent_frame() {
+    use glam::{Mat4, Vec3};
+    use yamidama::scene::{meshgen, CameraStart, Draw, ImageData, Material, SamplerDesc, Scene, Sun, TextureRef};
+    let plane = meshgen::plane();
+    let t = plane.vertices[0].tangent;
+    assert!((Vec3::from_slice(&t[..3]) - Vec3::X).length() < 1e-4, "MikkTSpace tangent of the floor: {t:?}");
+    let floor = |map: Option<[u8; 4]>| Scene {
+        name: "normal map test".into(),
+        meshes: vec![plane.clone()],
+        draws: vec![Draw {
+            mesh: 0,
+            transform: Mat4::from_scale(Vec3::splat(50.0)),
+            material: Material {
+                normal_texture: map.map(|_| TextureRef { image: 0, sampler: SamplerDesc::default() }),
+                ..Material::dielectric(Vec3::splat(0.5), 0.5)
+            },
+        }],
+        images: map
+            .map(|px| vec![ImageData { name: "map".into(), width: 2, height: 2, rgba8: px.repeat(4), srgb: false }])
+            .unwrap_or_default(),
+        sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient: 1.0 },
+        camera: CameraStart { position: Vec3::new(0.0, 3.0, 0.01), target: Vec3::ZERO, fov_y_degrees: 60.0 },
+        effects: Default::default(),
+        lights: Vec::new(),
+        spawns: Vec::new(),
+    };
+    let normal_at_centre = |scene: &Scene| {
+        let mut args = small_render(16, 16);
+        args.frames = 1;
+        args.view = View::Normal;
+        let out = render_scene(scene, &args, &[]).expect("render");
+        assert_no_validation_messages(&out.stats, &out.validation_messages);
+        out.image.get_pixel(8, 8).0
+    };
+    let plain = normal_at_centre(&floor(None));
+    assert!(plain[1] >= 250 && (120..=136).contains(&plain[0]), "floor faces +Y: {plain:?}");
+    let flat = normal_at_centre(&floor(Some([128, 128, 255, 255])));
+    for c in 0..3 {
+        assert!((flat[c] as i32 - plain[c] as i32).abs() <= 2, "a flat map changes nothing: {flat:?} vs {plain:?}");
+    }
+    let along_x = normal_at_centre(&floor(Some([255, 128, 128, 255])));
+    assert!(along_x[0] >= 250 && (120..=136).contains(&along_x[1]) && (120..=136).contains(&along_x[2]), "{along_x:?}");
+    // Tangent-space +Y is "up" in the image, towards smaller v: on this floor v grows towards
+    // +Z, so the normal turns to world -Z, shown as (0.5, 0.5, 0).
+    let along_y = normal_at_centre(&floor(Some([128, 255, 128, 255])));
+    assert!(along_y[2] <= 5 && (120..=136).contains(&along_y[0]) && (120..=136).contains(&along_y[1]), "{along_y:?}");
+}

@@ -14,10 +14,12 @@ layout(push_constant, std430) uniform Draw {
 layout(set = 2, binding = 0) uniform sampler2D base_color_tex;          // sRGB
 layout(set = 2, binding = 1) uniform sampler2D metallic_roughness_tex;  // G: roughness, B: metallic
 layout(set = 2, binding = 2) uniform sampler2D emissive_tex;            // sRGB
+layout(set = 2, binding = 3) uniform sampler2D normal_tex;              // tangent space, linear
 
 layout(location = 0) in vec3 in_normal;
 layout(location = 1) in vec2 in_uv;
 layout(location = 2) in vec3 in_color;
+layout(location = 3) in vec4 in_tangent;
 
 layout(location = 0) out vec4 out_albedo;    // R8G8B8A8_SRGB: base colour, occlusion
 layout(location = 1) out vec2 out_normal;    // R16G16_SFLOAT: octahedral world normal
@@ -25,7 +27,20 @@ layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughn
 layout(location = 3) out vec4 out_emission;  // R16G16B16A16_SFLOAT: emitted radiance
 
 void main() {
-    vec3 n = gl_FrontFacing ? in_normal : -in_normal;
+    vec3 n = normalize(gl_FrontFacing ? in_normal : -in_normal);
+    // Normal mapping (glTF: bitangent = cross(normal, tangent) * w). A degenerate tangent, or
+    // a NaN from a broken mesh, leaves the geometric normal.
+    vec3 t = in_tangent.xyz - n * dot(n, in_tangent.xyz);
+    if (dot(t, t) > 1e-12) {
+        t = normalize(t);
+        vec3 b = cross(n, t) * (in_tangent.w < 0.0 ? -1.0 : 1.0);
+        vec3 tn = texture(normal_tex, in_uv).xyz * 2.0 - 1.0;
+        tn.xy *= draw.material.w;
+        vec3 mapped = t * tn.x + b * tn.y + n * tn.z;
+        if (dot(mapped, mapped) > 1e-12) {
+            n = normalize(mapped);
+        }
+    }
     vec3 base = draw.base_color.rgb * texture(base_color_tex, in_uv).rgb * in_color;
     vec4 mr = texture(metallic_roughness_tex, in_uv);
     out_albedo = vec4(clamp(base, 0.0, 1.0), clamp(draw.base_color.a, 0.0, 1.0));

@@ -4,7 +4,8 @@
 //! hierarchy, KHR_lights_punctual lights (the first directional one becomes the sun) and the
 //! first perspective camera; without a camera, one frames the bounds, with default sky.
 //!
-//! Not yet read (the content issue goes on): normal and occlusion maps, second UV sets, skins,
+//! Normal maps are read, with supplied tangents or MikkTSpace ones. Not yet read (the content
+//! issue goes on): occlusion maps, second UV sets, skins,
 //! animations, morph targets, and KHR_mesh_quantization (refused by name). On the
 //! glTF-Validator corpus 43 of 69 valid files load: most of the rest hit limits of the `gltf`
 //! crate's parser (accessors without a bufferView, animation targets without a node), which
@@ -270,6 +271,8 @@ impl Builder<'_> {
             },
             emissive_texture: m.emissive_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), true)),
             unlit: m.unlit(),
+            normal_scale: m.normal_texture().map(|t| t.scale()).filter(|s| s.is_finite()).unwrap_or(1.0),
+            normal_texture: m.normal_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
         }
     }
 
@@ -456,8 +459,17 @@ impl Builder<'_> {
                 t.swap(1, 2);
             }
         }
+        // Supplied tangents are used as given (mirrored UVs keep their w); only with normals,
+        // since flat shading re-creates the vertices.
+        let tangents: Option<Vec<[f32; 4]>> = match (&normals, prim.get(&gltf::Semantic::Tangents)) {
+            (Some(_), Some(acc)) if check_accessor(&acc, gltf::accessor::Dimensions::Vec4).is_ok() => {
+                let t: Vec<[f32; 4]> = reader.read_tangents().map(|r| r.collect()).unwrap_or_default();
+                (t.len() == positions.len() && t.iter().flatten().all(|x| x.is_finite())).then_some(t)
+            }
+            _ => None,
+        };
         let name = format!("{} #{}", mesh.name().unwrap_or("mesh"), prim.index());
-        Ok(Some(match normals {
+        let mut m = match normals {
             Some(n) => Mesh {
                 name,
                 vertices: positions
@@ -465,12 +477,27 @@ impl Builder<'_> {
                     .zip(&n)
                     .zip(&uvs)
                     .zip(&colors)
-                    .map(|(((p, n), uv), c)| Vertex { position: *p, normal: safe_normal(*n), uv: *uv, color: *c })
+                    .map(|(((p, n), uv), c)| Vertex {
+                        position: *p,
+                        normal: safe_normal(*n),
+                        uv: *uv,
+                        color: *c,
+                        tangent: [1.0, 0.0, 0.0, 1.0],
+                    })
                     .collect(),
                 indices: triangles,
             },
             None => flat_shaded(name, &positions, &uvs, &colors, &triangles),
-        }))
+        };
+        match tangents {
+            Some(t) => {
+                for (v, t) in m.vertices.iter_mut().zip(t) {
+                    v.tangent = t;
+                }
+            }
+            None => crate::scene::tangents::generate(&mut m),
+        }
+        Ok(Some(m))
     }
 }
 
@@ -518,7 +545,13 @@ fn flat_shaded(name: String, positions: &[[f32; 3]], uvs: &[[f32; 2]], colors: &
         for i in t {
             m.indices.push(m.vertices.len() as u32);
             let i = *i as usize;
-            m.vertices.push(Vertex { position: positions[i], normal: n, uv: uvs[i], color: colors[i] });
+            m.vertices.push(Vertex {
+                position: positions[i],
+                normal: n,
+                uv: uvs[i],
+                color: colors[i],
+                tangent: [1.0, 0.0, 0.0, 1.0],
+            });
         }
     }
     m

@@ -19,7 +19,7 @@ use crate::vk::{Gpu, VkResult};
 pub struct DrawPush {
     pub model: [f32; 16],
     pub base_color: [f32; 4],
-    /// x: metallic, y: roughness, z: 1 for unlit materials.
+    /// x: metallic, y: roughness, z: 1 for unlit materials, w: normal-map scale.
     pub material: [f32; 4],
     /// rgb: emitted radiance.
     pub emissive: [f32; 4],
@@ -104,6 +104,9 @@ impl SceneGpu {
         textures.push(Image::texture(gpu, vk::Format::R8G8B8A8_SRGB, 1, 1, &[255; 4], "white (sRGB)")?);
         let white_linear = textures.len();
         textures.push(Image::texture(gpu, vk::Format::R8G8B8A8_UNORM, 1, 1, &[255; 4], "white (linear)")?);
+        // (0.5, 0.5, 1) after decoding: the tangent-space normal that changes nothing.
+        let flat_normal = textures.len();
+        textures.push(Image::texture(gpu, vk::Format::R8G8B8A8_UNORM, 1, 1, &[128, 128, 255, 255], "flat normal")?);
 
         let mut sampler_index: HashMap<SamplerDesc, usize> = HashMap::new();
         let mut samplers: Vec<Sampler> = Vec::new();
@@ -118,7 +121,7 @@ impl SceneGpu {
 
         // One set per distinct combination of textures.
         let material_layout = DescriptorSetLayout::new(gpu, MATERIAL_BINDINGS, "set 2 (per material)")?;
-        let mut keys: Vec<[Option<TextureRef>; 3]> = Vec::new();
+        let mut keys: Vec<[Option<TextureRef>; 4]> = Vec::new();
         for d in &scene.draws {
             let k = d.material.textures();
             if !keys.contains(&k) {
@@ -137,8 +140,12 @@ impl SceneGpu {
                     };
                     Ok(Descriptor::SampledImage(textures[image].view, sampler_for(sampler)?))
                 };
-                let writes =
-                    [(0, bind(key[0], white_srgb)?), (1, bind(key[1], white_linear)?), (2, bind(key[2], white_srgb)?)];
+                let writes = [
+                    (0, bind(key[0], white_srgb)?),
+                    (1, bind(key[1], white_linear)?),
+                    (2, bind(key[2], white_srgb)?),
+                    (3, bind(key[3], flat_normal)?),
+                ];
                 write_set(gpu, &material_layout, *set, &writes);
             }
             (Some(pool), sets)
@@ -161,7 +168,7 @@ impl SceneGpu {
                     push: DrawPush {
                         model: d.transform.to_cols_array(),
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
-                        material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, 0.0],
+                        material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, m.normal_scale],
                         emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],
                     },
                     material_set,

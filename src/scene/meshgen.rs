@@ -5,7 +5,7 @@ use glam::Vec3;
 use super::{Mesh, Vertex};
 
 fn v(p: Vec3, n: Vec3, uv: [f32; 2]) -> Vertex {
-    Vertex { position: p.to_array(), normal: n.to_array(), uv, color: [1.0; 4] }
+    Vertex { position: p.to_array(), normal: n.to_array(), uv, color: [1.0; 4], tangent: [1.0, 0.0, 0.0, 1.0] }
 }
 
 /// A unit cube centred on the origin (extent -0.5..0.5), 24 vertices so each face is flat.
@@ -28,7 +28,7 @@ pub fn cube() -> Mesh {
         }
         m.indices.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
     }
-    m
+    with_tangents(m)
 }
 
 /// A UV sphere of radius 0.5.
@@ -56,13 +56,13 @@ pub fn sphere(segments: u32, rings: u32) -> Mesh {
             }
         }
     }
-    m
+    with_tangents(m)
 }
 
 /// A square in the XZ plane (extent -0.5..0.5), facing +Y.
 pub fn plane() -> Mesh {
     let n = Vec3::Y;
-    Mesh {
+    with_tangents(Mesh {
         name: "plane".into(),
         vertices: vec![
             v(Vec3::new(-0.5, 0.0, 0.5), n, [0.0, 1.0]),
@@ -71,7 +71,12 @@ pub fn plane() -> Mesh {
             v(Vec3::new(-0.5, 0.0, -0.5), n, [0.0, 0.0]),
         ],
         indices: vec![0, 1, 2, 0, 2, 3],
-    }
+    })
+}
+
+fn with_tangents(mut m: Mesh) -> Mesh {
+    super::tangents::generate(&mut m);
+    m
 }
 
 #[cfg(test)]
@@ -97,6 +102,10 @@ mod tests {
             check_winding(&m);
             for v in &m.vertices {
                 assert!((Vec3::from(v.normal).length() - 1.0).abs() < 1e-5);
+                // Tangents are unit length, perpendicular to the normal, with a sign in w.
+                let t = Vec3::from_slice(&v.tangent[..3]);
+                assert!((t.length() - 1.0).abs() < 1e-3 && t.dot(Vec3::from(v.normal)).abs() < 1e-3, "{}: {t}", m.name);
+                assert!(v.tangent[3].abs() == 1.0);
             }
             assert!(m.indices.iter().all(|&i| (i as usize) < m.vertices.len()));
         }

@@ -4,6 +4,7 @@
 pub mod demo;
 pub mod file;
 pub mod meshgen;
+pub mod tangents;
 
 use std::collections::BTreeSet;
 
@@ -44,6 +45,9 @@ pub struct Vertex {
     pub uv: [f32; 2],
     /// Linear RGBA vertex colour (glTF COLOR_0), multiplying the base colour; white if absent.
     pub color: [f32; 4],
+    /// Tangent (xyz) and bitangent sign (w), glTF/MikkTSpace convention: the bitangent is
+    /// cross(normal, tangent) * w.
+    pub tangent: [f32; 4],
 }
 
 #[derive(Clone, Debug, Default)]
@@ -72,16 +76,24 @@ pub struct Material {
     pub emissive_texture: Option<TextureRef>,
     /// KHR_materials_unlit: shown as its base colour, untouched by lights.
     pub unlit: bool,
+    /// Tangent-space normal map (linear), and the scale on its X and Y.
+    pub normal_texture: Option<TextureRef>,
+    pub normal_scale: f32,
 }
 
 impl Material {
     /// The textures a material samples, in set 2's binding order.
-    pub fn textures(&self) -> [Option<TextureRef>; 3] {
-        [self.base_color_texture, self.metallic_roughness_texture, self.emissive_texture]
+    pub fn textures(&self) -> [Option<TextureRef>; 4] {
+        [self.base_color_texture, self.metallic_roughness_texture, self.emissive_texture, self.normal_texture]
     }
 
-    pub fn textures_mut(&mut self) -> [&mut Option<TextureRef>; 3] {
-        [&mut self.base_color_texture, &mut self.metallic_roughness_texture, &mut self.emissive_texture]
+    pub fn textures_mut(&mut self) -> [&mut Option<TextureRef>; 4] {
+        [
+            &mut self.base_color_texture,
+            &mut self.metallic_roughness_texture,
+            &mut self.emissive_texture,
+            &mut self.normal_texture,
+        ]
     }
 }
 
@@ -156,6 +168,8 @@ impl Default for Material {
             emissive: Vec3::ZERO,
             emissive_texture: None,
             unlit: false,
+            normal_texture: None,
+            normal_scale: 1.0,
         }
     }
 }

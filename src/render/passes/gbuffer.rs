@@ -26,6 +26,7 @@ pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(0, TEXTURE, FS, "base_color_tex"),
     BindingDesc::new(1, TEXTURE, FS, "metallic_roughness_tex"),
     BindingDesc::new(2, TEXTURE, FS, "emissive_tex"),
+    BindingDesc::new(3, TEXTURE, FS, "normal_tex"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
@@ -81,7 +82,7 @@ impl GbufferPass {
             stride: std::mem::size_of::<Vertex>() as u32,
             input_rate: vk::VertexInputRate::VERTEX,
         }];
-        // Locations as in gbuffer.vert: position, normal, uv, colour.
+        // Locations as in gbuffer.vert: position, normal, uv, colour, tangent.
         let attr = |location, format, offset: usize| vk::VertexInputAttributeDescription {
             location,
             binding: 0,
@@ -93,6 +94,7 @@ impl GbufferPass {
             attr(1, vk::Format::R32G32B32_SFLOAT, std::mem::offset_of!(Vertex, normal)),
             attr(2, vk::Format::R32G32_SFLOAT, std::mem::offset_of!(Vertex, uv)),
             attr(3, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(Vertex, color)),
+            attr(4, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(Vertex, tangent)),
         ];
         let desc = |cull| GraphicsDesc {
             vertex: LAYOUT.shaders[0],
