@@ -263,3 +263,44 @@ fn normal_maps_follow_the_tangent_frame() {
     let along_y = normal_at_centre(&floor(Some([128, 255, 128, 255])));
     assert!(along_y[2] <= 5 && (120..=136).contains(&along_y[0]) && (120..=136).contains(&along_y[1]), "{along_y:?}");
 }
+
+/// Occlusion maps darken the ambient light by their strength: full strength with a black map
+/// leaves a sunless floor black, strength 0 leaves it as if there were no map.
+#[test]
+fn occlusion_maps_scale_ambient_by_their_strength() {
+    use glam::{Mat4, Vec3};
+    use yamidama::scene::{meshgen, CameraStart, Draw, ImageData, Material, SamplerDesc, Scene, Sun, TextureRef};
+    let floor = |strength: Option<f32>| Scene {
+        name: "occlusion test".into(),
+        meshes: vec![meshgen::plane()],
+        draws: vec![Draw {
+            mesh: 0,
+            transform: Mat4::from_scale(Vec3::splat(50.0)),
+            material: Material {
+                occlusion_texture: strength.map(|_| TextureRef { image: 0, sampler: SamplerDesc::default() }),
+                occlusion: strength.unwrap_or(1.0),
+                ..Material::dielectric(Vec3::splat(0.8), 0.9)
+            },
+        }],
+        images: strength
+            .map(|_| vec![ImageData { name: "ao".into(), width: 1, height: 1, rgba8: vec![0, 0, 0, 255], srgb: false }])
+            .unwrap_or_default(),
+        sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient: 4.0 },
+        camera: CameraStart { position: Vec3::new(0.0, 3.0, 0.01), target: Vec3::ZERO, fov_y_degrees: 60.0 },
+        effects: Default::default(),
+        lights: Vec::new(),
+        spawns: Vec::new(),
+    };
+    let centre = |scene: &Scene| {
+        let mut args = small_render(16, 16);
+        args.frames = 1;
+        args.settings.sun_intensity = 0.0;
+        let out = render_scene(scene, &args, &[]).expect("render");
+        assert_no_validation_messages(&out.stats, &out.validation_messages);
+        out.image.get_pixel(8, 8).0
+    };
+    let (none, full, zero) = (centre(&floor(None)), centre(&floor(Some(1.0))), centre(&floor(Some(0.0))));
+    assert!(none[0] > 40, "ambient alone lights the floor: {none:?}");
+    assert_eq!(full, [0, 0, 0, 255], "fully occluded");
+    assert_eq!(zero, none, "strength 0 ignores the map");
+}

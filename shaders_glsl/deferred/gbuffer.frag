@@ -15,6 +15,7 @@ layout(set = 2, binding = 0) uniform sampler2D base_color_tex;          // sRGB
 layout(set = 2, binding = 1) uniform sampler2D metallic_roughness_tex;  // G: roughness, B: metallic
 layout(set = 2, binding = 2) uniform sampler2D emissive_tex;            // sRGB
 layout(set = 2, binding = 3) uniform sampler2D normal_tex;              // tangent space, linear
+layout(set = 2, binding = 4) uniform sampler2D occlusion_tex;           // R: ambient occlusion
 
 layout(location = 0) in vec3 in_normal;
 layout(location = 1) in vec2 in_uv;
@@ -43,7 +44,9 @@ void main() {
     }
     vec3 base = draw.base_color.rgb * texture(base_color_tex, in_uv).rgb * in_color;
     vec4 mr = texture(metallic_roughness_tex, in_uv);
-    out_albedo = vec4(clamp(base, 0.0, 1.0), clamp(draw.base_color.a, 0.0, 1.0));
+    // glTF: occlusion = 1 + strength * (sampled - 1); the strength travels in base_color.a.
+    float ao = 1.0 + clamp(draw.base_color.a, 0.0, 1.0) * (texture(occlusion_tex, in_uv).r - 1.0);
+    out_albedo = vec4(clamp(base, 0.0, 1.0), clamp(ao, 0.0, 1.0));
     out_normal = oct_encode(n);
     out_material = vec4(clamp(draw.material.x * mr.b, 0.0, 1.0), clamp(draw.material.y * mr.g, 0.0, 1.0), 0.0, 1.0);
     // Finite and non-negative whatever the material says: NaN must never reach a pixel.

@@ -4,8 +4,8 @@
 //! hierarchy, KHR_lights_punctual lights (the first directional one becomes the sun) and the
 //! first perspective camera; without a camera, one frames the bounds, with default sky.
 //!
-//! Normal maps are read, with supplied tangents or MikkTSpace ones. Not yet read (the content
-//! issue goes on): occlusion maps, second UV sets, skins,
+//! Normal and occlusion maps are read (normal maps with supplied tangents or MikkTSpace ones).
+//! Not yet read (the content issue goes on): second UV sets, skins,
 //! animations, morph targets, and KHR_mesh_quantization (refused by name). On the
 //! glTF-Validator corpus 43 of 69 valid files load: most of the rest hit limits of the `gltf`
 //! crate's parser (accessors without a bufferView, animation targets without a node), which
@@ -255,7 +255,13 @@ impl Builder<'_> {
             base_color: Vec3::new(clamp01(c[0]), clamp01(c[1]), clamp01(c[2])),
             metallic: clamp01(pbr.metallic_factor()),
             roughness: clamp01(pbr.roughness_factor()),
-            occlusion: 1.0,
+            occlusion: m
+                .occlusion_texture()
+                .map(|t| t.strength())
+                .filter(|s| s.is_finite())
+                .unwrap_or(1.0)
+                .clamp(0.0, 1.0),
+            occlusion_texture: m.occlusion_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
             base_color_texture: pbr.base_color_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), true)),
             metallic_roughness_texture: pbr
                 .metallic_roughness_texture()

@@ -121,7 +121,7 @@ impl SceneGpu {
 
         // One set per distinct combination of textures.
         let material_layout = DescriptorSetLayout::new(gpu, MATERIAL_BINDINGS, "set 2 (per material)")?;
-        let mut keys: Vec<[Option<TextureRef>; 4]> = Vec::new();
+        let mut keys: Vec<[Option<TextureRef>; 5]> = Vec::new();
         for d in &scene.draws {
             let k = d.material.textures();
             if !keys.contains(&k) {
@@ -145,6 +145,7 @@ impl SceneGpu {
                     (1, bind(key[1], white_linear)?),
                     (2, bind(key[2], white_srgb)?),
                     (3, bind(key[3], flat_normal)?),
+                    (4, bind(key[4], white_linear)?),
                 ];
                 write_set(gpu, &material_layout, *set, &writes);
             }
@@ -167,6 +168,7 @@ impl SceneGpu {
                     vertex_offset,
                     push: DrawPush {
                         model: d.transform.to_cols_array(),
+                        // w: occlusion strength (the map is applied in the shader).
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
                         material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, m.normal_scale],
                         emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],

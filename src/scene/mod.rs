@@ -63,6 +63,7 @@ pub struct Material {
     pub base_color: Vec3,
     pub metallic: f32,
     pub roughness: f32,
+    /// Strength of `occlusion_texture` (glTF occlusionTexture.strength); no effect without one.
     pub occlusion: f32,
     /// sRGB colour texture (RGB) with its sampler.
     pub base_color_texture: Option<TextureRef>,
@@ -79,20 +80,30 @@ pub struct Material {
     /// Tangent-space normal map (linear), and the scale on its X and Y.
     pub normal_texture: Option<TextureRef>,
     pub normal_scale: f32,
+    /// Ambient occlusion in the texture's R channel (linear), blended in by `occlusion`
+    /// (glTF's occlusion strength: 0 ignores the map, 1 applies it fully).
+    pub occlusion_texture: Option<TextureRef>,
 }
 
 impl Material {
     /// The textures a material samples, in set 2's binding order.
-    pub fn textures(&self) -> [Option<TextureRef>; 4] {
-        [self.base_color_texture, self.metallic_roughness_texture, self.emissive_texture, self.normal_texture]
+    pub fn textures(&self) -> [Option<TextureRef>; 5] {
+        [
+            self.base_color_texture,
+            self.metallic_roughness_texture,
+            self.emissive_texture,
+            self.normal_texture,
+            self.occlusion_texture,
+        ]
     }
 
-    pub fn textures_mut(&mut self) -> [&mut Option<TextureRef>; 4] {
+    pub fn textures_mut(&mut self) -> [&mut Option<TextureRef>; 5] {
         [
             &mut self.base_color_texture,
             &mut self.metallic_roughness_texture,
             &mut self.emissive_texture,
             &mut self.normal_texture,
+            &mut self.occlusion_texture,
         ]
     }
 }
@@ -170,6 +181,7 @@ impl Default for Material {
             unlit: false,
             normal_texture: None,
             normal_scale: 1.0,
+            occlusion_texture: None,
         }
     }
 }

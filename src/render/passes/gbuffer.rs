@@ -27,6 +27,7 @@ pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(1, TEXTURE, FS, "metallic_roughness_tex"),
     BindingDesc::new(2, TEXTURE, FS, "emissive_tex"),
     BindingDesc::new(3, TEXTURE, FS, "normal_tex"),
+    BindingDesc::new(4, TEXTURE, FS, "occlusion_tex"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
