@@ -121,7 +121,7 @@ fn malformed_corpus_is_refused_cleanly_and_valid_files_load() {
     // src/assets/gltf_scene.rs). A change that loads fewer valid files or refuses fewer invalid
     // ones than this fails; raise the floors as checks are added.
     assert!(valid_ok >= 43, "only {valid_ok} valid files load (was 43)");
-    assert!(invalid_refused >= 123, "only {invalid_refused} invalid files refused (was 123)");
+    assert!(invalid_refused >= 157, "only {invalid_refused} invalid files refused (was 157)");
 }
 
 /// A small deterministic mutation fuzzer over self-contained sample files: flipped bytes,

@@ -9,7 +9,7 @@
 //! animations, morph targets, and KHR_mesh_quantization (refused by name). On the
 //! glTF-Validator corpus 43 of 69 valid files load: most of the rest hit limits of the `gltf`
 //! crate's parser (accessors without a bufferView, animation targets without a node), which
-//! needs our own pre-pass to lift; and 123 of 173 invalid files are refused (`tests/gltf.rs`
+//! needs more of our own pre-pass (`gltf_checks.rs`) to lift; and 157 of 173 invalid files are refused (`tests/gltf.rs`
 //! prints both lists).
 
 use std::collections::HashMap;
@@ -73,6 +73,17 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
             log::warn!("{}: {} bytes after the end of the GLB container ignored", path.display(), bytes.len() - length);
             bytes.truncate(length);
         }
+    }
+    // The spec's rules the parser does not check, on the JSON (the GLB's JSON chunk).
+    let json: &[u8] = if bytes.starts_with(b"glTF") {
+        let len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+        &bytes[20..20 + len]
+    } else {
+        &bytes
+    };
+    let text = std::str::from_utf8(json).map(|t| t.trim_start_matches('\u{feff}'));
+    if let Ok(value) = text.map_err(|_| ()).and_then(|t| serde_json::from_str::<serde_json::Value>(t).map_err(|_| ())) {
+        super::gltf_checks::check(&value).map_err(|m| err(format!("invalid glTF: {m}")))?;
     }
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
     for ext in gltf.extensions_required() {
