@@ -282,3 +282,44 @@ fn punctual_lights_and_cameras_are_read() {
     assert!((scene.camera.position - glam::Vec3::new(0.0, 1.0, 5.0)).length() < 1e-5);
     assert!((scene.camera.fov_y_degrees - 0.8f32.to_degrees()).abs() < 1e-3);
 }
+
+/// Animation clips from real files: every animated sample loads its clips, and sampling a
+/// clip at a keyframe gives that keyframe's value.
+#[test]
+fn animation_clips_load_and_hit_their_keyframes() {
+    let root = assets_ref();
+    for model in [
+        "AnimatedCube/glTF/AnimatedCube.gltf",
+        "BoxAnimated/glTF-Binary/BoxAnimated.glb",
+        "AnimatedTriangle/glTF/AnimatedTriangle.gltf",
+        "CesiumMan/glTF-Binary/CesiumMan.glb",
+        "SimpleMorph/glTF/SimpleMorph.gltf",
+    ] {
+        let path = root.join(model);
+        let clips = gltf_scene::load_clips(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!clips.is_empty(), "{model} has animations");
+        for clip in &clips {
+            assert!(clip.duration > 0.0 && clip.duration.is_finite(), "{model}: {}", clip.name);
+            for ch in &clip.channels {
+                let k = ch.times.len() / 2;
+                let at_key = ch.sample(ch.times[k]);
+                let w = at_key.len();
+                let stride =
+                    if ch.interpolation == yamidama::assets::animation::Interpolation::CubicSpline { 3 * w } else { w };
+                let offset = if stride == w { 0 } else { w };
+                let stored = &ch.values[k * stride + offset..][..w];
+                let tolerance =
+                    if matches!(ch.path, yamidama::assets::animation::Path::Rotation) { 1e-4 } else { 1e-5 };
+                for (a, b) in at_key.iter().zip(stored) {
+                    // Rotations come back normalised; stored ones are unit up to rounding.
+                    assert!(
+                        (a - b).abs() <= tolerance * (1.0 + b.abs()),
+                        "{model} {}: {at_key:?} vs {stored:?}",
+                        clip.name
+                    );
+                }
+                assert!(ch.sample(clip.duration * 0.37).iter().all(|v| v.is_finite()));
+            }
+        }
+    }
+}

@@ -22,6 +22,18 @@ use crate::scene::{
     CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef, Vertex, Wrap,
 };
 
+/// The animation clips of a glTF file, by name, for the node animation and skinning that
+/// build on them. Keyframes are checked (counts, finite values, increasing times).
+pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, AssetError> {
+    let err = |m: String| AssetError::new(path, m);
+    let gltf = gltf::Gltf::open(path).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
+    let buffers = gltf::import_buffers(&gltf.document, path.parent(), gltf.blob.clone())
+        .map_err(|e| err(format!("cannot load its buffers: {e}")))?;
+    quiet_catch_unwind(|| crate::assets::animation::from_gltf(&gltf.document, &buffers))
+        .map_err(|m| err(format!("malformed animation data ({m})")))?
+        .map_err(err)
+}
+
 /// Extensions a file may *require* and still be drawn correctly (those we read, or those
 /// that only add information we can ignore without drawing anything wrong).
 const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength", "KHR_materials_unlit"];

@@ -1,0 +1,280 @@
+//! Animation clips as glTF defines them: channels that drive a node's translation, rotation,
+//! scale or morph weights through step, linear or cubic-spline keyframes; sampling a clip at
+//! a time gives a pose, and two poses blend. Pure CPU data, shared later by node animation
+//! and GPU skinning.
+
+use std::collections::BTreeMap;
+
+use glam::{Quat, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Path {
+    Translation,
+    Rotation,
+    Scale,
+    /// Morph target weights, this many per keyframe.
+    Weights(usize),
+}
+
+impl Path {
+    fn width(self) -> usize {
+        match self {
+            Path::Translation | Path::Scale => 3,
+            Path::Rotation => 4,
+            Path::Weights(n) => n,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interpolation {
+    Step,
+    Linear,
+    /// Hermite spline; each keyframe stores (in-tangent, value, out-tangent).
+    CubicSpline,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channel {
+    pub node: usize,
+    pub path: Path,
+    pub interpolation: Interpolation,
+    /// Keyframe times in seconds, strictly increasing.
+    pub times: Vec<f32>,
+    /// Flattened keyframe values: `width` floats per key, or 3 × `width` for cubic splines.
+    pub values: Vec<f32>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clip {
+    pub name: String,
+    /// The last keyframe time over all channels.
+    pub duration: f32,
+    pub channels: Vec<Channel>,
+}
+
+/// What a clip sets on one node; unset parts keep the node's own value.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NodePose {
+    pub translation: Option<Vec3>,
+    pub rotation: Option<Quat>,
+    pub scale: Option<Vec3>,
+    pub weights: Option<Vec<f32>>,
+}
+
+pub type Pose = BTreeMap<usize, NodePose>;
+
+impl Channel {
+    /// Checks the invariants `sample` relies on; the message says what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let w = self.path.width();
+        let per_key = if self.interpolation == Interpolation::CubicSpline { 3 * w } else { w };
+        if self.times.is_empty() {
+            return Err("a channel has no keyframes".into());
+        }
+        if self.values.len() != self.times.len() * per_key {
+            return Err(format!("{} values for {} keyframes of {per_key}", self.values.len(), self.times.len()));
+        }
+        if self.times.iter().chain(&self.values).any(|x| !x.is_finite()) {
+            return Err("keyframes hold NaN or infinity".into());
+        }
+        if self.times.windows(2).any(|t| t[1] <= t[0]) {
+            return Err("keyframe times are not strictly increasing".into());
+        }
+        Ok(())
+    }
+
+    /// The channel's value at time `t` (clamped to its first and last keyframes).
+    pub fn sample(&self, t: f32) -> Vec<f32> {
+        let w = self.path.width();
+        let cubic = self.interpolation == Interpolation::CubicSpline;
+        let stride = if cubic { 3 * w } else { w };
+        // For cubic splines the value sits between its in- and out-tangent.
+        let value = |k: usize| &self.values[k * stride + if cubic { w } else { 0 }..][..w];
+        let last = self.times.len() - 1;
+        if t <= self.times[0] || last == 0 {
+            return value(0).to_vec();
+        }
+        if t >= self.times[last] {
+            return value(last).to_vec();
+        }
+        // times[k] <= t < times[k + 1]
+        let k = self.times.partition_point(|x| *x <= t) - 1;
+        let dt = self.times[k + 1] - self.times[k];
+        let s = (t - self.times[k]) / dt;
+        let out = match self.interpolation {
+            Interpolation::Step => value(k).to_vec(),
+            Interpolation::Linear if self.path == Path::Rotation => {
+                let (a, b) = (Quat::from_slice(value(k)), Quat::from_slice(value(k + 1)));
+                return a.normalize().slerp(b.normalize(), s).normalize().to_array().to_vec();
+            }
+            Interpolation::Linear => value(k).iter().zip(value(k + 1)).map(|(a, b)| a + (b - a) * s).collect(),
+            Interpolation::CubicSpline => {
+                let out_tangent = &self.values[k * stride + 2 * w..][..w];
+                let in_tangent = &self.values[(k + 1) * stride..][..w];
+                let (s2, s3) = (s * s, s * s * s);
+                let (h00, h10, h01, h11) =
+                    (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+                (0..w)
+                    .map(|i| {
+                        h00 * value(k)[i] + h10 * dt * out_tangent[i] + h01 * value(k + 1)[i] + h11 * dt * in_tangent[i]
+                    })
+                    .collect()
+            }
+        };
+        if self.path == Path::Rotation {
+            return Quat::from_slice(&out).normalize().to_array().to_vec();
+        }
+        out
+    }
+}
+
+impl Clip {
+    /// The pose at time `t` seconds (clamped; wrap `t` by `duration` to loop).
+    pub fn sample(&self, t: f32) -> Pose {
+        let mut pose = Pose::new();
+        for c in &self.channels {
+            let v = c.sample(t);
+            let p = pose.entry(c.node).or_default();
+            match c.path {
+                Path::Translation => p.translation = Some(Vec3::from_slice(&v)),
+                Path::Rotation => p.rotation = Some(Quat::from_slice(&v)),
+                Path::Scale => p.scale = Some(Vec3::from_slice(&v)),
+                Path::Weights(_) => p.weights = Some(v),
+            }
+        }
+        pose
+    }
+}
+
+/// `a` blended towards `b` by `w` (0 = a, 1 = b); what only one pose sets is taken as is.
+pub fn blend(a: &Pose, b: &Pose, w: f32) -> Pose {
+    fn mix<T: Clone>(x: &Option<T>, y: &Option<T>, f: impl Fn(&T, &T) -> T) -> Option<T> {
+        match (x, y) {
+            (Some(x), Some(y)) => Some(f(x, y)),
+            (x, None) => x.clone(),
+            (None, y) => y.clone(),
+        }
+    }
+    let mut out = Pose::new();
+    for node in a.keys().chain(b.keys()) {
+        let empty = NodePose::default();
+        let (pa, pb) = (a.get(node).unwrap_or(&empty), b.get(node).unwrap_or(&empty));
+        out.insert(
+            *node,
+            NodePose {
+                translation: mix(&pa.translation, &pb.translation, |x, y| x.lerp(*y, w)),
+                rotation: mix(&pa.rotation, &pb.rotation, |x, y| x.slerp(*y, w).normalize()),
+                scale: mix(&pa.scale, &pb.scale, |x, y| x.lerp(*y, w)),
+                weights: mix(&pa.weights, &pb.weights, |x, y| x.iter().zip(y).map(|(p, q)| p + (q - p) * w).collect()),
+            },
+        );
+    }
+    out
+}
+
+/// Every animation of a glTF document as a clip (named "animation N" when unnamed).
+pub fn from_gltf(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Vec<Clip>, String> {
+    use gltf::animation::util::ReadOutputs;
+    let mut clips = Vec::new();
+    for anim in doc.animations() {
+        let name = anim.name().map(str::to_owned).unwrap_or_else(|| format!("animation {}", anim.index()));
+        let mut channels = Vec::new();
+        for ch in anim.channels() {
+            let reader = ch.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let where_ = || format!("animation '{name}' channel {}", ch.index());
+            let times: Vec<f32> =
+                reader.read_inputs().ok_or_else(|| format!("{}: no keyframe times", where_()))?.collect();
+            let interpolation = match ch.sampler().interpolation() {
+                gltf::animation::Interpolation::Step => Interpolation::Step,
+                gltf::animation::Interpolation::Linear => Interpolation::Linear,
+                gltf::animation::Interpolation::CubicSpline => Interpolation::CubicSpline,
+            };
+            let (path, values): (Path, Vec<f32>) =
+                match reader.read_outputs().ok_or_else(|| format!("{}: no values", where_()))? {
+                    ReadOutputs::Translations(v) => (Path::Translation, v.flatten().collect()),
+                    ReadOutputs::Rotations(v) => (Path::Rotation, v.into_f32().flatten().collect()),
+                    ReadOutputs::Scales(v) => (Path::Scale, v.flatten().collect()),
+                    ReadOutputs::MorphTargetWeights(v) => {
+                        let values: Vec<f32> = v.into_f32().collect();
+                        let keys = times.len() * if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
+                        let per = values.len().checked_div(keys).unwrap_or(0);
+                        (Path::Weights(per.max(1)), values)
+                    }
+                };
+            let channel = Channel { node: ch.target().node().index(), path, interpolation, times, values };
+            channel.validate().map_err(|e| format!("{}: {e}", where_()))?;
+            channels.push(channel);
+        }
+        let duration = channels.iter().filter_map(|c| c.times.last().copied()).fold(0.0, f32::max);
+        clips.push(Clip { name, duration, channels });
+    }
+    Ok(clips)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn channel(path: Path, interpolation: Interpolation, times: &[f32], values: &[f32]) -> Channel {
+        Channel { node: 0, path, interpolation, times: times.to_vec(), values: values.to_vec() }
+    }
+
+    #[test]
+    fn step_and_linear_interpolate_and_clamp() {
+        let c = channel(Path::Translation, Interpolation::Linear, &[0.0, 2.0], &[0.0, 0.0, 0.0, 2.0, 4.0, -2.0]);
+        c.validate().unwrap();
+        assert_eq!(c.sample(1.0), vec![1.0, 2.0, -1.0]);
+        assert_eq!(c.sample(-5.0), vec![0.0, 0.0, 0.0]);
+        assert_eq!(c.sample(9.0), vec![2.0, 4.0, -2.0]);
+        let s = Channel { interpolation: Interpolation::Step, ..c };
+        assert_eq!(s.sample(1.999), vec![0.0, 0.0, 0.0]);
+        assert_eq!(s.sample(2.0), vec![2.0, 4.0, -2.0]);
+    }
+
+    #[test]
+    fn rotations_slerp_and_stay_unit() {
+        let q0 = Quat::IDENTITY;
+        let q1 = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
+        let v: Vec<f32> = q0.to_array().into_iter().chain(q1.to_array()).collect();
+        let c = channel(Path::Rotation, Interpolation::Linear, &[0.0, 1.0], &v);
+        let mid = Quat::from_slice(&c.sample(0.5));
+        assert!((mid.length() - 1.0).abs() < 1e-6);
+        assert!(mid.angle_between(Quat::from_rotation_y(std::f32::consts::FRAC_PI_4)) < 1e-4);
+    }
+
+    #[test]
+    fn cubic_spline_matches_the_hermite_formula() {
+        // One float (a weight), keys at t=0 (value 0, out-tangent 1) and t=2 (in-tangent -1, value 1).
+        let c = channel(Path::Weights(1), Interpolation::CubicSpline, &[0.0, 2.0], &[9.0, 0.0, 1.0, -1.0, 1.0, 9.0]);
+        c.validate().unwrap();
+        let (s, dt) = (0.25f64, 2.0f64);
+        let (s2, s3) = (s * s, s * s * s);
+        // value1 = 1, out-tangent0 = 1, in-tangent1 = -1
+        let want = (-2.0 * s3 + 3.0 * s2) + (s3 - 2.0 * s2 + s) * dt - (s3 - s2) * dt;
+        assert!((c.sample(0.5)[0] as f64 - want).abs() < 1e-6, "{} vs {want}", c.sample(0.5)[0]);
+        assert_eq!(c.sample(0.0), vec![0.0]);
+        assert_eq!(c.sample(2.0), vec![1.0]);
+    }
+
+    #[test]
+    fn bad_channels_are_refused() {
+        assert!(channel(Path::Scale, Interpolation::Linear, &[0.0, 1.0], &[1.0; 5]).validate().is_err());
+        assert!(channel(Path::Scale, Interpolation::Linear, &[1.0, 1.0], &[1.0; 6]).validate().is_err());
+        assert!(channel(Path::Scale, Interpolation::Linear, &[0.0, f32::NAN], &[1.0; 6]).validate().is_err());
+        assert!(channel(Path::Scale, Interpolation::Linear, &[], &[]).validate().is_err());
+    }
+
+    #[test]
+    fn poses_blend_component_by_component() {
+        let mut a = Pose::new();
+        a.insert(1, NodePose { translation: Some(Vec3::ZERO), scale: Some(Vec3::ONE), ..Default::default() });
+        let mut b = Pose::new();
+        b.insert(1, NodePose { translation: Some(Vec3::new(2.0, 0.0, 0.0)), ..Default::default() });
+        b.insert(2, NodePose { rotation: Some(Quat::IDENTITY), ..Default::default() });
+        let m = blend(&a, &b, 0.25);
+        assert_eq!(m[&1].translation, Some(Vec3::new(0.5, 0.0, 0.0)));
+        assert_eq!(m[&1].scale, Some(Vec3::ONE));
+        assert_eq!(m[&2].rotation, Some(Quat::IDENTITY));
+    }
+}
