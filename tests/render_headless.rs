@@ -177,30 +177,54 @@ fn resizing_mid_flight_releases_old_targets_safely() {
     assert_eq!((c.errors, c.warnings), (0, 0), "{}", counters.messages().join("\n---\n"));
 }
 
-/// Unlit materials show their base colour whatever the lights do; emission adds to lit ones.
-#[test]
-fn unlit_and_emissive_materials() {
+/// The shading tests' stage: a 50 m floor seen from 3 m straight above, under an overhead sun.
+fn floor_scene(
+    material: yamidama::scene::Material,
+    images: Vec<yamidama::scene::ImageData>,
+    ambient: f32,
+) -> yamidama::scene::Scene {
     use glam::{Mat4, Vec3};
-    use yamidama::scene::{meshgen, CameraStart, Draw, Material, Scene, Sun};
-    let scene_with = |material: Material| Scene {
-        name: "material test".into(),
+    use yamidama::scene::{meshgen, CameraStart, Draw, Scene, Sun};
+    Scene {
+        name: "floor test".into(),
         meshes: vec![meshgen::plane()],
         draws: vec![Draw { mesh: 0, transform: Mat4::from_scale(Vec3::splat(50.0)), material }],
-        images: Vec::new(),
-        sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient: 1.0 },
+        images,
+        sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient },
         camera: CameraStart { position: Vec3::new(0.0, 3.0, 0.01), target: Vec3::ZERO, fov_y_degrees: 60.0 },
         effects: Default::default(),
         lights: Vec::new(),
         spawns: Vec::new(),
-    };
-    let centre = |scene: &Scene, sun: f32| {
-        let mut args = small_render(16, 16);
-        args.frames = 1;
-        args.settings.sun_intensity = sun;
-        let out = render_scene(scene, &args, &[]).expect("render");
-        assert_no_validation_messages(&out.stats, &out.validation_messages);
-        out.image.get_pixel(8, 8).0
-    };
+    }
+}
+
+/// A uniform 1x1 linear texture and the reference to it as image 0.
+fn solid_texture(px: [u8; 4]) -> (Vec<yamidama::scene::ImageData>, Option<yamidama::scene::TextureRef>) {
+    use yamidama::scene::{ImageData, SamplerDesc, TextureRef};
+    let image = ImageData { name: "solid".into(), width: 1, height: 1, rgba8: px.to_vec(), srgb: false };
+    (vec![image], Some(TextureRef { image: 0, sampler: SamplerDesc::default() }))
+}
+
+/// The centre pixel of a one-frame 16x16 render, with zero validation messages.
+fn centre_pixel(
+    scene: &yamidama::scene::Scene,
+    configure: impl FnOnce(&mut yamidama::app::headless::RenderArgs),
+) -> [u8; 4] {
+    let mut args = small_render(16, 16);
+    args.frames = 1;
+    configure(&mut args);
+    let out = render_scene(scene, &args, &[]).expect("render");
+    assert_no_validation_messages(&out.stats, &out.validation_messages);
+    out.image.get_pixel(8, 8).0
+}
+
+/// Unlit materials show their base colour whatever the lights do; emission adds to lit ones.
+#[test]
+fn unlit_and_emissive_materials() {
+    use glam::Vec3;
+    use yamidama::scene::Material;
+    let scene_with = |material: Material| floor_scene(material, Vec::new(), 1.0);
+    let centre = |scene: &yamidama::scene::Scene, sun: f32| centre_pixel(scene, |a| a.settings.sun_intensity = sun);
     let unlit = scene_with(Material { unlit: true, ..Material::dielectric(Vec3::new(0.5, 0.2, 0.1), 0.5) });
     let (dark, bright) = (centre(&unlit, 0.0), centre(&unlit, 8.0));
     assert_eq!(dark, bright, "an unlit material must not change with the sun");
@@ -217,39 +241,15 @@ fn unlit_and_emissive_materials() {
 /// shaded normal to world +X (the normal view shows (1, 0.5, 0.5)).
 #[test]
 fn normal_maps_follow_the_tangent_frame() {
-    use glam::{Mat4, Vec3};
-    use yamidama::scene::{meshgen, CameraStart, Draw, ImageData, Material, SamplerDesc, Scene, Sun, TextureRef};
-    let plane = meshgen::plane();
-    let t = plane.vertices[0].tangent;
+    use glam::Vec3;
+    use yamidama::scene::{meshgen, Material};
+    let t = meshgen::plane().vertices[0].tangent;
     assert!((Vec3::from_slice(&t[..3]) - Vec3::X).length() < 1e-4, "MikkTSpace tangent of the floor: {t:?}");
-    let floor = |map: Option<[u8; 4]>| Scene {
-        name: "normal map test".into(),
-        meshes: vec![plane.clone()],
-        draws: vec![Draw {
-            mesh: 0,
-            transform: Mat4::from_scale(Vec3::splat(50.0)),
-            material: Material {
-                normal_texture: map.map(|_| TextureRef { image: 0, sampler: SamplerDesc::default() }),
-                ..Material::dielectric(Vec3::splat(0.5), 0.5)
-            },
-        }],
-        images: map
-            .map(|px| vec![ImageData { name: "map".into(), width: 2, height: 2, rgba8: px.repeat(4), srgb: false }])
-            .unwrap_or_default(),
-        sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient: 1.0 },
-        camera: CameraStart { position: Vec3::new(0.0, 3.0, 0.01), target: Vec3::ZERO, fov_y_degrees: 60.0 },
-        effects: Default::default(),
-        lights: Vec::new(),
-        spawns: Vec::new(),
+    let floor = |map: Option<[u8; 4]>| {
+        let (images, normal_texture) = map.map(solid_texture).unwrap_or_default();
+        floor_scene(Material { normal_texture, ..Material::dielectric(Vec3::splat(0.5), 0.5) }, images, 1.0)
     };
-    let normal_at_centre = |scene: &Scene| {
-        let mut args = small_render(16, 16);
-        args.frames = 1;
-        args.view = View::Normal;
-        let out = render_scene(scene, &args, &[]).expect("render");
-        assert_no_validation_messages(&out.stats, &out.validation_messages);
-        out.image.get_pixel(8, 8).0
-    };
+    let normal_at_centre = |scene: &yamidama::scene::Scene| centre_pixel(scene, |a| a.view = View::Normal);
     let plain = normal_at_centre(&floor(None));
     assert!(plain[1] >= 250 && (120..=136).contains(&plain[0]), "floor faces +Y: {plain:?}");
     let flat = normal_at_centre(&floor(Some([128, 128, 255, 255])));
@@ -268,37 +268,18 @@ fn normal_maps_follow_the_tangent_frame() {
 /// leaves a sunless floor black, strength 0 leaves it as if there were no map.
 #[test]
 fn occlusion_maps_scale_ambient_by_their_strength() {
-    use glam::{Mat4, Vec3};
-    use yamidama::scene::{meshgen, CameraStart, Draw, ImageData, Material, SamplerDesc, Scene, Sun, TextureRef};
-    let floor = |strength: Option<f32>| Scene {
-        name: "occlusion test".into(),
-        meshes: vec![meshgen::plane()],
-        draws: vec![Draw {
-            mesh: 0,
-            transform: Mat4::from_scale(Vec3::splat(50.0)),
-            material: Material {
-                occlusion_texture: strength.map(|_| TextureRef { image: 0, sampler: SamplerDesc::default() }),
-                occlusion: strength.unwrap_or(1.0),
-                ..Material::dielectric(Vec3::splat(0.8), 0.9)
-            },
-        }],
-        images: strength
-            .map(|_| vec![ImageData { name: "ao".into(), width: 1, height: 1, rgba8: vec![0, 0, 0, 255], srgb: false }])
-            .unwrap_or_default(),
-        sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient: 4.0 },
-        camera: CameraStart { position: Vec3::new(0.0, 3.0, 0.01), target: Vec3::ZERO, fov_y_degrees: 60.0 },
-        effects: Default::default(),
-        lights: Vec::new(),
-        spawns: Vec::new(),
+    use glam::Vec3;
+    use yamidama::scene::Material;
+    let floor = |strength: Option<f32>| {
+        let (images, occlusion_texture) = strength.map(|_| solid_texture([0, 0, 0, 255])).unwrap_or_default();
+        let material = Material {
+            occlusion_texture,
+            occlusion: strength.unwrap_or(1.0),
+            ..Material::dielectric(Vec3::splat(0.8), 0.9)
+        };
+        floor_scene(material, images, 4.0)
     };
-    let centre = |scene: &Scene| {
-        let mut args = small_render(16, 16);
-        args.frames = 1;
-        args.settings.sun_intensity = 0.0;
-        let out = render_scene(scene, &args, &[]).expect("render");
-        assert_no_validation_messages(&out.stats, &out.validation_messages);
-        out.image.get_pixel(8, 8).0
-    };
+    let centre = |scene: &yamidama::scene::Scene| centre_pixel(scene, |a| a.settings.sun_intensity = 0.0);
     let (none, full, zero) = (centre(&floor(None)), centre(&floor(Some(1.0))), centre(&floor(Some(0.0))));
     assert!(none[0] > 40, "ambient alone lights the floor: {none:?}");
     assert_eq!(full, [0, 0, 0, 255], "fully occluded");

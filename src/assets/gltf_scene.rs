@@ -239,6 +239,14 @@ impl Builder<'_> {
         AssetError::new(self.path, m)
     }
 
+    /// A vertex attribute must have one entry per position.
+    fn per_vertex<T>(&self, what: &str, name: &str, data: Vec<T>, count: usize) -> Result<Vec<T>, AssetError> {
+        if data.len() != count {
+            return Err(self.err(format!("{what}: {name} has {} entries for {count} positions", data.len())));
+        }
+        Ok(data)
+    }
+
     /// KHR_lights_punctual: point and spot lights join the scene's lights; the first
     /// directional light becomes the sun (glTF lights point down their node's -Z).
     fn light(&mut self, light: &gltf::khr_lights_punctual::Light<'_>, world: Mat4) {
@@ -433,15 +441,8 @@ impl Builder<'_> {
             Some(acc) => {
                 check_accessor(&acc, gltf::accessor::Dimensions::Vec3)
                     .map_err(|m| self.err(format!("{what}: NORMAL {m}")))?;
-                let n: Vec<[f32; 3]> = reader.read_normals().map(|r| r.collect()).unwrap_or_default();
-                if n.len() != positions.len() {
-                    return Err(self.err(format!(
-                        "{what}: NORMAL has {} entries for {} positions",
-                        n.len(),
-                        positions.len()
-                    )));
-                }
-                Some(n)
+                let n = reader.read_normals().map(|r| r.collect()).unwrap_or_default();
+                Some(self.per_vertex(&what, "NORMAL", n, positions.len())?)
             }
             None => None,
         };
@@ -449,28 +450,14 @@ impl Builder<'_> {
         // does not match the positions is an error, no UVs means (0, 0) everywhere.
         let uvs: Vec<[f32; 2]> = match reader.read_tex_coords(0) {
             Some(t) => {
-                let uv: Vec<[f32; 2]> = t.into_f32().collect();
-                if uv.len() != positions.len() {
-                    return Err(self.err(format!(
-                        "{what}: TEXCOORD_0 has {} entries for {} positions",
-                        uv.len(),
-                        positions.len()
-                    )));
-                }
+                let uv = self.per_vertex(&what, "TEXCOORD_0", t.into_f32().collect(), positions.len())?;
                 uv.into_iter().map(|[u, v]| if u.is_finite() && v.is_finite() { [u, v] } else { [0.0, 0.0] }).collect()
             }
             None => vec![[0.0, 0.0]; positions.len()],
         };
         let colors: Vec<[f32; 4]> = match reader.read_colors(0) {
             Some(c) => {
-                let c: Vec<[f32; 4]> = c.into_rgba_f32().collect();
-                if c.len() != positions.len() {
-                    return Err(self.err(format!(
-                        "{what}: COLOR_0 has {} entries for {} positions",
-                        c.len(),
-                        positions.len()
-                    )));
-                }
+                let c = self.per_vertex(&what, "COLOR_0", c.into_rgba_f32().collect(), positions.len())?;
                 c.into_iter().map(|c| c.map(|x| if x.is_finite() { x.clamp(0.0, 1.0) } else { 1.0 })).collect()
             }
             None => vec![[1.0; 4]; positions.len()],

@@ -437,10 +437,7 @@ impl Sampler {
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(0.0);
-        // SAFETY: valid device and create info.
-        let raw = unsafe { gpu.raw.create_sampler(&info, None) }.vk("creating a sampler")?;
-        gpu.set_name(raw, name);
-        Ok(Sampler { gpu: gpu.clone(), raw })
+        Sampler::new(gpu, &info, name)
     }
 }
 
