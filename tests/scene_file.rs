@@ -9,8 +9,14 @@ use yamidama::app::headless::render_scene;
 use yamidama::scene::file;
 
 fn assets_ref() -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets-ref");
-    assert!(p.is_dir(), "{} is missing", p.display());
+    let p = std::env::var_os("YAMIDAMA_ASSETS_REF")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets-ref"));
+    assert!(
+        p.is_dir(),
+        "{} is missing: the tests read the shared reference assets (set YAMIDAMA_ASSETS_REF)",
+        p.display()
+    );
     std::fs::canonicalize(p).unwrap()
 }
 
