@@ -16,7 +16,11 @@ RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libx11-6 libx11-xcb1 libxcurs
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: play test build lint docs-images gallery deps-play deps-test shaderc-cache clean-shaderc
+.PHONY: play test build lint bake docs-images gallery deps-play deps-test shaderc-cache clean-shaderc gltf-validator
+
+# The official glTF validator, for the test that checks the baked content; installed only
+# where npm exists (the test says it was skipped otherwise).
+GLTF_VALIDATOR_DIR ?= $(HOME)/.cache/yamidama/node
 
 play: deps-play
 	$(CARGO) build --release
@@ -29,13 +33,23 @@ build: deps-play
 
 # Tests pin lavapipe (VK_DRIVER_FILES) so Mesa's hardware drivers are not probed and results
 # are the same everywhere; `make test GPU=1` uses the machine's real devices instead.
-test: deps-test
+test: deps-test gltf-validator
 	$(CARGO) fmt --check
 	$(CARGO) build --all-targets
 	@$(MAKE) --no-print-directory shaderc-cache
 	$(CARGO) clippy --all-targets -- -D warnings
-	$(if $(GPU),,VK_DRIVER_FILES=$(LVP_ICD)) YAMIDAMA_REQUIRE_VALIDATION=1 \
+	$(if $(GPU),,VK_DRIVER_FILES=$(LVP_ICD)) YAMIDAMA_REQUIRE_VALIDATION=1 NODE_PATH=$(GLTF_VALIDATOR_DIR)/node_modules \
 		xvfb-run -a -s "-screen 0 1280x1024x24" $(CARGO) test -- $(TEST_ARGS)
+
+# Re-make the game's content (assets/models, assets/scenes/fortress.toml) from src/content.
+bake: build
+	"$${CARGO_TARGET_DIR:-target}/debug/yamidama" bake
+
+gltf-validator:
+	@if command -v npm >/dev/null && [ ! -d "$(GLTF_VALIDATOR_DIR)/node_modules/gltf-validator" ]; then \
+		npm install --silent --no-audit --no-fund --prefix "$(GLTF_VALIDATOR_DIR)" gltf-validator@2.0.0-dev.3.10 \
+			|| echo "gltf-validator could not be installed: its test will be skipped"; \
+	fi
 
 lint:
 	$(CARGO) fmt --check

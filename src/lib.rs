@@ -5,6 +5,7 @@
 
 pub mod app;
 pub mod assets;
+pub mod content;
 pub mod render;
 pub mod scene;
 pub mod settings;

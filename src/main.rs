@@ -1,4 +1,4 @@
-//! The `yamidama` command line: `play` (default), `render`, `gpus`.
+//! The `yamidama` command line: `play` (default), `render`, `gpus`, `bake`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -38,6 +38,19 @@ enum Command {
     Render(RenderOpts),
     /// List the Vulkan devices and which one is chosen by default.
     Gpus,
+    /// Make the game's content (fortress, figures, props, textures, the level's scene file)
+    /// from code and write it under assets/. Deterministic: the same bytes every time.
+    Bake(BakeOpts),
+}
+
+#[derive(Args, Clone)]
+struct BakeOpts {
+    /// Where to write (the files land in DIR/models and DIR/scenes).
+    #[arg(long, default_value = "assets")]
+    out: PathBuf,
+    /// Write nothing; compare with what is in DIR and fail if any file differs.
+    #[arg(long)]
+    check: bool,
 }
 
 #[derive(Args, Clone)]
@@ -159,6 +172,33 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
     Ok(())
 }
 
+fn run_bake(opts: &BakeOpts) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let files = yamidama::content::bake_all(|p| {
+        println!("  made {} ({:.1} s)", p.display(), t0.elapsed().as_secs_f64());
+    });
+    if opts.check {
+        let mut differ = Vec::new();
+        for f in &files {
+            let path = opts.out.join(&f.path);
+            if std::fs::read(&path).ok().as_deref() != Some(&f.bytes[..]) {
+                differ.push(path.display().to_string());
+            }
+        }
+        if !differ.is_empty() {
+            anyhow::bail!("{} baked file(s) differ from what the code makes: {}", differ.len(), differ.join(", "));
+        }
+        println!("all {} baked files under {} match", files.len(), opts.out.display());
+        return Ok(());
+    }
+    yamidama::content::write_all(&opts.out, &files)
+        .map_err(|e| anyhow::anyhow!("cannot write under {}: {e}", opts.out.display()))?;
+    for f in &files {
+        println!("wrote {} ({} KiB)", opts.out.join(&f.path).display(), f.bytes.len().div_ceil(1024));
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
@@ -167,6 +207,7 @@ fn main() -> ExitCode {
         Some(Command::Play(p)) => run_play(p),
         Some(Command::Render(r)) => run_render(r),
         Some(Command::Gpus) => list_gpus().map(|s| print!("{s}")),
+        Some(Command::Bake(b)) => run_bake(b),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

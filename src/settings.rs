@@ -13,6 +13,8 @@ pub struct Settings {
     pub present: PresentMode,
     /// Validation layer: on, off, or auto (on in debug builds).
     pub validation: Option<bool>,
+    /// Camera override (eye, target), replacing the scene's starting camera.
+    pub camera: Option<([f32; 3], [f32; 3])>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,7 +26,7 @@ pub enum PresentMode {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { exposure: 1.0, sun_intensity: 2.0, present: PresentMode::Fifo, validation: None }
+        Settings { exposure: 1.0, sun_intensity: 2.0, present: PresentMode::Fifo, validation: None, camera: None }
     }
 }
 
@@ -34,7 +36,18 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("sun_intensity", "number >= 0", "sun illuminance multiplier (default 2)"),
     ("present", "fifo|mailbox|immediate", "window present mode (default fifo: vsync)"),
     ("validation", "on|off|auto", "Vulkan validation layer (auto: on in debug builds)"),
+    ("camera", "x,y,z,tx,ty,tz", "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)"),
 ];
+
+impl Settings {
+    /// Puts the `camera` override (if any) in place of the scene's starting camera.
+    pub fn apply_camera(&self, scene: &mut crate::scene::Scene) {
+        if let Some((eye, target)) = self.camera {
+            scene.camera.position = eye.into();
+            scene.camera.target = target.into();
+        }
+    }
+}
 
 pub fn help_text() -> String {
     let mut s = String::from("Knobs for --set key=value:\n");
@@ -86,6 +99,19 @@ impl Settings {
                     "auto" => None,
                     _ => bail!("--set validation={value}: expected on, off or auto"),
                 }
+            }
+            "camera" => {
+                let v: Vec<f32> = value
+                    .split(',')
+                    .map(|x| x.trim().parse::<f32>())
+                    .collect::<std::result::Result<_, _>>()
+                    .ok()
+                    .filter(|v: &Vec<f32>| v.len() == 6 && v.iter().all(|x| x.is_finite()))
+                    .with_context(|| format!("--set camera={value}: expected six finite numbers x,y,z,tx,ty,tz"))?;
+                if (v[0] - v[3]).abs() + (v[1] - v[4]).abs() + (v[2] - v[5]).abs() < 1e-6 {
+                    bail!("--set camera={value}: the eye and the target must differ");
+                }
+                self.camera = Some(([v[0], v[1], v[2]], [v[3], v[4], v[5]]));
             }
             _ => bail!("--set {key}: unknown key\n{}", help_text()),
         }

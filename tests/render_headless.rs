@@ -195,6 +195,8 @@ fn floor_scene(
         effects: Default::default(),
         lights: Vec::new(),
         spawns: Vec::new(),
+        collision_draws: Vec::new(),
+        triggers: Vec::new(),
     }
 }
 

@@ -54,7 +54,8 @@ pub struct RenderOutput {
 /// Renders `args.frames` frames of the scene `args.scene` names and returns the last image and
 /// the stats. Reads back the targets in `read_targets` after the last frame (tests, debugging).
 pub fn render(args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOutput> {
-    let scene = Scene::load(args.scene.as_deref())?;
+    let mut scene = Scene::load(args.scene.as_deref())?;
+    args.settings.apply_camera(&mut scene);
     render_scene(&scene, args, read_targets)
 }
 

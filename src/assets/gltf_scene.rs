@@ -129,11 +129,12 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         cache: HashMap::new(),
         image_cache: HashMap::new(),
         skipped_modes: 0,
+        collision_draws: Vec::new(),
     };
     match doc.default_scene().or_else(|| doc.scenes().next()) {
         Some(scene) => {
             for node in scene.nodes() {
-                builder.visit(&node, Mat4::IDENTITY, 0)?;
+                builder.visit(&node, Mat4::IDENTITY, 0, false)?;
             }
         }
         // Valid glTF: a file may hold only a library of meshes or materials.
@@ -146,7 +147,7 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
             builder.skipped_modes
         );
     }
-    let Builder { meshes, draws, images, lights, sun, camera, .. } = builder;
+    let Builder { meshes, draws, images, lights, sun, camera, collision_draws, .. } = builder;
     let camera = camera.unwrap_or_else(|| frame_camera(&meshes, &draws));
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
     Ok(Scene {
@@ -159,7 +160,17 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         effects: [Effect::Sky].into_iter().collect(),
         lights,
         spawns: Vec::new(),
+        collision_draws,
+        triggers: Vec::new(),
     })
+}
+
+/// Whether a node's extras hold `"<key>": true`.
+fn extras_flag(extras: &gltf::json::Extras, key: &str) -> bool {
+    extras
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
+        .is_some_and(|v| v.get(key) == Some(&serde_json::Value::Bool(true)))
 }
 
 /// The GLB container's structure (glTF 2.0 spec, "Binary glTF Layout"), checked before the
@@ -232,6 +243,7 @@ struct Builder<'a> {
     /// (mesh index, primitive index, mirrored) -> our mesh, so instances share geometry.
     cache: HashMap<(usize, usize, bool), usize>,
     skipped_modes: usize,
+    collision_draws: Vec<usize>,
 }
 
 impl Builder<'_> {
@@ -363,10 +375,11 @@ impl Builder<'_> {
         Some(TextureRef { image: index, sampler: sampler_desc(&t.sampler()) })
     }
 
-    fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize) -> Result<(), AssetError> {
+    fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize, collision: bool) -> Result<(), AssetError> {
         if depth > MAX_NODE_DEPTH {
             return Err(self.err(format!("node hierarchy deeper than {MAX_NODE_DEPTH} (a cycle?)")));
         }
+        let collision = collision || extras_flag(node.extras(), "collision");
         let local = Mat4::from_cols_array_2d(&node.transform().matrix());
         let world = parent * local;
         if !world.is_finite() {
@@ -403,12 +416,15 @@ impl Builder<'_> {
                 };
                 if let Some(mesh_index) = index {
                     let material = self.material(&prim.material());
+                    if collision {
+                        self.collision_draws.push(self.draws.len());
+                    }
                     self.draws.push(Draw { mesh: mesh_index, transform: world, material });
                 }
             }
         }
         for child in node.children() {
-            self.visit(&child, world, depth + 1)?;
+            self.visit(&child, world, depth + 1, collision)?;
         }
         Ok(())
     }

@@ -76,5 +76,7 @@ pub fn demo() -> Scene {
         effects: [Effect::Sky].into_iter().collect(),
         lights: Vec::new(),
         spawns: Vec::new(),
+        collision_draws: Vec::new(),
+        triggers: Vec::new(),
     }
 }

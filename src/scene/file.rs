@@ -42,7 +42,7 @@ use glam::{Mat4, Quat, Vec3};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{CameraStart, Effect, PointLight, Scene, SpawnPoint, Sun};
+use super::{CameraStart, Effect, PointLight, Scene, SpawnPoint, Sun, Trigger};
 use crate::assets::AssetError;
 
 #[derive(Deserialize)]
@@ -59,6 +59,16 @@ struct SceneFile {
     light: Vec<LightFile>,
     #[serde(default)]
     spawn: Vec<SpawnFile>,
+    #[serde(default)]
+    trigger: Vec<TriggerFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TriggerFile {
+    name: String,
+    center: [f32; 3],
+    half_extents: Spanned<[f32; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -167,6 +177,8 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
         effects,
         lights: Vec::new(),
         spawns: Vec::new(),
+        collision_draws: Vec::new(),
+        triggers: Vec::new(),
     };
     if let Some(sun) = &file.sun {
         let d = Vec3::from(*sun.direction.get_ref());
@@ -238,6 +250,16 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
             yaw_degrees: s.rotation_y_degrees,
         });
     }
+    for t in &file.trigger {
+        let h = Vec3::from(*t.half_extents.get_ref());
+        if !(h.is_finite() && h.min_element() > 0.0 && Vec3::from(t.center).is_finite()) {
+            return Err(at(
+                t.half_extents.span(),
+                format!("trigger '{}' needs a finite centre and half extents > 0", t.name),
+            ));
+        }
+        scene.triggers.push(Trigger { name: t.name.clone(), center: Vec3::from(t.center), half_extents: h });
+    }
     Ok(scene)
 }
 
@@ -251,6 +273,20 @@ fn append(scene: &mut Scene, model: &Scene, placement: Mat4, offsets: Option<(us
         scene.images.extend(model.images.iter().cloned());
         o
     });
+    let first_draw = scene.draws.len();
+    scene.collision_draws.extend(model.collision_draws.iter().map(|i| i + first_draw));
+    for l in &model.lights {
+        let mut l = *l;
+        l.position = placement.transform_point3(l.position);
+        // Ranges scale with the model (by its largest axis, a bound for non-uniform scale).
+        let s = placement.to_scale_rotation_translation().0.abs().max_element();
+        l.radius *= s;
+        l.intensity *= s * s;
+        if let Some((dir, inner, outer)) = l.spot {
+            l.spot = Some((placement.transform_vector3(dir).normalize_or(dir), inner, outer));
+        }
+        scene.lights.push(l);
+    }
     for d in &model.draws {
         let mut d = d.clone();
         d.mesh += mesh_base;

@@ -221,6 +221,19 @@ pub struct Scene {
     /// Point lights the scene adds (the tiled lighting pass draws them; issue 4).
     pub lights: Vec<PointLight>,
     pub spawns: Vec<SpawnPoint>,
+    /// Draws that are level geometry to collide with (glTF node extras `"collision": true`,
+    /// inherited by a node's children), as indices into `draws`.
+    pub collision_draws: Vec<usize>,
+    /// Named trigger volumes (scene files' `[[trigger]]`).
+    pub triggers: Vec<Trigger>,
+}
+
+/// An axis-aligned box the game watches (entering the boss arena, say).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trigger {
+    pub name: String,
+    pub center: Vec3,
+    pub half_extents: Vec3,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
