@@ -15,6 +15,10 @@ pub struct Settings {
     pub validation: Option<bool>,
     /// Camera override (eye, target), replacing the scene's starting camera.
     pub camera: Option<([f32; 3], [f32; 3])>,
+    /// Clip every animated model plays (default: each one's first clip).
+    pub anim: Option<String>,
+    /// Animation time in seconds (default: the frame's time).
+    pub anim_time: Option<f32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,7 +30,7 @@ pub enum PresentMode {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { exposure: 1.0, sun_intensity: 2.0, present: PresentMode::Fifo, validation: None, camera: None }
+        Settings { exposure: 1.0, sun_intensity: 2.0, present: PresentMode::Fifo, validation: None, camera: None, anim: None, anim_time: None }
     }
 }
 
@@ -36,6 +40,8 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("sun_intensity", "number >= 0", "sun illuminance multiplier (default 2)"),
     ("present", "fifo|mailbox|immediate", "window present mode (default fifo: vsync)"),
     ("validation", "on|off|auto", "Vulkan validation layer (auto: on in debug builds)"),
+    ("anim", "clip name", "clip the scene's animated models play (default: each one's first)"),
+    ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
     ("camera", "x,y,z,tx,ty,tz", "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)"),
 ];
 
@@ -99,6 +105,14 @@ impl Settings {
                     "auto" => None,
                     _ => bail!("--set validation={value}: expected on, off or auto"),
                 }
+            }
+            "anim" => self.anim = Some(value.to_string()),
+            "anim_time" => {
+                let v = number(key, value)?;
+                if v < 0.0 {
+                    bail!("--set anim_time={value}: must not be negative");
+                }
+                self.anim_time = Some(v);
             }
             "camera" => {
                 let v: Vec<f32> = value

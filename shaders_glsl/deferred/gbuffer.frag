@@ -3,12 +3,7 @@
 #include "frame.glsl"
 #include "octahedral.glsl"
 
-layout(push_constant, std430) uniform Draw {
-    mat4 model;
-    vec4 base_color;
-    vec4 material;
-    vec4 emissive;
-} draw;
+#include "draw.glsl"
 
 // Set 2 (per material). Untextured materials get 1x1 white textures, so factors pass through.
 layout(set = 2, binding = 0) uniform sampler2D base_color_tex;          // sRGB

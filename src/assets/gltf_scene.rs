@@ -18,6 +18,7 @@ use std::path::Path;
 use glam::{Mat4, Vec3};
 
 use super::AssetError;
+use crate::scene::anim::{DrawAnim, Rig, RigNode, Skin, SkinVertex};
 use crate::scene::{
     CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef, Vertex, Wrap,
 };
@@ -112,10 +113,6 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     let base = path.parent();
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| err(format!("cannot load its buffers: {e}")))?;
-    // Textures are not drawn yet, so images are not decoded; an undecodable image will be a
-    // warning (the validator counts it as one), not a refusal.
-
-    let doc = &gltf.document;
     let mut builder = Builder {
         path,
         base,
@@ -130,7 +127,14 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         image_cache: HashMap::new(),
         skipped_modes: 0,
         collision_draws: Vec::new(),
+        rig: None,
     };
+    let doc = &gltf.document;
+    // Images are decoded only when a material uses them; an undecodable image is a warning
+    // (the validator counts it as one), not a refusal.
+    if doc.skins().next().is_some() || doc.animations().next().is_some() {
+        builder.rig = Some(build_rig(doc, &buffers, path).map_err(err)?);
+    }
     match doc.default_scene().or_else(|| doc.scenes().next()) {
         Some(scene) => {
             for node in scene.nodes() {
@@ -147,7 +151,7 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
             builder.skipped_modes
         );
     }
-    let Builder { meshes, draws, images, lights, sun, camera, collision_draws, .. } = builder;
+    let Builder { meshes, draws, images, lights, sun, camera, collision_draws, rig, .. } = builder;
     let camera = camera.unwrap_or_else(|| frame_camera(&meshes, &draws));
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
     Ok(Scene {
@@ -162,7 +166,51 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         spawns: Vec::new(),
         collision_draws,
         triggers: Vec::new(),
+        rigs: rig.into_iter().collect(),
     })
+}
+
+/// The file's node hierarchy in its rest state, its skins and its clips.
+fn build_rig(doc: &gltf::Document, buffers: &[gltf::buffer::Data], path: &Path) -> Result<Rig, String> {
+    let mut nodes: Vec<RigNode> = doc
+        .nodes()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            RigNode {
+                parent: None,
+                translation: Vec3::from(t),
+                rotation: glam::Quat::from_array(r).normalize(),
+                scale: Vec3::from(s),
+            }
+        })
+        .collect();
+    for n in doc.nodes() {
+        for c in n.children() {
+            nodes[c.index()].parent = Some(n.index());
+        }
+    }
+    if nodes.iter().any(|n| !(n.translation.is_finite() && n.rotation.is_finite() && n.scale.is_finite())) {
+        return Err("a node's transform is not finite".into());
+    }
+    let mut skins = Vec::new();
+    for skin in doc.skins() {
+        let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+        if joints.is_empty() {
+            return Err(format!("skin {} has no joints", skin.index()));
+        }
+        let reader = skin.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+        let inverse_bind: Vec<Mat4> = match reader.read_inverse_bind_matrices() {
+            Some(m) => m.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
+            None => vec![Mat4::IDENTITY; joints.len()],
+        };
+        if inverse_bind.len() < joints.len() || !inverse_bind.iter().all(|m| m.is_finite()) {
+            return Err(format!("skin {}: inverse bind matrices missing or not finite", skin.index()));
+        }
+        skins.push(Skin { joints, inverse_bind: inverse_bind[..skin.joints().count()].to_vec() });
+    }
+    let clips = crate::assets::animation::from_gltf(doc, buffers)?;
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    Ok(Rig { name, nodes, skins, clips: std::sync::Arc::new(clips), placement: Mat4::IDENTITY })
 }
 
 /// Whether a node's extras hold `"<key>": true`.
@@ -241,9 +289,11 @@ struct Builder<'a> {
     /// (glTF image index, sRGB) -> index in `images`; None when it could not be decoded.
     image_cache: HashMap<(usize, bool), Option<usize>>,
     /// (mesh index, primitive index, mirrored) -> our mesh, so instances share geometry.
-    cache: HashMap<(usize, usize, bool), usize>,
+    cache: HashMap<(usize, usize, bool, Option<usize>), usize>,
     skipped_modes: usize,
     collision_draws: Vec<usize>,
+    /// The file's rig, when it has skins or animations (draws then get `anim`).
+    rig: Option<Rig>,
 }
 
 impl Builder<'_> {
@@ -399,14 +449,19 @@ impl Builder<'_> {
             }
         }
         if let Some(mesh) = node.mesh() {
+            // A skinned mesh ignores its node's transform: the joints place it.
+            let skin = node.skin().filter(|_| self.rig.is_some());
+            let skin_joints = skin.as_ref().map(|s| s.joints().count());
             // A mirroring transform flips triangle winding; build the mesh with it flipped back.
-            let mirrored = world.determinant() < 0.0;
+            let mirrored = skin.is_none() && world.determinant() < 0.0;
+            let anim = self.rig.as_ref().map(|_| DrawAnim { rig: 0, node: node.index(), skin: skin.as_ref().map(|s| s.index()) });
+            let transform = if skin.is_some() { Mat4::IDENTITY } else { world };
             for prim in mesh.primitives() {
-                let key = (mesh.index(), prim.index(), mirrored);
+                let key = (mesh.index(), prim.index(), mirrored, skin_joints);
                 let index = match self.cache.get(&key) {
                     Some(i) => Some(*i),
                     None => {
-                        let m = self.primitive(&mesh, &prim, mirrored)?;
+                        let m = self.primitive(&mesh, &prim, mirrored, skin_joints)?;
                         m.map(|m| {
                             self.meshes.push(m);
                             self.cache.insert(key, self.meshes.len() - 1);
@@ -419,7 +474,7 @@ impl Builder<'_> {
                     if collision {
                         self.collision_draws.push(self.draws.len());
                     }
-                    self.draws.push(Draw { mesh: mesh_index, transform: world, material });
+                    self.draws.push(Draw { anim, mesh: mesh_index, transform, material });
                 }
             }
         }
@@ -436,6 +491,7 @@ impl Builder<'_> {
         mesh: &gltf::Mesh<'_>,
         prim: &gltf::Primitive<'_>,
         mirrored: bool,
+        skin_joints: Option<usize>,
     ) -> Result<Option<Mesh>, AssetError> {
         use gltf::mesh::Mode;
         let what = format!("mesh {} primitive {}", mesh.index(), prim.index());
@@ -500,7 +556,33 @@ impl Builder<'_> {
             }
             _ => None,
         };
+        // Joints and weights, for a mesh drawn with a skin: weights normalised to sum to 1,
+        // every weighted joint inside the skin.
+        let skin: Vec<SkinVertex> = match (skin_joints, reader.read_joints(0), reader.read_weights(0)) {
+            (Some(joints), Some(j), Some(w)) => {
+                let j: Vec<[u16; 4]> = self.per_vertex(&what, "JOINTS_0", j.into_u16().collect(), positions.len())?;
+                let w: Vec<[f32; 4]> = self.per_vertex(&what, "WEIGHTS_0", w.into_f32().collect(), positions.len())?;
+                let mut out = Vec::with_capacity(j.len());
+                for (j, w) in j.into_iter().zip(w) {
+                    let sum: f32 = w.iter().sum();
+                    let weights = if sum.is_finite() && sum > 1e-6 && w.iter().all(|x| *x >= 0.0) {
+                        w.map(|x| x / sum)
+                    } else {
+                        [1.0, 0.0, 0.0, 0.0]
+                    };
+                    if let Some(bad) = (0..4).find(|k| weights[*k] > 0.0 && j[*k] as usize >= joints) {
+                        return Err(self.err(format!("{what}: JOINTS_0 names joint {} of a skin of {joints}", j[bad])));
+                    }
+                    // Unweighted slots may hold any index: point them at joint 0.
+                    let joints = [0, 1, 2, 3].map(|k| if weights[k] > 0.0 { j[k] } else { 0 });
+                    out.push(SkinVertex { joints, weights });
+                }
+                out
+            }
+            _ => Vec::new(),
+        };
         let name = format!("{} #{}", mesh.name().unwrap_or("mesh"), prim.index());
+        let flat = normals.is_none();
         let mut m = match normals {
             Some(n) => Mesh {
                 name,
@@ -517,10 +599,15 @@ impl Builder<'_> {
                         tangent: [1.0, 0.0, 0.0, 1.0],
                     })
                     .collect(),
-                indices: triangles,
+                indices: triangles.clone(),
+                skin: Vec::new(),
             },
             None => flat_shaded(name, &positions, &uvs, &colors, &triangles),
         };
+        if !skin.is_empty() {
+            // Flat shading gives each triangle corner its own vertex, in triangle order.
+            m.skin = if flat { triangles.iter().map(|i| skin[*i as usize]).collect() } else { skin };
+        }
         match tangents {
             Some(t) => {
                 for (v, t) in m.vertices.iter_mut().zip(t) {

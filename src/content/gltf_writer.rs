@@ -346,6 +346,7 @@ fn tangents_of(p: &PrimitiveData) -> Vec<[f32; 4]> {
             })
             .collect(),
         indices: p.indices.clone(),
+        skin: Vec::new(),
     };
     crate::scene::tangents::generate(&mut mesh);
     mesh.vertices.iter().map(|v| v.tangent).collect()

@@ -41,17 +41,21 @@ impl FrameUniforms {
     }
 }
 
-/// Set 0, the same for every pipeline.
-pub const FRAME_BINDINGS: &[BindingDesc] = &[BindingDesc::new(
-    0,
-    vk::DescriptorType::UNIFORM_BUFFER,
-    vk::ShaderStageFlags::from_raw(
-        vk::ShaderStageFlags::VERTEX.as_raw()
-            | vk::ShaderStageFlags::FRAGMENT.as_raw()
-            | vk::ShaderStageFlags::COMPUTE.as_raw(),
+/// Set 0, the same for every pipeline: the frame's uniforms, and the joint palette of the
+/// skinned draws (`JointPalette` in gbuffer_vertex.glsl; a minimal buffer when none).
+pub const FRAME_BINDINGS: &[BindingDesc] = &[
+    BindingDesc::new(
+        0,
+        vk::DescriptorType::UNIFORM_BUFFER,
+        vk::ShaderStageFlags::from_raw(
+            vk::ShaderStageFlags::VERTEX.as_raw()
+                | vk::ShaderStageFlags::FRAGMENT.as_raw()
+                | vk::ShaderStageFlags::COMPUTE.as_raw(),
+        ),
+        "frame",
     ),
-    "frame",
-)];
+    BindingDesc::new(1, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "palette"),
+];
 
 /// What the frame shows: the lit image or one G-buffer channel.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]

@@ -1,6 +1,7 @@
 //! The renderer: a frame is the list of passes `passes::plan` picks for the scene's effects,
 //! run through `graph::Graph`, which allocates their targets and places their barriers.
 
+pub mod animation;
 pub mod frame_data;
 pub mod graph;
 pub mod passes;
@@ -55,6 +56,13 @@ pub struct Renderer {
     _frame_pool: DescriptorPool,
     frame_sets: Vec<vk::DescriptorSet>,
     uniforms: Vec<Buffer>,
+    /// Joint palettes, one per frame in flight (a minimal one when nothing is skinned).
+    palettes: Vec<Buffer>,
+    animator: Option<animation::Animator>,
+    /// Poses the game set for the rigs; without them each rig plays a clip (settings).
+    poses: Option<Vec<crate::assets::animation::Pose>>,
+    /// Scene draw -> GPU draw.
+    gpu_draw_of: Vec<Option<usize>>,
     scene: SceneGpu,
     scene_name: String,
     sun: Sun,
@@ -85,18 +93,38 @@ impl Renderer {
         let (frame_pool, frame_sets) =
             DescriptorPool::for_sets(gpu, &frame_layout, FRAMES_IN_FLIGHT as u32, "set 0 (per frame)")?;
         let size = std::mem::size_of::<FrameUniforms>() as u64;
+        let joints = animation::joint_count(scene);
+        let palette_size = (joints.max(1) * std::mem::size_of::<glam::Mat4>()) as u64;
         let mut uniforms = Vec::new();
+        let mut palettes = Vec::new();
         for (i, set) in frame_sets.iter().enumerate() {
             let b = Buffer::new(
                 gpu,
                 BufferDesc::upload(size, vk::BufferUsageFlags::UNIFORM_BUFFER).category("uniforms"),
                 &format!("frame {i} uniforms"),
             )?;
-            write_set(gpu, &frame_layout, *set, &[(0, Descriptor::UniformBuffer(b.raw, size))]);
+            let mut p = Buffer::new(
+                gpu,
+                BufferDesc::upload(palette_size, vk::BufferUsageFlags::STORAGE_BUFFER).category("joints"),
+                &format!("frame {i} joint palette"),
+            )?;
+            p.write_bytes(mat4_bytes(&vec![glam::Mat4::IDENTITY; joints.max(1)]))?;
+            write_set(
+                gpu,
+                &frame_layout,
+                *set,
+                &[(0, Descriptor::UniformBuffer(b.raw, size)), (1, Descriptor::StorageBuffer(p.raw, palette_size))],
+            );
             uniforms.push(b);
+            palettes.push(p);
         }
         let scene_gpu = SceneGpu::upload(gpu, scene)?;
-        let passes = passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output)?;
+        let skinned = scene_gpu.skin_vertices.is_some();
+        let passes = passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output, skinned)?;
+        let mut gpu_draw_of = vec![None; scene.draws.len()];
+        for (i, d) in scene_gpu.draws.iter().enumerate() {
+            gpu_draw_of[d.scene_draw] = Some(i);
+        }
         let extent = vk::Extent2D { width: options.width, height: options.height };
         let external = matches!(options.output, OutputKind::Swapchain(_));
         let graph = Graph::new(gpu, passes, extent, options.output.format(), external)?;
@@ -109,6 +137,10 @@ impl Renderer {
             _frame_pool: frame_pool,
             frame_sets,
             uniforms,
+            palettes,
+            animator: animation::Animator::new(scene),
+            poses: None,
+            gpu_draw_of,
             scene: scene_gpu,
             scene_name: scene.name.clone(),
             sun: scene.sun,
@@ -174,6 +206,37 @@ impl Renderer {
         self.uniforms[slot].write_bytes(u.as_bytes())
     }
 
+    /// Sets the rigs' poses (one per rig, in scene order) for the frames that follow, in
+    /// place of clip playback; the game drives its figures through this.
+    pub fn set_poses(&mut self, poses: Vec<crate::assets::animation::Pose>) {
+        self.poses = Some(poses);
+    }
+
+    /// Poses the rigs for this frame: the game's poses, or each rig's clip (`--set anim`)
+    /// at `--set anim_time`, or at the frame's time (1/60 s per frame offscreen, so headless
+    /// renders repeat exactly; wall-clock time in a window).
+    fn animate(&mut self, slot: usize) -> VkResult<()> {
+        let Some(animator) = &self.animator else { return Ok(()) };
+        let t = self.settings.anim_time.unwrap_or(match self.output {
+            OutputKind::Offscreen => self.frames.frame_number as f32 / 60.0,
+            OutputKind::Swapchain(_) => self.started.elapsed().as_secs_f32(),
+        });
+        let poses = match &self.poses {
+            Some(p) => p.clone(),
+            None => animator.clip_poses(self.settings.anim.as_deref(), t),
+        };
+        let posed = animator.evaluate(&poses);
+        for (d, m) in posed.models {
+            if let Some(g) = self.gpu_draw_of.get(d).copied().flatten() {
+                self.scene.draws[g].push.model = m.to_cols_array();
+            }
+        }
+        if !posed.palette.is_empty() {
+            self.palettes[slot].write_bytes(mat4_bytes(&posed.palette))?;
+        }
+        Ok(())
+    }
+
     fn record_times(&mut self, times: Vec<(&'static str, f64)>) {
         for (name, ms) in times {
             keep_recent(self.gpu_times.entry(name).or_default(), ms);
@@ -187,6 +250,7 @@ impl Renderer {
         let (slot_index, cmd) = (slot.index, slot.cmd);
         self.record_times(times);
         self.write_uniforms(slot_index, camera)?;
+        self.animate(slot_index)?;
         let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: 0, scene: &self.scene };
         self.graph.record(&inputs, &mut self.frames.current().timer);
         self.graph.finish(cmd, ResourceId::Readback, Access::HostRead);
@@ -207,6 +271,7 @@ impl Renderer {
             Acquired::OutOfDate => return Ok(FrameOutcome::RecreateSwapchain),
         };
         self.write_uniforms(slot_index, camera)?;
+        self.animate(slot_index)?;
         let i = image_index as usize;
         self.graph.set_external_output(swapchain.images[i], swapchain.views[i]);
         let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: i, scene: &self.scene };
@@ -282,8 +347,15 @@ impl Renderer {
             targets: self.graph.targets.allocated().map(|t| t.name().to_string()).collect(),
             draws: self.scene.draws.len() as u64,
             triangles: self.scene.triangle_count,
+            skinned_draws: self.scene.draws.iter().filter(|d| d.skinned.is_some()).count() as u64,
+            joints: self.animator.as_ref().map_or(0, |a| a.joint_count() as u64),
         }
     }
+}
+
+fn mat4_bytes(m: &[glam::Mat4]) -> &[u8] {
+    // SAFETY: Mat4 is 16 f32s (repr(C) in glam), no padding.
+    unsafe { std::slice::from_raw_parts(m.as_ptr().cast::<u8>(), std::mem::size_of_val(m)) }
 }
 
 /// Timing samples kept per pass: medians are over the most recent frames, and a window left

@@ -13,7 +13,8 @@ use crate::vk::descriptors::{write_set, Descriptor, DescriptorPool, DescriptorSe
 use crate::vk::resources::{Buffer, BufferDesc, Image, Sampler};
 use crate::vk::{Gpu, VkResult};
 
-/// Push constants of one G-buffer draw (`Draw` in gbuffer.vert/frag): 112 bytes, std430.
+/// Push constants of one G-buffer draw (`Draw` in include/draw.glsl): 128 bytes, std430,
+/// the most every Vulkan device guarantees.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DrawPush {
@@ -23,11 +24,13 @@ pub struct DrawPush {
     pub material: [f32; 4],
     /// rgb: emitted radiance.
     pub emissive: [f32; 4],
+    /// x: the draw's first joint in the frame's joint palette (skinned draws).
+    pub skin: [u32; 4],
 }
 
 impl DrawPush {
     pub fn as_bytes(&self) -> &[u8] {
-        // SAFETY: repr(C), f32 only, no padding.
+        // SAFETY: repr(C), 4-byte fields only, no padding.
         unsafe { std::slice::from_raw_parts((self as *const Self).cast::<u8>(), std::mem::size_of::<Self>()) }
     }
 }
@@ -40,11 +43,18 @@ pub struct GpuDraw {
     /// Set 2: the material's textures.
     pub material_set: vk::DescriptorSet,
     pub double_sided: bool,
+    /// Index of the scene draw this came from (animation updates `push.model` through it).
+    pub scene_draw: usize,
+    /// For skinned draws: byte offsets of the mesh in the vertex and skin buffers (they are
+    /// bound per draw, with `vertex_offset` 0).
+    pub skinned: Option<(u64, u64)>,
 }
 
 pub struct SceneGpu {
     pub vertices: Buffer,
     pub indices: Buffer,
+    /// Joints and weights of the skinned meshes (only when the scene has any).
+    pub skin_vertices: Option<Buffer>,
     pub draws: Vec<GpuDraw>,
     pub triangle_count: u64,
     /// Scene images, then the two 1x1 white defaults.
@@ -81,9 +91,17 @@ impl SceneGpu {
     pub fn upload(gpu: &Arc<Gpu>, scene: &Scene) -> VkResult<SceneGpu> {
         let mut vertices: Vec<Vertex> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
+        let mut skin_vertices: Vec<crate::scene::anim::SkinVertex> = Vec::new();
         let mut ranges = Vec::new();
+        // Per mesh: its byte offset in the skin buffer, if skinned.
+        let mut skin_offsets = Vec::new();
         for m in &scene.meshes {
             ranges.push((indices.len() as u32, m.indices.len() as u32, vertices.len() as i32));
+            let skinned = m.skin.len() == m.vertices.len() && !m.skin.is_empty();
+            skin_offsets.push(skinned.then(|| std::mem::size_of_val(skin_vertices.as_slice()) as u64));
+            if skinned {
+                skin_vertices.extend_from_slice(&m.skin);
+            }
             vertices.extend_from_slice(&m.vertices);
             indices.extend_from_slice(&m.indices);
         }
@@ -153,11 +171,19 @@ impl SceneGpu {
         };
 
         let mut triangle_count = 0;
+        let joint_bases = super::animation::joint_bases(scene);
         let draws = scene
             .draws
             .iter()
-            .filter_map(|d| {
+            .enumerate()
+            .filter_map(|(scene_draw, d)| {
                 let (first_index, index_count, vertex_offset) = *ranges.get(d.mesh)?;
+                // Skinned: the mesh has joints and the draw a skin of its rig.
+                let skin = d.anim.and_then(|a| Some((a.rig, a.skin?)));
+                let skinned = match (skin, skin_offsets[d.mesh]) {
+                    (Some((rig, s)), Some(offset)) => Some((joint_bases[rig][s], offset)),
+                    _ => None,
+                };
                 triangle_count += index_count as u64 / 3;
                 let m = &d.material;
                 let key = m.textures();
@@ -172,9 +198,14 @@ impl SceneGpu {
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
                         material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, m.normal_scale],
                         emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],
+                        skin: [skinned.map(|s| s.0).unwrap_or(0), 0, 0, 0],
                     },
                     material_set,
                     double_sided: m.double_sided,
+                    scene_draw,
+                    skinned: skinned.map(|(_, skin_offset)| {
+                        (vertex_offset as u64 * std::mem::size_of::<Vertex>() as u64, skin_offset)
+                    }),
                 })
             })
             .collect();
@@ -197,9 +228,27 @@ impl SceneGpu {
             ibytes,
             &format!("{} indices", scene.name),
         )?;
+        let skin_vertices = if skin_vertices.is_empty() {
+            None
+        } else {
+            // SAFETY: SkinVertex is repr(C) u16/f32 data without padding (8 + 16 bytes).
+            let bytes = unsafe {
+                std::slice::from_raw_parts(
+                    skin_vertices.as_ptr().cast::<u8>(),
+                    std::mem::size_of_val(skin_vertices.as_slice()),
+                )
+            };
+            Some(Buffer::with_data(
+                gpu,
+                BufferDesc::gpu_only(0, vk::BufferUsageFlags::VERTEX_BUFFER).category("geometry"),
+                bytes,
+                &format!("{} skin weights", scene.name),
+            )?)
+        };
         Ok(SceneGpu {
             vertices,
             indices,
+            skin_vertices,
             draws,
             triangle_count,
             _textures: textures,

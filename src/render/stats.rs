@@ -52,6 +52,9 @@ pub struct Stats {
     pub targets: Vec<String>,
     pub draws: u64,
     pub triangles: u64,
+    /// Draws skinned on the GPU, and the joints in the frame's palette (0 without rigs).
+    pub skinned_draws: u64,
+    pub joints: u64,
 }
 
 impl Stats {

@@ -10,7 +10,7 @@ pub fn demo() -> Scene {
     let (plane, cube, sphere) = (0, 1, 2);
     let mut draws = Vec::new();
     let stone = Material::dielectric(Vec3::new(0.20, 0.19, 0.18), 0.85);
-    draws.push(Draw { mesh: plane, transform: Mat4::from_scale(Vec3::new(40.0, 1.0, 40.0)), material: stone });
+    draws.push(Draw { anim: None, mesh: plane, transform: Mat4::from_scale(Vec3::new(40.0, 1.0, 40.0)), material: stone });
 
     // Pillars along both sides.
     for i in 0..5 {
@@ -21,6 +21,7 @@ pub fn demo() -> Scene {
                 Vec3::new(side * 6.0, 2.0, -4.0 * i as f32 + 2.0),
             );
             draws.push(Draw {
+                anim: None,
                 mesh: cube,
                 transform: t,
                 material: Material::dielectric(Vec3::new(0.30, 0.28, 0.26), 0.9),
@@ -38,7 +39,7 @@ pub fn demo() -> Scene {
             Vec3::new(*x, s * 0.5, *z),
         );
         let material = if i == 2 { Material::metal(Vec3::new(0.56, 0.57, 0.58), 0.45) } else { wood };
-        draws.push(Draw { mesh: cube, transform: t, material });
+        draws.push(Draw { anim: None, mesh: cube, transform: t, material });
     }
     // Spheres: roughness left to right, metal in the back row.
     for i in 0..5 {
@@ -47,11 +48,13 @@ pub fn demo() -> Scene {
         let gold = Vec3::new(1.0, 0.78, 0.34);
         let red = Vec3::new(0.6, 0.05, 0.04);
         draws.push(Draw {
+            anim: None,
             mesh: sphere,
             transform: Mat4::from_scale_rotation_translation(Vec3::splat(1.1), Quat::IDENTITY, Vec3::new(x, 0.55, 1.5)),
             material: Material::dielectric(red, rough),
         });
         draws.push(Draw {
+            anim: None,
             mesh: sphere,
             transform: Mat4::from_scale_rotation_translation(
                 Vec3::splat(1.1),
@@ -78,5 +81,6 @@ pub fn demo() -> Scene {
         spawns: Vec::new(),
         collision_draws: Vec::new(),
         triggers: Vec::new(),
+        rigs: Vec::new(),
     }
 }

@@ -179,6 +179,7 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
         spawns: Vec::new(),
         collision_draws: Vec::new(),
         triggers: Vec::new(),
+        rigs: Vec::new(),
     };
     if let Some(sun) = &file.sun {
         let d = Vec3::from(*sun.direction.get_ref());
@@ -274,6 +275,13 @@ fn append(scene: &mut Scene, model: &Scene, placement: Mat4, offsets: Option<(us
         o
     });
     let first_draw = scene.draws.len();
+    // Every placement of an animated file is a rig of its own (it moves independently).
+    let rig_base = scene.rigs.len();
+    for r in &model.rigs {
+        let mut r = r.clone();
+        r.placement = placement * r.placement;
+        scene.rigs.push(r);
+    }
     scene.collision_draws.extend(model.collision_draws.iter().map(|i| i + first_draw));
     for l in &model.lights {
         let mut l = *l;
@@ -290,6 +298,9 @@ fn append(scene: &mut Scene, model: &Scene, placement: Mat4, offsets: Option<(us
     for d in &model.draws {
         let mut d = d.clone();
         d.mesh += mesh_base;
+        if let Some(a) = &mut d.anim {
+            a.rig += rig_base;
+        }
         d.transform = placement * d.transform;
         for t in d.material.textures_mut().into_iter().flatten() {
             t.image += image_base;

@@ -71,6 +71,7 @@ pub fn plane() -> Mesh {
             v(Vec3::new(-0.5, 0.0, -0.5), n, [0.0, 0.0]),
         ],
         indices: vec![0, 1, 2, 0, 2, 3],
+        skin: Vec::new(),
     })
 }
 

@@ -1,6 +1,7 @@
 //! What a scene is to the renderer: meshes, draws with materials, a sun, a starting camera,
 //! and the effects it asks for. Scene files and glTF arrive later; the built-in demo is here.
 
+pub mod anim;
 pub mod demo;
 pub mod file;
 pub mod meshgen;
@@ -55,6 +56,8 @@ pub struct Mesh {
     pub name: String,
     pub vertices: Vec<Vertex>,
     pub indices: Vec<u32>,
+    /// Joints and weights per vertex for skinned meshes; empty for the others.
+    pub skin: Vec<anim::SkinVertex>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -189,8 +192,11 @@ impl Default for Material {
 #[derive(Clone, Debug)]
 pub struct Draw {
     pub mesh: usize,
+    /// Model matrix (the rest pose's, for animated draws).
     pub transform: Mat4,
     pub material: Material,
+    /// For draws that move with a rig: which, from which node, with which skin.
+    pub anim: Option<anim::DrawAnim>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -226,6 +232,8 @@ pub struct Scene {
     pub collision_draws: Vec<usize>,
     /// Named trigger volumes (scene files' `[[trigger]]`).
     pub triggers: Vec<Trigger>,
+    /// Animated models (node hierarchies with skins and clips) the draws' `anim` point into.
+    pub rigs: Vec<anim::Rig>,
 }
 
 /// An axis-aligned box the game watches (entering the boss arena, say).

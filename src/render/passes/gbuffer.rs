@@ -8,6 +8,7 @@ use super::PipelineLayoutDesc;
 use crate::render::frame_data::FRAME_BINDINGS;
 use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
 use crate::render::scene_gpu::DrawPush;
+use crate::scene::anim::SkinVertex;
 use crate::scene::Vertex;
 use crate::vk::barrier::Access;
 use crate::vk::descriptors::{BindingDesc, DescriptorSetLayout};
@@ -32,7 +33,8 @@ pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     name: NAME,
-    shaders: &["deferred/gbuffer.vert", "deferred/gbuffer.frag"],
+    // The skinned vertex shader shares the layout (it also reads set 0's joint palette).
+    shaders: &["deferred/gbuffer.vert", "deferred/gbuffer.frag", "deferred/gbuffer_skinned.vert"],
     // Set 1 (per pass) is empty: the G-buffer pass reads no targets.
     sets: &[FRAME_BINDINGS, &[], MATERIAL_BINDINGS],
     push_constants: Some((
@@ -59,14 +61,14 @@ pub struct GbufferPass {
     /// Sets 1 and 2's layouts, kept while the pipeline layout made with them lives.
     _set_layouts: Vec<DescriptorSetLayout>,
     layout: PipelineLayout,
-    /// Back faces culled; and the same for double-sided materials with culling off.
-    pipeline: Pipeline,
-    pipeline_double_sided: Pipeline,
+    /// Indexed by [skinned][double-sided]: back faces culled unless double-sided. The skinned
+    /// pair exists only for scenes with skinned meshes.
+    pipelines: [[Option<Pipeline>; 2]; 2],
     framebuffer: Option<Framebuffer>,
 }
 
 impl GbufferPass {
-    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout) -> VkResult<Self> {
+    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout, skinned: bool) -> VkResult<Self> {
         let out = vk::Format::UNDEFINED; // G-buffer formats do not depend on the output
         let render_pass = RenderPass::new(
             gpu,
@@ -78,15 +80,23 @@ impl GbufferPass {
             "gbuffer render pass",
         )?;
         let (set_layouts, layout) = LAYOUT.create(gpu, frame_layout)?;
-        let bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: std::mem::size_of::<Vertex>() as u32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
-        // Locations as in gbuffer.vert: position, normal, uv, colour, tangent.
+        let bindings = [
+            vk::VertexInputBindingDescription {
+                binding: 0,
+                stride: std::mem::size_of::<Vertex>() as u32,
+                input_rate: vk::VertexInputRate::VERTEX,
+            },
+            vk::VertexInputBindingDescription {
+                binding: 1,
+                stride: std::mem::size_of::<SkinVertex>() as u32,
+                input_rate: vk::VertexInputRate::VERTEX,
+            },
+        ];
+        // Locations as in gbuffer_vertex.glsl: position, normal, uv, colour, tangent; then
+        // joints and weights from the skin buffer.
         let attr = |location, format, offset: usize| vk::VertexInputAttributeDescription {
             location,
-            binding: 0,
+            binding: if location >= 5 { 1 } else { 0 },
             format,
             offset: offset as u32,
         };
@@ -96,12 +106,14 @@ impl GbufferPass {
             attr(2, vk::Format::R32G32_SFLOAT, std::mem::offset_of!(Vertex, uv)),
             attr(3, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(Vertex, color)),
             attr(4, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(Vertex, tangent)),
+            attr(5, vk::Format::R16G16B16A16_UINT, std::mem::offset_of!(SkinVertex, joints)),
+            attr(6, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(SkinVertex, weights)),
         ];
-        let desc = |cull| GraphicsDesc {
-            vertex: LAYOUT.shaders[0],
+        let desc = |cull, skinned: bool| GraphicsDesc {
+            vertex: LAYOUT.shaders[if skinned { 2 } else { 0 }],
             fragment: LAYOUT.shaders[1],
-            vertex_bindings: &bindings,
-            vertex_attributes: &attributes,
+            vertex_bindings: &bindings[..if skinned { 2 } else { 1 }],
+            vertex_attributes: &attributes[..if skinned { 7 } else { 5 }],
             layout: &layout,
             render_pass: render_pass.raw,
             color_attachments: COLORS.len() as u32,
@@ -109,16 +121,25 @@ impl GbufferPass {
             depth_test: Some(vk::CompareOp::GREATER),
             cull,
         };
-        let pipeline = cache.graphics(&desc(vk::CullModeFlags::BACK), "gbuffer pipeline")?;
-        let pipeline_double_sided =
-            cache.graphics(&desc(vk::CullModeFlags::NONE), "gbuffer pipeline (double-sided)")?;
+        let mut pipelines: [[Option<Pipeline>; 2]; 2] = Default::default();
+        for skin in [false, true] {
+            if skin && !skinned {
+                continue;
+            }
+            let kind = if skin { " (skinned)" } else { "" };
+            pipelines[skin as usize][0] =
+                Some(cache.graphics(&desc(vk::CullModeFlags::BACK, skin), &format!("gbuffer pipeline{kind}"))?);
+            pipelines[skin as usize][1] = Some(cache.graphics(
+                &desc(vk::CullModeFlags::NONE, skin),
+                &format!("gbuffer pipeline{kind} (double-sided)"),
+            )?);
+        }
         Ok(GbufferPass {
             gpu: gpu.clone(),
             render_pass,
             _set_layouts: set_layouts,
             layout,
-            pipeline,
-            pipeline_double_sided,
+            pipelines,
             framebuffer: None,
         })
     }
@@ -167,7 +188,6 @@ impl Pass for GbufferPass {
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
             set_viewport(d, ctx.cmd, extent);
-            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
             d.cmd_bind_descriptor_sets(
                 ctx.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
@@ -178,13 +198,30 @@ impl Pass for GbufferPass {
             );
             d.cmd_bind_vertex_buffers(ctx.cmd, 0, &[scene.vertices.raw], &[0]);
             d.cmd_bind_index_buffer(ctx.cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
-            let mut double_sided = false;
+            let mut bound: Option<(bool, bool)> = None;
             for draw in &scene.draws {
-                if draw.double_sided != double_sided {
-                    double_sided = draw.double_sided;
-                    let p = if double_sided { &self.pipeline_double_sided } else { &self.pipeline };
+                let key = (draw.skinned.is_some(), draw.double_sided);
+                if bound != Some(key) {
+                    let Some(p) = &self.pipelines[key.0 as usize][key.1 as usize] else { continue };
                     d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, p.raw);
+                    if bound.map(|b| b.0) != Some(key.0) && !key.0 {
+                        d.cmd_bind_vertex_buffers(ctx.cmd, 0, &[scene.vertices.raw], &[0]);
+                    }
+                    bound = Some(key);
                 }
+                // Skinned meshes bind their own ranges of both vertex streams.
+                let vertex_offset = match (draw.skinned, &scene.skin_vertices) {
+                    (Some((vertex_bytes, skin_bytes)), Some(skin)) => {
+                        d.cmd_bind_vertex_buffers(
+                            ctx.cmd,
+                            0,
+                            &[scene.vertices.raw, skin.raw],
+                            &[vertex_bytes, skin_bytes],
+                        );
+                        0
+                    }
+                    _ => draw.vertex_offset,
+                };
                 d.cmd_bind_descriptor_sets(
                     ctx.cmd,
                     vk::PipelineBindPoint::GRAPHICS,
@@ -200,7 +237,7 @@ impl Pass for GbufferPass {
                     0,
                     draw.push.as_bytes(),
                 );
-                d.cmd_draw_indexed(ctx.cmd, draw.index_count, 1, draw.first_index, draw.vertex_offset, 0);
+                d.cmd_draw_indexed(ctx.cmd, draw.index_count, 1, draw.first_index, vertex_offset, 0);
             }
             d.cmd_end_render_pass(ctx.cmd);
         }

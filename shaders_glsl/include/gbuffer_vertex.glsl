@@ -1,0 +1,47 @@
+// G-buffer pass, vertex stage, shared by gbuffer.vert and gbuffer_skinned.vert (which defines
+// SKINNED): the world transform from the draw's model matrix, or for skinned meshes from the
+// weighted joint matrices of the frame's palette (linear blend skinning).
+#include "frame.glsl"
+#include "draw.glsl"
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
+layout(location = 3) in vec4 in_color;
+layout(location = 4) in vec4 in_tangent;
+#ifdef SKINNED
+layout(location = 5) in uvec4 in_joints;
+layout(location = 6) in vec4 in_weights;
+
+// Set 0 binding 1: every skinned draw's joint matrices for this frame, bind space -> world.
+layout(set = 0, binding = 1, std430) readonly buffer JointPalette {
+    mat4 joints[];
+} palette;
+#endif
+
+layout(location = 0) out vec3 out_normal;
+layout(location = 1) out vec2 out_uv;
+layout(location = 2) out vec3 out_color;
+layout(location = 3) out vec4 out_tangent;
+
+void main() {
+#ifdef SKINNED
+    uint base = draw.skin.x;
+    mat4 model = in_weights.x * palette.joints[base + in_joints.x]
+               + in_weights.y * palette.joints[base + in_joints.y]
+               + in_weights.z * palette.joints[base + in_joints.z]
+               + in_weights.w * palette.joints[base + in_joints.w];
+#else
+    mat4 model = draw.model;
+#endif
+    vec4 world = model * vec4(in_position, 1.0);
+    // The inverse transpose keeps normals right under non-uniform scale.
+    mat3 m = mat3(model);
+    out_normal = transpose(inverse(m)) * in_normal;
+    out_uv = in_uv;
+    out_color = in_color.rgb;
+    // Tangents move with the surface (not the inverse transpose); a mirroring transform flips
+    // the bitangent's handedness.
+    out_tangent = vec4(m * in_tangent.xyz, in_tangent.w * (determinant(m) < 0.0 ? -1.0 : 1.0));
+    gl_Position = frame.view_proj * world;
+}
