@@ -30,7 +30,15 @@ pub enum PresentMode {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { exposure: 1.0, sun_intensity: 2.0, present: PresentMode::Fifo, validation: None, camera: None, anim: None, anim_time: None }
+        Settings {
+            exposure: 1.0,
+            sun_intensity: 2.0,
+            present: PresentMode::Fifo,
+            validation: None,
+            camera: None,
+            anim: None,
+            anim_time: None,
+        }
     }
 }
 

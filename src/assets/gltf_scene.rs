@@ -454,7 +454,11 @@ impl Builder<'_> {
             let skin_joints = skin.as_ref().map(|s| s.joints().count());
             // A mirroring transform flips triangle winding; build the mesh with it flipped back.
             let mirrored = skin.is_none() && world.determinant() < 0.0;
-            let anim = self.rig.as_ref().map(|_| DrawAnim { rig: 0, node: node.index(), skin: skin.as_ref().map(|s| s.index()) });
+            let anim = self.rig.as_ref().map(|_| DrawAnim {
+                rig: 0,
+                node: node.index(),
+                skin: skin.as_ref().map(|s| s.index()),
+            });
             let transform = if skin.is_some() { Mat4::IDENTITY } else { world };
             for prim in mesh.primitives() {
                 let key = (mesh.index(), prim.index(), mirrored, skin_joints);

@@ -157,7 +157,10 @@ mod tests {
         }
         // Turning the root a quarter about Z carries the child round.
         let mut pose = Pose::new();
-        pose.insert(1, NodePose { rotation: Some(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)), ..Default::default() });
+        pose.insert(
+            1,
+            NodePose { rotation: Some(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)), ..Default::default() },
+        );
         let w = r.world(&pose);
         assert!(w[0].transform_point3(Vec3::ZERO).abs_diff_eq(Vec3::new(0.0, 0.0, 10.0), 1e-6));
     }

@@ -10,7 +10,12 @@ pub fn demo() -> Scene {
     let (plane, cube, sphere) = (0, 1, 2);
     let mut draws = Vec::new();
     let stone = Material::dielectric(Vec3::new(0.20, 0.19, 0.18), 0.85);
-    draws.push(Draw { anim: None, mesh: plane, transform: Mat4::from_scale(Vec3::new(40.0, 1.0, 40.0)), material: stone });
+    draws.push(Draw {
+        anim: None,
+        mesh: plane,
+        transform: Mat4::from_scale(Vec3::new(40.0, 1.0, 40.0)),
+        material: stone,
+    });
 
     // Pillars along both sides.
     for i in 0..5 {

@@ -68,7 +68,12 @@ pub struct GbufferPass {
 }
 
 impl GbufferPass {
-    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout, skinned: bool) -> VkResult<Self> {
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        cache: &PipelineCache,
+        frame_layout: &DescriptorSetLayout,
+        skinned: bool,
+    ) -> VkResult<Self> {
         let out = vk::Format::UNDEFINED; // G-buffer formats do not depend on the output
         let render_pass = RenderPass::new(
             gpu,
@@ -129,10 +134,11 @@ impl GbufferPass {
             let kind = if skin { " (skinned)" } else { "" };
             pipelines[skin as usize][0] =
                 Some(cache.graphics(&desc(vk::CullModeFlags::BACK, skin), &format!("gbuffer pipeline{kind}"))?);
-            pipelines[skin as usize][1] = Some(cache.graphics(
-                &desc(vk::CullModeFlags::NONE, skin),
-                &format!("gbuffer pipeline{kind} (double-sided)"),
-            )?);
+            pipelines[skin as usize][1] =
+                Some(cache.graphics(
+                    &desc(vk::CullModeFlags::NONE, skin),
+                    &format!("gbuffer pipeline{kind} (double-sided)"),
+                )?);
         }
         Ok(GbufferPass {
             gpu: gpu.clone(),
