@@ -130,8 +130,8 @@ fn malformed_corpus_is_refused_cleanly_and_valid_files_load() {
     // Floors, not goals: the content issue is not finished (see the note in
     // src/assets/gltf_scene.rs). A change that loads fewer valid files or refuses fewer invalid
     // ones than this fails; raise the floors as checks are added.
-    assert!(valid_ok >= 43, "only {valid_ok} valid files load (was 43)");
-    assert!(invalid_refused >= 157, "only {invalid_refused} invalid files refused (was 157)");
+    assert!(valid_ok >= 66, "only {valid_ok} valid files load (was 66)");
+    assert!(invalid_refused >= 173, "only {invalid_refused} invalid files refused (was 173)");
 }
 
 /// A small deterministic mutation fuzzer over self-contained sample files: flipped bytes,

@@ -173,6 +173,10 @@ pub fn blend(a: &Pose, b: &Pose, w: f32) -> Pose {
     out
 }
 
+fn a_sparse_free(a: &gltf::Accessor<'_>) -> bool {
+    a.sparse().is_none()
+}
+
 /// Every animation of a glTF document as a clip (named "animation N" when unnamed).
 pub fn from_gltf(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Vec<Clip>, String> {
     use gltf::animation::util::ReadOutputs;
@@ -181,6 +185,16 @@ pub fn from_gltf(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result
         let name = anim.name().map(str::to_owned).unwrap_or_else(|| format!("animation {}", anim.index()));
         let mut channels = Vec::new();
         for ch in anim.channels() {
+            // Keyframe times from an accessor without data are all zero: not a playable
+            // channel, though the file is valid. Skip it.
+            let zeros = |a: gltf::Accessor<'_>| {
+                a.view().and_then(|v| v.name().map(str::to_owned)).as_deref()
+                    == Some(super::gltf_prepass::ZERO_VIEW_NAME)
+            };
+            if zeros(ch.sampler().input()) && a_sparse_free(&ch.sampler().input()) {
+                log::warn!("animation '{name}' channel {}: keyframe times have no data; skipped", ch.index());
+                continue;
+            }
             let reader = ch.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let where_ = || format!("animation '{name}' channel {}", ch.index());
             let times: Vec<f32> =

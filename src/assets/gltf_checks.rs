@@ -42,12 +42,740 @@ pub fn check(root: &Value) -> Result<(), String> {
     check_nodes(nodes)?;
     check_scenes(obj.get("scenes"), nodes)?;
     check_cameras(obj.get("cameras"))?;
+    check_buffers(root)?;
     check_buffer_views(obj)?;
+    check_accessors(root)?;
+    check_buffer_view_usage(root)?;
+    check_meshes(root)?;
+    check_node_meshes(root)?;
+    check_animations(root)?;
     if let Some(skins) = obj.get("skins").and_then(Value::as_array) {
         for (i, s) in skins.iter().enumerate() {
             if s.get("joints").and_then(Value::as_array).is_some_and(|j| j.is_empty()) {
                 return Err(format!("skins[{i}].joints is empty"));
             }
+        }
+        check_skin_roots(skins, nodes)?;
+        check_inverse_bind_matrices(root)?;
+    }
+    for (i, img) in array(root, "images").iter().enumerate() {
+        if view_of(root, img).is_some_and(|v| v.get("byteStride").is_some()) {
+            return Err(format!("images[{i}]: its bufferView has a byteStride, which image data takes none of"));
+        }
+    }
+    check_extensions(root, obj)?;
+    check_uris(obj)?;
+    Ok(())
+}
+
+/// In a GLB file, buffer 0 without a uri is the binary chunk, which must then be there.
+pub fn check_glb_buffers(root: &Value, has_bin_chunk: bool) -> Result<(), String> {
+    let first = array(root, "buffers").first();
+    if first.is_some_and(|b| b.get("uri").is_none()) && !has_bin_chunk {
+        return Err("buffers[0] has no uri, so it is the GLB binary chunk, which the file lacks".into());
+    }
+    Ok(())
+}
+
+/// The array `key` of `v`, or an empty one.
+fn array<'a>(v: &'a Value, key: &str) -> &'a [Value] {
+    v.get(key).and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[])
+}
+
+/// A non-negative integer field (also written as an integral float, `4.0`, which is valid JSON
+/// for a glTF integer).
+fn uint(v: &Value, key: &str) -> Option<u64> {
+    as_uint(v.get(key)?)
+}
+
+fn as_uint(n: &Value) -> Option<u64> {
+    n.as_u64().or_else(|| n.as_f64().filter(|f| *f >= 0.0 && f.fract() == 0.0 && *f < 9.0e15).map(|f| f as u64))
+}
+
+/// The element `index` of the top-level array `key`.
+fn item<'a>(root: &'a Value, key: &str, index: Option<u64>) -> Option<&'a Value> {
+    array(root, key).get(usize::try_from(index?).ok()?)
+}
+
+/// The buffer view an accessor, sparse part or image names.
+fn view_of<'a>(root: &'a Value, v: &Value) -> Option<&'a Value> {
+    item(root, "bufferViews", uint(v, "bufferView"))
+}
+
+/// The columns and rows of an accessor type.
+fn shape(kind: &str) -> Option<(u64, u64)> {
+    Some(match kind {
+        "SCALAR" => (1, 1),
+        "VEC2" => (1, 2),
+        "VEC3" => (1, 3),
+        "VEC4" => (1, 4),
+        "MAT2" => (2, 2),
+        "MAT3" => (3, 3),
+        "MAT4" => (4, 4),
+        _ => return None,
+    })
+}
+
+/// An accessor's component size and its element's length in bytes, and the stride of
+/// tightly packed elements: matrix columns start on 4-byte boundaries, and the padding after
+/// the last column is not part of the element.
+fn element_layout(a: &Value) -> Option<(u64, u64, u64)> {
+    let component = match uint(a, "componentType")? {
+        5120 | 5121 => 1,
+        5122 | 5123 => 2,
+        5125 | 5126 => 4,
+        _ => return None,
+    };
+    let (columns, rows) = shape(a.get("type")?.as_str()?)?;
+    let column = rows * component;
+    if columns == 1 {
+        return Some((component, column, column));
+    }
+    let padded = column.div_ceil(4) * 4;
+    Some((component, padded * (columns - 1) + column, padded * columns))
+}
+
+/// An accessor's format as the spec's tables write it: type, component type, normalized.
+fn format(a: &Value) -> (&str, u64, bool) {
+    (
+        a.get("type").and_then(Value::as_str).unwrap_or_default(),
+        uint(a, "componentType").unwrap_or(0),
+        a.get("normalized").and_then(Value::as_bool).unwrap_or(false),
+    )
+}
+
+/// Buffers have a byteLength of at least 1.
+fn check_buffers(root: &Value) -> Result<(), String> {
+    for (i, b) in array(root, "buffers").iter().enumerate() {
+        match uint(b, "byteLength") {
+            None if b.get("byteLength").is_none() => return Err(format!("buffers[{i}] has no byteLength")),
+            Some(0) => return Err(format!("buffers[{i}].byteLength is 0 (it must be at least 1)")),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Accessors: byteOffset only with a bufferView; normalized only for (u)byte and (u)short;
+/// offsets aligned to the component size (matrices to 4 bytes); the view's byteStride at least
+/// one element; all elements inside the view; sparse parts in range and inside their views.
+fn check_accessors(root: &Value) -> Result<(), String> {
+    for (i, a) in array(root, "accessors").iter().enumerate() {
+        if a.get("bufferView").is_none() && a.get("byteOffset").is_some() {
+            return Err(format!("accessors[{i}]: byteOffset without a bufferView"));
+        }
+        let (kind, component_type, normalized) = format(a);
+        if normalized && matches!(component_type, 5125 | 5126) {
+            return Err(format!("accessors[{i}]: only (unsigned) byte and short accessors can be normalized"));
+        }
+        let Some((component, length, packed)) = element_layout(a) else { continue };
+        let offset = uint(a, "byteOffset").unwrap_or(0);
+        let count = uint(a, "count").unwrap_or(0);
+        if let Some(view) = view_of(root, a) {
+            let view_index = uint(a, "bufferView").unwrap_or(0);
+            check_offset(offset, component, view).map_err(|m| format!("accessors[{i}]: {m}"))?;
+            if kind.starts_with("MAT") && offset % 4 != 0 {
+                return Err(format!("accessors[{i}]: matrix byteOffset {offset} is not a multiple of 4"));
+            }
+            let stride = uint(view, "byteStride");
+            if let Some(s) = stride.filter(|s| *s < length) {
+                return Err(format!(
+                    "accessors[{i}]: bufferViews[{view_index}].byteStride {s} is less than its element length {length}"
+                ));
+            }
+            let needed = offset
+                .saturating_add(stride.unwrap_or(packed).saturating_mul(count.saturating_sub(1)))
+                .saturating_add(length);
+            if let Some(view_length) = uint(view, "byteLength").filter(|l| count > 0 && needed > *l) {
+                return Err(format!(
+                    "accessors[{i}] needs {needed} bytes of bufferViews[{view_index}], which has {view_length}"
+                ));
+            }
+        }
+        if let Some(sparse) = a.get("sparse") {
+            let sparse_count = uint(sparse, "count").unwrap_or(0);
+            if sparse_count > count {
+                return Err(format!(
+                    "accessors[{i}].sparse.count {sparse_count} is more than the accessor's count {count}"
+                ));
+            }
+            let indices = sparse.get("indices").unwrap_or(&Value::Null);
+            let index_size: u64 = match uint(indices, "componentType") {
+                Some(5121) => 1,
+                Some(5123) => 2,
+                Some(5125) => 4,
+                _ => {
+                    return Err(format!(
+                        "accessors[{i}].sparse.indices.componentType is not an unsigned byte, short or int"
+                    ))
+                }
+            };
+            let components = shape(kind).map_or(1, |(c, r)| c * r);
+            let values = sparse.get("values").unwrap_or(&Value::Null);
+            let index_bytes = index_size.saturating_mul(sparse_count);
+            let value_bytes = (component * components).saturating_mul(sparse_count);
+            for (part, v, size, bytes) in
+                [("indices", indices, index_size, index_bytes), ("values", values, component, value_bytes)]
+            {
+                let Some(view) = view_of(root, v) else { continue };
+                if view.get("byteStride").is_some() {
+                    return Err(format!("accessors[{i}].sparse.{part}: its bufferView has a byteStride, which sparse data takes none of"));
+                }
+                let offset = uint(v, "byteOffset").unwrap_or(0);
+                check_offset(offset, size, view).map_err(|m| format!("accessors[{i}].sparse.{part}: {m}"))?;
+                if uint(view, "byteLength").is_some_and(|l| offset.saturating_add(bytes) > l) {
+                    return Err(format!("accessors[{i}].sparse.{part} runs past the end of its bufferView"));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The offset of data in a buffer view, and in its buffer, is a multiple of its component size.
+fn check_offset(offset: u64, component: u64, view: &Value) -> Result<(), String> {
+    if offset % component != 0 {
+        return Err(format!("byteOffset {offset} is not a multiple of the component size {component}"));
+    }
+    let total = offset.saturating_add(uint(view, "byteOffset").unwrap_or(0));
+    if total % component != 0 {
+        return Err(format!("its offset in the buffer, {total}, is not a multiple of the component size {component}"));
+    }
+    Ok(())
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum ViewUse {
+    Vertices,
+    Indices,
+    Other,
+}
+
+impl ViewUse {
+    fn describe(self) -> &'static str {
+        match self {
+            ViewUse::Vertices => "vertex attributes",
+            ViewUse::Indices => "indices",
+            ViewUse::Other => "non-vertex data",
+        }
+    }
+}
+
+/// A buffer view holds one kind of data: vertex attributes, indices, or other data (sparse
+/// parts, animation keyframes, inverse bind matrices, images); its `target` says which first.
+fn check_buffer_view_usage(root: &Value) -> Result<(), String> {
+    let views = array(root, "bufferViews");
+    let mut uses: Vec<Option<ViewUse>> = views
+        .iter()
+        .map(|v| match uint(v, "target") {
+            Some(34962) => Some(ViewUse::Vertices),
+            Some(34963) => Some(ViewUse::Indices),
+            _ => None,
+        })
+        .collect();
+    let mut claim = |view: Option<u64>, what: ViewUse, path: String| -> Result<(), String> {
+        let Some(slot) = view.and_then(|v| uses.get_mut(v as usize)) else { return Ok(()) };
+        match slot {
+            Some(earlier) if *earlier != what => Err(format!(
+                "{path} uses bufferViews[{}] for {}, which its target or an earlier use gives to {}",
+                view.unwrap_or(0),
+                what.describe(),
+                earlier.describe()
+            )),
+            _ => {
+                *slot = Some(what);
+                Ok(())
+            }
+        }
+    };
+    let accessor_view = |a: Option<u64>| item(root, "accessors", a).and_then(|a| uint(a, "bufferView"));
+    for (i, a) in array(root, "accessors").iter().enumerate() {
+        if let Some(sparse) = a.get("sparse") {
+            for part in ["indices", "values"] {
+                let view = sparse.get(part).and_then(|p| uint(p, "bufferView"));
+                claim(view, ViewUse::Other, format!("accessors[{i}].sparse.{part}"))?;
+            }
+        }
+    }
+    for (m, mesh) in array(root, "meshes").iter().enumerate() {
+        for (p, prim) in array(mesh, "primitives").iter().enumerate() {
+            let path = format!("meshes[{m}].primitives[{p}]");
+            let targets = array(prim, "targets").iter().enumerate().map(|(t, v)| (format!("targets[{t}]"), v));
+            let sets = std::iter::once(("attributes".to_string(), prim.get("attributes").unwrap_or(&Value::Null)));
+            for (set_name, attributes) in sets.chain(targets) {
+                for (semantic, a) in attributes.as_object().into_iter().flatten() {
+                    claim(accessor_view(as_uint(a)), ViewUse::Vertices, format!("{path}.{set_name}.{semantic}"))?;
+                }
+            }
+            claim(accessor_view(uint(prim, "indices")), ViewUse::Indices, format!("{path}.indices"))?;
+        }
+    }
+    for (n, anim) in array(root, "animations").iter().enumerate() {
+        for (s, sampler) in array(anim, "samplers").iter().enumerate() {
+            for key in ["input", "output"] {
+                claim(
+                    accessor_view(uint(sampler, key)),
+                    ViewUse::Other,
+                    format!("animations[{n}].samplers[{s}].{key}"),
+                )?;
+            }
+        }
+    }
+    for (s, skin) in array(root, "skins").iter().enumerate() {
+        claim(
+            accessor_view(uint(skin, "inverseBindMatrices")),
+            ViewUse::Other,
+            format!("skins[{s}].inverseBindMatrices"),
+        )?;
+    }
+    for (i, img) in array(root, "images").iter().enumerate() {
+        claim(uint(img, "bufferView"), ViewUse::Other, format!("images[{i}]"))?;
+    }
+    Ok(())
+}
+
+/// Allowed formats of the core vertex attributes, by semantic (without the set index).
+fn attribute_format_ok(semantic: &str, (kind, component_type, normalized): (&str, u64, bool)) -> Option<bool> {
+    let float = component_type == 5126;
+    let unorm = normalized && matches!(component_type, 5121 | 5123);
+    Some(match semantic.split('_').next()? {
+        "POSITION" | "NORMAL" => kind == "VEC3" && float,
+        "TANGENT" => kind == "VEC4" && float,
+        "TEXCOORD" => kind == "VEC2" && (float || unorm),
+        "COLOR" => matches!(kind, "VEC3" | "VEC4") && (float || unorm),
+        "JOINTS" => kind == "VEC4" && !normalized && matches!(component_type, 5121 | 5123),
+        "WEIGHTS" => kind == "VEC4" && (float || unorm),
+        _ => return None,
+    })
+}
+
+/// Mesh primitives: attribute accessors of an allowed format, never UNSIGNED_INT, 4-byte
+/// aligned, all of one count, POSITION with min and max; as many JOINTS_n as WEIGHTS_n sets;
+/// indices as unsigned integer scalars without byteStride; morph targets only for attributes
+/// the primitive has, of the same count; every primitive of a mesh with as many morph targets,
+/// and the mesh's weights one per target; the texture coordinate sets its material uses.
+fn check_meshes(root: &Value) -> Result<(), String> {
+    // KHR_mesh_quantization widens the allowed attribute formats (such files are refused by
+    // name later, unless supported).
+    let quantized = array(root, "extensionsUsed").iter().any(|e| e == "KHR_mesh_quantization");
+    let accessor = |a: Option<u64>| item(root, "accessors", a);
+    // Buffer views without byteStride that hold vertex attributes, and their accessors.
+    let mut packed_views: std::collections::HashMap<u64, u64> = std::collections::HashMap::new();
+    for (m, mesh) in array(root, "meshes").iter().enumerate() {
+        let primitives = array(mesh, "primitives");
+        let target_count = primitives.first().map_or(0, |p| array(p, "targets").len());
+        for (p, prim) in primitives.iter().enumerate() {
+            let path = format!("meshes[{m}].primitives[{p}]");
+            if array(prim, "targets").len() != target_count {
+                return Err(format!(
+                    "{path} has {} morph targets, primitive 0 has {target_count}",
+                    array(prim, "targets").len()
+                ));
+            }
+            let empty = serde_json::Map::new();
+            let attributes = prim.get("attributes").and_then(Value::as_object).unwrap_or(&empty);
+            let mut vertex_count = None;
+            let mut attribute_sets = std::iter::once(("attributes".to_string(), attributes)).chain(
+                array(prim, "targets")
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(t, v)| Some((format!("targets[{t}]"), v.as_object()?))),
+            );
+            attribute_sets.try_for_each(|(set, list)| -> Result<(), String> {
+                for (semantic, index) in list {
+                    let Some(a) = accessor(as_uint(index)) else { continue };
+                    let at = format!("{path}.{set}.{semantic} (accessors[{index}])");
+                    if set != "attributes" {
+                        let Some(base) = attributes.get(semantic) else {
+                            return Err(format!("{at}: a morph target for an attribute the primitive does not have"));
+                        };
+                        if accessor(as_uint(base)).is_some_and(|b| uint(b, "count") != uint(a, "count")) {
+                            return Err(format!("{at}: its count differs from the base attribute's"));
+                        }
+                    } else if *vertex_count.get_or_insert(uint(a, "count")) != uint(a, "count") {
+                        return Err(format!("{at}: its count differs from the primitive's other attributes"));
+                    }
+                    if semantic == "POSITION" && (a.get("min").is_none() || a.get("max").is_none()) {
+                        return Err(format!("{at}: a POSITION accessor needs min and max"));
+                    }
+                    let fmt = format(a);
+                    let ok = if set == "attributes" {
+                        attribute_format_ok(semantic, fmt)
+                    } else {
+                        // Morph targets displace positions, normals and tangents as float VEC3.
+                        matches!(semantic.as_str(), "POSITION" | "NORMAL" | "TANGENT")
+                            .then_some(fmt.0 == "VEC3" && fmt.1 == 5126)
+                    };
+                    if !quantized && ok == Some(false) {
+                        return Err(format!("{at}: format {}/{} is not allowed for {semantic}", fmt.0, fmt.1));
+                    }
+                    if fmt.1 == 5125 {
+                        return Err(format!("{at}: vertex attributes cannot be UNSIGNED_INT"));
+                    }
+                    let view = view_of(root, a);
+                    let length = element_layout(a).map_or(0, |l| l.1);
+                    let packed = view.is_some_and(|v| v.get("byteStride").is_none());
+                    if uint(a, "byteOffset").unwrap_or(0) % 4 != 0 || (packed && length % 4 != 0) {
+                        return Err(format!("{at}: vertex attribute data is not aligned to 4 bytes"));
+                    }
+                    if let (true, Some(v), Some(i)) = (packed, uint(a, "bufferView"), as_uint(index)) {
+                        if *packed_views.entry(v).or_insert(i) != i {
+                            return Err(format!(
+                                "{at}: bufferViews[{v}] holds two or more vertex accessors, so it needs a byteStride"
+                            ));
+                        }
+                    }
+                }
+                Ok(())
+            })?;
+            let sets = |prefix: &str| attributes.keys().filter(|k| k.starts_with(prefix)).count();
+            if sets("JOINTS_") != sets("WEIGHTS_") {
+                return Err(format!(
+                    "{path} has {} JOINTS_n but {} WEIGHTS_n attributes",
+                    sets("JOINTS_"),
+                    sets("WEIGHTS_")
+                ));
+            }
+            if let Some(indices) = accessor(uint(prim, "indices")) {
+                let (kind, component_type, _) = format(indices);
+                if kind != "SCALAR" || !matches!(component_type, 5121 | 5123 | 5125) {
+                    return Err(format!(
+                        "{path}.indices: format {kind}/{component_type} is not an unsigned byte, short or int scalar"
+                    ));
+                }
+                if view_of(root, indices).is_some_and(|v| v.get("byteStride").is_some()) {
+                    return Err(format!("{path}.indices: its bufferView has a byteStride, which indices take none of"));
+                }
+            }
+            if let Some(material) = item(root, "materials", uint(prim, "material")) {
+                for (texture, set) in texture_coordinate_sets(material, String::new()) {
+                    if !(0..=set).all(|n| attributes.contains_key(&format!("TEXCOORD_{n}"))) {
+                        return Err(format!(
+                            "{path}: its material's {texture} reads TEXCOORD_{set}, which the primitive does not have"
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some(weights) = mesh.get("weights").and_then(Value::as_array) {
+            if weights.len() != target_count {
+                return Err(format!(
+                    "meshes[{m}].weights has {} entries for {target_count} morph targets",
+                    weights.len()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The texture references of a material (any `...Texture` object with an `index`, core or in an
+/// extension) and the texture coordinate set each reads (KHR_texture_transform may override it).
+fn texture_coordinate_sets(v: &Value, path: String) -> Vec<(String, u64)> {
+    let mut out = Vec::new();
+    let Some(obj) = v.as_object() else { return out };
+    for (key, child) in obj.iter().filter(|(k, _)| *k != "extras") {
+        let here = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+        if key.ends_with("Texture") && child.get("index").is_some() {
+            let transform = child.get("extensions").and_then(|e| e.get("KHR_texture_transform"));
+            let set = transform.and_then(|t| uint(t, "texCoord")).or_else(|| uint(child, "texCoord")).unwrap_or(0);
+            out.push((here, set));
+        } else if child.is_object() {
+            out.extend(texture_coordinate_sets(child, here));
+        }
+    }
+    out
+}
+
+/// A node's skin needs a mesh with joints; its weights, one per morph target of its mesh.
+fn check_node_meshes(root: &Value) -> Result<(), String> {
+    for (i, n) in array(root, "nodes").iter().enumerate() {
+        let Some(mesh) = item(root, "meshes", uint(n, "mesh")) else { continue };
+        let primitives = array(mesh, "primitives");
+        let skinned = |p: &Value| {
+            p.get("attributes").and_then(Value::as_object).is_some_and(|a| a.keys().any(|k| k.starts_with("JOINTS_")))
+        };
+        if n.get("skin").is_some() && !primitives.iter().any(skinned) {
+            return Err(format!("nodes[{i}] has a skin, but its mesh has no JOINTS_n attributes"));
+        }
+        if let Some(weights) = n.get("weights").and_then(Value::as_array) {
+            let targets = primitives.first().map_or(0, |p| array(p, "targets").len());
+            if weights.len() != targets {
+                return Err(format!("nodes[{i}].weights has {} entries for {targets} morph targets", weights.len()));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Animations: sampler inputs are float scalars with min and max (two keyframes at least for
+/// CUBICSPLINE); sampler accessors' views take no byteStride; outputs have the format and count
+/// their channel's path needs; a channel does not animate TRS of a node with a matrix, nor the
+/// weights of a node without morph targets; no two channels share a target.
+fn check_animations(root: &Value) -> Result<(), String> {
+    let accessor = |a: Option<u64>| item(root, "accessors", a);
+    for (n, anim) in array(root, "animations").iter().enumerate() {
+        let samplers = array(anim, "samplers");
+        for (s, sampler) in samplers.iter().enumerate() {
+            let path = format!("animations[{n}].samplers[{s}]");
+            for key in ["input", "output"] {
+                let view = accessor(uint(sampler, key)).and_then(|a| view_of(root, a));
+                if view.is_some_and(|v| v.get("byteStride").is_some()) {
+                    return Err(format!("{path}.{key}: its bufferView has a byteStride, which keyframes take none of"));
+                }
+            }
+            let Some(input) = accessor(uint(sampler, "input")) else { continue };
+            let (kind, component_type, _) = format(input);
+            if kind != "SCALAR" || component_type != 5126 {
+                return Err(format!("{path}.input: format {kind}/{component_type} is not a float scalar"));
+            }
+            if input.get("min").is_none() || input.get("max").is_none() {
+                return Err(format!("{path}.input: an animation input accessor needs min and max"));
+            }
+            let cubic = sampler.get("interpolation").and_then(Value::as_str) == Some("CUBICSPLINE");
+            if cubic && uint(input, "count").is_some_and(|c| c < 2) {
+                return Err(format!("{path}: CUBICSPLINE needs at least two keyframes"));
+            }
+        }
+        let mut targets = std::collections::HashSet::new();
+        for (c, channel) in array(anim, "channels").iter().enumerate() {
+            let path = format!("animations[{n}].channels[{c}]");
+            let target = channel.get("target").unwrap_or(&Value::Null);
+            let what = target.get("path").and_then(Value::as_str).unwrap_or_default();
+            let Some(node_index) = uint(target, "node") else { continue };
+            if !targets.insert((node_index, what)) {
+                return Err(format!("{path}: another channel already targets node {node_index} {what}"));
+            }
+            let node = item(root, "nodes", Some(node_index));
+            if node.is_none() {
+                return Err(format!("{path}.target.node {node_index} does not exist"));
+            }
+            if uint(channel, "sampler").is_none_or(|s| s as usize >= samplers.len()) {
+                return Err(format!("{path}.sampler does not exist"));
+            }
+            let morph_targets = node
+                .and_then(|n| item(root, "meshes", uint(n, "mesh")))
+                .and_then(|m| array(m, "primitives").first())
+                .map_or(0, |p| array(p, "targets").len());
+            match what {
+                "translation" | "rotation" | "scale" if node.is_some_and(|n| n.get("matrix").is_some()) => {
+                    return Err(format!("{path} animates {what} of node {node_index}, which has a matrix"));
+                }
+                "weights" if morph_targets == 0 => {
+                    return Err(format!(
+                        "{path} animates weights of node {node_index}, whose mesh has no morph targets"
+                    ));
+                }
+                _ => {}
+            }
+            let Some(sampler) = samplers.get(uint(channel, "sampler").unwrap_or(u64::MAX) as usize) else { continue };
+            let (Some(input), Some(output)) = (accessor(uint(sampler, "input")), accessor(uint(sampler, "output")))
+            else {
+                continue;
+            };
+            let (kind, component_type, normalized) = format(output);
+            let float = component_type == 5126;
+            let snorm = normalized && matches!(component_type, 5120..=5123);
+            let ok = match what {
+                "translation" | "scale" => kind == "VEC3" && float,
+                "rotation" => kind == "VEC4" && (float || snorm),
+                "weights" => kind == "SCALAR" && (float || snorm),
+                _ => true,
+            };
+            if !ok {
+                return Err(format!("{path}: output format {kind}/{component_type} is not allowed for {what}"));
+            }
+            let cubic = sampler.get("interpolation").and_then(Value::as_str) == Some("CUBICSPLINE");
+            let per_key = if cubic { 3 } else { 1 } * if what == "weights" { morph_targets as u64 } else { 1 };
+            if let (Some(keys), Some(values)) = (uint(input, "count"), uint(output, "count")) {
+                let needed = keys.saturating_mul(per_key);
+                if per_key > 0 && needed != values {
+                    return Err(format!(
+                        "{path}: {keys} keyframes need {needed} output values, the accessor has {values}"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A skin's inverse bind matrices: float MAT4, at least one per joint, in a view without
+/// byteStride.
+fn check_inverse_bind_matrices(root: &Value) -> Result<(), String> {
+    for (i, s) in array(root, "skins").iter().enumerate() {
+        let Some(a) = item(root, "accessors", uint(s, "inverseBindMatrices")) else { continue };
+        let (kind, component_type, _) = format(a);
+        if kind != "MAT4" || component_type != 5126 {
+            return Err(format!("skins[{i}].inverseBindMatrices: format {kind}/{component_type} is not a float MAT4"));
+        }
+        let joints = array(s, "joints").len() as u64;
+        if uint(a, "count").is_some_and(|c| c < joints) {
+            return Err(format!("skins[{i}].inverseBindMatrices has fewer matrices than the skin's {joints} joints"));
+        }
+        if view_of(root, a).is_some_and(|v| v.get("byteStride").is_some()) {
+            return Err(format!(
+                "skins[{i}].inverseBindMatrices: its bufferView has a byteStride, which matrices take none of"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A skin's joints share one root, and its `skeleton` (if given) is an ancestor of, or one
+/// of, every joint.
+fn check_skin_roots(skins: &[Value], nodes: &[Value]) -> Result<(), String> {
+    let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
+    for (i, n) in nodes.iter().enumerate() {
+        for c in n.get("children").and_then(Value::as_array).into_iter().flatten().filter_map(Value::as_u64) {
+            if let Some(p) = parent.get_mut(c as usize) {
+                *p = Some(i);
+            }
+        }
+    }
+    // (check_nodes has refused cycles, so these walks end.)
+    let ancestors = |mut n: usize| {
+        let mut chain = vec![n];
+        while let Some(p) = parent.get(n).copied().flatten() {
+            chain.push(p);
+            n = p;
+        }
+        chain
+    };
+    for (i, s) in skins.iter().enumerate() {
+        let joints: Vec<usize> = s
+            .get("joints")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .filter_map(Value::as_u64)
+            .map(|j| j as usize)
+            .collect();
+        let roots: std::collections::HashSet<usize> =
+            joints.iter().filter(|j| **j < nodes.len()).map(|j| *ancestors(*j).last().unwrap_or(j)).collect();
+        if roots.len() > 1 {
+            return Err(format!("skins[{i}]: its joints have no common root"));
+        }
+        if let Some(skeleton) = s.get("skeleton").and_then(Value::as_u64).map(|k| k as usize) {
+            if joints.iter().filter(|j| **j < nodes.len()).any(|j| !ancestors(*j).contains(&skeleton)) {
+                return Err(format!("skins[{i}].skeleton (node {skeleton}) is not a common root of its joints"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every `extensions` object holds objects, and names only extensions in `extensionsUsed`.
+fn check_extensions(root: &Value, obj: &serde_json::Map<String, Value>) -> Result<(), String> {
+    let used: std::collections::HashSet<&str> =
+        obj.get("extensionsUsed").and_then(Value::as_array).into_iter().flatten().filter_map(Value::as_str).collect();
+    fn walk(v: &Value, path: &mut String, used: &std::collections::HashSet<&str>) -> Result<(), String> {
+        match v {
+            Value::Object(o) => {
+                for (k, child) in o {
+                    let len = path.len();
+                    path.push('/');
+                    path.push_str(k);
+                    if k == "extensions" {
+                        let Some(exts) = child.as_object() else {
+                            return Err(format!("{path} is not an object"));
+                        };
+                        for (name, e) in exts {
+                            if !e.is_object() {
+                                return Err(format!("{path}/{name} is not an object"));
+                            }
+                            if !used.contains(name.as_str()) {
+                                return Err(format!("{path} uses {name}, which extensionsUsed does not declare"));
+                            }
+                        }
+                    }
+                    // Extras are the application's own: anything goes there.
+                    if k != "extras" {
+                        walk(child, path, used)?;
+                    }
+                    path.truncate(len);
+                }
+            }
+            Value::Array(a) => {
+                for (i, child) in a.iter().enumerate() {
+                    let len = path.len();
+                    path.push_str(&format!("/{i}"));
+                    walk(child, path, used)?;
+                    path.truncate(len);
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+    walk(root, &mut String::new(), &used)
+}
+
+/// Data URIs of buffers and images: well formed, of an allowed media type, long enough, and
+/// (for images) holding the format they declare; other URIs need a path.
+fn check_uris(obj: &serde_json::Map<String, Value>) -> Result<(), String> {
+    use super::gltf_prepass::parse_data_uri;
+    let list = |k: &str| obj.get(k).and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+    for (i, b) in list("buffers").iter().enumerate() {
+        let Some(uri) = b.get("uri").and_then(Value::as_str) else { continue };
+        if let Some((mime, data)) = parse_data_uri(uri) {
+            if mime != "application/octet-stream" && mime != "application/gltf-buffer" {
+                return Err(format!("buffers[{i}]: data URI media type '{mime}' is not application/octet-stream or application/gltf-buffer"));
+            }
+            let data = data.map_err(|_| format!("buffers[{i}]: data URI is not valid base64"))?;
+            let declared = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
+            if (data.len() as u64) < declared {
+                return Err(format!("buffers[{i}]: data URI holds {} bytes, byteLength says {declared}", data.len()));
+            }
+        } else {
+            check_relative_uri(uri).map_err(|m| format!("buffers[{i}]: {m}"))?;
+        }
+    }
+    for (i, img) in list("images").iter().enumerate() {
+        let declared = img.get("mimeType").and_then(Value::as_str);
+        if declared.is_some_and(|m| m != "image/png" && m != "image/jpeg") {
+            return Err(format!("images[{i}].mimeType {declared:?} is not image/png or image/jpeg"));
+        }
+        let Some(uri) = img.get("uri").and_then(Value::as_str) else { continue };
+        if let Some((mime, data)) = parse_data_uri(uri) {
+            if mime != "image/png" && mime != "image/jpeg" {
+                return Err(format!("images[{i}]: data URI media type '{mime}' is not image/png or image/jpeg"));
+            }
+            let data = data.map_err(|_| format!("images[{i}]: data URI is not valid base64"))?;
+            let actual = if data.starts_with(b"\x89PNG") {
+                Some("image/png")
+            } else if data.starts_with(&[0xff, 0xd8, 0xff]) {
+                Some("image/jpeg")
+            } else {
+                None
+            };
+            if let Some(actual) = actual {
+                if actual != mime || declared.is_some_and(|d| d != actual) {
+                    return Err(format!(
+                        "images[{i}] holds {actual} data but is declared as {}",
+                        declared.unwrap_or(mime)
+                    ));
+                }
+            }
+        } else {
+            check_relative_uri(uri).map_err(|m| format!("images[{i}]: {m}"))?;
+        }
+    }
+    Ok(())
+}
+
+/// A URI that is not a data URI must be a relative path (RFC 3986 reference without a scheme).
+fn check_relative_uri(uri: &str) -> Result<(), String> {
+    if uri.is_empty() {
+        return Err("empty URI".into());
+    }
+    if let Some((scheme, _)) = uri.split_once(':') {
+        // A colon before any slash starts a scheme; an empty or odd one is malformed.
+        if !scheme.contains('/') {
+            if scheme.is_empty() || !scheme.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c)) {
+                return Err(format!("invalid URI '{uri}'"));
+            }
+            return Err(format!("URI '{uri}' is not a relative path (scheme '{scheme}' is not supported)"));
         }
     }
     Ok(())
@@ -79,6 +807,13 @@ fn check_nodes(nodes: &[Value]) -> Result<(), String> {
         let has = |k: &str| n.get(k).is_some();
         if has("matrix") && (has("translation") || has("rotation") || has("scale")) {
             return Err(format!("nodes[{i}] has both a matrix and translation/rotation/scale"));
+        }
+        if let Some(m) = n.get("matrix").and_then(Value::as_array) {
+            let m: Vec<f64> = m.iter().filter_map(Value::as_f64).collect();
+            // Column-major: the bottom row (3, 7, 11, 15) of a TRS matrix is (0, 0, 0, 1).
+            if m.len() == 16 && !(m[3] == 0.0 && m[7] == 0.0 && m[11] == 0.0 && m[15] == 1.0) {
+                return Err(format!("nodes[{i}].matrix is not decomposable into translation, rotation and scale"));
+            }
         }
         if let Some(q) = n.get("rotation").and_then(Value::as_array) {
             let len2: f64 = q.iter().filter_map(Value::as_f64).map(|x| x * x).sum();
@@ -173,12 +908,20 @@ fn check_buffer_views(obj: &serde_json::Map<String, Value>) -> Result<(), String
     const ELEMENT_ARRAY_BUFFER: u64 = 34963;
     for (i, v) in views.iter().enumerate() {
         let u = |k: &str| v.get(k).and_then(Value::as_u64);
+        if u("byteLength") == Some(0) {
+            return Err(format!("bufferViews[{i}].byteLength is 0 (it must be at least 1)"));
+        }
         if let Some(stride) = u("byteStride") {
             if stride % 4 != 0 || !(4..=252).contains(&stride) {
                 return Err(format!("bufferViews[{i}].byteStride {stride} must be a multiple of 4 in 4..=252"));
             }
             if u("target") == Some(ELEMENT_ARRAY_BUFFER) {
                 return Err(format!("bufferViews[{i}] holds indices, which take no byteStride"));
+            }
+        }
+        if let (Some(stride), Some(len)) = (u("byteStride"), u("byteLength")) {
+            if stride > len {
+                return Err(format!("bufferViews[{i}].byteStride {stride} is greater than its byteLength {len}"));
             }
         }
         let buffer_len =

@@ -4,13 +4,15 @@
 //! hierarchy, KHR_lights_punctual lights (the first directional one becomes the sun) and the
 //! first perspective camera; without a camera, one frames the bounds, with default sky.
 //!
-//! Normal and occlusion maps are read (normal maps with supplied tangents or MikkTSpace ones).
-//! Not yet read (the content issue goes on): second UV sets, skins,
-//! animations, morph targets, and KHR_mesh_quantization (refused by name). On the
-//! glTF-Validator corpus 43 of 69 valid files load: most of the rest hit limits of the `gltf`
-//! crate's parser (accessors without a bufferView, animation targets without a node), which
-//! needs more of our own pre-pass (`gltf_checks.rs`) to lift; and 157 of 173 invalid files are refused (`tests/gltf.rs`
-//! prints both lists).
+//! Normal and occlusion maps are read (normal maps with supplied tangents or MikkTSpace ones),
+//! and skins (joints, weights, inverse bind matrices) with the node hierarchy and clips become
+//! a `Rig` for GPU skinning and node animation. Not yet read (the content issue goes on):
+//! second UV sets, morph targets (drawn in their base shape), and KHR_mesh_quantization
+//! (refused by name). On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
+//! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
+//! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
+//! an http buffer URI. All 173 invalid files are refused, by the spec checks of
+//! `gltf_checks.rs` or the parser (`tests/gltf.rs` prints both lists).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -95,8 +97,24 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         &bytes
     };
     let text = std::str::from_utf8(json).map(|t| t.trim_start_matches('\u{feff}'));
-    if let Ok(value) = text.map_err(|_| ()).and_then(|t| serde_json::from_str::<serde_json::Value>(t).map_err(|_| ())) {
+    if let Ok(mut value) =
+        text.map_err(|_| ()).and_then(|t| serde_json::from_str::<serde_json::Value>(t).map_err(|_| ()))
+    {
         super::gltf_checks::check(&value).map_err(|m| err(format!("invalid glTF: {m}")))?;
+        let glb = bytes.starts_with(b"glTF");
+        let bin = if glb { glb_bin_chunk(&bytes).map(<[u8]>::to_vec) } else { None };
+        if glb {
+            super::gltf_checks::check_glb_buffers(&value, bin.is_some())
+                .map_err(|m| err(format!("invalid glTF: {m}")))?;
+        }
+        // Valid constructs the parser refuses, rewritten for it (see gltf_prepass.rs); a GLB
+        // buffer 0 without uri reaches it only with a binary chunk to stand for.
+        if super::gltf_prepass::normalize(&mut value, bin.is_some()) {
+            bytes = match (glb, value.as_object()) {
+                (true, Some(obj)) => super::gltf_prepass::rebuild_glb(obj, bin.as_deref()),
+                _ => serde_json::to_vec(&value).unwrap_or_default(),
+            };
+        }
     }
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
     for ext in gltf.extensions_required() {
@@ -113,9 +131,28 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     let base = path.parent();
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| err(format!("cannot load its buffers: {e}")))?;
+    // Every image is decoded once, here: one that cannot be (missing, truncated, not the
+    // format it claims) makes the file invalid, as the validator counts it. Materials then
+    // take their pixels from these.
+    // An image in a format other than PNG or JPEG is valid glTF (the validator warns): it is
+    // drawn untextured.
+    let mut decoded = Vec::new();
+    for image in gltf.document.images() {
+        let data = match gltf::image::Data::from_source(image.source(), base, &buffers) {
+            Ok(d) => Some(d),
+            Err(e) => match image_magic(&image.source(), base, &buffers) {
+                Some(false) => {
+                    log::warn!("{}: image {} is neither PNG nor JPEG; drawn untextured", path.display(), image.index());
+                    None
+                }
+                _ => return Err(err(format!("image {} cannot be decoded: {e}", image.index()))),
+            },
+        };
+        decoded.push(data);
+    }
     let mut builder = Builder {
         path,
-        base,
+        decoded,
         buffers: &buffers,
         meshes: Vec::new(),
         draws: Vec::new(),
@@ -221,6 +258,35 @@ fn extras_flag(extras: &gltf::json::Extras, key: &str) -> bool {
         .is_some_and(|v| v.get(key) == Some(&serde_json::Value::Bool(true)))
 }
 
+/// Whether an image's bytes start like a PNG or a JPEG (None when they cannot be read).
+fn image_magic(source: &gltf::image::Source<'_>, base: Option<&Path>, buffers: &[gltf::buffer::Data]) -> Option<bool> {
+    let head: Vec<u8> = match source {
+        gltf::image::Source::View { view, .. } => {
+            let data = buffers.get(view.buffer().index())?;
+            data.0.get(view.offset()..view.offset() + view.length().min(8))?.to_vec()
+        }
+        gltf::image::Source::Uri { uri, .. } => match super::gltf_prepass::parse_data_uri(uri) {
+            Some((_, data)) => data.ok()?,
+            None => {
+                let mut f = std::fs::File::open(base?.join(uri)).ok()?;
+                let mut buf = [0u8; 8];
+                let n = std::io::Read::read(&mut f, &mut buf).ok()?;
+                buf[..n].to_vec()
+            }
+        },
+    };
+    Some(head.starts_with(b"\x89PNG") || head.starts_with(&[0xff, 0xd8, 0xff]))
+}
+
+/// The binary chunk of a GLB (checked by `check_glb` first), if it has one.
+fn glb_bin_chunk(b: &[u8]) -> Option<&[u8]> {
+    let word = |i: usize| b.get(i..i + 4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]) as usize);
+    let json_len = word(12)?;
+    let at = 20 + json_len;
+    let (len, kind) = (word(at)?, word(at + 4)?);
+    (kind == 0x004E_4942).then(|| b.get(at + 8..at + 8 + len)).flatten()
+}
+
 /// The GLB container's structure (glTF 2.0 spec, "Binary glTF Layout"), checked before the
 /// parser sees it: the parser trusts chunk lengths and can panic on a truncated file.
 /// Returns the container's length (trailing bytes beyond it are only worth a warning).
@@ -260,7 +326,9 @@ fn check_glb(b: &[u8]) -> Result<usize, String> {
             (0, JSON) if len > 0 => {}
             (0, _) => return Err("the first chunk must be a non-empty JSON chunk".into()),
             (1, BIN) => {}
-            _ => {} // later or unknown chunks are ignored, as the spec says
+            (_, JSON) => return Err(format!("chunk {chunk} is a second JSON chunk")),
+            (c, BIN) if c > 1 => return Err(format!("chunk {chunk} is a second binary chunk")),
+            _ => {} // unknown chunks are ignored, as the spec says
         }
         offset += 8 + len;
         chunk += 1;
@@ -276,7 +344,9 @@ const MAX_NODE_DEPTH: usize = 64;
 
 struct Builder<'a> {
     path: &'a Path,
-    base: Option<&'a Path>,
+    /// Every image of the file, decoded (by glTF image index); None for formats other than
+    /// PNG and JPEG.
+    decoded: Vec<Option<gltf::image::Data>>,
     buffers: &'a [gltf::buffer::Data],
     meshes: Vec<Mesh>,
     draws: Vec<Draw>,
@@ -391,10 +461,13 @@ impl Builder<'_> {
         let index = match self.image_cache.get(&key) {
             Some(i) => *i,
             None => {
-                let decoded = gltf::image::Data::from_source(image.source(), self.base, self.buffers)
-                    .map_err(|e| e.to_string())
+                let decoded = self
+                    .decoded
+                    .get(image.index())
+                    .and_then(Option::as_ref)
+                    .ok_or_else(|| "not a PNG or JPEG image".to_string())
                     .and_then(|d| {
-                        let rgba8 = to_rgba8(&d).ok_or_else(|| "pixel data is shorter than its size".to_string())?;
+                        let rgba8 = to_rgba8(d).ok_or_else(|| "pixel data is shorter than its size".to_string())?;
                         Ok(ImageData {
                             name: image.name().map(str::to_owned).unwrap_or_else(|| format!("image {}", image.index())),
                             width: d.width,

@@ -2,6 +2,7 @@
 
 pub mod animation;
 pub mod gltf_checks;
+pub mod gltf_prepass;
 pub mod gltf_scene;
 
 use std::path::{Path, PathBuf};

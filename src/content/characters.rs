@@ -269,6 +269,8 @@ struct Dress {
     wood: usize,
     leather: usize,
     skin: usize,
+    /// Emissive eyes (the boss only).
+    glow: usize,
 }
 
 /// Which figure, with its size and build.
@@ -384,6 +386,12 @@ fn parts(fig: Figure, scale: f32, girth: f32, d: &Dress) -> Vec<(usize, Primitiv
                 let len = if fig == Figure::Hero { 0.45 } else { 0.4 };
                 add_box(p, hand + Vec3::Z * (0.1 + len) * s, Vec3::new(0.008, 0.035, len) * s, q, 0.2);
             });
+            // The helmet's visor and nose guard.
+            part(HEAD, d.metal, &|p| {
+                let centre = Vec3::new(0.0, 1.68 * s, 0.0);
+                add_box(p, centre + Vec3::new(0.0, 0.02, 0.105) * g, Vec3::new(0.1, 0.018, 0.03) * g, q, 0.4);
+                add_box(p, centre + Vec3::new(0.0, -0.03, 0.12) * g, Vec3::new(0.012, 0.05, 0.015) * g, q, 0.4);
+            });
             if fig == Figure::Hero {
                 // A round wooden shield with an iron rim and boss on the left forearm.
                 let c = (head(FOREARM_L, s) + head(HAND_L, s)) * 0.5 + Vec3::X * 0.09 * s;
@@ -409,6 +417,14 @@ fn parts(fig: Figure, scale: f32, girth: f32, d: &Dress) -> Vec<(usize, Primitiv
             }
         }
         Figure::Boss => {
+            // Glowing eyes.
+            part(HEAD, d.glow, &|p| {
+                // On the head sphere's front (its radius grows with girth, not only scale).
+                for side in [-1.0f32, 1.0] {
+                    let at = Vec3::new(0.0, 1.68 * s, 0.0) + Vec3::new(0.045 * side, 0.025, 0.105) * g;
+                    add_sphere(p, at, Vec3::new(0.025, 0.015, 0.02) * g, 8, 4);
+                }
+            });
             // Horns.
             for side in [-1.0f32, 1.0] {
                 part(HEAD, d.metal, &|p| {
@@ -440,6 +456,10 @@ fn transform_into(dst: &mut PrimitiveData, src: &PrimitiveData, m: Mat4) {
 
 fn dress(w: &mut GltfWriter, fig: Figure) -> Dress {
     let size = 128;
+    let mut eyes = MaterialDesc::plain("eyes", [0.1, 0.0, 0.0], 0.0, 0.5);
+    eyes.emissive = [1.0, 0.1, 0.05];
+    eyes.emissive_strength = 6.0;
+    let eyes = if fig == Figure::Boss { w.material(&eyes) } else { usize::MAX };
     let mut textured = |set: textures::TextureSet, tint: [f32; 3]| {
         let albedo = w.png_texture(&format!("{} {}_albedo", fig.name(), set.name), &png_bytes(&set.albedo));
         let normal = w.png_texture(&format!("{} {}_normal", fig.name(), set.name), &png_bytes(&set.normal));
@@ -452,25 +472,28 @@ fn dress(w: &mut GltfWriter, fig: Figure) -> Dress {
     };
     match fig {
         Figure::Hero => Dress {
+            glow: usize::MAX,
             cloth: textured(textures::cloth("cloth", size, Vec3::new(0.25, 0.05, 0.04)), [1.0; 3]),
-            metal: textured(textures::metal(size), [1.0; 3]),
+            metal: textured(textures::metal(size, 0.2), [1.0; 3]),
             wood: textured(textures::wood(size), [1.0; 3]),
             leather: textured(textures::cloth("leather", size, Vec3::new(0.14, 0.08, 0.04)), [1.0; 3]),
             skin: usize::MAX,
         },
         Figure::Soldier => Dress {
+            glow: usize::MAX,
             cloth: textured(textures::cloth("cloth", size, Vec3::new(0.05, 0.08, 0.05)), [1.0; 3]),
-            metal: textured(textures::metal(size), [0.55, 0.55, 0.6]),
+            metal: textured(textures::metal(size, 0.5), [0.55, 0.55, 0.6]),
             wood: textured(textures::wood(size), [0.8; 3]),
             leather: textured(textures::cloth("leather", size, Vec3::new(0.08, 0.06, 0.05)), [1.0; 3]),
             skin: usize::MAX,
         },
         Figure::Boss => Dress {
+            glow: eyes,
             cloth: usize::MAX,
-            metal: textured(textures::metal(size), [0.35, 0.3, 0.3]),
+            metal: textured(textures::metal(size, 0.3), [0.35, 0.3, 0.3]),
             wood: usize::MAX,
             leather: textured(textures::cloth("hide", size, Vec3::new(0.1, 0.05, 0.05)), [1.0; 3]),
-            skin: textured(textures::stone_wall(size), [0.45, 0.25, 0.22]),
+            skin: textured(textures::scales(size, Vec3::new(0.22, 0.07, 0.06)), [1.0; 3]),
         },
     }
 }

@@ -169,7 +169,7 @@ pub fn materials(w: &mut GltfWriter, size: u32) -> Materials {
     let stone_wall = textured(w, &textures::stone_wall(size), 1.0);
     let stone_floor = textured(w, &textures::stone_floor(size), 1.0);
     let wood = textured(w, &textures::wood(size), 1.0);
-    let metal = textured(w, &textures::metal(size), 1.0);
+    let metal = textured(w, &textures::metal(size, 1.0), 1.0);
     let flame = flame(w);
     Materials { stone_wall, stone_floor, wood, metal, flame }
 }

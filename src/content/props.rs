@@ -35,7 +35,7 @@ pub fn potion() -> Vec<u8> {
 pub fn gate() -> Vec<u8> {
     let mut w = GltfWriter::new();
     let wood_m = textured(&mut w, &textures::wood(128), 1.0);
-    let metal_m = textured(&mut w, &textures::metal(128), 1.0);
+    let metal_m = textured(&mut w, &textures::metal(128, 1.0), 1.0);
     let (mut wood, mut metal) = <(PrimitiveData, PrimitiveData)>::default();
     for i in 0..8 {
         let x = -1.75 + i as f32 * 0.5;
@@ -58,7 +58,7 @@ pub fn gate() -> Vec<u8> {
 pub fn torch() -> Vec<u8> {
     let mut w = GltfWriter::new();
     let wood_m = textured(&mut w, &textures::wood(64), 1.0);
-    let metal_m = textured(&mut w, &textures::metal(64), 1.0);
+    let metal_m = textured(&mut w, &textures::metal(64, 1.0), 1.0);
     let flame_m = flame(&mut w);
     let (wood, metal, fire) = super::fortress::torch_parts();
     let mesh = w.mesh("torch", &[(&wood, wood_m), (&metal, metal_m), (&fire, flame_m)]);

@@ -200,11 +200,12 @@ pub fn wood(size: u32) -> TextureSet {
     })
 }
 
-/// Dark forged iron with scratches and patches of rust (rust is rough and not metallic).
-pub fn metal(size: u32) -> TextureSet {
-    build("metal", size, 2.0, |uv| {
-        let brushed = fbm(Vec2::new(uv.x, uv.y * 0.125 + uv.x * 0.0), 64, 2, 51);
-        let rust = smoothstep(0.55, 0.7, fbm(uv, 4, 5, 53));
+/// Dark forged iron with scratches and patches of rust (rust is rough and not metallic);
+/// `rust` from 0 (almost none) to 1 (the fortress's old fittings).
+pub fn metal(size: u32, rust: f32) -> TextureSet {
+    build("metal", size, 2.0, move |uv| {
+        let brushed = fbm(Vec2::new(uv.x, uv.y * 0.125), 64, 2, 51);
+        let rust = smoothstep(0.7 - 0.15 * rust, 0.75 - 0.05 * rust, fbm(uv, 4, 5, 53));
         let dents = fbm(uv, 8, 3, 57);
         let iron = Vec3::new(0.42, 0.42, 0.44) * (0.85 + 0.3 * brushed);
         let rusty = Vec3::new(0.28, 0.12, 0.05) * (0.8 + 0.4 * dents);
@@ -214,6 +215,23 @@ pub fn metal(size: u32) -> TextureSet {
             occlusion: 1.0 - 0.2 * rust,
             roughness: (0.32 + 0.2 * brushed).max(rust * 0.9),
             metallic: 1.0 - rust,
+        }
+    })
+}
+
+/// Overlapping scales (the boss's hide): rows of rounded bumps, darker in the gaps.
+pub fn scales(size: u32, tint: Vec3) -> TextureSet {
+    build("scales", size, 5.0, move |uv| {
+        let (d, c, r) = bricks(uv, 8, 16);
+        let bump = smoothstep(0.0, 0.03, d);
+        let sheen = fbm(uv, 8, 3, 71);
+        let cell = hash(c, r, 73);
+        Texel {
+            albedo: tint * (0.6 + 0.4 * bump) * (0.8 + 0.4 * cell) * (0.85 + 0.3 * sheen),
+            height: bump * 0.05 * size as f32 / 64.0,
+            occlusion: 0.5 + 0.5 * bump,
+            roughness: 0.55 + 0.3 * (1.0 - bump) + 0.1 * sheen,
+            metallic: 0.0,
         }
     })
 }
@@ -267,7 +285,14 @@ mod tests {
 
     #[test]
     fn maps_are_plausible_pbr() {
-        for set in [stone_wall(32), stone_floor(32), wood(32), metal(32), cloth("cloth", 32, Vec3::splat(0.3))] {
+        for set in [
+            stone_wall(32),
+            stone_floor(32),
+            wood(32),
+            metal(32, 1.0),
+            scales(32, Vec3::splat(0.3)),
+            cloth("cloth", 32, Vec3::splat(0.3)),
+        ] {
             let rough: Vec<f32> = set.orm.pixels().map(|p| p[1] as f32 / 255.0).collect();
             let min = rough.iter().cloned().fold(1.0, f32::min);
             assert!(min > 0.25, "{}: roughness {min} would be mirror-like", set.name);

@@ -1,0 +1,250 @@
+//! Valid glTF that the `gltf` crate's parser refuses, rewritten into an equivalent document it
+//! accepts, before it sees it:
+//! - accessors without a `bufferView` (all zeros, or a base for sparse values) get a buffer
+//!   view of zeros in an extra buffer;
+//! - integers written as floats (`1.0` where an index is due) become integers;
+//! - animation channels without a target node (allowed for extensions) are dropped;
+//! - scenes without `nodes` get an empty list;
+//! - buffers without a `uri` outside a GLB's binary chunk (unused placeholders) get zeros;
+//! - buffer data URIs are re-encoded in canonical padded base64.
+//!
+//! Also: a small base64 codec shared with the URI checks.
+
+use serde_json::{json, Map, Value};
+
+/// Name of the buffer views the pre-pass makes for accessors without one: readers can tell
+/// that the data is the spec's zeros rather than the file's.
+pub const ZERO_VIEW_NAME: &str = "zeros for an accessor without a bufferView";
+
+const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/// Decodes standard base64 with or without padding; None on any other character.
+pub fn base64_decode(text: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(text.len() * 3 / 4);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    let body = text.trim_end_matches('=');
+    if text.len() - body.len() > 2 {
+        return None;
+    }
+    for c in body.bytes() {
+        let v = B64.iter().position(|b| *b == c)? as u32;
+        acc = (acc << 6) | v;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    // A single leftover character (6 bits) cannot encode a byte.
+    (bits < 6).then_some(out)
+}
+
+pub fn base64_encode(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for c in bytes.chunks(3) {
+        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(B64[(n >> (18 - 6 * k)) as usize & 63] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// A data URI's media type and payload: `data:<mime>[;base64],<data>`.
+pub fn parse_data_uri(uri: &str) -> Option<(&str, Result<Vec<u8>, ()>)> {
+    let rest = uri.strip_prefix("data:")?;
+    let Some((head, data)) = rest.split_once(',') else { return Some(("", Err(()))) };
+    match head.strip_suffix(";base64") {
+        Some(mime) => Some((mime, base64_decode(data).ok_or(()))),
+        None => Some((head, Ok(data.as_bytes().to_vec()))),
+    }
+}
+
+fn element_size(accessor: &Value) -> Option<u64> {
+    let comps = match accessor.get("type")?.as_str()? {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        "VEC4" => 4,
+        "MAT2" => 4,
+        "MAT3" => 9,
+        "MAT4" => 16,
+        _ => return None,
+    };
+    let size = match accessor.get("componentType")?.as_u64()? {
+        5120 | 5121 => 1,
+        5122 | 5123 => 2,
+        5125 | 5126 => 4,
+        _ => return None,
+    };
+    // Columns of 1- and 2-byte matrices are padded to 4 bytes.
+    let padded = match (comps, size) {
+        (4, 1) if accessor["type"] == "MAT2" => 8,
+        (9, 1) => 12,
+        (9, 2) => 24,
+        _ => comps * size,
+    };
+    Some(padded)
+}
+
+fn integral_floats_to_integers(v: &mut Value) {
+    match v {
+        Value::Number(n) if n.is_f64() => {
+            if let Some(f) = n.as_f64() {
+                if f.fract() == 0.0 && f.abs() < 9.0e15 {
+                    *v = if f < 0.0 { json!(f as i64) } else { json!(f as u64) };
+                }
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(integral_floats_to_integers),
+        Value::Object(o) => o.values_mut().for_each(integral_floats_to_integers),
+        _ => {}
+    }
+}
+
+/// Rewrites `doc` as described above. `glb_has_bin` says whether a GLB binary chunk backs
+/// buffer 0. Returns whether anything changed.
+pub fn normalize(doc: &mut Value, glb_has_bin: bool) -> bool {
+    let before = doc.clone();
+    integral_floats_to_integers(doc);
+    let Some(root) = doc.as_object_mut() else { return false };
+
+    // Buffers: placeholders without a uri, and data URIs in canonical form.
+    if let Some(buffers) = root.get_mut("buffers").and_then(Value::as_array_mut) {
+        for (i, b) in buffers.iter_mut().enumerate() {
+            let len = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+            match b.get("uri").and_then(Value::as_str) {
+                None if !(i == 0 && glb_has_bin) => {
+                    b["uri"] = json!(format!("data:application/octet-stream;base64,{}", base64_encode(&vec![0; len])));
+                }
+                Some(uri) if uri.starts_with("data:") => {
+                    if let Some((mime, Ok(bytes))) = parse_data_uri(uri) {
+                        let canonical = format!("data:{mime};base64,{}", base64_encode(&bytes));
+                        if canonical != uri {
+                            b["uri"] = json!(canonical);
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    // Accessors without a buffer view: zeros from a buffer of their own.
+    let mut zero_views: Vec<(usize, u64)> = Vec::new();
+    if let Some(accessors) = root.get("accessors").and_then(Value::as_array) {
+        for (i, a) in accessors.iter().enumerate() {
+            if a.get("bufferView").is_none() {
+                if let (Some(size), Some(count)) = (element_size(a), a.get("count").and_then(Value::as_u64)) {
+                    zero_views.push((i, size * count));
+                }
+            }
+        }
+    }
+    if !zero_views.is_empty() {
+        let total: u64 = zero_views.iter().map(|(_, n)| n.div_ceil(4) * 4).sum();
+        let buffers = root.entry("buffers").or_insert_with(|| json!([]));
+        let buffer_index = buffers.as_array().map_or(0, Vec::len);
+        if let Some(b) = buffers.as_array_mut() {
+            b.push(json!({
+                "byteLength": total.max(1),
+                "uri": format!("data:application/octet-stream;base64,{}", base64_encode(&vec![0; total.max(1) as usize])),
+            }));
+        }
+        let views = root.entry("bufferViews").or_insert_with(|| json!([]));
+        let first_view = views.as_array().map_or(0, Vec::len);
+        let mut offset = 0;
+        if let Some(v) = views.as_array_mut() {
+            for (_, n) in &zero_views {
+                v.push(json!({
+                    "buffer": buffer_index, "byteOffset": offset, "byteLength": (*n).max(1), "name": ZERO_VIEW_NAME
+                }));
+                offset += n.div_ceil(4) * 4;
+            }
+        }
+        if let Some(accessors) = root.get_mut("accessors").and_then(Value::as_array_mut) {
+            for (k, (i, _)) in zero_views.iter().enumerate() {
+                accessors[*i]["bufferView"] = json!(first_view + k);
+            }
+        }
+    }
+
+    if let Some(animations) = root.get_mut("animations").and_then(Value::as_array_mut) {
+        for a in animations.iter_mut() {
+            if let Some(channels) = a.get_mut("channels").and_then(Value::as_array_mut) {
+                channels.retain(|c| c.get("target").and_then(|t| t.get("node")).is_some());
+            }
+        }
+    }
+    if let Some(scenes) = root.get_mut("scenes").and_then(Value::as_array_mut) {
+        for s in scenes.iter_mut().filter_map(Value::as_object_mut) {
+            s.entry("nodes").or_insert_with(|| json!([]));
+        }
+    }
+    *doc != before
+}
+
+/// A GLB container with `json` in place of its JSON chunk and the same binary chunk.
+pub fn rebuild_glb(json: &Map<String, Value>, bin: Option<&[u8]>) -> Vec<u8> {
+    let mut j = serde_json::to_vec(json).unwrap_or_default();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut bin = bin.map(<[u8]>::to_vec);
+    if let Some(b) = &mut bin {
+        while b.len() % 4 != 0 {
+            b.push(0);
+        }
+    }
+    let total = 12 + 8 + j.len() + bin.as_ref().map_or(0, |b| 8 + b.len());
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    if let Some(b) = bin {
+        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(&b);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_round_trips_with_and_without_padding() {
+        for n in 0..10 {
+            let bytes: Vec<u8> = (0..n as u8).map(|x| x.wrapping_mul(37)).collect();
+            let s = base64_encode(&bytes);
+            assert_eq!(base64_decode(&s).unwrap(), bytes);
+            assert_eq!(base64_decode(s.trim_end_matches('=')).unwrap(), bytes);
+        }
+        assert!(base64_decode("A").is_none(), "a lone 6-bit group is not a byte");
+        assert!(base64_decode("AA`A").is_none());
+    }
+
+    #[test]
+    fn bufferless_accessors_get_zero_views() {
+        let mut doc = json!({
+            "asset": {"version": "2.0"},
+            "accessors": [{"componentType": 5126, "count": 3, "type": "VEC3"}],
+            "scenes": [{}],
+            "animations": [{"channels": [{"sampler": 0, "target": {"path": "rotation"}}], "samplers": []}],
+        });
+        assert!(normalize(&mut doc, false));
+        assert_eq!(doc["accessors"][0]["bufferView"], 0);
+        assert_eq!(doc["bufferViews"][0]["byteLength"], 36);
+        assert_eq!(doc["scenes"][0]["nodes"], json!([]));
+        assert_eq!(doc["animations"][0]["channels"], json!([]));
+    }
+}
