@@ -54,9 +54,16 @@ pub struct RenderOutput {
 /// Renders `args.frames` frames of the scene `args.scene` names and returns the last image and
 /// the stats. Reads back the targets in `read_targets` after the last frame (tests, debugging).
 pub fn render(args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOutput> {
+    let t0 = std::time::Instant::now();
     let mut scene = Scene::load(args.scene.as_deref())?;
+    let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     args.settings.apply_camera(&mut scene);
-    render_scene(&scene, args, read_targets)
+    let mut out = render_scene(&scene, args, read_targets)?;
+    out.stats.scene_load_ms = Some(load_ms);
+    if let Some(path) = &args.stats_json {
+        write_stats(path, &out.stats)?;
+    }
+    Ok(out)
 }
 
 /// As `render`, for a scene already in memory (`args.scene` is ignored).
@@ -65,6 +72,7 @@ pub fn render_scene(scene: &Scene, args: &RenderArgs, read_targets: &[ResourceId
     let validation = ctx.instance.validation_enabled;
     let counters = ctx.counters.clone();
     let (image, mut stats, targets) = {
+        let t_setup = std::time::Instant::now();
         let mut renderer = Renderer::new(
             &ctx.gpu,
             scene,
@@ -77,6 +85,7 @@ pub fn render_scene(scene: &Scene, args: &RenderArgs, read_targets: &[ResourceId
             },
         )
         .context("creating the renderer")?;
+        let setup_ms = t_setup.elapsed().as_secs_f64() * 1e3;
         let camera = Camera::looking_at(scene.camera.position, scene.camera.target, scene.camera.fov_y_degrees);
         let frames = args.frames.max(1);
         let progress = frames >= 50;
@@ -91,7 +100,9 @@ pub fn render_scene(scene: &Scene, args: &RenderArgs, read_targets: &[ResourceId
         for id in read_targets {
             targets.push((*id, renderer.read_target(*id)?));
         }
-        (image, renderer.stats(), targets)
+        let mut stats = renderer.stats();
+        stats.renderer_setup_ms = Some(setup_ms);
+        (image, stats, targets)
     };
     // Tear down everything before reading the counters, so destruction-time reports count.
     drop(ctx);

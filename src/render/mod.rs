@@ -349,6 +349,8 @@ impl Renderer {
             triangles: self.scene.triangle_count,
             skinned_draws: self.scene.draws.iter().filter(|d| d.skinned.is_some()).count() as u64,
             joints: self.animator.as_ref().map_or(0, |a| a.joint_count() as u64),
+            scene_load_ms: None,
+            renderer_setup_ms: None,
         }
     }
 }
