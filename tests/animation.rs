@@ -134,3 +134,52 @@ fn animated_nodes_move_their_meshes_and_renders_repeat() {
     let (_, _, _, again) = centroids(&path, 0.0);
     assert!(image0 == again, "the same animation time must render the same image");
 }
+
+/// A 1 m box at the origin with one morph target that moves every vertex 2 m along +X: with
+/// `animate`, clip "grow" takes its weight from 0 to 1 over a second; without, the mesh's
+/// default weight is 0.5.
+fn write_morph_model(dir: &std::path::Path, animate: bool) -> std::path::PathBuf {
+    let mut w = GltfWriter::new();
+    let mat = w.material(&MaterialDesc::plain("white", [0.8; 3], 0.0, 0.8));
+    let mut upper = PrimitiveData::default();
+    add_aabb(&mut upper, glam::Vec3::new(-0.5, 1.0, -0.5), glam::Vec3::new(0.5, 2.0, 0.5), 1.0);
+    let mut lower = PrimitiveData::default();
+    add_aabb(&mut lower, glam::Vec3::new(-0.5, -2.0, -0.5), glam::Vec3::new(0.5, -1.0, 0.5), 1.0);
+    // Only the upper box morphs; the lower one is the fixed reference.
+    upper.morph_positions = vec![vec![[2.0, 0.0, 0.0]; upper.positions.len()]];
+    let morphing = w.mesh("morphing", &[(&upper, mat)]);
+    let fixed = w.mesh("fixed", &[(&lower, mat)]);
+    if !animate {
+        w.set_mesh_weights(morphing, &[0.5]);
+    }
+    let a = w.node(json!({ "name": "morphing", "mesh": morphing }));
+    let b = w.node(json!({ "name": "fixed", "mesh": fixed }));
+    if animate {
+        w.animation(
+            "grow",
+            &[AnimChannel { node: a, times: vec![0.0, 1.0], values: AnimValues::Weights(vec![0.0, 1.0]) }],
+        );
+    }
+    let path = dir.join(if animate { "morph-animated.glb" } else { "morph-static.glb" });
+    std::fs::write(&path, w.finish("test", &[a, b])).unwrap();
+    path
+}
+
+#[test]
+fn morph_targets_blend_by_their_weights() {
+    let dir = std::env::temp_dir().join(format!("yamidama-morph-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The default weight (0.5, no animation): the upper box sits 1 m right of the lower one.
+    let path = write_morph_model(&dir, false);
+    let ppm = px_per_m(&path);
+    let (u, l, stats, _) = centroids(&path, 0.0);
+    assert_eq!(stats.morph_draws, 1);
+    assert!(((u - l) - ppm).abs() < 2.0, "default weight 0.5: {} px apart, expected {ppm}", u - l);
+    // Animated weights: 0 at the start, 0.75 three quarters through (1.5 m).
+    let path = write_morph_model(&dir, true);
+    let (u0, l0, _, _) = centroids(&path, 0.0);
+    assert!((u0 - l0).abs() < 1.0, "weight 0 leaves the box in place: {u0} vs {l0}");
+    let (u1, l1, _, _) = centroids(&path, 0.75);
+    let expect = 1.5 * px_per_m(&path);
+    assert!(((u1 - l1) - expect).abs() < 2.0, "weight 0.75: {} px apart, expected {expect}", u1 - l1);
+}

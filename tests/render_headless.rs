@@ -188,7 +188,13 @@ fn floor_scene(
     Scene {
         name: "floor test".into(),
         meshes: vec![meshgen::plane()],
-        draws: vec![Draw { anim: None, mesh: 0, transform: Mat4::from_scale(Vec3::splat(50.0)), material }],
+        draws: vec![Draw {
+            anim: None,
+            morph_weights: Vec::new(),
+            mesh: 0,
+            transform: Mat4::from_scale(Vec3::splat(50.0)),
+            material,
+        }],
         images,
         sun: Sun { direction: Vec3::Y, color: Vec3::ONE, ambient },
         camera: CameraStart { position: Vec3::new(0.0, 3.0, 0.01), target: Vec3::ZERO, fov_y_degrees: 60.0 },

@@ -1,6 +1,7 @@
 // G-buffer pass, vertex stage, shared by gbuffer.vert and gbuffer_skinned.vert (which defines
-// SKINNED): the world transform from the draw's model matrix, or for skinned meshes from the
-// weighted joint matrices of the frame's palette (linear blend skinning).
+// SKINNED): morph targets first (weighted displacements), then the world transform from the
+// draw's model matrix, or for skinned meshes from the weighted joint matrices of the frame's
+// palette (linear blend skinning).
 #include "frame.glsl"
 #include "draw.glsl"
 
@@ -19,12 +20,38 @@ layout(set = 0, binding = 1, std430) readonly buffer JointPalette {
 } palette;
 #endif
 
+// Set 0 bindings 2 and 3: morph target displacements (position, normal: two vec4 per vertex
+// per target) and this frame's target weights. Draws without targets never read them.
+layout(set = 0, binding = 2, std430) readonly buffer MorphTargets {
+    vec4 deltas[];
+} morph;
+layout(set = 0, binding = 3, std430) readonly buffer MorphWeights {
+    float weights[];
+} morph_weights;
+
 layout(location = 0) out vec3 out_normal;
 layout(location = 1) out vec2 out_uv;
 layout(location = 2) out vec3 out_color;
 layout(location = 3) out vec4 out_tangent;
 
 void main() {
+    vec3 position = in_position;
+    vec3 normal = in_normal;
+    uint targets = draw.skin.w & 0xffu;
+    if (targets > 0u) {
+        // skin.y was offset by the draw's vertex offset, so this is the vertex's index into
+        // the first target's displacements; targets follow every skin.z vertices.
+        uint first = uint(gl_VertexIndex) + draw.skin.y;
+        uint first_weight = draw.skin.w >> 8;
+        for (uint t = 0u; t < targets; t++) {
+            float w = morph_weights.weights[first_weight + t];
+            if (w != 0.0) {
+                uint i = 2u * (first + t * draw.skin.z);
+                position += w * morph.deltas[i].xyz;
+                normal += w * morph.deltas[i + 1u].xyz;
+            }
+        }
+    }
 #ifdef SKINNED
     uint base = draw.skin.x;
     mat4 model = in_weights.x * palette.joints[base + in_joints.x]
@@ -34,10 +61,10 @@ void main() {
 #else
     mat4 model = draw.model;
 #endif
-    vec4 world = model * vec4(in_position, 1.0);
+    vec4 world = model * vec4(position, 1.0);
     // The inverse transpose keeps normals right under non-uniform scale.
     mat3 m = mat3(model);
-    out_normal = transpose(inverse(m)) * in_normal;
+    out_normal = transpose(inverse(m)) * normal;
     out_uv = in_uv;
     out_color = in_color.rgb;
     // Tangents move with the surface (not the inverse transpose); a mirroring transform flips

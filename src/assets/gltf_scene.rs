@@ -7,7 +7,8 @@
 //! Normal and occlusion maps are read (normal maps with supplied tangents or MikkTSpace ones),
 //! and skins (joints, weights, inverse bind matrices) with the node hierarchy and clips become
 //! a `Rig` for GPU skinning and node animation. Not yet read (the content issue goes on):
-//! second UV sets, morph targets (drawn in their base shape), and KHR_mesh_quantization
+//! Morph targets (positions and normals) blend on the GPU. Not yet read: tangent
+//! displacements, second UV sets, and KHR_mesh_quantization
 //! (refused by name). On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
 //! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
 //! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
@@ -533,6 +534,8 @@ impl Builder<'_> {
                 skin: skin.as_ref().map(|s| s.index()),
             });
             let transform = if skin.is_some() { Mat4::IDENTITY } else { world };
+            // Morph weights when no animation drives them: the node's, else the mesh's.
+            let default_weights: Vec<f32> = node.weights().or(mesh.weights()).map(<[f32]>::to_vec).unwrap_or_default();
             for prim in mesh.primitives() {
                 let key = (mesh.index(), prim.index(), mirrored, skin_joints);
                 let index = match self.cache.get(&key) {
@@ -547,11 +550,19 @@ impl Builder<'_> {
                     }
                 };
                 if let Some(mesh_index) = index {
+                    let targets = self.meshes[mesh_index].morph_targets.len();
+                    let mut morph_weights = default_weights.clone();
+                    morph_weights.resize(targets, 0.0);
+                    for w in &mut morph_weights {
+                        if !w.is_finite() {
+                            *w = 0.0;
+                        }
+                    }
                     let material = self.material(&prim.material());
                     if collision {
                         self.collision_draws.push(self.draws.len());
                     }
-                    self.draws.push(Draw { anim, mesh: mesh_index, transform, material });
+                    self.draws.push(Draw { anim, mesh: mesh_index, transform, material, morph_weights });
                 }
             }
         }
@@ -678,11 +689,27 @@ impl Builder<'_> {
                     .collect(),
                 indices: triangles.clone(),
                 skin: Vec::new(),
+                morph_targets: Vec::new(),
             },
             None => flat_shaded(name, &positions, &uvs, &colors, &triangles),
         };
+        // Flat shading gives each triangle corner its own vertex, in triangle order.
+        let expand = |v: Vec<[f32; 3]>| if flat { triangles.iter().map(|i| v[*i as usize]).collect() } else { v };
+        for (t, (p, n, _)) in reader.read_morph_targets().enumerate() {
+            let p: Vec<[f32; 3]> = match p {
+                Some(p) => self.per_vertex(&what, &format!("target {t} POSITION"), p.collect(), positions.len())?,
+                None => vec![[0.0; 3]; positions.len()],
+            };
+            let n: Vec<[f32; 3]> = match n {
+                Some(n) => self.per_vertex(&what, &format!("target {t} NORMAL"), n.collect(), positions.len())?,
+                None => vec![[0.0; 3]; positions.len()],
+            };
+            if p.iter().chain(&n).flatten().any(|x| !x.is_finite()) {
+                return Err(self.err(format!("{what}: morph target {t} holds NaN or infinity")));
+            }
+            m.morph_targets.push(crate::scene::MorphTarget { positions: expand(p), normals: expand(n) });
+        }
         if !skin.is_empty() {
-            // Flat shading gives each triangle corner its own vertex, in triangle order.
             m.skin = if flat { triangles.iter().map(|i| skin[*i as usize]).collect() } else { skin };
         }
         match tangents {

@@ -21,6 +21,8 @@ pub struct PrimitiveData {
     pub joints: Vec<[u16; 4]>,
     pub weights: Vec<[f32; 4]>,
     pub indices: Vec<u32>,
+    /// Morph targets: a position displacement per vertex for each.
+    pub morph_positions: Vec<Vec<[f32; 3]>>,
 }
 
 impl PrimitiveData {
@@ -36,6 +38,7 @@ impl PrimitiveData {
         self.uvs.extend_from_slice(&other.uvs);
         self.joints.extend_from_slice(&other.joints);
         self.weights.extend_from_slice(&other.weights);
+        assert!(self.morph_positions.is_empty() && other.morph_positions.is_empty(), "morph targets do not merge");
         self.indices.extend(other.indices.iter().map(|i| i + base));
     }
 }
@@ -224,10 +227,24 @@ impl GltfWriter {
                 json!({ "bufferView": view, "componentType": UNSIGNED_INT, "count": p.indices.len(), "type": "SCALAR" }),
             );
             let indices = self.accessors.len() - 1;
-            prims.push(json!({ "attributes": attributes, "indices": indices, "material": material }));
+            let mut prim = json!({ "attributes": attributes, "indices": indices, "material": material });
+            if !p.morph_positions.is_empty() {
+                let targets: Vec<Value> = p
+                    .morph_positions
+                    .iter()
+                    .map(|d| json!({ "POSITION": self.floats(d, "VEC3", Some(ARRAY_BUFFER), true) }))
+                    .collect();
+                prim["targets"] = json!(targets);
+            }
+            prims.push(prim);
         }
         self.meshes.push(json!({ "name": name, "primitives": prims }));
         self.meshes.len() - 1
+    }
+
+    /// Sets a mesh's default morph target weights.
+    pub fn set_mesh_weights(&mut self, mesh: usize, weights: &[f32]) {
+        self.meshes[mesh]["weights"] = json!(weights);
     }
 
     /// Adds a node (a JSON object: name, mesh, children, translation, extras...).
@@ -267,12 +284,16 @@ impl GltfWriter {
             let output = match &c.values {
                 AnimValues::Translation(v) | AnimValues::Scale(v) => self.floats(v, "VEC3", None, false),
                 AnimValues::Rotation(v) => self.floats(v, "VEC4", None, false),
+                AnimValues::Weights(v) => {
+                    self.floats(&v.iter().map(|w| [*w]).collect::<Vec<_>>(), "SCALAR", None, false)
+                }
             };
             samplers.push(json!({ "input": input, "output": output, "interpolation": "LINEAR" }));
             let path = match c.values {
                 AnimValues::Translation(_) => "translation",
                 AnimValues::Rotation(_) => "rotation",
                 AnimValues::Scale(_) => "scale",
+                AnimValues::Weights(_) => "weights",
             };
             chans.push(json!({ "sampler": samplers.len() - 1, "target": { "node": c.node, "path": path } }));
         }
@@ -347,6 +368,7 @@ fn tangents_of(p: &PrimitiveData) -> Vec<[f32; 4]> {
             .collect(),
         indices: p.indices.clone(),
         skin: Vec::new(),
+        morph_targets: Vec::new(),
     };
     crate::scene::tangents::generate(&mut mesh);
     mesh.vertices.iter().map(|v| v.tangent).collect()
@@ -362,4 +384,6 @@ pub enum AnimValues {
     Translation(Vec<[f32; 3]>),
     Rotation(Vec<[f32; 4]>),
     Scale(Vec<[f32; 3]>),
+    /// Morph target weights: (keys x targets) values, key-major.
+    Weights(Vec<f32>),
 }

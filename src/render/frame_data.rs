@@ -41,8 +41,9 @@ impl FrameUniforms {
     }
 }
 
-/// Set 0, the same for every pipeline: the frame's uniforms, and the joint palette of the
-/// skinned draws (`JointPalette` in gbuffer_vertex.glsl; a minimal buffer when none).
+/// Set 0, the same for every pipeline: the frame's uniforms, the joint palette of the skinned
+/// draws, and the morph targets with their weights (gbuffer_vertex.glsl; minimal buffers when
+/// the scene has none).
 pub const FRAME_BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(
         0,
@@ -55,6 +56,9 @@ pub const FRAME_BINDINGS: &[BindingDesc] = &[
         "frame",
     ),
     BindingDesc::new(1, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "palette"),
+    // Morph targets' displacements (the scene's, static) and this frame's target weights.
+    BindingDesc::new(2, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "morph"),
+    BindingDesc::new(3, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "morph_weights"),
 ];
 
 /// What the frame shows: the lit image or one G-buffer channel.

@@ -63,6 +63,13 @@ pub struct Renderer {
     poses: Option<Vec<crate::assets::animation::Pose>>,
     /// Scene draw -> GPU draw.
     gpu_draw_of: Vec<Option<usize>>,
+    /// Morph target weights of every morphed draw (defaults, then animation), and their
+    /// buffer per frame slot; the placeholder displacement buffer when there are none.
+    morph_weights: Vec<f32>,
+    morph_weight_buffers: Vec<Buffer>,
+    /// Each scene draw's rig and node, for animated morph weights.
+    scene_draws_anim: Vec<Option<crate::scene::anim::DrawAnim>>,
+    _morph_placeholder: Option<Buffer>,
     scene: SceneGpu,
     scene_name: String,
     sun: Sun,
@@ -92,11 +99,24 @@ impl Renderer {
         let frame_layout = DescriptorSetLayout::new(gpu, FRAME_BINDINGS, "set 0 (per frame)")?;
         let (frame_pool, frame_sets) =
             DescriptorPool::for_sets(gpu, &frame_layout, FRAMES_IN_FLIGHT as u32, "set 0 (per frame)")?;
+        let scene_gpu = SceneGpu::upload(gpu, scene)?;
+        // Without morph targets, binding 2 gets a placeholder the shaders never read.
+        let placeholder = match &scene_gpu.morph_deltas {
+            Some(_) => None,
+            None => Some(Buffer::new(
+                gpu,
+                BufferDesc::gpu_only(32, vk::BufferUsageFlags::STORAGE_BUFFER).category("geometry"),
+                "no morph targets (placeholder)",
+            )?),
+        };
+        let deltas = scene_gpu.morph_deltas.as_ref().or(placeholder.as_ref()).map(|b| (b.raw, b.desc.size.max(4)));
+        let weights_size = (scene_gpu.morph_weight_count.max(1) * 4) as u64;
         let size = std::mem::size_of::<FrameUniforms>() as u64;
         let joints = animation::joint_count(scene);
         let palette_size = (joints.max(1) * std::mem::size_of::<glam::Mat4>()) as u64;
         let mut uniforms = Vec::new();
         let mut palettes = Vec::new();
+        let mut morph_weight_buffers = Vec::new();
         for (i, set) in frame_sets.iter().enumerate() {
             let b = Buffer::new(
                 gpu,
@@ -109,16 +129,31 @@ impl Renderer {
                 &format!("frame {i} joint palette"),
             )?;
             p.write_bytes(mat4_bytes(&vec![glam::Mat4::IDENTITY; joints.max(1)]))?;
+            let w = Buffer::new(
+                gpu,
+                BufferDesc::upload(weights_size, vk::BufferUsageFlags::STORAGE_BUFFER).category("morph_weights"),
+                &format!("frame {i} morph weights"),
+            )?;
+            let (deltas_buffer, deltas_size) = deltas.unwrap_or_default();
             write_set(
                 gpu,
                 &frame_layout,
                 *set,
-                &[(0, Descriptor::UniformBuffer(b.raw, size)), (1, Descriptor::StorageBuffer(p.raw, palette_size))],
+                &[
+                    (0, Descriptor::UniformBuffer(b.raw, size)),
+                    (1, Descriptor::StorageBuffer(p.raw, palette_size)),
+                    (2, Descriptor::StorageBuffer(deltas_buffer, deltas_size)),
+                    (3, Descriptor::StorageBuffer(w.raw, weights_size)),
+                ],
             );
             uniforms.push(b);
             palettes.push(p);
+            morph_weight_buffers.push(w);
         }
-        let scene_gpu = SceneGpu::upload(gpu, scene)?;
+        let mut morph_weights = vec![0.0f32; scene_gpu.morph_weight_count];
+        for (_, first, defaults) in &scene_gpu.morph_draws {
+            morph_weights[*first..*first + defaults.len()].copy_from_slice(defaults);
+        }
         let skinned = scene_gpu.skin_vertices.is_some();
         let passes = passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output, skinned)?;
         let mut gpu_draw_of = vec![None; scene.draws.len()];
@@ -141,6 +176,10 @@ impl Renderer {
             animator: animation::Animator::new(scene),
             poses: None,
             gpu_draw_of,
+            scene_draws_anim: scene.draws.iter().map(|d| d.anim).collect(),
+            morph_weights,
+            morph_weight_buffers,
+            _morph_placeholder: placeholder,
             scene: scene_gpu,
             scene_name: scene.name.clone(),
             sun: scene.sun,
@@ -216,7 +255,13 @@ impl Renderer {
     /// at `--set anim_time`, or at the frame's time (1/60 s per frame offscreen, so headless
     /// renders repeat exactly; wall-clock time in a window).
     fn animate(&mut self, slot: usize) -> VkResult<()> {
-        let Some(animator) = &self.animator else { return Ok(()) };
+        let Some(animator) = &self.animator else {
+            if !self.morph_weights.is_empty() {
+                let bytes = f32_bytes(&self.morph_weights);
+                self.morph_weight_buffers[slot].write_bytes(bytes)?;
+            }
+            return Ok(());
+        };
         let t = self.settings.anim_time.unwrap_or(match self.output {
             OutputKind::Offscreen => self.frames.frame_number as f32 / 60.0,
             OutputKind::Swapchain(_) => self.started.elapsed().as_secs_f32(),
@@ -233,6 +278,20 @@ impl Renderer {
         }
         if !posed.palette.is_empty() {
             self.palettes[slot].write_bytes(mat4_bytes(&posed.palette))?;
+        }
+        // Animated morph weights (a `weights` channel on the draw's node); others keep theirs.
+        for (g, first, defaults) in &self.scene.morph_draws {
+            let Some(a) = self.scene_draws_anim.get(self.scene.draws[*g].scene_draw).copied().flatten() else {
+                continue;
+            };
+            let animated = poses.get(a.rig).and_then(|p| p.get(&a.node)).and_then(|p| p.weights.as_ref());
+            let w = animated.map(Vec::as_slice).unwrap_or(defaults);
+            for (k, slot_w) in self.morph_weights[*first..*first + defaults.len()].iter_mut().enumerate() {
+                *slot_w = w.get(k).copied().filter(|x| x.is_finite()).unwrap_or(0.0);
+            }
+        }
+        if !self.morph_weights.is_empty() {
+            self.morph_weight_buffers[slot].write_bytes(f32_bytes(&self.morph_weights))?;
         }
         Ok(())
     }
@@ -348,11 +407,17 @@ impl Renderer {
             draws: self.scene.draws.len() as u64,
             triangles: self.scene.triangle_count,
             skinned_draws: self.scene.draws.iter().filter(|d| d.skinned.is_some()).count() as u64,
+            morph_draws: self.scene.morph_draws.len() as u64,
             joints: self.animator.as_ref().map_or(0, |a| a.joint_count() as u64),
             scene_load_ms: None,
             renderer_setup_ms: None,
         }
     }
+}
+
+fn f32_bytes(v: &[f32]) -> &[u8] {
+    // SAFETY: plain f32s.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), std::mem::size_of_val(v)) }
 }
 
 fn mat4_bytes(m: &[glam::Mat4]) -> &[u8] {

@@ -24,7 +24,10 @@ pub struct DrawPush {
     pub material: [f32; 4],
     /// rgb: emitted radiance.
     pub emissive: [f32; 4],
-    /// x: the draw's first joint in the frame's joint palette (skinned draws).
+    /// x: the draw's first joint in the frame's joint palette (skinned draws); for morphed
+    /// draws y: the first displacement minus the draw's vertex offset (wrapping, so that
+    /// gl_VertexIndex + y is the vertex's displacement), z: vertices per target, w: first
+    /// weight << 8 | number of targets.
     pub skin: [u32; 4],
 }
 
@@ -34,6 +37,9 @@ impl DrawPush {
         unsafe { std::slice::from_raw_parts((self as *const Self).cast::<u8>(), std::mem::size_of::<Self>()) }
     }
 }
+
+/// Morph targets drawn per mesh (the weight index shares 24 bits with it in `DrawPush`).
+pub const MAX_MORPH_TARGETS: usize = 255;
 
 pub struct GpuDraw {
     pub first_index: u32,
@@ -55,6 +61,13 @@ pub struct SceneGpu {
     pub indices: Buffer,
     /// Joints and weights of the skinned meshes (only when the scene has any).
     pub skin_vertices: Option<Buffer>,
+    /// Morph displacements, two vec4 (position, normal) per vertex per target, target-major
+    /// within each mesh (only when the scene has morph targets).
+    pub morph_deltas: Option<Buffer>,
+    /// (GPU draw, first weight, default weights) of every morphed draw.
+    pub morph_draws: Vec<(usize, usize, Vec<f32>)>,
+    /// Weights over all morphed draws.
+    pub morph_weight_count: usize,
     pub draws: Vec<GpuDraw>,
     pub triangle_count: u64,
     /// Scene images, then the two 1x1 white defaults.
@@ -95,7 +108,17 @@ impl SceneGpu {
         let mut ranges = Vec::new();
         // Per mesh: its byte offset in the skin buffer, if skinned.
         let mut skin_offsets = Vec::new();
+        // Per mesh: the index (in vec4 pairs) of its first displacement.
+        let mut deltas: Vec<[f32; 4]> = Vec::new();
+        let mut delta_base = Vec::new();
         for m in &scene.meshes {
+            delta_base.push((deltas.len() / 2) as u32);
+            for t in m.morph_targets.iter().take(MAX_MORPH_TARGETS) {
+                for (p, n) in t.positions.iter().zip(&t.normals) {
+                    deltas.push([p[0], p[1], p[2], 0.0]);
+                    deltas.push([n[0], n[1], n[2], 0.0]);
+                }
+            }
             ranges.push((indices.len() as u32, m.indices.len() as u32, vertices.len() as i32));
             let skinned = m.skin.len() == m.vertices.len() && !m.skin.is_empty();
             skin_offsets.push(skinned.then(|| std::mem::size_of_val(skin_vertices.as_slice()) as u64));
@@ -172,7 +195,9 @@ impl SceneGpu {
 
         let mut triangle_count = 0;
         let joint_bases = super::animation::joint_bases(scene);
-        let draws = scene
+        let mut morph_draws = Vec::new();
+        let mut morph_weight_count = 0;
+        let draws: Vec<GpuDraw> = scene
             .draws
             .iter()
             .enumerate()
@@ -183,6 +208,26 @@ impl SceneGpu {
                 let skinned = match (skin, skin_offsets[d.mesh]) {
                     (Some((rig, s)), Some(offset)) => Some((joint_bases[rig][s], offset)),
                     _ => None,
+                };
+                let mesh = &scene.meshes[d.mesh];
+                let targets = mesh.morph_targets.len().min(MAX_MORPH_TARGETS);
+                let morph = if targets > 0 {
+                    let first_weight = morph_weight_count;
+                    morph_weight_count += targets;
+                    morph_draws.push((
+                        scene_draw,
+                        first_weight,
+                        d.morph_weights[..targets.min(d.morph_weights.len())].to_vec(),
+                    ));
+                    // Skinned draws bind their vertices at an offset: gl_VertexIndex is local.
+                    let base = if skinned.is_some() { 0 } else { vertex_offset as u32 };
+                    [
+                        delta_base[d.mesh].wrapping_sub(base),
+                        mesh.vertices.len() as u32,
+                        (first_weight as u32) << 8 | targets as u32,
+                    ]
+                } else {
+                    [0; 3]
                 };
                 triangle_count += index_count as u64 / 3;
                 let m = &d.material;
@@ -198,7 +243,7 @@ impl SceneGpu {
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
                         material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, m.normal_scale],
                         emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],
-                        skin: [skinned.map(|s| s.0).unwrap_or(0), 0, 0, 0],
+                        skin: [skinned.map(|s| s.0).unwrap_or(0), morph[0], morph[1], morph[2]],
                     },
                     material_set,
                     double_sided: m.double_sided,
@@ -245,10 +290,32 @@ impl SceneGpu {
                 &format!("{} skin weights", scene.name),
             )?)
         };
+        // morph_draws named scene draws; make them GPU draw indices.
+        let morph_draws = morph_draws
+            .into_iter()
+            .filter_map(|(sd, w, defaults)| Some((draws.iter().position(|g| g.scene_draw == sd)?, w, defaults)))
+            .collect();
+        let morph_deltas = if deltas.is_empty() {
+            None
+        } else {
+            // SAFETY: [f32; 4] has no padding.
+            let bytes = unsafe {
+                std::slice::from_raw_parts(deltas.as_ptr().cast::<u8>(), std::mem::size_of_val(deltas.as_slice()))
+            };
+            Some(Buffer::with_data(
+                gpu,
+                BufferDesc::gpu_only(0, vk::BufferUsageFlags::STORAGE_BUFFER).category("geometry"),
+                bytes,
+                &format!("{} morph targets", scene.name),
+            )?)
+        };
         Ok(SceneGpu {
             vertices,
             indices,
             skin_vertices,
+            morph_deltas,
+            morph_draws,
+            morph_weight_count,
             draws,
             triangle_count,
             _textures: textures,

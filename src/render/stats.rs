@@ -55,6 +55,8 @@ pub struct Stats {
     /// Draws skinned on the GPU, and the joints in the frame's palette (0 without rigs).
     pub skinned_draws: u64,
     pub joints: u64,
+    /// Draws with morph targets (blended in the vertex shader).
+    pub morph_draws: u64,
     /// Reading and decoding the scene's files (headless renders), in milliseconds.
     pub scene_load_ms: Option<f64>,
     /// Creating the renderer: uploading the scene (textures with their mips, geometry) and

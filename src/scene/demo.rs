@@ -12,6 +12,7 @@ pub fn demo() -> Scene {
     let stone = Material::dielectric(Vec3::new(0.20, 0.19, 0.18), 0.85);
     draws.push(Draw {
         anim: None,
+        morph_weights: Vec::new(),
         mesh: plane,
         transform: Mat4::from_scale(Vec3::new(40.0, 1.0, 40.0)),
         material: stone,
@@ -27,6 +28,7 @@ pub fn demo() -> Scene {
             );
             draws.push(Draw {
                 anim: None,
+                morph_weights: Vec::new(),
                 mesh: cube,
                 transform: t,
                 material: Material::dielectric(Vec3::new(0.30, 0.28, 0.26), 0.9),
@@ -44,7 +46,7 @@ pub fn demo() -> Scene {
             Vec3::new(*x, s * 0.5, *z),
         );
         let material = if i == 2 { Material::metal(Vec3::new(0.56, 0.57, 0.58), 0.45) } else { wood };
-        draws.push(Draw { anim: None, mesh: cube, transform: t, material });
+        draws.push(Draw { anim: None, morph_weights: Vec::new(), mesh: cube, transform: t, material });
     }
     // Spheres: roughness left to right, metal in the back row.
     for i in 0..5 {
@@ -54,12 +56,14 @@ pub fn demo() -> Scene {
         let red = Vec3::new(0.6, 0.05, 0.04);
         draws.push(Draw {
             anim: None,
+            morph_weights: Vec::new(),
             mesh: sphere,
             transform: Mat4::from_scale_rotation_translation(Vec3::splat(1.1), Quat::IDENTITY, Vec3::new(x, 0.55, 1.5)),
             material: Material::dielectric(red, rough),
         });
         draws.push(Draw {
             anim: None,
+            morph_weights: Vec::new(),
             mesh: sphere,
             transform: Mat4::from_scale_rotation_translation(
                 Vec3::splat(1.1),

@@ -72,6 +72,7 @@ pub fn plane() -> Mesh {
         ],
         indices: vec![0, 1, 2, 0, 2, 3],
         skin: Vec::new(),
+        morph_targets: Vec::new(),
     })
 }
 

@@ -58,6 +58,17 @@ pub struct Mesh {
     pub indices: Vec<u32>,
     /// Joints and weights per vertex for skinned meshes; empty for the others.
     pub skin: Vec<anim::SkinVertex>,
+    /// Morph targets: per target, a displacement per vertex.
+    pub morph_targets: Vec<MorphTarget>,
+}
+
+/// One morph target of a mesh (glTF `targets`): displacements added, scaled by the target's
+/// weight, to each vertex's position and normal.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MorphTarget {
+    pub positions: Vec<[f32; 3]>,
+    /// Zeros when the target does not move normals.
+    pub normals: Vec<[f32; 3]>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,6 +208,9 @@ pub struct Draw {
     pub material: Material,
     /// For draws that move with a rig: which, from which node, with which skin.
     pub anim: Option<anim::DrawAnim>,
+    /// Weights of the mesh's morph targets when no animation sets them (glTF node or mesh
+    /// `weights`, zeros otherwise); empty for meshes without targets.
+    pub morph_weights: Vec<f32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
