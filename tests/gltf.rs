@@ -60,7 +60,6 @@ fn every_sample_model_loads_and_renders_validation_clean() {
         // Variants using extensions not supported yet must be refused, naming the extension.
         let unsupported = f.components().find_map(|c| match c.as_os_str().to_str() {
             Some("glTF-Draco") => Some("KHR_draco_mesh_compression"),
-            Some("glTF-Quantized") => Some("KHR_mesh_quantization"),
             _ => None,
         });
         match (gltf_scene::load(f), unsupported) {
@@ -82,7 +81,7 @@ fn every_sample_model_loads_and_renders_validation_clean() {
             }
         }
     }
-    eprintln!("{rendered} of {} sample files rendered (the rest use Draco or quantization, refused)", files.len());
+    eprintln!("{rendered} of {} sample files rendered (the rest use Draco, refused)", files.len());
 }
 
 #[test]
@@ -333,4 +332,34 @@ fn animation_clips_load_and_hit_their_keyframes() {
             }
         }
     }
+}
+
+/// KHR_mesh_quantization: the quantized AnimatedMorphCube (normalized i8 normals, u16/i16
+/// positions and displacements dequantized by the node's scale, u8 keyframe weights) renders
+/// like the float original at the same animation time.
+#[test]
+fn quantized_meshes_render_like_their_float_originals() {
+    let dir = assets_ref().join("AnimatedMorphCube");
+    let render_at = |file: &str| {
+        let mut args = common::small_render(64, 64);
+        args.scene = Some(dir.join(file).to_str().unwrap().to_string());
+        args.settings.anim_time = Some(0.6);
+        // The same camera for both (each would otherwise frame its own bounds).
+        args.settings.camera = Some(([1.5, 1.2, 3.0], [0.0, 0.0, 0.0]));
+        let out = yamidama::app::headless::render(&args, &[]).unwrap_or_else(|e| panic!("{file}: {e:#}"));
+        common::assert_no_validation_messages(&out.stats, &out.validation_messages);
+        out.image.into_raw()
+    };
+    let float = render_at("glTF/AnimatedMorphCube.gltf");
+    let quantized = render_at("glTF-Quantized/AnimatedMorphCube.gltf");
+    let differ = float
+        .chunks(4)
+        .zip(quantized.chunks(4))
+        .filter(|(a, b)| a.iter().zip(*b).any(|(x, y)| x.abs_diff(*y) > 8))
+        .count();
+    // Quantization moves edges by a fraction of a pixel: a few edge pixels may differ.
+    assert!(differ < 64 * 64 / 50, "{differ} of {} pixels differ", 64 * 64);
+    // And the cube is there to compare: many pixels differ from the corner's sky.
+    let covered = float.chunks(4).filter(|p| *p != &float[..4]).count();
+    assert!(covered > 200, "the cube covers only {covered} pixels");
 }

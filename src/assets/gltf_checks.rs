@@ -63,6 +63,7 @@ pub fn check(root: &Value) -> Result<(), String> {
             return Err(format!("images[{i}]: its bufferView has a byteStride, which image data takes none of"));
         }
     }
+    check_skins_in_scenes(root, nodes)?;
     check_extensions(root, obj)?;
     check_uris(obj)?;
     Ok(())
@@ -849,6 +850,39 @@ fn check_nodes(nodes: &[Value]) -> Result<(), String> {
             steps += 1;
             if steps > nodes.len() {
                 return Err(format!("nodes[{start}] is part of a cycle"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A node with a skinned mesh and its skin's joints are in the same scene.
+fn check_skins_in_scenes(root: &Value, nodes: &[Value]) -> Result<(), String> {
+    for (i, s) in array(root, "scenes").iter().enumerate() {
+        let mut inside = vec![false; nodes.len()];
+        let mut stack: Vec<usize> = array(s, "nodes")
+            .iter()
+            .filter_map(Value::as_u64)
+            .map(|n| n as usize)
+            .filter(|n| *n < nodes.len())
+            .collect();
+        while let Some(n) = stack.pop() {
+            if std::mem::replace(&mut inside[n], true) {
+                continue; // (cycles are refused elsewhere)
+            }
+            stack.extend(
+                array(&nodes[n], "children")
+                    .iter()
+                    .filter_map(Value::as_u64)
+                    .map(|c| c as usize)
+                    .filter(|c| *c < nodes.len()),
+            );
+        }
+        for (n, node) in nodes.iter().enumerate().filter(|(n, _)| inside[*n]) {
+            let Some(skin) = item(root, "skins", uint(node, "skin")) else { continue };
+            let joints = array(skin, "joints").iter().filter_map(Value::as_u64).map(|j| j as usize);
+            if let Some(j) = joints.clone().find(|j| *j < nodes.len() && !inside[*j]) {
+                return Err(format!("scenes[{i}] draws node {n} with a skin whose joint {j} is not in the scene"));
             }
         }
     }

@@ -6,11 +6,16 @@
 //! - animation channels without a target node (allowed for extensions) are dropped;
 //! - scenes without `nodes` get an empty list;
 //! - buffers without a `uri` outside a GLB's binary chunk (unused placeholders) get zeros;
-//! - buffer data URIs are re-encoded in canonical padded base64.
+//! - buffer data URIs are re-encoded in canonical padded base64;
+//! - KHR_mesh_quantization, read by `accessor.rs`, is taken off `extensionsRequired`.
 //!
 //! Also: a small base64 codec shared with the URI checks.
 
 use serde_json::{json, Map, Value};
+
+/// Extensions read by this program's own code (`accessor.rs` dequantizes), which the parser
+/// would refuse when required.
+const OWN_EXTENSIONS: &[&str] = &["KHR_mesh_quantization"];
 
 /// Name of the buffer views the pre-pass makes for accessors without one: readers can tell
 /// that the data is the spec's zeros rather than the file's.
@@ -179,6 +184,13 @@ pub fn normalize(doc: &mut Value, glb_has_bin: bool) -> bool {
             if let Some(channels) = a.get_mut("channels").and_then(Value::as_array_mut) {
                 channels.retain(|c| c.get("target").and_then(|t| t.get("node")).is_some());
             }
+        }
+    }
+    // Required extensions this program reads itself but the parser does not know.
+    if let Some(required) = root.get_mut("extensionsRequired").and_then(Value::as_array_mut) {
+        required.retain(|e| !OWN_EXTENSIONS.contains(&e.as_str().unwrap_or_default()));
+        if required.is_empty() {
+            root.remove("extensionsRequired");
         }
     }
     if let Some(scenes) = root.get_mut("scenes").and_then(Value::as_array_mut) {

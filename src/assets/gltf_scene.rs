@@ -6,10 +6,9 @@
 //!
 //! Normal and occlusion maps are read (normal maps with supplied tangents or MikkTSpace ones),
 //! and skins (joints, weights, inverse bind matrices) with the node hierarchy and clips become
-//! a `Rig` for GPU skinning and node animation. Not yet read (the content issue goes on):
-//! Morph targets (positions and normals) blend on the GPU. Not yet read: tangent
-//! displacements, second UV sets, and KHR_mesh_quantization
-//! (refused by name). On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
+//! a `Rig` for GPU skinning and node animation; morph targets (positions and normals) blend
+//! on the GPU; attributes may use any component type (KHR_mesh_quantization, sparse
+//! accessors: `accessor.rs`). Not yet read: tangent displacements and second UV sets. On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
 //! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
 //! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
 //! an http buffer URI. All 173 invalid files are refused, by the spec checks of
@@ -20,7 +19,7 @@ use std::path::Path;
 
 use glam::{Mat4, Vec3};
 
-use super::AssetError;
+use super::{accessor, AssetError};
 use crate::scene::anim::{DrawAnim, Rig, RigNode, Skin, SkinVertex};
 use crate::scene::{
     CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef, Vertex, Wrap,
@@ -40,7 +39,8 @@ pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, As
 
 /// Extensions a file may *require* and still be drawn correctly (those we read, or those
 /// that only add information we can ignore without drawing anything wrong).
-const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength", "KHR_materials_unlit"];
+const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] =
+    &["KHR_materials_emissive_strength", "KHR_materials_unlit", "KHR_mesh_quantization"];
 
 /// Loads a glTF file; any error (malformed file, missing buffer, unsupported required
 /// extension, bad indices...) names the file. Never panics: the third-party parser runs
@@ -63,7 +63,8 @@ fn quiet_catch_unwind<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Resu
     HOOK.call_once(|| {
         let default = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
-            if !GUARDED.with(|g| g.get()) {
+            // YAMIDAMA_DEBUG_PANICS=1 shows them anyway, with where they happened.
+            if !GUARDED.with(|g| g.get()) || std::env::var_os("YAMIDAMA_DEBUG_PANICS").is_some() {
                 default(info);
             }
         }));
@@ -589,28 +590,29 @@ impl Builder<'_> {
             return Ok(None);
         }
         let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else { return Ok(None) };
-        check_accessor(&pos_acc, gltf::accessor::Dimensions::Vec3)
-            .map_err(|m| self.err(format!("{what}: POSITION {m}")))?;
+        // Attributes in any component type (KHR_mesh_quantization), normalized or not.
+        let read3 = |acc: &gltf::Accessor<'_>, name: &str| {
+            accessor::read_f32::<3>(acc, self.buffers).map_err(|m| self.err(format!("{what}: {name} {m}")))
+        };
         let reader = prim.reader(|b| self.buffers.get(b.index()).map(|d| &d.0[..]));
-        let positions: Vec<[f32; 3]> =
-            reader.read_positions().ok_or_else(|| self.err(format!("{what}: POSITION data is missing")))?.collect();
+        let positions: Vec<[f32; 3]> = read3(&pos_acc, "POSITION")?;
         if positions.iter().flatten().any(|v| !v.is_finite()) {
             return Err(self.err(format!("{what}: POSITION holds NaN or infinity")));
         }
         let normals: Option<Vec<[f32; 3]>> = match prim.get(&gltf::Semantic::Normals) {
             Some(acc) => {
-                check_accessor(&acc, gltf::accessor::Dimensions::Vec3)
-                    .map_err(|m| self.err(format!("{what}: NORMAL {m}")))?;
-                let n = reader.read_normals().map(|r| r.collect()).unwrap_or_default();
+                let n = read3(&acc, "NORMAL")?;
                 Some(self.per_vertex(&what, "NORMAL", n, positions.len())?)
             }
             None => None,
         };
         // TEXCOORD_0 in any of its allowed types (float, or normalized u8/u16); a count that
         // does not match the positions is an error, no UVs means (0, 0) everywhere.
-        let uvs: Vec<[f32; 2]> = match reader.read_tex_coords(0) {
-            Some(t) => {
-                let uv = self.per_vertex(&what, "TEXCOORD_0", t.into_f32().collect(), positions.len())?;
+        let uvs: Vec<[f32; 2]> = match prim.get(&gltf::Semantic::TexCoords(0)) {
+            Some(acc) => {
+                let t = accessor::read_f32::<2>(&acc, self.buffers)
+                    .map_err(|m| self.err(format!("{what}: TEXCOORD_0 {m}")))?;
+                let uv = self.per_vertex(&what, "TEXCOORD_0", t, positions.len())?;
                 uv.into_iter().map(|[u, v]| if u.is_finite() && v.is_finite() { [u, v] } else { [0.0, 0.0] }).collect()
             }
             None => vec![[0.0, 0.0]; positions.len()],
@@ -638,9 +640,18 @@ impl Builder<'_> {
         // Supplied tangents are used as given (mirrored UVs keep their w); only with normals,
         // since flat shading re-creates the vertices.
         let tangents: Option<Vec<[f32; 4]>> = match (&normals, prim.get(&gltf::Semantic::Tangents)) {
-            (Some(_), Some(acc)) if check_accessor(&acc, gltf::accessor::Dimensions::Vec4).is_ok() => {
-                let t: Vec<[f32; 4]> = reader.read_tangents().map(|r| r.collect()).unwrap_or_default();
-                (t.len() == positions.len() && t.iter().flatten().all(|x| x.is_finite())).then_some(t)
+            (Some(_), Some(acc)) => {
+                let t: Vec<[f32; 4]> = accessor::read_f32::<4>(&acc, self.buffers).unwrap_or_default();
+                // Quantized tangents come back unnormalised; w keeps only its sign.
+                let t: Vec<[f32; 4]> = t
+                    .into_iter()
+                    .map(|[x, y, z, w]| {
+                        let v = Vec3::new(x, y, z).normalize_or_zero();
+                        [v.x, v.y, v.z, if w < 0.0 { -1.0 } else { 1.0 }]
+                    })
+                    .collect();
+                (t.len() == positions.len() && t.iter().all(|t| t[..3] != [0.0; 3] && t.iter().all(|x| x.is_finite())))
+                    .then_some(t)
             }
             _ => None,
         };
@@ -695,13 +706,19 @@ impl Builder<'_> {
         };
         // Flat shading gives each triangle corner its own vertex, in triangle order.
         let expand = |v: Vec<[f32; 3]>| if flat { triangles.iter().map(|i| v[*i as usize]).collect() } else { v };
-        for (t, (p, n, _)) in reader.read_morph_targets().enumerate() {
-            let p: Vec<[f32; 3]> = match p {
-                Some(p) => self.per_vertex(&what, &format!("target {t} POSITION"), p.collect(), positions.len())?,
+        for (t, target) in prim.morph_targets().enumerate() {
+            let p: Vec<[f32; 3]> = match target.positions() {
+                Some(acc) => {
+                    let name = format!("target {t} POSITION");
+                    self.per_vertex(&what, &name, read3(&acc, &name)?, positions.len())?
+                }
                 None => vec![[0.0; 3]; positions.len()],
             };
-            let n: Vec<[f32; 3]> = match n {
-                Some(n) => self.per_vertex(&what, &format!("target {t} NORMAL"), n.collect(), positions.len())?,
+            let n: Vec<[f32; 3]> = match target.normals() {
+                Some(acc) => {
+                    let name = format!("target {t} NORMAL");
+                    self.per_vertex(&what, &name, read3(&acc, &name)?, positions.len())?
+                }
                 None => vec![[0.0; 3]; positions.len()],
             };
             if p.iter().chain(&n).flatten().any(|x| !x.is_finite()) {
@@ -722,18 +739,6 @@ impl Builder<'_> {
         }
         Ok(Some(m))
     }
-}
-
-/// Positions and normals must be float VEC3 here; quantized data (KHR_mesh_quantization) is
-/// refused clearly rather than misread.
-fn check_accessor(acc: &gltf::Accessor<'_>, dims: gltf::accessor::Dimensions) -> Result<(), String> {
-    if acc.dimensions() != dims {
-        return Err(format!("must be {dims:?}, is {:?}", acc.dimensions()));
-    }
-    if acc.data_type() != gltf::accessor::DataType::F32 {
-        return Err(format!("must be FLOAT, is {:?} (quantized attributes are not supported yet)", acc.data_type()));
-    }
-    Ok(())
 }
 
 fn safe_normal(n: [f32; 3]) -> [f32; 3] {

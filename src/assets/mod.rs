@@ -1,5 +1,6 @@
 //! Loading content from files. Every failure names the file and what is wrong with it.
 
+pub mod accessor;
 pub mod animation;
 pub mod gltf_checks;
 pub mod gltf_prepass;

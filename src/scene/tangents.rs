@@ -36,10 +36,24 @@ impl mikktspace::Geometry for Indexed<'_> {
 }
 
 /// Fills every vertex's tangent (xyz, and w = bitangent sign). Degenerate UVs keep the
-/// default tangent rather than failing: the normal map is then merely unoriented there.
+/// default tangent rather than failing: the normal map is then merely unoriented there. The
+/// mikktspace crate can panic on fully degenerate geometry (every position equal); then
+/// every vertex gets a tangent perpendicular to its normal instead.
 pub fn generate(mesh: &mut Mesh) {
     if mesh.indices.len() < 3 {
         return;
     }
-    mikktspace::generate_tangents(&mut Indexed(mesh));
+    let mut copy = mesh.clone();
+    let ok = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        mikktspace::generate_tangents(&mut Indexed(&mut copy))
+    }));
+    if ok.is_ok() {
+        *mesh = copy;
+        return;
+    }
+    for v in &mut mesh.vertices {
+        let n = glam::Vec3::from(v.normal);
+        let t = n.any_orthonormal_vector();
+        v.tangent = if t.is_finite() { [t.x, t.y, t.z, 1.0] } else { [1.0, 0.0, 0.0, 1.0] };
+    }
 }
