@@ -211,7 +211,7 @@ fn floor_scene(
 fn solid_texture(px: [u8; 4]) -> (Vec<yamidama::scene::ImageData>, Option<yamidama::scene::TextureRef>) {
     use yamidama::scene::{ImageData, SamplerDesc, TextureRef};
     let image = ImageData { name: "solid".into(), width: 1, height: 1, rgba8: px.to_vec(), srgb: false };
-    (vec![image], Some(TextureRef { image: 0, sampler: SamplerDesc::default() }))
+    (vec![image], Some(TextureRef { image: 0, sampler: SamplerDesc::default(), tex_coord: 0 }))
 }
 
 /// The centre pixel of a one-frame 16x16 render, with zero validation messages.
@@ -293,4 +293,39 @@ fn occlusion_maps_scale_ambient_by_their_strength() {
     assert!(none[0] > 40, "ambient alone lights the floor: {none:?}");
     assert_eq!(full, [0, 0, 0, 255], "fully occluded");
     assert_eq!(zero, none, "strength 0 ignores the map");
+}
+
+/// A texture sampled with TEXCOORD_1 reads the second UV set: the floor's first set points
+/// at the texture's red top-left quadrant, its second at the green bottom-right one.
+#[test]
+fn textures_sample_the_uv_set_they_name() {
+    use yamidama::render::frame_data::View;
+    use yamidama::scene::{ImageData, Material, SamplerDesc, TextureRef};
+    let mut rgba8 = Vec::new();
+    for y in 0..2 {
+        for x in 0..2 {
+            rgba8.extend_from_slice(match (x, y) {
+                (0, 0) => &[255, 0, 0, 255],
+                (1, 1) => &[0, 255, 0, 255],
+                _ => &[0, 0, 255, 255],
+            });
+        }
+    }
+    let image = ImageData { name: "quadrants".into(), width: 2, height: 2, rgba8, srgb: true };
+    let nearest = SamplerDesc { mag_linear: false, min_linear: false, mip_linear: None, ..SamplerDesc::default() };
+    let albedo_with = |tex_coord: u8| {
+        let material = Material {
+            base_color_texture: Some(TextureRef { image: 0, sampler: nearest, tex_coord }),
+            ..Material::dielectric(glam::Vec3::ONE, 0.5)
+        };
+        let mut scene = floor_scene(material, vec![image.clone()], 1.0);
+        for v in &mut scene.meshes[0].vertices {
+            v.uv = [0.25, 0.25];
+            v.uv1 = [0.75, 0.75];
+        }
+        centre_pixel(&scene, |a| a.view = View::Albedo)
+    };
+    let (first, second) = (albedo_with(0), albedo_with(1));
+    assert!(first[0] > 200 && first[1] < 50, "TEXCOORD_0 should read red: {first:?}");
+    assert!(second[1] > 200 && second[0] < 50, "TEXCOORD_1 should read green: {second:?}");
 }

@@ -13,7 +13,7 @@ layout(set = 2, binding = 3) uniform sampler2D normal_tex;              // tange
 layout(set = 2, binding = 4) uniform sampler2D occlusion_tex;           // R: ambient occlusion
 
 layout(location = 0) in vec3 in_normal;
-layout(location = 1) in vec2 in_uv;
+layout(location = 1) in vec4 in_uv;  // xy: TEXCOORD_0, zw: TEXCOORD_1
 layout(location = 2) in vec3 in_color;
 layout(location = 3) in vec4 in_tangent;
 
@@ -21,6 +21,11 @@ layout(location = 0) out vec4 out_albedo;    // R8G8B8A8_SRGB: base colour, occl
 layout(location = 1) out vec2 out_normal;    // R16G16_SFLOAT: octahedral world normal
 layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughness, unlit
 layout(location = 3) out vec4 out_emission;  // R16G16B16A16_SFLOAT: emitted radiance
+
+// The UV set texture binding `slot` of set 2 samples with.
+vec2 uv_for(uint slot) {
+    return ((uint(draw.emissive.w) >> slot) & 1u) != 0u ? in_uv.zw : in_uv.xy;
+}
 
 void main() {
     vec3 n = normalize(gl_FrontFacing ? in_normal : -in_normal);
@@ -30,22 +35,22 @@ void main() {
     if (dot(t, t) > 1e-12) {
         t = normalize(t);
         vec3 b = cross(n, t) * (in_tangent.w < 0.0 ? -1.0 : 1.0);
-        vec3 tn = texture(normal_tex, in_uv).xyz * 2.0 - 1.0;
+        vec3 tn = texture(normal_tex, uv_for(3u)).xyz * 2.0 - 1.0;
         tn.xy *= draw.material.w;
         vec3 mapped = t * tn.x + b * tn.y + n * tn.z;
         if (dot(mapped, mapped) > 1e-12) {
             n = normalize(mapped);
         }
     }
-    vec3 base = draw.base_color.rgb * texture(base_color_tex, in_uv).rgb * in_color;
-    vec4 mr = texture(metallic_roughness_tex, in_uv);
+    vec3 base = draw.base_color.rgb * texture(base_color_tex, uv_for(0u)).rgb * in_color;
+    vec4 mr = texture(metallic_roughness_tex, uv_for(1u));
     // glTF: occlusion = 1 + strength * (sampled - 1); the strength travels in base_color.a.
-    float ao = 1.0 + clamp(draw.base_color.a, 0.0, 1.0) * (texture(occlusion_tex, in_uv).r - 1.0);
+    float ao = 1.0 + clamp(draw.base_color.a, 0.0, 1.0) * (texture(occlusion_tex, uv_for(4u)).r - 1.0);
     out_albedo = vec4(clamp(base, 0.0, 1.0), clamp(ao, 0.0, 1.0));
     out_normal = oct_encode(n);
     out_material = vec4(clamp(draw.material.x * mr.b, 0.0, 1.0), clamp(draw.material.y * mr.g, 0.0, 1.0), 0.0, 1.0);
     // Finite and non-negative whatever the material says: NaN must never reach a pixel.
-    vec3 e = max(draw.emissive.rgb * texture(emissive_tex, in_uv).rgb, vec3(0.0));
+    vec3 e = max(draw.emissive.rgb * texture(emissive_tex, uv_for(2u)).rgb, vec3(0.0));
     if (draw.material.z > 0.5) {
         // Unlit: the base colour is the result; no light may add to it.
         e += base;

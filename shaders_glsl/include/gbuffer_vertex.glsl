@@ -7,7 +7,7 @@
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
-layout(location = 2) in vec2 in_uv;
+layout(location = 2) in vec4 in_uv;  // xy: TEXCOORD_0, zw: TEXCOORD_1
 layout(location = 3) in vec4 in_color;
 layout(location = 4) in vec4 in_tangent;
 #ifdef SKINNED
@@ -30,7 +30,7 @@ layout(set = 0, binding = 3, std430) readonly buffer MorphWeights {
 } morph_weights;
 
 layout(location = 0) out vec3 out_normal;
-layout(location = 1) out vec2 out_uv;
+layout(location = 1) out vec4 out_uv;
 layout(location = 2) out vec3 out_color;
 layout(location = 3) out vec4 out_tangent;
 

@@ -8,7 +8,8 @@
 //! and skins (joints, weights, inverse bind matrices) with the node hierarchy and clips become
 //! a `Rig` for GPU skinning and node animation; morph targets (positions and normals) blend
 //! on the GPU; attributes may use any component type (KHR_mesh_quantization, sparse
-//! accessors: `accessor.rs`). Not yet read: tangent displacements and second UV sets. On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
+//! accessors: `accessor.rs`); textures sample TEXCOORD_0 or TEXCOORD_1 as they say. Not
+//! yet read: tangent displacements, and tangents for normal maps on the second UV set. On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
 //! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
 //! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
 //! an http buffer URI. All 173 invalid files are refused, by the spec checks of
@@ -450,9 +451,9 @@ impl Builder<'_> {
     /// The texture's image, decoded once per (image, colour space). An image that cannot be
     /// decoded is a warning and the material goes untextured (the validator's verdict too).
     fn texture(&mut self, t: &gltf::Texture<'_>, tex_coord: u32, srgb: bool) -> Option<TextureRef> {
-        if tex_coord != 0 {
+        if tex_coord > 1 {
             log::warn!(
-                "{}: texture {} uses TEXCOORD_{tex_coord}; only set 0 is read yet",
+                "{}: texture {} uses TEXCOORD_{tex_coord}; only sets 0 and 1 are read",
                 self.path.display(),
                 t.index()
             );
@@ -497,7 +498,7 @@ impl Builder<'_> {
                 i
             }
         }?;
-        Some(TextureRef { image: index, sampler: sampler_desc(&t.sampler()) })
+        Some(TextureRef { image: index, sampler: sampler_desc(&t.sampler()), tex_coord: tex_coord as u8 })
     }
 
     fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize, collision: bool) -> Result<(), AssetError> {
@@ -617,6 +618,16 @@ impl Builder<'_> {
             }
             None => vec![[0.0, 0.0]; positions.len()],
         };
+        // TEXCOORD_1 the same way; without it, the second set repeats the first.
+        let uvs1: Vec<[f32; 2]> = match prim.get(&gltf::Semantic::TexCoords(1)) {
+            Some(acc) => {
+                let t = accessor::read_f32::<2>(&acc, self.buffers)
+                    .map_err(|m| self.err(format!("{what}: TEXCOORD_1 {m}")))?;
+                let uv = self.per_vertex(&what, "TEXCOORD_1", t, positions.len())?;
+                uv.into_iter().map(|[u, v]| if u.is_finite() && v.is_finite() { [u, v] } else { [0.0, 0.0] }).collect()
+            }
+            None => uvs.clone(),
+        };
         let colors: Vec<[f32; 4]> = match reader.read_colors(0) {
             Some(c) => {
                 let c = self.per_vertex(&what, "COLOR_0", c.into_rgba_f32().collect(), positions.len())?;
@@ -690,10 +701,12 @@ impl Builder<'_> {
                     .zip(&n)
                     .zip(&uvs)
                     .zip(&colors)
-                    .map(|(((p, n), uv), c)| Vertex {
+                    .zip(&uvs1)
+                    .map(|((((p, n), uv), c), uv1)| Vertex {
                         position: *p,
                         normal: safe_normal(*n),
                         uv: *uv,
+                        uv1: *uv1,
                         color: *c,
                         tangent: [1.0, 0.0, 0.0, 1.0],
                     })
@@ -702,7 +715,7 @@ impl Builder<'_> {
                 skin: Vec::new(),
                 morph_targets: Vec::new(),
             },
-            None => flat_shaded(name, &positions, &uvs, &colors, &triangles),
+            None => flat_shaded(name, &positions, [&uvs, &uvs1], &colors, &triangles),
         };
         // Flat shading gives each triangle corner its own vertex, in triangle order.
         let expand = |v: Vec<[f32; 3]>| if flat { triangles.iter().map(|i| v[*i as usize]).collect() } else { v };
@@ -764,7 +777,13 @@ pub fn to_triangle_list(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
 
 /// No NORMAL attribute: the spec asks for flat normals, so every triangle gets its own three
 /// vertices with the face normal.
-fn flat_shaded(name: String, positions: &[[f32; 3]], uvs: &[[f32; 2]], colors: &[[f32; 4]], triangles: &[u32]) -> Mesh {
+fn flat_shaded(
+    name: String,
+    positions: &[[f32; 3]],
+    uvs: [&[[f32; 2]]; 2],
+    colors: &[[f32; 4]],
+    triangles: &[u32],
+) -> Mesh {
     let mut m = Mesh { name, ..Default::default() };
     for t in triangles.chunks_exact(3) {
         let p = |i: u32| Vec3::from(positions[i as usize]);
@@ -776,7 +795,8 @@ fn flat_shaded(name: String, positions: &[[f32; 3]], uvs: &[[f32; 2]], colors: &
             m.vertices.push(Vertex {
                 position: positions[i],
                 normal: n,
-                uv: uvs[i],
+                uv: uvs[0][i],
+                uv1: uvs[1][i],
                 color: colors[i],
                 tangent: [1.0, 0.0, 0.0, 1.0],
             });
@@ -895,7 +915,7 @@ mod tests {
         let m = flat_shaded(
             "t".into(),
             &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-            &[[0.0; 2]; 3],
+            [&[[0.0; 2]; 3], &[[0.0; 2]; 3]],
             &[[1.0; 4]; 3],
             &[0, 1, 2],
         );

@@ -362,6 +362,7 @@ fn tangents_of(p: &PrimitiveData) -> Vec<[f32; 4]> {
                 position: p.positions[i],
                 normal: p.normals[i],
                 uv: p.uvs[i],
+                uv1: p.uvs[i],
                 color: [1.0; 4],
                 tangent: [1.0, 0.0, 0.0, 1.0],
             })

@@ -22,7 +22,8 @@ pub struct DrawPush {
     pub base_color: [f32; 4],
     /// x: metallic, y: roughness, z: 1 for unlit materials, w: normal-map scale.
     pub material: [f32; 4],
-    /// rgb: emitted radiance.
+    /// rgb: emitted radiance; w: bit i set when the material's texture i (set 2 binding i)
+    /// is sampled with TEXCOORD_1 (an integer stored as a float: exact up to 2^24).
     pub emissive: [f32; 4],
     /// x: the draw's first joint in the frame's joint palette (skinned draws); for morphed
     /// draws y: the first displacement minus the draw's vertex offset (wrapping, so that
@@ -98,6 +99,11 @@ fn sampler_info(d: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
         .min_lod(0.0)
         // No mip filtering in glTF terms means level 0 only.
         .max_lod(if d.mip_linear.is_some() { vk::LOD_CLAMP_NONE } else { 0.0 })
+}
+
+/// Which of a material's textures use the second UV set, as bits in binding order.
+fn uv1_mask(textures: &[Option<TextureRef>; 5]) -> u32 {
+    textures.iter().enumerate().filter(|(_, t)| t.is_some_and(|t| t.tex_coord == 1)).map(|(i, _)| 1 << i).sum()
 }
 
 impl SceneGpu {
@@ -242,7 +248,7 @@ impl SceneGpu {
                         // w: occlusion strength (the map is applied in the shader).
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
                         material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, m.normal_scale],
-                        emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],
+                        emissive: [m.emissive.x, m.emissive.y, m.emissive.z, uv1_mask(&key) as f32],
                         skin: [skinned.map(|s| s.0).unwrap_or(0), morph[0], morph[1], morph[2]],
                     },
                     material_set,

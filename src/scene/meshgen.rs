@@ -5,7 +5,7 @@ use glam::Vec3;
 use super::{Mesh, Vertex};
 
 fn v(p: Vec3, n: Vec3, uv: [f32; 2]) -> Vertex {
-    Vertex { position: p.to_array(), normal: n.to_array(), uv, color: [1.0; 4], tangent: [1.0, 0.0, 0.0, 1.0] }
+    Vertex { position: p.to_array(), normal: n.to_array(), uv, uv1: uv, color: [1.0; 4], tangent: [1.0, 0.0, 0.0, 1.0] }
 }
 
 /// A unit cube centred on the origin (extent -0.5..0.5), 24 vertices so each face is flat.

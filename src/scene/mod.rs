@@ -44,6 +44,9 @@ pub struct Vertex {
     pub normal: [f32; 3],
     /// First texture coordinate set (glTF TEXCOORD_0): (0, 0) is the image's top left.
     pub uv: [f32; 2],
+    /// Second set (TEXCOORD_1), a copy of the first when the mesh has none. Right after `uv`:
+    /// the G-buffer pass reads both as one vec4.
+    pub uv1: [f32; 2],
     /// Linear RGBA vertex colour (glTF COLOR_0), multiplying the base colour; white if absent.
     pub color: [f32; 4],
     /// Tangent (xyz) and bitangent sign (w), glTF/MikkTSpace convention: the bitangent is
@@ -157,6 +160,8 @@ pub enum Wrap {
 pub struct TextureRef {
     pub image: usize,
     pub sampler: SamplerDesc,
+    /// Which UV set it is sampled with: 0 (TEXCOORD_0) or 1 (TEXCOORD_1).
+    pub tex_coord: u8,
 }
 
 /// Decoded pixels, RGBA8, row-major from the top.

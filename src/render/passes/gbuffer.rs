@@ -108,7 +108,8 @@ impl GbufferPass {
         let attributes = [
             attr(0, vk::Format::R32G32B32_SFLOAT, std::mem::offset_of!(Vertex, position)),
             attr(1, vk::Format::R32G32B32_SFLOAT, std::mem::offset_of!(Vertex, normal)),
-            attr(2, vk::Format::R32G32_SFLOAT, std::mem::offset_of!(Vertex, uv)),
+            // Both UV sets as one vec4 (uv1 follows uv in Vertex).
+            attr(2, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(Vertex, uv)),
             attr(3, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(Vertex, color)),
             attr(4, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(Vertex, tangent)),
             attr(5, vk::Format::R16G16B16A16_UINT, std::mem::offset_of!(SkinVertex, joints)),
