@@ -329,3 +329,28 @@ fn textures_sample_the_uv_set_they_name() {
     assert!(first[0] > 200 && first[1] < 50, "TEXCOORD_0 should read red: {first:?}");
     assert!(second[1] > 200 && second[0] < 50, "TEXCOORD_1 should read green: {second:?}");
 }
+
+/// Alpha modes: MASK keeps what reaches the cutoff and discards the rest; BLEND (screen-door
+/// in the G-buffer) covers a share of the pixels equal to its alpha; OPAQUE ignores alpha.
+#[test]
+fn alpha_modes_cut_and_dither_coverage() {
+    use yamidama::scene::{AlphaMode, Material};
+    let coverage = |alpha_mode: AlphaMode, alpha: f32| {
+        let scene =
+            floor_scene(Material { alpha_mode, alpha, ..Material::dielectric(glam::Vec3::ONE, 0.5) }, Vec::new(), 1.0);
+        let mut args = small_render(32, 32);
+        args.frames = 1;
+        let out = render_scene(&scene, &args, &[ResourceId::Depth]).expect("render");
+        assert_no_validation_messages(&out.stats, &out.validation_messages);
+        let depth = f32s(&out.targets[0].1);
+        depth.iter().filter(|d| **d > 0.0).count() as f32 / depth.len() as f32
+    };
+    assert_eq!(coverage(AlphaMode::Opaque, 0.1), 1.0, "opaque ignores alpha");
+    assert_eq!(coverage(AlphaMode::Mask(0.5), 0.6), 1.0, "above the cutoff: kept");
+    assert_eq!(coverage(AlphaMode::Mask(0.5), 0.4), 0.0, "below the cutoff: discarded");
+    for alpha in [0.25f32, 0.5, 0.75] {
+        let c = coverage(AlphaMode::Blend, alpha);
+        assert!((c - alpha).abs() < 0.07, "blend at alpha {alpha} covers {c} of the pixels");
+    }
+    assert_eq!(coverage(AlphaMode::Blend, 0.0), 0.0);
+}

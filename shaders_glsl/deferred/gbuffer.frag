@@ -14,7 +14,7 @@ layout(set = 2, binding = 4) uniform sampler2D occlusion_tex;           // R: am
 
 layout(location = 0) in vec3 in_normal;
 layout(location = 1) in vec4 in_uv;  // xy: TEXCOORD_0, zw: TEXCOORD_1
-layout(location = 2) in vec3 in_color;
+layout(location = 2) in vec4 in_color;
 layout(location = 3) in vec4 in_tangent;
 
 layout(location = 0) out vec4 out_albedo;    // R8G8B8A8_SRGB: base colour, occlusion
@@ -22,9 +22,21 @@ layout(location = 1) out vec2 out_normal;    // R16G16_SFLOAT: octahedral world 
 layout(location = 2) out vec4 out_material;  // R8G8B8A8_UNORM: metallic, roughness, unlit
 layout(location = 3) out vec4 out_emission;  // R16G16B16A16_SFLOAT: emitted radiance
 
+// Flags packed in emissive.w (see DrawPush in src/render/scene_gpu.rs).
+uint draw_flags() {
+    return uint(draw.emissive.w);
+}
+
 // The UV set texture binding `slot` of set 2 samples with.
 vec2 uv_for(uint slot) {
-    return ((uint(draw.emissive.w) >> slot) & 1u) != 0u ? in_uv.zw : in_uv.xy;
+    return ((draw_flags() >> slot) & 1u) != 0u ? in_uv.zw : in_uv.xy;
+}
+
+// 4x4 ordered-dither threshold in (0, 1) for this pixel (screen-door transparency).
+float dither_threshold() {
+    const float bayer[16] = float[16](0.0, 8.0, 2.0, 10.0, 12.0, 4.0, 14.0, 6.0, 3.0, 11.0, 1.0, 9.0, 15.0, 7.0, 13.0, 5.0);
+    uvec2 p = uvec2(gl_FragCoord.xy) & 3u;
+    return (bayer[p.y * 4u + p.x] + 0.5) / 16.0;
 }
 
 void main() {
@@ -42,7 +54,19 @@ void main() {
             n = normalize(mapped);
         }
     }
-    vec3 base = draw.base_color.rgb * texture(base_color_tex, uv_for(0u)).rgb * in_color;
+    vec4 base_tex = texture(base_color_tex, uv_for(0u));
+    // Alpha modes: MASK cuts at the cutoff; BLEND (no blending in a G-buffer) keeps a
+    // dithered share of the pixels, as many as its coverage.
+    uint flags = draw_flags();
+    uint alpha_mode = (flags >> 5) & 3u;
+    if (alpha_mode != 0u) {
+        float alpha = float((flags >> 15) & 255u) / 255.0 * base_tex.a * in_color.a;
+        float cutoff = alpha_mode == 1u ? float((flags >> 7) & 255u) / 255.0 : dither_threshold();
+        if (!(alpha >= cutoff)) {
+            discard;
+        }
+    }
+    vec3 base = draw.base_color.rgb * base_tex.rgb * in_color.rgb;
     vec4 mr = texture(metallic_roughness_tex, uv_for(1u));
     // glTF: occlusion = 1 + strength * (sampled - 1); the strength travels in base_color.a.
     float ao = 1.0 + clamp(draw.base_color.a, 0.0, 1.0) * (texture(occlusion_tex, uv_for(4u)).r - 1.0);

@@ -7,7 +7,7 @@ layout(push_constant, std430) uniform Draw {
     mat4 model;       // identity for skinned draws: the joint matrices place them
     vec4 base_color;  // rgb: linear base colour; a: occlusion strength
     vec4 material;    // x: metallic; y: roughness; z: 1 = unlit; w: normal-map scale
-    vec4 emissive;    // rgb: emitted radiance; w: bit i = texture binding i samples TEXCOORD_1
+    vec4 emissive;    // rgb: emitted radiance; w: packed flags (DrawPush in scene_gpu.rs)
     uvec4 skin;       // x: first joint of the draw's skin in the frame's joint palette
 } draw;
 

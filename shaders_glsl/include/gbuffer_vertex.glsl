@@ -31,7 +31,7 @@ layout(set = 0, binding = 3, std430) readonly buffer MorphWeights {
 
 layout(location = 0) out vec3 out_normal;
 layout(location = 1) out vec4 out_uv;
-layout(location = 2) out vec3 out_color;
+layout(location = 2) out vec4 out_color;
 layout(location = 3) out vec4 out_tangent;
 
 void main() {
@@ -66,7 +66,7 @@ void main() {
     mat3 m = mat3(model);
     out_normal = transpose(inverse(m)) * normal;
     out_uv = in_uv;
-    out_color = in_color.rgb;
+    out_color = in_color;
     // Tangents move with the surface (not the inverse transpose); a mirroring transform flips
     // the bitangent's handedness.
     out_tangent = vec4(m * in_tangent.xyz, in_tangent.w * (determinant(m) < 0.0 ? -1.0 : 1.0));

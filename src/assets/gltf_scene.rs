@@ -23,7 +23,8 @@ use glam::{Mat4, Vec3};
 use super::{accessor, AssetError};
 use crate::scene::anim::{DrawAnim, Rig, RigNode, Skin, SkinVertex};
 use crate::scene::{
-    CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef, Vertex, Wrap,
+    AlphaMode, CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef,
+    Vertex, Wrap,
 };
 
 /// The animation clips of a glTF file, by name, for the node animation and skinning that
@@ -445,6 +446,12 @@ impl Builder<'_> {
             unlit: m.unlit(),
             normal_scale: m.normal_texture().map(|t| t.scale()).filter(|s| s.is_finite()).unwrap_or(1.0),
             normal_texture: m.normal_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
+            alpha_mode: match m.alpha_mode() {
+                gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+                gltf::material::AlphaMode::Mask => AlphaMode::Mask(clamp01(m.alpha_cutoff().unwrap_or(0.5))),
+                gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+            },
+            alpha: clamp01(c[3]),
         }
     }
 

@@ -22,8 +22,9 @@ pub struct DrawPush {
     pub base_color: [f32; 4],
     /// x: metallic, y: roughness, z: 1 for unlit materials, w: normal-map scale.
     pub material: [f32; 4],
-    /// rgb: emitted radiance; w: bit i set when the material's texture i (set 2 binding i)
-    /// is sampled with TEXCOORD_1 (an integer stored as a float: exact up to 2^24).
+    /// rgb: emitted radiance; w: packed flags, an integer stored as a float (exact below
+    /// 2^24): bits 0-4 = material texture i samples TEXCOORD_1; bits 5-6 = alpha mode (0
+    /// opaque, 1 mask, 2 blend); bits 7-14 = alpha cutoff x 255; bits 15-22 = base alpha x 255.
     pub emissive: [f32; 4],
     /// x: the draw's first joint in the frame's joint palette (skinned draws); for morphed
     /// draws y: the first displacement minus the draw's vertex offset (wrapping, so that
@@ -101,9 +102,18 @@ fn sampler_info(d: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
         .max_lod(if d.mip_linear.is_some() { vk::LOD_CLAMP_NONE } else { 0.0 })
 }
 
-/// Which of a material's textures use the second UV set, as bits in binding order.
-fn uv1_mask(textures: &[Option<TextureRef>; 5]) -> u32 {
-    textures.iter().enumerate().filter(|(_, t)| t.is_some_and(|t| t.tex_coord == 1)).map(|(i, _)| 1 << i).sum()
+/// `DrawPush::emissive.w`: which textures use the second UV set, and the alpha mode.
+fn draw_flags(m: &crate::scene::Material) -> u32 {
+    use crate::scene::AlphaMode;
+    let uv1: u32 =
+        m.textures().iter().enumerate().filter(|(_, t)| t.is_some_and(|t| t.tex_coord == 1)).map(|(i, _)| 1 << i).sum();
+    let byte = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u32;
+    let (mode, cutoff) = match m.alpha_mode {
+        AlphaMode::Opaque => (0, 0.0),
+        AlphaMode::Mask(c) => (1, c),
+        AlphaMode::Blend => (2, 0.0),
+    };
+    uv1 | mode << 5 | byte(cutoff) << 7 | byte(m.alpha) << 15
 }
 
 impl SceneGpu {
@@ -248,7 +258,7 @@ impl SceneGpu {
                         // w: occlusion strength (the map is applied in the shader).
                         base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.occlusion],
                         material: [m.metallic, m.roughness, if m.unlit { 1.0 } else { 0.0 }, m.normal_scale],
-                        emissive: [m.emissive.x, m.emissive.y, m.emissive.z, uv1_mask(&key) as f32],
+                        emissive: [m.emissive.x, m.emissive.y, m.emissive.z, draw_flags(m) as f32],
                         skin: [skinned.map(|s| s.0).unwrap_or(0), morph[0], morph[1], morph[2]],
                     },
                     material_set,

@@ -100,6 +100,21 @@ pub struct Material {
     /// Ambient occlusion in the texture's R channel (linear), blended in by `occlusion`
     /// (glTF's occlusion strength: 0 ignores the map, 1 applies it fully).
     pub occlusion_texture: Option<TextureRef>,
+    /// glTF alphaMode, with the base colour's alpha (factor; the texture's and the vertex
+    /// colour's alpha multiply it in the shader).
+    pub alpha_mode: AlphaMode,
+    pub alpha: f32,
+}
+
+/// How a material's alpha is used. The deferred G-buffer cannot blend: `Blend` is drawn as
+/// screen-door transparency (a stable 4x4 ordered dither of the coverage) until the forward
+/// pass for translucent surfaces exists.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AlphaMode {
+    Opaque,
+    /// Fragments with alpha below the cutoff are discarded.
+    Mask(f32),
+    Blend,
 }
 
 impl Material {
@@ -201,6 +216,8 @@ impl Default for Material {
             normal_texture: None,
             normal_scale: 1.0,
             occlusion_texture: None,
+            alpha_mode: AlphaMode::Opaque,
+            alpha: 1.0,
         }
     }
 }
