@@ -12,8 +12,8 @@ mkdir -p docs/gallery
   echo "Each model of \`../shared/assets-ref\` rendered headless by \`yamidama render --scene FILE"
   echo "--size 256x192\` (left), beside the reference screenshot shipped with the model (right, linked"
   echo "from \`../shared\`; it shows only where that folder sits beside the checkout). Compare by eye: they"
-  echo "are lit differently, and the renderer does not read"
-  echo "skins, animations or morph targets yet. Regenerate with \`make gallery\`."
+  echo "are lit differently (point lights are drawn once tiled lighting lands), and animated models"
+  echo "are shown at the start of their first clip. Regenerate with \`make gallery\`."
   echo
   echo "| model | ours | reference |"
   echo "| --- | --- | --- |"

@@ -193,7 +193,7 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         );
     }
     let Builder { meshes, draws, images, lights, sun, camera, collision_draws, rig, .. } = builder;
-    let camera = camera.unwrap_or_else(|| frame_camera(&meshes, &draws));
+    let camera = camera.unwrap_or_else(|| frame_camera(&meshes, &draws, rig.as_ref()));
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
     Ok(Scene {
         name,
@@ -884,13 +884,32 @@ fn to_rgba8(d: &gltf::image::Data) -> Option<Vec<u8>> {
 
 /// A camera that sees the whole model: in front of and above the bounds' centre, far enough
 /// for the bounding sphere to fit the vertical field of view.
-fn frame_camera(meshes: &[Mesh], draws: &[Draw]) -> CameraStart {
+/// A camera that frames the draws as they appear in the first frame: skinned meshes posed by
+/// their joints' rest transforms (their mesh space alone may be rotated or scaled away).
+fn frame_camera(meshes: &[Mesh], draws: &[Draw], rig: Option<&Rig>) -> CameraStart {
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    let world = rig.map(|r| r.world(&crate::assets::animation::Pose::new()));
     for d in draws {
-        for v in &meshes[d.mesh].vertices {
-            let p = d.transform.transform_point3(Vec3::from(v.position));
-            lo = lo.min(p);
-            hi = hi.max(p);
+        let mesh = &meshes[d.mesh];
+        let joints = match (rig, &world, d.anim.and_then(|a| a.skin)) {
+            (Some(r), Some(w), Some(s)) if mesh.skin.len() == mesh.vertices.len() => Some(r.joint_matrices(s, w)),
+            _ => None,
+        };
+        for (i, v) in mesh.vertices.iter().enumerate() {
+            let m = match &joints {
+                Some(j) => {
+                    let sv = &mesh.skin[i];
+                    (0..4).fold(Mat4::ZERO, |acc, k| {
+                        acc + *j.get(sv.joints[k] as usize).unwrap_or(&Mat4::IDENTITY) * sv.weights[k]
+                    })
+                }
+                None => d.transform,
+            };
+            let p = m.transform_point3(Vec3::from(v.position));
+            if p.is_finite() {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
         }
     }
     if !(lo.is_finite() && hi.is_finite()) {
