@@ -363,3 +363,35 @@ fn quantized_meshes_render_like_their_float_originals() {
     let covered = float.chunks(4).filter(|p| *p != &float[..4]).count();
     assert!(covered > 200, "the cube covers only {covered} pixels");
 }
+
+/// EXT_mesh_gpu_instancing: every instance of SimpleInstancing is drawn, each where its
+/// TRANSLATION/ROTATION/SCALE put it.
+#[test]
+fn instanced_nodes_draw_every_instance() {
+    let dir = assets_ref().join("SimpleInstancing/glTF");
+    let file = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|e| e == "gltf"))
+        .unwrap();
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let node = json["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|n| n.pointer("/extensions/EXT_mesh_gpu_instancing").is_some())
+        .unwrap();
+    let t = node.pointer("/extensions/EXT_mesh_gpu_instancing/attributes/TRANSLATION").unwrap().as_u64().unwrap();
+    let count = json["accessors"][t as usize]["count"].as_u64().unwrap() as usize;
+    let primitives = json["meshes"][node["mesh"].as_u64().unwrap() as usize]["primitives"].as_array().unwrap().len();
+    let scene = gltf_scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert!(count > 1);
+    assert_eq!(scene.draws.len(), count * primitives, "one draw per instance and primitive");
+    // Instances stand apart: their origins are distinct.
+    let mut origins: Vec<[i64; 3]> =
+        scene.draws.iter().map(|d| d.transform.w_axis.truncate().to_array().map(|x| (x * 1000.0) as i64)).collect();
+    origins.sort();
+    origins.dedup();
+    assert_eq!(origins.len(), count);
+}

@@ -8,7 +8,8 @@
 //! and skins (joints, weights, inverse bind matrices) with the node hierarchy and clips become
 //! a `Rig` for GPU skinning and node animation; morph targets (positions and normals) blend
 //! on the GPU; attributes may use any component type (KHR_mesh_quantization, sparse
-//! accessors: `accessor.rs`); textures sample TEXCOORD_0 or TEXCOORD_1 as they say. Not
+//! accessors: `accessor.rs`); textures sample TEXCOORD_0 or TEXCOORD_1 as they say;
+//! EXT_mesh_gpu_instancing nodes become one draw per instance. Not
 //! yet read: tangent displacements, and tangents for normal maps on the second UV set. On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
 //! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
 //! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
@@ -101,10 +102,18 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         &bytes
     };
     let text = std::str::from_utf8(json).map(|t| t.trim_start_matches('\u{feff}'));
+    // EXT_mesh_gpu_instancing, which the parser does not read: node -> its attribute accessors.
+    let mut instancing: HashMap<usize, [Option<usize>; 3]> = HashMap::new();
     if let Ok(mut value) =
         text.map_err(|_| ()).and_then(|t| serde_json::from_str::<serde_json::Value>(t).map_err(|_| ()))
     {
         super::gltf_checks::check(&value).map_err(|m| err(format!("invalid glTF: {m}")))?;
+        for (i, n) in value.get("nodes").and_then(|n| n.as_array()).into_iter().flatten().enumerate() {
+            if let Some(a) = n.pointer("/extensions/EXT_mesh_gpu_instancing/attributes") {
+                let acc = |k: &str| a.get(k).and_then(|v| v.as_u64()).map(|v| v as usize);
+                instancing.insert(i, [acc("TRANSLATION"), acc("ROTATION"), acc("SCALE")]);
+            }
+        }
         let glb = bytes.starts_with(b"glTF");
         let bin = if glb { glb_bin_chunk(&bytes).map(<[u8]>::to_vec) } else { None };
         if glb {
@@ -156,6 +165,8 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     }
     let mut builder = Builder {
         path,
+        doc: &gltf.document,
+        instancing,
         decoded,
         buffers: &buffers,
         meshes: Vec::new(),
@@ -348,6 +359,9 @@ const MAX_NODE_DEPTH: usize = 64;
 
 struct Builder<'a> {
     path: &'a Path,
+    doc: &'a gltf::Document,
+    /// Nodes drawn as several instances (EXT_mesh_gpu_instancing), with their accessors.
+    instancing: HashMap<usize, [Option<usize>; 3]>,
     /// Every image of the file, decoded (by glTF image index); None for formats other than
     /// PNG and JPEG.
     decoded: Vec<Option<gltf::image::Data>>,
@@ -532,12 +546,71 @@ impl Builder<'_> {
             }
         }
         if let Some(mesh) = node.mesh() {
+            let instanced = self.instancing.contains_key(&node.index());
+            for instance in self.instances(node.index())? {
+                self.mesh_node(node, &mesh, world * instance, collision, instanced)?;
+            }
+        }
+        for child in node.children() {
+            self.visit(&child, world, depth + 1, collision)?;
+        }
+        Ok(())
+    }
+
+    /// EXT_mesh_gpu_instancing: one transform per instance (identity for ordinary nodes).
+    /// Instances become draws of their own, sharing the mesh.
+    fn instances(&self, node: usize) -> Result<Vec<Mat4>, AssetError> {
+        let Some(attrs) = self.instancing.get(&node) else { return Ok(vec![Mat4::IDENTITY]) };
+        let read = |i: Option<usize>, name: &str| -> Result<Option<Vec<[f32; 4]>>, AssetError> {
+            let Some(acc) = i.and_then(|i| self.doc.accessors().nth(i)) else { return Ok(None) };
+            let e = |m: String| self.err(format!("node {node}: EXT_mesh_gpu_instancing {name} {m}"));
+            let v: Vec<[f32; 4]> = if name == "ROTATION" {
+                accessor::read_f32::<4>(&acc, self.buffers).map_err(e)?
+            } else {
+                accessor::read_f32::<3>(&acc, self.buffers)
+                    .map_err(e)?
+                    .into_iter()
+                    .map(|[x, y, z]| [x, y, z, 0.0])
+                    .collect()
+            };
+            Ok(Some(v))
+        };
+        let (t, r, s) = (read(attrs[0], "TRANSLATION")?, read(attrs[1], "ROTATION")?, read(attrs[2], "SCALE")?);
+        let count = [&t, &r, &s].iter().filter_map(|a| a.as_ref().map(Vec::len)).max().unwrap_or(1);
+        let mut out = Vec::with_capacity(count);
+        for i in 0..count {
+            let tr = t.as_ref().and_then(|v| v.get(i)).map_or(Vec3::ZERO, |v| Vec3::new(v[0], v[1], v[2]));
+            let ro = r
+                .as_ref()
+                .and_then(|v| v.get(i))
+                .map_or(glam::Quat::IDENTITY, |v| glam::Quat::from_array(*v).normalize());
+            let sc = s.as_ref().and_then(|v| v.get(i)).map_or(Vec3::ONE, |v| Vec3::new(v[0], v[1], v[2]));
+            let m = Mat4::from_scale_rotation_translation(sc, ro, tr);
+            if !m.is_finite() {
+                return Err(self.err(format!("node {node}: instance {i} has a non-finite transform")));
+            }
+            out.push(m);
+        }
+        Ok(out)
+    }
+
+    /// The draws of one mesh node (or one instance of it) at `world`.
+    /// (Instances do not follow node animation: their draws keep the transform made here.)
+    fn mesh_node(
+        &mut self,
+        node: &gltf::Node<'_>,
+        mesh: &gltf::Mesh<'_>,
+        world: Mat4,
+        collision: bool,
+        instanced: bool,
+    ) -> Result<(), AssetError> {
+        {
             // A skinned mesh ignores its node's transform: the joints place it.
             let skin = node.skin().filter(|_| self.rig.is_some());
             let skin_joints = skin.as_ref().map(|s| s.joints().count());
             // A mirroring transform flips triangle winding; build the mesh with it flipped back.
             let mirrored = skin.is_none() && world.determinant() < 0.0;
-            let anim = self.rig.as_ref().map(|_| DrawAnim {
+            let anim = self.rig.as_ref().filter(|_| !instanced || skin.is_some()).map(|_| DrawAnim {
                 rig: 0,
                 node: node.index(),
                 skin: skin.as_ref().map(|s| s.index()),
@@ -574,9 +647,6 @@ impl Builder<'_> {
                     self.draws.push(Draw { anim, mesh: mesh_index, transform, material, morph_weights });
                 }
             }
-        }
-        for child in node.children() {
-            self.visit(&child, world, depth + 1, collision)?;
         }
         Ok(())
     }
