@@ -623,7 +623,7 @@ impl Builder<'_> {
                 let index = match self.cache.get(&key) {
                     Some(i) => Some(*i),
                     None => {
-                        let m = self.primitive(&mesh, &prim, mirrored, skin_joints)?;
+                        let m = self.primitive(mesh, &prim, mirrored, skin_joints)?;
                         m.map(|m| {
                             self.meshes.push(m);
                             self.cache.insert(key, self.meshes.len() - 1);
