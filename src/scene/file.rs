@@ -30,10 +30,19 @@
 //! intensity = 20.0
 //! radius = 8.0
 //!
-//! [[spawn]]
+//! [[spawn]]                      # where the game puts things; yaw 0 faces +Z
 //! name = "player"
 //! position = [0.0, 0.0, 5.0]
+//! rotation_y_degrees = 180.0
+//!
+//! [[trigger]]                    # a named box the game watches
+//! name = "boss_arena"
+//! center = [0.0, 5.0, -72.0]
+//! half_extents = [6.0, 2.5, 4.0]
 //! ```
+//!
+//! Lights in a model's glTF (KHR_lights_punctual) come with it, placed with the model;
+//! animated models become one rig per placement.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
