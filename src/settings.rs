@@ -19,6 +19,17 @@ pub struct Settings {
     pub anim: Option<String>,
     /// Animation time in seconds (default: the frame's time).
     pub anim_time: Option<f32>,
+    /// Light culling: per-tile lists (default) or none (every light at every pixel).
+    pub culling: Culling,
+    /// Point lights to draw: the scene's, trimmed or extended deterministically to this many.
+    pub lights: Option<usize>,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Culling {
+    #[default]
+    Tiled,
+    None,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,6 +49,8 @@ impl Default for Settings {
             camera: None,
             anim: None,
             anim_time: None,
+            culling: Culling::Tiled,
+            lights: None,
         }
     }
 }
@@ -50,6 +63,8 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("validation", "on|off|auto", "Vulkan validation layer (auto: on in debug builds)"),
     ("anim", "clip name", "clip the scene's animated models play (default: each one's first)"),
     ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
+    ("culling", "tiled|none", "light culling: per-tile lists (default) or none, the brute-force reference"),
+    ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
     ("camera", "x,y,z,tx,ty,tz", "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)"),
 ];
 
@@ -115,6 +130,21 @@ impl Settings {
                 }
             }
             "anim" => self.anim = Some(value.to_string()),
+            "culling" => {
+                self.culling = match value {
+                    "tiled" => Culling::Tiled,
+                    "none" => Culling::None,
+                    _ => bail!("--set culling={value}: expected tiled or none"),
+                }
+            }
+            "lights" => {
+                let n: usize =
+                    value.parse().with_context(|| format!("--set lights={value}: expected a whole number"))?;
+                if n > 65536 {
+                    bail!("--set lights={value}: at most 65536");
+                }
+                self.lights = Some(n);
+            }
             "anim_time" => {
                 let v = number(key, value)?;
                 if v < 0.0 {

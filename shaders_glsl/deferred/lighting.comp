@@ -1,10 +1,15 @@
 #version 460
-// Lighting pass (compute): one directional light and ambient over the G-buffer, written to the
-// HDR target. Issue 4 replaces this with tiled PBR; the inputs and output stay the same.
+// Lighting pass (compute), tiled: one workgroup per TILE_SIZE x TILE_SIZE tile. It finds the
+// tile's depth range (shared memory, barriers), culls every point light against the tile's
+// frustum slice (plane test, then a tighter view-space box test), keeps the survivors in a
+// shared list (capped at MAX_LIGHTS_PER_TILE, overflow counted), and shades each pixel with
+// the BRDF over that list only, plus the sun and ambient. `culling=none` (CULLING_NONE) is the
+// reference: every light at every pixel, the same shading code.
 #include "frame.glsl"
 #include "octahedral.glsl"
+#include "brdf.glsl"
 
-layout(local_size_x = SCREEN_GROUP_SIZE, local_size_y = SCREEN_GROUP_SIZE) in;
+layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
 // Set 1 (per pass).
 layout(set = 1, binding = 0) uniform sampler2D g_depth;
@@ -13,6 +18,20 @@ layout(set = 1, binding = 2) uniform sampler2D g_normal;
 layout(set = 1, binding = 3) uniform sampler2D g_material;
 layout(set = 1, binding = 4, rgba16f) uniform writeonly image2D hdr_out;
 layout(set = 1, binding = 5) uniform sampler2D g_emission;
+
+// Set 0 bindings 4 and 5: the lights, and statistics (LIGHT_STAT_* words, zeroed per frame).
+layout(set = 0, binding = 4, std430) readonly buffer Lights {
+    Light lights[];
+} light_buffer;
+layout(set = 0, binding = 5, std430) buffer LightStats {
+    uint words[];
+} light_stats;
+
+shared uint tile_min_depth;  // float bits; depths are >= 0, so uint order is float order
+shared uint tile_max_depth;
+shared uint tile_count;
+shared uint tile_lit_pixels;
+shared uint tile_lights[MAX_LIGHTS_PER_TILE];
 
 vec3 world_position(ivec2 pixel, float depth) {
     vec2 uv = (vec2(pixel) + 0.5) / vec2(frame.viewport.xy);
@@ -31,13 +50,121 @@ float data_view(float v) {
     return data_view(vec3(v)).x;
 }
 
+// View-space position of a pixel corner at a depth (reversed Z).
+vec3 view_point(vec2 pixel, float depth) {
+    vec2 ndc = pixel / vec2(frame.viewport.xy) * 2.0 - 1.0;
+    vec4 w = frame.inv_view_proj * vec4(ndc, depth, 1.0);
+    return (frame.view * vec4(w.xyz / w.w, 1.0)).xyz;
+}
+
+// Does a sphere (view space) reach the tile's frustum slice? Side planes through the eye and
+// the tile's corner rays, the slice's depth range, then the slice's bounding box, which
+// removes the plane test's false positives near corners and across depth discontinuities.
+bool sphere_in_tile(vec3 c, float r, vec3 corners[8], float z_near, float z_far, vec3 box_min, vec3 box_max) {
+    if (c.z - r > z_near || c.z + r < z_far) {
+        return false;
+    }
+    for (int i = 0; i < 4; i++) {
+        vec3 a = corners[i];
+        vec3 b = corners[(i + 1) % 4];
+        vec3 n = normalize(cross(a, b));
+        if (dot(n, c) > r) {
+            return false;
+        }
+    }
+    vec3 q = clamp(c, box_min, box_max);
+    vec3 d = q - c;
+    return dot(d, d) <= r * r;
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(uvec2(pixel), frame.viewport.xy))) {
+    bool inside = all(lessThan(uvec2(pixel), frame.viewport.xy));
+    float depth = inside ? texelFetch(g_depth, pixel, 0).r : 0.0;
+    uint view = frame.viewport.z;
+    uint light_count = frame.lights.x;
+    bool tiled = frame.lights.y == CULLING_TILED;
+    uint local = gl_LocalInvocationIndex;
+
+    // 1. The tile's depth range over pixels with geometry (sky is depth 0).
+    if (local == 0u) {
+        tile_min_depth = floatBitsToUint(1.0);
+        tile_max_depth = 0u;
+        tile_count = 0u;
+        tile_lit_pixels = 0u;
+    }
+    barrier();
+    if (inside && depth > 0.0) {
+        atomicMin(tile_min_depth, floatBitsToUint(depth));
+        atomicMax(tile_max_depth, floatBitsToUint(depth));
+        atomicAdd(tile_lit_pixels, 1u);
+    }
+    barrier();
+    bool has_geometry = tile_max_depth > 0u;
+
+    // 2. Cull: each invocation tests every 256th light.
+    if (tiled && has_geometry) {
+        float d_near = uintBitsToFloat(tile_max_depth);  // reversed Z: larger is nearer
+        float d_far = uintBitsToFloat(tile_min_depth);
+        vec2 lo = vec2(gl_WorkGroupID.xy * TILE_SIZE);
+        vec2 hi = min(lo + vec2(TILE_SIZE), vec2(frame.viewport.xy));
+        vec2 px[4] = vec2[4](lo, vec2(hi.x, lo.y), hi, vec2(lo.x, hi.y));
+        vec3 corners[8];
+        for (int k = 0; k < 4; k++) {
+            corners[k] = view_point(px[k], d_near);
+            corners[k + 4] = view_point(px[k], d_far);
+        }
+        // Winding of the side planes: make their normals point out of the tile.
+        vec3 centre_dir = normalize(corners[0] + corners[2]);
+        if (dot(normalize(cross(corners[0], corners[1])), centre_dir) > 0.0) {
+            vec3 t = corners[1];
+            corners[1] = corners[3];
+            corners[3] = t;
+        }
+        vec3 box_min = corners[0];
+        vec3 box_max = corners[0];
+        for (int k = 1; k < 8; k++) {
+            box_min = min(box_min, corners[k]);
+            box_max = max(box_max, corners[k]);
+        }
+        float z_near = box_max.z;
+        float z_far = box_min.z;
+        for (uint i = local; i < light_count; i += TILE_SIZE * TILE_SIZE) {
+            Light light = light_buffer.lights[i];
+            float r = light.position_radius.w;
+            if (!(r > 0.0)) {
+                continue;
+            }
+            vec3 c = (frame.view * vec4(light.position_radius.xyz, 1.0)).xyz;
+            if (sphere_in_tile(c, r, corners, z_near, z_far, box_min, box_max)) {
+                uint slot = atomicAdd(tile_count, 1u);
+                if (slot < MAX_LIGHTS_PER_TILE) {
+                    tile_lights[slot] = i;
+                }
+            }
+        }
+    }
+    barrier();
+    uint listed = tiled ? min(tile_count, MAX_LIGHTS_PER_TILE) : light_count;
+    if (local == 0u && has_geometry) {
+        // Statistics: overflow, evaluations (64-bit as two words), lights per tile.
+        if (tiled && tile_count > MAX_LIGHTS_PER_TILE) {
+            atomicAdd(light_stats.words[LIGHT_STAT_OVERFLOW_TILES], 1u);
+        }
+        uint evals = listed * tile_lit_pixels;
+        uint before = atomicAdd(light_stats.words[LIGHT_STAT_EVALS_LOW], evals);
+        if (before > 0xffffffffu - evals) {
+            atomicAdd(light_stats.words[LIGHT_STAT_EVALS_HIGH], 1u);
+        }
+        atomicMax(light_stats.words[LIGHT_STAT_MAX_PER_TILE], listed);
+        atomicAdd(light_stats.words[LIGHT_STAT_SUM_PER_TILE], listed);
+        atomicAdd(light_stats.words[LIGHT_STAT_TILES], 1u);
+        uint bin = listed == 0u ? 0u : min(findMSB(listed) + 1u, LIGHT_STATS_BINS - 1u);
+        atomicAdd(light_stats.words[LIGHT_STAT_HISTOGRAM + bin], 1u);
+    }
+    if (!inside) {
         return;
     }
-    float depth = texelFetch(g_depth, pixel, 0).r;
-    uint view = frame.viewport.z;
 
     if (view == VIEW_DEPTH) {
         // With infinite reversed Z, depth = near / distance. Show distance on a log scale,
@@ -72,32 +199,46 @@ void main() {
         result = data_view(vec3(metal_rough.x));
     } else if (view == VIEW_EMISSION) {
         result = texelFetch(g_emission, pixel, 0).rgb;
+    } else if (view == VIEW_LIGHT_HEATMAP) {
+        // Lights per tile: blue (few) through green and yellow to red (64 or more).
+        float t = clamp(log2(1.0 + float(listed)) / 6.0, 0.0, 1.0);
+        vec3 heat = t < 0.5 ? mix(vec3(0.0, 0.1, 0.8), vec3(0.0, 0.9, 0.2), t * 2.0)
+                            : mix(vec3(0.9, 0.9, 0.0), vec3(1.0, 0.05, 0.0), t * 2.0 - 1.0);
+        result = listed == 0u ? vec3(0.02) : heat;
     } else if (unlit) {
         // KHR_materials_unlit: its colour was written as emission; no light adds to it.
         result = texelFetch(g_emission, pixel, 0).rgb;
     } else {
         vec3 p = world_position(pixel, depth);
-        vec3 v = normalize(frame.camera_pos.xyz - p);
-        vec3 l = frame.sun_dir.xyz;
-        float n_dot_l = max(dot(n, l), 0.0);
-        vec3 diffuse_color = albedo_ao.rgb * (1.0 - metal_rough.x);
-        // Blinn-Phong stand-in for the specular lobe until the PBR BRDF arrives.
-        // l + v is zero when looking straight into the sun: avoid normalize(0) = NaN.
-        vec3 lv = l + v;
-        vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-12));
-        float shininess = exp2(12.0 * (1.0 - metal_rough.y) + 1.0);
-        vec3 f0 = mix(vec3(0.04), albedo_ao.rgb, metal_rough.x);
-        vec3 spec = f0 * pow(max(dot(n, h), 0.0), shininess) * (shininess + 8.0) / 25.13274;
-        vec3 sun = frame.sun_color.rgb * frame.sun_dir.w * n_dot_l;
+        Surface surf;
+        surf.n = n;
+        surf.v = normalize(frame.camera_pos.xyz - p);
+        surf.base_color = albedo_ao.rgb;
+        surf.metallic = metal_rough.x;
+        surf.roughness = metal_rough.y;
+        // The sun (or moon) as a directional light.
+        vec3 direct = frame.sun_color.rgb * frame.sun_dir.w * brdf_times_cos(surf, frame.sun_dir.xyz);
+        if (tiled) {
+            for (uint k = 0u; k < listed; k++) {
+                direct += shade_light(surf, p, light_buffer.lights[tile_lights[k]]);
+            }
+        } else {
+            for (uint k = 0u; k < light_count; k++) {
+                direct += shade_light(surf, p, light_buffer.lights[k]);
+            }
+        }
         // Hemispherical ambient, brighter from above; metals reflect it along the mirror
-        // direction. A stand-in for image-based lighting.
+        // direction. A stand-in for image-based lighting (the ibl effect).
+        vec3 diffuse_color = albedo_ao.rgb * (1.0 - metal_rough.x);
+        vec3 f0 = mix(vec3(0.04), albedo_ao.rgb, metal_rough.x);
         vec3 sky_amb = vec3(0.10, 0.11, 0.16);
         vec3 ground_amb = vec3(0.03, 0.025, 0.02);
         vec3 diffuse_amb = mix(ground_amb, sky_amb, 0.5 + 0.5 * n.y);
-        vec3 r = reflect(-v, n);
+        vec3 r = reflect(-surf.v, n);
         vec3 spec_amb = mix(ground_amb, sky_amb, smoothstep(-0.2, 0.4, r.y)) * (1.0 - 0.6 * metal_rough.y);
         vec3 ambient = frame.sun_color.w * albedo_ao.a * (diffuse_color * diffuse_amb + f0 * spec_amb * 2.0);
-        result = (diffuse_color / 3.14159265) * sun + spec * sun + ambient + texelFetch(g_emission, pixel, 0).rgb;
+        // Finite whatever the inputs (principle: no NaN or Inf reaches a pixel).
+        result = min(max(direct, vec3(0.0)), vec3(65000.0)) + ambient + texelFetch(g_emission, pixel, 0).rgb;
     }
     imageStore(hdr_out, pixel, vec4(result, 1.0));
 }

@@ -18,6 +18,10 @@ pub struct FrameUniforms {
     pub sun_color: [f32; 4],
     pub viewport: [u32; 4],
     pub params: [f32; 4],
+    /// World to view space (the camera looks down -Z).
+    pub view: [f32; 16],
+    /// x: point lights in the light buffer; y: culling mode (CULLING_*); z, w: 0.
+    pub lights: [u32; 4],
 }
 
 impl FrameUniforms {
@@ -37,6 +41,8 @@ impl FrameUniforms {
             ("sun_color", offset_of!(FrameUniforms, sun_color) as u32),
             ("viewport", offset_of!(FrameUniforms, viewport) as u32),
             ("params", offset_of!(FrameUniforms, params) as u32),
+            ("view", offset_of!(FrameUniforms, view) as u32),
+            ("lights", offset_of!(FrameUniforms, lights) as u32),
         ]
     }
 }
@@ -59,6 +65,9 @@ pub const FRAME_BINDINGS: &[BindingDesc] = &[
     // Morph targets' displacements (the scene's, static) and this frame's target weights.
     BindingDesc::new(2, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "morph"),
     BindingDesc::new(3, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "morph_weights"),
+    // The point and spot lights, and the light-culling statistics the lighting pass counts.
+    BindingDesc::new(4, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "lights"),
+    BindingDesc::new(5, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "light_stats"),
 ];
 
 /// What the frame shows: the lit image or one G-buffer channel.
@@ -73,11 +82,21 @@ pub enum View {
     Roughness,
     Metallic,
     Emission,
+    /// Lights per culling tile as a heat map over the lit image.
+    Lights,
 }
 
 impl View {
-    pub const ALL: &'static [View] =
-        &[View::Lit, View::Albedo, View::Normal, View::Depth, View::Roughness, View::Metallic, View::Emission];
+    pub const ALL: &'static [View] = &[
+        View::Lit,
+        View::Albedo,
+        View::Normal,
+        View::Depth,
+        View::Roughness,
+        View::Metallic,
+        View::Emission,
+        View::Lights,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -88,6 +107,7 @@ impl View {
             View::Roughness => "roughness",
             View::Metallic => "metallic",
             View::Emission => "emission",
+            View::Lights => "lights",
         }
     }
 
@@ -107,6 +127,7 @@ impl View {
             View::Roughness => sc::VIEW_ROUGHNESS,
             View::Metallic => sc::VIEW_METALLIC,
             View::Emission => sc::VIEW_EMISSION,
+            View::Lights => sc::VIEW_LIGHT_HEATMAP,
         }
     }
 }

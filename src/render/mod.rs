@@ -4,6 +4,7 @@
 pub mod animation;
 pub mod frame_data;
 pub mod graph;
+pub mod lights;
 pub mod passes;
 pub mod scene_gpu;
 pub mod shared_constants;
@@ -67,6 +68,14 @@ pub struct Renderer {
     /// buffer per frame slot; the placeholder displacement buffer when there are none.
     morph_weights: Vec<f32>,
     morph_weight_buffers: Vec<Buffer>,
+    /// The lights (per frame slot, so the game may change them without waiting), their count,
+    /// and the statistics the lighting pass counts into, read when the slot comes round.
+    _light_buffers: Vec<Buffer>,
+    light_count: u32,
+    light_stats_buffers: Vec<Buffer>,
+    /// Whether a slot's statistics buffer holds a submitted frame's counts not yet read.
+    light_stats_pending: Vec<bool>,
+    light_stats: stats::LightStats,
     /// Each scene draw's rig and node, for animated morph weights.
     scene_draws_anim: Vec<Option<crate::scene::anim::DrawAnim>>,
     _morph_placeholder: Option<Buffer>,
@@ -112,11 +121,16 @@ impl Renderer {
         let deltas = scene_gpu.morph_deltas.as_ref().or(placeholder.as_ref()).map(|b| (b.raw, b.desc.size.max(4)));
         let weights_size = (scene_gpu.morph_weight_count.max(1) * 4) as u64;
         let size = std::mem::size_of::<FrameUniforms>() as u64;
+        let gpu_lights = lights::scene_lights(scene, options.settings.lights);
+        let lights_size = (std::mem::size_of::<lights::GpuLight>() * gpu_lights.len().max(1)) as u64;
+        let stats_size = ((shared_constants::LIGHT_STAT_HISTOGRAM + shared_constants::LIGHT_STATS_BINS) * 4) as u64;
         let joints = animation::joint_count(scene);
         let palette_size = (joints.max(1) * std::mem::size_of::<glam::Mat4>()) as u64;
         let mut uniforms = Vec::new();
         let mut palettes = Vec::new();
         let mut morph_weight_buffers = Vec::new();
+        let mut light_buffers = Vec::new();
+        let mut light_stats_buffers = Vec::new();
         for (i, set) in frame_sets.iter().enumerate() {
             let b = Buffer::new(
                 gpu,
@@ -135,6 +149,20 @@ impl Renderer {
                 &format!("frame {i} morph weights"),
             )?;
             let (deltas_buffer, deltas_size) = deltas.unwrap_or_default();
+            let mut l = Buffer::new(
+                gpu,
+                BufferDesc::upload(lights_size, vk::BufferUsageFlags::STORAGE_BUFFER).category("lights"),
+                &format!("frame {i} lights"),
+            )?;
+            if !gpu_lights.is_empty() {
+                l.write_bytes(lights::as_bytes(&gpu_lights))?;
+            }
+            let mut st = Buffer::new(
+                gpu,
+                BufferDesc::upload(stats_size, vk::BufferUsageFlags::STORAGE_BUFFER).category("lights"),
+                &format!("frame {i} light statistics"),
+            )?;
+            st.write_bytes(&vec![0u8; stats_size as usize])?;
             write_set(
                 gpu,
                 &frame_layout,
@@ -144,8 +172,12 @@ impl Renderer {
                     (1, Descriptor::StorageBuffer(p.raw, palette_size)),
                     (2, Descriptor::StorageBuffer(deltas_buffer, deltas_size)),
                     (3, Descriptor::StorageBuffer(w.raw, weights_size)),
+                    (4, Descriptor::StorageBuffer(l.raw, lights_size)),
+                    (5, Descriptor::StorageBuffer(st.raw, stats_size)),
                 ],
             );
+            light_buffers.push(l);
+            light_stats_buffers.push(st);
             uniforms.push(b);
             palettes.push(p);
             morph_weight_buffers.push(w);
@@ -176,6 +208,11 @@ impl Renderer {
             animator: animation::Animator::new(scene),
             poses: None,
             gpu_draw_of,
+            _light_buffers: light_buffers,
+            light_count: gpu_lights.len() as u32,
+            light_stats_pending: vec![false; light_stats_buffers.len()],
+            light_stats_buffers,
+            light_stats: stats::LightStats::default(),
             scene_draws_anim: scene.draws.iter().map(|d| d.anim).collect(),
             morph_weights,
             morph_weight_buffers,
@@ -241,6 +278,16 @@ impl Renderer {
                 if sky { shared_constants::FRAME_FLAG_SKY_PASS } else { 0 },
             ],
             params: [self.settings.exposure, self.started.elapsed().as_secs_f32(), camera.near, 0.0],
+            view: camera.view().to_cols_array(),
+            lights: [
+                self.light_count,
+                match self.settings.culling {
+                    crate::settings::Culling::Tiled => shared_constants::CULLING_TILED,
+                    crate::settings::Culling::None => shared_constants::CULLING_NONE,
+                },
+                0,
+                0,
+            ],
         };
         self.uniforms[slot].write_bytes(u.as_bytes())
     }
@@ -296,6 +343,22 @@ impl Renderer {
         Ok(())
     }
 
+    /// Reads (and zeroes) a slot's light statistics once its frame is done.
+    fn collect_light_stats(&mut self, slot: usize) -> VkResult<()> {
+        if !self.light_stats_pending[slot] {
+            return Ok(());
+        }
+        let words: Vec<u32> = match self.light_stats_buffers[slot].mapped() {
+            Some(bytes) => bytes.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect(),
+            None => return Ok(()),
+        };
+        self.light_stats = stats::LightStats::from_words(&words, self.light_count, self.settings.culling);
+        let len = words.len() * 4;
+        self.light_stats_buffers[slot].write_bytes(&vec![0u8; len])?;
+        self.light_stats_pending[slot] = false;
+        Ok(())
+    }
+
     fn record_times(&mut self, times: Vec<(&'static str, f64)>) {
         for (name, ms) in times {
             keep_recent(self.gpu_times.entry(name).or_default(), ms);
@@ -308,8 +371,10 @@ impl Renderer {
         let (slot, times) = self.frames.begin()?;
         let (slot_index, cmd) = (slot.index, slot.cmd);
         self.record_times(times);
+        self.collect_light_stats(slot_index)?;
         self.write_uniforms(slot_index, camera)?;
         self.animate(slot_index)?;
+        self.light_stats_pending[slot_index] = true;
         let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: 0, scene: &self.scene };
         self.graph.record(&inputs, &mut self.frames.current().timer);
         self.graph.finish(cmd, ResourceId::Readback, Access::HostRead);
@@ -329,8 +394,10 @@ impl Renderer {
             // Nothing was submitted; the slot's recording is discarded by the next begin.
             Acquired::OutOfDate => return Ok(FrameOutcome::RecreateSwapchain),
         };
+        self.collect_light_stats(slot_index)?;
         self.write_uniforms(slot_index, camera)?;
         self.animate(slot_index)?;
+        self.light_stats_pending[slot_index] = true;
         let i = image_index as usize;
         self.graph.set_external_output(swapchain.images[i], swapchain.views[i]);
         let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: i, scene: &self.scene };
@@ -367,6 +434,9 @@ impl Renderer {
         for t in self.frames.finish()? {
             self.record_times(t);
         }
+        // The latest frame's statistics: its slot is the one used last.
+        let last = (self.frames.frame_number as usize + FRAMES_IN_FLIGHT - 1) % FRAMES_IN_FLIGHT;
+        self.collect_light_stats(last)?;
         Ok(())
     }
 
@@ -408,6 +478,7 @@ impl Renderer {
             triangles: self.scene.triangle_count,
             skinned_draws: self.scene.draws.iter().filter(|d| d.skinned.is_some()).count() as u64,
             morph_draws: self.scene.morph_draws.len() as u64,
+            lights: self.light_stats.clone(),
             joints: self.animator.as_ref().map_or(0, |a| a.joint_count() as u64),
             scene_load_ms: None,
             renderer_setup_ms: None,

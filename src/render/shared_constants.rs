@@ -16,3 +16,26 @@ pub const FRAME_FLAG_SKY_PASS: u32 = 1;
 
 /// Workgroup edge of the full-screen compute passes (lighting, sky).
 pub const SCREEN_GROUP_SIZE: u32 = 8;
+
+/// Debug view: lights per tile as a heat map over the lit image.
+pub const VIEW_LIGHT_HEATMAP: u32 = 7;
+
+/// Light culling (`FrameUniforms.lights.y`): per-tile lists, or every light at every pixel.
+pub const CULLING_TILED: u32 = 0;
+pub const CULLING_NONE: u32 = 1;
+
+/// Edge of a light-culling tile in pixels: the lighting pass's workgroup is one tile.
+pub const TILE_SIZE: u32 = 16;
+/// Lights a tile's list holds; more are dropped and counted as an overflow.
+pub const MAX_LIGHTS_PER_TILE: u32 = 512;
+
+/// Words of the light-statistics buffer (set 0 binding 5), then LIGHT_STATS_BINS histogram
+/// bins of lights per tile (bin 0: 0 lights, bin k: 2^(k-1) to 2^k - 1).
+pub const LIGHT_STAT_OVERFLOW_TILES: u32 = 0;
+pub const LIGHT_STAT_EVALS_LOW: u32 = 1;
+pub const LIGHT_STAT_EVALS_HIGH: u32 = 2;
+pub const LIGHT_STAT_MAX_PER_TILE: u32 = 3;
+pub const LIGHT_STAT_SUM_PER_TILE: u32 = 4;
+pub const LIGHT_STAT_TILES: u32 = 5;
+pub const LIGHT_STAT_HISTOGRAM: u32 = 8;
+pub const LIGHT_STATS_BINS: u32 = 14;

@@ -57,11 +57,54 @@ pub struct Stats {
     pub joints: u64,
     /// Draws with morph targets (blended in the vertex shader).
     pub morph_draws: u64,
+    /// Point lights and how culling went in the last frame.
+    pub lights: LightStats,
     /// Reading and decoding the scene's files (headless renders), in milliseconds.
     pub scene_load_ms: Option<f64>,
     /// Creating the renderer: uploading the scene (textures with their mips, geometry) and
     /// creating the pipelines (from the pipeline cache when warm), in milliseconds.
     pub renderer_setup_ms: Option<f64>,
+}
+
+/// What the lighting pass counted in a frame (set 0 binding 5).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct LightStats {
+    /// Point and spot lights drawn.
+    pub count: u32,
+    /// `tiled` or `none`.
+    pub culling: String,
+    /// Light evaluations (pixels with geometry x lights each pixel looped over).
+    pub light_evaluations: u64,
+    /// Over tiles with geometry: the most lights one tile's list held, and the mean.
+    pub lights_per_tile_max: u32,
+    pub lights_per_tile_mean: f64,
+    /// Tiles by lights in their list: bin 0 has 0 lights, bin k has 2^(k-1) to 2^k - 1.
+    pub lights_per_tile_histogram: Vec<u32>,
+    /// Tiles whose list was full (MAX_LIGHTS_PER_TILE): lights beyond it were dropped.
+    pub tile_overflows: u32,
+    /// Tiles with geometry (the rest, pure sky, skip culling and shading).
+    pub tiles_shaded: u32,
+}
+
+impl LightStats {
+    pub fn from_words(w: &[u32], count: u32, culling: crate::settings::Culling) -> LightStats {
+        use super::shared_constants as sc;
+        let at = |i: u32| w.get(i as usize).copied().unwrap_or(0);
+        let tiles = at(sc::LIGHT_STAT_TILES);
+        LightStats {
+            count,
+            culling: match culling {
+                crate::settings::Culling::Tiled => "tiled".into(),
+                crate::settings::Culling::None => "none".into(),
+            },
+            light_evaluations: (at(sc::LIGHT_STAT_EVALS_HIGH) as u64) << 32 | at(sc::LIGHT_STAT_EVALS_LOW) as u64,
+            lights_per_tile_max: at(sc::LIGHT_STAT_MAX_PER_TILE),
+            lights_per_tile_mean: if tiles > 0 { at(sc::LIGHT_STAT_SUM_PER_TILE) as f64 / tiles as f64 } else { 0.0 },
+            lights_per_tile_histogram: (0..sc::LIGHT_STATS_BINS).map(|b| at(sc::LIGHT_STAT_HISTOGRAM + b)).collect(),
+            tile_overflows: at(sc::LIGHT_STAT_OVERFLOW_TILES),
+            tiles_shaded: tiles,
+        }
+    }
 }
 
 impl Stats {

@@ -1,5 +1,7 @@
-//! Lighting pass (compute): shades every G-buffer pixel into the HDR target. For now one
-//! directional light and ambient; the tiled PBR pass replaces the shader, not the interface.
+//! Lighting pass (compute), tiled deferred: one workgroup per tile culls the scene's point
+//! lights (set 0 binding 4) against the tile and shades its pixels with the BRDF over the
+//! survivors, the sun and ambient, into the HDR target; `culling=none` shades every light at
+//! every pixel (the reference). Statistics go to set 0 binding 5.
 
 use std::sync::Arc;
 
@@ -51,7 +53,16 @@ pub struct LightingPass {
 
 impl LightingPass {
     pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout) -> VkResult<Self> {
-        Ok(LightingPass { compute: ScreenCompute::new(gpu, cache, frame_layout, &LAYOUT)? })
+        let limits = &gpu.limits;
+        let tile = crate::render::shared_constants::TILE_SIZE;
+        if limits.max_compute_work_group_invocations < tile * tile {
+            return Err(crate::vk::VkError::Unsupported(format!(
+                "the lighting pass needs {} invocations per workgroup; this device allows {}",
+                tile * tile,
+                limits.max_compute_work_group_invocations
+            )));
+        }
+        Ok(LightingPass { compute: ScreenCompute::new(gpu, cache, frame_layout, &LAYOUT)?.with_group(tile) })
     }
 }
 

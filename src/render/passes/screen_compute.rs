@@ -22,6 +22,8 @@ pub struct ScreenCompute {
     pub sampler: Sampler,
     pass_set: Option<(DescriptorPool, vk::DescriptorSet)>,
     extent: vk::Extent2D,
+    /// Workgroup edge in pixels (the shader's local size).
+    group: u32,
 }
 
 impl ScreenCompute {
@@ -44,7 +46,14 @@ impl ScreenCompute {
             sampler,
             pass_set: None,
             extent: vk::Extent2D::default(),
+            group: SCREEN_GROUP_SIZE,
         })
+    }
+
+    /// For shaders whose workgroup is `group` x `group` pixels (the lighting pass's tiles).
+    pub fn with_group(mut self, group: u32) -> Self {
+        self.group = group;
+        self
     }
 
     /// Points set 1 at new targets. A fresh pool each time: the old set may still be in use
@@ -64,7 +73,7 @@ impl ScreenCompute {
             return;
         };
         let d = &self.gpu.raw;
-        let groups = |n: u32| n.div_ceil(SCREEN_GROUP_SIZE);
+        let groups = |n: u32| n.div_ceil(self.group);
         // SAFETY: recording outside a render pass; the sets point at live targets.
         unsafe {
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);

@@ -1,0 +1,142 @@
+//! Tiled light culling against the brute-force reference: the same frames rendered with
+//! `culling=tiled` and `culling=none` must agree to within rounding, on ordinary and hard
+//! scenes, while the tiled pass evaluates far fewer lights. No NaN or Inf reaches the HDR target.
+
+mod common;
+
+use common::{assert_no_validation_messages, small_render};
+use glam::Vec3;
+use yamidama::app::headless::{render, render_scene, RenderArgs};
+use yamidama::render::graph::ResourceId;
+use yamidama::render::stats::Stats;
+use yamidama::scene::{PointLight, Scene};
+use yamidama::settings::Culling;
+
+fn half_to_f32(bits: u16) -> f32 {
+    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = ((bits >> 10) & 0x1f) as i32;
+    let frac = (bits & 0x3ff) as f32;
+    match exp {
+        0 => sign * frac * 2f32.powi(-24),
+        31 => {
+            if frac == 0.0 {
+                sign * f32::INFINITY
+            } else {
+                f32::NAN
+            }
+        }
+        e => sign * (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+struct Frame {
+    image: Vec<u8>,
+    hdr: Vec<f32>,
+    stats: Stats,
+}
+
+fn frame(scene: Option<&Scene>, culling: Culling, configure: impl Fn(&mut RenderArgs)) -> Frame {
+    let mut args = small_render(96, 64);
+    args.frames = 2;
+    args.settings.culling = culling;
+    configure(&mut args);
+    let out = match scene {
+        Some(s) => render_scene(s, &args, &[ResourceId::Hdr]),
+        None => render(&args, &[ResourceId::Hdr]),
+    }
+    .expect("render");
+    assert_no_validation_messages(&out.stats, &out.validation_messages);
+    let hdr = out.targets[0].1.chunks_exact(2).map(|c| half_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect();
+    Frame { image: out.image.into_raw(), hdr, stats: out.stats }
+}
+
+/// Renders both ways and checks agreement; returns (tiled, reference) evaluations.
+fn compare(name: &str, scene: Option<&Scene>, configure: impl Fn(&mut RenderArgs) + Copy) -> (u64, u64) {
+    let tiled = frame(scene, Culling::Tiled, configure);
+    let reference = frame(scene, Culling::None, configure);
+    for f in [&tiled, &reference] {
+        assert!(f.hdr.iter().all(|x| x.is_finite()), "{name}: NaN or Inf in the HDR target");
+    }
+    let worst = tiled.image.iter().zip(&reference.image).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+    assert!(worst <= 1, "{name}: tiled and brute-force images differ by up to {worst}/255");
+    // In HDR: relative agreement (the sum runs in another order).
+    for (a, b) in tiled.hdr.iter().zip(&reference.hdr) {
+        assert!((a - b).abs() <= 2e-3 * b.abs().max(1.0), "{name}: HDR {a} vs {b}");
+    }
+    assert_eq!(tiled.stats.lights.tile_overflows, 0, "{name}");
+    (tiled.stats.lights.light_evaluations, reference.stats.lights.light_evaluations)
+}
+
+fn fortress() -> Option<String> {
+    Some(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/fortress.toml").to_string())
+}
+
+#[test]
+fn tiled_equals_brute_force_in_the_fortress() {
+    let views = [
+        ("first hall", [0.0, 2.2, -3.0, 1.5, 2.6, -30.0]),
+        ("courtyard", [0.0, 2.6, 30.5, 0.0, 1.4, 22.0]),
+        // A pillar's edge in front of the far wall: tiles spanning a depth discontinuity.
+        ("pillar edge", [-3.5, 2.0, -6.5, -5.0, 2.0, -16.0]),
+    ];
+    for (name, c) in views {
+        let (tiled, reference) = compare(name, None, |a| {
+            a.scene = fortress();
+            a.settings.camera = Some(([c[0], c[1], c[2]], [c[3], c[4], c[5]]));
+            a.settings.lights = Some(256);
+        });
+        assert!(tiled * 5 < reference, "{name}: {tiled} evaluations tiled vs {reference} brute force");
+    }
+}
+
+#[test]
+fn tiled_equals_brute_force_in_hard_cases() {
+    let mut scene = Scene::load(None).unwrap();
+    scene.camera.position = Vec3::new(0.0, 2.0, 6.0);
+    scene.camera.target = Vec3::new(0.0, 1.0, 0.0);
+    let eye = scene.camera.position;
+    let light = |position: Vec3, radius: f32, intensity: f32| PointLight {
+        position,
+        color: Vec3::new(1.0, 0.7, 0.4),
+        intensity,
+        radius,
+        spot: None,
+    };
+    scene.lights = vec![
+        light(eye + Vec3::new(0.0, 0.0, -0.05), 3.0, 2.0), // touching the near plane
+        light(eye + Vec3::new(0.0, 0.0, 2.0), 4.0, 5.0),   // behind the camera, reaching forward
+        light(Vec3::new(0.0, 3.0, -2.0), 1000.0, 0.5),     // huge radius
+        light(Vec3::new(1.0, 0.2, 0.0), 0.01, 50.0),       // tiny radius
+        light(Vec3::new(-2.0, 0.0, 0.0), 2.0, 3.0),        // on the floor (distance ~0)
+        light(Vec3::new(2.0, 1.0, -4.0), 0.0, 3.0),        // radius 0: contributes nothing
+        PointLight { spot: Some((Vec3::NEG_Y, 0.9, 0.7)), ..light(Vec3::new(0.0, 4.0, -1.0), 8.0, 20.0) },
+    ];
+    compare("hard cases", Some(&scene), |_| {});
+    // Lights everywhere: hundreds per tile, still within the list.
+    compare("many lights", Some(&scene), |a| a.settings.lights = Some(400));
+}
+
+#[test]
+fn light_counts_scale_the_reference_not_the_tiles() {
+    let count = |n: usize, culling| {
+        frame(None, culling, |a| {
+            a.scene = fortress();
+            a.settings.camera = Some(([0.0, 2.2, -3.0], [1.5, 2.6, -30.0]));
+            a.settings.lights = Some(n);
+        })
+        .stats
+        .lights
+    };
+    let (few, many) = (count(64, Culling::None), count(1024, Culling::None));
+    assert_eq!(many.light_evaluations, few.light_evaluations / 64 * 1024, "brute force: pixels x lights");
+    let tiled = count(1024, Culling::Tiled);
+    assert_eq!(tiled.count, 1024);
+    assert!(
+        tiled.light_evaluations * 20 < many.light_evaluations,
+        "{} vs {}",
+        tiled.light_evaluations,
+        many.light_evaluations
+    );
+    assert!(tiled.lights_per_tile_max <= 512 && tiled.lights_per_tile_mean > 0.0);
+    assert_eq!(tiled.lights_per_tile_histogram.iter().sum::<u32>(), tiled.tiles_shaded);
+}
