@@ -62,7 +62,8 @@ docs-images: build
 	for v in albedo normal depth roughness; do $$bin render --size 320x180 --view $$v --out docs/images/view-$$v.png || exit 1; done && \
 	$$bin render --scene assets/scenes/fortress.toml --size 960x540 --out docs/images/fortress-courtyard.png && \
 	$$bin render --scene assets/scenes/fortress.toml --size 960x540 --set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/fortress-hall.png && \
-	$$bin render --scene assets/scenes/showcase.toml --size 960x540 --set anim=idle --set anim_time=0.5 --out docs/images/figures.png
+	$$bin render --scene assets/scenes/showcase.toml --size 960x540 --set anim=idle --set anim_time=0.5 --out docs/images/figures.png && \
+	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set lights=1024 --view lights --set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/view-lights.png
 
 # docs/gallery.md: every sample model of ../shared/assets-ref rendered by the project.
 gallery: build
