@@ -39,10 +39,19 @@ float f_schlick_scalar(float f0, float f90, float u) {
     return f0 + (f90 - f0) * (m2 * m2 * m);
 }
 
-// Burley 2012 diffuse (divided by pi; energy not renormalised, as in the paper).
+// Burley 2012 diffuse with its two Fresnel terms, renormalised as in Frostbite (Lagarde and
+// de Rousiers 2014: energy bias and factor), divided by pi. Burley's retro-reflection still
+// returns up to ~6% more than it receives at grazing view on rough surfaces; the factor
+// 1 / (1 + 0.1 roughness (1 - N.V)^5) removes that, so the white furnace stays <= 1
+// (tests/shader_brdf.rs integrates it).
 float fd_burley(float n_dot_v, float n_dot_l, float l_dot_h, float roughness) {
-    float f90 = 0.5 + 2.0 * roughness * l_dot_h * l_dot_h;
-    return f_schlick_scalar(1.0, f90, n_dot_l) * f_schlick_scalar(1.0, f90, n_dot_v) / PI;
+    float energy_bias = 0.5 * roughness;
+    float energy_factor = mix(1.0, 1.0 / 1.51, roughness);
+    float f90 = energy_bias + 2.0 * roughness * l_dot_h * l_dot_h;
+    float m = 1.0 - n_dot_v;
+    float m2 = m * m;
+    float grazing = 1.0 / (1.0 + 0.1 * roughness * (m2 * m2 * m));
+    return f_schlick_scalar(1.0, f90, n_dot_l) * f_schlick_scalar(1.0, f90, n_dot_v) * energy_factor * grazing / PI;
 }
 
 struct Surface {
@@ -71,7 +80,8 @@ vec3 brdf_times_cos(Surface s, vec3 l) {
     vec3 f0 = mix(vec3(0.04), base, metal);
     vec3 f = f_schlick(f0, l_dot_h);
     vec3 specular = d_ggx(n_dot_h, a) * v_smith_ggx_correlated(n_dot_v, n_dot_l, a) * f;
-    vec3 diffuse = base * (1.0 - metal) * fd_burley(n_dot_v, n_dot_l, l_dot_h, rough);
+    // Light the specular lobe reflects does not also enter the diffuse one.
+    vec3 diffuse = base * (1.0 - metal) * (1.0 - f) * fd_burley(n_dot_v, n_dot_l, l_dot_h, rough);
     return (diffuse + specular) * n_dot_l;
 }
 

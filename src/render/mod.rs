@@ -7,6 +7,7 @@ pub mod graph;
 pub mod lights;
 pub mod passes;
 pub mod scene_gpu;
+pub mod shader_test;
 pub mod shared_constants;
 pub mod stats;
 
