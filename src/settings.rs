@@ -23,6 +23,8 @@ pub struct Settings {
     pub culling: Culling,
     /// Point lights to draw: the scene's, trimmed or extended deterministically to this many.
     pub lights: Option<usize>,
+    /// Light-culling tile edge in pixels: 8, 16 (default) or 32.
+    pub tile: u32,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -51,6 +53,7 @@ impl Default for Settings {
             anim_time: None,
             culling: Culling::Tiled,
             lights: None,
+            tile: crate::render::shared_constants::TILE_SIZE,
         }
     }
 }
@@ -64,6 +67,7 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("anim", "clip name", "clip the scene's animated models play (default: each one's first)"),
     ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
     ("culling", "tiled|none", "light culling: per-tile lists (default) or none, the brute-force reference"),
+    ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
     ("camera", "x,y,z,tx,ty,tz", "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)"),
 ];
@@ -135,6 +139,14 @@ impl Settings {
                     "tiled" => Culling::Tiled,
                     "none" => Culling::None,
                     _ => bail!("--set culling={value}: expected tiled or none"),
+                }
+            }
+            "tile" => {
+                self.tile = match value {
+                    "8" => 8,
+                    "16" => 16,
+                    "32" => 32,
+                    _ => bail!("--set tile={value}: expected 8, 16 or 32"),
                 }
             }
             "lights" => {

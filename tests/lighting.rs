@@ -140,3 +140,20 @@ fn light_counts_scale_the_reference_not_the_tiles() {
     assert!(tiled.lights_per_tile_max <= 512 && tiled.lights_per_tile_mean > 0.0);
     assert_eq!(tiled.lights_per_tile_histogram.iter().sum::<u32>(), tiled.tiles_shaded);
 }
+
+#[test]
+fn every_tile_size_equals_brute_force() {
+    let mut evaluations = Vec::new();
+    for tile in [8u32, 16, 32] {
+        let (tiled, reference) = compare(&format!("tile {tile}"), None, |a| {
+            a.scene = fortress();
+            a.settings.camera = Some(([0.0, 2.2, -3.0], [1.5, 2.6, -30.0]));
+            a.settings.lights = Some(256);
+            a.settings.tile = tile;
+        });
+        assert!(tiled < reference);
+        evaluations.push(tiled);
+    }
+    // Smaller tiles fit their lights more tightly.
+    assert!(evaluations[0] <= evaluations[1] && evaluations[1] <= evaluations[2], "{evaluations:?}");
+}

@@ -1,5 +1,5 @@
 #version 460
-// Lighting pass (compute), tiled: one workgroup per TILE_SIZE x TILE_SIZE tile. It finds the
+// Lighting pass (compute), tiled: one workgroup per TILE x TILE tile. It finds the
 // tile's depth range (shared memory, barriers), culls every point light against the tile's
 // frustum slice (plane test, then a tighter view-space box test), keeps the survivors in a
 // shared list (capped at MAX_LIGHTS_PER_TILE, overflow counted), and shades each pixel with
@@ -9,7 +9,9 @@
 #include "octahedral.glsl"
 #include "brdf.glsl"
 
-layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
+// The tile edge is a specialization constant (`--set tile=8|16|32`; TILE_SIZE by default).
+layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_x_id = 0, local_size_y_id = 1) in;
+#define TILE gl_WorkGroupSize.x
 
 // Set 1 (per pass).
 layout(set = 1, binding = 0) uniform sampler2D g_depth;
@@ -102,12 +104,12 @@ void main() {
     barrier();
     bool has_geometry = tile_max_depth > 0u;
 
-    // 2. Cull: each invocation tests every 256th light.
+    // 2. Cull: each invocation tests every (TILE x TILE)-th light.
     if (tiled && has_geometry) {
         float d_near = uintBitsToFloat(tile_max_depth);  // reversed Z: larger is nearer
         float d_far = uintBitsToFloat(tile_min_depth);
-        vec2 lo = vec2(gl_WorkGroupID.xy * TILE_SIZE);
-        vec2 hi = min(lo + vec2(TILE_SIZE), vec2(frame.viewport.xy));
+        vec2 lo = vec2(gl_WorkGroupID.xy * TILE);
+        vec2 hi = min(lo + vec2(TILE), vec2(frame.viewport.xy));
         vec2 px[4] = vec2[4](lo, vec2(hi.x, lo.y), hi, vec2(lo.x, hi.y));
         vec3 corners[8];
         for (int k = 0; k < 4; k++) {
@@ -129,7 +131,7 @@ void main() {
         }
         float z_near = box_max.z;
         float z_far = box_min.z;
-        for (uint i = local; i < light_count; i += TILE_SIZE * TILE_SIZE) {
+        for (uint i = local; i < light_count; i += TILE * TILE) {
             Light light = light_buffer.lights[i];
             float r = light.position_radius.w;
             if (!(r > 0.0)) {

@@ -188,7 +188,8 @@ impl Renderer {
             morph_weights[*first..*first + defaults.len()].copy_from_slice(defaults);
         }
         let skinned = scene_gpu.skin_vertices.is_some();
-        let passes = passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output, skinned)?;
+        let passes =
+            passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output, skinned, options.settings.tile)?;
         let mut gpu_draw_of = vec![None; scene.draws.len()];
         for (i, d) in scene_gpu.draws.iter().enumerate() {
             gpu_draw_of[d.scene_draw] = Some(i);

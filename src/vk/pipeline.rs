@@ -121,12 +121,32 @@ impl PipelineCache {
     }
 
     pub fn compute(&self, layout: &PipelineLayout, shader: &str, name: &str) -> VkResult<Pipeline> {
+        self.compute_specialized(layout, shader, name, &[])
+    }
+
+    /// A compute pipeline with 32-bit specialization constants `(constant_id, value)` (a
+    /// workgroup size, say).
+    pub fn compute_specialized(
+        &self,
+        layout: &PipelineLayout,
+        shader: &str,
+        name: &str,
+        constants: &[(u32, u32)],
+    ) -> VkResult<Pipeline> {
         let gpu = &self.gpu;
         let module = TempModule(gpu, shader_module(gpu, shader)?);
-        let stage = vk::PipelineShaderStageCreateInfo::default()
+        let entries: Vec<vk::SpecializationMapEntry> = (0..constants.len())
+            .map(|i| vk::SpecializationMapEntry { constant_id: constants[i].0, offset: 4 * i as u32, size: 4 })
+            .collect();
+        let data: Vec<u8> = constants.iter().flat_map(|c| c.1.to_le_bytes()).collect();
+        let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
+        let mut stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module.1)
             .name(c"main");
+        if !constants.is_empty() {
+            stage = stage.specialization_info(&spec);
+        }
         let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw)];
         // SAFETY: valid module and layout.
         let raw = unsafe { gpu.raw.create_compute_pipelines(self.raw, &info, None) }

@@ -52,9 +52,9 @@ pub struct LightingPass {
 }
 
 impl LightingPass {
-    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout) -> VkResult<Self> {
+    /// `tile`: the culling tile's edge in pixels (8, 16 or 32), the shader's workgroup.
+    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout, tile: u32) -> VkResult<Self> {
         let limits = &gpu.limits;
-        let tile = crate::render::shared_constants::TILE_SIZE;
         if limits.max_compute_work_group_invocations < tile * tile {
             return Err(crate::vk::VkError::Unsupported(format!(
                 "the lighting pass needs {} invocations per workgroup; this device allows {}",
@@ -62,7 +62,13 @@ impl LightingPass {
                 limits.max_compute_work_group_invocations
             )));
         }
-        Ok(LightingPass { compute: ScreenCompute::new(gpu, cache, frame_layout, &LAYOUT)?.with_group(tile) })
+        if limits.max_compute_work_group_size[0] < tile || limits.max_compute_work_group_size[1] < tile {
+            return Err(crate::vk::VkError::Unsupported(format!(
+                "workgroups of {tile}x{tile} are too large for this device"
+            )));
+        }
+        let compute = ScreenCompute::specialized(gpu, cache, frame_layout, &LAYOUT, &[(0, tile), (1, tile)])?;
+        Ok(LightingPass { compute: compute.with_group(tile) })
     }
 }
 

@@ -98,12 +98,13 @@ pub fn create(
     effects: &Effects,
     output: OutputKind,
     skinned: bool,
+    tile: u32,
 ) -> VkResult<Vec<Box<dyn Pass>>> {
     let mut passes: Vec<Box<dyn Pass>> = Vec::new();
     for name in plan(effects, output) {
         let pass: Box<dyn Pass> = match name {
             gbuffer::NAME => Box::new(gbuffer::GbufferPass::new(gpu, cache, frame_layout, skinned)?),
-            lighting::NAME => Box::new(lighting::LightingPass::new(gpu, cache, frame_layout)?),
+            lighting::NAME => Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, tile)?),
             sky::NAME => Box::new(sky::SkyPass::new(gpu, cache, frame_layout)?),
             tonemap::NAME => Box::new(tonemap::TonemapPass::new(gpu, cache, frame_layout, output.format())?),
             readback::NAME => Box::new(readback::ReadbackPass),

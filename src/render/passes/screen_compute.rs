@@ -33,9 +33,21 @@ impl ScreenCompute {
         frame_layout: &DescriptorSetLayout,
         desc: &'static PipelineLayoutDesc,
     ) -> VkResult<Self> {
+        Self::specialized(gpu, cache, frame_layout, desc, &[])
+    }
+
+    /// With specialization constants `(constant_id, value)` for the shader.
+    pub fn specialized(
+        gpu: &Arc<Gpu>,
+        cache: &PipelineCache,
+        frame_layout: &DescriptorSetLayout,
+        desc: &'static PipelineLayoutDesc,
+        constants: &[(u32, u32)],
+    ) -> VkResult<Self> {
         let (mut own, layout) = desc.create(gpu, frame_layout)?;
         let set_layout = own.remove(0);
-        let pipeline = cache.compute(&layout, desc.shaders[0], &format!("{} pipeline", desc.name))?;
+        let pipeline =
+            cache.compute_specialized(&layout, desc.shaders[0], &format!("{} pipeline", desc.name), constants)?;
         let sampler = Sampler::nearest_clamp(gpu, &format!("{} sampler", desc.name))?;
         Ok(ScreenCompute {
             gpu: gpu.clone(),
