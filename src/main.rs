@@ -64,7 +64,8 @@ struct Common {
     /// Set a knob, KEY=VALUE (repeatable); `yamidama render --help` lists the keys.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// What to show: lit, albedo, normal, depth, roughness, metallic, emission.
+    /// What to show: lit, albedo, normal, depth, roughness, metallic, emission, lights (per-tile
+    /// heat map), lit_no_post, position.
     #[arg(long, default_value = "lit")]
     view: String,
 }

@@ -201,6 +201,8 @@ void main() {
         result = data_view(vec3(metal_rough.x));
     } else if (view == VIEW_EMISSION) {
         result = texelFetch(g_emission, pixel, 0).rgb;
+    } else if (view == VIEW_POSITION) {
+        result = data_view(fract(world_position(pixel, depth) / 4.0));
     } else if (view == VIEW_LIGHT_HEATMAP) {
         // Lights per tile: blue (few) through green and yellow to red (64 or more).
         float t = clamp(log2(1.0 + float(listed)) / 6.0, 0.0, 1.0);

@@ -378,6 +378,27 @@ impl ApplicationHandler for App {
                     if code == KeyCode::Escape && event.state == ElementState::Pressed {
                         event_loop.exit();
                     }
+                    // V cycles the debug views; C switches light culling (tiled, brute force).
+                    if event.state == ElementState::Pressed && !event.repeat {
+                        if let Some(r) = self.running.as_mut().and_then(|run| run.renderer.as_mut()) {
+                            match code {
+                                KeyCode::KeyV => {
+                                    let all = crate::render::frame_data::View::ALL;
+                                    let i = all.iter().position(|v| *v == r.view).unwrap_or(0);
+                                    r.view = all[(i + 1) % all.len()];
+                                }
+                                KeyCode::KeyC => {
+                                    use crate::settings::Culling;
+                                    r.settings.culling = if r.settings.culling == Culling::Tiled {
+                                        Culling::None
+                                    } else {
+                                        Culling::Tiled
+                                    };
+                                }
+                                _ => {}
+                            }
+                        }
+                    }
                     match event.state {
                         ElementState::Pressed => self.input.keys.insert(code),
                         ElementState::Released => self.input.keys.remove(&code),

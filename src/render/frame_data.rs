@@ -84,6 +84,10 @@ pub enum View {
     Emission,
     /// Lights per culling tile as a heat map over the lit image.
     Lights,
+    /// The lit result without post-processing (clamped to [0, 1], no exposure or curve).
+    LitNoPost,
+    /// World position reconstructed from depth, repeating every 4 m.
+    Position,
 }
 
 impl View {
@@ -96,6 +100,8 @@ impl View {
         View::Metallic,
         View::Emission,
         View::Lights,
+        View::LitNoPost,
+        View::Position,
     ];
 
     pub fn name(self) -> &'static str {
@@ -108,6 +114,8 @@ impl View {
             View::Metallic => "metallic",
             View::Emission => "emission",
             View::Lights => "lights",
+            View::LitNoPost => "lit_no_post",
+            View::Position => "position",
         }
     }
 
@@ -128,6 +136,8 @@ impl View {
             View::Metallic => sc::VIEW_METALLIC,
             View::Emission => sc::VIEW_EMISSION,
             View::Lights => sc::VIEW_LIGHT_HEATMAP,
+            View::LitNoPost => sc::VIEW_LIT_NO_POST,
+            View::Position => sc::VIEW_POSITION,
         }
     }
 }

@@ -19,6 +19,10 @@ pub const SCREEN_GROUP_SIZE: u32 = 8;
 
 /// Debug view: lights per tile as a heat map over the lit image.
 pub const VIEW_LIGHT_HEATMAP: u32 = 7;
+/// Debug view: the lit result without post-processing (no exposure, no tonemap curve).
+pub const VIEW_LIT_NO_POST: u32 = 8;
+/// Debug view: world position (reconstructed from depth), as fract(position / 4 m).
+pub const VIEW_POSITION: u32 = 9;
 
 /// Light culling (`FrameUniforms.lights.y`): per-tile lists, or every light at every pixel.
 pub const CULLING_TILED: u32 = 0;
