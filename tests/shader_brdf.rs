@@ -213,3 +213,33 @@ fn white_furnace_never_returns_more_than_it_receives() {
         }
     }
 }
+
+/// The G-buffer's normal encoding (octahedral, RG16F): its angular error over a dense,
+/// even set of directions.
+#[test]
+fn octahedral_normals_survive_the_gbuffer_within_a_tenth_of_a_degree() {
+    let n = 20_000;
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let normals: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let y = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - y * y).sqrt();
+            let phi = golden * i as f64;
+            [r * phi.cos(), y, r * phi.sin()]
+        })
+        .collect();
+    let rows: Vec<[f32; 4]> = normals.iter().map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]).collect();
+    let ctx = create_context(&common::validated(), Vec::new(), false).expect("a Vulkan device");
+    let out = run_table(&ctx.gpu, "tests/octahedral.comp", &rows, 1).expect("shader test");
+    let (mut worst, mut sum) = (0.0f64, 0.0f64);
+    for (v, d) in normals.iter().zip(&out) {
+        let d = [d[0] as f64, d[1] as f64, d[2] as f64];
+        assert!(d.iter().all(|x| x.is_finite()));
+        let angle = dot(*v, unit(d)).clamp(-1.0, 1.0).acos().to_degrees();
+        worst = worst.max(angle);
+        sum += angle;
+    }
+    let mean = sum / n as f64;
+    eprintln!("octahedral RG16F normals: max error {worst:.4} deg, mean {mean:.4} deg over {n} directions");
+    assert!(worst < 0.1 && mean < 0.03, "max {worst} deg, mean {mean} deg");
+}
