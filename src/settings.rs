@@ -25,6 +25,15 @@ pub struct Settings {
     pub lights: Option<usize>,
     /// Light-culling tile edge in pixels: 8, 16 (default) or 32.
     pub tile: u32,
+    /// World positions reconstructed from depth (default) or stored in a G-buffer target.
+    pub position: PositionMode,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PositionMode {
+    #[default]
+    Reconstructed,
+    Stored,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -54,6 +63,7 @@ impl Default for Settings {
             culling: Culling::Tiled,
             lights: None,
             tile: crate::render::shared_constants::TILE_SIZE,
+            position: PositionMode::Reconstructed,
         }
     }
 }
@@ -67,6 +77,7 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("anim", "clip name", "clip the scene's animated models play (default: each one's first)"),
     ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
     ("culling", "tiled|none", "light culling: per-tile lists (default) or none, the brute-force reference"),
+    ("position", "reconstructed|stored", "world position: from depth (default) or an RGBA32F G-buffer target"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
     ("camera", "x,y,z,tx,ty,tz", "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)"),
@@ -139,6 +150,13 @@ impl Settings {
                     "tiled" => Culling::Tiled,
                     "none" => Culling::None,
                     _ => bail!("--set culling={value}: expected tiled or none"),
+                }
+            }
+            "position" => {
+                self.position = match value {
+                    "reconstructed" => PositionMode::Reconstructed,
+                    "stored" => PositionMode::Stored,
+                    _ => bail!("--set position={value}: expected reconstructed or stored"),
                 }
             }
             "tile" => {

@@ -157,3 +157,26 @@ fn every_tile_size_equals_brute_force() {
     // Smaller tiles fit their lights more tightly.
     assert!(evaluations[0] <= evaluations[1] && evaluations[1] <= evaluations[2], "{evaluations:?}");
 }
+
+/// position=stored (the original engine's G-buffer layout, an RGBA32F world-position target)
+/// against reconstruction from depth: the same lighting to within rounding, and the target
+/// exists only when asked for.
+#[test]
+fn stored_and_reconstructed_positions_light_alike() {
+    use yamidama::settings::PositionMode;
+    let run = |position| {
+        frame(None, Culling::Tiled, |a| {
+            a.scene = fortress();
+            a.settings.camera = Some(([0.0, 2.2, -3.0], [1.5, 2.6, -30.0]));
+            a.settings.position = position;
+        })
+    };
+    let (rec, stored) = (run(PositionMode::Reconstructed), run(PositionMode::Stored));
+    assert!(!rec.stats.targets.iter().any(|t| t == "gbuffer.position"));
+    assert!(stored.stats.targets.iter().any(|t| t == "gbuffer.position"));
+    let worst = rec.image.iter().zip(&stored.image).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+    let differing = rec.image.chunks(4).zip(stored.image.chunks(4)).filter(|(a, b)| a != b).count();
+    // Interpolated and reconstructed positions differ by float rounding: a light's falloff
+    // edge may move a level here and there.
+    assert!(worst <= 2 && differing < rec.image.len() / 4 / 20, "up to {worst}/255 apart, {differing} pixels differ");
+}

@@ -20,6 +20,7 @@ layout(set = 1, binding = 2) uniform sampler2D g_normal;
 layout(set = 1, binding = 3) uniform sampler2D g_material;
 layout(set = 1, binding = 4, rgba16f) uniform writeonly image2D hdr_out;
 layout(set = 1, binding = 5) uniform sampler2D g_emission;
+layout(set = 1, binding = 6) uniform sampler2D g_position;  // position=stored only
 
 // Set 0 bindings 4 and 5: the lights, and statistics (LIGHT_STAT_* words, zeroed per frame).
 layout(set = 0, binding = 4, std430) readonly buffer Lights {
@@ -36,6 +37,9 @@ shared uint tile_lit_pixels;
 shared uint tile_lights[MAX_LIGHTS_PER_TILE];
 
 vec3 world_position(ivec2 pixel, float depth) {
+    if (frame.lights.z != 0u) {
+        return texelFetch(g_position, pixel, 0).xyz;
+    }
     vec2 uv = (vec2(pixel) + 0.5) / vec2(frame.viewport.xy);
     vec4 clip = vec4(uv * 2.0 - 1.0, depth, 1.0);
     vec4 w = frame.inv_view_proj * clip;

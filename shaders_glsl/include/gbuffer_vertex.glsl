@@ -33,6 +33,9 @@ layout(location = 0) out vec3 out_normal;
 layout(location = 1) out vec4 out_uv;
 layout(location = 2) out vec4 out_color;
 layout(location = 3) out vec4 out_tangent;
+#ifdef STORE_POSITION
+layout(location = 4) out vec3 out_world;
+#endif
 
 void main() {
     vec3 position = in_position;
@@ -70,5 +73,8 @@ void main() {
     // Tangents move with the surface (not the inverse transpose); a mirroring transform flips
     // the bitangent's handedness.
     out_tangent = vec4(m * in_tangent.xyz, in_tangent.w * (determinant(m) < 0.0 ? -1.0 : 1.0));
+#ifdef STORE_POSITION
+    out_world = world.xyz;
+#endif
     gl_Position = frame.view_proj * world;
 }

@@ -20,7 +20,8 @@ pub struct FrameUniforms {
     pub params: [f32; 4],
     /// World to view space (the camera looks down -Z).
     pub view: [f32; 16],
-    /// x: point lights in the light buffer; y: culling mode (CULLING_*); z, w: 0.
+    /// x: point lights in the light buffer; y: culling mode (CULLING_*); z: 1 when world
+    /// positions are stored in the G-buffer (position=stored); w: 0.
     pub lights: [u32; 4],
 }
 

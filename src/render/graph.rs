@@ -21,6 +21,9 @@ pub enum ResourceId {
     GbufferMaterial,
     /// Emitted radiance (RGBA16F): emissive materials, and unlit ones' colour.
     GbufferEmission,
+    /// World position (RGBA32F), only with `position=stored`: the original engine's layout,
+    /// kept so the bench can compare it with reconstruction from depth.
+    GbufferPosition,
     /// Linear HDR radiance the lighting pass writes.
     Hdr,
     /// The displayed image: a swapchain image, or an offscreen target for headless frames.
@@ -37,6 +40,7 @@ impl ResourceId {
             ResourceId::GbufferNormal => "gbuffer.normal",
             ResourceId::GbufferMaterial => "gbuffer.material",
             ResourceId::GbufferEmission => "gbuffer.emission",
+            ResourceId::GbufferPosition => "gbuffer.position",
             ResourceId::Hdr => "hdr",
             ResourceId::Output => "output",
             ResourceId::Readback => "readback",
@@ -51,6 +55,7 @@ impl ResourceId {
             ResourceId::GbufferNormal => vk::Format::R16G16_SFLOAT,
             ResourceId::GbufferMaterial => vk::Format::R8G8B8A8_UNORM,
             ResourceId::GbufferEmission => vk::Format::R16G16B16A16_SFLOAT,
+            ResourceId::GbufferPosition => vk::Format::R32G32B32A32_SFLOAT,
             ResourceId::Hdr => vk::Format::R16G16B16A16_SFLOAT,
             ResourceId::Output | ResourceId::Readback => output,
         }

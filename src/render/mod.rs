@@ -189,7 +189,7 @@ impl Renderer {
         }
         let skinned = scene_gpu.skin_vertices.is_some();
         let passes =
-            passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output, skinned, options.settings.tile)?;
+            passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output, skinned, &options.settings)?;
         let mut gpu_draw_of = vec![None; scene.draws.len()];
         for (i, d) in scene_gpu.draws.iter().enumerate() {
             gpu_draw_of[d.scene_draw] = Some(i);
@@ -287,7 +287,7 @@ impl Renderer {
                     crate::settings::Culling::Tiled => shared_constants::CULLING_TILED,
                     crate::settings::Culling::None => shared_constants::CULLING_NONE,
                 },
-                0,
+                (self.settings.position == crate::settings::PositionMode::Stored) as u32,
                 0,
             ],
         };

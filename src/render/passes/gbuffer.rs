@@ -34,7 +34,15 @@ pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     name: NAME,
     // The skinned vertex shader shares the layout (it also reads set 0's joint palette).
-    shaders: &["deferred/gbuffer.vert", "deferred/gbuffer.frag", "deferred/gbuffer_skinned.vert"],
+    // Vertex and fragment variants: [static, skinned] x [reconstructed, stored position].
+    shaders: &[
+        "deferred/gbuffer.vert",
+        "deferred/gbuffer.frag",
+        "deferred/gbuffer_skinned.vert",
+        "deferred/gbuffer_position.vert",
+        "deferred/gbuffer_position.frag",
+        "deferred/gbuffer_skinned_position.vert",
+    ],
     // Set 1 (per pass) is empty: the G-buffer pass reads no targets.
     sets: &[FRAME_BINDINGS, &[], MATERIAL_BINDINGS],
     push_constants: Some((
@@ -43,15 +51,30 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     )),
 };
 
-/// Colour attachments in shader output order, then depth.
-const COLORS: [ResourceId; 4] =
-    [ResourceId::GbufferAlbedo, ResourceId::GbufferNormal, ResourceId::GbufferMaterial, ResourceId::GbufferEmission];
+/// Colour attachments in shader output order (the position target last, when stored), then
+/// depth.
+const COLORS: [ResourceId; 5] = [
+    ResourceId::GbufferAlbedo,
+    ResourceId::GbufferNormal,
+    ResourceId::GbufferMaterial,
+    ResourceId::GbufferEmission,
+    ResourceId::GbufferPosition,
+];
 
 const ACCESSES: &[(ResourceId, Access)] = &[
     (ResourceId::GbufferAlbedo, Access::ColorAttachmentWrite),
     (ResourceId::GbufferNormal, Access::ColorAttachmentWrite),
     (ResourceId::GbufferMaterial, Access::ColorAttachmentWrite),
     (ResourceId::GbufferEmission, Access::ColorAttachmentWrite),
+    (ResourceId::Depth, Access::DepthAttachmentWrite),
+];
+
+const ACCESSES_STORED_POSITION: &[(ResourceId, Access)] = &[
+    (ResourceId::GbufferAlbedo, Access::ColorAttachmentWrite),
+    (ResourceId::GbufferNormal, Access::ColorAttachmentWrite),
+    (ResourceId::GbufferMaterial, Access::ColorAttachmentWrite),
+    (ResourceId::GbufferEmission, Access::ColorAttachmentWrite),
+    (ResourceId::GbufferPosition, Access::ColorAttachmentWrite),
     (ResourceId::Depth, Access::DepthAttachmentWrite),
 ];
 
@@ -65,6 +88,8 @@ pub struct GbufferPass {
     /// pair exists only for scenes with skinned meshes.
     pipelines: [[Option<Pipeline>; 2]; 2],
     framebuffer: Option<Framebuffer>,
+    /// position=stored: a fifth colour target holds the world position.
+    store_position: bool,
 }
 
 impl GbufferPass {
@@ -73,12 +98,14 @@ impl GbufferPass {
         cache: &PipelineCache,
         frame_layout: &DescriptorSetLayout,
         skinned: bool,
+        store_position: bool,
     ) -> VkResult<Self> {
         let out = vk::Format::UNDEFINED; // G-buffer formats do not depend on the output
+        let colors = &COLORS[..if store_position { 5 } else { 4 }];
         let render_pass = RenderPass::new(
             gpu,
             RenderPassDesc {
-                colors: COLORS.iter().map(|c| c.format(out)).collect(),
+                colors: colors.iter().map(|c| c.format(out)).collect(),
                 depth: Some(ResourceId::Depth.format(out)),
                 load: vk::AttachmentLoadOp::CLEAR,
             },
@@ -116,13 +143,18 @@ impl GbufferPass {
             attr(6, vk::Format::R32G32B32A32_SFLOAT, std::mem::offset_of!(SkinVertex, weights)),
         ];
         let desc = |cull, skinned: bool| GraphicsDesc {
-            vertex: LAYOUT.shaders[if skinned { 2 } else { 0 }],
-            fragment: LAYOUT.shaders[1],
+            vertex: LAYOUT.shaders[match (skinned, store_position) {
+                (false, false) => 0,
+                (true, false) => 2,
+                (false, true) => 3,
+                (true, true) => 5,
+            }],
+            fragment: LAYOUT.shaders[if store_position { 4 } else { 1 }],
             vertex_bindings: &bindings[..if skinned { 2 } else { 1 }],
             vertex_attributes: &attributes[..if skinned { 7 } else { 5 }],
             layout: &layout,
             render_pass: render_pass.raw,
-            color_attachments: COLORS.len() as u32,
+            color_attachments: colors.len() as u32,
             // Reversed Z: nearer is larger.
             depth_test: Some(vk::CompareOp::GREATER),
             cull,
@@ -148,6 +180,7 @@ impl GbufferPass {
             layout,
             pipelines,
             framebuffer: None,
+            store_position,
         })
     }
 }
@@ -158,7 +191,11 @@ impl Pass for GbufferPass {
     }
 
     fn accesses(&self) -> &'static [(ResourceId, Access)] {
-        ACCESSES
+        if self.store_position {
+            ACCESSES_STORED_POSITION
+        } else {
+            ACCESSES
+        }
     }
 
     fn discards(&self, _id: ResourceId) -> bool {
@@ -166,7 +203,8 @@ impl Pass for GbufferPass {
     }
 
     fn bind_targets(&mut self, targets: &Targets, _outputs: &[vk::ImageView]) -> VkResult<()> {
-        let mut views: Vec<_> = COLORS.iter().map(|c| targets.view(*c)).collect();
+        let colors = &COLORS[..if self.store_position { 5 } else { 4 }];
+        let mut views: Vec<_> = colors.iter().map(|c| targets.view(*c)).collect();
         views.push(targets.view(ResourceId::Depth));
         self.framebuffer =
             Some(Framebuffer::new(&self.gpu, &self.render_pass, &views, targets.extent, "gbuffer framebuffer")?);
@@ -177,14 +215,12 @@ impl Pass for GbufferPass {
         let Some(fb) = &self.framebuffer else { return };
         let d = &ctx.gpu.raw;
         let extent = fb.extent;
-        let clear = [
-            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
-            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
-            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
-            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
-            // Reversed Z: clear to the far plane, 0.
-            vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } },
-        ];
+        let mut clear = vec![vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } }; 4];
+        if self.store_position {
+            clear.push(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } });
+        }
+        // Reversed Z: clear to the far plane, 0.
+        clear.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(self.render_pass.raw)
             .framebuffer(fb.raw)

@@ -29,6 +29,8 @@ const BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(3, SAMPLED, CS, "g_material"),
     BindingDesc::new(4, vk::DescriptorType::STORAGE_IMAGE, CS, "hdr_out"),
     BindingDesc::new(5, SAMPLED, CS, "g_emission"),
+    // The stored world position (position=stored); the depth target otherwise, never read.
+    BindingDesc::new(6, SAMPLED, CS, "g_position"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
@@ -47,13 +49,32 @@ const ACCESSES: &[(ResourceId, Access)] = &[
     (ResourceId::Hdr, Access::StorageWriteCompute),
 ];
 
+const ACCESSES_STORED_POSITION: &[(ResourceId, Access)] = &[
+    (ResourceId::Depth, Access::SampledCompute),
+    (ResourceId::GbufferAlbedo, Access::SampledCompute),
+    (ResourceId::GbufferNormal, Access::SampledCompute),
+    (ResourceId::GbufferMaterial, Access::SampledCompute),
+    (ResourceId::GbufferEmission, Access::SampledCompute),
+    (ResourceId::GbufferPosition, Access::SampledCompute),
+    (ResourceId::Hdr, Access::StorageWriteCompute),
+];
+
 pub struct LightingPass {
     compute: ScreenCompute,
+    store_position: bool,
 }
 
 impl LightingPass {
     /// `tile`: the culling tile's edge in pixels (8, 16 or 32), the shader's workgroup.
-    pub fn new(gpu: &Arc<Gpu>, cache: &PipelineCache, frame_layout: &DescriptorSetLayout, tile: u32) -> VkResult<Self> {
+    /// `store_position`: read world positions from their G-buffer target (position=stored)
+    /// instead of reconstructing them from depth.
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        cache: &PipelineCache,
+        frame_layout: &DescriptorSetLayout,
+        tile: u32,
+        store_position: bool,
+    ) -> VkResult<Self> {
         let limits = &gpu.limits;
         if limits.max_compute_work_group_invocations < tile * tile {
             return Err(crate::vk::VkError::Unsupported(format!(
@@ -68,7 +89,7 @@ impl LightingPass {
             )));
         }
         let compute = ScreenCompute::specialized(gpu, cache, frame_layout, &LAYOUT, &[(0, tile), (1, tile)])?;
-        Ok(LightingPass { compute: compute.with_group(tile) })
+        Ok(LightingPass { compute: compute.with_group(tile), store_position })
     }
 }
 
@@ -78,7 +99,11 @@ impl Pass for LightingPass {
     }
 
     fn accesses(&self) -> &'static [(ResourceId, Access)] {
-        ACCESSES
+        if self.store_position {
+            ACCESSES_STORED_POSITION
+        } else {
+            ACCESSES
+        }
     }
 
     fn discards(&self, id: ResourceId) -> bool {
@@ -95,6 +120,13 @@ impl Pass for LightingPass {
                 (3, Descriptor::SampledImage(targets.view(ResourceId::GbufferMaterial), s)),
                 (4, Descriptor::StorageImage(targets.view(ResourceId::Hdr))),
                 (5, Descriptor::SampledImage(targets.view(ResourceId::GbufferEmission), s)),
+                (
+                    6,
+                    Descriptor::SampledImage(
+                        targets.view(if self.store_position { ResourceId::GbufferPosition } else { ResourceId::Depth }),
+                        s,
+                    ),
+                ),
             ],
             targets.extent,
         )

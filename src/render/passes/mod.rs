@@ -98,13 +98,14 @@ pub fn create(
     effects: &Effects,
     output: OutputKind,
     skinned: bool,
-    tile: u32,
+    settings: &crate::settings::Settings,
 ) -> VkResult<Vec<Box<dyn Pass>>> {
+    let stored = settings.position == crate::settings::PositionMode::Stored;
     let mut passes: Vec<Box<dyn Pass>> = Vec::new();
     for name in plan(effects, output) {
         let pass: Box<dyn Pass> = match name {
-            gbuffer::NAME => Box::new(gbuffer::GbufferPass::new(gpu, cache, frame_layout, skinned)?),
-            lighting::NAME => Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, tile)?),
+            gbuffer::NAME => Box::new(gbuffer::GbufferPass::new(gpu, cache, frame_layout, skinned, stored)?),
+            lighting::NAME => Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored)?),
             sky::NAME => Box::new(sky::SkyPass::new(gpu, cache, frame_layout)?),
             tonemap::NAME => Box::new(tonemap::TonemapPass::new(gpu, cache, frame_layout, output.format())?),
             readback::NAME => Box::new(readback::ReadbackPass),
