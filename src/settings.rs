@@ -27,6 +27,9 @@ pub struct Settings {
     pub tile: u32,
     /// World positions reconstructed from depth (default) or stored in a G-buffer target.
     pub position: PositionMode,
+    /// Point-light shading on (default); off runs culling alone, to time it (a measurement
+    /// mode: the lights do not appear).
+    pub shading: bool,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -64,6 +67,7 @@ impl Default for Settings {
             lights: None,
             tile: crate::render::shared_constants::TILE_SIZE,
             position: PositionMode::Reconstructed,
+            shading: true,
         }
     }
 }
@@ -78,6 +82,7 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
     ("culling", "tiled|none", "light culling: per-tile lists (default) or none, the brute-force reference"),
     ("position", "reconstructed|stored", "world position: from depth (default) or an RGBA32F G-buffer target"),
+    ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
     ("camera", "x,y,z,tx,ty,tz", "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)"),
@@ -157,6 +162,13 @@ impl Settings {
                     "reconstructed" => PositionMode::Reconstructed,
                     "stored" => PositionMode::Stored,
                     _ => bail!("--set position={value}: expected reconstructed or stored"),
+                }
+            }
+            "shading" => {
+                self.shading = match value {
+                    "on" => true,
+                    "off" => false,
+                    _ => bail!("--set shading={value}: expected on or off"),
                 }
             }
             "tile" => {

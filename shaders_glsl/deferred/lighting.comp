@@ -226,7 +226,9 @@ void main() {
         surf.roughness = metal_rough.y;
         // The sun (or moon) as a directional light.
         vec3 direct = frame.sun_color.rgb * frame.sun_dir.w * brdf_times_cos(surf, frame.sun_dir.xyz);
-        if (tiled) {
+        if (frame.lights.w != 0u) {
+            // shading=off (a measurement mode): culling ran, the light loops do not.
+        } else if (tiled) {
             for (uint k = 0u; k < listed; k++) {
                 direct += shade_light(surf, p, light_buffer.lights[tile_lights[k]]);
             }

@@ -21,7 +21,8 @@ pub struct FrameUniforms {
     /// World to view space (the camera looks down -Z).
     pub view: [f32; 16],
     /// x: point lights in the light buffer; y: culling mode (CULLING_*); z: 1 when world
-    /// positions are stored in the G-buffer (position=stored); w: 0.
+    /// positions are stored in the G-buffer (position=stored); w: 1 to skip the light loops
+    /// (shading=off, to time culling alone).
     pub lights: [u32; 4],
 }
 

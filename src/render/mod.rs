@@ -288,7 +288,7 @@ impl Renderer {
                     crate::settings::Culling::None => shared_constants::CULLING_NONE,
                 },
                 (self.settings.position == crate::settings::PositionMode::Stored) as u32,
-                0,
+                (!self.settings.shading) as u32,
             ],
         };
         self.uniforms[slot].write_bytes(u.as_bytes())
