@@ -59,7 +59,9 @@ lint:
 docs-images: build
 	bin="$${CARGO_TARGET_DIR:-target}/debug/yamidama"; \
 	$$bin render --size 1280x720 --out docs/images/demo.png && \
-	for v in albedo normal depth roughness; do $$bin render --size 320x180 --view $$v --out docs/images/view-$$v.png || exit 1; done && \
+	for v in albedo normal position roughness metallic depth emission lit_no_post; do \
+		$$bin render --scene assets/scenes/fortress.toml --size 320x180 --view $$v --set camera=0,2.2,-3,1.5,2.6,-30 \
+			--out docs/images/view-$$v.png || exit 1; done && \
 	$$bin render --scene assets/scenes/fortress.toml --size 960x540 --out docs/images/fortress-courtyard.png && \
 	$$bin render --scene assets/scenes/fortress.toml --size 960x540 --set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/fortress-hall.png && \
 	$$bin render --scene assets/scenes/showcase.toml --size 960x540 --set anim=idle --set anim_time=0.5 --out docs/images/figures.png && \
