@@ -66,15 +66,13 @@ vec3 view_point(vec2 pixel, float depth) {
 // Does a sphere (view space) reach the tile's frustum slice? Side planes through the eye and
 // the tile's corner rays, the slice's depth range, then the slice's bounding box, which
 // removes the plane test's false positives near corners and across depth discontinuities.
-bool sphere_in_tile(vec3 c, float r, vec3 corners[8], float z_near, float z_far, vec3 box_min, vec3 box_max) {
+// `planes` are the four side planes' outward unit normals (through the eye, the origin).
+bool sphere_in_tile(vec3 c, float r, vec3 planes[4], float z_near, float z_far, vec3 box_min, vec3 box_max) {
     if (c.z - r > z_near || c.z + r < z_far) {
         return false;
     }
     for (int i = 0; i < 4; i++) {
-        vec3 a = corners[i];
-        vec3 b = corners[(i + 1) % 4];
-        vec3 n = normalize(cross(a, b));
-        if (dot(n, c) > r) {
+        if (dot(planes[i], c) > r) {
             return false;
         }
     }
@@ -135,6 +133,11 @@ void main() {
         }
         float z_near = box_max.z;
         float z_far = box_min.z;
+        // The side planes once per tile, not once per light.
+        vec3 planes[4];
+        for (int k = 0; k < 4; k++) {
+            planes[k] = normalize(cross(corners[k], corners[(k + 1) % 4]));
+        }
         for (uint i = local; i < light_count; i += TILE * TILE) {
             Light light = light_buffer.lights[i];
             float r = light.position_radius.w;
@@ -142,7 +145,7 @@ void main() {
                 continue;
             }
             vec3 c = (frame.view * vec4(light.position_radius.xyz, 1.0)).xyz;
-            if (sphere_in_tile(c, r, corners, z_near, z_far, box_min, box_max)) {
+            if (sphere_in_tile(c, r, planes, z_near, z_far, box_min, box_max)) {
                 uint slot = atomicAdd(tile_count, 1u);
                 if (slot < MAX_LIGHTS_PER_TILE) {
                     tile_lights[slot] = i;
