@@ -30,6 +30,20 @@ pub struct Settings {
     /// Point-light shading on (default); off runs culling alone, to time it (a measurement
     /// mode: the lights do not appear).
     pub shading: bool,
+    /// The tonemapping curve.
+    pub tonemap: Tonemap,
+    /// Effects for this run in place of the scene's list (`effects=` turns every optional
+    /// effect off).
+    pub effects: Option<crate::scene::Effects>,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tonemap {
+    /// Narkowicz's fit of the ACES filmic curve.
+    #[default]
+    Aces,
+    /// Khronos PBR Neutral.
+    Neutral,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -68,6 +82,8 @@ impl Default for Settings {
             tile: crate::render::shared_constants::TILE_SIZE,
             position: PositionMode::Reconstructed,
             shading: true,
+            tonemap: Tonemap::Aces,
+            effects: None,
         }
     }
 }
@@ -82,6 +98,8 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
     ("culling", "tiled|none", "light culling: per-tile lists (default) or none, the brute-force reference"),
     ("position", "reconstructed|stored", "world position: from depth (default) or an RGBA32F G-buffer target"),
+    ("tonemap", "aces|neutral", "tonemapping curve: ACES fitted (default) or Khronos PBR Neutral"),
+    ("effects", "a,b,c (or empty)", "the scene's optional effects for this run (sky, ...); empty turns all off"),
     ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
@@ -89,11 +107,14 @@ pub const KEYS: &[(&str, &str, &str)] = &[
 ];
 
 impl Settings {
-    /// Puts the `camera` override (if any) in place of the scene's starting camera.
-    pub fn apply_camera(&self, scene: &mut crate::scene::Scene) {
+    /// Puts the `camera` and `effects` overrides (if any) in place of the scene's.
+    pub fn apply_to_scene(&self, scene: &mut crate::scene::Scene) {
         if let Some((eye, target)) = self.camera {
             scene.camera.position = eye.into();
             scene.camera.target = target.into();
+        }
+        if let Some(effects) = &self.effects {
+            scene.effects = effects.clone();
         }
     }
 }
@@ -163,6 +184,24 @@ impl Settings {
                     "stored" => PositionMode::Stored,
                     _ => bail!("--set position={value}: expected reconstructed or stored"),
                 }
+            }
+            "tonemap" => {
+                self.tonemap = match value {
+                    "aces" => Tonemap::Aces,
+                    "neutral" => Tonemap::Neutral,
+                    _ => bail!("--set tonemap={value}: expected aces or neutral"),
+                }
+            }
+            "effects" => {
+                let mut set = crate::scene::Effects::new();
+                for name in value.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+                    let e = crate::scene::Effect::parse(name).with_context(|| {
+                        let known: Vec<_> = crate::scene::Effect::ALL.iter().map(|e| e.name()).collect();
+                        format!("--set effects={value}: unknown effect '{name}' (known: {})", known.join(", "))
+                    })?;
+                    set.insert(e);
+                }
+                self.effects = Some(set);
             }
             "shading" => {
                 self.shading = match value {

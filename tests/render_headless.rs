@@ -354,3 +354,43 @@ fn alpha_modes_cut_and_dither_coverage() {
     }
     assert_eq!(coverage(AlphaMode::Blend, 0.0), 0.0);
 }
+
+/// `--set effects=` overrides the scene's list: with it empty, the demo's sky pass is never
+/// created; named, only those effects run.
+#[test]
+fn the_effects_knob_decides_which_passes_exist() {
+    let passes = |value: &str| {
+        let mut args = small_render(32, 24);
+        args.frames = 1;
+        args.settings = yamidama::settings::Settings::from_pairs(&[format!("effects={value}")]).unwrap();
+        args.device = common::validated();
+        let out = render(&args, &[]).expect("render");
+        assert_no_validation_messages(&out.stats, &out.validation_messages);
+        (out.stats.passes.iter().map(|p| p.name.clone()).collect::<Vec<_>>(), out.stats.effects)
+    };
+    let (none, effects) = passes("");
+    assert_eq!(none, ["gbuffer", "lighting", "tonemap", "readback"]);
+    assert!(effects.is_empty());
+    let (sky, effects) = passes("sky");
+    assert_eq!(sky, ["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+    assert_eq!(effects, ["sky"]);
+    assert!(yamidama::settings::Settings::from_pairs(&["effects=sky,bogus"]).is_err());
+}
+
+/// Khronos PBR Neutral leaves colours below its compression start as they are, less its
+/// small black-level offset (0.04 for these): an unlit grey of 0.3 shows as 0.26.
+#[test]
+fn pbr_neutral_tonemapping_keeps_base_colours() {
+    use glam::Vec3;
+    use yamidama::scene::Material;
+    let scene = floor_scene(Material { unlit: true, ..Material::dielectric(Vec3::splat(0.3), 0.5) }, Vec::new(), 1.0);
+    let px = centre_pixel(&scene, |a| a.settings.tonemap = yamidama::settings::Tonemap::Neutral);
+    let srgb = |c: f64| {
+        let s = if c <= 0.003_130_8 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
+        (s * 255.0).round() as i32
+    };
+    let want = srgb(0.26);
+    assert!((0..3).all(|k| (px[k] as i32 - want).abs() <= 2), "{px:?}, expected about {want}");
+    let aces = centre_pixel(&scene, |_| {});
+    assert_ne!(aces[0], px[0], "the ACES curve maps 0.3 elsewhere");
+}

@@ -12,7 +12,7 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     vec4 sun_dir;        // xyz: unit vector towards the sun; w: sun illuminance
     vec4 sun_color;      // rgb: sun colour; w: ambient intensity
     uvec4 viewport;      // x, y: size in pixels; z: debug view; w: FRAME_FLAG_* bits
-    vec4 params;         // x: exposure multiplier; y: time in seconds; z: camera near plane (m)
+    vec4 params;         // x: exposure multiplier; y: time in seconds; z: camera near plane (m); w: TONEMAP_* curve
     mat4 view;           // world -> view (camera looks down -Z)
     uvec4 lights;        // x: point/spot lights; y: CULLING_* mode; z: 1 = stored positions; w: 1 = skip light loops
 } frame;

@@ -57,7 +57,7 @@ pub fn render(args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOu
     let t0 = std::time::Instant::now();
     let mut scene = Scene::load(args.scene.as_deref())?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
-    args.settings.apply_camera(&mut scene);
+    args.settings.apply_to_scene(&mut scene);
     let mut out = render_scene(&scene, args, read_targets)?;
     out.stats.scene_load_ms = Some(load_ms);
     if let Some(path) = &args.stats_json {

@@ -454,7 +454,7 @@ impl ApplicationHandler for App {
 /// Opens the window and plays until it is closed (or the driver says exit).
 pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<WindowReport> {
     let mut scene = Scene::load(args.scene.as_deref())?;
-    args.settings.apply_camera(&mut scene);
+    args.settings.apply_to_scene(&mut scene);
     let mut builder = EventLoop::builder();
     // Tests drive the window from a test thread; Linux backends allow that when asked.
     #[cfg(target_os = "linux")]

@@ -279,7 +279,15 @@ impl Renderer {
                 self.view.shader_value(),
                 if sky { shared_constants::FRAME_FLAG_SKY_PASS } else { 0 },
             ],
-            params: [self.settings.exposure, self.started.elapsed().as_secs_f32(), camera.near, 0.0],
+            params: [
+                self.settings.exposure,
+                self.started.elapsed().as_secs_f32(),
+                camera.near,
+                match self.settings.tonemap {
+                    crate::settings::Tonemap::Aces => shared_constants::TONEMAP_ACES,
+                    crate::settings::Tonemap::Neutral => shared_constants::TONEMAP_NEUTRAL,
+                } as f32,
+            ],
             view: camera.view().to_cols_array(),
             lights: [
                 self.light_count,

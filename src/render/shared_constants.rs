@@ -43,3 +43,7 @@ pub const LIGHT_STAT_SUM_PER_TILE: u32 = 4;
 pub const LIGHT_STAT_TILES: u32 = 5;
 pub const LIGHT_STAT_HISTOGRAM: u32 = 8;
 pub const LIGHT_STATS_BINS: u32 = 14;
+
+/// Tonemapping curves (`FrameUniforms.params.w`), chosen with `--set tonemap`.
+pub const TONEMAP_ACES: u32 = 0;
+pub const TONEMAP_NEUTRAL: u32 = 1;
