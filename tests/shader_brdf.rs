@@ -243,3 +243,58 @@ fn octahedral_normals_survive_the_gbuffer_within_a_tenth_of_a_degree() {
     eprintln!("octahedral RG16F normals: max error {worst:.4} deg, mean {mean:.4} deg over {n} directions");
     assert!(worst < 0.1 && mean < 0.03, "max {worst} deg, mean {mean} deg");
 }
+
+/// Chebyshev's upper bound for variance shadow maps (shadow.glsl) against its closed form
+/// over a sweep of variance and receiver distance, with the documented clamps: a flat
+/// occluder (variance 0) is raised to the minimum variance, receivers in front of the mean are
+/// lit, the bleeding reduction rescales the bound, and non-finite moments never give NaN.
+#[test]
+fn chebyshev_bound_matches_its_closed_form() {
+    let mut rows = Vec::new();
+    for &mean in &[0.0f64, 1.0, 10.0, 100.0] {
+        for &variance in &[0.0, 1e-6, 1e-3, 0.1, 1.0, 25.0] {
+            for &dist in &[-1.0, 0.0, 1e-4, 0.01, 0.5, 2.0, 50.0] {
+                for &min_var in &[0.0, 1e-5] {
+                    rows.push([mean, mean * mean + variance, mean + dist, min_var]);
+                }
+            }
+        }
+    }
+    let specials: Vec<[f32; 4]> = vec![
+        [f32::NAN, 1.0, 2.0, 1e-5],
+        [1.0, f32::INFINITY, 2.0, 1e-5],
+        [1.0, 1.0, f32::NAN, 1e-5],
+        [f32::NEG_INFINITY, 0.0, 1.0, 0.0],
+    ];
+    let mut input: Vec<[f32; 4]> = rows.iter().map(|r| r.map(|x| x as f32)).collect();
+    input.extend_from_slice(&specials);
+    let ctx = create_context(&common::validated(), Vec::new(), false).expect("a Vulkan device");
+    let out = run_table(&ctx.gpu, "tests/shadow.comp", &input, 1).expect("shader test");
+    let reference = |mean: f64, m2: f64, d: f64, min_var: f64, r: f64| -> f64 {
+        if d <= mean {
+            return 1.0;
+        }
+        let var = (m2 - mean * mean).max(min_var.max(0.0));
+        let t = d - mean;
+        let p = var / (var + t * t);
+        ((p - r) / (1.0 - r)).clamp(0.0, 1.0)
+    };
+    for (i, r) in rows.iter().enumerate() {
+        let (g0, g3) = (out[i][0] as f64, out[i][1] as f64);
+        // From the f32 inputs the shader saw, so input rounding is not counted as error.
+        let f = input[i].map(|x| x as f64);
+        let want0 = reference(f[0], f[1], f[2], f[3], 0.0);
+        let want3 = reference(f[0], f[1], f[2], f[3], 0.3);
+        // m2 - mean^2 cancels catastrophically in f32 for large means: allow for it there.
+        let tol = if r[0] >= 10.0 { 0.05 } else { 2e-3 };
+        assert!((g0 - want0).abs() <= tol, "{r:?}: bound {g0}, closed form {want0}");
+        assert!((g3 - want3).abs() <= tol, "{r:?}: reduced bound {g3}, closed form {want3}");
+        assert!((0.0..=1.0).contains(&g0) && (0.0..=1.0).contains(&g3));
+        assert!(g3 <= g0 + 1e-6, "the bleeding reduction never adds light");
+    }
+    for (k, s) in specials.iter().enumerate() {
+        let g = out[rows.len() + k];
+        assert!(g[0].is_finite() && g[1].is_finite(), "{s:?} gave {g:?}");
+        assert!((0.0..=1.0).contains(&g[0]), "{s:?} gave {g:?}");
+    }
+}
