@@ -32,6 +32,8 @@ pub struct Settings {
     pub shading: bool,
     /// The tonemapping curve.
     pub tonemap: Tonemap,
+    /// FXAA quality preset (scenes with the `fxaa` effect): 0 low, 1 medium, 2 high.
+    pub fxaa: u32,
     /// Effects for this run in place of the scene's list (`effects=` turns every optional
     /// effect off).
     pub effects: Option<crate::scene::Effects>,
@@ -83,6 +85,7 @@ impl Default for Settings {
             position: PositionMode::Reconstructed,
             shading: true,
             tonemap: Tonemap::Aces,
+            fxaa: 1,
             effects: None,
         }
     }
@@ -99,6 +102,7 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("culling", "tiled|none", "light culling: per-tile lists (default) or none, the brute-force reference"),
     ("position", "reconstructed|stored", "world position: from depth (default) or an RGBA32F G-buffer target"),
     ("tonemap", "aces|neutral", "tonemapping curve: ACES fitted (default) or Khronos PBR Neutral"),
+    ("fxaa", "low|medium|high", "FXAA quality preset, for scenes with the fxaa effect (default medium)"),
     ("effects", "a,b,c (or empty)", "the scene's optional effects for this run (sky, ...); empty turns all off"),
     ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
@@ -190,6 +194,14 @@ impl Settings {
                     "aces" => Tonemap::Aces,
                     "neutral" => Tonemap::Neutral,
                     _ => bail!("--set tonemap={value}: expected aces or neutral"),
+                }
+            }
+            "fxaa" => {
+                self.fxaa = match value {
+                    "low" => 0,
+                    "medium" => 1,
+                    "high" => 2,
+                    _ => bail!("--set fxaa={value}: expected low, medium or high"),
                 }
             }
             "effects" => {

@@ -394,3 +394,45 @@ fn pbr_neutral_tonemapping_keeps_base_colours() {
     let aces = centre_pixel(&scene, |_| {});
     assert_ne!(aces[0], px[0], "the ACES curve maps 0.3 elsewhere");
 }
+
+/// FXAA (`fxaa` effect): flat regions come out as without it (to within the extra 8-bit
+/// round trip), edges are smoothed (the image's total variation drops), and its LDR target and
+/// pass exist only with the effect.
+#[test]
+fn fxaa_smooths_edges_and_leaves_flat_regions() {
+    let run = |effects: &str, preset: &str| {
+        let mut args = small_render(128, 96);
+        args.frames = 1;
+        args.settings =
+            yamidama::settings::Settings::from_pairs(&[format!("effects={effects}"), format!("fxaa={preset}")])
+                .unwrap();
+        let out = render(&args, &[]).expect("render");
+        assert_no_validation_messages(&out.stats, &out.validation_messages);
+        (out.image, out.stats)
+    };
+    let (plain, stats) = run("sky", "medium");
+    assert!(!stats.targets.iter().any(|t| t == "ldr"));
+    let variation = |img: &image::RgbaImage| -> u64 {
+        let mut tv = 0u64;
+        for y in 0..img.height() - 1 {
+            for x in 0..img.width() - 1 {
+                let p = img.get_pixel(x, y).0;
+                for q in [img.get_pixel(x + 1, y).0, img.get_pixel(x, y + 1).0] {
+                    tv += (0..3).map(|k| p[k].abs_diff(q[k]) as u64).sum::<u64>();
+                }
+            }
+        }
+        tv
+    };
+    for preset in ["low", "medium", "high"] {
+        let (aa, stats) = run("sky,fxaa", preset);
+        assert!(stats.passes.iter().any(|p| p.name == "fxaa") && stats.targets.iter().any(|t| t == "ldr"));
+        let pixels = (plain.width() * plain.height()) as usize;
+        let same =
+            plain.pixels().zip(aa.pixels()).filter(|(a, b)| (0..3).all(|k| a.0[k].abs_diff(b.0[k]) <= 1)).count();
+        assert!(same * 10 >= pixels * 6, "{preset}: only {same} of {pixels} pixels kept");
+        assert!(same < pixels, "{preset}: FXAA changed nothing");
+        let (tv_plain, tv_aa) = (variation(&plain), variation(&aa));
+        assert!(tv_aa * 100 < tv_plain * 98, "{preset}: total variation {tv_aa} vs {tv_plain} without FXAA");
+    }
+}

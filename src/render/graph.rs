@@ -26,6 +26,8 @@ pub enum ResourceId {
     GbufferPosition,
     /// Linear HDR radiance the lighting pass writes.
     Hdr,
+    /// The tonemapped image (sRGB-encoded RGBA8 UNORM) FXAA reads (`fxaa` effect only).
+    Ldr,
     /// The displayed image: a swapchain image, or an offscreen target for headless frames.
     Output,
     /// Host-visible copy of `Output` (headless frames only).
@@ -42,6 +44,7 @@ impl ResourceId {
             ResourceId::GbufferEmission => "gbuffer.emission",
             ResourceId::GbufferPosition => "gbuffer.position",
             ResourceId::Hdr => "hdr",
+            ResourceId::Ldr => "ldr",
             ResourceId::Output => "output",
             ResourceId::Readback => "readback",
         }
@@ -57,6 +60,7 @@ impl ResourceId {
             ResourceId::GbufferEmission => vk::Format::R16G16B16A16_SFLOAT,
             ResourceId::GbufferPosition => vk::Format::R32G32B32A32_SFLOAT,
             ResourceId::Hdr => vk::Format::R16G16B16A16_SFLOAT,
+            ResourceId::Ldr => vk::Format::R8G8B8A8_UNORM,
             ResourceId::Output | ResourceId::Readback => output,
         }
     }

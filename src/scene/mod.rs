@@ -18,14 +18,17 @@ use glam::{Mat4, Vec3};
 pub enum Effect {
     /// The sky gradient behind geometry (without it, empty pixels are black).
     Sky,
+    /// Fast approximate anti-aliasing after tonemapping.
+    Fxaa,
 }
 
 impl Effect {
-    pub const ALL: &'static [Effect] = &[Effect::Sky];
+    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa];
 
     pub fn name(self) -> &'static str {
         match self {
             Effect::Sky => "sky",
+            Effect::Fxaa => "fxaa",
         }
     }
 

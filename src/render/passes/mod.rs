@@ -1,5 +1,6 @@
 //! The passes of a frame, one module each, and the plan that picks them.
 
+pub mod fxaa;
 pub mod gbuffer;
 pub mod lighting;
 pub mod readback;
@@ -55,7 +56,7 @@ impl PipelineLayoutDesc {
 
 /// Every pipeline layout of every pass, for the layout test.
 pub fn all_pipeline_layouts() -> Vec<&'static PipelineLayoutDesc> {
-    vec![&gbuffer::LAYOUT, &lighting::LAYOUT, &sky::LAYOUT, &tonemap::LAYOUT]
+    vec![&gbuffer::LAYOUT, &lighting::LAYOUT, &sky::LAYOUT, &tonemap::LAYOUT, &fxaa::LAYOUT]
 }
 
 /// Where a frame's output goes.
@@ -84,6 +85,9 @@ pub fn plan(effects: &Effects, output: OutputKind) -> Vec<&'static str> {
         names.push(sky::NAME);
     }
     names.push(tonemap::NAME);
+    if effects.contains(&Effect::Fxaa) {
+        names.push(fxaa::NAME);
+    }
     if output == OutputKind::Offscreen {
         names.push(readback::NAME);
     }
@@ -107,7 +111,14 @@ pub fn create(
             gbuffer::NAME => Box::new(gbuffer::GbufferPass::new(gpu, cache, frame_layout, skinned, stored)?),
             lighting::NAME => Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored)?),
             sky::NAME => Box::new(sky::SkyPass::new(gpu, cache, frame_layout)?),
-            tonemap::NAME => Box::new(tonemap::TonemapPass::new(gpu, cache, frame_layout, output.format())?),
+            tonemap::NAME => Box::new(tonemap::TonemapPass::new(
+                gpu,
+                cache,
+                frame_layout,
+                output.format(),
+                effects.contains(&Effect::Fxaa),
+            )?),
+            fxaa::NAME => Box::new(fxaa::new(gpu, cache, frame_layout, output.format(), settings.fxaa)?),
             readback::NAME => Box::new(readback::ReadbackPass),
             other => unreachable!("plan() named an unknown pass '{other}'"),
         };

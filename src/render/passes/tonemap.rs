@@ -1,5 +1,6 @@
-//! Tonemap pass (raster, full-screen triangle): HDR target to the output image, with
-//! exposure, the ACES fit and the output's sRGB encoding.
+//! Tonemap pass (raster, full-screen triangle): HDR target to the output image (or, with the
+//! `fxaa` effect, to the LDR target FXAA reads), with exposure, the tonemapping curve and the
+//! sRGB encoding. The struct is the shared body of full-screen raster passes (FXAA uses it too).
 
 use std::sync::Arc;
 
@@ -30,16 +31,33 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
 
 const ACCESSES: &[(ResourceId, Access)] =
     &[(ResourceId::Hdr, Access::SampledFragment), (ResourceId::Output, Access::ColorAttachmentWrite)];
+const ACCESSES_TO_LDR: &[(ResourceId, Access)] =
+    &[(ResourceId::Hdr, Access::SampledFragment), (ResourceId::Ldr, Access::ColorAttachmentWrite)];
+
+/// What a full-screen pass reads and writes.
+pub struct FullscreenDesc {
+    pub name: &'static str,
+    pub layout: &'static PipelineLayoutDesc,
+    pub accesses: &'static [(ResourceId, Access)],
+    /// Sampled at binding 0 of set 1.
+    pub input: ResourceId,
+    /// `Output` (one framebuffer per output image) or an intermediate target.
+    pub target: ResourceId,
+    pub linear_filter: bool,
+}
 
 pub struct TonemapPass {
+    desc: FullscreenDesc,
     gpu: Arc<Gpu>,
     render_pass: RenderPass,
     set_layout: DescriptorSetLayout,
     layout: PipelineLayout,
     pipeline: Pipeline,
     sampler: Sampler,
-    /// 1 when the output format is UNORM and the shader must apply the sRGB curve itself.
-    encode_srgb: u32,
+    /// Push constants: for tonemapping, 1 when the target is UNORM and the shader must apply
+    /// the sRGB curve itself; for FXAA, 1 when the target is sRGB (it works in gamma space and
+    /// must hand back linear values), then its quality preset.
+    push: Vec<u32>,
     pass_set: Option<(DescriptorPool, vk::DescriptorSet)>,
     /// One per output image (every swapchain image, or the one offscreen target).
     framebuffers: Vec<Framebuffer>,
@@ -50,23 +68,48 @@ fn is_srgb(format: vk::Format) -> bool {
 }
 
 impl TonemapPass {
+    /// `to_ldr`: write the LDR target (sRGB-encoded UNORM) for FXAA instead of the output.
     pub fn new(
         gpu: &Arc<Gpu>,
         cache: &PipelineCache,
         frame_layout: &DescriptorSetLayout,
         output: vk::Format,
+        to_ldr: bool,
     ) -> VkResult<Self> {
+        let target = if to_ldr { ResourceId::Ldr } else { ResourceId::Output };
+        let format = target.format(output);
+        let desc = FullscreenDesc {
+            name: NAME,
+            layout: &LAYOUT,
+            accesses: if to_ldr { ACCESSES_TO_LDR } else { ACCESSES },
+            input: ResourceId::Hdr,
+            target,
+            linear_filter: false,
+        };
+        Self::fullscreen(gpu, cache, frame_layout, format, desc, vec![u32::from(!is_srgb(format))])
+    }
+
+    /// A full-screen raster pass drawing `desc.layout`'s shaders into a `format` target.
+    pub fn fullscreen(
+        gpu: &Arc<Gpu>,
+        cache: &PipelineCache,
+        frame_layout: &DescriptorSetLayout,
+        format: vk::Format,
+        desc: FullscreenDesc,
+        push: Vec<u32>,
+    ) -> VkResult<Self> {
+        let name = desc.name;
         let render_pass = RenderPass::new(
             gpu,
-            RenderPassDesc { colors: vec![output], depth: None, load: vk::AttachmentLoadOp::DONT_CARE },
-            "tonemap render pass",
+            RenderPassDesc { colors: vec![format], depth: None, load: vk::AttachmentLoadOp::DONT_CARE },
+            &format!("{name} render pass"),
         )?;
-        let (mut own, layout) = LAYOUT.create(gpu, frame_layout)?;
+        let (mut own, layout) = desc.layout.create(gpu, frame_layout)?;
         let set_layout = own.remove(0);
         let pipeline = cache.graphics(
             &GraphicsDesc {
-                vertex: LAYOUT.shaders[0],
-                fragment: LAYOUT.shaders[1],
+                vertex: desc.layout.shaders[0],
+                fragment: desc.layout.shaders[1],
                 vertex_bindings: &[],
                 vertex_attributes: &[],
                 layout: &layout,
@@ -75,17 +118,32 @@ impl TonemapPass {
                 depth_test: None,
                 cull: vk::CullModeFlags::NONE,
             },
-            "tonemap pipeline",
+            &format!("{name} pipeline"),
         )?;
-        let sampler = Sampler::nearest_clamp(gpu, "tonemap sampler")?;
+        let sampler = if desc.linear_filter {
+            Sampler::new(
+                gpu,
+                &vk::SamplerCreateInfo::default()
+                    .mag_filter(vk::Filter::LINEAR)
+                    .min_filter(vk::Filter::LINEAR)
+                    .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+                    .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+                    .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+                    .max_lod(0.0),
+                &format!("{name} sampler"),
+            )?
+        } else {
+            Sampler::nearest_clamp(gpu, &format!("{name} sampler"))?
+        };
         Ok(TonemapPass {
+            desc,
             gpu: gpu.clone(),
             render_pass,
             set_layout,
             layout,
             pipeline,
             sampler,
-            encode_srgb: u32::from(!is_srgb(output)),
+            push,
             pass_set: None,
             framebuffers: Vec::new(),
         })
@@ -94,28 +152,31 @@ impl TonemapPass {
 
 impl Pass for TonemapPass {
     fn name(&self) -> &'static str {
-        NAME
+        self.desc.name
     }
 
     fn accesses(&self) -> &'static [(ResourceId, Access)] {
-        ACCESSES
+        self.desc.accesses
     }
 
     fn discards(&self, id: ResourceId) -> bool {
-        id == ResourceId::Output
+        id == self.desc.target
     }
 
     fn bind_targets(&mut self, targets: &Targets, outputs: &[vk::ImageView]) -> VkResult<()> {
-        let (pool, mut sets) = DescriptorPool::for_sets(&self.gpu, &self.set_layout, 1, "tonemap set 1")?;
+        let name = self.desc.name;
+        let (pool, mut sets) = DescriptorPool::for_sets(&self.gpu, &self.set_layout, 1, &format!("{name} set 1"))?;
         let set = sets.remove(0);
         write_set(
             &self.gpu,
             &self.set_layout,
             set,
-            &[(0, Descriptor::SampledImage(targets.view(ResourceId::Hdr), self.sampler.raw))],
+            &[(0, Descriptor::SampledImage(targets.view(self.desc.input), self.sampler.raw))],
         );
         self.pass_set = Some((pool, set));
-        self.framebuffers = outputs
+        let intermediate = [targets.view(self.desc.target)];
+        let views: &[vk::ImageView] = if self.desc.target == ResourceId::Output { outputs } else { &intermediate };
+        self.framebuffers = views
             .iter()
             .enumerate()
             .map(|(i, v)| {
@@ -124,7 +185,7 @@ impl Pass for TonemapPass {
                     &self.render_pass,
                     &[*v],
                     targets.extent,
-                    &format!("tonemap framebuffer {i}"),
+                    &format!("{name} framebuffer {i}"),
                 )
             })
             .collect::<VkResult<_>>()?;
@@ -132,7 +193,8 @@ impl Pass for TonemapPass {
     }
 
     fn record(&mut self, ctx: &RecordContext<'_>) {
-        let (Some((_, set)), Some(fb)) = (&self.pass_set, self.framebuffers.get(ctx.output_index)) else {
+        let index = if self.desc.target == ResourceId::Output { ctx.output_index } else { 0 };
+        let (Some((_, set)), Some(fb)) = (&self.pass_set, self.framebuffers.get(index)) else {
             return;
         };
         let d = &ctx.gpu.raw;
@@ -158,7 +220,7 @@ impl Pass for TonemapPass {
                 self.layout.raw,
                 vk::ShaderStageFlags::FRAGMENT,
                 0,
-                &self.encode_srgb.to_le_bytes(),
+                &self.push.iter().flat_map(|w| w.to_le_bytes()).collect::<Vec<u8>>(),
             );
             d.cmd_draw(ctx.cmd, 3, 1, 0, 0);
             d.cmd_end_render_pass(ctx.cmd);
