@@ -65,7 +65,13 @@ docs-images: build
 	$$bin render --scene assets/scenes/fortress.toml --size 960x540 --out docs/images/fortress-courtyard.png && \
 	$$bin render --scene assets/scenes/fortress.toml --size 960x540 --set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/fortress-hall.png && \
 	$$bin render --scene assets/scenes/showcase.toml --size 960x540 --set anim=idle --set anim_time=0.5 --out docs/images/figures.png && \
-	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set lights=1024 --view lights --set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/view-lights.png
+	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set lights=1024 --view lights --set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/view-lights.png && \
+	$$bin render --scene assets/scenes/fortress.toml --size 480x270 --set lights=1024 --set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/hall-1024-lights.png && \
+	for t in aces neutral; do $$bin render --scene assets/scenes/fortress.toml --size 480x270 --set tonemap=$$t \
+		--set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/tonemap-$$t.png || exit 1; done && \
+	$$bin render --size 320x180 --set effects=sky --out out/noaa.png && \
+	$$bin render --size 320x180 --set effects=sky,fxaa --set fxaa=high --out out/aa.png && \
+	python3 tools/crop-compare.py out/noaa.png out/aa.png docs/images/fxaa-before-after.png 100 60 80 50 4
 
 # docs/gallery.md: every sample model of ../shared/assets-ref rendered by the project.
 gallery: build
