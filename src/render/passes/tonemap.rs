@@ -174,7 +174,10 @@ impl Pass for TonemapPass {
             &[(0, Descriptor::SampledImage(targets.view(self.desc.input), self.sampler.raw))],
         );
         self.pass_set = Some((pool, set));
-        let intermediate = [targets.view(self.desc.target)];
+        // The output's views come from the caller (swapchain images may not exist as targets);
+        // an intermediate target is the pass's own.
+        let intermediate: Vec<vk::ImageView> =
+            if self.desc.target == ResourceId::Output { Vec::new() } else { vec![targets.view(self.desc.target)] };
         let views: &[vk::ImageView] = if self.desc.target == ResourceId::Output { outputs } else { &intermediate };
         self.framebuffers = views
             .iter()
