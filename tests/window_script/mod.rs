@@ -1,0 +1,86 @@
+//! Shared by tests/window.rs and tests/window_fxaa.rs.
+#![allow(dead_code)]
+
+use yamidama::app::window::{display_available, play, DriverAction, PlayArgs, WindowDriver, WindowState};
+use yamidama::render::frame_data::View;
+use yamidama::settings::Settings;
+
+use crate::common;
+
+/// Steps through a script; each step waits until a few frames were presented since the last
+/// one (or, while paused, a few ticks) so every state is really rendered through.
+struct Script {
+    steps: Vec<DriverAction>,
+    next: usize,
+    frames_at_step: u64,
+    ticks_at_step: u64,
+    paused_ticks_seen: u64,
+}
+
+impl WindowDriver for Script {
+    fn next(&mut self, s: &WindowState) -> DriverAction {
+        if s.paused {
+            self.paused_ticks_seen += 1;
+        }
+        let settled =
+            if s.paused { s.tick >= self.ticks_at_step + 20 } else { s.frames_presented >= self.frames_at_step + 3 };
+        // Safety net: a window manager-less X server may ignore a request; move on after a while.
+        let stuck = s.tick >= self.ticks_at_step + 2000;
+        if !(settled || stuck) || self.next >= self.steps.len() {
+            return if self.next >= self.steps.len() { DriverAction::Exit } else { DriverAction::Continue };
+        }
+        let a = self.steps[self.next];
+        self.next += 1;
+        self.frames_at_step = s.frames_presented;
+        self.ticks_at_step = s.tick;
+        a
+    }
+}
+
+/// The scripted run, with `effects` as the scene's effects (so each post chain reaches the
+/// swapchain). One per test binary: winit makes one event loop per process.
+pub fn run(effects: &str) {
+    if !display_available() {
+        if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
+            eprintln!("skipped on request: no display");
+            return;
+        }
+        panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+    }
+    let steps = vec![
+        DriverAction::Continue,
+        DriverAction::Resize(200, 120),
+        DriverAction::Resize(64, 256),
+        DriverAction::Resize(321, 123),
+        DriverAction::Minimize,
+        DriverAction::Restore,
+        DriverAction::ZeroSize,
+        DriverAction::Restore,
+        DriverAction::Resize(160, 100),
+        DriverAction::Exit,
+    ];
+    let script = Script { steps, next: 0, frames_at_step: 0, ticks_at_step: 0, paused_ticks_seen: 0 };
+    let args = PlayArgs {
+        scene: None,
+        width: 128,
+        height: 96,
+        view: View::Lit,
+        settings: Settings::from_pairs(&[format!("effects={effects}")]).unwrap(),
+        device: common::validated(),
+    };
+    let report = play(args, Some(Box::new(script))).expect("window run");
+    eprintln!(
+        "presented {} frames, {} swapchain creations, {} paused ticks",
+        report.frames_presented, report.swapchain_recreations, report.ticks_paused
+    );
+    let stats = report.stats.expect("stats from the window's renderer");
+    common::assert_no_validation_messages(&stats, &report.validation_messages);
+    assert!(report.frames_presented >= 20, "only {} frames presented", report.frames_presented);
+    // The first swapchain plus at least one recreation per resize and the restore.
+    assert!(report.swapchain_recreations >= 4, "{} swapchain creations", report.swapchain_recreations);
+    assert!(report.ticks_paused >= 10, "the zero-size state was never held");
+    assert_eq!(stats.size, [160, 100], "the renderer follows the last resize");
+    assert!(!stats.passes.iter().any(|p| p.name == "readback"), "a window frame has no read-back pass");
+    assert!(!stats.targets.iter().any(|t| t == "readback" || t == "output"), "{:?}", stats.targets);
+    assert_eq!(stats.passes.iter().any(|p| p.name == "fxaa"), effects.contains("fxaa"));
+}
