@@ -29,6 +29,11 @@ layout(set = 0, binding = 4, std430) readonly buffer Lights {
 layout(set = 0, binding = 5, std430) buffer LightStats {
     uint words[];
 } light_stats;
+// Set 0 binding 6: each light's bounding sphere in view space (xyz centre, w radius), made on
+// the CPU once a frame.
+layout(set = 0, binding = 6, std430) readonly buffer LightSpheres {
+    vec4 spheres[];
+} light_spheres;
 
 shared uint tile_min_depth;  // float bits; depths are >= 0, so uint order is float order
 shared uint tile_max_depth;
@@ -139,13 +144,12 @@ void main() {
             planes[k] = normalize(cross(corners[k], corners[(k + 1) % 4]));
         }
         for (uint i = local; i < light_count; i += TILE * TILE) {
-            Light light = light_buffer.lights[i];
-            float r = light.position_radius.w;
+            vec4 sphere = light_spheres.spheres[i];
+            float r = sphere.w;
             if (!(r > 0.0)) {
                 continue;
             }
-            vec3 c = (frame.view * vec4(light.position_radius.xyz, 1.0)).xyz;
-            if (sphere_in_tile(c, r, planes, z_near, z_far, box_min, box_max)) {
+            if (sphere_in_tile(sphere.xyz, r, planes, z_near, z_far, box_min, box_max)) {
                 uint slot = atomicAdd(tile_count, 1u);
                 if (slot < MAX_LIGHTS_PER_TILE) {
                     tile_lights[slot] = i;

@@ -70,6 +70,8 @@ pub const FRAME_BINDINGS: &[BindingDesc] = &[
     // The point and spot lights, and the light-culling statistics the lighting pass counts.
     BindingDesc::new(4, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "lights"),
     BindingDesc::new(5, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "light_stats"),
+    // Each light's bounding sphere in view space, written per frame: what culling reads.
+    BindingDesc::new(6, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "light_spheres"),
 ];
 
 /// What the frame shows: the lit image or one G-buffer channel.

@@ -73,6 +73,10 @@ pub struct Renderer {
     /// and the statistics the lighting pass counts into, read when the slot comes round.
     _light_buffers: Vec<Buffer>,
     light_count: u32,
+    /// World-space bounding spheres of the lights, and their view-space copies per frame slot
+    /// (culling reads these: 16 bytes a light instead of 48, and no transform per tile).
+    light_spheres: Vec<glam::Vec4>,
+    sphere_buffers: Vec<Buffer>,
     light_stats_buffers: Vec<Buffer>,
     /// Whether a slot's statistics buffer holds a submitted frame's counts not yet read.
     light_stats_pending: Vec<bool>,
@@ -124,6 +128,7 @@ impl Renderer {
         let size = std::mem::size_of::<FrameUniforms>() as u64;
         let gpu_lights = lights::scene_lights(scene, options.settings.lights);
         let lights_size = (std::mem::size_of::<lights::GpuLight>() * gpu_lights.len().max(1)) as u64;
+        let spheres_size = (16 * gpu_lights.len().max(1)) as u64;
         let stats_size = ((shared_constants::LIGHT_STAT_HISTOGRAM + shared_constants::LIGHT_STATS_BINS) * 4) as u64;
         let joints = animation::joint_count(scene);
         let palette_size = (joints.max(1) * std::mem::size_of::<glam::Mat4>()) as u64;
@@ -131,6 +136,7 @@ impl Renderer {
         let mut palettes = Vec::new();
         let mut morph_weight_buffers = Vec::new();
         let mut light_buffers = Vec::new();
+        let mut sphere_buffers = Vec::new();
         let mut light_stats_buffers = Vec::new();
         for (i, set) in frame_sets.iter().enumerate() {
             let b = Buffer::new(
@@ -158,6 +164,11 @@ impl Renderer {
             if !gpu_lights.is_empty() {
                 l.write_bytes(lights::as_bytes(&gpu_lights))?;
             }
+            let spheres = Buffer::new(
+                gpu,
+                BufferDesc::upload(spheres_size, vk::BufferUsageFlags::STORAGE_BUFFER).category("lights"),
+                &format!("frame {i} light spheres (view space)"),
+            )?;
             let mut st = Buffer::new(
                 gpu,
                 BufferDesc::upload(stats_size, vk::BufferUsageFlags::STORAGE_BUFFER).category("lights"),
@@ -175,8 +186,10 @@ impl Renderer {
                     (3, Descriptor::StorageBuffer(w.raw, weights_size)),
                     (4, Descriptor::StorageBuffer(l.raw, lights_size)),
                     (5, Descriptor::StorageBuffer(st.raw, stats_size)),
+                    (6, Descriptor::StorageBuffer(spheres.raw, spheres_size)),
                 ],
             );
+            sphere_buffers.push(spheres);
             light_buffers.push(l);
             light_stats_buffers.push(st);
             uniforms.push(b);
@@ -212,6 +225,8 @@ impl Renderer {
             gpu_draw_of,
             _light_buffers: light_buffers,
             light_count: gpu_lights.len() as u32,
+            light_spheres: gpu_lights.iter().map(|l| glam::Vec4::from_array(l.position_radius)).collect(),
+            sphere_buffers,
             light_stats_pending: vec![false; light_stats_buffers.len()],
             light_stats_buffers,
             light_stats: stats::LightStats::default(),
@@ -299,7 +314,18 @@ impl Renderer {
                 (!self.settings.shading) as u32,
             ],
         };
-        self.uniforms[slot].write_bytes(u.as_bytes())
+        self.uniforms[slot].write_bytes(u.as_bytes())?;
+        if !self.light_spheres.is_empty() {
+            let view = camera.view();
+            let spheres: Vec<[f32; 4]> =
+                self.light_spheres.iter().map(|s| view.transform_point3(s.truncate()).extend(s.w).to_array()).collect();
+            // SAFETY: [f32; 4] has no padding.
+            let bytes = unsafe {
+                std::slice::from_raw_parts(spheres.as_ptr().cast::<u8>(), std::mem::size_of_val(&spheres[..]))
+            };
+            self.sphere_buffers[slot].write_bytes(bytes)?;
+        }
+        Ok(())
     }
 
     /// Sets the rigs' poses (one per rig, in scene order) for the frames that follow, in
