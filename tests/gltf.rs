@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::assets_ref;
+
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -18,18 +20,6 @@ fn note_slowest(slowest: &mut (Duration, String), t0: Instant, what: impl FnOnce
 
 use yamidama::app::headless::render_scene;
 use yamidama::assets::gltf_scene;
-
-fn assets_ref() -> PathBuf {
-    let p = std::env::var_os("YAMIDAMA_ASSETS_REF")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets-ref"));
-    assert!(
-        p.is_dir(),
-        "{} is missing: the tests read the shared reference assets (set YAMIDAMA_ASSETS_REF)",
-        p.display()
-    );
-    p
-}
 
 fn gltf_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else { return };

@@ -4,30 +4,13 @@
 
 mod common;
 
-use common::{assert_no_validation_messages, small_render};
+use common::{assert_no_validation_messages, f16_to_f32, small_render};
 use glam::Vec3;
 use yamidama::app::headless::{render, render_scene, RenderArgs};
 use yamidama::render::graph::ResourceId;
 use yamidama::render::stats::Stats;
 use yamidama::scene::{PointLight, Scene};
 use yamidama::settings::Culling;
-
-fn half_to_f32(bits: u16) -> f32 {
-    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
-    let exp = ((bits >> 10) & 0x1f) as i32;
-    let frac = (bits & 0x3ff) as f32;
-    match exp {
-        0 => sign * frac * 2f32.powi(-24),
-        31 => {
-            if frac == 0.0 {
-                sign * f32::INFINITY
-            } else {
-                f32::NAN
-            }
-        }
-        e => sign * (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
-    }
-}
 
 struct Frame {
     image: Vec<u8>,
@@ -46,7 +29,7 @@ fn frame(scene: Option<&Scene>, culling: Culling, configure: impl Fn(&mut Render
     }
     .expect("render");
     assert_no_validation_messages(&out.stats, &out.validation_messages);
-    let hdr = out.targets[0].1.chunks_exact(2).map(|c| half_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect();
+    let hdr = out.targets[0].1.chunks_exact(2).map(|c| f16_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect();
     Frame { image: out.image.into_raw(), hdr, stats: out.stats }
 }
 

@@ -3,30 +3,13 @@
 
 mod common;
 
-use common::{assert_no_validation_messages, small_render};
+use common::{assert_no_validation_messages, f16_to_f32, small_render};
 use yamidama::app::headless::{render, render_scene};
 use yamidama::render::frame_data::View;
 use yamidama::render::graph::ResourceId;
 
 fn f32s(bytes: &[u8]) -> Vec<f32> {
     bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
-}
-
-fn f16_to_f32(bits: u16) -> f32 {
-    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
-    let exp = ((bits >> 10) & 0x1f) as i32;
-    let frac = (bits & 0x3ff) as f32;
-    match exp {
-        0 => sign * frac * 2f32.powi(-24),
-        31 => {
-            if frac == 0.0 {
-                sign * f32::INFINITY
-            } else {
-                f32::NAN
-            }
-        }
-        e => sign * (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
-    }
 }
 
 #[test]

@@ -3,22 +3,12 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use common::assets_ref;
+
+use std::path::PathBuf;
 
 use yamidama::app::headless::render_scene;
 use yamidama::scene::file;
-
-fn assets_ref() -> PathBuf {
-    let p = std::env::var_os("YAMIDAMA_ASSETS_REF")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets-ref"));
-    assert!(
-        p.is_dir(),
-        "{} is missing: the tests read the shared reference assets (set YAMIDAMA_ASSETS_REF)",
-        p.display()
-    );
-    std::fs::canonicalize(p).unwrap()
-}
 
 fn write_scene(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("yamidama-scenes-{}", std::process::id()));

@@ -173,10 +173,6 @@ pub fn blend(a: &Pose, b: &Pose, w: f32) -> Pose {
     out
 }
 
-fn a_sparse_free(a: &gltf::Accessor<'_>) -> bool {
-    a.sparse().is_none()
-}
-
 /// Every animation of a glTF document as a clip (named "animation N" when unnamed).
 pub fn from_gltf(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Vec<Clip>, String> {
     use gltf::animation::util::ReadOutputs;
@@ -191,7 +187,7 @@ pub fn from_gltf(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result
                 a.view().and_then(|v| v.name().map(str::to_owned)).as_deref()
                     == Some(super::gltf_prepass::ZERO_VIEW_NAME)
             };
-            if zeros(ch.sampler().input()) && a_sparse_free(&ch.sampler().input()) {
+            if zeros(ch.sampler().input()) && ch.sampler().input().sparse().is_none() {
                 log::warn!("animation '{name}' channel {}: keyframe times have no data; skipped", ch.index());
                 continue;
             }

@@ -604,48 +604,46 @@ impl Builder<'_> {
         collision: bool,
         instanced: bool,
     ) -> Result<(), AssetError> {
-        {
-            // A skinned mesh ignores its node's transform: the joints place it.
-            let skin = node.skin().filter(|_| self.rig.is_some());
-            let skin_joints = skin.as_ref().map(|s| s.joints().count());
-            // A mirroring transform flips triangle winding; build the mesh with it flipped back.
-            let mirrored = skin.is_none() && world.determinant() < 0.0;
-            let anim = self.rig.as_ref().filter(|_| !instanced || skin.is_some()).map(|_| DrawAnim {
-                rig: 0,
-                node: node.index(),
-                skin: skin.as_ref().map(|s| s.index()),
-            });
-            let transform = if skin.is_some() { Mat4::IDENTITY } else { world };
-            // Morph weights when no animation drives them: the node's, else the mesh's.
-            let default_weights: Vec<f32> = node.weights().or(mesh.weights()).map(<[f32]>::to_vec).unwrap_or_default();
-            for prim in mesh.primitives() {
-                let key = (mesh.index(), prim.index(), mirrored, skin_joints);
-                let index = match self.cache.get(&key) {
-                    Some(i) => Some(*i),
-                    None => {
-                        let m = self.primitive(mesh, &prim, mirrored, skin_joints)?;
-                        m.map(|m| {
-                            self.meshes.push(m);
-                            self.cache.insert(key, self.meshes.len() - 1);
-                            self.meshes.len() - 1
-                        })
-                    }
-                };
-                if let Some(mesh_index) = index {
-                    let targets = self.meshes[mesh_index].morph_targets.len();
-                    let mut morph_weights = default_weights.clone();
-                    morph_weights.resize(targets, 0.0);
-                    for w in &mut morph_weights {
-                        if !w.is_finite() {
-                            *w = 0.0;
-                        }
-                    }
-                    let material = self.material(&prim.material());
-                    if collision {
-                        self.collision_draws.push(self.draws.len());
-                    }
-                    self.draws.push(Draw { anim, mesh: mesh_index, transform, material, morph_weights });
+        // A skinned mesh ignores its node's transform: the joints place it.
+        let skin = node.skin().filter(|_| self.rig.is_some());
+        let skin_joints = skin.as_ref().map(|s| s.joints().count());
+        // A mirroring transform flips triangle winding; build the mesh with it flipped back.
+        let mirrored = skin.is_none() && world.determinant() < 0.0;
+        let anim = self.rig.as_ref().filter(|_| !instanced || skin.is_some()).map(|_| DrawAnim {
+            rig: 0,
+            node: node.index(),
+            skin: skin.as_ref().map(|s| s.index()),
+        });
+        let transform = if skin.is_some() { Mat4::IDENTITY } else { world };
+        // Morph weights when no animation drives them: the node's, else the mesh's.
+        let default_weights: Vec<f32> = node.weights().or(mesh.weights()).map(<[f32]>::to_vec).unwrap_or_default();
+        for prim in mesh.primitives() {
+            let key = (mesh.index(), prim.index(), mirrored, skin_joints);
+            let index = match self.cache.get(&key) {
+                Some(i) => Some(*i),
+                None => {
+                    let m = self.primitive(mesh, &prim, mirrored, skin_joints)?;
+                    m.map(|m| {
+                        self.meshes.push(m);
+                        self.cache.insert(key, self.meshes.len() - 1);
+                        self.meshes.len() - 1
+                    })
                 }
+            };
+            if let Some(mesh_index) = index {
+                let targets = self.meshes[mesh_index].morph_targets.len();
+                let mut morph_weights = default_weights.clone();
+                morph_weights.resize(targets, 0.0);
+                for w in &mut morph_weights {
+                    if !w.is_finite() {
+                        *w = 0.0;
+                    }
+                }
+                let material = self.material(&prim.material());
+                if collision {
+                    self.collision_draws.push(self.draws.len());
+                }
+                self.draws.push(Draw { anim, mesh: mesh_index, transform, material, morph_weights });
             }
         }
         Ok(())

@@ -54,19 +54,21 @@ pub fn run_table(gpu: &Arc<Gpu>, shader: &str, inputs: &[[f32; 4]], outputs_per_
     );
     let rows = inputs.len() as u32;
     gpu.one_shot(&format!("shader test {shader}"), |cmd| {
+        // Barriers from the one helper: the buffer becomes the shader's to write, then the
+        // host's to read.
+        let mut state = ResourceState::undefined();
+        let mut before = BarrierBatch::default();
+        before.transition(Target::Buffer(output.raw), &mut state, Access::StorageWriteCompute, true);
+        before.record(&gpu.raw, cmd);
         // SAFETY: recording; the objects live until the submission has finished.
         unsafe {
             gpu.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
             gpu.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, layout.raw, 0, &[set], &[]);
             gpu.raw.cmd_dispatch(cmd, rows.div_ceil(64), 1, 1);
         }
-        // The shader's writes, visible to the host read below.
-        let mut state = ResourceState::undefined();
-        let mut b = BarrierBatch::default();
-        b.transition(Target::Buffer(output.raw), &mut state, Access::StorageWriteCompute, true);
-        let mut b = BarrierBatch::default();
-        b.transition(Target::Buffer(output.raw), &mut state, Access::HostRead, false);
-        b.record(&gpu.raw, cmd);
+        let mut after = BarrierBatch::default();
+        after.transition(Target::Buffer(output.raw), &mut state, Access::HostRead, false);
+        after.record(&gpu.raw, cmd);
     })?;
     let bytes = output.mapped().ok_or_else(|| VkError::Unsupported("test output is not host-visible".into()))?;
     Ok(bytes[..out_size as usize]

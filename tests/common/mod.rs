@@ -1,6 +1,8 @@
 //! Shared by the integration tests: validated device options and message checks.
 #![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
+
 use yamidama::app::headless::RenderArgs;
 use yamidama::app::DeviceOptions;
 use yamidama::render::stats::Stats;
@@ -23,4 +25,35 @@ pub fn assert_no_validation_messages(stats: &Stats, messages: &[String]) {
         "validation messages:\n{}",
         messages.join("\n---\n")
     );
+}
+
+/// Half-precision bits (an RG16F or RGBA16F target's texels) as f32.
+pub fn f16_to_f32(bits: u16) -> f32 {
+    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = ((bits >> 10) & 0x1f) as i32;
+    let frac = (bits & 0x3ff) as f32;
+    match exp {
+        0 => sign * frac * 2f32.powi(-24),
+        31 => {
+            if frac == 0.0 {
+                sign * f32::INFINITY
+            } else {
+                f32::NAN
+            }
+        }
+        e => sign * (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+/// The shared reference assets (../shared/assets-ref, or YAMIDAMA_ASSETS_REF), canonical.
+pub fn assets_ref() -> PathBuf {
+    let p = std::env::var_os("YAMIDAMA_ASSETS_REF")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets-ref"));
+    assert!(
+        p.is_dir(),
+        "{} is missing: the tests read the shared reference assets (set YAMIDAMA_ASSETS_REF)",
+        p.display()
+    );
+    std::fs::canonicalize(p).unwrap()
 }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::tonemap::{FullscreenDesc, TonemapPass};
+use super::tonemap::{is_srgb, FullscreenDesc, TonemapPass};
 use super::PipelineLayoutDesc;
 use crate::render::frame_data::FRAME_BINDINGS;
 use crate::render::graph::ResourceId;
@@ -46,7 +46,5 @@ pub fn new(
         target: ResourceId::Output,
         linear_filter: true,
     };
-    let srgb_target =
-        matches!(output, vk::Format::B8G8R8A8_SRGB | vk::Format::R8G8B8A8_SRGB | vk::Format::A8B8G8R8_SRGB_PACK32);
-    TonemapPass::fullscreen(gpu, cache, frame_layout, output, desc, vec![u32::from(srgb_target), preset])
+    TonemapPass::fullscreen(gpu, cache, frame_layout, output, desc, vec![u32::from(is_srgb(output)), preset])
 }

@@ -63,7 +63,8 @@ pub struct TonemapPass {
     framebuffers: Vec<Framebuffer>,
 }
 
-fn is_srgb(format: vk::Format) -> bool {
+/// Whether a target format encodes sRGB on store.
+pub(super) fn is_srgb(format: vk::Format) -> bool {
     matches!(format, vk::Format::B8G8R8A8_SRGB | vk::Format::R8G8B8A8_SRGB | vk::Format::A8B8G8R8_SRGB_PACK32)
 }
 
