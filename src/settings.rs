@@ -37,6 +37,78 @@ pub struct Settings {
     /// Effects for this run in place of the scene's list (`effects=` turns every optional
     /// effect off).
     pub effects: Option<crate::scene::Effects>,
+    /// The sun's shadow map (scenes with the `shadows` effect).
+    pub shadow: ShadowSettings,
+}
+
+/// How the sun's shadows are made and filtered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowSettings {
+    /// Edge of the square shadow map in texels (512 to 4096).
+    pub size: u32,
+    pub filter: ShadowFilter,
+    /// Bits per moment of the VSM moments target: 32 (RG32F) or 16 (RG16F).
+    pub moment_bits: u32,
+    /// Gaussian blur radius of the moments in texels (0: no blur passes).
+    pub blur_radius: u32,
+    /// Chebyshev's minimum variance, in the shadow map's normalised depth units squared.
+    pub min_variance: f32,
+    /// Light-bleeding reduction in [0, 1): the bound's tail below this is cut off.
+    pub bleed_reduction: f32,
+    /// How far from the camera (m) the map covers.
+    pub distance: f32,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        ShadowSettings {
+            size: 2048,
+            filter: ShadowFilter::Vsm,
+            moment_bits: 32,
+            blur_radius: 4,
+            min_variance: 1e-6,
+            bleed_reduction: 0.3,
+            distance: 40.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShadowFilter {
+    /// Variance shadow map: blurred depth moments and Chebyshev's bound.
+    #[default]
+    Vsm,
+    /// One depth comparison per pixel (the reference for aliasing).
+    Hard,
+    /// Bilinear 2x2 percentage-closer filtering (the original engine's).
+    Pcf2,
+    /// 5x5 bilinear PCF: the wide reference VSM approximates.
+    Pcf5,
+}
+
+impl ShadowFilter {
+    pub const ALL: &'static [ShadowFilter] =
+        &[ShadowFilter::Vsm, ShadowFilter::Hard, ShadowFilter::Pcf2, ShadowFilter::Pcf5];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadowFilter::Vsm => "vsm",
+            ShadowFilter::Hard => "hard",
+            ShadowFilter::Pcf2 => "pcf2",
+            ShadowFilter::Pcf5 => "pcf5",
+        }
+    }
+
+    /// The shader's SHADOW_FILTER_* value.
+    pub fn shader_value(self) -> u32 {
+        use crate::render::shared_constants as sc;
+        match self {
+            ShadowFilter::Vsm => sc::SHADOW_FILTER_VSM,
+            ShadowFilter::Hard => sc::SHADOW_FILTER_HARD,
+            ShadowFilter::Pcf2 => sc::SHADOW_FILTER_PCF2,
+            ShadowFilter::Pcf5 => sc::SHADOW_FILTER_PCF5,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -87,6 +159,7 @@ impl Default for Settings {
             tonemap: Tonemap::Aces,
             fxaa: 1,
             effects: None,
+            shadow: ShadowSettings::default(),
         }
     }
 }
@@ -104,6 +177,13 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("tonemap", "aces|neutral", "tonemapping curve: ACES fitted (default) or Khronos PBR Neutral"),
     ("fxaa", "low|medium|high", "FXAA quality preset, for scenes with the fxaa effect (default medium)"),
     ("effects", "a,b,c (or empty)", "the scene's optional effects for this run (sky, ...); empty turns all off"),
+    ("shadow_size", "512..=4096", "shadow map edge in texels (default 2048)"),
+    ("shadow_filter", "vsm|hard|pcf2|pcf5", "sun shadows: variance shadow map (default), hard test, 2x2 or 5x5 PCF"),
+    ("shadow_moments", "32|16", "bits per VSM moment: RG32F (default) or RG16F"),
+    ("shadow_blur", "0..=16", "VSM moments blur radius in texels (default 4; 0 = no blur)"),
+    ("shadow_min_variance", "number >= 0", "VSM minimum variance, normalised depth squared (default 1e-6)"),
+    ("shadow_bleed", "0..1", "VSM light-bleeding reduction (default 0.3)"),
+    ("shadow_distance", "metres > 0", "how far from the camera the sun's shadow map reaches (default 40)"),
     ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
@@ -214,6 +294,57 @@ impl Settings {
                     set.insert(e);
                 }
                 self.effects = Some(set);
+            }
+            "shadow_size" => {
+                let n: u32 =
+                    value.parse().with_context(|| format!("--set shadow_size={value}: expected a whole number"))?;
+                if !(512..=4096).contains(&n) {
+                    bail!("--set shadow_size={value}: expected 512 to 4096 texels");
+                }
+                self.shadow.size = n;
+            }
+            "shadow_filter" => {
+                self.shadow.filter = ShadowFilter::ALL
+                    .iter()
+                    .copied()
+                    .find(|f| f.name() == value)
+                    .with_context(|| format!("--set shadow_filter={value}: expected vsm, hard, pcf2 or pcf5"))?;
+            }
+            "shadow_moments" => {
+                self.shadow.moment_bits = match value {
+                    "32" => 32,
+                    "16" => 16,
+                    _ => bail!("--set shadow_moments={value}: expected 32 or 16"),
+                }
+            }
+            "shadow_blur" => {
+                let n: u32 =
+                    value.parse().with_context(|| format!("--set shadow_blur={value}: expected a whole number"))?;
+                if n > 16 {
+                    bail!("--set shadow_blur={value}: at most 16 texels");
+                }
+                self.shadow.blur_radius = n;
+            }
+            "shadow_min_variance" => {
+                let v = number(key, value)?;
+                if v < 0.0 {
+                    bail!("--set shadow_min_variance={value}: must not be negative");
+                }
+                self.shadow.min_variance = v;
+            }
+            "shadow_bleed" => {
+                let v = number(key, value)?;
+                if !(0.0..1.0).contains(&v) {
+                    bail!("--set shadow_bleed={value}: expected a number in [0, 1)");
+                }
+                self.shadow.bleed_reduction = v;
+            }
+            "shadow_distance" => {
+                let v = number(key, value)?;
+                if v <= 0.0 {
+                    bail!("--set shadow_distance={value}: must be greater than 0");
+                }
+                self.shadow.distance = v;
             }
             "shading" => {
                 self.shading = match value {

@@ -8,6 +8,7 @@
 #include "frame.glsl"
 #include "octahedral.glsl"
 #include "brdf.glsl"
+#include "shadow.glsl"
 
 // The tile edge is a specialization constant (`--set tile=8|16|32`; TILE_SIZE by default).
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_x_id = 0, local_size_y_id = 1) in;
@@ -21,6 +22,9 @@ layout(set = 1, binding = 3) uniform sampler2D g_material;
 layout(set = 1, binding = 4, rgba16f) uniform writeonly image2D hdr_out;
 layout(set = 1, binding = 5) uniform sampler2D g_emission;
 layout(set = 1, binding = 6) uniform sampler2D g_position;  // position=stored only
+// The sun's shadow map (shadows effect): blurred VSM moments through a linear sampler, or the
+// depth map for the hard and PCF tests. Without shadows, a placeholder never read.
+layout(set = 1, binding = 7) uniform sampler2D shadow_map;
 
 // Set 0 bindings 4 and 5: the lights, and statistics (LIGHT_STAT_* words, zeroed per frame).
 layout(set = 0, binding = 4, std430) readonly buffer Lights {
@@ -49,6 +53,75 @@ vec3 world_position(ivec2 pixel, float depth) {
     vec4 clip = vec4(uv * 2.0 - 1.0, depth, 1.0);
     vec4 w = frame.inv_view_proj * clip;
     return w.xyz / w.w;
+}
+
+// 1 where the receiver at shadow-map depth `d` is in front of the map's texel (lit), 0 behind.
+// Texels outside the map clamp to its border.
+float shadow_test(ivec2 texel, float d) {
+    int last = int(frame.shadow_mode.y) - 1;
+    return d <= texelFetch(shadow_map, clamp(texel, ivec2(0), ivec2(last)), 0).r ? 1.0 : 0.0;
+}
+
+// Percentage-closer filtering with bilinear weights at `st` (texel units, centres at .5):
+// the four nearest depth tests blended by the position between them.
+float pcf_bilinear(vec2 st, float d) {
+    vec2 base = floor(st - 0.5);
+    vec2 f = st - 0.5 - base;
+    ivec2 b = ivec2(base);
+    float s00 = shadow_test(b, d);
+    float s10 = shadow_test(b + ivec2(1, 0), d);
+    float s01 = shadow_test(b + ivec2(0, 1), d);
+    float s11 = shadow_test(b + ivec2(1, 1), d);
+    return mix(mix(s00, s10, f.x), mix(s01, s11, f.x), f.y);
+}
+
+// Where `p` (world space, surface normal `n`) falls in the shadow map: (uv, depth), or z < 0
+// when outside the map (lit). The normal offset moves the lookup off the surface by about a
+// texel, against acne on surfaces the light grazes.
+vec3 shadow_coords(vec3 p, vec3 n) {
+    vec3 q = p + n * frame.shadow_params.z;
+    vec4 c = frame.shadow_view_proj * vec4(q, 1.0);
+    vec3 s = c.xyz / c.w;
+    vec2 uv = s.xy * 0.5 + 0.5;
+    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || !(s.z < 1.0)) {
+        return vec3(0.0, 0.0, -1.0);
+    }
+    return vec3(uv, max(s.z, 0.0));
+}
+
+// The sun's visibility at a surface point: 1 lit, 0 in shadow, by the selected filter.
+float sun_visibility(vec3 p, vec3 n) {
+    if ((frame.viewport.w & FRAME_FLAG_SHADOWS) == 0u) {
+        return 1.0;
+    }
+    vec3 c = shadow_coords(p, n);
+    if (c.z < 0.0) {
+        return 1.0;
+    }
+    uint filter_mode = frame.shadow_mode.x;
+    if (filter_mode == SHADOW_FILTER_VSM) {
+        vec2 m = textureLod(shadow_map, c.xy, 0.0).rg;
+        return chebyshev_upper_bound(m, c.z, frame.shadow_params.x, frame.shadow_params.y);
+    }
+    // Slope-scaled bias: a surface at angle theta to the light changes depth by tan(theta)
+    // texel depths per texel, and a kernel reaching k texels away compares against texels that
+    // much nearer the light: the bias grows with both (capped at grazing angles).
+    int r = filter_mode == SHADOW_FILTER_PCF5 ? 2 : 0;
+    float ndl = clamp(dot(n, frame.sun_dir.xyz), 0.05, 1.0);
+    float tan_theta = min(sqrt(1.0 - ndl * ndl) / ndl, 8.0);
+    float reach = filter_mode == SHADOW_FILTER_HARD ? 1.0 : float(r) + 1.0;
+    float d = c.z - frame.shadow_params.w * (1.0 + reach * tan_theta);
+    vec2 st = c.xy * float(frame.shadow_mode.y);
+    if (filter_mode == SHADOW_FILTER_HARD) {
+        return shadow_test(ivec2(floor(st)), d);
+    }
+    float sum = 0.0;
+    for (int j = -r; j <= r; j++) {
+        for (int i = -r; i <= r; i++) {
+            sum += pcf_bilinear(st + vec2(i, j), d);
+        }
+    }
+    return sum / float((2 * r + 1) * (2 * r + 1));
 }
 
 // Data views (normals, depth, roughness...) should show value v as the byte v * 255, but the
@@ -220,6 +293,17 @@ void main() {
         vec3 heat = t < 0.5 ? mix(vec3(0.0, 0.1, 0.8), vec3(0.0, 0.9, 0.2), t * 2.0)
                             : mix(vec3(0.9, 0.9, 0.0), vec3(1.0, 0.05, 0.0), t * 2.0 - 1.0);
         result = listed == 0u ? vec3(0.02) : heat;
+    } else if (view == VIEW_SHADOW) {
+        result = data_view(vec3(sun_visibility(world_position(pixel, depth), n)));
+    } else if (view == VIEW_SHADOW_MAP) {
+        // The map stretched over the screen: VSM mean depth (red) and standard deviation x 20
+        // (green), or the depth map (grey).
+        vec2 uv = (vec2(pixel) + 0.5) / vec2(frame.viewport.xy);
+        vec2 m = textureLod(shadow_map, uv, 0.0).rg;
+        bool vsm = frame.shadow_mode.x == SHADOW_FILTER_VSM;
+        float sd = sqrt(max(m.y - m.x * m.x, 0.0));
+        result = (frame.viewport.w & FRAME_FLAG_SHADOWS) == 0u ? vec3(0.0)
+                 : vsm ? data_view(vec3(m.x, min(sd * 20.0, 1.0), 0.0)) : data_view(vec3(m.x));
     } else if (unlit) {
         // KHR_materials_unlit: its colour was written as emission; no light adds to it.
         result = texelFetch(g_emission, pixel, 0).rgb;
@@ -232,7 +316,11 @@ void main() {
         surf.metallic = metal_rough.x;
         surf.roughness = metal_rough.y;
         // The sun (or moon) as a directional light.
-        vec3 direct = frame.sun_color.rgb * frame.sun_dir.w * brdf_times_cos(surf, frame.sun_dir.xyz);
+        vec3 direct = vec3(0.0);
+        if (dot(n, frame.sun_dir.xyz) > 0.0 && frame.sun_dir.w > 0.0) {
+            direct = frame.sun_color.rgb * frame.sun_dir.w * brdf_times_cos(surf, frame.sun_dir.xyz)
+                   * sun_visibility(p, n);
+        }
         if (frame.lights.w != 0u) {
             // shading=off (a measurement mode): culling ran, the light loops do not.
         } else if (tiled) {

@@ -15,6 +15,9 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     vec4 params;         // x: exposure multiplier; y: time in seconds; z: camera near plane (m); w: TONEMAP_* curve
     mat4 view;           // world -> view (camera looks down -Z)
     uvec4 lights;        // x: point/spot lights; y: CULLING_* mode; z: 1 = stored positions; w: 1 = skip light loops
+    mat4 shadow_view_proj;  // world -> the sun's shadow-map clip space (depth 0..1, not reversed)
+    vec4 shadow_params;  // x: VSM min variance; y: bleeding reduction; z: normal offset (m); w: depth bias
+    uvec4 shadow_mode;   // x: SHADOW_FILTER_*; y: map edge in texels
 } frame;
 
 #endif

@@ -1,15 +1,18 @@
 // G-buffer pass, vertex stage, shared by gbuffer.vert and gbuffer_skinned.vert (which defines
 // SKINNED): morph targets first (weighted displacements), then the world transform from the
 // draw's model matrix, or for skinned meshes from the weighted joint matrices of the frame's
-// palette (linear blend skinning).
+// palette (linear blend skinning). The shadow map's casters (SHADOW_CASTER) place the same
+// vertices with the sun's projection and pass nothing on.
 #include "frame.glsl"
 #include "draw.glsl"
 
 layout(location = 0) in vec3 in_position;
+#ifndef SHADOW_CASTER
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec4 in_uv;  // xy: TEXCOORD_0, zw: TEXCOORD_1
 layout(location = 3) in vec4 in_color;
 layout(location = 4) in vec4 in_tangent;
+#endif
 #ifdef SKINNED
 layout(location = 5) in uvec4 in_joints;
 layout(location = 6) in vec4 in_weights;
@@ -29,17 +32,21 @@ layout(set = 0, binding = 3, std430) readonly buffer MorphWeights {
     float weights[];
 } morph_weights;
 
+#ifndef SHADOW_CASTER
 layout(location = 0) out vec3 out_normal;
 layout(location = 1) out vec4 out_uv;
 layout(location = 2) out vec4 out_color;
 layout(location = 3) out vec4 out_tangent;
+#endif
 #ifdef STORE_POSITION
 layout(location = 4) out vec3 out_world;
 #endif
 
 void main() {
     vec3 position = in_position;
+#ifndef SHADOW_CASTER
     vec3 normal = in_normal;
+#endif
     uint targets = draw.skin.w & 0xffu;
     if (targets > 0u) {
         // skin.y was offset by the draw's vertex offset, so this is the vertex's index into
@@ -51,7 +58,9 @@ void main() {
             if (w != 0.0) {
                 uint i = 2u * (first + t * draw.skin.z);
                 position += w * morph.deltas[i].xyz;
+#ifndef SHADOW_CASTER
                 normal += w * morph.deltas[i + 1u].xyz;
+#endif
             }
         }
     }
@@ -65,6 +74,9 @@ void main() {
     mat4 model = draw.model;
 #endif
     vec4 world = model * vec4(position, 1.0);
+#ifdef SHADOW_CASTER
+    gl_Position = frame.shadow_view_proj * world;
+#else
     // The inverse transpose keeps normals right under non-uniform scale.
     mat3 m = mat3(model);
     out_normal = transpose(inverse(m)) * normal;
@@ -77,4 +89,5 @@ void main() {
     out_world = world.xyz;
 #endif
     gl_Position = frame.view_proj * world;
+#endif
 }

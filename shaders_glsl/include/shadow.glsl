@@ -24,4 +24,43 @@ float chebyshev_upper_bound(vec2 moments, float d, float min_variance, float ble
     return clamp((p - r) / (1.0 - r), 0.0, 1.0);
 }
 
+// Most the depth-slope term may add to a VSM second moment (normalised depth squared).
+#define VSM_MAX_SLOPE_VARIANCE 0.01
+
+bool finite(float x) {
+    return !isnan(x) && !isinf(x);
+}
+
+// The moments one fragment writes: (z, z^2) plus a quarter of the squared depth slope across
+// the pixel (Lauritzen's bias: the depth varies within the texel, and a tilted plane is not a
+// flat occluder). Depth outside [0, 1], NaN or Inf is clamped first, and the slope term is
+// capped, so nothing degenerate becomes a huge moment the blur would smear.
+vec2 vsm_moments(float z, float dzdx, float dzdy) {
+    z = finite(z) ? clamp(z, 0.0, 1.0) : 1.0;
+    float dx = finite(dzdx) ? dzdx : 0.0;
+    float dy = finite(dzdy) ? dzdy : 0.0;
+    float slope = min(0.25 * (dx * dx + dy * dy), VSM_MAX_SLOPE_VARIANCE);
+    return vec2(z, min(z * z + slope, 1.0));
+}
+
+// Gaussian weight of the texel `i` away from the centre for a blur of `radius` texels each
+// side (sigma = radius / 2, so the kernel ends at two sigma); unnormalised.
+float blur_weight(int i, int radius) {
+    float sigma = max(float(radius), 1.0) * 0.5;
+    return exp(-float(i * i) / (2.0 * sigma * sigma));
+}
+
+// Accumulates one blur tap: (weighted sum, total weight). A tap with a NaN or Inf in it is
+// dropped, with its weight, so one bad texel never spreads over its neighbours.
+void blur_tap(vec2 moments, float weight, inout vec3 acc) {
+    if (finite(moments.x) && finite(moments.y)) {
+        acc += vec3(moments * weight, weight);
+    }
+}
+
+// The blurred moments: the weighted mean of the finite taps, or "far and lit" if none was.
+vec2 blur_resolve(vec3 acc) {
+    return acc.z > 0.0 ? acc.xy / acc.z : vec2(1.0, 1.0);
+}
+
 #endif

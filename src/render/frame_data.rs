@@ -24,6 +24,13 @@ pub struct FrameUniforms {
     /// positions are stored in the G-buffer (position=stored); w: 1 to skip the light loops
     /// (shading=off, to time culling alone).
     pub lights: [u32; 4],
+    /// World to the sun's shadow-map clip space (xy in [-1, 1], depth in [0, 1]).
+    pub shadow_view_proj: [f32; 16],
+    /// x: VSM minimum variance; y: light-bleeding reduction; z: normal offset (m); w: depth
+    /// bias for the hard and PCF tests (normalised depth).
+    pub shadow_params: [f32; 4],
+    /// x: SHADOW_FILTER_*; y: map edge in texels.
+    pub shadow_mode: [u32; 4],
 }
 
 impl FrameUniforms {
@@ -45,6 +52,9 @@ impl FrameUniforms {
             ("params", offset_of!(FrameUniforms, params) as u32),
             ("view", offset_of!(FrameUniforms, view) as u32),
             ("lights", offset_of!(FrameUniforms, lights) as u32),
+            ("shadow_view_proj", offset_of!(FrameUniforms, shadow_view_proj) as u32),
+            ("shadow_params", offset_of!(FrameUniforms, shadow_params) as u32),
+            ("shadow_mode", offset_of!(FrameUniforms, shadow_mode) as u32),
         ]
     }
 }
@@ -92,6 +102,10 @@ pub enum View {
     LitNoPost,
     /// World position reconstructed from depth, repeating every 4 m.
     Position,
+    /// The sun's visibility through the shadow map (white lit, black shadowed).
+    Shadow,
+    /// The shadow map itself, stretched over the screen.
+    ShadowMap,
 }
 
 impl View {
@@ -106,6 +120,8 @@ impl View {
         View::Lights,
         View::LitNoPost,
         View::Position,
+        View::Shadow,
+        View::ShadowMap,
     ];
 
     pub fn name(self) -> &'static str {
@@ -120,6 +136,8 @@ impl View {
             View::Lights => "lights",
             View::LitNoPost => "lit_no_post",
             View::Position => "position",
+            View::Shadow => "shadow",
+            View::ShadowMap => "shadow_map",
         }
     }
 
@@ -142,6 +160,8 @@ impl View {
             View::Lights => sc::VIEW_LIGHT_HEATMAP,
             View::LitNoPost => sc::VIEW_LIT_NO_POST,
             View::Position => sc::VIEW_POSITION,
+            View::Shadow => sc::VIEW_SHADOW,
+            View::ShadowMap => sc::VIEW_SHADOW_MAP,
         }
     }
 }

@@ -32,6 +32,13 @@ pub enum ResourceId {
     Output,
     /// Host-visible copy of `Output` (headless frames only).
     Readback,
+    /// The sun's shadow map depth (D32, not reversed), `shadows` effect only; its size is the
+    /// map's (`--set shadow_size`), not the screen's.
+    ShadowDepth,
+    /// VSM depth moments (E[z], E[z^2]), RG32F or RG16F, the map's size.
+    ShadowMoments,
+    /// The horizontally blurred moments between the blur's two passes.
+    ShadowBlur,
 }
 
 impl ResourceId {
@@ -47,6 +54,17 @@ impl ResourceId {
             ResourceId::Ldr => "ldr",
             ResourceId::Output => "output",
             ResourceId::Readback => "readback",
+            ResourceId::ShadowDepth => "shadow.depth",
+            ResourceId::ShadowMoments => "shadow.moments",
+            ResourceId::ShadowBlur => "shadow.blur",
+        }
+    }
+
+    /// The allocation category its memory is counted under in the stats.
+    pub fn category(self) -> &'static str {
+        match self {
+            ResourceId::ShadowDepth | ResourceId::ShadowMoments | ResourceId::ShadowBlur => "shadow_maps",
+            _ => "render_targets",
         }
     }
 
@@ -62,6 +80,52 @@ impl ResourceId {
             ResourceId::Hdr => vk::Format::R16G16B16A16_SFLOAT,
             ResourceId::Ldr => vk::Format::R8G8B8A8_UNORM,
             ResourceId::Output | ResourceId::Readback => output,
+            ResourceId::ShadowDepth => vk::Format::D32_SFLOAT,
+            ResourceId::ShadowMoments | ResourceId::ShadowBlur => vk::Format::R32G32_SFLOAT,
+        }
+    }
+}
+
+/// What sizes and formats of targets depend on besides the screen: the settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TargetConfig {
+    /// Edge of the shadow map's targets in texels.
+    pub shadow_size: u32,
+    /// Format of the VSM moments (and their blur intermediate).
+    pub moments_format: vk::Format,
+}
+
+impl Default for TargetConfig {
+    fn default() -> Self {
+        TargetConfig { shadow_size: 2048, moments_format: vk::Format::R32G32_SFLOAT }
+    }
+}
+
+impl TargetConfig {
+    pub fn from_settings(settings: &crate::settings::Settings) -> Self {
+        TargetConfig {
+            shadow_size: settings.shadow.size,
+            moments_format: if settings.shadow.moment_bits == 16 {
+                vk::Format::R16G16_SFLOAT
+            } else {
+                vk::Format::R32G32_SFLOAT
+            },
+        }
+    }
+
+    pub fn format(&self, id: ResourceId, output: vk::Format) -> vk::Format {
+        match id {
+            ResourceId::ShadowMoments | ResourceId::ShadowBlur => self.moments_format,
+            _ => id.format(output),
+        }
+    }
+
+    pub fn extent(&self, id: ResourceId, screen: vk::Extent2D) -> vk::Extent2D {
+        match id {
+            ResourceId::ShadowDepth | ResourceId::ShadowMoments | ResourceId::ShadowBlur => {
+                vk::Extent2D { width: self.shadow_size, height: self.shadow_size }
+            }
+            _ => screen,
         }
     }
 }
@@ -96,6 +160,11 @@ impl Targets {
         }
     }
 
+    /// A target's own size (the screen's, or the shadow map's).
+    pub fn extent_of(&self, id: ResourceId) -> vk::Extent2D {
+        self.image(id).desc.extent()
+    }
+
     pub fn allocated(&self) -> impl Iterator<Item = ResourceId> + '_ {
         self.images.keys().copied().chain(self.readback.as_ref().map(|_| ResourceId::Readback))
     }
@@ -126,7 +195,7 @@ pub trait Pass {
     fn name(&self) -> &'static str;
     /// What the pass reads and writes, in the order it does so. Writes of whole targets that
     /// do not need the old contents are flagged by `discards`.
-    fn accesses(&self) -> &'static [(ResourceId, Access)];
+    fn accesses(&self) -> &[(ResourceId, Access)];
     fn discards(&self, _id: ResourceId) -> bool {
         false
     }
@@ -145,6 +214,7 @@ pub struct Graph {
     output_format: vk::Format,
     /// `Output` is a swapchain image set each frame rather than a target of ours.
     external_output: bool,
+    config: TargetConfig,
 }
 
 impl Graph {
@@ -156,9 +226,10 @@ impl Graph {
         extent: vk::Extent2D,
         output_format: vk::Format,
         external_output: bool,
+        config: TargetConfig,
     ) -> VkResult<Graph> {
-        let targets = Self::allocate(gpu, &passes, extent, output_format, external_output)?;
-        Ok(Graph { gpu: gpu.clone(), passes, targets, states: BTreeMap::new(), output_format, external_output })
+        let targets = Self::allocate(gpu, &passes, extent, output_format, external_output, &config)?;
+        Ok(Graph { gpu: gpu.clone(), passes, targets, states: BTreeMap::new(), output_format, external_output, config })
     }
 
     fn allocate(
@@ -167,6 +238,7 @@ impl Graph {
         extent: vk::Extent2D,
         output_format: vk::Format,
         external_output: bool,
+        config: &TargetConfig,
     ) -> VkResult<Targets> {
         let mut usage: BTreeMap<ResourceId, vk::ImageUsageFlags> = BTreeMap::new();
         for p in passes {
@@ -186,7 +258,10 @@ impl Graph {
                 _ => {
                     // TRANSFER_SRC on every target keeps each one inspectable (copy_to_host).
                     let usage = usage | vk::ImageUsageFlags::TRANSFER_SRC;
-                    let desc = ImageDesc::render_target(id.format(output_format), extent.width, extent.height, usage);
+                    let size = config.extent(id, extent);
+                    let mut desc =
+                        ImageDesc::render_target(config.format(id, output_format), size.width, size.height, usage);
+                    desc.category = id.category();
                     images.insert(id, Image::new(gpu, desc, id.name())?);
                 }
             }
@@ -197,7 +272,8 @@ impl Graph {
     /// Re-creates every target at a new size (the old ones are released once the frames
     /// using them finish) and rebinds the passes.
     pub fn resize(&mut self, extent: vk::Extent2D, outputs: &[vk::ImageView]) -> VkResult<()> {
-        self.targets = Self::allocate(&self.gpu, &self.passes, extent, self.output_format, self.external_output)?;
+        self.targets =
+            Self::allocate(&self.gpu, &self.passes, extent, self.output_format, self.external_output, &self.config)?;
         // New images start undefined; remembering the old ones' states would be wrong.
         self.states.clear();
         self.bind(outputs)
@@ -263,7 +339,8 @@ impl Graph {
     }
 
     /// Copies a target to host memory through a one-shot submission (tests and debugging).
-    /// Returns tightly packed texels: 4 bytes for D32/RGBA8/RG16F, 8 for RGBA16F.
+    /// Returns tightly packed texels: 4 bytes for D32/RGBA8/RG16F, 8 for RGBA16F/RG32F, 16 for
+    /// RGBA32F.
     pub fn copy_to_host(&mut self, id: ResourceId) -> VkResult<Vec<u8>> {
         let image = self
             .targets
@@ -271,7 +348,8 @@ impl Graph {
             .get(&id)
             .ok_or_else(|| VkError::Unsupported(format!("target {} does not exist in this frame", id.name())))?;
         let texel = match image.desc.format {
-            vk::Format::R16G16B16A16_SFLOAT => 4 * 2,
+            vk::Format::R16G16B16A16_SFLOAT | vk::Format::R32G32_SFLOAT => 8,
+            vk::Format::R32G32B32A32_SFLOAT => 16,
             _ => 4,
         };
         let extent = image.desc.extent();

@@ -8,6 +8,7 @@ pub mod lights;
 pub mod passes;
 pub mod scene_gpu;
 pub mod shader_test;
+pub mod shadow_fit;
 pub mod shared_constants;
 pub mod stats;
 
@@ -87,6 +88,8 @@ pub struct Renderer {
     scene: SceneGpu,
     scene_name: String,
     sun: Sun,
+    /// Bounds (min, max) of every draw, padded for animation: what the sun's map must hold.
+    scene_bounds: (glam::Vec3, glam::Vec3),
     effects: Effects,
     pub view: View,
     pub settings: Settings,
@@ -209,7 +212,8 @@ impl Renderer {
         }
         let extent = vk::Extent2D { width: options.width, height: options.height };
         let external = matches!(options.output, OutputKind::Swapchain(_));
-        let graph = Graph::new(gpu, passes, extent, options.output.format(), external)?;
+        let config = graph::TargetConfig::from_settings(&options.settings);
+        let graph = Graph::new(gpu, passes, extent, options.output.format(), external, config)?;
         let mut r = Renderer {
             gpu: gpu.clone(),
             cache,
@@ -237,6 +241,7 @@ impl Renderer {
             scene: scene_gpu,
             scene_name: scene.name.clone(),
             sun: scene.sun,
+            scene_bounds: scene_bounds(scene),
             effects: scene.effects.clone(),
             view: options.view,
             settings: options.settings,
@@ -282,18 +287,31 @@ impl Renderer {
         let e = self.extent();
         let vp = camera.projection(e.width as f32 / e.height as f32) * camera.view();
         let sky = self.effects.contains(&Effect::Sky);
+        let shadows = self.effects.contains(&Effect::Shadows);
+        let shadow = &self.settings.shadow;
+        let towards_sun = self.sun.direction.normalize_or(glam::Vec3::Y);
+        let fit = shadow_fit::fit(
+            camera,
+            e.width as f32 / e.height as f32,
+            towards_sun,
+            shadow.distance,
+            shadow.size,
+            self.scene_bounds,
+        );
+        let mut flags = 0;
+        if sky {
+            flags |= shared_constants::FRAME_FLAG_SKY_PASS;
+        }
+        if shadows {
+            flags |= shared_constants::FRAME_FLAG_SHADOWS;
+        }
         let u = FrameUniforms {
             view_proj: vp.to_cols_array(),
             inv_view_proj: vp.inverse().to_cols_array(),
             camera_pos: camera.position.extend(1.0).to_array(),
             sun_dir: self.sun.direction.normalize_or(glam::Vec3::Y).extend(self.settings.sun_intensity).to_array(),
             sun_color: self.sun.color.extend(self.sun.ambient).to_array(),
-            viewport: [
-                e.width,
-                e.height,
-                self.view.shader_value(),
-                if sky { shared_constants::FRAME_FLAG_SKY_PASS } else { 0 },
-            ],
+            viewport: [e.width, e.height, self.view.shader_value(), flags],
             params: [
                 self.settings.exposure,
                 self.started.elapsed().as_secs_f32(),
@@ -313,6 +331,16 @@ impl Renderer {
                 (self.settings.position == crate::settings::PositionMode::Stored) as u32,
                 (!self.settings.shading) as u32,
             ],
+            shadow_view_proj: fit.view_proj.to_cols_array(),
+            shadow_params: [
+                shadow.min_variance,
+                shadow.bleed_reduction,
+                // About one and a half texels along the normal, and a texel's depth: the unit
+                // of the depth tests' slope-scaled bias (lighting.comp).
+                1.5 * fit.texel_m,
+                fit.texel_m / fit.depth_range_m.max(1e-6),
+            ],
+            shadow_mode: [shadow.filter.shader_value(), shadow.size, 0, 0],
         };
         self.uniforms[slot].write_bytes(u.as_bytes())?;
         if !self.light_spheres.is_empty() {
@@ -519,6 +547,45 @@ impl Renderer {
             scene_load_ms: None,
             renderer_setup_ms: None,
         }
+    }
+}
+
+/// World-space bounds of every draw (mesh vertices through the draw's transform), with 2 m
+/// of room for animated figures, which move away from their rest pose.
+fn scene_bounds(scene: &Scene) -> (glam::Vec3, glam::Vec3) {
+    let mut lo = glam::Vec3::splat(f32::INFINITY);
+    let mut hi = glam::Vec3::splat(f32::NEG_INFINITY);
+    for d in &scene.draws {
+        let Some(mesh) = scene.meshes.get(d.mesh) else { continue };
+        let (mut mlo, mut mhi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::splat(f32::NEG_INFINITY));
+        for v in &mesh.vertices {
+            let p = glam::Vec3::from_array(v.position);
+            if p.is_finite() {
+                mlo = mlo.min(p);
+                mhi = mhi.max(p);
+            }
+        }
+        if !mlo.is_finite() {
+            continue;
+        }
+        let pad = if d.anim.is_some() { 2.0 } else { 0.0 };
+        for i in 0..8 {
+            let c = glam::Vec3::new(
+                if i & 1 == 0 { mlo.x } else { mhi.x },
+                if i & 2 == 0 { mlo.y } else { mhi.y },
+                if i & 4 == 0 { mlo.z } else { mhi.z },
+            );
+            let w = d.transform.transform_point3(c);
+            if w.is_finite() {
+                lo = lo.min(w - pad);
+                hi = hi.max(w + pad);
+            }
+        }
+    }
+    if lo.is_finite() && hi.is_finite() {
+        (lo, hi)
+    } else {
+        (glam::Vec3::ZERO, glam::Vec3::ZERO)
     }
 }
 

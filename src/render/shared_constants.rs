@@ -47,3 +47,18 @@ pub const LIGHT_STATS_BINS: u32 = 14;
 /// Tonemapping curves (`FrameUniforms.params.w`), chosen with `--set tonemap`.
 pub const TONEMAP_ACES: u32 = 0;
 pub const TONEMAP_NEUTRAL: u32 = 1;
+
+/// Bit of `FrameUniforms.viewport.w`: the sun's shadow map exists (the `shadows` effect).
+pub const FRAME_FLAG_SHADOWS: u32 = 2;
+
+/// Shadow filtering (`FrameUniforms.shadow_mode.x`), chosen with `--set shadow_filter`.
+pub const SHADOW_FILTER_VSM: u32 = 0;
+pub const SHADOW_FILTER_HARD: u32 = 1;
+pub const SHADOW_FILTER_PCF2: u32 = 2;
+pub const SHADOW_FILTER_PCF5: u32 = 3;
+
+/// Debug view: the sun's visibility (1 lit, 0 in shadow) as grey.
+pub const VIEW_SHADOW: u32 = 10;
+/// Debug view: the shadow map stretched over the screen (VSM: mean depth red, standard
+/// deviation green; otherwise depth).
+pub const VIEW_SHADOW_MAP: u32 = 11;

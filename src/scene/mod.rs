@@ -20,15 +20,18 @@ pub enum Effect {
     Sky,
     /// Fast approximate anti-aliasing after tonemapping.
     Fxaa,
+    /// The sun's shadow map (variance shadow maps by default; `--set shadow_filter`).
+    Shadows,
 }
 
 impl Effect {
-    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa];
+    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa, Effect::Shadows];
 
     pub fn name(self) -> &'static str {
         match self {
             Effect::Sky => "sky",
             Effect::Fxaa => "fxaa",
+            Effect::Shadows => "shadows",
         }
     }
 

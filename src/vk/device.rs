@@ -132,6 +132,8 @@ pub struct Gpu {
     pub queue: vk::Queue,
     pub queue_family: u32,
     pub limits: vk::PhysicalDeviceLimits,
+    /// `shaderStorageImageExtendedFormats` is enabled (storage images of RG32F, RG16F...).
+    pub storage_extended_formats: bool,
     /// Nanoseconds per timestamp tick, or None when the queue cannot write timestamps.
     pub timestamp_period_ns: Option<f64>,
     pub swapchain_ext: Option<khr::swapchain::Device>,
@@ -204,8 +206,12 @@ impl Gpu {
         let priorities = [1.0f32];
         let queue_info =
             [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
-        // Core 1.0/1.2 features only; nothing optional is required.
-        let features = vk::PhysicalDeviceFeatures::default();
+        // Nothing optional is required. Storage images of two-channel formats (the VSM blur's
+        // RG32F/RG16F) are enabled where the device has them; without, shadows fall back to PCF.
+        let supported = unsafe { instance.raw.get_physical_device_features(physical) };
+        let storage_extended_formats = supported.shader_storage_image_extended_formats == vk::TRUE;
+        let features =
+            vk::PhysicalDeviceFeatures::default().shader_storage_image_extended_formats(storage_extended_formats);
         let device_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&ext_names)
@@ -235,6 +241,7 @@ impl Gpu {
             queue,
             queue_family,
             limits: props.limits,
+            storage_extended_formats,
             timestamp_period_ns,
             swapchain_ext,
             debug_utils,

@@ -439,6 +439,19 @@ impl Sampler {
             .max_lod(0.0);
         Sampler::new(gpu, &info, name)
     }
+
+    /// Bilinear filtering of the top level with clamped edges (filtered targets: VSM moments).
+    pub fn linear_clamp(gpu: &Arc<Gpu>, name: &str) -> VkResult<Sampler> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        Sampler::new(gpu, &info, name)
+    }
 }
 
 impl Drop for Sampler {

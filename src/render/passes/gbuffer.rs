@@ -239,50 +239,61 @@ impl Pass for GbufferPass {
                 &[ctx.frame_set],
                 &[],
             );
-            d.cmd_bind_vertex_buffers(ctx.cmd, 0, &[scene.vertices.raw], &[0]);
-            d.cmd_bind_index_buffer(ctx.cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
-            let mut bound: Option<(bool, bool)> = None;
-            for draw in &scene.draws {
-                let key = (draw.skinned.is_some(), draw.double_sided);
-                if bound != Some(key) {
-                    let Some(p) = &self.pipelines[key.0 as usize][key.1 as usize] else { continue };
-                    d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, p.raw);
-                    if bound.map(|b| b.0) != Some(key.0) && !key.0 {
-                        d.cmd_bind_vertex_buffers(ctx.cmd, 0, &[scene.vertices.raw], &[0]);
-                    }
-                    bound = Some(key);
+            draw_scene(d, ctx.cmd, scene, &self.layout, true, |skinned, double_sided| {
+                self.pipelines[skinned as usize][double_sided as usize].as_ref().map(|p| p.raw)
+            });
+            d.cmd_end_render_pass(ctx.cmd);
+        }
+    }
+}
+
+/// Draws every mesh of the scene with the pipeline `pipeline(skinned, double_sided)` picks
+/// (draws it gives none for are skipped): vertex streams, the draw's push constants and, with
+/// `materials`, its material set (set 2). Shared by the G-buffer and shadow-map passes.
+pub(crate) fn draw_scene(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    scene: &crate::render::scene_gpu::SceneGpu,
+    layout: &PipelineLayout,
+    materials: bool,
+    pipeline: impl Fn(bool, bool) -> Option<vk::Pipeline>,
+) {
+    let push_stages = LAYOUT.push_constants.map(|p| p.0).unwrap_or_default();
+    // SAFETY: recording inside a render pass; every bound object is alive for the frame.
+    unsafe {
+        d.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
+        d.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+        let mut bound: Option<(bool, bool)> = None;
+        for draw in &scene.draws {
+            let key = (draw.skinned.is_some(), draw.double_sided);
+            if bound != Some(key) {
+                let Some(p) = pipeline(key.0, key.1) else { continue };
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p);
+                if bound.map(|b| b.0) != Some(key.0) && !key.0 {
+                    d.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
                 }
-                // Skinned meshes bind their own ranges of both vertex streams.
-                let vertex_offset = match (draw.skinned, &scene.skin_vertices) {
-                    (Some((vertex_bytes, skin_bytes)), Some(skin)) => {
-                        d.cmd_bind_vertex_buffers(
-                            ctx.cmd,
-                            0,
-                            &[scene.vertices.raw, skin.raw],
-                            &[vertex_bytes, skin_bytes],
-                        );
-                        0
-                    }
-                    _ => draw.vertex_offset,
-                };
+                bound = Some(key);
+            }
+            // Skinned meshes bind their own ranges of both vertex streams.
+            let vertex_offset = match (draw.skinned, &scene.skin_vertices) {
+                (Some((vertex_bytes, skin_bytes)), Some(skin)) => {
+                    d.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw, skin.raw], &[vertex_bytes, skin_bytes]);
+                    0
+                }
+                _ => draw.vertex_offset,
+            };
+            if materials {
                 d.cmd_bind_descriptor_sets(
-                    ctx.cmd,
+                    cmd,
                     vk::PipelineBindPoint::GRAPHICS,
-                    self.layout.raw,
+                    layout.raw,
                     2,
                     &[draw.material_set],
                     &[],
                 );
-                d.cmd_push_constants(
-                    ctx.cmd,
-                    self.layout.raw,
-                    LAYOUT.push_constants.map(|p| p.0).unwrap_or_default(),
-                    0,
-                    draw.push.as_bytes(),
-                );
-                d.cmd_draw_indexed(ctx.cmd, draw.index_count, 1, draw.first_index, vertex_offset, 0);
             }
-            d.cmd_end_render_pass(ctx.cmd);
+            d.cmd_push_constants(cmd, layout.raw, push_stages, 0, draw.push.as_bytes());
+            d.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, vertex_offset, 0);
         }
     }
 }

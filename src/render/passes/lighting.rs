@@ -11,9 +11,11 @@ use super::screen_compute::ScreenCompute;
 use super::PipelineLayoutDesc;
 use crate::render::frame_data::FRAME_BINDINGS;
 use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
+use crate::settings::ShadowFilter;
 use crate::vk::barrier::Access;
 use crate::vk::descriptors::{BindingDesc, Descriptor, DescriptorSetLayout};
 use crate::vk::pipeline::PipelineCache;
+use crate::vk::resources::Sampler;
 use crate::vk::{Gpu, VkResult};
 
 pub const NAME: &str = "lighting";
@@ -31,6 +33,8 @@ const BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(5, SAMPLED, CS, "g_emission"),
     // The stored world position (position=stored); the depth target otherwise, never read.
     BindingDesc::new(6, SAMPLED, CS, "g_position"),
+    // The sun's shadow map (shadows effect); the depth target otherwise, never read.
+    BindingDesc::new(7, SAMPLED, CS, "shadow_map"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
@@ -40,28 +44,14 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     push_constants: None,
 };
 
-const ACCESSES: &[(ResourceId, Access)] = &[
-    (ResourceId::Depth, Access::SampledCompute),
-    (ResourceId::GbufferAlbedo, Access::SampledCompute),
-    (ResourceId::GbufferNormal, Access::SampledCompute),
-    (ResourceId::GbufferMaterial, Access::SampledCompute),
-    (ResourceId::GbufferEmission, Access::SampledCompute),
-    (ResourceId::Hdr, Access::StorageWriteCompute),
-];
-
-const ACCESSES_STORED_POSITION: &[(ResourceId, Access)] = &[
-    (ResourceId::Depth, Access::SampledCompute),
-    (ResourceId::GbufferAlbedo, Access::SampledCompute),
-    (ResourceId::GbufferNormal, Access::SampledCompute),
-    (ResourceId::GbufferMaterial, Access::SampledCompute),
-    (ResourceId::GbufferEmission, Access::SampledCompute),
-    (ResourceId::GbufferPosition, Access::SampledCompute),
-    (ResourceId::Hdr, Access::StorageWriteCompute),
-];
-
 pub struct LightingPass {
     compute: ScreenCompute,
     store_position: bool,
+    /// The shadow filter, when the scene has shadows.
+    shadows: Option<ShadowFilter>,
+    accesses: Vec<(ResourceId, Access)>,
+    /// Bilinear sampler for the VSM moments.
+    linear: Sampler,
 }
 
 impl LightingPass {
@@ -74,6 +64,7 @@ impl LightingPass {
         frame_layout: &DescriptorSetLayout,
         tile: u32,
         store_position: bool,
+        shadows: Option<ShadowFilter>,
     ) -> VkResult<Self> {
         let limits = &gpu.limits;
         if limits.max_compute_work_group_invocations < tile * tile {
@@ -89,7 +80,22 @@ impl LightingPass {
             )));
         }
         let compute = ScreenCompute::specialized(gpu, cache, frame_layout, &LAYOUT, &[(0, tile), (1, tile)])?;
-        Ok(LightingPass { compute: compute.with_group(tile), store_position })
+        let mut accesses = vec![
+            (ResourceId::Depth, Access::SampledCompute),
+            (ResourceId::GbufferAlbedo, Access::SampledCompute),
+            (ResourceId::GbufferNormal, Access::SampledCompute),
+            (ResourceId::GbufferMaterial, Access::SampledCompute),
+            (ResourceId::GbufferEmission, Access::SampledCompute),
+        ];
+        if store_position {
+            accesses.push((ResourceId::GbufferPosition, Access::SampledCompute));
+        }
+        if let Some(filter) = shadows {
+            accesses.push((shadow_target(filter), Access::SampledCompute));
+        }
+        accesses.push((ResourceId::Hdr, Access::StorageWriteCompute));
+        let linear = Sampler::linear_clamp(gpu, "lighting sampler (linear)")?;
+        Ok(LightingPass { compute: compute.with_group(tile), store_position, shadows, accesses, linear })
     }
 }
 
@@ -98,12 +104,8 @@ impl Pass for LightingPass {
         NAME
     }
 
-    fn accesses(&self) -> &'static [(ResourceId, Access)] {
-        if self.store_position {
-            ACCESSES_STORED_POSITION
-        } else {
-            ACCESSES
-        }
+    fn accesses(&self) -> &[(ResourceId, Access)] {
+        &self.accesses
     }
 
     fn discards(&self, id: ResourceId) -> bool {
@@ -127,6 +129,16 @@ impl Pass for LightingPass {
                         s,
                     ),
                 ),
+                (
+                    7,
+                    match self.shadows {
+                        Some(filter) => Descriptor::SampledImage(
+                            targets.view(shadow_target(filter)),
+                            if filter == ShadowFilter::Vsm { self.linear.raw } else { s },
+                        ),
+                        None => Descriptor::SampledImage(targets.view(ResourceId::Depth), s),
+                    },
+                ),
             ],
             targets.extent,
         )
@@ -134,5 +146,14 @@ impl Pass for LightingPass {
 
     fn record(&mut self, ctx: &RecordContext<'_>) {
         self.compute.dispatch(ctx.cmd, ctx.frame_set);
+    }
+}
+
+/// What the lighting pass reads for a shadow filter: VSM's blurred moments, or the depth map.
+pub fn shadow_target(filter: ShadowFilter) -> ResourceId {
+    if filter == ShadowFilter::Vsm {
+        ResourceId::ShadowMoments
+    } else {
+        ResourceId::ShadowDepth
     }
 }

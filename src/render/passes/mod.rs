@@ -5,6 +5,8 @@ pub mod gbuffer;
 pub mod lighting;
 pub mod readback;
 pub mod screen_compute;
+pub mod shadow_blur;
+pub mod shadow_map;
 pub mod sky;
 pub mod tonemap;
 
@@ -17,7 +19,8 @@ use crate::vk::descriptors::{BindingDesc, DescriptorSetLayout};
 use crate::vk::pipeline::{PipelineCache, PipelineLayout};
 use crate::vk::{Gpu, VkResult};
 
-use super::graph::Pass;
+use super::graph::{Pass, TargetConfig};
+use crate::settings::ShadowFilter;
 
 /// A pipeline's interface written by hand: its shaders, set layouts and push constants. The
 /// pass creates its Vulkan layout from this, and the test `shader_layouts` checks it against
@@ -56,7 +59,15 @@ impl PipelineLayoutDesc {
 
 /// Every pipeline layout of every pass, for the layout test.
 pub fn all_pipeline_layouts() -> Vec<&'static PipelineLayoutDesc> {
-    vec![&gbuffer::LAYOUT, &lighting::LAYOUT, &sky::LAYOUT, &tonemap::LAYOUT, &fxaa::LAYOUT]
+    vec![
+        &gbuffer::LAYOUT,
+        &shadow_map::LAYOUT,
+        &shadow_blur::LAYOUT,
+        &lighting::LAYOUT,
+        &sky::LAYOUT,
+        &tonemap::LAYOUT,
+        &fxaa::LAYOUT,
+    ]
 }
 
 /// Where a frame's output goes.
@@ -77,10 +88,18 @@ impl OutputKind {
     }
 }
 
-/// Names of the passes a frame will run, in order, for the scene's effects and output.
-/// The renderer creates exactly these; anything not listed is never created.
-pub fn plan(effects: &Effects, output: OutputKind) -> Vec<&'static str> {
-    let mut names = vec![gbuffer::NAME, lighting::NAME];
+/// Names of the passes a frame will run, in order, for the scene's effects, the settings and
+/// the output. The renderer creates exactly these; anything not listed is never created.
+pub fn plan(effects: &Effects, output: OutputKind, settings: &crate::settings::Settings) -> Vec<&'static str> {
+    let mut names = vec![gbuffer::NAME];
+    if effects.contains(&Effect::Shadows) {
+        names.push(shadow_map::NAME);
+        if settings.shadow.filter == ShadowFilter::Vsm && settings.shadow.blur_radius > 0 {
+            names.push(shadow_blur::NAME_H);
+            names.push(shadow_blur::NAME_V);
+        }
+    }
+    names.push(lighting::NAME);
     if effects.contains(&Effect::Sky) {
         names.push(sky::NAME);
     }
@@ -105,11 +124,26 @@ pub fn create(
     settings: &crate::settings::Settings,
 ) -> VkResult<Vec<Box<dyn Pass>>> {
     let stored = settings.position == crate::settings::PositionMode::Stored;
+    let shadows = effects.contains(&Effect::Shadows).then_some(settings.shadow.filter);
+    let config = TargetConfig::from_settings(settings);
+    let vsm = shadows == Some(ShadowFilter::Vsm);
+    let (radius, bits) = (settings.shadow.blur_radius, settings.shadow.moment_bits);
     let mut passes: Vec<Box<dyn Pass>> = Vec::new();
-    for name in plan(effects, output) {
+    for name in plan(effects, output, settings) {
         let pass: Box<dyn Pass> = match name {
             gbuffer::NAME => Box::new(gbuffer::GbufferPass::new(gpu, cache, frame_layout, skinned, stored)?),
-            lighting::NAME => Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored)?),
+            shadow_map::NAME => {
+                Box::new(shadow_map::ShadowMapPass::new(gpu, cache, frame_layout, &config, skinned, vsm)?)
+            }
+            shadow_blur::NAME_H => {
+                Box::new(shadow_blur::ShadowBlurPass::new(gpu, cache, frame_layout, radius, bits, false)?)
+            }
+            shadow_blur::NAME_V => {
+                Box::new(shadow_blur::ShadowBlurPass::new(gpu, cache, frame_layout, radius, bits, true)?)
+            }
+            lighting::NAME => {
+                Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored, shadows)?)
+            }
             sky::NAME => Box::new(sky::SkyPass::new(gpu, cache, frame_layout)?),
             tonemap::NAME => Box::new(tonemap::TonemapPass::new(
                 gpu,
@@ -135,10 +169,22 @@ mod tests {
     fn plan_runs_only_what_the_scene_and_output_need() {
         let none = Effects::new();
         let sky: Effects = [Effect::Sky].into_iter().collect();
+        let shadows: Effects = [Effect::Shadows].into_iter().collect();
+        let s = crate::settings::Settings::default();
         assert_eq!(
-            plan(&none, OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB)),
+            plan(&none, OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB), &s),
             vec!["gbuffer", "lighting", "tonemap"]
         );
-        assert_eq!(plan(&sky, OutputKind::Offscreen), vec!["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+        assert_eq!(plan(&sky, OutputKind::Offscreen, &s), vec!["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+        let window = OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB);
+        assert_eq!(
+            plan(&shadows, window, &s),
+            vec!["gbuffer", "shadow_map", "shadow_blur_h", "shadow_blur_v", "lighting", "tonemap"]
+        );
+        // PCF and an unblurred VSM need no blur passes.
+        let pcf = crate::settings::Settings::from_pairs(&["shadow_filter=pcf5"]).unwrap();
+        assert_eq!(plan(&shadows, window, &pcf), vec!["gbuffer", "shadow_map", "lighting", "tonemap"]);
+        let sharp = crate::settings::Settings::from_pairs(&["shadow_blur=0"]).unwrap();
+        assert_eq!(plan(&shadows, window, &sharp), vec!["gbuffer", "shadow_map", "lighting", "tonemap"]);
     }
 }

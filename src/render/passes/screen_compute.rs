@@ -44,10 +44,22 @@ impl ScreenCompute {
         desc: &'static PipelineLayoutDesc,
         constants: &[(u32, u32)],
     ) -> VkResult<Self> {
+        Self::specialized_shader(gpu, cache, frame_layout, desc, 0, constants)
+    }
+
+    /// With the layout's `shader`-th shader (variants sharing one layout).
+    pub fn specialized_shader(
+        gpu: &Arc<Gpu>,
+        cache: &PipelineCache,
+        frame_layout: &DescriptorSetLayout,
+        desc: &'static PipelineLayoutDesc,
+        shader: usize,
+        constants: &[(u32, u32)],
+    ) -> VkResult<Self> {
         let (mut own, layout) = desc.create(gpu, frame_layout)?;
         let set_layout = own.remove(0);
         let pipeline =
-            cache.compute_specialized(&layout, desc.shaders[0], &format!("{} pipeline", desc.name), constants)?;
+            cache.compute_specialized(&layout, desc.shaders[shader], &format!("{} pipeline", desc.name), constants)?;
         let sampler = Sampler::nearest_clamp(gpu, &format!("{} sampler", desc.name))?;
         Ok(ScreenCompute {
             gpu: gpu.clone(),
