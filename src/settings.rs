@@ -39,6 +39,26 @@ pub struct Settings {
     pub effects: Option<crate::scene::Effects>,
     /// The sun's shadow map (scenes with the `shadows` effect).
     pub shadow: ShadowSettings,
+    /// Bloom (scenes with the `bloom` effect).
+    pub bloom: BloomSettings,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BloomSettings {
+    /// How much of the bloom is added to the image.
+    pub intensity: f32,
+    /// Brightness (linear, after exposure is not applied) where the bright pass starts.
+    pub threshold: f32,
+    /// Half-width of the soft knee around the threshold.
+    pub knee: f32,
+    /// Levels of the chain (1 to 8), each half the size of the one above.
+    pub levels: u32,
+}
+
+impl Default for BloomSettings {
+    fn default() -> Self {
+        BloomSettings { intensity: 0.8, threshold: 1.0, knee: 0.5, levels: 6 }
+    }
 }
 
 /// How the sun's shadows are made and filtered.
@@ -160,6 +180,7 @@ impl Default for Settings {
             fxaa: 1,
             effects: None,
             shadow: ShadowSettings::default(),
+            bloom: BloomSettings::default(),
         }
     }
 }
@@ -184,6 +205,10 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("shadow_min_variance", "number >= 0", "VSM minimum variance, normalised depth squared (default 1e-6)"),
     ("shadow_bleed", "0..1", "VSM light-bleeding reduction (default 0.3)"),
     ("shadow_distance", "metres > 0", "how far from the camera the sun's shadow map reaches (default 40)"),
+    ("bloom", "number >= 0", "bloom intensity, for scenes with the bloom effect (default 0.8)"),
+    ("bloom_threshold", "number >= 0", "radiance where bloom's bright pass starts (default 1)"),
+    ("bloom_knee", "number >= 0", "half-width of the bright pass's soft knee (default 0.5)"),
+    ("bloom_levels", "1..=8", "levels of bloom's half-size chain (default 6)"),
     ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
@@ -345,6 +370,25 @@ impl Settings {
                     bail!("--set shadow_distance={value}: must be greater than 0");
                 }
                 self.shadow.distance = v;
+            }
+            "bloom" | "bloom_threshold" | "bloom_knee" => {
+                let v = number(key, value)?;
+                if v < 0.0 {
+                    bail!("--set {key}={value}: must not be negative");
+                }
+                match key {
+                    "bloom" => self.bloom.intensity = v,
+                    "bloom_threshold" => self.bloom.threshold = v,
+                    _ => self.bloom.knee = v,
+                }
+            }
+            "bloom_levels" => {
+                let n: u32 =
+                    value.parse().with_context(|| format!("--set bloom_levels={value}: expected a whole number"))?;
+                if !(1..=8).contains(&n) {
+                    bail!("--set bloom_levels={value}: expected 1 to 8");
+                }
+                self.bloom.levels = n;
             }
             "shading" => {
                 self.shading = match value {

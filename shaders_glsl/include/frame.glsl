@@ -18,6 +18,7 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     mat4 shadow_view_proj;  // world -> the sun's shadow-map clip space (depth 0..1, not reversed)
     vec4 shadow_params;  // x: VSM min variance; y: bleeding reduction; z: normal offset (m); w: depth bias
     uvec4 shadow_mode;   // x: SHADOW_FILTER_*; y: map edge in texels
+    vec4 post;           // x: bloom intensity; y: bright-pass threshold; z: knee; w: bloom levels
 } frame;
 
 #endif

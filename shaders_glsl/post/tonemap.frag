@@ -4,6 +4,7 @@
 #include "frame.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D hdr_in;
+layout(set = 1, binding = 1) uniform sampler2D bloom_in;  // bloom effect only (else never read)
 
 // encode_srgb = 1 when the target is a UNORM format, so the shader must apply the sRGB curve
 // itself; 0 when the target is an _SRGB format that encodes on store.
@@ -44,11 +45,18 @@ vec3 linear_to_srgb(vec3 c) {
 
 void main() {
     vec3 hdr = texelFetch(hdr_in, ivec2(gl_FragCoord.xy), 0).rgb;
+    if ((frame.viewport.w & FRAME_FLAG_BLOOM) != 0u) {
+        // The up chain's top level holds every level's light summed: averaged over the levels,
+        // scaled by the intensity, added before exposure (bloom is light, not a filter).
+        vec2 uv = gl_FragCoord.xy / vec2(frame.viewport.xy);
+        vec3 bloom = textureLod(bloom_in, uv, 0.0).rgb * (frame.post.x / max(frame.post.w, 1.0));
+        hdr = frame.viewport.z == VIEW_BLOOM ? bloom : hdr + bloom;
+    }
     // NaN or Inf must never reach a pixel: replace them with a loud magenta in debug views and
     // black in the lit view (max() drops NaN on every GPU we target, isnan catches the rest).
     bool bad = any(isnan(hdr)) || any(isinf(hdr));
     vec3 c;
-    if (frame.viewport.z == VIEW_LIT) {
+    if (frame.viewport.z == VIEW_LIT || frame.viewport.z == VIEW_BLOOM) {
         vec3 exposed = max(hdr, vec3(0.0)) * frame.params.x;
         c = bad ? vec3(0.0) : (uint(frame.params.w) == TONEMAP_NEUTRAL ? pbr_neutral(exposed) : aces_fitted(exposed));
     } else {

@@ -31,6 +31,8 @@ pub struct FrameUniforms {
     pub shadow_params: [f32; 4],
     /// x: SHADOW_FILTER_*; y: map edge in texels.
     pub shadow_mode: [u32; 4],
+    /// x: bloom intensity; y: bright-pass threshold; z: its knee; w: bloom levels.
+    pub post: [f32; 4],
 }
 
 impl FrameUniforms {
@@ -55,6 +57,7 @@ impl FrameUniforms {
             ("shadow_view_proj", offset_of!(FrameUniforms, shadow_view_proj) as u32),
             ("shadow_params", offset_of!(FrameUniforms, shadow_params) as u32),
             ("shadow_mode", offset_of!(FrameUniforms, shadow_mode) as u32),
+            ("post", offset_of!(FrameUniforms, post) as u32),
         ]
     }
 }
@@ -106,6 +109,8 @@ pub enum View {
     Shadow,
     /// The shadow map itself, stretched over the screen.
     ShadowMap,
+    /// What bloom adds to the image, alone.
+    Bloom,
 }
 
 impl View {
@@ -122,6 +127,7 @@ impl View {
         View::Position,
         View::Shadow,
         View::ShadowMap,
+        View::Bloom,
     ];
 
     pub fn name(self) -> &'static str {
@@ -138,6 +144,7 @@ impl View {
             View::Position => "position",
             View::Shadow => "shadow",
             View::ShadowMap => "shadow_map",
+            View::Bloom => "bloom",
         }
     }
 
@@ -162,6 +169,7 @@ impl View {
             View::Position => sc::VIEW_POSITION,
             View::Shadow => sc::VIEW_SHADOW,
             View::ShadowMap => sc::VIEW_SHADOW_MAP,
+            View::Bloom => sc::VIEW_BLOOM,
         }
     }
 }

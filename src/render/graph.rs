@@ -39,7 +39,26 @@ pub enum ResourceId {
     ShadowMoments,
     /// The horizontally blurred moments between the blur's two passes.
     ShadowBlur,
+    /// Bloom's downsample chain (`bloom` effect): level i is 1/2^(i+1) of the screen, RGBA16F.
+    BloomDown(u8),
+    /// Bloom's upsample chain: level i holds level i of the down chain plus everything below.
+    BloomUp(u8),
 }
+
+/// Most levels bloom's chains have (`--set bloom_levels`).
+pub const MAX_BLOOM_LEVELS: usize = 8;
+const BLOOM_DOWN_NAMES: [&str; MAX_BLOOM_LEVELS] = [
+    "bloom.down0",
+    "bloom.down1",
+    "bloom.down2",
+    "bloom.down3",
+    "bloom.down4",
+    "bloom.down5",
+    "bloom.down6",
+    "bloom.down7",
+];
+const BLOOM_UP_NAMES: [&str; MAX_BLOOM_LEVELS] =
+    ["bloom.up0", "bloom.up1", "bloom.up2", "bloom.up3", "bloom.up4", "bloom.up5", "bloom.up6", "bloom.up7"];
 
 impl ResourceId {
     pub fn name(self) -> &'static str {
@@ -57,6 +76,8 @@ impl ResourceId {
             ResourceId::ShadowDepth => "shadow.depth",
             ResourceId::ShadowMoments => "shadow.moments",
             ResourceId::ShadowBlur => "shadow.blur",
+            ResourceId::BloomDown(i) => BLOOM_DOWN_NAMES[(i as usize).min(MAX_BLOOM_LEVELS - 1)],
+            ResourceId::BloomUp(i) => BLOOM_UP_NAMES[(i as usize).min(MAX_BLOOM_LEVELS - 1)],
         }
     }
 
@@ -64,6 +85,7 @@ impl ResourceId {
     pub fn category(self) -> &'static str {
         match self {
             ResourceId::ShadowDepth | ResourceId::ShadowMoments | ResourceId::ShadowBlur => "shadow_maps",
+            ResourceId::BloomDown(_) | ResourceId::BloomUp(_) => "bloom",
             _ => "render_targets",
         }
     }
@@ -82,8 +104,14 @@ impl ResourceId {
             ResourceId::Output | ResourceId::Readback => output,
             ResourceId::ShadowDepth => vk::Format::D32_SFLOAT,
             ResourceId::ShadowMoments | ResourceId::ShadowBlur => vk::Format::R32G32_SFLOAT,
+            ResourceId::BloomDown(_) | ResourceId::BloomUp(_) => vk::Format::R16G16B16A16_SFLOAT,
         }
     }
+}
+
+/// Level `level` of bloom's chains: the screen halved `level + 1` times, at least 1x1.
+pub fn bloom_extent(screen: vk::Extent2D, level: u32) -> vk::Extent2D {
+    vk::Extent2D { width: (screen.width >> (level + 1)).max(1), height: (screen.height >> (level + 1)).max(1) }
 }
 
 /// What sizes and formats of targets depend on besides the screen: the settings.
@@ -125,6 +153,7 @@ impl TargetConfig {
             ResourceId::ShadowDepth | ResourceId::ShadowMoments | ResourceId::ShadowBlur => {
                 vk::Extent2D { width: self.shadow_size, height: self.shadow_size }
             }
+            ResourceId::BloomDown(i) | ResourceId::BloomUp(i) => bloom_extent(screen, i as u32),
             _ => screen,
         }
     }
@@ -193,9 +222,21 @@ pub struct FrameInputs<'a> {
 /// One pass of the frame: one module, one entry point (`record`).
 pub trait Pass {
     fn name(&self) -> &'static str;
-    /// What the pass reads and writes, in the order it does so. Writes of whole targets that
-    /// do not need the old contents are flagged by `discards`.
+    /// What the pass reads and writes, in the order it does so (for passes of several steps,
+    /// everything any step touches). Writes of whole targets that do not need the old contents
+    /// are flagged by `discards`.
     fn accesses(&self) -> &[(ResourceId, Access)];
+    /// Passes made of dependent steps (the bloom chain's levels) record each step after the
+    /// barriers its own accesses need, under one label and one timing.
+    fn steps(&self) -> usize {
+        1
+    }
+    fn step_accesses(&self, _step: usize) -> &[(ResourceId, Access)] {
+        self.accesses()
+    }
+    fn record_step(&mut self, ctx: &RecordContext<'_>, _step: usize) {
+        self.record(ctx);
+    }
     fn discards(&self, _id: ResourceId) -> bool {
         false
     }
@@ -310,18 +351,20 @@ impl Graph {
             scene: frame.scene,
         };
         for pass in passes.iter_mut() {
-            let mut batch = BarrierBatch::default();
-            for (id, access) in pass.accesses() {
-                if let Some(target) = ctx.targets.raw(*id) {
-                    let state = states.entry(*id).or_insert_with(ResourceState::undefined);
-                    batch.transition(target, state, *access, pass.discards(*id));
-                }
-            }
             let name = pass.name();
             let q = timer.begin(ctx.cmd, name);
             gpu.begin_label(ctx.cmd, name);
-            batch.record(&gpu.raw, ctx.cmd);
-            pass.record(&ctx);
+            for step in 0..pass.steps() {
+                let mut batch = BarrierBatch::default();
+                for (id, access) in pass.step_accesses(step) {
+                    if let Some(target) = ctx.targets.raw(*id) {
+                        let state = states.entry(*id).or_insert_with(ResourceState::undefined);
+                        batch.transition(target, state, *access, access.is_write() && pass.discards(*id));
+                    }
+                }
+                batch.record(&gpu.raw, ctx.cmd);
+                pass.record_step(&ctx, step);
+            }
             gpu.end_label(ctx.cmd);
             timer.end(ctx.cmd, q);
         }

@@ -305,6 +305,10 @@ impl Renderer {
         if shadows {
             flags |= shared_constants::FRAME_FLAG_SHADOWS;
         }
+        if self.effects.contains(&Effect::Bloom) {
+            flags |= shared_constants::FRAME_FLAG_BLOOM;
+        }
+        let bloom = &self.settings.bloom;
         let u = FrameUniforms {
             view_proj: vp.to_cols_array(),
             inv_view_proj: vp.inverse().to_cols_array(),
@@ -341,6 +345,7 @@ impl Renderer {
                 fit.texel_m / fit.depth_range_m.max(1e-6),
             ],
             shadow_mode: [shadow.filter.shader_value(), shadow.size, 0, 0],
+            post: [bloom.intensity, bloom.threshold, bloom.knee, bloom.levels as f32],
         };
         self.uniforms[slot].write_bytes(u.as_bytes())?;
         if !self.light_spheres.is_empty() {

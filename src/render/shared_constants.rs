@@ -62,3 +62,14 @@ pub const VIEW_SHADOW: u32 = 10;
 /// Debug view: the shadow map stretched over the screen (VSM: mean depth red, standard
 /// deviation green; otherwise depth).
 pub const VIEW_SHADOW_MAP: u32 = 11;
+
+/// Bit of `FrameUniforms.viewport.w`: bloom's chains exist (the `bloom` effect).
+pub const FRAME_FLAG_BLOOM: u32 = 4;
+
+/// Steps of the bloom pass (its push constant).
+pub const BLOOM_STEP_PREFILTER: u32 = 0;
+pub const BLOOM_STEP_DOWN: u32 = 1;
+pub const BLOOM_STEP_UP: u32 = 2;
+
+/// Debug view: bloom's contribution alone (what is added to the image before tonemapping).
+pub const VIEW_BLOOM: u32 = 12;

@@ -22,16 +22,19 @@ pub enum Effect {
     Fxaa,
     /// The sun's shadow map (variance shadow maps by default; `--set shadow_filter`).
     Shadows,
+    /// Bloom: bright light spilling over its surroundings (`--set bloom=...`).
+    Bloom,
 }
 
 impl Effect {
-    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa, Effect::Shadows];
+    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa, Effect::Shadows, Effect::Bloom];
 
     pub fn name(self) -> &'static str {
         match self {
             Effect::Sky => "sky",
             Effect::Fxaa => "fxaa",
             Effect::Shadows => "shadows",
+            Effect::Bloom => "bloom",
         }
     }
 

@@ -29,6 +29,11 @@ struct AccessInfo {
 }
 
 impl Access {
+    /// Whether the access writes (only writes may discard a target's old contents).
+    pub fn is_write(self) -> bool {
+        self.info().write
+    }
+
     fn info(self) -> AccessInfo {
         use vk::AccessFlags as A;
         use vk::ImageLayout as L;

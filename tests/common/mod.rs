@@ -13,8 +13,11 @@ pub fn validated() -> DeviceOptions {
     DeviceOptions { validation: true, require_validation: true, ..Default::default() }
 }
 
+/// Small frames for lavapipe, with a 512-texel shadow map to match.
 pub fn small_render(width: u32, height: u32) -> RenderArgs {
-    RenderArgs { width, height, frames: 3, device: validated(), ..Default::default() }
+    let mut args = RenderArgs { width, height, frames: 3, device: validated(), ..Default::default() };
+    args.settings.shadow.size = 512;
+    args
 }
 
 pub fn assert_no_validation_messages(stats: &Stats, messages: &[String]) {

@@ -27,9 +27,6 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     push_constants: Some((vk::ShaderStageFlags::FRAGMENT, 8)),
 };
 
-const ACCESSES: &[(ResourceId, Access)] =
-    &[(ResourceId::Ldr, Access::SampledFragment), (ResourceId::Output, Access::ColorAttachmentWrite)];
-
 /// Creates the pass; `preset` 0 (low), 1 (medium) or 2 (high).
 pub fn new(
     gpu: &Arc<Gpu>,
@@ -41,8 +38,9 @@ pub fn new(
     let desc = FullscreenDesc {
         name: NAME,
         layout: &LAYOUT,
-        accesses: ACCESSES,
+        accesses: vec![(ResourceId::Ldr, Access::SampledFragment), (ResourceId::Output, Access::ColorAttachmentWrite)],
         input: ResourceId::Ldr,
+        second_input: None,
         target: ResourceId::Output,
         linear_filter: true,
     };

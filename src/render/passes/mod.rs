@@ -1,5 +1,6 @@
 //! The passes of a frame, one module each, and the plan that picks them.
 
+pub mod bloom;
 pub mod fxaa;
 pub mod gbuffer;
 pub mod lighting;
@@ -65,6 +66,7 @@ pub fn all_pipeline_layouts() -> Vec<&'static PipelineLayoutDesc> {
         &shadow_blur::LAYOUT,
         &lighting::LAYOUT,
         &sky::LAYOUT,
+        &bloom::LAYOUT,
         &tonemap::LAYOUT,
         &fxaa::LAYOUT,
     ]
@@ -102,6 +104,9 @@ pub fn plan(effects: &Effects, output: OutputKind, settings: &crate::settings::S
     names.push(lighting::NAME);
     if effects.contains(&Effect::Sky) {
         names.push(sky::NAME);
+    }
+    if effects.contains(&Effect::Bloom) {
+        names.push(bloom::NAME);
     }
     names.push(tonemap::NAME);
     if effects.contains(&Effect::Fxaa) {
@@ -145,12 +150,14 @@ pub fn create(
                 Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored, shadows)?)
             }
             sky::NAME => Box::new(sky::SkyPass::new(gpu, cache, frame_layout)?),
+            bloom::NAME => Box::new(bloom::BloomPass::new(gpu, cache, frame_layout, settings.bloom.levels)?),
             tonemap::NAME => Box::new(tonemap::TonemapPass::new(
                 gpu,
                 cache,
                 frame_layout,
                 output.format(),
                 effects.contains(&Effect::Fxaa),
+                effects.contains(&Effect::Bloom).then(|| bloom::result(settings.bloom.levels)),
             )?),
             fxaa::NAME => Box::new(fxaa::new(gpu, cache, frame_layout, output.format(), settings.fxaa)?),
             readback::NAME => Box::new(readback::ReadbackPass),

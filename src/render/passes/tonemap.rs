@@ -19,8 +19,11 @@ use crate::vk::{Gpu, VkResult};
 
 pub const NAME: &str = "tonemap";
 
-const BINDINGS: &[BindingDesc] =
-    &[BindingDesc::new(0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT, "hdr_in")];
+const BINDINGS: &[BindingDesc] = &[
+    BindingDesc::new(0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT, "hdr_in"),
+    // The top of bloom's up chain (bloom effect); the HDR target otherwise, never read.
+    BindingDesc::new(1, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, vk::ShaderStageFlags::FRAGMENT, "bloom_in"),
+];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     name: NAME,
@@ -29,18 +32,16 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     push_constants: Some((vk::ShaderStageFlags::FRAGMENT, 4)),
 };
 
-const ACCESSES: &[(ResourceId, Access)] =
-    &[(ResourceId::Hdr, Access::SampledFragment), (ResourceId::Output, Access::ColorAttachmentWrite)];
-const ACCESSES_TO_LDR: &[(ResourceId, Access)] =
-    &[(ResourceId::Hdr, Access::SampledFragment), (ResourceId::Ldr, Access::ColorAttachmentWrite)];
-
 /// What a full-screen pass reads and writes.
 pub struct FullscreenDesc {
     pub name: &'static str,
     pub layout: &'static PipelineLayoutDesc,
-    pub accesses: &'static [(ResourceId, Access)],
+    pub accesses: Vec<(ResourceId, Access)>,
     /// Sampled at binding 0 of set 1.
     pub input: ResourceId,
+    /// Sampled with bilinear filtering at binding 1 (the tonemap pass's bloom, or a
+    /// placeholder when the layout has the binding but the frame no bloom).
+    pub second_input: Option<ResourceId>,
     /// `Output` (one framebuffer per output image) or an intermediate target.
     pub target: ResourceId,
     pub linear_filter: bool,
@@ -53,7 +54,9 @@ pub struct TonemapPass {
     set_layout: DescriptorSetLayout,
     layout: PipelineLayout,
     pipeline: Pipeline,
-    sampler: Sampler,
+    /// The input's point sampler (none when it is filtered: `linear` then).
+    sampler: Option<Sampler>,
+    linear: Sampler,
     /// Push constants: for tonemapping, 1 when the target is UNORM and the shader must apply
     /// the sRGB curve itself; for FXAA, 1 when the target is sRGB (it works in gamma space and
     /// must hand back linear values), then its quality preset.
@@ -76,14 +79,19 @@ impl TonemapPass {
         frame_layout: &DescriptorSetLayout,
         output: vk::Format,
         to_ldr: bool,
+        bloom: Option<ResourceId>,
     ) -> VkResult<Self> {
         let target = if to_ldr { ResourceId::Ldr } else { ResourceId::Output };
         let format = target.format(output);
+        let mut accesses = vec![(ResourceId::Hdr, Access::SampledFragment)];
+        accesses.extend(bloom.map(|b| (b, Access::SampledFragment)));
+        accesses.push((target, Access::ColorAttachmentWrite));
         let desc = FullscreenDesc {
             name: NAME,
             layout: &LAYOUT,
-            accesses: if to_ldr { ACCESSES_TO_LDR } else { ACCESSES },
+            accesses,
             input: ResourceId::Hdr,
+            second_input: Some(bloom.unwrap_or(ResourceId::Hdr)),
             target,
             linear_filter: false,
         };
@@ -121,21 +129,9 @@ impl TonemapPass {
             },
             &format!("{name} pipeline"),
         )?;
-        let sampler = if desc.linear_filter {
-            Sampler::new(
-                gpu,
-                &vk::SamplerCreateInfo::default()
-                    .mag_filter(vk::Filter::LINEAR)
-                    .min_filter(vk::Filter::LINEAR)
-                    .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                    .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                    .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                    .max_lod(0.0),
-                &format!("{name} sampler"),
-            )?
-        } else {
-            Sampler::nearest_clamp(gpu, &format!("{name} sampler"))?
-        };
+        let linear = Sampler::linear_clamp(gpu, &format!("{name} sampler (linear)"))?;
+        let sampler =
+            if desc.linear_filter { None } else { Some(Sampler::nearest_clamp(gpu, &format!("{name} sampler"))?) };
         Ok(TonemapPass {
             desc,
             gpu: gpu.clone(),
@@ -144,6 +140,7 @@ impl TonemapPass {
             layout,
             pipeline,
             sampler,
+            linear,
             push,
             pass_set: None,
             framebuffers: Vec::new(),
@@ -156,8 +153,8 @@ impl Pass for TonemapPass {
         self.desc.name
     }
 
-    fn accesses(&self) -> &'static [(ResourceId, Access)] {
-        self.desc.accesses
+    fn accesses(&self) -> &[(ResourceId, Access)] {
+        &self.desc.accesses
     }
 
     fn discards(&self, id: ResourceId) -> bool {
@@ -168,12 +165,12 @@ impl Pass for TonemapPass {
         let name = self.desc.name;
         let (pool, mut sets) = DescriptorPool::for_sets(&self.gpu, &self.set_layout, 1, &format!("{name} set 1"))?;
         let set = sets.remove(0);
-        write_set(
-            &self.gpu,
-            &self.set_layout,
-            set,
-            &[(0, Descriptor::SampledImage(targets.view(self.desc.input), self.sampler.raw))],
-        );
+        let sampler = self.sampler.as_ref().unwrap_or(&self.linear).raw;
+        let mut descriptors = vec![(0, Descriptor::SampledImage(targets.view(self.desc.input), sampler))];
+        if let Some(second) = self.desc.second_input {
+            descriptors.push((1, Descriptor::SampledImage(targets.view(second), self.linear.raw)));
+        }
+        write_set(&self.gpu, &self.set_layout, set, &descriptors);
         self.pass_set = Some((pool, set));
         // The output's views come from the caller (swapchain images may not exist as targets);
         // an intermediate target is the pass's own.
