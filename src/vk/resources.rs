@@ -151,7 +151,7 @@ impl Drop for Buffer {
     }
 }
 
-/// A 2D image with one mip level and one default view.
+/// A 2D image (or a cube: six square layers) with its default view over every level.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct ImageDesc {
     pub width: u32,
@@ -160,12 +160,14 @@ pub struct ImageDesc {
     pub usage: vk::ImageUsageFlags,
     pub mip_levels: u32,
     pub category: &'static str,
+    /// Six layers viewed as a cube map (environment maps).
+    pub cube: bool,
 }
 
 impl ImageDesc {
     /// A screen-sized target a pass renders or writes into.
     pub fn render_target(format: vk::Format, width: u32, height: u32, usage: vk::ImageUsageFlags) -> Self {
-        ImageDesc { width, height, format, usage, mip_levels: 1, category: "render_targets" }
+        ImageDesc { width, height, format, usage, mip_levels: 1, category: "render_targets", cube: false }
     }
 
     /// A sampled texture with a full mip chain (filled by `Image::texture`).
@@ -177,6 +179,7 @@ impl ImageDesc {
             usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC,
             mip_levels: 32 - width.max(height).max(1).leading_zeros(),
             category: "textures",
+            cube: false,
         }
     }
     pub fn aspect(&self) -> vk::ImageAspectFlags {
@@ -216,7 +219,8 @@ impl Image {
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
             .mip_levels(desc.mip_levels.max(1))
-            .array_layers(1)
+            .array_layers(if desc.cube { 6 } else { 1 })
+            .flags(if desc.cube { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { vk::ImageCreateFlags::empty() })
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
@@ -249,12 +253,41 @@ impl Image {
         // From here on Drop releases what exists (a null view is skipped by Vulkan).
         let mut image =
             Image { gpu: gpu.clone(), raw, view: vk::ImageView::null(), allocation: Some(allocation), desc };
-        image.view = create_view(gpu, raw, image.desc.format, image.desc.aspect(), name)?;
+        image.view = if image.desc.cube {
+            image.create_view_of(vk::ImageViewType::CUBE, 0, image.desc.mip_levels.max(1), name)?
+        } else {
+            create_view(gpu, raw, image.desc.format, image.desc.aspect(), name)?
+        };
         Ok(image)
     }
 
     pub fn subresource_range(&self) -> vk::ImageSubresourceRange {
         full_range(self.desc.aspect())
+    }
+
+    /// A view of `count` levels from `mip`, over every layer, of type `kind` (a cube's single
+    /// level as a 2D array for storage writes, say). The caller keeps it in an `ImageView`.
+    fn create_view_of(&self, kind: vk::ImageViewType, mip: u32, count: u32, name: &str) -> VkResult<vk::ImageView> {
+        let info = vk::ImageViewCreateInfo::default()
+            .image(self.raw)
+            .view_type(kind)
+            .format(self.desc.format)
+            .subresource_range(vk::ImageSubresourceRange {
+                aspect_mask: self.desc.aspect(),
+                base_mip_level: mip,
+                level_count: count,
+                base_array_layer: 0,
+                layer_count: vk::REMAINING_ARRAY_LAYERS,
+            });
+        // SAFETY: valid image of this device; the range lies within it.
+        let view = unsafe { self.gpu.raw.create_image_view(&info, None) }.vk("creating an image view")?;
+        self.gpu.set_name(view, &format!("{name} view"));
+        Ok(view)
+    }
+
+    /// An extra view of the image (released with the returned wrapper).
+    pub fn view_of(&self, kind: vk::ImageViewType, mip: u32, count: u32, name: &str) -> VkResult<ImageView> {
+        Ok(ImageView { gpu: self.gpu.clone(), raw: self.create_view_of(kind, mip, count, name)? })
     }
 }
 
@@ -265,7 +298,7 @@ pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
         base_mip_level: 0,
         level_count: vk::REMAINING_MIP_LEVELS,
         base_array_layer: 0,
-        layer_count: 1,
+        layer_count: vk::REMAINING_ARRAY_LAYERS,
     }
 }
 
@@ -411,6 +444,18 @@ impl Drop for Image {
         if let Some(a) = self.allocation.take() {
             self.gpu.retire(Garbage::Image(self.raw, a, self.desc.category));
         }
+    }
+}
+
+/// An image view of its own (extra views of an image: one mip level, a 2D-array face set).
+pub struct ImageView {
+    gpu: Arc<Gpu>,
+    pub raw: vk::ImageView,
+}
+
+impl Drop for ImageView {
+    fn drop(&mut self) {
+        self.gpu.retire(Garbage::ImageView(self.raw));
     }
 }
 
