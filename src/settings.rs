@@ -41,6 +41,18 @@ pub struct Settings {
     pub shadow: ShadowSettings,
     /// Bloom (scenes with the `bloom` effect).
     pub bloom: BloomSettings,
+    /// Image-based lighting: the prefiltered GGX chain with the BRDF table (default), or the
+    /// original engine's plain sky mip picked by roughness.
+    pub ibl: IblMode,
+    /// Edge of the sky cube's faces in texels.
+    pub sky_size: u32,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum IblMode {
+    #[default]
+    Prefiltered,
+    Mip,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -181,6 +193,8 @@ impl Default for Settings {
             effects: None,
             shadow: ShadowSettings::default(),
             bloom: BloomSettings::default(),
+            ibl: IblMode::Prefiltered,
+            sky_size: 256,
         }
     }
 }
@@ -209,6 +223,8 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("bloom_threshold", "number >= 0", "radiance where bloom's bright pass starts (default 1)"),
     ("bloom_knee", "number >= 0", "half-width of the bright pass's soft knee (default 0.5)"),
     ("bloom_levels", "1..=8", "levels of bloom's half-size chain (default 6)"),
+    ("ibl", "prefiltered|mip", "image-based lighting: GGX-prefiltered with a BRDF table (default) or plain sky mips"),
+    ("sky_size", "32..=2048", "sky cube face edge in texels (default 256)"),
     ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
@@ -389,6 +405,21 @@ impl Settings {
                     bail!("--set bloom_levels={value}: expected 1 to 8");
                 }
                 self.bloom.levels = n;
+            }
+            "ibl" => {
+                self.ibl = match value {
+                    "prefiltered" => IblMode::Prefiltered,
+                    "mip" => IblMode::Mip,
+                    _ => bail!("--set ibl={value}: expected prefiltered or mip"),
+                }
+            }
+            "sky_size" => {
+                let n: u32 =
+                    value.parse().with_context(|| format!("--set sky_size={value}: expected a whole number"))?;
+                if !(32..=2048).contains(&n) || !n.is_power_of_two() {
+                    bail!("--set sky_size={value}: expected a power of two from 32 to 2048");
+                }
+                self.sky_size = n;
             }
             "shading" => {
                 self.shading = match value {

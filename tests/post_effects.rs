@@ -158,7 +158,9 @@ fn bloom_luma(c: &[f32; 4]) -> f32 {
 /// What each effect leaves in the stats: (pass, target, memory category) it must bring.
 fn signature(e: Effect) -> (&'static [&'static str], &'static [&'static str], Option<&'static str>) {
     match e {
-        Effect::Sky => (&["sky"], &[], None),
+        // The sky cube is counted under "environment", shared with ibl: checked below.
+        Effect::Sky => (&["forward"], &[], None),
+        Effect::Ibl => (&[], &[], None),
         Effect::Fxaa => (&["fxaa"], &["ldr"], None),
         Effect::Shadows => (
             &["shadow_map", "shadow_blur_h", "shadow_blur_v"],
@@ -181,6 +183,7 @@ fn each_scene_gets_exactly_the_passes_targets_and_memory_its_effects_need() {
         (Some(fortress), Some("")),     // the fortress with every effect off
         (Some(fortress), Some("fxaa")), // and with one
         (Some(showcase), Some("bloom,sky")),
+        (None, Some("ibl")),
     ];
     for (scene, effects) in cases {
         let mut args = small_render(96, 64);
@@ -211,6 +214,15 @@ fn each_scene_gets_exactly_the_passes_targets_and_memory_its_effects_need() {
                 let bytes = st.gpu_memory_bytes.get(c).copied().unwrap_or(0);
                 assert_eq!(bytes > 0, has, "{label}: {c} memory is {bytes} bytes");
             }
+        }
+        // The environment's cubes exist for the sky and for IBL, and only then.
+        let env = st.gpu_memory_bytes.get("environment").copied().unwrap_or(0);
+        let wants_env = on.contains(&Effect::Sky) || on.contains(&Effect::Ibl);
+        assert_eq!(env > 0, wants_env, "{label}: environment memory {env} bytes");
+        if !on.contains(&Effect::Ibl) && wants_env {
+            // The sky cube alone: 256 a face, six faces, a full chain of RGBA16F.
+            let cube: u64 = (0..9).map(|l| 6 * 8 * ((256u64 >> l) * (256u64 >> l))).sum();
+            assert!(env >= cube && env < cube * 2, "{label}: environment memory {env}, sky cube {cube}");
         }
         // The core frame is always there, in order.
         let core: Vec<&str> =

@@ -64,7 +64,7 @@ fn demo_frame_is_plausible_and_validation_clean() {
 
     // Every pass has a GPU time, measured over the frames.
     let names: Vec<_> = out.stats.passes.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+    assert_eq!(names, ["gbuffer", "lighting", "forward", "tonemap", "readback"]);
     for p in &out.stats.passes {
         let ms = p.gpu_ms.unwrap_or_else(|| panic!("pass {} has no GPU time", p.name));
         assert!(ms.is_finite() && ms >= 0.0 && p.samples >= 1, "{}: {ms} ms over {} frames", p.name, p.samples);
@@ -355,7 +355,7 @@ fn the_effects_knob_decides_which_passes_exist() {
     assert_eq!(none, ["gbuffer", "lighting", "tonemap", "readback"]);
     assert!(effects.is_empty());
     let (sky, effects) = passes("sky");
-    assert_eq!(sky, ["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+    assert_eq!(sky, ["gbuffer", "lighting", "forward", "tonemap", "readback"]);
     assert_eq!(effects, ["sky"]);
     assert!(yamidama::settings::Settings::from_pairs(&["effects=sky,bogus"]).is_err());
 }

@@ -25,6 +25,12 @@ layout(set = 1, binding = 6) uniform sampler2D g_position;  // position=stored o
 // The sun's shadow map (shadows effect): blurred VSM moments through a linear sampler, or the
 // depth map for the hard and PCF tests. Without shadows, a placeholder never read.
 layout(set = 1, binding = 7) uniform sampler2D shadow_map;
+// Image-based lighting (ibl effect): the sky cube with its plain mips, the GGX-prefiltered
+// cube (roughness by level), diffuse irradiance, the split-sum table (n.v, roughness) -> (A, B).
+layout(set = 1, binding = 8) uniform samplerCube sky_cube;
+layout(set = 1, binding = 9) uniform samplerCube prefiltered_cube;
+layout(set = 1, binding = 10) uniform samplerCube irradiance_cube;
+layout(set = 1, binding = 11) uniform sampler2D brdf_lut;
 
 // Set 0 bindings 4 and 5: the lights, and statistics (LIGHT_STAT_* words, zeroed per frame).
 layout(set = 0, binding = 4, std430) readonly buffer Lights {
@@ -332,16 +338,37 @@ void main() {
                 direct += shade_light(surf, p, light_buffer.lights[k]);
             }
         }
-        // Hemispherical ambient, brighter from above; metals reflect it along the mirror
-        // direction. A stand-in for image-based lighting (the ibl effect).
         vec3 diffuse_color = albedo_ao.rgb * (1.0 - metal_rough.x);
         vec3 f0 = mix(vec3(0.04), albedo_ao.rgb, metal_rough.x);
-        vec3 sky_amb = vec3(0.10, 0.11, 0.16);
-        vec3 ground_amb = vec3(0.03, 0.025, 0.02);
-        vec3 diffuse_amb = mix(ground_amb, sky_amb, 0.5 + 0.5 * n.y);
         vec3 r = reflect(-surf.v, n);
-        vec3 spec_amb = mix(ground_amb, sky_amb, smoothstep(-0.2, 0.4, r.y)) * (1.0 - 0.6 * metal_rough.y);
-        vec3 ambient = frame.sun_color.w * albedo_ao.a * (diffuse_color * diffuse_amb + f0 * spec_amb * 2.0);
+        float rough = clamp(metal_rough.y, 0.0, 1.0);
+        vec3 ambient_light;
+        uint ibl = frame.env.x;
+        if (ibl == IBL_PREFILTERED) {
+            // Split sum: the prefiltered sky at this roughness times F0 A + B, and the
+            // irradiance cube for the diffuse part.
+            float n_dot_v = clamp(dot(n, surf.v), 1e-4, 1.0);
+            vec2 ab = textureLod(brdf_lut, vec2(n_dot_v, rough), 0.0).rg;
+            vec3 spec = textureLod(prefiltered_cube, r, rough * float(frame.env.z - 1u)).rgb;
+            vec3 irr = textureLod(irradiance_cube, n, 0.0).rgb;
+            ambient_light = diffuse_color * irr + spec * (f0 * ab.x + ab.y);
+        } else if (ibl == IBL_MIP) {
+            // The original engine's reflections: the sky's plain (box-filtered) mip chain, the
+            // level chosen by roughness, tinted by F0; its smallest level for the diffuse part.
+            float top = float(frame.env.y - 1u);
+            vec3 spec = textureLod(sky_cube, r, rough * top).rgb;
+            vec3 irr = textureLod(sky_cube, n, top).rgb;
+            ambient_light = diffuse_color * irr + spec * f0;
+        } else {
+            // Hemispherical ambient, brighter from above; metals reflect it along the mirror
+            // direction: what scenes without the ibl effect get.
+            vec3 sky_amb = vec3(0.10, 0.11, 0.16);
+            vec3 ground_amb = vec3(0.03, 0.025, 0.02);
+            vec3 diffuse_amb = mix(ground_amb, sky_amb, 0.5 + 0.5 * n.y);
+            vec3 spec_amb = mix(ground_amb, sky_amb, smoothstep(-0.2, 0.4, r.y)) * (1.0 - 0.6 * metal_rough.y);
+            ambient_light = diffuse_color * diffuse_amb + f0 * spec_amb * 2.0;
+        }
+        vec3 ambient = frame.sun_color.w * albedo_ao.a * ambient_light;
         // Finite whatever the inputs (principle: no NaN or Inf reaches a pixel).
         result = min(max(direct, vec3(0.0)), vec3(65000.0)) + ambient + texelFetch(g_emission, pixel, 0).rgb;
     }

@@ -33,6 +33,8 @@ pub struct FrameUniforms {
     pub shadow_mode: [u32; 4],
     /// x: bloom intensity; y: bright-pass threshold; z: its knee; w: bloom levels.
     pub post: [f32; 4],
+    /// x: IBL_* mode; y: levels of the sky cube; z: levels of the prefiltered cube.
+    pub env: [u32; 4],
 }
 
 impl FrameUniforms {
@@ -58,6 +60,7 @@ impl FrameUniforms {
             ("shadow_params", offset_of!(FrameUniforms, shadow_params) as u32),
             ("shadow_mode", offset_of!(FrameUniforms, shadow_mode) as u32),
             ("post", offset_of!(FrameUniforms, post) as u32),
+            ("env", offset_of!(FrameUniforms, env) as u32),
         ]
     }
 }

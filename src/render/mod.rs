@@ -2,6 +2,7 @@
 //! run through `graph::Graph`, which allocates their targets and places their barriers.
 
 pub mod animation;
+pub mod environment;
 pub mod frame_data;
 pub mod graph;
 pub mod lights;
@@ -86,6 +87,8 @@ pub struct Renderer {
     scene_draws_anim: Vec<Option<crate::scene::anim::DrawAnim>>,
     _morph_placeholder: Option<Buffer>,
     scene: SceneGpu,
+    /// The sky cube and IBL maps (or their placeholders) the passes bind.
+    environment: environment::Environment,
     scene_name: String,
     sun: Sun,
     /// Bounds (min, max) of every draw, padded for animation: what the sun's map must hold.
@@ -204,8 +207,24 @@ impl Renderer {
             morph_weights[*first..*first + defaults.len()].copy_from_slice(defaults);
         }
         let skinned = scene_gpu.skin_vertices.is_some();
-        let passes =
-            passes::create(gpu, &cache, &frame_layout, &scene.effects, options.output, skinned, &options.settings)?;
+        let environment = environment::Environment::new(
+            gpu,
+            &cache,
+            scene.sun.direction,
+            options.settings.sky_size,
+            scene.effects.contains(&Effect::Sky),
+            scene.effects.contains(&Effect::Ibl),
+        )?;
+        let passes = passes::create(
+            gpu,
+            &cache,
+            &frame_layout,
+            &scene.effects,
+            options.output,
+            skinned,
+            &options.settings,
+            &environment.views,
+        )?;
         let mut gpu_draw_of = vec![None; scene.draws.len()];
         for (i, d) in scene_gpu.draws.iter().enumerate() {
             gpu_draw_of[d.scene_draw] = Some(i);
@@ -239,6 +258,7 @@ impl Renderer {
             morph_weight_buffers,
             _morph_placeholder: placeholder,
             scene: scene_gpu,
+            environment,
             scene_name: scene.name.clone(),
             sun: scene.sun,
             scene_bounds: scene_bounds(scene),
@@ -346,6 +366,16 @@ impl Renderer {
             ],
             shadow_mode: [shadow.filter.shader_value(), shadow.size, 0, 0],
             post: [bloom.intensity, bloom.threshold, bloom.knee, bloom.levels as f32],
+            env: [
+                match (self.environment.has_ibl, self.settings.ibl) {
+                    (false, _) => shared_constants::IBL_NONE,
+                    (true, crate::settings::IblMode::Prefiltered) => shared_constants::IBL_PREFILTERED,
+                    (true, crate::settings::IblMode::Mip) => shared_constants::IBL_MIP,
+                },
+                self.environment.views.sky_levels,
+                environment::PREFILTERED_LEVELS,
+                0,
+            ],
         };
         self.uniforms[slot].write_bytes(u.as_bytes())?;
         if !self.light_spheres.is_empty() {

@@ -73,3 +73,9 @@ pub const BLOOM_STEP_UP: u32 = 2;
 
 /// Debug view: bloom's contribution alone (what is added to the image before tonemapping).
 pub const VIEW_BLOOM: u32 = 12;
+
+/// Image-based lighting (`FrameUniforms.env.x`): none (the hemispherical ambient), the
+/// prefiltered chain with the BRDF table, or plain sky mips by roughness (`--set ibl`).
+pub const IBL_NONE: u32 = 0;
+pub const IBL_PREFILTERED: u32 = 1;
+pub const IBL_MIP: u32 = 2;

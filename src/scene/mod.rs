@@ -24,10 +24,12 @@ pub enum Effect {
     Shadows,
     /// Bloom: bright light spilling over its surroundings (`--set bloom=...`).
     Bloom,
+    /// Image-based lighting from the sky: reflections by roughness and diffuse irradiance.
+    Ibl,
 }
 
 impl Effect {
-    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa, Effect::Shadows, Effect::Bloom];
+    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa, Effect::Shadows, Effect::Bloom, Effect::Ibl];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -35,6 +37,7 @@ impl Effect {
             Effect::Fxaa => "fxaa",
             Effect::Shadows => "shadows",
             Effect::Bloom => "bloom",
+            Effect::Ibl => "ibl",
         }
     }
 

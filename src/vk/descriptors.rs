@@ -106,6 +106,8 @@ pub enum Descriptor {
     StorageBuffer(vk::Buffer, u64),
     /// Sampled image in SHADER_READ_ONLY_OPTIMAL with its sampler.
     SampledImage(vk::ImageView, vk::Sampler),
+    /// Sampled image in GENERAL (read while another level is written: environment maps).
+    SampledImageGeneral(vk::ImageView, vk::Sampler),
     /// Storage image in GENERAL.
     StorageImage(vk::ImageView),
 }
@@ -125,15 +127,14 @@ pub fn write_set(gpu: &Gpu, layout: &DescriptorSetLayout, set: vk::DescriptorSet
                 buffer_infos.push((*binding, vk::DescriptorBufferInfo { buffer: *b, offset: 0, range: *size }));
                 vk::DescriptorType::STORAGE_BUFFER
             }
-            Descriptor::SampledImage(view, sampler) => {
-                image_infos.push((
-                    *binding,
-                    vk::DescriptorImageInfo {
-                        sampler: *sampler,
-                        image_view: *view,
-                        image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                    },
-                ));
+            Descriptor::SampledImage(view, sampler) | Descriptor::SampledImageGeneral(view, sampler) => {
+                let image_layout = if matches!(d, Descriptor::SampledImage(..)) {
+                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL
+                } else {
+                    vk::ImageLayout::GENERAL
+                };
+                image_infos
+                    .push((*binding, vk::DescriptorImageInfo { sampler: *sampler, image_view: *view, image_layout }));
                 vk::DescriptorType::COMBINED_IMAGE_SAMPLER
             }
             Descriptor::StorageImage(view) => {

@@ -181,7 +181,7 @@ impl PipelineCache {
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(desc.depth_test.is_some())
-            .depth_write_enable(desc.depth_test.is_some())
+            .depth_write_enable(desc.depth_test.is_some() && desc.depth_write)
             .depth_compare_op(desc.depth_test.unwrap_or(vk::CompareOp::ALWAYS));
         let blend_attachments: Vec<_> = (0..desc.color_attachments)
             .map(|_| {
@@ -242,7 +242,9 @@ pub struct GraphicsDesc<'a> {
     pub layout: &'a PipelineLayout,
     pub render_pass: vk::RenderPass,
     pub color_attachments: u32,
-    /// Depth test and write with this compare op; None disables depth.
+    /// Depth test with this compare op; None disables depth.
     pub depth_test: Option<vk::CompareOp>,
+    /// Whether passing fragments write depth (with a test).
+    pub depth_write: bool,
     pub cull: vk::CullModeFlags,
 }

@@ -157,6 +157,7 @@ impl GbufferPass {
             color_attachments: colors.len() as u32,
             // Reversed Z: nearer is larger.
             depth_test: Some(vk::CompareOp::GREATER),
+            depth_write: true,
             cull,
         };
         let mut pipelines: [[Option<Pipeline>; 2]; 2] = Default::default();

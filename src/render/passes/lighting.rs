@@ -9,6 +9,7 @@ use ash::vk;
 
 use super::screen_compute::ScreenCompute;
 use super::PipelineLayoutDesc;
+use crate::render::environment::EnvironmentViews;
 use crate::render::frame_data::FRAME_BINDINGS;
 use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
 use crate::settings::ShadowFilter;
@@ -35,6 +36,12 @@ const BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(6, SAMPLED, CS, "g_position"),
     // The sun's shadow map (shadows effect); the depth target otherwise, never read.
     BindingDesc::new(7, SAMPLED, CS, "shadow_map"),
+    // Image-based lighting (ibl effect; 1x1 placeholders otherwise, never read): the sky cube
+    // (plain mips), the GGX-prefiltered cube, the irradiance cube, the split-sum BRDF table.
+    BindingDesc::new(8, SAMPLED, CS, "sky_cube"),
+    BindingDesc::new(9, SAMPLED, CS, "prefiltered_cube"),
+    BindingDesc::new(10, SAMPLED, CS, "irradiance_cube"),
+    BindingDesc::new(11, SAMPLED, CS, "brdf_lut"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
@@ -52,6 +59,7 @@ pub struct LightingPass {
     accesses: Vec<(ResourceId, Access)>,
     /// Bilinear sampler for the VSM moments.
     linear: Sampler,
+    env: EnvironmentViews,
 }
 
 impl LightingPass {
@@ -65,6 +73,7 @@ impl LightingPass {
         tile: u32,
         store_position: bool,
         shadows: Option<ShadowFilter>,
+        env: &EnvironmentViews,
     ) -> VkResult<Self> {
         let limits = &gpu.limits;
         if limits.max_compute_work_group_invocations < tile * tile {
@@ -95,7 +104,7 @@ impl LightingPass {
         }
         accesses.push((ResourceId::Hdr, Access::StorageWriteCompute));
         let linear = Sampler::linear_clamp(gpu, "lighting sampler (linear)")?;
-        Ok(LightingPass { compute: compute.with_group(tile), store_position, shadows, accesses, linear })
+        Ok(LightingPass { compute: compute.with_group(tile), store_position, shadows, accesses, linear, env: *env })
     }
 }
 
@@ -139,6 +148,10 @@ impl Pass for LightingPass {
                         None => Descriptor::SampledImage(targets.view(ResourceId::Depth), s),
                     },
                 ),
+                (8, Descriptor::SampledImage(self.env.sky, self.env.sampler)),
+                (9, Descriptor::SampledImage(self.env.prefiltered, self.env.sampler)),
+                (10, Descriptor::SampledImage(self.env.irradiance, self.env.sampler)),
+                (11, Descriptor::SampledImage(self.env.brdf_lut, self.env.sampler)),
             ],
             targets.extent,
         )

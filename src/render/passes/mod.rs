@@ -1,6 +1,7 @@
 //! The passes of a frame, one module each, and the plan that picks them.
 
 pub mod bloom;
+pub mod forward;
 pub mod fxaa;
 pub mod gbuffer;
 pub mod lighting;
@@ -8,7 +9,6 @@ pub mod readback;
 pub mod screen_compute;
 pub mod shadow_blur;
 pub mod shadow_map;
-pub mod sky;
 pub mod tonemap;
 
 use std::sync::Arc;
@@ -65,7 +65,7 @@ pub fn all_pipeline_layouts() -> Vec<&'static PipelineLayoutDesc> {
         &shadow_map::LAYOUT,
         &shadow_blur::LAYOUT,
         &lighting::LAYOUT,
-        &sky::LAYOUT,
+        &forward::LAYOUT,
         &bloom::LAYOUT,
         &tonemap::LAYOUT,
         &fxaa::LAYOUT,
@@ -103,7 +103,7 @@ pub fn plan(effects: &Effects, output: OutputKind, settings: &crate::settings::S
     }
     names.push(lighting::NAME);
     if effects.contains(&Effect::Sky) {
-        names.push(sky::NAME);
+        names.push(forward::NAME);
     }
     if effects.contains(&Effect::Bloom) {
         names.push(bloom::NAME);
@@ -119,6 +119,7 @@ pub fn plan(effects: &Effects, output: OutputKind, settings: &crate::settings::S
 }
 
 /// Creates the planned passes.
+#[allow(clippy::too_many_arguments)] // the frame's shared objects, then what picks the passes
 pub fn create(
     gpu: &Arc<Gpu>,
     cache: &PipelineCache,
@@ -127,6 +128,7 @@ pub fn create(
     output: OutputKind,
     skinned: bool,
     settings: &crate::settings::Settings,
+    env: &super::environment::EnvironmentViews,
 ) -> VkResult<Vec<Box<dyn Pass>>> {
     let stored = settings.position == crate::settings::PositionMode::Stored;
     let shadows = effects.contains(&Effect::Shadows).then_some(settings.shadow.filter);
@@ -147,9 +149,9 @@ pub fn create(
                 Box::new(shadow_blur::ShadowBlurPass::new(gpu, cache, frame_layout, radius, bits, true)?)
             }
             lighting::NAME => {
-                Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored, shadows)?)
+                Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored, shadows, env)?)
             }
-            sky::NAME => Box::new(sky::SkyPass::new(gpu, cache, frame_layout)?),
+            forward::NAME => Box::new(forward::ForwardPass::new(gpu, cache, frame_layout, env)?),
             bloom::NAME => Box::new(bloom::BloomPass::new(gpu, cache, frame_layout, settings.bloom.levels)?),
             tonemap::NAME => Box::new(tonemap::TonemapPass::new(
                 gpu,
@@ -182,7 +184,10 @@ mod tests {
             plan(&none, OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB), &s),
             vec!["gbuffer", "lighting", "tonemap"]
         );
-        assert_eq!(plan(&sky, OutputKind::Offscreen, &s), vec!["gbuffer", "lighting", "sky", "tonemap", "readback"]);
+        assert_eq!(
+            plan(&sky, OutputKind::Offscreen, &s),
+            vec!["gbuffer", "lighting", "forward", "tonemap", "readback"]
+        );
         let window = OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB);
         assert_eq!(
             plan(&shadows, window, &s),

@@ -119,6 +119,7 @@ impl ShadowMapPass {
                 color_attachments: moments as u32,
                 // Not reversed: the orthographic map's depth is 0 towards the sun.
                 depth_test: Some(vk::CompareOp::LESS),
+                depth_write: true,
                 cull: vk::CullModeFlags::NONE,
             };
             let kind = if skin { " (skinned)" } else { "" };

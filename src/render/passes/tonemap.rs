@@ -125,6 +125,7 @@ impl TonemapPass {
                 render_pass: render_pass.raw,
                 color_attachments: 1,
                 depth_test: None,
+                depth_write: false,
                 cull: vk::CullModeFlags::NONE,
             },
             &format!("{name} pipeline"),
