@@ -7,7 +7,10 @@ set -u
 bin=${1:?binary}; size=${2:-1920x1080}; frames=${3:-200}; shift 3 2>/dev/null || shift $#
 tmp=$(mktemp -d)
 declare -A sets=(
-  [none]="effects=sky"
+  [none]="effects="
+  [sky]="effects=sky"
+  [ibl]="effects=sky,ibl"
+  [ibl_mip]="effects=sky,ibl ibl=mip"
   [vsm2048]="effects=sky,shadows"
   [vsm2048_16bit]="effects=sky,shadows shadow_moments=16"
   [vsm1024]="effects=sky,shadows shadow_size=1024"
@@ -21,7 +24,7 @@ declare -A sets=(
   [bloom3]="effects=sky,bloom bloom_levels=3"
   [all]="effects=sky,shadows,bloom,fxaa"
 )
-order="none vsm2048 vsm2048_16bit vsm1024 vsm4096 vsm_blur0 vsm_blur8 hard pcf2 pcf5 bloom6 bloom3 all"
+order="none sky ibl ibl_mip vsm2048 vsm2048_16bit vsm1024 vsm4096 vsm_blur0 vsm_blur8 hard pcf2 pcf5 bloom6 bloom3 all"
 [ $# -gt 0 ] && order="$*"
 for v in $order; do
   args=(); for kv in ${sets[$v]}; do args+=(--set "$kv"); done

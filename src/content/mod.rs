@@ -39,6 +39,7 @@ pub fn bake_all(mut progress: impl FnMut(&Path)) -> Vec<Baked> {
     add("models/potion.glb", props::potion(), &mut out);
     add("models/gate.glb", props::gate(), &mut out);
     add("models/torch.glb", props::torch(), &mut out);
+    add("models/polished_floor.glb", props::polished_floor(), &mut out);
     add("scenes/fortress.toml", fortress_scene(&layout).into_bytes(), &mut out);
     out
 }

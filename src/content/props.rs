@@ -1,5 +1,6 @@
-//! Props: the healing potion, the gate between the first hall and the corridor, and a
-//! standalone torch (the fortress carries its own torches; this one is for scenes and mods).
+//! Props: the healing potion, the gate between the first hall and the corridor, a polished
+//! floor for looking at reflections, and a standalone torch (the fortress carries its own
+//! torches; this one is for scenes and mods).
 
 use glam::{Quat, Vec3};
 use serde_json::json;
@@ -69,4 +70,16 @@ pub fn torch() -> Vec<u8> {
     }));
     let node = w.node(json!({ "name": "torch", "mesh": mesh, "children": [light_node] }));
     w.finish("torch", &[node])
+}
+
+/// A 24 m square floor of polished dark stone (roughness 0.06), 0.1 m thick with its top at
+/// y = 0: a mirror-like surface for looking at reflections of the sky (image-based lighting).
+pub fn polished_floor() -> Vec<u8> {
+    let mut w = GltfWriter::new();
+    let stone = w.material(&MaterialDesc::plain("polished stone", [0.03, 0.03, 0.035], 0.0, 0.06));
+    let mut floor = PrimitiveData::default();
+    add_aabb(&mut floor, Vec3::new(-12.0, -0.1, -12.0), Vec3::new(12.0, 0.0, 12.0), 1.0);
+    let mesh = w.mesh("polished floor", &[(&floor, stone)]);
+    let node = w.node(json!({ "name": "polished floor", "mesh": mesh, "extras": { "collision": true } }));
+    w.finish("polished_floor", &[node])
 }
