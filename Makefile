@@ -71,7 +71,18 @@ docs-images: build
 		--set camera=0,2.2,-3,1.5,2.6,-30 --out docs/images/tonemap-$$t.png || exit 1; done && \
 	$$bin render --size 320x180 --set effects=sky --out out/noaa.png && \
 	$$bin render --size 320x180 --set effects=sky,fxaa --set fxaa=high --out out/aa.png && \
-	python3 tools/crop-compare.py out/noaa.png out/aa.png docs/images/fxaa-before-after.png 100 60 80 50 4
+	python3 tools/crop-compare.py out/noaa.png out/aa.png docs/images/fxaa-before-after.png 100 60 80 50 4 && \
+	for v in shadow shadow_map; do $$bin render --scene assets/scenes/fortress.toml --size 320x180 --view $$v \
+		--out docs/images/view-$$v.png || exit 1; done && \
+	for f in hard pcf5 vsm; do $$bin render --scene assets/scenes/showcase.toml --size 480x270 --set anim=idle \
+		--set anim_time=0.5 --set effects=sky,shadows --set shadow_filter=$$f --out out/shadow-$$f.png || exit 1; done && \
+	python3 tools/crop-compare.py out/shadow-hard.png out/shadow-pcf5.png out/shadow-vsm.png \
+		docs/images/shadows-hard-pcf-vsm.png 150 150 100 70 3 && \
+	for m in prefiltered mip; do $$bin render --size 480x270 --set effects=sky,ibl --set ibl=$$m \
+		--set camera=0,1.2,4.5,0,0.8,-1 --out docs/images/ibl-$$m.png || exit 1; done && \
+	$$bin render --scene assets/scenes/moonlit_floor.toml --size 960x540 --set anim=idle --set anim_time=0.5 \
+		--out docs/images/moonlit-floor.png && \
+	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set camera=0,2,12,0,2.5,-5 --out docs/images/bloom.png
 
 # docs/gallery.md: every sample model of ../shared/assets-ref rendered by the project.
 gallery: build

@@ -159,8 +159,10 @@ fn bloom_luma(c: &[f32; 4]) -> f32 {
 fn signature(e: Effect) -> (&'static [&'static str], &'static [&'static str], Option<&'static str>) {
     match e {
         // The sky cube is counted under "environment", shared with ibl: checked below.
-        Effect::Sky => (&["forward"], &[], None),
+        Effect::Sky => (&[], &[], None),
         Effect::Ibl => (&[], &[], None),
+        // Its pass is the forward pass, shared with the sky: checked below.
+        Effect::Particles => (&[], &[], Some("particles")),
         Effect::Fxaa => (&["fxaa"], &["ldr"], None),
         Effect::Shadows => (
             &["shadow_map", "shadow_blur_h", "shadow_blur_v"],
@@ -184,6 +186,7 @@ fn each_scene_gets_exactly_the_passes_targets_and_memory_its_effects_need() {
         (Some(fortress), Some("fxaa")), // and with one
         (Some(showcase), Some("bloom,sky")),
         (None, Some("ibl")),
+        (Some(fortress), Some("particles")),
     ];
     for (scene, effects) in cases {
         let mut args = small_render(96, 64);
@@ -224,6 +227,8 @@ fn each_scene_gets_exactly_the_passes_targets_and_memory_its_effects_need() {
             let cube: u64 = (0..9).map(|l| 6 * 8 * ((256u64 >> l) * (256u64 >> l))).sum();
             assert!(env >= cube && env < cube * 2, "{label}: environment memory {env}, sky cube {cube}");
         }
+        let forward = on.contains(&Effect::Sky) || on.contains(&Effect::Particles);
+        assert_eq!(passes.contains(&"forward"), forward, "{label}: the forward pass");
         // The core frame is always there, in order.
         let core: Vec<&str> =
             passes.iter().copied().filter(|p| ["gbuffer", "lighting", "tonemap", "readback"].contains(p)).collect();

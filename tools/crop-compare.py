@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Puts the same crop of two renders side by side, magnified with nearest-neighbour pixels, for
-before/after pictures in the docs (the renders come from `yamidama render`).
-    tools/crop-compare.py a.png b.png out.png X Y W H SCALE
+"""Puts the same crop of two or more renders side by side, magnified with nearest-neighbour
+pixels, for before/after pictures in the docs (the renders come from `yamidama render`).
+    tools/crop-compare.py a.png b.png [c.png ...] out.png X Y W H SCALE
 Only the standard library: PNG (8-bit RGBA, as the renderer writes) is decoded and encoded here."""
 import struct
 import sys
@@ -53,9 +53,9 @@ def write_png(path, w, h, rows):
     open(path, "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
 
 
-a_path, b_path, out_path = sys.argv[1:4]
-x0, y0, cw, ch, s = (int(v) for v in sys.argv[4:9])
-images = [read_png(a_path)[2], read_png(b_path)[2]]
+paths, out_path = sys.argv[1:-6], sys.argv[-6]
+x0, y0, cw, ch, s = (int(v) for v in sys.argv[-5:])
+images = [read_png(p)[2] for p in paths]
 gap = 4
 rows = []
 for y in range(ch * s):
@@ -64,7 +64,7 @@ for y in range(ch * s):
         for x in range(cw * s):
             sx, sy = x0 + x // s, y0 + y // s
             row += img[sy][sx * 4:sx * 4 + 4]
-        if k == 0:
+        if k + 1 < len(images):
             row += bytes([255, 255, 255, 255]) * gap
     rows.append(row)
-write_png(out_path, cw * s * 2 + gap, ch * s, rows)
+write_png(out_path, cw * s * len(images) + gap * (len(images) - 1), ch * s, rows)

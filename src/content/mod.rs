@@ -65,7 +65,9 @@ fn fortress_scene(l: &fortress::FortressLayout) -> String {
     s.push_str("# generator and re-bake rather than this file, or copy it to make a variant.\n");
     let _ =
         writeln!(s, "# {} torches and {} braziers, each a point light, come from fortress.glb.", l.torches, l.braziers);
-    s.push_str("name = \"fortress\"\neffects = [\"sky\", \"shadows\", \"bloom\", \"fxaa\", \"ibl\"]\n\n");
+    s.push_str(
+        "name = \"fortress\"\neffects = [\"sky\", \"shadows\", \"bloom\", \"fxaa\", \"ibl\", \"particles\"]\n\n",
+    );
     s.push_str("[sun]  # the moon\ndirection = [-0.35, 0.55, 0.75]\ncolor = [0.55, 0.6, 0.8]\nambient = 0.6\n\n");
     let player = l.spawns.iter().find(|s| s.0 == "player").map(|s| s.1).unwrap_or_default();
     let _ = writeln!(

@@ -88,6 +88,8 @@ pub const FRAME_BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(5, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "light_stats"),
     // Each light's bounding sphere in view space, written per frame: what culling reads.
     BindingDesc::new(6, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "light_spheres"),
+    // This frame's live particles, sorted far to near (particles effect; a placeholder otherwise).
+    BindingDesc::new(7, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "particles"),
 ];
 
 /// What the frame shows: the lit image or one G-buffer channel.

@@ -209,6 +209,8 @@ pub struct RecordContext<'a> {
     /// Which output image (swapchain index, or 0) this frame renders to.
     pub output_index: usize,
     pub scene: &'a super::scene_gpu::SceneGpu,
+    /// Live particles in this frame's particle buffer (set 0 binding 7).
+    pub particles: u32,
 }
 
 /// What changes from frame to frame.
@@ -217,6 +219,7 @@ pub struct FrameInputs<'a> {
     pub frame_set: vk::DescriptorSet,
     pub output_index: usize,
     pub scene: &'a super::scene_gpu::SceneGpu,
+    pub particles: u32,
 }
 
 /// One pass of the frame: one module, one entry point (`record`).
@@ -349,6 +352,7 @@ impl Graph {
             frame_set: frame.frame_set,
             output_index: frame.output_index,
             scene: frame.scene,
+            particles: frame.particles,
         };
         for pass in passes.iter_mut() {
             let name = pass.name();

@@ -6,6 +6,7 @@ pub mod environment;
 pub mod frame_data;
 pub mod graph;
 pub mod lights;
+pub mod particles;
 pub mod passes;
 pub mod scene_gpu;
 pub mod shader_test;
@@ -89,6 +90,11 @@ pub struct Renderer {
     scene: SceneGpu,
     /// The sky cube and IBL maps (or their placeholders) the passes bind.
     environment: environment::Environment,
+    /// The particle effects (particles effect only), their buffer per frame slot, and when the
+    /// last windowed frame was simulated.
+    particle_system: Option<particles::ParticleSystem>,
+    particle_buffers: Vec<Buffer>,
+    last_particle_step: Option<Instant>,
     scene_name: String,
     sun: Sun,
     /// Bounds (min, max) of every draw, padded for animation: what the sun's map must hold.
@@ -144,6 +150,13 @@ impl Renderer {
         let mut light_buffers = Vec::new();
         let mut sphere_buffers = Vec::new();
         let mut light_stats_buffers = Vec::new();
+        let particle_system =
+            scene.effects.contains(&Effect::Particles).then(|| particles::ParticleSystem::from_scene(scene));
+        let particles_size = match particle_system {
+            Some(_) => (particles::MAX_PARTICLES * std::mem::size_of::<particles::GpuParticle>()) as u64,
+            None => 32,
+        };
+        let mut particle_buffers = Vec::new();
         for (i, set) in frame_sets.iter().enumerate() {
             let b = Buffer::new(
                 gpu,
@@ -181,6 +194,15 @@ impl Renderer {
                 &format!("frame {i} light statistics"),
             )?;
             st.write_bytes(&vec![0u8; stats_size as usize])?;
+            let (category, name) = match particle_system {
+                Some(_) => ("particles", format!("frame {i} particles")),
+                None => ("placeholders", format!("frame {i} particles (placeholder)")),
+            };
+            let pb = Buffer::new(
+                gpu,
+                BufferDesc::upload(particles_size, vk::BufferUsageFlags::STORAGE_BUFFER).category(category),
+                &name,
+            )?;
             write_set(
                 gpu,
                 &frame_layout,
@@ -193,8 +215,10 @@ impl Renderer {
                     (4, Descriptor::StorageBuffer(l.raw, lights_size)),
                     (5, Descriptor::StorageBuffer(st.raw, stats_size)),
                     (6, Descriptor::StorageBuffer(spheres.raw, spheres_size)),
+                    (7, Descriptor::StorageBuffer(pb.raw, particles_size)),
                 ],
             );
+            particle_buffers.push(pb);
             sphere_buffers.push(spheres);
             light_buffers.push(l);
             light_stats_buffers.push(st);
@@ -259,6 +283,9 @@ impl Renderer {
             _morph_placeholder: placeholder,
             scene: scene_gpu,
             environment,
+            particle_system,
+            particle_buffers,
+            last_particle_step: None,
             scene_name: scene.name.clone(),
             sun: scene.sun,
             scene_bounds: scene_bounds(scene),
@@ -391,6 +418,37 @@ impl Renderer {
         Ok(())
     }
 
+    /// Steps the particles (1/60 s per frame headless, so renders repeat; wall-clock time in a
+    /// window), writes this slot's sorted particles and returns how many there are.
+    fn simulate_particles(&mut self, slot: usize, camera: &Camera) -> VkResult<u32> {
+        let Some(ps) = &mut self.particle_system else { return Ok(0) };
+        let dt = match self.output {
+            OutputKind::Offscreen => 1.0 / 60.0,
+            OutputKind::Swapchain(_) => {
+                let now = Instant::now();
+                let dt = self.last_particle_step.map_or(1.0 / 60.0, |t| (now - t).as_secs_f32());
+                self.last_particle_step = Some(now);
+                dt
+            }
+        };
+        let e = self.graph.targets.extent;
+        let view_proj = camera.projection(e.width as f32 / e.height as f32) * camera.view();
+        ps.step(dt, camera.position, view_proj);
+        let list = ps.gpu_particles(camera.view());
+        if !list.is_empty() {
+            self.particle_buffers[slot].write_bytes(particles::as_bytes(&list))?;
+        }
+        Ok(list.len() as u32)
+    }
+
+    /// A burst of sparks at a world position (scenes with the particles effect; the game calls
+    /// this when a blade meets a shield).
+    pub fn spawn_sparks(&mut self, position: glam::Vec3, count: u32) {
+        if let Some(ps) = &mut self.particle_system {
+            ps.spawn_sparks(position, count);
+        }
+    }
+
     /// Sets the rigs' poses (one per rig, in scene order) for the frames that follow, in
     /// place of clip playback; the game drives its figures through this.
     pub fn set_poses(&mut self, poses: Vec<crate::assets::animation::Pose>) {
@@ -474,7 +532,9 @@ impl Renderer {
         self.write_uniforms(slot_index, camera)?;
         self.animate(slot_index)?;
         self.light_stats_pending[slot_index] = true;
-        let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: 0, scene: &self.scene };
+        let particles = self.simulate_particles(slot_index, camera)?;
+        let inputs =
+            FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: 0, scene: &self.scene, particles };
         self.graph.record(&inputs, &mut self.frames.current().timer);
         self.graph.finish(cmd, ResourceId::Readback, Access::HostRead);
         self.frames.submit(&[], &[])?;
@@ -499,7 +559,9 @@ impl Renderer {
         self.light_stats_pending[slot_index] = true;
         let i = image_index as usize;
         self.graph.set_external_output(swapchain.images[i], swapchain.views[i]);
-        let inputs = FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: i, scene: &self.scene };
+        let particles = self.simulate_particles(slot_index, camera)?;
+        let inputs =
+            FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: i, scene: &self.scene, particles };
         self.graph.record(&inputs, &mut self.frames.current().timer);
         self.graph.finish(cmd, ResourceId::Output, Access::Present);
         self.frames.submit(
@@ -578,6 +640,7 @@ impl Renderer {
             skinned_draws: self.scene.draws.iter().filter(|d| d.skinned.is_some()).count() as u64,
             morph_draws: self.scene.morph_draws.len() as u64,
             lights: self.light_stats.clone(),
+            particles: self.particle_system.as_ref().map(|p| p.stats.clone()).unwrap_or_default(),
             joints: self.animator.as_ref().map_or(0, |a| a.joint_count() as u64),
             scene_load_ms: None,
             renderer_setup_ms: None,

@@ -59,6 +59,8 @@ pub struct Stats {
     pub morph_draws: u64,
     /// Point lights and how culling went in the last frame.
     pub lights: LightStats,
+    /// The particle system's counts (particles effect; zeros otherwise).
+    pub particles: super::particles::ParticleStats,
     /// Reading and decoding the scene's files (headless renders), in milliseconds.
     pub scene_load_ms: Option<f64>,
     /// Creating the renderer: uploading the scene (textures with their mips, geometry) and

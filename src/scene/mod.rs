@@ -26,10 +26,13 @@ pub enum Effect {
     Bloom,
     /// Image-based lighting from the sky: reflections by roughness and diffuse irradiance.
     Ibl,
+    /// Flames and embers over fire lights, dust, sparks: translucent, in the forward pass.
+    Particles,
 }
 
 impl Effect {
-    pub const ALL: &'static [Effect] = &[Effect::Sky, Effect::Fxaa, Effect::Shadows, Effect::Bloom, Effect::Ibl];
+    pub const ALL: &'static [Effect] =
+        &[Effect::Sky, Effect::Fxaa, Effect::Shadows, Effect::Bloom, Effect::Ibl, Effect::Particles];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -38,6 +41,7 @@ impl Effect {
             Effect::Shadows => "shadows",
             Effect::Bloom => "bloom",
             Effect::Ibl => "ibl",
+            Effect::Particles => "particles",
         }
     }
 

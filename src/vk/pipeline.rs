@@ -186,7 +186,13 @@ impl PipelineCache {
         let blend_attachments: Vec<_> = (0..desc.color_attachments)
             .map(|_| {
                 vk::PipelineColorBlendAttachmentState::default()
-                    .blend_enable(false)
+                    .blend_enable(desc.blend)
+                    .src_color_blend_factor(vk::BlendFactor::ONE)
+                    .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                    .color_blend_op(vk::BlendOp::ADD)
+                    .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                    .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                    .alpha_blend_op(vk::BlendOp::ADD)
                     .color_write_mask(vk::ColorComponentFlags::RGBA)
             })
             .collect();
@@ -246,5 +252,7 @@ pub struct GraphicsDesc<'a> {
     pub depth_test: Option<vk::CompareOp>,
     /// Whether passing fragments write depth (with a test).
     pub depth_write: bool,
+    /// Premultiplied-alpha blending over the target (translucent effects).
+    pub blend: bool,
     pub cull: vk::CullModeFlags,
 }

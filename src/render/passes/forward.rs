@@ -1,7 +1,8 @@
-//! Forward pass (raster, `sky` effect): after the deferred lighting, into the lit HDR image,
-//! depth-tested against the G-buffer's depth: the original engine's hybrid renderer. It draws
-//! the night-sky cube map where no geometry is (never lit). Translucent effects (torch flames,
-//! embers, sparks) are to join it here, sorted and blended.
+//! Forward pass (raster, `sky` or `particles` effect): after the deferred lighting, into the
+//! lit HDR image, depth-tested against the G-buffer's depth: the original engine's hybrid
+//! renderer. It draws the night-sky cube map where no geometry is (never lit), then the
+//! translucent particles (flames, embers, sparks, dust), sorted far to near and blended
+//! (premultiplied alpha), without depth writes.
 
 use std::sync::Arc;
 
@@ -25,7 +26,7 @@ const BINDINGS: &[BindingDesc] =
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     name: NAME,
-    shaders: &["post/fullscreen.vert", "forward/sky.frag"],
+    shaders: &["post/fullscreen.vert", "forward/sky.frag", "forward/particles.vert", "forward/particles.frag"],
     sets: &[FRAME_BINDINGS, BINDINGS],
     push_constants: None,
 };
@@ -38,7 +39,8 @@ pub struct ForwardPass {
     render_pass: RenderPass,
     _set_layouts: Vec<DescriptorSetLayout>,
     layout: PipelineLayout,
-    sky: Pipeline,
+    sky: Option<Pipeline>,
+    particles: Option<Pipeline>,
     _pool: DescriptorPool,
     set: vk::DescriptorSet,
     framebuffer: Option<Framebuffer>,
@@ -50,6 +52,8 @@ impl ForwardPass {
         cache: &PipelineCache,
         frame_layout: &DescriptorSetLayout,
         env: &EnvironmentViews,
+        sky: bool,
+        particles: bool,
     ) -> VkResult<Self> {
         let out = vk::Format::UNDEFINED;
         let render_pass = RenderPass::new(
@@ -62,22 +66,28 @@ impl ForwardPass {
             "forward render pass",
         )?;
         let (set_layouts, layout) = LAYOUT.create(gpu, frame_layout)?;
-        let sky = cache.graphics(
-            &GraphicsDesc {
-                vertex: LAYOUT.shaders[0],
-                fragment: LAYOUT.shaders[1],
-                vertex_bindings: &[],
-                vertex_attributes: &[],
-                layout: &layout,
-                render_pass: render_pass.raw,
-                color_attachments: 1,
-                // The far plane passes only where nothing was drawn (depth still 0).
-                depth_test: Some(vk::CompareOp::GREATER_OR_EQUAL),
-                depth_write: false,
-                cull: vk::CullModeFlags::NONE,
-            },
-            "forward sky pipeline",
-        )?;
+        let pipeline = |vertex: usize, blend: bool, name: &str| {
+            cache.graphics(
+                &GraphicsDesc {
+                    vertex: LAYOUT.shaders[vertex],
+                    fragment: LAYOUT.shaders[vertex + 1],
+                    vertex_bindings: &[],
+                    vertex_attributes: &[],
+                    layout: &layout,
+                    render_pass: render_pass.raw,
+                    color_attachments: 1,
+                    // The sky's far-plane triangle passes only where nothing was drawn (depth
+                    // still 0); particles pass in front of the surface (reversed Z).
+                    depth_test: Some(vk::CompareOp::GREATER_OR_EQUAL),
+                    depth_write: false,
+                    blend,
+                    cull: vk::CullModeFlags::NONE,
+                },
+                name,
+            )
+        };
+        let sky = if sky { Some(pipeline(0, false, "forward sky pipeline")?) } else { None };
+        let particles = if particles { Some(pipeline(2, true, "forward particles pipeline")?) } else { None };
         let (pool, mut sets) = DescriptorPool::for_sets(gpu, &set_layouts[0], 1, "forward set 1")?;
         let set = sets.remove(0);
         write_set(gpu, &set_layouts[0], set, &[(0, Descriptor::SampledImage(env.sky, env.sampler))]);
@@ -87,6 +97,7 @@ impl ForwardPass {
             _set_layouts: set_layouts,
             layout,
             sky,
+            particles,
             _pool: pool,
             set,
             framebuffer: None,
@@ -121,7 +132,6 @@ impl Pass for ForwardPass {
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
             set_viewport(d, ctx.cmd, fb.extent);
-            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.sky.raw);
             d.cmd_bind_descriptor_sets(
                 ctx.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
@@ -130,7 +140,14 @@ impl Pass for ForwardPass {
                 &[ctx.frame_set, self.set],
                 &[],
             );
-            d.cmd_draw(ctx.cmd, 3, 1, 0, 0);
+            if let Some(sky) = &self.sky {
+                d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, sky.raw);
+                d.cmd_draw(ctx.cmd, 3, 1, 0, 0);
+            }
+            if let (Some(p), true) = (&self.particles, ctx.particles > 0) {
+                d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, p.raw);
+                d.cmd_draw(ctx.cmd, 6, ctx.particles, 0, 0);
+            }
             d.cmd_end_render_pass(ctx.cmd);
         }
     }

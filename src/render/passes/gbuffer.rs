@@ -158,6 +158,7 @@ impl GbufferPass {
             // Reversed Z: nearer is larger.
             depth_test: Some(vk::CompareOp::GREATER),
             depth_write: true,
+            blend: false,
             cull,
         };
         let mut pipelines: [[Option<Pipeline>; 2]; 2] = Default::default();

@@ -102,7 +102,7 @@ pub fn plan(effects: &Effects, output: OutputKind, settings: &crate::settings::S
         }
     }
     names.push(lighting::NAME);
-    if effects.contains(&Effect::Sky) {
+    if effects.contains(&Effect::Sky) || effects.contains(&Effect::Particles) {
         names.push(forward::NAME);
     }
     if effects.contains(&Effect::Bloom) {
@@ -151,7 +151,14 @@ pub fn create(
             lighting::NAME => {
                 Box::new(lighting::LightingPass::new(gpu, cache, frame_layout, settings.tile, stored, shadows, env)?)
             }
-            forward::NAME => Box::new(forward::ForwardPass::new(gpu, cache, frame_layout, env)?),
+            forward::NAME => Box::new(forward::ForwardPass::new(
+                gpu,
+                cache,
+                frame_layout,
+                env,
+                effects.contains(&Effect::Sky),
+                effects.contains(&Effect::Particles),
+            )?),
             bloom::NAME => Box::new(bloom::BloomPass::new(gpu, cache, frame_layout, settings.bloom.levels)?),
             tonemap::NAME => Box::new(tonemap::TonemapPass::new(
                 gpu,

@@ -120,6 +120,7 @@ impl ShadowMapPass {
                 // Not reversed: the orthographic map's depth is 0 towards the sun.
                 depth_test: Some(vk::CompareOp::LESS),
                 depth_write: true,
+                blend: false,
                 cull: vk::CullModeFlags::NONE,
             };
             let kind = if skin { " (skinned)" } else { "" };

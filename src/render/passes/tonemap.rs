@@ -126,6 +126,7 @@ impl TonemapPass {
                 color_attachments: 1,
                 depth_test: None,
                 depth_write: false,
+                blend: false,
                 cull: vk::CullModeFlags::NONE,
             },
             &format!("{name} pipeline"),
