@@ -79,7 +79,7 @@ docs-images: build
 	python3 tools/crop-compare.py out/shadow-hard.png out/shadow-pcf5.png out/shadow-vsm.png \
 		docs/images/shadows-hard-pcf-vsm.png 150 150 100 70 3 && \
 	for m in prefiltered mip; do $$bin render --size 480x270 --set effects=sky,ibl --set ibl=$$m \
-		--set camera=0,1.2,4.5,0,0.8,-1 --out docs/images/ibl-$$m.png || exit 1; done && \
+		--set camera=0,1.6,7.5,0,0.6,-1 --out docs/images/ibl-$$m.png || exit 1; done && \
 	$$bin render --scene assets/scenes/moonlit_floor.toml --size 960x540 --set anim=idle --set anim_time=0.5 \
 		--out docs/images/moonlit-floor.png && \
 	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set camera=0,2,12,0,2.5,-5 --out docs/images/bloom.png

@@ -22,9 +22,10 @@ declare -A sets=(
   [pcf5]="effects=sky,shadows shadow_filter=pcf5"
   [bloom6]="effects=sky,bloom"
   [bloom3]="effects=sky,bloom bloom_levels=3"
-  [all]="effects=sky,shadows,bloom,fxaa"
+  [particles]="effects=sky,particles"
+  [all]="effects=sky,shadows,bloom,fxaa,ibl,particles"
 )
-order="none sky ibl ibl_mip vsm2048 vsm2048_16bit vsm1024 vsm4096 vsm_blur0 vsm_blur8 hard pcf2 pcf5 bloom6 bloom3 all"
+order="none sky ibl ibl_mip vsm2048 vsm2048_16bit vsm1024 vsm4096 vsm_blur0 vsm_blur8 hard pcf2 pcf5 bloom6 bloom3 particles all"
 [ $# -gt 0 ] && order="$*"
 for v in $order; do
   args=(); for kv in ${sets[$v]}; do args+=(--set "$kv"); done

@@ -45,7 +45,7 @@ vec3 linear_to_srgb(vec3 c) {
 
 void main() {
     vec3 hdr = texelFetch(hdr_in, ivec2(gl_FragCoord.xy), 0).rgb;
-    if ((frame.viewport.w & FRAME_FLAG_BLOOM) != 0u) {
+    if ((frame.viewport.w & FRAME_FLAG_BLOOM) != 0u && (frame.viewport.z == VIEW_LIT || frame.viewport.z == VIEW_BLOOM)) {
         // The up chain's top level holds every level's light summed: averaged over the levels,
         // scaled by the intensity, added before exposure (bloom is light, not a filter).
         vec2 uv = gl_FragCoord.xy / vec2(frame.viewport.xy);
