@@ -1,4 +1,4 @@
-//! The `yamidama` command line: `play` (default), `render`, `gpus`, `bake`.
+//! The `yamidama` command line: `play` (default), `render`, `bench`, `gpus`, `bake`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -36,11 +36,42 @@ enum Command {
     /// Render frames without a window and write the last one to PNG.
     #[command(after_help = help_text())]
     Render(RenderOpts),
+    /// Measure what every quality knob costs in GPU time and how far it is from the reference
+    /// (FLIP, PSNR, worst tile), with memory; writes DIR/bench.md, DIR/bench.json and plots.
+    #[command(
+        after_help = "Full run: the fortress and the courtyard's figures, every knob. --quick: the demo, a                             few settings, for the test suite. A full run on lavapipe takes several minutes."
+    )]
+    Bench(BenchOpts),
     /// List the Vulkan devices and which one is chosen by default.
     Gpus,
     /// Make the game's content (fortress, figures, props, textures, the level's scene file)
     /// from code and write it under assets/. Deterministic: the same bytes every time.
     Bake(BakeOpts),
+}
+
+#[derive(Args, Clone)]
+struct BenchOpts {
+    /// One scene file instead of the bench's own scenes.
+    #[arg(long)]
+    scene: Option<String>,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Measured frames per viewpoint and setting (after two of warm-up).
+    #[arg(long, default_value_t = 20)]
+    frames: u32,
+    /// Few settings of a few knobs on the demo at a small size (seconds, for tests).
+    #[arg(long)]
+    quick: bool,
+    /// Where to write bench.md, bench.json and the plots.
+    #[arg(long, default_value = "out/bench")]
+    out: PathBuf,
+    /// GPU to use: an index from `yamidama gpus`, or part of its name.
+    #[arg(long)]
+    gpu: Option<String>,
+    /// A knob for every run, KEY=VALUE (repeatable); validation is off unless set here.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 #[derive(Args, Clone)]
@@ -200,6 +231,36 @@ fn run_bake(opts: &BakeOpts) -> Result<()> {
     Ok(())
 }
 
+fn run_bench(opts: &BenchOpts) -> Result<()> {
+    let (width, height) = parse_size(&opts.size)?;
+    // Validation off unless asked for: it would be timed too.
+    let mut base = vec!["validation=off".to_string()];
+    base.extend(opts.set.iter().cloned());
+    let settings = Settings::from_pairs(&base)?;
+    let args = yamidama::app::bench::BenchArgs {
+        scene: opts.scene.clone(),
+        width,
+        height,
+        frames: opts.frames,
+        quick: opts.quick,
+        out: opts.out.clone(),
+        device: DeviceOptions {
+            gpu: opts.gpu.as_deref().map(GpuChoice::parse).unwrap_or_default(),
+            validation: settings.validation_enabled(),
+            require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
+        },
+        base,
+    };
+    let report = yamidama::app::bench::run(&args)?;
+    println!(
+        "{} settings on {}; wrote {}/bench.md, bench.json and plots",
+        report.rows.len(),
+        report.device,
+        opts.out.display()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
@@ -207,6 +268,7 @@ fn main() -> ExitCode {
         None => run_play(&cli.play),
         Some(Command::Play(p)) => run_play(p),
         Some(Command::Render(r)) => run_render(r),
+        Some(Command::Bench(b)) => run_bench(b),
         Some(Command::Gpus) => list_gpus().map(|s| print!("{s}")),
         Some(Command::Bake(b)) => run_bake(b),
     };

@@ -46,6 +46,8 @@ pub struct Settings {
     pub ibl: IblMode,
     /// Edge of the sky cube's faces in texels.
     pub sky_size: u32,
+    /// The BRDF's diffuse term.
+    pub diffuse: Diffuse,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -163,7 +165,16 @@ pub enum PositionMode {
 pub enum Culling {
     #[default]
     Tiled,
+    /// Tiled with the plane and depth tests only.
+    Planes,
     None,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Diffuse {
+    #[default]
+    Burley,
+    Lambert,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -195,6 +206,7 @@ impl Default for Settings {
             bloom: BloomSettings::default(),
             ibl: IblMode::Prefiltered,
             sky_size: 256,
+            diffuse: Diffuse::Burley,
         }
     }
 }
@@ -207,7 +219,12 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("validation", "on|off|auto", "Vulkan validation layer (auto: on in debug builds)"),
     ("anim", "clip name", "clip the scene's animated models play (default: each one's first)"),
     ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
-    ("culling", "tiled|none", "light culling: per-tile lists (default) or none, the brute-force reference"),
+    (
+        "culling",
+        "tiled|planes|none",
+        "light culling: per-tile lists (default; planes: without the box test) or none, the brute-force reference",
+    ),
+    ("diffuse", "burley|lambert", "diffuse BRDF term: Burley, renormalised (default) or Lambert"),
     ("position", "reconstructed|stored", "world position: from depth (default) or an RGBA32F G-buffer target"),
     ("tonemap", "aces|neutral", "tonemapping curve: ACES fitted (default) or Khronos PBR Neutral"),
     ("fxaa", "low|medium|high", "FXAA quality preset, for scenes with the fxaa effect (default medium)"),
@@ -299,8 +316,9 @@ impl Settings {
             "culling" => {
                 self.culling = match value {
                     "tiled" => Culling::Tiled,
+                    "planes" => Culling::Planes,
                     "none" => Culling::None,
-                    _ => bail!("--set culling={value}: expected tiled or none"),
+                    _ => bail!("--set culling={value}: expected tiled, planes or none"),
                 }
             }
             "position" => {
@@ -420,6 +438,13 @@ impl Settings {
                     bail!("--set sky_size={value}: expected a power of two from 32 to 2048");
                 }
                 self.sky_size = n;
+            }
+            "diffuse" => {
+                self.diffuse = match value {
+                    "burley" => Diffuse::Burley,
+                    "lambert" => Diffuse::Lambert,
+                    _ => bail!("--set diffuse={value}: expected burley or lambert"),
+                }
             }
             "shading" => {
                 self.shading = match value {

@@ -151,7 +151,9 @@ vec3 view_point(vec2 pixel, float depth) {
 // the tile's corner rays, the slice's depth range, then the slice's bounding box, which
 // removes the plane test's false positives near corners and across depth discontinuities.
 // `planes` are the four side planes' outward unit normals (through the eye, the origin).
-bool sphere_in_tile(vec3 c, float r, vec3 planes[4], float z_near, float z_far, vec3 box_min, vec3 box_max) {
+// `box` false stops after the plane and depth tests (`culling=planes`, what most tiled
+// renderers do), to measure what the box test removes.
+bool sphere_in_tile(vec3 c, float r, vec3 planes[4], float z_near, float z_far, vec3 box_min, vec3 box_max, bool box) {
     if (c.z - r > z_near || c.z + r < z_far) {
         return false;
     }
@@ -159,6 +161,9 @@ bool sphere_in_tile(vec3 c, float r, vec3 planes[4], float z_near, float z_far, 
         if (dot(planes[i], c) > r) {
             return false;
         }
+    }
+    if (!box) {
+        return true;
     }
     vec3 q = clamp(c, box_min, box_max);
     vec3 d = q - c;
@@ -171,7 +176,9 @@ void main() {
     float depth = inside ? texelFetch(g_depth, pixel, 0).r : 0.0;
     uint view = frame.viewport.z;
     uint light_count = frame.lights.x;
-    bool tiled = frame.lights.y == CULLING_TILED;
+    bool tiled = frame.lights.y == CULLING_TILED || frame.lights.y == CULLING_PLANES;
+    bool box_test = frame.lights.y == CULLING_TILED;
+    g_diffuse_model = frame.env.w;
     uint local = gl_LocalInvocationIndex;
 
     // 1. The tile's depth range over pixels with geometry (sky is depth 0).
@@ -228,7 +235,7 @@ void main() {
             if (!(r > 0.0)) {
                 continue;
             }
-            if (sphere_in_tile(sphere.xyz, r, planes, z_near, z_far, box_min, box_max)) {
+            if (sphere_in_tile(sphere.xyz, r, planes, z_near, z_far, box_min, box_max, box_test)) {
                 uint slot = atomicAdd(tile_count, 1u);
                 if (slot < MAX_LIGHTS_PER_TILE) {
                     tile_lights[slot] = i;

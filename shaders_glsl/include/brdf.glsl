@@ -54,6 +54,11 @@ float fd_burley(float n_dot_v, float n_dot_l, float l_dot_h, float roughness) {
     return f_schlick_scalar(1.0, f90, n_dot_l) * f_schlick_scalar(1.0, f90, n_dot_v) * energy_factor * grazing / PI;
 }
 
+// Which diffuse term brdf_times_cos uses: 0 Burley (above), 1 Lambert (1 / pi, the simpler
+// reference the bench compares it with: `--set diffuse=lambert`). Shading passes set it once
+// from the frame's uniforms; test shaders leave Burley.
+uint g_diffuse_model = 0u;
+
 struct Surface {
     vec3 n;           // unit normal
     vec3 v;           // unit vector to the eye
@@ -81,7 +86,8 @@ vec3 brdf_times_cos(Surface s, vec3 l) {
     vec3 f = f_schlick(f0, l_dot_h);
     vec3 specular = d_ggx(n_dot_h, a) * v_smith_ggx_correlated(n_dot_v, n_dot_l, a) * f;
     // Light the specular lobe reflects does not also enter the diffuse one.
-    vec3 diffuse = base * (1.0 - metal) * (1.0 - f) * fd_burley(n_dot_v, n_dot_l, l_dot_h, rough);
+    float fd = g_diffuse_model == 1u ? 1.0 / PI : fd_burley(n_dot_v, n_dot_l, l_dot_h, rough);
+    vec3 diffuse = base * (1.0 - metal) * (1.0 - f) * fd;
     return (diffuse + specular) * n_dot_l;
 }
 

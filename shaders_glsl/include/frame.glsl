@@ -19,7 +19,7 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     vec4 shadow_params;  // x: VSM min variance; y: bleeding reduction; z: normal offset (m); w: depth bias
     uvec4 shadow_mode;   // x: SHADOW_FILTER_*; y: map edge in texels
     vec4 post;           // x: bloom intensity; y: bright-pass threshold; z: knee; w: bloom levels
-    uvec4 env;           // x: IBL_* mode; y: sky cube levels; z: prefiltered cube levels
+    uvec4 env;           // x: IBL_* mode; y: sky cube levels; z: prefiltered cube levels; w: 1 = Lambert diffuse
 } frame;
 
 #endif

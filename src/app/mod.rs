@@ -1,7 +1,9 @@
 //! The application edge: headless rendering, the window, and what both share. Errors here
 //! are `anyhow` with context; nothing in this module touches raw Vulkan beyond the surface.
 
+pub mod bench;
 pub mod headless;
+pub mod plot;
 pub mod window;
 
 use std::path::Path;

@@ -33,7 +33,8 @@ pub struct FrameUniforms {
     pub shadow_mode: [u32; 4],
     /// x: bloom intensity; y: bright-pass threshold; z: its knee; w: bloom levels.
     pub post: [f32; 4],
-    /// x: IBL_* mode; y: levels of the sky cube; z: levels of the prefiltered cube.
+    /// x: IBL_* mode; y: levels of the sky cube; z: levels of the prefiltered cube; w: 1 for
+    /// Lambert diffuse (`diffuse=lambert`), 0 for Burley.
     pub env: [u32; 4],
 }
 

@@ -377,6 +377,7 @@ impl Renderer {
                 self.light_count,
                 match self.settings.culling {
                     crate::settings::Culling::Tiled => shared_constants::CULLING_TILED,
+                    crate::settings::Culling::Planes => shared_constants::CULLING_PLANES,
                     crate::settings::Culling::None => shared_constants::CULLING_NONE,
                 },
                 (self.settings.position == crate::settings::PositionMode::Stored) as u32,
@@ -401,7 +402,7 @@ impl Renderer {
                 },
                 self.environment.views.sky_levels,
                 environment::PREFILTERED_LEVELS,
-                0,
+                (self.settings.diffuse == crate::settings::Diffuse::Lambert) as u32,
             ],
         };
         self.uniforms[slot].write_bytes(u.as_bytes())?;
@@ -606,6 +607,22 @@ impl Renderer {
     pub fn read_target(&mut self, id: ResourceId) -> VkResult<Vec<u8>> {
         self.finish_frames()?;
         self.graph.copy_to_host(id)
+    }
+
+    /// Forgets the timings so far (the bench drops its warm-up frames' timings this way).
+    pub fn reset_timings(&mut self) {
+        self.gpu_times.clear();
+        self.cpu_times.clear();
+    }
+
+    /// Every GPU time recorded per pass since the last reset, in ms, one sample per frame.
+    pub fn timing_samples(&self) -> BTreeMap<&'static str, Vec<f64>> {
+        self.gpu_times.clone()
+    }
+
+    /// CPU time of each frame since the last reset, in ms.
+    pub fn cpu_samples(&self) -> Vec<f64> {
+        self.cpu_times.clone()
     }
 
     pub fn stats(&self) -> Stats {

@@ -27,6 +27,8 @@ pub const VIEW_POSITION: u32 = 9;
 /// Light culling (`FrameUniforms.lights.y`): per-tile lists, or every light at every pixel.
 pub const CULLING_TILED: u32 = 0;
 pub const CULLING_NONE: u32 = 1;
+/// Tiled, with the side-plane and depth tests only (no view-space box test).
+pub const CULLING_PLANES: u32 = 2;
 
 /// Edge of a light-culling tile in pixels: the lighting pass's workgroup is one tile.
 pub const TILE_SIZE: u32 = 16;

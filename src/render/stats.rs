@@ -97,6 +97,7 @@ impl LightStats {
             count,
             culling: match culling {
                 crate::settings::Culling::Tiled => "tiled".into(),
+                crate::settings::Culling::Planes => "planes".into(),
                 crate::settings::Culling::None => "none".into(),
             },
             light_evaluations: (at(sc::LIGHT_STAT_EVALS_HIGH) as u64) << 32 | at(sc::LIGHT_STAT_EVALS_LOW) as u64,
