@@ -175,7 +175,12 @@ fn scenes(args: &BenchArgs) -> Vec<BenchScene> {
             knobs: vec!["lights", "lights (brute force)", "culling", "shadow_filter", "fxaa", "ibl"],
         }];
     }
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes");
+    // The project's scenes: from the working directory (a packaged run), else the source tree.
+    let root = if Path::new("assets/scenes/fortress.toml").exists() {
+        "assets/scenes".to_string()
+    } else {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes").to_string()
+    };
     vec![
         BenchScene {
             name: "fortress".into(),
