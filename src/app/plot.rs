@@ -196,12 +196,13 @@ pub fn write_plots(dir: &Path, report: &Report) -> Result<()> {
 
 /// One panel per knob: FLIP against GPU frame time, the Pareto front joined in red.
 fn tradeoff(dir: &Path, scene: &str, rows: &[&Row]) -> Result<()> {
-    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob.as_str()).collect();
+    // The reference has nothing to trade: it is the zero of every panel.
+    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob.as_str()).filter(|k| *k != "reference").collect();
     knobs.dedup();
     let cols = 3;
     let (pw, ph) = (420, 300);
     let mut c = Canvas::new(cols * pw, knobs.len().div_ceil(cols as usize) as u32 * ph + 40);
-    c.text(10, 8, &format!("{scene}: error (FLIP) against GPU frame time; red: the Pareto front"), 2, INK);
+    c.text(10, 8, &format!("{scene}: FLIP against GPU frame ms (red: the Pareto front)"), 1, INK);
     for (k, knob) in knobs.iter().enumerate() {
         let kr: Vec<&Row> = rows.iter().copied().filter(|r| r.knob == *knob).collect();
         let (col, row) = ((k as u32 % cols) as i32, (k as u32 / cols) as i32);
@@ -209,7 +210,7 @@ fn tradeoff(dir: &Path, scene: &str, rows: &[&Row]) -> Result<()> {
         let ys: Vec<f64> = kr.iter().map(|r| r.flip).collect();
         let ax = Axes {
             x0: col * pw as i32 + 70,
-            y0: row * ph as i32 + 80,
+            y0: row * ph as i32 + 70,
             w: pw as i32 - 100,
             h: ph as i32 - 120,
             xr: nice_range(xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(0.0, f64::max)),
