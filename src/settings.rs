@@ -48,6 +48,8 @@ pub struct Settings {
     pub sky_size: u32,
     /// The BRDF's diffuse term.
     pub diffuse: Diffuse,
+    /// Skip draws outside the camera's frustum (G-buffer) and the sun's map (shadows).
+    pub draw_culling: bool,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -207,6 +209,7 @@ impl Default for Settings {
             ibl: IblMode::Prefiltered,
             sky_size: 256,
             diffuse: Diffuse::Burley,
+            draw_culling: true,
         }
     }
 }
@@ -242,6 +245,7 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("bloom_levels", "1..=8", "levels of bloom's half-size chain (default 6)"),
     ("ibl", "prefiltered|mip", "image-based lighting: GGX-prefiltered with a BRDF table (default) or plain sky mips"),
     ("sky_size", "32..=2048", "sky cube face edge in texels (default 256)"),
+    ("draw_culling", "on|off", "skip draws outside the view and casters outside the sun's map (default on)"),
     ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
     ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
@@ -444,6 +448,13 @@ impl Settings {
                     "burley" => Diffuse::Burley,
                     "lambert" => Diffuse::Lambert,
                     _ => bail!("--set diffuse={value}: expected burley or lambert"),
+                }
+            }
+            "draw_culling" => {
+                self.draw_culling = match value {
+                    "on" => true,
+                    "off" => false,
+                    _ => bail!("--set draw_culling={value}: expected on or off"),
                 }
             }
             "shading" => {

@@ -211,6 +211,9 @@ pub struct RecordContext<'a> {
     pub scene: &'a super::scene_gpu::SceneGpu,
     /// Live particles in this frame's particle buffer (set 0 binding 7).
     pub particles: u32,
+    /// Per scene draw: inside the camera's frustum, and inside the sun's map (culling.rs).
+    pub visible: &'a [bool],
+    pub shadow_visible: &'a [bool],
 }
 
 /// What changes from frame to frame.
@@ -220,6 +223,8 @@ pub struct FrameInputs<'a> {
     pub output_index: usize,
     pub scene: &'a super::scene_gpu::SceneGpu,
     pub particles: u32,
+    pub visible: &'a [bool],
+    pub shadow_visible: &'a [bool],
 }
 
 /// One pass of the frame: one module, one entry point (`record`).
@@ -353,6 +358,8 @@ impl Graph {
             output_index: frame.output_index,
             scene: frame.scene,
             particles: frame.particles,
+            visible: frame.visible,
+            shadow_visible: frame.shadow_visible,
         };
         for pass in passes.iter_mut() {
             let name = pass.name();

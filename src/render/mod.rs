@@ -2,6 +2,7 @@
 //! run through `graph::Graph`, which allocates their targets and places their barriers.
 
 pub mod animation;
+pub mod culling;
 pub mod environment;
 pub mod frame_data;
 pub mod graph;
@@ -95,6 +96,11 @@ pub struct Renderer {
     particle_system: Option<particles::ParticleSystem>,
     particle_buffers: Vec<Buffer>,
     last_particle_step: Option<Instant>,
+    /// This frame's camera and sun projections, and which draws each holds (draw culling).
+    view_proj: glam::Mat4,
+    shadow_view_proj: glam::Mat4,
+    draw_visible: Vec<bool>,
+    shadow_visible: Vec<bool>,
     scene_name: String,
     sun: Sun,
     /// Bounds (min, max) of every draw, padded for animation: what the sun's map must hold.
@@ -286,6 +292,10 @@ impl Renderer {
             particle_system,
             particle_buffers,
             last_particle_step: None,
+            view_proj: glam::Mat4::IDENTITY,
+            shadow_view_proj: glam::Mat4::IDENTITY,
+            draw_visible: Vec::new(),
+            shadow_visible: Vec::new(),
             scene_name: scene.name.clone(),
             sun: scene.sun,
             scene_bounds: scene_bounds(scene),
@@ -356,6 +366,8 @@ impl Renderer {
             flags |= shared_constants::FRAME_FLAG_BLOOM;
         }
         let bloom = &self.settings.bloom;
+        self.view_proj = vp;
+        self.shadow_view_proj = fit.view_proj;
         let u = FrameUniforms {
             view_proj: vp.to_cols_array(),
             inv_view_proj: vp.inverse().to_cols_array(),
@@ -417,6 +429,22 @@ impl Renderer {
             self.sphere_buffers[slot].write_bytes(bytes)?;
         }
         Ok(())
+    }
+
+    /// Which draws the camera and the sun's map hold this frame (after animation moved them).
+    fn cull(&mut self) {
+        let n = self.scene.draws.len();
+        if !self.settings.draw_culling {
+            self.draw_visible = vec![true; n];
+            self.shadow_visible = vec![true; n];
+            return;
+        }
+        self.draw_visible = culling::visible_draws(&self.scene.draws, &culling::clip_planes(self.view_proj, false));
+        self.shadow_visible = if self.effects.contains(&Effect::Shadows) {
+            culling::visible_draws(&self.scene.draws, &culling::clip_planes(self.shadow_view_proj, true))
+        } else {
+            Vec::new()
+        };
     }
 
     /// Steps the particles (1/60 s per frame headless, so renders repeat; wall-clock time in a
@@ -534,8 +562,16 @@ impl Renderer {
         self.animate(slot_index)?;
         self.light_stats_pending[slot_index] = true;
         let particles = self.simulate_particles(slot_index, camera)?;
-        let inputs =
-            FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: 0, scene: &self.scene, particles };
+        self.cull();
+        let inputs = FrameInputs {
+            cmd,
+            frame_set: self.frame_sets[slot_index],
+            output_index: 0,
+            scene: &self.scene,
+            particles,
+            visible: &self.draw_visible,
+            shadow_visible: &self.shadow_visible,
+        };
         self.graph.record(&inputs, &mut self.frames.current().timer);
         self.graph.finish(cmd, ResourceId::Readback, Access::HostRead);
         self.frames.submit(&[], &[])?;
@@ -561,8 +597,16 @@ impl Renderer {
         let i = image_index as usize;
         self.graph.set_external_output(swapchain.images[i], swapchain.views[i]);
         let particles = self.simulate_particles(slot_index, camera)?;
-        let inputs =
-            FrameInputs { cmd, frame_set: self.frame_sets[slot_index], output_index: i, scene: &self.scene, particles };
+        self.cull();
+        let inputs = FrameInputs {
+            cmd,
+            frame_set: self.frame_sets[slot_index],
+            output_index: i,
+            scene: &self.scene,
+            particles,
+            visible: &self.draw_visible,
+            shadow_visible: &self.shadow_visible,
+        };
         self.graph.record(&inputs, &mut self.frames.current().timer);
         self.graph.finish(cmd, ResourceId::Output, Access::Present);
         self.frames.submit(
@@ -658,6 +702,8 @@ impl Renderer {
             morph_draws: self.scene.morph_draws.len() as u64,
             lights: self.light_stats.clone(),
             particles: self.particle_system.as_ref().map(|p| p.stats.clone()).unwrap_or_default(),
+            draws_drawn: self.draw_visible.iter().filter(|v| **v).count() as u64,
+            shadow_casters_drawn: self.shadow_visible.iter().filter(|v| **v).count() as u64,
             joints: self.animator.as_ref().map_or(0, |a| a.joint_count() as u64),
             scene_load_ms: None,
             renderer_setup_ms: None,

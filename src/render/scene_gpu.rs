@@ -56,6 +56,9 @@ pub struct GpuDraw {
     /// For skinned draws: byte offsets of the mesh in the vertex and skin buffers (they are
     /// bound per draw, with `vertex_offset` 0).
     pub skinned: Option<(u64, u64)>,
+    /// The mesh's bounds in its own space, for culling; None (always drawn) for skinned and
+    /// morphed draws, whose vertices move.
+    pub local_bounds: Option<(glam::Vec3, glam::Vec3)>,
 }
 
 pub struct SceneGpu {
@@ -246,6 +249,20 @@ impl SceneGpu {
                     [0; 3]
                 };
                 triangle_count += index_count as u64 / 3;
+                let local_bounds = if skinned.is_some() || morph[2] & 0xff != 0 {
+                    None
+                } else {
+                    let mut lo = glam::Vec3::splat(f32::INFINITY);
+                    let mut hi = glam::Vec3::splat(f32::NEG_INFINITY);
+                    for v in &mesh.vertices {
+                        let p = glam::Vec3::from_array(v.position);
+                        if p.is_finite() {
+                            lo = lo.min(p);
+                            hi = hi.max(p);
+                        }
+                    }
+                    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+                };
                 let m = &d.material;
                 let key = m.textures();
                 let material_set = sets[keys.iter().position(|k| *k == key)?];
@@ -267,6 +284,7 @@ impl SceneGpu {
                     skinned: skinned.map(|(_, skin_offset)| {
                         (vertex_offset as u64 * std::mem::size_of::<Vertex>() as u64, skin_offset)
                     }),
+                    local_bounds,
                 })
             })
             .collect();

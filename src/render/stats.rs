@@ -61,6 +61,10 @@ pub struct Stats {
     pub lights: LightStats,
     /// The particle system's counts (particles effect; zeros otherwise).
     pub particles: super::particles::ParticleStats,
+    /// Draws the G-buffer pass drew in the last frame (the rest were outside the view), and
+    /// casters the shadow map drew (0 without shadows).
+    pub draws_drawn: u64,
+    pub shadow_casters_drawn: u64,
     /// Reading and decoding the scene's files (headless renders), in milliseconds.
     pub scene_load_ms: Option<f64>,
     /// Creating the renderer: uploading the scene (textures with their mips, geometry) and

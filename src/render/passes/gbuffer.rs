@@ -241,7 +241,7 @@ impl Pass for GbufferPass {
                 &[ctx.frame_set],
                 &[],
             );
-            draw_scene(d, ctx.cmd, scene, &self.layout, true, |skinned, double_sided| {
+            draw_scene(d, ctx.cmd, scene, &self.layout, true, ctx.visible, |skinned, double_sided| {
                 self.pipelines[skinned as usize][double_sided as usize].as_ref().map(|p| p.raw)
             });
             d.cmd_end_render_pass(ctx.cmd);
@@ -250,14 +250,16 @@ impl Pass for GbufferPass {
 }
 
 /// Draws every mesh of the scene with the pipeline `pipeline(skinned, double_sided)` picks
-/// (draws it gives none for are skipped): vertex streams, the draw's push constants and, with
-/// `materials`, its material set (set 2). Shared by the G-buffer and shadow-map passes.
+/// (draws it gives none for are skipped), of the draws `visible` keeps: vertex streams, the
+/// draw's push constants and, with `materials`, its material set (set 2). Shared by the
+/// G-buffer and shadow-map passes.
 pub(crate) fn draw_scene(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
     scene: &crate::render::scene_gpu::SceneGpu,
     layout: &PipelineLayout,
     materials: bool,
+    visible: &[bool],
     pipeline: impl Fn(bool, bool) -> Option<vk::Pipeline>,
 ) {
     let push_stages = LAYOUT.push_constants.map(|p| p.0).unwrap_or_default();
@@ -266,7 +268,11 @@ pub(crate) fn draw_scene(
         d.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
         d.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
         let mut bound: Option<(bool, bool)> = None;
-        for draw in &scene.draws {
+        for (i, draw) in scene.draws.iter().enumerate() {
+            // Culled draws are skipped; a missing flag draws (never lose geometry).
+            if !visible.get(i).copied().unwrap_or(true) {
+                continue;
+            }
             let key = (draw.skinned.is_some(), draw.double_sided);
             if bound != Some(key) {
                 let Some(p) = pipeline(key.0, key.1) else { continue };

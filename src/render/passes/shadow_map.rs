@@ -186,7 +186,7 @@ impl Pass for ShadowMapPass {
                 &[],
             );
         }
-        draw_scene(d, ctx.cmd, ctx.scene, &self.layout, false, |skinned, _| {
+        draw_scene(d, ctx.cmd, ctx.scene, &self.layout, false, ctx.shadow_visible, |skinned, _| {
             self.pipelines[skinned as usize].as_ref().map(|p| p.raw)
         });
         // SAFETY: inside the render pass begun above.
