@@ -11,7 +11,6 @@ use yamidama::app::headless::render;
 fn culled_frames_equal_unculled_ones_with_fewer_draws() {
     let fortress = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/fortress.toml");
     let mut casters_culled = false;
-    let mut casters_culled = false;
     for camera in ["camera=0,2.2,-3,1.5,2.6,-30", "camera=0,2,12,0,2.5,-5"] {
         let shot = |culling: &str| {
             let mut args = small_render(128, 72);
