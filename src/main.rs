@@ -72,6 +72,9 @@ struct BenchOpts {
     /// A knob for every run, KEY=VALUE (repeatable); validation is off unless set here.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Bench only these knobs (comma-separated, e.g. quality,shadow_filter). Default: all.
+    #[arg(long, value_delimiter = ',')]
+    knobs: Vec<String>,
 }
 
 #[derive(Args, Clone)]
@@ -250,6 +253,7 @@ fn run_bench(opts: &BenchOpts) -> Result<()> {
             require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
         },
         base,
+        knobs: opts.knobs.clone(),
     };
     let report = yamidama::app::bench::run(&args)?;
     println!(

@@ -214,6 +214,19 @@ impl Default for Settings {
     }
 }
 
+/// The quality presets (`--set quality=...`; knobs set after it override it), points on the
+/// Pareto fronts `yamidama bench` measured on the H100 and on lavapipe (docs/bench): PCF 2x2
+/// was faster and closer to the reference than VSM on both, so the shadow map's size is the
+/// main axis; prefiltered IBL, Burley diffuse, reconstructed positions and tiled culling cost
+/// nothing over their alternatives and are closer, so every preset keeps them (the defaults).
+/// `ultra` takes the most accurate setting of each knob measured.
+pub const QUALITY_PRESETS: &[(&str, &[&str])] = &[
+    ("low", &["shadow_filter=pcf2", "shadow_size=1024", "bloom_levels=3", "fxaa=low"]),
+    ("medium", &["shadow_filter=pcf2", "shadow_size=2048", "bloom_levels=6", "fxaa=low"]),
+    ("high", &["shadow_filter=pcf2", "shadow_size=4096", "bloom_levels=6", "fxaa=low"]),
+    ("ultra", &["shadow_filter=hard", "shadow_size=4096", "bloom_levels=6", "fxaa=high"]),
+];
+
 /// (key, what it takes, what it does): printed by `--help` and in error messages.
 pub const KEYS: &[(&str, &str, &str)] = &[
     ("exposure", "number > 0", "multiplier on scene radiance before tonemapping (default 1)"),
@@ -245,6 +258,11 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("bloom_levels", "1..=8", "levels of bloom's half-size chain (default 6)"),
     ("ibl", "prefiltered|mip", "image-based lighting: GGX-prefiltered with a BRDF table (default) or plain sky mips"),
     ("sky_size", "32..=2048", "sky cube face edge in texels (default 256)"),
+    (
+        "quality",
+        "low|medium|high|ultra",
+        "a preset of the knobs below, chosen on the bench's measured fronts (docs/bench)",
+    ),
     ("draw_culling", "on|off", "skip draws outside the view and casters outside the sun's map (default on)"),
     ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
     ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
@@ -448,6 +466,15 @@ impl Settings {
                     "burley" => Diffuse::Burley,
                     "lambert" => Diffuse::Lambert,
                     _ => bail!("--set diffuse={value}: expected burley or lambert"),
+                }
+            }
+            "quality" => {
+                let preset = QUALITY_PRESETS
+                    .iter()
+                    .find(|(name, _)| *name == value)
+                    .with_context(|| format!("--set quality={value}: expected low, medium, high or ultra"))?;
+                for pair in preset.1 {
+                    self.apply(pair)?;
                 }
             }
             "draw_culling" => {

@@ -20,6 +20,7 @@ fn the_quick_bench_measures_every_knob_and_writes_its_report() {
         out: out.clone(),
         device: common::validated(),
         base: vec![],
+        knobs: vec![],
     };
     let report = run(&args).expect("bench");
     let rows = &report.rows;

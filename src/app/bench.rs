@@ -46,6 +46,8 @@ pub struct BenchArgs {
     pub device: DeviceOptions,
     /// Knobs applied to every run (validation=off, say).
     pub base: Vec<String>,
+    /// Only these knobs (empty: every knob of each scene).
+    pub knobs: Vec<String>,
 }
 
 const WARM_UP: u32 = 2;
@@ -86,6 +88,7 @@ const ALL_KNOBS: &[&str] = &[
     "bloom_levels",
     "ibl",
     "diffuse",
+    "quality",
 ];
 
 fn knob_variants(knob: &str, quick: bool) -> Vec<Variant> {
@@ -152,6 +155,10 @@ fn knob_variants(knob: &str, quick: bool) -> Vec<Variant> {
             .collect(),
         "ibl" => ["prefiltered", "mip"].iter().map(|m| variant("ibl", *m, &[&format!("ibl={m}")])).collect(),
         "diffuse" => ["burley", "lambert"].iter().map(|d| variant("diffuse", *d, &[&format!("diffuse={d}")])).collect(),
+        "quality" => crate::settings::QUALITY_PRESETS
+            .iter()
+            .map(|(q, _)| variant("quality", *q, &[&format!("quality={q}")]))
+            .collect(),
         _ => Vec::new(),
     }
 }
@@ -439,7 +446,12 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
     let plan: Vec<(BenchScene, Vec<Variant>)> = scenes(args)
         .into_iter()
         .map(|s| {
-            let v = s.knobs.iter().flat_map(|k| knob_variants(k, args.quick)).collect();
+            let v = s
+                .knobs
+                .iter()
+                .filter(|k| args.knobs.is_empty() || args.knobs.iter().any(|x| x == *k))
+                .flat_map(|k| knob_variants(k, args.quick))
+                .collect();
             (s, v)
         })
         .collect();
