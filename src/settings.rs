@@ -562,4 +562,16 @@ mod tests {
         assert!(Settings::from_pairs(&["exposure=nan"]).is_err());
         assert!(Settings::from_pairs(&["exposure"]).is_err());
     }
+
+    #[test]
+    fn quality_presets_set_their_knobs_and_later_knobs_override_them() {
+        let low = Settings::from_pairs(&["quality=low"]).unwrap();
+        assert_eq!((low.shadow.filter, low.shadow.size, low.bloom.levels, low.fxaa), (ShadowFilter::Pcf2, 1024, 3, 0));
+        let high = Settings::from_pairs(&["quality=high", "shadow_size=2048"]).unwrap();
+        assert_eq!((high.shadow.size, high.bloom.levels), (2048, 6));
+        for (name, _) in QUALITY_PRESETS {
+            assert!(Settings::from_pairs(&[format!("quality={name}")]).is_ok(), "{name}");
+        }
+        assert!(Settings::from_pairs(&["quality=epic"]).is_err());
+    }
 }
