@@ -39,7 +39,7 @@ enum Command {
     /// Measure what every quality knob costs in GPU time and how far it is from the reference
     /// (FLIP, PSNR, worst tile), with memory; writes DIR/bench.md, DIR/bench.json and plots.
     #[command(
-        after_help = "Full run: the fortress and the courtyard's figures, every knob. --quick: the demo, a                             few settings, for the test suite. A full run on lavapipe takes several minutes."
+        after_help = "Full run: the fortress and the courtyard's figures, every knob (docs/bench). --quick: the demo and a few settings, for the test suite. A full run takes minutes on a GPU, about 15 on lavapipe at 320x180."
     )]
     Bench(BenchOpts),
     /// List the Vulkan devices and which one is chosen by default.
