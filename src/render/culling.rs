@@ -19,9 +19,8 @@ pub fn clip_planes(view_proj: Mat4, both_depth_planes: bool) -> Vec<Vec4> {
     planes.into_iter().map(|p| p / p.truncate().length().max(1e-12)).collect()
 }
 
-/// Whether a box (local bounds through `model`) may reach inside every plane: the box's world
-/// bounds tested corner-nearest-first (conservative: never culls a visible box).
-pub fn box_visible(planes: &[Vec4], model: Mat4, (lo, hi): (Vec3, Vec3)) -> bool {
+/// The world-space bounds of a box (local bounds through `model`): its eight corners'.
+pub fn world_bounds(model: Mat4, (lo, hi): (Vec3, Vec3)) -> (Vec3, Vec3) {
     let mut wlo = Vec3::splat(f32::INFINITY);
     let mut whi = Vec3::splat(f32::NEG_INFINITY);
     for i in 0..8 {
@@ -34,6 +33,13 @@ pub fn box_visible(planes: &[Vec4], model: Mat4, (lo, hi): (Vec3, Vec3)) -> bool
         wlo = wlo.min(w);
         whi = whi.max(w);
     }
+    (wlo, whi)
+}
+
+/// Whether a box (local bounds through `model`) may reach inside every plane: the box's world
+/// bounds tested corner-nearest-first (conservative: never culls a visible box).
+pub fn box_visible(planes: &[Vec4], model: Mat4, bounds: (Vec3, Vec3)) -> bool {
+    let (wlo, whi) = world_bounds(model, bounds);
     if !(wlo.is_finite() && whi.is_finite()) {
         return true;
     }

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use ash::vk;
 use glam::Vec3;
 
+use crate::vk::barrier::mip_barrier;
 use crate::vk::descriptors::{write_set, BindingDesc, Descriptor, DescriptorPool, DescriptorSetLayout};
 use crate::vk::pipeline::{PipelineCache, PipelineLayout};
 use crate::vk::resources::{Image, ImageDesc, ImageView, Sampler};
@@ -56,7 +57,6 @@ pub struct Environment {
     images: Vec<Image>,
     _sampler: Sampler,
     pub views: EnvironmentViews,
-    pub has_sky: bool,
     pub has_ibl: bool,
 }
 
@@ -143,7 +143,7 @@ impl Environment {
             sampler: sampler.raw,
         };
         images.extend([sky_image, prefiltered, irradiance, lut]);
-        Ok(Environment { gpu: gpu.clone(), images, _sampler: sampler, views, has_sky: sky, has_ibl: ibl })
+        Ok(Environment { gpu: gpu.clone(), images, _sampler: sampler, views, has_ibl: ibl })
     }
 
     /// Edge in texels and levels of one of the cubes.
@@ -164,25 +164,8 @@ impl Environment {
             "environment read-back",
         )?;
         let gpu = &self.gpu;
-        let range = vk::ImageSubresourceRange {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            base_mip_level: level,
-            level_count: 1,
-            base_array_layer: 0,
-            layer_count: 6,
-        };
         gpu.one_shot("read an environment level", |cmd| {
-            let barrier = |old, new, src, dst| {
-                [vk::ImageMemoryBarrier::default()
-                    .image(image.raw)
-                    .old_layout(old)
-                    .new_layout(new)
-                    .src_access_mask(src)
-                    .dst_access_mask(dst)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .subresource_range(range)]
-            };
+            let barrier = |old, new, src, dst| [mip_barrier(image.raw, level, 1, old, new, src, dst)];
             let region = [vk::BufferImageCopy {
                 image_subresource: vk::ImageSubresourceLayers {
                     aspect_mask: vk::ImageAspectFlags::COLOR,
@@ -376,17 +359,8 @@ impl Generator {
         let pipelines = &pipelines;
         let layout = self.layout.raw;
         gpu.one_shot("make the environment maps", |cmd| {
-            let range = crate::vk::resources::full_range(vk::ImageAspectFlags::COLOR);
             let barrier = |image, old, new, src_access, dst_access| {
-                vk::ImageMemoryBarrier::default()
-                    .image(image)
-                    .old_layout(old)
-                    .new_layout(new)
-                    .src_access_mask(src_access)
-                    .dst_access_mask(dst_access)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .subresource_range(range)
+                mip_barrier(image, 0, vk::REMAINING_MIP_LEVELS, old, new, src_access, dst_access)
             };
             // Every image in GENERAL while it is made: a step reads one level while the next
             // is written, so the whole chain shares one layout, and each step waits for all

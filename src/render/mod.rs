@@ -717,30 +717,12 @@ fn scene_bounds(scene: &Scene) -> (glam::Vec3, glam::Vec3) {
     let mut lo = glam::Vec3::splat(f32::INFINITY);
     let mut hi = glam::Vec3::splat(f32::NEG_INFINITY);
     for d in &scene.draws {
-        let Some(mesh) = scene.meshes.get(d.mesh) else { continue };
-        let (mut mlo, mut mhi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::splat(f32::NEG_INFINITY));
-        for v in &mesh.vertices {
-            let p = glam::Vec3::from_array(v.position);
-            if p.is_finite() {
-                mlo = mlo.min(p);
-                mhi = mhi.max(p);
-            }
-        }
-        if !mlo.is_finite() {
-            continue;
-        }
-        let pad = if d.anim.is_some() { 2.0 } else { 0.0 };
-        for i in 0..8 {
-            let c = glam::Vec3::new(
-                if i & 1 == 0 { mlo.x } else { mhi.x },
-                if i & 2 == 0 { mlo.y } else { mhi.y },
-                if i & 4 == 0 { mlo.z } else { mhi.z },
-            );
-            let w = d.transform.transform_point3(c);
-            if w.is_finite() {
-                lo = lo.min(w - pad);
-                hi = hi.max(w + pad);
-            }
+        let Some(bounds) = scene.meshes.get(d.mesh).and_then(|m| m.bounds()) else { continue };
+        let (wlo, whi) = culling::world_bounds(d.transform, bounds);
+        if wlo.is_finite() && whi.is_finite() {
+            let pad = if d.anim.is_some() { 2.0 } else { 0.0 };
+            lo = lo.min(wlo - pad);
+            hi = hi.max(whi + pad);
         }
     }
     if lo.is_finite() && hi.is_finite() {

@@ -86,16 +86,8 @@ fn is_fire(color: Vec3) -> bool {
     color.x > 0.5 && color.x > 1.6 * color.z
 }
 
-/// The view-projection's frustum planes (Gribb and Hartmann) without the far plane: the
-/// projection has none (infinite reversed Z). Each plane is (normal, d) with inside >= 0.
-fn frustum_planes(view_proj: Mat4) -> [Vec4; 5] {
-    let r = [view_proj.row(0), view_proj.row(1), view_proj.row(2), view_proj.row(3)];
-    // Vulkan clip space: -w <= x, y <= w; 0 <= z <= w (reversed: near is z = w).
-    let planes = [r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[3] - r[2]];
-    planes.map(|p| p / p.truncate().length().max(1e-12))
-}
-
-fn sphere_visible(planes: &[Vec4; 5], c: Vec3, radius: f32) -> bool {
+/// Whether a sphere may reach inside every plane (`culling::clip_planes`).
+fn sphere_visible(planes: &[Vec4], c: Vec3, radius: f32) -> bool {
     planes.iter().all(|p| p.truncate().dot(c) + p.w >= -radius)
 }
 
@@ -158,7 +150,7 @@ impl ParticleSystem {
     /// Advances by `dt` seconds: emitters in view spawn, every live particle moves and ages.
     pub fn step(&mut self, dt: f32, camera: Vec3, view_proj: Mat4) {
         let dt = if dt.is_finite() { dt.clamp(0.0, 0.1) } else { 0.0 };
-        let planes = frustum_planes(view_proj);
+        let planes = super::culling::clip_planes(view_proj, false);
         let mut visible = 0;
         for i in 0..self.emitters.len() {
             let e = self.emitters[i];

@@ -249,20 +249,7 @@ impl SceneGpu {
                     [0; 3]
                 };
                 triangle_count += index_count as u64 / 3;
-                let local_bounds = if skinned.is_some() || morph[2] & 0xff != 0 {
-                    None
-                } else {
-                    let mut lo = glam::Vec3::splat(f32::INFINITY);
-                    let mut hi = glam::Vec3::splat(f32::NEG_INFINITY);
-                    for v in &mesh.vertices {
-                        let p = glam::Vec3::from_array(v.position);
-                        if p.is_finite() {
-                            lo = lo.min(p);
-                            hi = hi.max(p);
-                        }
-                    }
-                    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
-                };
+                let local_bounds = if skinned.is_some() || morph[2] & 0xff != 0 { None } else { mesh.bounds() };
                 let m = &d.material;
                 let key = m.textures();
                 let material_set = sets[keys.iter().position(|k| *k == key)?];

@@ -81,6 +81,22 @@ pub struct Mesh {
     pub morph_targets: Vec<MorphTarget>,
 }
 
+impl Mesh {
+    /// Bounds (min, max) of the finite vertex positions, or None when there are none.
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for v in &self.vertices {
+            let p = Vec3::from_array(v.position);
+            if p.is_finite() {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+    }
+}
+
 /// One morph target of a mesh (glTF `targets`): displacements added, scaled by the target's
 /// weight, to each vertex's position and normal.
 #[derive(Clone, Debug, Default, PartialEq)]

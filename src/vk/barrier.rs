@@ -124,8 +124,8 @@ impl ResourceState {
     }
 }
 
-/// One image barrier over mip levels `base..base + count` (colour aspect), for uploads that
-/// walk a mip chain outside the frame graph.
+/// One image barrier over mip levels `base..base + count` of every layer (colour aspect), for
+/// work that walks a mip chain outside the frame graph (texture uploads, environment maps).
 pub fn mip_barrier(
     image: vk::Image,
     base: u32,
@@ -148,7 +148,7 @@ pub fn mip_barrier(
             base_mip_level: base,
             level_count: count,
             base_array_layer: 0,
-            layer_count: 1,
+            layer_count: vk::REMAINING_ARRAY_LAYERS,
         })
 }
 

@@ -474,22 +474,18 @@ impl Sampler {
 
     /// Point sampling with clamped edges: for reading targets texel by texel.
     pub fn nearest_clamp(gpu: &Arc<Gpu>, name: &str) -> VkResult<Sampler> {
-        let info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::NEAREST)
-            .min_filter(vk::Filter::NEAREST)
-            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
-            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .max_lod(0.0);
-        Sampler::new(gpu, &info, name)
+        Sampler::clamped(gpu, vk::Filter::NEAREST, name)
     }
 
     /// Bilinear filtering of the top level with clamped edges (filtered targets: VSM moments).
     pub fn linear_clamp(gpu: &Arc<Gpu>, name: &str) -> VkResult<Sampler> {
+        Sampler::clamped(gpu, vk::Filter::LINEAR, name)
+    }
+
+    fn clamped(gpu: &Arc<Gpu>, filter: vk::Filter, name: &str) -> VkResult<Sampler> {
         let info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::LINEAR)
-            .min_filter(vk::Filter::LINEAR)
+            .mag_filter(filter)
+            .min_filter(filter)
             .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
             .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)

@@ -112,18 +112,7 @@ impl GbufferPass {
             "gbuffer render pass",
         )?;
         let (set_layouts, layout) = LAYOUT.create(gpu, frame_layout)?;
-        let bindings = [
-            vk::VertexInputBindingDescription {
-                binding: 0,
-                stride: std::mem::size_of::<Vertex>() as u32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-            vk::VertexInputBindingDescription {
-                binding: 1,
-                stride: std::mem::size_of::<SkinVertex>() as u32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-        ];
+        let bindings = vertex_bindings();
         // Locations as in gbuffer_vertex.glsl: position, normal, uv, colour, tangent; then
         // joints and weights from the skin buffer.
         let attr = |location, format, offset: usize| vk::VertexInputAttributeDescription {
@@ -304,6 +293,23 @@ pub(crate) fn draw_scene(
             d.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, vertex_offset, 0);
         }
     }
+}
+
+/// The two vertex streams (vertices, then skin joints and weights) of the raster passes that
+/// draw the scene.
+pub(crate) fn vertex_bindings() -> [vk::VertexInputBindingDescription; 2] {
+    [
+        vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: std::mem::size_of::<Vertex>() as u32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+        vk::VertexInputBindingDescription {
+            binding: 1,
+            stride: std::mem::size_of::<SkinVertex>() as u32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+    ]
 }
 
 /// Full-target viewport and scissor (both dynamic in every raster pipeline).

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::gbuffer::{draw_scene, set_viewport};
+use super::gbuffer::{draw_scene, set_viewport, vertex_bindings};
 use super::PipelineLayoutDesc;
 use crate::render::frame_data::FRAME_BINDINGS;
 use crate::render::graph::{Pass, RecordContext, ResourceId, TargetConfig, Targets};
@@ -71,18 +71,7 @@ impl ShadowMapPass {
             "shadow map render pass",
         )?;
         let (_, layout) = LAYOUT.create(gpu, frame_layout)?;
-        let bindings = [
-            vk::VertexInputBindingDescription {
-                binding: 0,
-                stride: std::mem::size_of::<Vertex>() as u32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-            vk::VertexInputBindingDescription {
-                binding: 1,
-                stride: std::mem::size_of::<SkinVertex>() as u32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-        ];
+        let bindings = vertex_bindings();
         // Casters read positions only (and the skin's joints and weights).
         let attributes = [
             vk::VertexInputAttributeDescription {
