@@ -23,6 +23,7 @@ fn the_quick_bench_measures_every_knob_and_writes_its_report() {
         knobs: vec![],
     };
     let report = run(&args).expect("bench");
+    assert_eq!((report.validation_errors, report.validation_warnings), (0, 0), "validation messages in the bench");
     let rows = &report.rows;
     let knobs: std::collections::BTreeSet<&str> = rows.iter().map(|r| r.knob.as_str()).collect();
     for k in ["reference", "lights", "lights (brute force)", "culling", "shadow_filter", "fxaa", "ibl"] {

@@ -83,6 +83,7 @@ fn the_split_sum_table_matches_a_quadrature_of_the_brdf() {
         assert!(err < 0.015, "n.v {} roughness {}: GPU ({ga:.4}, {gb:.4}), reference ({a:.4}, {b:.4})", r[0], r[1]);
     }
     eprintln!("split-sum table: worst absolute error {worst:.4} over {} points", rows.len());
+    common::assert_context_clean(ctx);
 }
 
 /// A cube level as (size, texels in face order).
@@ -223,4 +224,7 @@ fn environment_maps_match_brute_force_sums_over_the_sky() {
         }
     }
     eprintln!("irradiance: worst relative error {worst_irr:.4}; prefiltered: worst relative error {worst_pre:.4}");
+    drop(env);
+    drop(cache);
+    common::assert_context_clean(ctx);
 }

@@ -149,6 +149,7 @@ fn bloom_filters_hold_off_nan_inf_and_fireflies() {
         let (a, b) = (out[4 * w[0] + 1][0], out[4 * w[1] + 1][0]);
         assert!(b >= a - 1e-6 && b - a <= 0.011, "bright pass jumps from {a} to {b} at {}", sweep[w[1]][0]);
     }
+    common::assert_context_clean(ctx);
 }
 
 fn bloom_luma(c: &[f32; 4]) -> f32 {

@@ -306,4 +306,5 @@ fn moments_and_blur_stay_finite_whatever_they_are_fed() {
             assert!((o[2] - want.0).abs() <= tol && (o[3] - want.1).abs() <= tol, "row {i}: {o:?}, want {want:?}");
         }
     }
+    common::assert_context_clean(ctx);
 }

@@ -260,6 +260,9 @@ pub struct Report {
     pub frames: u32,
     pub supersample: u32,
     pub quick: bool,
+    /// Validation messages over the whole run (0 when validation was off).
+    pub validation_errors: u32,
+    pub validation_warnings: u32,
     pub rows: Vec<Row>,
 }
 
@@ -502,10 +505,15 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
         frames,
         supersample: ss,
         quick: args.quick,
+        validation_errors: 0,
+        validation_warnings: 0,
         rows,
     };
     drop(gpu);
+    let counters = ctx.counters.clone();
     drop(ctx);
+    let counts = counters.counts();
+    let report = Report { validation_errors: counts.errors, validation_warnings: counts.warnings, ..report };
     write_outputs(&args.out, &report)?;
     Ok(report)
 }

@@ -30,6 +30,14 @@ pub fn assert_no_validation_messages(stats: &Stats, messages: &[String]) {
     );
 }
 
+/// Tears a context down and asserts the validation layer reported nothing, destruction included.
+pub fn assert_context_clean(ctx: yamidama::app::Context) {
+    let counters = ctx.counters.clone();
+    drop(ctx);
+    let c = counters.counts();
+    assert_eq!((c.errors, c.warnings), (0, 0), "validation messages:\n{}", counters.messages().join("\n---\n"));
+}
+
 /// Half-precision bits (an RG16F or RGBA16F target's texels) as f32.
 pub fn f16_to_f32(bits: u16) -> f32 {
     let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
