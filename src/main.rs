@@ -57,7 +57,7 @@ struct BenchOpts {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720")]
     size: String,
-    /// Measured frames per viewpoint and setting (after two of warm-up).
+    /// Measured frames per viewpoint and setting (after a warm-up of at least half a second).
     #[arg(long, default_value_t = 20)]
     frames: u32,
     /// Few settings of a few knobs on the demo at a small size (seconds, for tests).

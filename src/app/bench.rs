@@ -29,6 +29,8 @@ use crate::settings::Settings;
 
 /// The reference is rendered this many times larger in each direction, then averaged down.
 pub const SUPERSAMPLE: u32 = 4;
+/// Point lights in the bench's many-lights scene.
+const STRESS_LIGHTS: usize = 1024;
 /// Edge of the tiles whose mean FLIP gives the worst-tile figure.
 const TILE: u32 = 32;
 
@@ -50,7 +52,13 @@ pub struct BenchArgs {
     pub knobs: Vec<String>,
 }
 
+/// Warm-up before each viewpoint's measured frames: at least this many frames...
 const WARM_UP: u32 = 2;
+/// ...and at least this long, so that a fast GPU has raised its clocks and filled its caches
+/// (with a fixed two frames, H100 medians of short runs landed on the slow first frames).
+const WARM_UP_SECONDS: f64 = 0.5;
+/// ...but never more frames than this (a slow rasteriser has warmed up long before).
+const WARM_UP_MAX: u32 = 240;
 
 /// One setting of one knob: the `--set` pairs that make it.
 #[derive(Clone, Debug)]
@@ -72,6 +80,8 @@ struct BenchScene {
     effects: Option<&'static str>,
     views: Vec<([f32; 3], [f32; 3])>,
     knobs: Vec<&'static str>,
+    /// `--set` pairs of every run of this scene (its reference included), before the knob's own.
+    base: Vec<String>,
 }
 
 const ALL_KNOBS: &[&str] = &[
@@ -171,6 +181,7 @@ fn scenes(args: &BenchArgs) -> Vec<BenchScene> {
             effects: None,
             views: Vec::new(),
             knobs: ALL_KNOBS.to_vec(),
+            base: Vec::new(),
         }];
     }
     if args.quick {
@@ -180,6 +191,7 @@ fn scenes(args: &BenchArgs) -> Vec<BenchScene> {
             effects: Some("sky,shadows,bloom,ibl"),
             views: Vec::new(),
             knobs: vec!["lights", "lights (brute force)", "culling", "shadow_filter", "fxaa", "ibl"],
+            base: Vec::new(),
         }];
     }
     // The project's scenes: from the working directory (a packaged run), else the source tree.
@@ -198,6 +210,20 @@ fn scenes(args: &BenchArgs) -> Vec<BenchScene> {
                 ([0.0, 2.0, 12.0], [0.0, 2.5, -5.0]),  // the courtyard and the gate
             ],
             knobs: ALL_KNOBS.iter().copied().filter(|k| !k.starts_with("shadow_")).collect(),
+            base: Vec::new(),
+        },
+        // The stress case for light culling: the fortress with 1024 point lights (its own, then
+        // placed deterministically over its bounds), seen from above so most tiles hold many.
+        BenchScene {
+            name: format!("many-lights (the fortress with {STRESS_LIGHTS} lights)"),
+            file: Some(format!("{root}/fortress.toml")),
+            effects: None,
+            views: vec![
+                ([0.0, 14.0, 26.0], [0.0, 0.0, -4.0]),  // over the courtyard towards the halls
+                ([8.0, 9.0, -6.0], [-2.0, 0.0, -24.0]), // down into the first hall
+            ],
+            knobs: vec!["tile", "culling", "position", "diffuse", "quality"],
+            base: vec![format!("lights={STRESS_LIGHTS}")],
         },
         BenchScene {
             name: "shadows (the courtyard's figures)".into(),
@@ -205,6 +231,7 @@ fn scenes(args: &BenchArgs) -> Vec<BenchScene> {
             effects: None,
             views: vec![([1.2, 2.4, 21.5], [0.4, 1.6, 14.0]), ([-4.0, 1.8, 19.0], [1.0, 1.0, 14.0])],
             knobs: vec!["shadow_size", "shadow_moments", "shadow_blur", "shadow_filter"],
+            base: Vec::new(),
         },
     ]
 }
@@ -317,8 +344,11 @@ fn measure(
     let mut m =
         Measured { images: Vec::new(), passes: BTreeMap::new(), frames: Vec::new(), cpu: Vec::new(), memory: 0 };
     for cam in cams {
-        for _ in 0..WARM_UP {
+        let warm = Instant::now();
+        let mut warmed = 0;
+        while warmed < WARM_UP || (warm.elapsed().as_secs_f64() < WARM_UP_SECONDS && warmed < WARM_UP_MAX) {
             r.render_offscreen(cam)?;
+            warmed += 1;
         }
         r.finish_frames()?;
         r.reset_timings();
@@ -463,6 +493,7 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
     let mut done = 0;
     let started = Instant::now();
     for (bs, variants) in &plan {
+        let base: Vec<String> = args.base.iter().chain(&bs.base).cloned().collect();
         let mut scene = Scene::load(bs.file.as_deref()).with_context(|| format!("loading {}", bs.name))?;
         if let Some(list) = bs.effects {
             scene.effects = list.split(',').filter_map(Effect::parse).collect();
@@ -474,7 +505,7 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
             let key = light_key.join(",");
             if !references.contains_key(&key) {
                 let pairs = reference_pairs(&scene, &light_key, args.quick);
-                let settings = settings_for(&args.base, &pairs, &scene)?;
+                let settings = settings_for(&base, &pairs, &scene)?;
                 eprintln!("  reference for {} {} ({}x supersampled)", bs.name, key, ss);
                 let m = measure(&gpu, &scene, &settings, &cams, (size.0 * ss, size.1 * ss), frames)?;
                 let images: Vec<image::RgbaImage> = m.images.iter().map(|i| downsample(i, ss)).collect();
@@ -489,7 +520,7 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
                 }
                 references.insert(key.clone(), images);
             }
-            let settings = settings_for(&args.base, &v.pairs, &scene)?;
+            let settings = settings_for(&base, &v.pairs, &scene)?;
             let m = measure(&gpu, &scene, &settings, &cams, size, frames)?;
             let row = row_of(&bs.name, v.knob, &v.setting, &m, &references[&key], &m.images);
             rows.push(row);
@@ -607,7 +638,7 @@ fn write_outputs(dir: &Path, report: &Report) -> Result<()> {
     std::fs::write(dir.join("bench.json"), json).with_context(|| format!("writing {}/bench.json", dir.display()))?;
     let mut md = String::new();
     md.push_str(&format!(
-        "# Bench: {} ({})\n\n{}; {}x{}, {} measured frames per viewpoint after {WARM_UP} of warm-up; reference \
+        "# Bench: {} ({})\n\n{}; {}x{}, {} measured frames per viewpoint after a warm-up of {WARM_UP_SECONDS} s (at least {WARM_UP}, at most {WARM_UP_MAX} frames); reference \
          supersampled {}x in each direction. Time: median GPU frame (p10-p90). Error against the reference: FLIP \
          (mean; worst 32x32 tile) and PSNR. Memory: targets and maps. Rows marked * are on the knob's Pareto \
          front of time and FLIP.\n",
