@@ -6,6 +6,7 @@
 pub mod app;
 pub mod assets;
 pub mod content;
+pub mod game;
 pub mod render;
 pub mod scene;
 pub mod settings;

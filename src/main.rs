@@ -1,4 +1,4 @@
-//! The `yamidama` command line: `play` (default), `render`, `bench`, `gpus`, `bake`.
+//! The `yamidama` command line: `play` (default), `render`, `bench`, `replay`, `gpus`, `bake`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -42,6 +42,12 @@ enum Command {
         after_help = "Full run: the fortress and the courtyard's figures, every knob (docs/bench). --quick: the demo and a few settings, for the test suite. A full run takes minutes on a GPU, about 15 on lavapipe at 320x180."
     )]
     Bench(BenchOpts),
+    /// Play a recorded input file back on the fixed tick and print one line,
+    /// `outcome: victory|death|timeout time=SECONDSs hp=HP`.
+    #[command(
+        after_help = "Replay files: docs/game.md. `--record-autopilot` first lets the built-in scripted player play (fighting and dodging) and writes its input to FILE. Replays are deterministic: the same file gives the same outcome, to the tick."
+    )]
+    Replay(ReplayOpts),
     /// List the Vulkan devices and which one is chosen by default.
     Gpus,
     /// Make the game's content (fortress, figures, props, textures, the level's scene file)
@@ -75,6 +81,25 @@ struct BenchOpts {
     /// Bench only these knobs (comma-separated, e.g. quality,shadow_filter). Default: all.
     #[arg(long, value_delimiter = ',')]
     knobs: Vec<String>,
+}
+
+#[derive(Args, Clone)]
+struct ReplayOpts {
+    /// The replay file (text: docs/game.md).
+    file: PathBuf,
+    /// Simulate only: no window, no GPU (the only mode for now; a window replay comes with
+    /// the game's window).
+    #[arg(long)]
+    headless: bool,
+    /// Level scene file. Default: assets/scenes/fortress.toml.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Let the autopilot play first and write its input to FILE, with this seed.
+    #[arg(long, value_name = "SEED")]
+    record_autopilot: Option<u64>,
+    /// The longest game the autopilot plays, in seconds.
+    #[arg(long, default_value_t = 600.0)]
+    max_seconds: f32,
 }
 
 #[derive(Args, Clone)]
@@ -234,6 +259,20 @@ fn run_bake(opts: &BakeOpts) -> Result<()> {
     Ok(())
 }
 
+fn run_replay(opts: &ReplayOpts) -> Result<()> {
+    let args = yamidama::app::replay::ReplayArgs {
+        file: opts.file.clone(),
+        scene: opts.scene.clone(),
+        record_autopilot: opts.record_autopilot.map(|s| (s, opts.max_seconds)),
+    };
+    if !opts.headless {
+        eprintln!("replaying headless (a window replay is not built yet)");
+    }
+    let out = yamidama::app::replay::run_headless(&args)?;
+    println!("{out}");
+    Ok(())
+}
+
 fn run_bench(opts: &BenchOpts) -> Result<()> {
     let (width, height) = parse_size(&opts.size)?;
     // Validation off unless asked for: it would be timed too.
@@ -273,6 +312,7 @@ fn main() -> ExitCode {
         Some(Command::Play(p)) => run_play(p),
         Some(Command::Render(r)) => run_render(r),
         Some(Command::Bench(b)) => run_bench(b),
+        Some(Command::Replay(r)) => run_replay(r),
         Some(Command::Gpus) => list_gpus().map(|s| print!("{s}")),
         Some(Command::Bake(b)) => run_bake(b),
     };

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod headless;
 pub mod plot;
+pub mod replay;
 pub mod window;
 
 use std::path::Path;

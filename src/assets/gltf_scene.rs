@@ -218,6 +218,7 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         spawns: Vec::new(),
         collision_draws,
         triggers: Vec::new(),
+        models: Vec::new(),
         rigs: rig.into_iter().collect(),
     })
 }

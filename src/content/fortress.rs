@@ -356,6 +356,8 @@ pub fn build(texture_size: u32) -> (Vec<u8>, FortressLayout) {
             ("potion", Vec3::new(-13.0, 0.0, 29.0), 0.0),
             ("potion", Vec3::new(8.5, 0.0, -30.5), 0.0),
             ("potion", Vec3::new(0.0, 0.0, -45.0), 0.0),
+            // The arena's door: a second gate, raised, drops here when the fight starts.
+            ("arena_gate", Vec3::new(0.0, 3.0, -60.0), 0.0),
         ],
         gate: Vec3::new(0.0, 0.0, -32.0),
         arena_trigger: (Vec3::new(0.0, 5.0, -72.0), Vec3::new(6.0, 2.5, 4.0)),

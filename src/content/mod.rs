@@ -82,6 +82,10 @@ fn fortress_scene(l: &fortress::FortressLayout) -> String {
         if *name == "potion" {
             let _ = writeln!(s, "[[model]]\nfile = \"../models/potion.glb\"\ntranslation = {}\n", v(*pos));
         }
+        if *name == "arena_gate" {
+            // The arena door is 5 x 6 m; the gate is made 4 x 4.5 m.
+            let _ = writeln!(s, "[[model]]\nfile = \"../models/gate.glb\"\ntranslation = {}\nscale = 1.3\n", v(*pos));
+        }
         let _ = writeln!(s, "[[spawn]]\nname = \"{name}\"\nposition = {}\nrotation_y_degrees = {yaw:.1}\n", v(*pos));
     }
     let (c, h) = l.arena_trigger;

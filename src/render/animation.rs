@@ -65,6 +65,16 @@ impl Animator {
         self.rigs.len()
     }
 
+    /// Places rig `rig` anew (a figure the game moves); a placement that is not finite is
+    /// ignored, so the figure stays where it was.
+    pub fn set_placement(&mut self, rig: usize, placement: Mat4) {
+        if let Some(r) = self.rigs.get_mut(rig) {
+            if placement.is_finite() {
+                r.placement = placement;
+            }
+        }
+    }
+
     /// Each rig playing `clip` (or its first clip) at `t` seconds, looping.
     pub fn clip_poses(&self, clip: Option<&str>, t: f32) -> Vec<Pose> {
         self.rigs.iter().map(|r| r.pose_at(clip, t)).collect()

@@ -69,6 +69,8 @@ pub struct Renderer {
     poses: Option<Vec<crate::assets::animation::Pose>>,
     /// Scene draw -> GPU draw.
     gpu_draw_of: Vec<Option<usize>>,
+    /// GPU draws the game hid (a potion picked up): drawn nowhere, shadows included.
+    hidden: Vec<bool>,
     /// Morph target weights of every morphed draw (defaults, then animation), and their
     /// buffer per frame slot; the placeholder displacement buffer when there are none.
     morph_weights: Vec<f32>,
@@ -295,6 +297,7 @@ impl Renderer {
             view_proj: glam::Mat4::IDENTITY,
             shadow_view_proj: glam::Mat4::IDENTITY,
             draw_visible: Vec::new(),
+            hidden: Vec::new(),
             shadow_visible: Vec::new(),
             scene_name: scene.name.clone(),
             sun: scene.sun,
@@ -437,14 +440,23 @@ impl Renderer {
         if !self.settings.draw_culling {
             self.draw_visible = vec![true; n];
             self.shadow_visible = vec![true; n];
-            return;
-        }
-        self.draw_visible = culling::visible_draws(&self.scene.draws, &culling::clip_planes(self.view_proj, false));
-        self.shadow_visible = if self.effects.contains(&Effect::Shadows) {
-            culling::visible_draws(&self.scene.draws, &culling::clip_planes(self.shadow_view_proj, true))
         } else {
-            Vec::new()
-        };
+            self.draw_visible = culling::visible_draws(&self.scene.draws, &culling::clip_planes(self.view_proj, false));
+            self.shadow_visible = if self.effects.contains(&Effect::Shadows) {
+                culling::visible_draws(&self.scene.draws, &culling::clip_planes(self.shadow_view_proj, true))
+            } else {
+                Vec::new()
+            };
+        }
+        for (i, h) in self.hidden.iter().enumerate() {
+            if *h {
+                for list in [&mut self.draw_visible, &mut self.shadow_visible] {
+                    if let Some(v) = list.get_mut(i) {
+                        *v = false;
+                    }
+                }
+            }
+        }
     }
 
     /// Steps the particles (1/60 s per frame headless, so renders repeat; wall-clock time in a
@@ -475,6 +487,31 @@ impl Renderer {
     pub fn spawn_sparks(&mut self, position: glam::Vec3, count: u32) {
         if let Some(ps) = &mut self.particle_system {
             ps.spawn_sparks(position, count);
+        }
+    }
+
+    /// Moves rig `rig` (a figure) to `placement` (its model's space into the scene's) for the
+    /// frames that follow; the game places its hero and enemies through this.
+    pub fn set_rig_placement(&mut self, rig: usize, placement: glam::Mat4) {
+        if let Some(a) = &mut self.animator {
+            a.set_placement(rig, placement);
+        }
+    }
+
+    /// Sets the model matrix of a scene draw that no rig moves (a gate rising), or hides it
+    /// (`None`: a potion picked up). Culling follows the new transform.
+    pub fn set_draw_transform(&mut self, scene_draw: usize, transform: Option<glam::Mat4>) {
+        let Some(g) = self.gpu_draw_of.get(scene_draw).copied().flatten() else { return };
+        if self.hidden.len() < self.scene.draws.len() {
+            self.hidden.resize(self.scene.draws.len(), false);
+        }
+        match transform {
+            Some(m) if m.is_finite() => {
+                self.scene.draws[g].push.model = m.to_cols_array();
+                self.hidden[g] = false;
+            }
+            Some(_) => {}
+            None => self.hidden[g] = true,
         }
     }
 

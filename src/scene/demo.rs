@@ -90,6 +90,7 @@ pub fn demo() -> Scene {
         spawns: Vec::new(),
         collision_draws: Vec::new(),
         triggers: Vec::new(),
+        models: Vec::new(),
         rigs: Vec::new(),
     }
 }

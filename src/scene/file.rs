@@ -188,6 +188,7 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
         spawns: Vec::new(),
         collision_draws: Vec::new(),
         triggers: Vec::new(),
+        models: Vec::new(),
         rigs: Vec::new(),
     };
     if let Some(sun) = &file.sun {
@@ -227,7 +228,17 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
             return Err(at(m.file.span(), "model placement is not finite".into()));
         }
         framing.get_or_insert(model.camera);
+        let (draws, rigs) = (scene.draws.len(), scene.rigs.len());
         let offsets = append(&mut scene, model, placement, placed.get(&key).copied());
+        let file_name = rel.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        scene.models.push(crate::scene::PlacedModel {
+            file: file_name,
+            placement,
+            draws: draws..scene.draws.len(),
+            rigs: rigs..scene.rigs.len(),
+            mesh_base: offsets.0,
+            image_base: offsets.1,
+        });
         placed.insert(key, offsets);
     }
     scene.camera = match (&file.camera, framing) {
@@ -276,7 +287,12 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
 /// Adds `model`'s draws to `scene`, placed by `placement`. Its meshes and images are added
 /// on the file's first placement only (`offsets` is None then); later placements reuse them.
 /// Returns where they start in `scene`.
-fn append(scene: &mut Scene, model: &Scene, placement: Mat4, offsets: Option<(usize, usize)>) -> (usize, usize) {
+pub(crate) fn append(
+    scene: &mut Scene,
+    model: &Scene,
+    placement: Mat4,
+    offsets: Option<(usize, usize)>,
+) -> (usize, usize) {
     let (mesh_base, image_base) = offsets.unwrap_or_else(|| {
         let o = (scene.meshes.len(), scene.images.len());
         scene.meshes.extend(model.meshes.iter().cloned());

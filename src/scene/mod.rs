@@ -302,6 +302,22 @@ pub struct Scene {
     pub triggers: Vec<Trigger>,
     /// Animated models (node hierarchies with skins and clips) the draws' `anim` point into.
     pub rigs: Vec<anim::Rig>,
+    /// Each model a scene file placed (or the game added), in order: which draws and rigs are
+    /// its, so the game can move a gate or hide a picked-up potion.
+    pub models: Vec<PlacedModel>,
+}
+
+/// One placement of a model file in a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedModel {
+    /// The file's name without its folder (`gate.glb`).
+    pub file: String,
+    pub placement: Mat4,
+    pub draws: std::ops::Range<usize>,
+    pub rigs: std::ops::Range<usize>,
+    /// Where its meshes and images start in the scene (shared by placements of one file).
+    pub mesh_base: usize,
+    pub image_base: usize,
 }
 
 /// An axis-aligned box the game watches (entering the boss arena, say).
@@ -340,6 +356,24 @@ pub struct SpawnPoint {
 }
 
 impl Scene {
+    /// Adds every draw, rig and light of `model` (a loaded glTF), placed by `placement`, and
+    /// records the placement in `models`. `file` names it there; a file placed before (by
+    /// name) shares the earlier placement's meshes and images.
+    pub fn place(&mut self, file: &str, model: &Scene, placement: Mat4) -> &PlacedModel {
+        let (draws, rigs) = (self.draws.len(), self.rigs.len());
+        let earlier = self.models.iter().find(|m| m.file == file).map(|m| (m.mesh_base, m.image_base));
+        let (mesh_base, image_base) = file::append(self, model, placement, earlier);
+        self.models.push(PlacedModel {
+            file: file.to_string(),
+            placement,
+            draws: draws..self.draws.len(),
+            rigs: rigs..self.rigs.len(),
+            mesh_base,
+            image_base,
+        });
+        self.models.last().expect("just pushed")
+    }
+
     /// Looks a scene up by what `--scene` gives: a built-in name (`demo`), a scene file
     /// (`.toml`, see `file.rs`), or a `.gltf`/`.glb` file shown framed by a camera with default
     /// lights and sky.

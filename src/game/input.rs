@@ -1,0 +1,248 @@
+//! What the player asks for on one tick, independent of the device (keyboard, mouse,
+//! gamepad or a replay file), and the replay file that records it.
+//!
+//! Replay files are text: a header, then one line per change of input,
+//! `TICK MOVE_X MOVE_Y LOOK_X LOOK_Y BUTTONS`, holding until the next line:
+//! ```text
+//! yamidama-replay 1
+//! seed 42
+//! 0 0 1 0 0 -
+//! 90 0.5 1 0 0 D
+//! 120 0 0 0 0 A
+//! end 3600
+//! ```
+//! Buttons are letters (`-` for none): R roll, D dash, A attack, H potion, P pause,
+//! C confirm. `end` is the tick the replay stops at if the game has not ended by then.
+
+use std::fmt::Write as _;
+
+use glam::Vec2;
+
+pub const ROLL: u8 = 1;
+pub const DASH: u8 = 2;
+pub const ATTACK: u8 = 4;
+pub const POTION: u8 = 8;
+pub const PAUSE: u8 = 16;
+pub const CONFIRM: u8 = 32;
+const LETTERS: [(u8, char); 6] = [(ROLL, 'R'), (DASH, 'D'), (ATTACK, 'A'), (POTION, 'H'), (PAUSE, 'P'), (CONFIRM, 'C')];
+
+/// One tick's input. `movement` and `look` are in [-1, 1] per axis (look: radians per
+/// tick's worth of stick, scaled by the camera); buttons are held flags.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct InputFrame {
+    /// x: right, y: forward, relative to the camera.
+    pub movement: Vec2,
+    /// x: turn right, y: look up.
+    pub look: Vec2,
+    pub buttons: u8,
+}
+
+impl InputFrame {
+    pub fn held(&self, b: u8) -> bool {
+        self.buttons & b != 0
+    }
+
+    /// Clamps axes into [-1, 1] and replaces NaN by 0: no device can push a NaN into the
+    /// simulation.
+    pub fn sanitized(self) -> InputFrame {
+        let c = |v: f32| if v.is_finite() { v.clamp(-1.0, 1.0) } else { 0.0 };
+        InputFrame {
+            movement: Vec2::new(c(self.movement.x), c(self.movement.y)),
+            look: Vec2::new(c(self.look.x), c(self.look.y)),
+            buttons: self.buttons & 63,
+        }
+    }
+}
+
+/// Buttons pressed this tick that were not held on the last one.
+pub fn pressed(now: &InputFrame, before: &InputFrame) -> u8 {
+    now.buttons & !before.buttons
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Replay {
+    pub seed: u64,
+    /// (first tick, input from then on), ticks increasing.
+    pub changes: Vec<(u64, InputFrame)>,
+    /// The tick the replay stops at.
+    pub end: u64,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: line {line}: {message}")]
+pub struct ReplayError {
+    pub file: String,
+    pub line: usize,
+    pub message: String,
+}
+
+impl Replay {
+    /// The input at `tick`.
+    pub fn input_at(&self, tick: u64) -> InputFrame {
+        match self.changes.partition_point(|(t, _)| *t <= tick) {
+            0 => InputFrame::default(),
+            i => self.changes[i - 1].1,
+        }
+    }
+
+    /// Appends `input` for `tick` if it differs from the input in force.
+    pub fn record(&mut self, tick: u64, input: InputFrame) {
+        if self.changes.last().is_none_or(|(_, last)| *last != input) {
+            self.changes.push((tick, input));
+        }
+        self.end = self.end.max(tick + 1);
+    }
+
+    pub fn to_text(&self) -> String {
+        let mut s = format!("yamidama-replay 1\nseed {}\n", self.seed);
+        for (t, i) in &self.changes {
+            let mut b: String = LETTERS.iter().filter(|(f, _)| i.buttons & f != 0).map(|(_, c)| *c).collect();
+            if b.is_empty() {
+                b.push('-');
+            }
+            let _ = writeln!(s, "{t} {} {} {} {} {b}", i.movement.x, i.movement.y, i.look.x, i.look.y);
+        }
+        let _ = writeln!(s, "end {}", self.end);
+        s
+    }
+
+    /// Parses a replay file's text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Replay, ReplayError> {
+        let err = |line: usize, message: String| ReplayError { file: file.to_string(), line, message };
+        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+        match lines.next() {
+            Some((_, "yamidama-replay 1")) => {}
+            Some((n, l)) => return Err(err(n, format!("expected 'yamidama-replay 1', found '{l}'"))),
+            None => return Err(err(1, "the file is empty".into())),
+        }
+        let mut r = Replay::default();
+        let mut end = None;
+        for (n, l) in lines {
+            if l.starts_with('#') {
+                continue;
+            }
+            let f: Vec<&str> = l.split_whitespace().collect();
+            match f[0] {
+                "seed" if f.len() == 2 => {
+                    r.seed = f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", f[1])))?
+                }
+                "end" if f.len() == 2 => {
+                    end = Some(f[1].parse().map_err(|_| err(n, format!("end '{}' is not a tick", f[1])))?)
+                }
+                _ if f.len() == 6 => {
+                    let tick: u64 = f[0].parse().map_err(|_| err(n, format!("'{}' is not a tick", f[0])))?;
+                    if r.changes.last().is_some_and(|(t, _)| *t >= tick) {
+                        return Err(err(n, format!("tick {tick} does not come after the line before")));
+                    }
+                    let mut axes = [0.0f32; 4];
+                    for (k, a) in axes.iter_mut().enumerate() {
+                        *a = f[1 + k]
+                            .parse()
+                            .ok()
+                            .filter(|v: &f32| v.is_finite() && v.abs() <= 1.0)
+                            .ok_or_else(|| err(n, format!("axis '{}' must be a number in [-1, 1]", f[1 + k])))?;
+                    }
+                    let mut buttons = 0;
+                    for c in f[5].chars().filter(|c| *c != '-') {
+                        let (b, _) = LETTERS
+                            .iter()
+                            .find(|(_, l)| *l == c)
+                            .ok_or_else(|| err(n, format!("unknown button '{c}' (known: R D A H P C)")))?;
+                        buttons |= b;
+                    }
+                    let input = InputFrame {
+                        movement: Vec2::new(axes[0], axes[1]),
+                        look: Vec2::new(axes[2], axes[3]),
+                        buttons,
+                    };
+                    r.changes.push((tick, input));
+                }
+                _ => return Err(err(n, format!("cannot read '{l}' (expected TICK MX MY LX LY BUTTONS)"))),
+            }
+        }
+        r.end = end.ok_or_else(|| err(text.lines().count(), "no 'end TICK' line".into()))?;
+        Ok(r)
+    }
+}
+
+/// The fixed step: wall-clock time in, whole 60 Hz ticks out. A long frame (a debugger
+/// stop, a slow load) adds at most `MAX_FRAME` seconds, so the simulation never spirals
+/// into ever more ticks per frame; the game just runs slower for that frame.
+#[derive(Clone, Debug, Default)]
+pub struct FixedStep {
+    accumulator: f64,
+}
+
+pub const TICK: f32 = 1.0 / 60.0;
+pub const MAX_FRAME: f64 = 0.25;
+
+impl FixedStep {
+    /// Ticks to run for `elapsed` seconds of wall time.
+    pub fn advance(&mut self, elapsed: f64) -> u32 {
+        let e = if elapsed.is_finite() { elapsed.clamp(0.0, MAX_FRAME) } else { 0.0 };
+        self.accumulator += e;
+        let n = (self.accumulator / TICK as f64).floor();
+        self.accumulator -= n * TICK as f64;
+        n as u32
+    }
+
+    /// How far into the next tick we are, in [0, 1): for interpolating what is drawn.
+    pub fn alpha(&self) -> f32 {
+        (self.accumulator / TICK as f64) as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replay_text_round_trips_and_holds_input() {
+        let mut r = Replay { seed: 9, ..Default::default() };
+        let a = InputFrame { movement: Vec2::new(0.0, 1.0), look: Vec2::ZERO, buttons: 0 };
+        let b = InputFrame { movement: Vec2::new(-0.5, 0.25), look: Vec2::new(0.125, 0.0), buttons: ROLL | ATTACK };
+        r.record(0, a);
+        r.record(1, a);
+        r.record(30, b);
+        r.record(31, b);
+        let back = Replay::parse(&r.to_text(), "t.replay").unwrap();
+        assert_eq!(back, r);
+        assert_eq!(back.changes.len(), 2);
+        assert_eq!(back.input_at(29), a);
+        assert_eq!(back.input_at(30), b);
+        assert_eq!(back.end, 32);
+    }
+
+    #[test]
+    fn bad_replays_name_file_and_line() {
+        let e = Replay::parse("yamidama-replay 1\nseed 1\n0 0 NaN 0 0 -\nend 5\n", "x.replay").unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(e.to_string().starts_with("x.replay: line 3"), "{e}");
+        let e = Replay::parse("yamidama-replay 1\n0 0 0 0 0 Q\nend 5\n", "x").unwrap_err();
+        assert!(e.message.contains("unknown button"), "{e}");
+        let e = Replay::parse("yamidama-replay 1\n5 0 0 0 0 -\n5 0 0 0 0 -\nend 9\n", "x").unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(Replay::parse("", "x").is_err());
+        assert!(Replay::parse("yamidama-replay 1\n", "x").unwrap_err().message.contains("end"));
+    }
+
+    #[test]
+    fn fixed_step_clamps_long_frames() {
+        let mut s = FixedStep::default();
+        assert_eq!(s.advance(1.0 / 60.0 + 1e-6), 1);
+        assert_eq!(s.advance(10.0), 15, "a 10 s frame runs 0.25 s of ticks");
+        assert_eq!(s.advance(f64::NAN), 0);
+        assert_eq!(s.advance(-1.0), 0);
+        let total: u32 = (0..600).map(|_| s.advance(1.0 / 120.0)).sum();
+        assert!((299..=301).contains(&total), "{total}");
+    }
+
+    #[test]
+    fn sanitized_input_is_finite_and_bounded() {
+        let i = InputFrame { movement: Vec2::new(f32::NAN, 5.0), look: Vec2::new(f32::INFINITY, -3.0), buttons: 255 };
+        let s = i.sanitized();
+        assert_eq!(s.movement, Vec2::new(0.0, 1.0));
+        assert_eq!(s.look, Vec2::new(0.0, -1.0));
+        assert_eq!(s.buttons, 63);
+    }
+}

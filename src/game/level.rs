@@ -1,0 +1,74 @@
+//! A level ready to play: the scene file's level, with the hero and every enemy placed as
+//! figures (each a rig the game moves), and the figures' clip lengths.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, Result};
+use glam::{Mat4, Quat, Vec3};
+
+use super::world::enemy_kind;
+use crate::scene::Scene;
+
+pub struct Level {
+    /// The level and its figures: what the renderer draws.
+    pub scene: Scene,
+    /// Per entity (0 the hero, then the enemies in spawn order): its model in `scene.models`.
+    pub figures: Vec<usize>,
+    pub durations: BTreeMap<String, BTreeMap<String, f32>>,
+}
+
+/// The built-in level (`assets/scenes/fortress.toml`), from the working directory when the
+/// game runs packaged, else from the source tree.
+pub fn default_scene() -> PathBuf {
+    let local = Path::new("assets/scenes/fortress.toml");
+    if local.exists() {
+        local.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/fortress.toml")
+    }
+}
+
+pub fn figure_file(kind: &str) -> &'static str {
+    match kind {
+        "boss" => "boss.glb",
+        "soldier" => "soldier.glb",
+        _ => "hero.glb",
+    }
+}
+
+impl Level {
+    /// Loads `path` (a scene file with a `player` spawn) and places the figures; the figures'
+    /// models are found in `../models/` next to the scene file.
+    pub fn load(path: &Path) -> Result<Level> {
+        let mut scene = crate::scene::file::load(path)?;
+        let models = path.parent().unwrap_or(Path::new(".")).join("../models");
+        let mut loaded: BTreeMap<&str, Scene> = BTreeMap::new();
+        let mut durations = BTreeMap::new();
+        let mut figures = Vec::new();
+        let mut entities: Vec<(&'static str, Vec3, f32)> = Vec::new();
+        if let Some(p) = scene.spawns.iter().find(|s| s.name == "player") {
+            entities.push(("hero", p.position, p.yaw_degrees));
+        }
+        for s in &scene.spawns {
+            if let Some(k) = enemy_kind(&s.name) {
+                entities.push((k.name(), s.position, s.yaw_degrees));
+            }
+        }
+        for (kind, at, yaw) in entities {
+            let file = figure_file(kind);
+            if !loaded.contains_key(file) {
+                let p = models.join(file);
+                let model = crate::assets::gltf_scene::load(&p).with_context(|| format!("loading {}", p.display()))?;
+                let clips: BTreeMap<String, f32> =
+                    model.rigs.iter().flat_map(|r| r.clips.iter()).map(|c| (c.name.clone(), c.duration)).collect();
+                durations.insert(kind.to_string(), clips);
+                loaded.insert(file, model);
+            }
+            let placement = Mat4::from_rotation_translation(Quat::from_rotation_y(yaw.to_radians()), at);
+            scene.place(file, &loaded[file], placement);
+            figures.push(scene.models.len() - 1);
+        }
+        Ok(Level { scene, figures, durations })
+    }
+}

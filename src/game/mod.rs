@@ -1,0 +1,15 @@
+//! The game: a deterministic simulation on a fixed 60 Hz tick (`world.rs`) fed by device-
+//! independent input (`input.rs`), with physics (`physics.rs`), the hero, the enemies, the
+//! camera, and what presents it (`present.rs`: figures' poses, gates, the HUD's numbers).
+//! Nothing here touches Vulkan: the renderer is driven through its public calls.
+
+pub mod camera;
+pub mod combat;
+pub mod enemy;
+pub mod hero;
+pub mod input;
+pub mod level;
+pub mod physics;
+pub mod replay;
+pub mod rng;
+pub mod world;

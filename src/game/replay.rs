@@ -1,0 +1,163 @@
+//! Playing recorded input back (`yamidama replay`), and the autopilot: a scripted player
+//! that reads the world and steers, fights and dodges like a person would, used to record
+//! the demo replays and by the game tests.
+
+use glam::{Vec2, Vec3};
+
+use super::enemy::Kind;
+use super::hero::{facing, HeroState};
+use super::input::{self, InputFrame, Replay};
+use super::world::{Phase, World};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    pub result: &'static str,
+    pub seconds: f32,
+    pub hp: f32,
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "outcome: {} time={:.2}s hp={:.0}", self.result, self.seconds, self.hp)
+    }
+}
+
+pub fn outcome(world: &World) -> Outcome {
+    let result = match world.phase {
+        Phase::Victory => "victory",
+        Phase::Death => "death",
+        _ => "timeout",
+    };
+    Outcome { result, seconds: world.seconds(), hp: world.hero.hp }
+}
+
+/// Steps `world` through `replay` until the game ends or the replay does.
+pub fn play(world: &mut World, replay: &Replay, mut each_tick: impl FnMut(&World)) -> Outcome {
+    while world.tick < replay.end && !world.over() {
+        world.step(replay.input_at(world.tick));
+        each_tick(world);
+        world.events.clear();
+    }
+    outcome(world)
+}
+
+/// The stick that moves the hero along world direction `dir` (XZ) with the camera at `yaw`:
+/// the inverse of `hero::world_direction`.
+pub fn stick_for(dir: Vec3, camera_yaw: f32) -> Vec2 {
+    let forward = -Vec3::new(camera_yaw.sin(), 0.0, camera_yaw.cos());
+    let right = Vec3::new(camera_yaw.cos(), 0.0, -camera_yaw.sin());
+    let v = Vec2::new(dir.dot(right), dir.dot(forward));
+    if v.length() > 1.0 {
+        v.normalize()
+    } else {
+        v
+    }
+}
+
+/// The route from the courtyard to the boss arena, through the hall, the gate, the corridor
+/// and up the stairs (the fortress's layout, docs/content.md).
+pub const ROUTE: [Vec3; 6] = [
+    Vec3::new(0.0, 0.0, 6.0),
+    Vec3::new(0.0, 0.0, -26.0),
+    Vec3::new(0.0, 0.0, -38.0),
+    Vec3::new(0.0, 0.0, -50.0),
+    Vec3::new(0.0, 3.0, -61.0),
+    Vec3::new(0.0, 3.0, -72.0),
+];
+
+/// A scripted player.
+#[derive(Clone, Debug, Default)]
+pub struct Autopilot {
+    waypoint: usize,
+    /// Fight the enemies on the way (off: only walk the route).
+    pub fight: bool,
+    /// Dodge-roll away from enemy swings.
+    pub dodge: bool,
+    tick: u64,
+}
+
+impl Autopilot {
+    pub fn new(fight: bool, dodge: bool) -> Autopilot {
+        Autopilot { fight, dodge, ..Default::default() }
+    }
+
+    pub fn next(&mut self, w: &World) -> InputFrame {
+        self.tick += 1;
+        let h = &w.hero;
+        let mut buttons = 0u8;
+        let mut dir = Vec3::ZERO;
+        // Someone to fight: the nearest living, awake enemy, soldiers first until they fall.
+        let target = w
+            .enemies
+            .iter()
+            .filter(|e| e.alive() && e.active && self.fight)
+            .filter(|e| e.kind == Kind::Soldier || w.phase == Phase::BossFight)
+            // Awake ones, or ones close by: the route leads to the others (no path finding).
+            .filter(|e| !matches!(e.state.as_str(), "idle" | "back") || e.distance_to(h.feet) < 6.0)
+            .min_by(|a, b| a.distance_to(h.feet).total_cmp(&b.distance_to(h.feet)));
+        // A swing about to land near us.
+        let threat = w.enemies.iter().filter(|e| e.alive()).find_map(|e| {
+            let a = e.attack.as_ref()?;
+            let lead = a.def.window.0 - a.t;
+            let reach = a.def.reach + a.def.radius + 0.8;
+            let close = e.distance_to(h.feet) < reach || a.def.around;
+            (close && (0.0..0.22).contains(&lead)).then_some(e)
+        });
+        let free = matches!(h.state, HeroState::Free);
+        if let (true, Some(e)) = (self.dodge, threat) {
+            // Roll away, a little sideways.
+            let away = -e.direction_to(h.feet) * -1.0;
+            let side = Vec3::new(-away.z, 0.0, away.x);
+            dir = (away + side * 0.6).normalize_or_zero();
+            if self.tick % 2 == 0 {
+                buttons |= input::ROLL;
+            }
+        } else if h.hp < 45.0 && h.potions > 0 && free {
+            if self.tick % 2 == 0 {
+                buttons |= input::POTION;
+            }
+        } else if let Some(e) = target {
+            let d = e.distance_to(h.feet);
+            let range = if e.kind == Kind::Boss { 2.6 } else { 1.5 };
+            if d > range {
+                dir = e.direction_to(h.feet) * -1.0;
+                if d > 6.0 {
+                    buttons |= input::DASH;
+                }
+            } else {
+                // Face it and swing; presses need a release between them.
+                let to = -e.direction_to(h.feet);
+                if to.dot(facing(h.yaw)) < 0.9 {
+                    dir = to * 0.2;
+                }
+                if self.tick % 6 < 3 && h.stamina > 20.0 {
+                    buttons |= input::ATTACK;
+                }
+            }
+        } else if self.waypoint < ROUTE.len() {
+            let goal = ROUTE[self.waypoint];
+            let to = Vec3::new(goal.x - h.feet.x, 0.0, goal.z - h.feet.z);
+            if to.length() < 1.2 {
+                self.waypoint += 1;
+            }
+            dir = to.normalize_or_zero();
+            if h.stamina > 40.0 {
+                buttons |= input::DASH;
+            }
+        }
+        InputFrame { movement: stick_for(dir, w.camera.yaw), look: Vec2::ZERO, buttons }
+    }
+}
+
+/// Plays the autopilot for at most `max_ticks`, recording its input as a replay.
+pub fn record(world: &mut World, pilot: &mut Autopilot, seed: u64, max_ticks: u64) -> (Replay, Outcome) {
+    let mut replay = Replay { seed, ..Default::default() };
+    while world.tick < max_ticks && !world.over() {
+        let input = pilot.next(world);
+        replay.record(world.tick, input);
+        world.step(input);
+        world.events.clear();
+    }
+    replay.end = world.tick.max(replay.end);
+    (replay, outcome(world))
+}

@@ -1,0 +1,441 @@
+//! The game world on the fixed tick: the hero, the enemies, gates, potions, the boss arena's
+//! trigger, the camera, and what happened (events for sound, effects and the HUD). Given
+//! the same seed and the same inputs it plays out identically: no clocks, no OS randomness,
+//! ordered containers only.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+use glam::{Mat4, Vec3};
+
+use super::camera::OrbitCamera;
+use super::enemy::{fallback_enter, fallback_update, Enemy, EnemyEvent, Kind, Senses};
+use super::hero::{facing, Hero, HeroState};
+use super::input::{self, InputFrame, TICK};
+use super::physics::{CharacterBody, Physics, PhysicsError};
+use super::rng::Rng;
+use crate::scene::Scene;
+
+const GRAVITY: f32 = 20.0;
+/// Below this the hero is put back where it last stood (the level is closed; this is a net).
+const FALL_LIMIT: f32 = -8.0;
+const PICKUP_RADIUS: f32 = 1.0;
+/// Seconds a gate takes to rise or fall.
+const GATE_TIME: f32 = 1.6;
+/// Seconds after death (the hero's or the boss's) before the outcome is final.
+const OUTCOME_DELAY: f32 = 2.5;
+pub const BOSS_NAME: &str = "Yamidama, the Gate Warden";
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GateRole {
+    /// Between the first hall and the corridor: opens when the hall's soldiers are down.
+    Hall,
+    /// The arena's door: open, it drops behind the hero when the fight starts.
+    Arena,
+}
+
+#[derive(Clone, Debug)]
+pub struct Gate {
+    pub role: GateRole,
+    pub draws: Range<usize>,
+    pub collider: usize,
+    pub closed: bool,
+    /// 0: shut, 1: fully raised.
+    pub raised: f32,
+    /// Metres it rises when open.
+    pub lift: f32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Potion {
+    pub position: Vec3,
+    pub draws: Option<Range<usize>>,
+    pub taken: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Exploring,
+    BossFight,
+    Victory,
+    Death,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum GameEvent {
+    Sound { name: &'static str, at: Vec3 },
+    Sparks(Vec3),
+    BossFightStarted,
+    GateMoved(GateRole),
+    PotionTaken,
+    HeroHit,
+    Outcome(Phase),
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GameError {
+    #[error("the scene has no 'player' spawn point")]
+    NoPlayer,
+    #[error(transparent)]
+    Physics(#[from] PhysicsError),
+}
+
+pub struct World {
+    pub tick: u64,
+    pub rng: Rng,
+    pub physics: Physics,
+    pub hero: Hero,
+    hero_body: CharacterBody,
+    pub enemies: Vec<Enemy>,
+    pub gates: Vec<Gate>,
+    pub potions: Vec<Potion>,
+    pub camera: OrbitCamera,
+    pub phase: Phase,
+    /// Seconds since the hero or the boss died (for the outcome's delay).
+    ending: f32,
+    pub events: Vec<GameEvent>,
+    last_input: InputFrame,
+    /// Clip lengths by figure ("hero", "soldier", "boss") and clip name.
+    pub durations: BTreeMap<String, BTreeMap<String, f32>>,
+}
+
+/// The spawn names that are characters, in the order figures are placed and entities made
+/// (entity 0 is the hero, then every enemy spawn in file order).
+pub fn enemy_kind(spawn: &str) -> Option<Kind> {
+    match spawn {
+        "soldier" => Some(Kind::Soldier),
+        "boss" => Some(Kind::Boss),
+        _ => None,
+    }
+}
+
+fn draw_bounds(scene: &Scene, draws: &Range<usize>) -> Option<(Vec3, Vec3)> {
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for d in draws.clone() {
+        let draw = &scene.draws[d];
+        let Some((a, b)) = scene.meshes.get(draw.mesh).and_then(|m| m.bounds()) else { continue };
+        for k in 0..8 {
+            let c = Vec3::new(
+                if k & 1 == 0 { a.x } else { b.x },
+                if k & 2 == 0 { a.y } else { b.y },
+                if k & 4 == 0 { a.z } else { b.z },
+            );
+            let p = draw.transform.transform_point3(c);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+}
+
+impl World {
+    /// The world of `scene` (a level with spawns; figures need not be placed in it), with
+    /// the figures' clip lengths and the seed of everything random.
+    pub fn new(
+        scene: &Scene,
+        durations: BTreeMap<String, BTreeMap<String, f32>>,
+        seed: u64,
+    ) -> Result<World, GameError> {
+        let gate_models: Vec<_> = scene.models.iter().filter(|m| m.file == "gate.glb").collect();
+        let movable: Vec<Range<usize>> = gate_models.iter().map(|m| m.draws.clone()).collect();
+        let mut physics = Physics::new(scene, &movable)?;
+        let arena_marks: Vec<Vec3> =
+            scene.spawns.iter().filter(|s| s.name == "arena_gate").map(|s| s.position).collect();
+        let mut gates = Vec::new();
+        for m in gate_models {
+            let Some((lo, hi)) = draw_bounds(scene, &m.draws) else { continue };
+            let at = m.placement.w_axis.truncate();
+            let role = if arena_marks.iter().any(|p| p.distance(at) < 1.5) { GateRole::Arena } else { GateRole::Hall };
+            let closed = role == GateRole::Hall;
+            let collider = physics.add_gate((lo + hi) * 0.5, (hi - lo) * 0.5 + Vec3::new(0.0, 0.0, 0.1), closed);
+            let lift = (hi.y - lo.y) + 0.2;
+            gates.push(Gate {
+                role,
+                draws: m.draws.clone(),
+                collider,
+                closed,
+                raised: if closed { 0.0 } else { 1.0 },
+                lift,
+            });
+        }
+        for t in &scene.triggers {
+            physics.add_trigger(&t.name, t.center, t.half_extents);
+        }
+        let potion_models: Vec<_> = scene.models.iter().filter(|m| m.file == "potion.glb").collect();
+        let potions = scene
+            .spawns
+            .iter()
+            .filter(|s| s.name == "potion")
+            .map(|s| Potion {
+                position: s.position,
+                draws: potion_models
+                    .iter()
+                    .find(|m| m.placement.w_axis.truncate().distance(s.position) < 0.2)
+                    .map(|m| m.draws.clone()),
+                taken: false,
+            })
+            .collect();
+        let player = scene.spawns.iter().find(|s| s.name == "player").ok_or(GameError::NoPlayer)?;
+        let hero_yaw = player.yaw_degrees.to_radians();
+        let hero = Hero::new(player.position, hero_yaw);
+        let hero_body = physics.add_character(player.position, 0.35, 1.8, 0);
+        let mut enemies = Vec::new();
+        for s in &scene.spawns {
+            let Some(kind) = enemy_kind(&s.name) else { continue };
+            let (radius, height) = kind.capsule();
+            let body = physics.add_character(s.position, radius, height, enemies.len() as u32 + 1);
+            enemies.push(Enemy::new(kind, s.position, s.yaw_degrees.to_radians(), body));
+        }
+        physics.step();
+        let mut rng = Rng::new(seed);
+        for e in &mut enemies {
+            fallback_enter(e, &mut rng);
+        }
+        // The camera starts behind the hero (opposite its facing).
+        let camera = OrbitCamera::new(player.position, hero_yaw + std::f32::consts::PI, seed);
+        Ok(World {
+            tick: 0,
+            rng,
+            physics,
+            hero,
+            hero_body,
+            enemies,
+            gates,
+            potions,
+            camera,
+            phase: Phase::Exploring,
+            ending: 0.0,
+            events: Vec::new(),
+            last_input: InputFrame::default(),
+            durations,
+        })
+    }
+
+    pub fn boss(&self) -> Option<&Enemy> {
+        self.enemies.iter().find(|e| e.kind == Kind::Boss)
+    }
+
+    /// True once the outcome is final (victory or death).
+    pub fn over(&self) -> bool {
+        matches!(self.phase, Phase::Victory | Phase::Death)
+    }
+
+    pub fn seconds(&self) -> f32 {
+        self.tick as f32 * TICK
+    }
+
+    /// One fixed tick with `input`.
+    pub fn step(&mut self, input: InputFrame) {
+        let dt = TICK;
+        let input = input.sanitized();
+        let pressed = input::pressed(&input, &self.last_input);
+        self.last_input = input;
+        self.tick += 1;
+
+        // The hero decides.
+        let intent = self.hero.update(dt, &input, pressed, self.camera.yaw);
+        for s in intent.sounds {
+            self.events.push(GameEvent::Sound { name: s, at: self.hero.feet });
+        }
+
+        // The enemies decide (the built-in brains; scripts replace these).
+        let senses = Senses {
+            hero_feet: self.hero.feet,
+            hero_alive: self.hero.alive(),
+            hero_rolling: self.hero.rolling(),
+            hero_attacking: self.hero.attacking(),
+        };
+        for e in &mut self.enemies {
+            e.velocity = Vec3::ZERO;
+            if !e.active {
+                continue;
+            }
+            e.state_time += dt;
+            e.clip.1 += dt;
+            for c in e.cooldowns.values_mut() {
+                *c -= dt;
+            }
+            if let Some(a) = &mut e.attack {
+                a.t += dt;
+                if a.t < a.def.window.1 && a.def.lunge > 0.0 {
+                    e.velocity = facing(e.yaw) * a.def.lunge;
+                }
+            }
+            let durations = self.durations.get(e.kind.name()).cloned().unwrap_or_default();
+            fallback_update(e, &senses, &mut self.rng, &durations, dt);
+            if e.take_transition().is_some() {
+                if e.state == "death" {
+                    self.physics.disable_character(&e.body);
+                }
+                fallback_enter(e, &mut self.rng);
+            }
+        }
+
+        self.move_characters(intent.velocity, dt);
+        self.physics.step();
+        self.resolve_attacks();
+        self.update_world(dt);
+        self.camera.update(dt, input.look, self.hero.feet, Some(&self.physics));
+        for e in &mut self.enemies {
+            for ev in e.events.drain(..) {
+                match ev {
+                    EnemyEvent::Sound(name) => self.events.push(GameEvent::Sound { name, at: e.feet }),
+                    EnemyEvent::Shake(a) => self.camera.shake(a),
+                    EnemyEvent::Sparks => self.events.push(GameEvent::Sparks(e.feet + Vec3::Y * 1.2)),
+                }
+            }
+        }
+    }
+
+    fn move_characters(&mut self, hero_velocity: Vec3, dt: f32) {
+        // The hero: horizontal intent plus gravity.
+        let h = &mut self.hero;
+        h.vertical = (h.vertical - GRAVITY * dt).max(-30.0);
+        let desired = hero_velocity * dt + Vec3::Y * h.vertical * dt;
+        let moved = self.physics.move_character(&self.hero_body, h.feet, desired, dt);
+        h.feet = moved.feet;
+        if moved.grounded {
+            h.vertical = 0.0;
+            h.last_ground = h.feet;
+        }
+        if h.feet.y < FALL_LIMIT || !h.feet.is_finite() {
+            h.feet = h.last_ground;
+            h.vertical = 0.0;
+        }
+        self.physics.place_character(&self.hero_body, self.hero.feet);
+
+        for e in &mut self.enemies {
+            if !e.active || !e.alive() {
+                continue;
+            }
+            let mut desired = e.velocity * dt;
+            e.lift = 0.0;
+            if let (Some((from, to, flight, height)), Some(a)) = (e.leap, &e.attack) {
+                // The leap: straight over the ground (the controller still stops it at walls),
+                // with a parabolic lift drawn on top.
+                let start = a.def.window.0 - flight;
+                let s = ((a.t - start) / flight).clamp(0.0, 1.0);
+                let goal = from + (to - from) * s;
+                desired = Vec3::new(goal.x - e.feet.x, 0.0, goal.z - e.feet.z);
+                e.lift = 4.0 * height * s * (1.0 - s);
+                if s >= 1.0 {
+                    e.leap = None;
+                    e.events.push(EnemyEvent::Shake(0.85));
+                    e.events.push(EnemyEvent::Sound("land"));
+                }
+            } else if e.attack.is_none() {
+                e.leap = None;
+            }
+            e.vertical = (e.vertical - GRAVITY * dt).max(-30.0);
+            desired.y += e.vertical * dt;
+            let moved = self.physics.move_character(&e.body, e.feet, desired, dt);
+            if moved.feet.is_finite() && moved.feet.y > FALL_LIMIT {
+                e.feet = moved.feet;
+            }
+            if moved.grounded {
+                e.vertical = 0.0;
+            }
+            self.physics.place_character(&e.body, e.feet);
+        }
+    }
+
+    /// Live hit boxes against hurt boxes: each swing hits each target once.
+    fn resolve_attacks(&mut self) {
+        if let HeroState::Attack { attack, .. } = &mut self.hero.state {
+            if attack.live() {
+                let centre = attack.hit_centre(self.hero.feet, facing(self.hero.yaw));
+                for id in self.physics.hurt_boxes_in_ball(centre, attack.def.radius, &self.hero_body) {
+                    if id == 0 || attack.hit.contains(&id) {
+                        continue;
+                    }
+                    attack.hit.push(id);
+                    if let Some(e) = self.enemies.get_mut(id as usize - 1) {
+                        e.take_hit(attack.def.damage);
+                    }
+                }
+            }
+        }
+        for e in &mut self.enemies {
+            let alive = e.alive();
+            let Some(a) = &mut e.attack else { continue };
+            if !a.live() || !alive || a.hit.contains(&0) {
+                continue;
+            }
+            let centre = a.hit_centre(e.feet, facing(e.yaw));
+            if self.physics.hurt_boxes_in_ball(centre, a.def.radius, &e.body).contains(&0) {
+                a.hit.push(0);
+                if self.hero.take_hit(a.def.damage) {
+                    self.events.push(GameEvent::HeroHit);
+                    self.events.push(GameEvent::Sound { name: "hit", at: self.hero.feet });
+                    self.events.push(GameEvent::Sparks(self.hero.feet + Vec3::Y * 1.2));
+                }
+            }
+        }
+    }
+
+    fn update_world(&mut self, dt: f32) {
+        // The hall gate opens once every soldier is down.
+        let soldiers_down = self.enemies.iter().filter(|e| e.kind == Kind::Soldier).all(|e| !e.alive());
+        let fight = self.phase == Phase::BossFight;
+        for gate in self.gates.iter_mut() {
+            let want_closed = match gate.role {
+                GateRole::Hall => !soldiers_down,
+                GateRole::Arena => fight,
+            };
+            if want_closed != gate.closed {
+                gate.closed = want_closed;
+                // Solid as soon as it starts to fall (nobody slips under it), open once up.
+                if want_closed {
+                    self.physics.set_gate_closed(gate.collider, true);
+                }
+                self.events.push(GameEvent::GateMoved(gate.role));
+                self.events.push(GameEvent::Sound { name: "gate", at: self.hero.feet });
+            }
+            let target = if gate.closed { 0.0 } else { 1.0 };
+            let step = dt / GATE_TIME;
+            gate.raised =
+                if gate.raised < target { (gate.raised + step).min(1.0) } else { (gate.raised - step).max(0.0) };
+            if !gate.closed && gate.raised >= 0.5 {
+                self.physics.set_gate_closed(gate.collider, false);
+            }
+        }
+        // Pickups.
+        for p in &mut self.potions {
+            if !p.taken && p.position.distance(self.hero.feet) < PICKUP_RADIUS && self.hero.alive() {
+                p.taken = true;
+                self.hero.potions += 1;
+                self.events.push(GameEvent::PotionTaken);
+                self.events.push(GameEvent::Sound { name: "pickup", at: p.position });
+            }
+        }
+        // The arena.
+        if self.phase == Phase::Exploring
+            && self.physics.triggers_touching(&self.hero_body, self.hero.feet).contains(&"boss_arena")
+        {
+            self.phase = Phase::BossFight;
+            self.events.push(GameEvent::BossFightStarted);
+            for e in self.enemies.iter_mut().filter(|e| e.kind == Kind::Boss) {
+                e.active = true;
+                e.state_time = 0.0;
+                fallback_enter(e, &mut self.rng);
+            }
+        }
+        // Outcomes.
+        let boss_dead = self.boss().is_some_and(|b| !b.alive());
+        if !self.over() && (!self.hero.alive() || boss_dead) {
+            self.ending += dt;
+            if self.ending >= OUTCOME_DELAY {
+                self.phase = if self.hero.alive() { Phase::Victory } else { Phase::Death };
+                self.events.push(GameEvent::Outcome(self.phase));
+            }
+        }
+    }
+
+    /// Where gate `g`'s draws are this tick: its placement raised by how open it is.
+    pub fn gate_offset(&self, g: usize) -> Mat4 {
+        let gate = &self.gates[g];
+        let s = gate.raised * gate.raised * (3.0 - 2.0 * gate.raised);
+        Mat4::from_translation(Vec3::Y * gate.lift * s)
+    }
+}
