@@ -1,5 +1,5 @@
 # YAMIDAMA: two commands.
-#   make play   build (release) and play; without a display, renders the demo to out/play.png
+#   make play   build (release) and play the game; without a display, renders the demo to out/play.png
 #   make test   fmt + clippy + the whole test suite, on lavapipe unless GPU=1
 # Both first install the Debian/Ubuntu packages they need, only those missing.
 
@@ -82,7 +82,9 @@ docs-images: build
 		--set camera=0,1.6,7.5,0,0.6,-1 --out docs/images/ibl-$$m.png || exit 1; done && \
 	$$bin render --scene assets/scenes/moonlit_floor.toml --size 960x540 --set anim=idle --set anim_time=0.5 \
 		--out docs/images/moonlit-floor.png && \
-	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set camera=0,2,12,0,2.5,-5 --out docs/images/bloom.png
+	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set camera=0,2,12,0,2.5,-5 --out docs/images/bloom.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 20 --size 640x360 --out docs/images/game-hall.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 44 --size 640x360 --out docs/images/game-boss.png
 
 # docs/gallery.md: every sample model of ../shared/assets-ref rendered by the project.
 gallery: build

@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 
 use yamidama::app::headless::{render, RenderArgs};
-use yamidama::app::window::{display_available, play, PlayArgs};
+use yamidama::app::window::{display_available, play, GameOptions, PlayArgs};
 use yamidama::app::{list_gpus, parse_size, DeviceOptions};
 use yamidama::render::frame_data::View;
 use yamidama::settings::{help_text, Settings};
@@ -100,6 +100,22 @@ struct ReplayOpts {
     /// The longest game the autopilot plays, in seconds.
     #[arg(long, default_value_t = 600.0)]
     max_seconds: f32,
+    /// Render the game at this many seconds into the replay to --out (a PNG) and stop.
+    #[arg(long, value_name = "SECONDS")]
+    screenshot_at: Option<f32>,
+    /// Add this many soldiers over the courtyard and the hall (a stress test of the
+    /// simulation; the step's median and worst time are printed either way).
+    #[arg(long, default_value_t = 0)]
+    extra_soldiers: usize,
+    /// Where --screenshot-at writes.
+    #[arg(long, default_value = "out/game.png")]
+    out: PathBuf,
+    /// Screenshot size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// A knob for the screenshot's renderer, KEY=VALUE (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 #[derive(Args, Clone)]
@@ -136,6 +152,12 @@ struct PlayOpts {
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720")]
     size: String,
+    /// Record your input into this replay file (play it back with `yamidama replay FILE`).
+    #[arg(long, value_name = "FILE")]
+    record: Option<PathBuf>,
+    /// Seed of the game's random numbers.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(Args, Clone)]
@@ -227,9 +249,30 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
         return Ok(());
     }
     let device = device_options(&opts.common, &settings);
-    let report = play(PlayArgs { scene: opts.common.scene.clone(), width, height, view, settings, device }, None)?;
+    let game = game_level(opts.common.scene.as_deref())?.map(|level| GameOptions {
+        level,
+        seed: opts.seed,
+        record: opts.record.clone(),
+        playback: None,
+    });
+    let args = PlayArgs { scene: opts.common.scene.clone(), width, height, view, settings, device, game };
+    let report = play(args, None)?;
     println!("played {} frames", report.frames_presented);
+    if let Some(o) = report.outcome {
+        println!("{o}");
+    }
     Ok(())
+}
+
+/// The level `play` runs as a game: the fortress without `--scene`, or a scene file with a
+/// `player` spawn; None for anything else (the fly-camera viewer).
+fn game_level(scene: Option<&str>) -> Result<Option<PathBuf>> {
+    let Some(s) = scene else { return Ok(Some(yamidama::game::level::default_scene())) };
+    if !s.ends_with(".toml") {
+        return Ok(None);
+    }
+    let file = yamidama::scene::file::load(std::path::Path::new(s))?;
+    Ok(file.spawns.iter().any(|p| p.name == "player").then(|| PathBuf::from(s)))
 }
 
 fn run_bake(opts: &BakeOpts) -> Result<()> {
@@ -264,9 +307,39 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         file: opts.file.clone(),
         scene: opts.scene.clone(),
         record_autopilot: opts.record_autopilot.map(|s| (s, opts.max_seconds)),
+        extra_soldiers: opts.extra_soldiers,
     };
-    if !opts.headless {
-        eprintln!("replaying headless (a window replay is not built yet)");
+    if let Some(at) = opts.screenshot_at {
+        let settings = Settings::from_pairs(&opts.set)?;
+        let device = DeviceOptions {
+            gpu: GpuChoice::default(),
+            validation: settings.validation_enabled(),
+            require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
+        };
+        return yamidama::app::replay::screenshot(&args, at, parse_size(&opts.size)?, &settings, &device, &opts.out);
+    }
+    if !opts.headless && display_available() && opts.record_autopilot.is_none() {
+        let name = opts.file.display().to_string();
+        let text = std::fs::read_to_string(&opts.file).map_err(|e| anyhow::anyhow!("reading {name}: {e}"))?;
+        let playback = yamidama::game::input::Replay::parse(&text, &name)?;
+        let settings = Settings::default();
+        let level = opts.scene.clone().unwrap_or_else(yamidama::game::level::default_scene);
+        let args = PlayArgs {
+            scene: None,
+            width: 1280,
+            height: 720,
+            view: View::Lit,
+            device: DeviceOptions {
+                gpu: GpuChoice::default(),
+                validation: settings.validation_enabled(),
+                require_validation: false,
+            },
+            settings,
+            game: Some(GameOptions { level, seed: playback.seed, record: None, playback: Some(playback) }),
+        };
+        let report = play(args, None)?;
+        println!("{}", report.outcome.unwrap_or_else(|| "outcome: timeout".into()));
+        return Ok(());
     }
     let out = yamidama::app::replay::run_headless(&args)?;
     println!("{out}");

@@ -200,3 +200,24 @@ fn hostile_input_and_long_frames_keep_everything_finite() {
     }
     assert!(!matches!(w.hero.state, HeroState::Dead { .. }) || w.hero.hp == 0.0);
 }
+
+#[test]
+fn the_boss_is_dangerous_to_a_hero_who_never_dodges() {
+    let l = level();
+    // Straight to the boss: no soldiers, no dodging.
+    let mut w = without(&l, "soldier");
+    let mut pilot = Autopilot::new(true, false);
+    let mut lowest = f32::INFINITY;
+    let mut hits = 0;
+    while w.tick < 60 * 60 * 6 && !w.over() {
+        let i = pilot.next(&w);
+        w.step(i);
+        if w.phase == Phase::BossFight {
+            lowest = lowest.min(w.hero.hp);
+            hits += w.events.iter().filter(|e| matches!(e, yamidama::game::world::GameEvent::HeroHit)).count();
+        }
+        w.events.clear();
+    }
+    eprintln!("{} (boss hits {hits}, lowest hp {lowest})", replay::outcome(&w));
+    assert!(hits >= 2, "the boss landed {hits} hits");
+}

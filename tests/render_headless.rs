@@ -186,6 +186,7 @@ fn floor_scene(
         spawns: Vec::new(),
         collision_draws: Vec::new(),
         triggers: Vec::new(),
+        models: Vec::new(),
         rigs: Vec::new(),
     }
 }

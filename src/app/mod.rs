@@ -2,6 +2,7 @@
 //! are `anyhow` with context; nothing in this module touches raw Vulkan beyond the surface.
 
 pub mod bench;
+pub mod game_session;
 pub mod headless;
 pub mod plot;
 pub mod replay;

@@ -15,6 +15,22 @@ pub struct ReplayArgs {
     pub scene: Option<PathBuf>,
     /// Record the autopilot's game into `file` first (at most this many seconds), then play it.
     pub record_autopilot: Option<(u64, f32)>,
+    /// Extra soldiers, spread over the courtyard and the hall (the simulation's stress test).
+    pub extra_soldiers: usize,
+}
+
+/// The level with `n` more soldier spawns on a grid over the courtyard and the hall.
+fn with_extra_soldiers(mut level: Level, n: usize) -> Level {
+    for i in 0..n {
+        let (col, row) = ((i % 10) as f32, (i / 10) as f32);
+        let z = if row < 5.0 { 24.0 - row * 3.0 } else { -4.0 - (row - 5.0) * 3.0 };
+        level.scene.spawns.push(crate::scene::SpawnPoint {
+            name: "soldier".into(),
+            position: glam::Vec3::new(-12.0 + col * 2.6, 0.0, z),
+            yaw_degrees: 180.0,
+        });
+    }
+    level
 }
 
 pub fn load_level(scene: Option<&Path>) -> Result<Level> {
@@ -24,7 +40,7 @@ pub fn load_level(scene: Option<&Path>) -> Result<Level> {
 
 /// Runs the replay without a window: the simulation only.
 pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
-    let level = load_level(args.scene.as_deref())?;
+    let level = with_extra_soldiers(load_level(args.scene.as_deref())?, args.extra_soldiers);
     if let Some((seed, seconds)) = args.record_autopilot {
         let mut w = World::new(&level.scene, level.durations.clone(), seed)?;
         let mut pilot = Autopilot::new(true, true);
@@ -38,7 +54,10 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let started = std::time::Instant::now();
     let mut last_report = 0;
+    let mut steps = Vec::new();
+    let mut t_step = std::time::Instant::now();
     let out = replay::play(&mut w, &rec, |w| {
+        steps.push(t_step.elapsed().as_secs_f64() * 1e3);
         let s = w.tick / 600;
         if s > last_report {
             last_report = s;
@@ -50,7 +69,20 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
                 w.enemies.iter().filter(|e| e.alive()).count()
             );
         }
+        t_step = std::time::Instant::now();
     });
+    steps.sort_by(f64::total_cmp);
+    if !steps.is_empty() {
+        let at = |q: f64| steps[((steps.len() - 1) as f64 * q) as usize];
+        eprintln!(
+            "simulation step ({} enemies): median {:.3} ms, p99 {:.3} ms, worst {:.3} ms over {} ticks",
+            w.enemies.len(),
+            at(0.5),
+            at(0.99),
+            steps[steps.len() - 1],
+            steps.len()
+        );
+    }
     eprintln!(
         "simulated {} ticks in {:.2} s ({:.0} ticks/s)",
         w.tick,
@@ -58,4 +90,59 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
         w.tick as f64 / started.elapsed().as_secs_f64().max(1e-9)
     );
     Ok(out)
+}
+
+/// Plays `replay` headless up to `seconds` and renders that moment to a PNG (`size`): the
+/// README's game screenshots. The last `settle` ticks are rendered too (particles, blends).
+pub fn screenshot(
+    args: &ReplayArgs,
+    seconds: f32,
+    size: (u32, u32),
+    settings: &crate::settings::Settings,
+    device: &super::DeviceOptions,
+    out: &Path,
+) -> Result<()> {
+    use crate::game::present::Presenter;
+    use crate::render::frame_data::View;
+    use crate::render::{OutputKind, Renderer, RendererOptions};
+    let level = load_level(args.scene.as_deref())?;
+    let name = args.file.display().to_string();
+    let text = std::fs::read_to_string(&args.file).with_context(|| format!("reading {name}"))?;
+    let rec = Replay::parse(&text, &name)?;
+    let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
+    let mut scene = level.scene.clone();
+    settings.apply_to_scene(&mut scene);
+    let ctx = super::create_context(device, Vec::new(), false)?;
+    let mut r = Renderer::new(
+        &ctx.gpu,
+        &scene,
+        RendererOptions {
+            width: size.0,
+            height: size.1,
+            output: OutputKind::Offscreen,
+            view: View::Lit,
+            settings: settings.clone(),
+        },
+    )
+    .context("creating the renderer")?;
+    let mut presenter = Presenter::new(&level);
+    let target = (seconds * 60.0) as u64;
+    let settle = 20;
+    while w.tick < target && !w.over() {
+        w.step(rec.input_at(w.tick));
+        if w.tick + settle >= target {
+            presenter.apply(&level, &w, &mut r, crate::game::input::TICK);
+            r.render_offscreen(&presenter.camera(&w))?;
+        }
+        w.events.clear();
+    }
+    presenter.apply(&level, &w, &mut r, crate::game::input::TICK);
+    r.render_offscreen(&presenter.camera(&w))?;
+    let img = r.read_output()?;
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir).ok();
+    }
+    img.save(out).with_context(|| format!("writing {}", out.display()))?;
+    eprintln!("{} at {:.1} s: {}", out.display(), w.seconds(), crate::game::present::status_line(&w));
+    Ok(())
 }

@@ -1,5 +1,7 @@
-//! `yamidama play`: a window, a swapchain and a fly camera. Resizing, minimising and
-//! out-of-date swapchains are ordinary flow; Esc quits.
+//! `yamidama play`: a window and a swapchain, with the game (a level with a player spawn:
+//! `game_session.rs`) or a fly camera (any other scene). Resizing, minimising and
+//! out-of-date swapchains are ordinary flow. In the game Esc pauses (Q then quits); in the
+//! viewer Esc quits.
 
 use std::collections::HashSet;
 use std::sync::Arc;
@@ -15,6 +17,7 @@ use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::{Window, WindowId};
 
+use super::game_session::GameSession;
 use super::{create_context, Context, DeviceOptions};
 use crate::render::frame_data::{Camera, View};
 use crate::render::stats::Stats;
@@ -31,6 +34,18 @@ pub struct PlayArgs {
     pub view: View,
     pub settings: Settings,
     pub device: DeviceOptions,
+    /// Play the game on this level instead of flying through `scene`.
+    pub game: Option<GameOptions>,
+}
+
+#[derive(Clone, Debug)]
+pub struct GameOptions {
+    pub level: std::path::PathBuf,
+    pub seed: u64,
+    /// Write the player's input here as a replay.
+    pub record: Option<std::path::PathBuf>,
+    /// Play this replay instead of the player's input.
+    pub playback: Option<crate::game::input::Replay>,
 }
 
 /// True when some display server is reachable (X11 or Wayland).
@@ -74,6 +89,8 @@ pub struct WindowReport {
     /// Stats of the last renderer, validation counted after the device was destroyed.
     pub stats: Option<Stats>,
     pub validation_messages: Vec<String>,
+    /// `outcome: ...` of the game, when one was played.
+    pub outcome: Option<String>,
 }
 
 /// Presents after which a replaced swapchain is destroyed.
@@ -118,6 +135,9 @@ struct App {
     input: Input,
     running: Option<Running>,
     driver: Option<Box<dyn WindowDriver>>,
+    game: Option<GameSession>,
+    /// The game's outcome line when the window closed.
+    outcome: Option<String>,
     error: Option<anyhow::Error>,
     needs_swapchain: bool,
     /// Hidden (Wayland sends this instead of a zero size when minimised): render nothing.
@@ -255,11 +275,55 @@ impl App {
         self.camera.position += m.normalize_or_zero() * speed;
     }
 
+    /// The keyboard and mouse as the game's input (the bindings of the original).
+    fn game_input(&mut self) -> (crate::game::input::InputFrame, glam::Vec2) {
+        use crate::game::input as gi;
+        let k = |c| self.input.keys.contains(&c);
+        let axis = |pos: bool, neg: bool| (pos as i32 - neg as i32) as f32;
+        let movement =
+            glam::Vec2::new(axis(k(KeyCode::KeyD), k(KeyCode::KeyA)), axis(k(KeyCode::KeyW), k(KeyCode::KeyS)));
+        let look = glam::Vec2::new(
+            axis(k(KeyCode::ArrowRight), k(KeyCode::ArrowLeft)),
+            axis(k(KeyCode::ArrowUp), k(KeyCode::ArrowDown)),
+        );
+        let mut buttons = 0;
+        for (key, b) in [
+            (KeyCode::KeyJ, gi::ROLL),
+            (KeyCode::KeyK, gi::DASH),
+            (KeyCode::KeyL, gi::ATTACK),
+            (KeyCode::KeyE, gi::POTION),
+            (KeyCode::Enter, gi::CONFIRM),
+        ] {
+            if k(key) {
+                buttons |= b;
+            }
+        }
+        if self.input.looking {
+            buttons |= gi::ATTACK;
+        }
+        // Mouse: 0.003 rad a pixel, in stick units of the camera's turn rate.
+        let d = self.input.mouse_delta;
+        self.input.mouse_delta = (0.0, 0.0);
+        let per_pixel = 0.003 / crate::game::camera::LOOK_RATE;
+        let mouse = glam::Vec2::new(d.0 as f32 * per_pixel, -(d.1 as f32) * per_pixel);
+        (gi::InputFrame { movement, look, buttons }, mouse)
+    }
+
     fn frame(&mut self) -> Result<()> {
         let now = Instant::now();
-        let dt = (now - self.last_frame).as_secs_f32().min(0.1);
+        let elapsed = (now - self.last_frame).as_secs_f64();
+        let dt = elapsed.min(0.1) as f32;
         self.last_frame = now;
-        self.update_camera(dt);
+        if self.game.is_some() {
+            let (input, mouse) = self.game_input();
+            let renderer = self.running.as_mut().and_then(|r| r.renderer.as_mut());
+            if let Some(g) = self.game.as_mut() {
+                g.frame(elapsed, input, mouse, renderer);
+                self.camera = g.camera();
+            }
+        } else {
+            self.update_camera(dt);
+        }
         if !self.ensure_swapchain()? {
             return Ok(());
         }
@@ -284,7 +348,8 @@ impl App {
         if elapsed >= Duration::from_millis(500) {
             let ms = elapsed.as_secs_f64() * 1e3 / self.title_frames as f64;
             let gpu = run.context.as_ref().map(|c| c.gpu.info.name.clone()).unwrap_or_default();
-            run.window.set_title(&format!("YAMIDAMA - {} - {ms:.2} ms ({:.0} fps) - {gpu}", self.scene.name, 1e3 / ms));
+            let what = self.game.as_ref().map_or_else(|| self.scene.name.clone(), |g| g.status());
+            run.window.set_title(&format!("YAMIDAMA - {what} - {ms:.2} ms ({:.0} fps) - {gpu}", 1e3 / ms));
             self.title_timer = Instant::now();
             self.title_frames = 0;
         }
@@ -338,6 +403,10 @@ impl App {
     }
 
     fn shut_down(&mut self) {
+        if let Some(g) = self.game.take() {
+            g.save_recording();
+            self.outcome = Some(crate::game::replay::outcome(&g.world).to_string());
+        }
         let Some(mut run) = self.running.take() else {
             return;
         };
@@ -375,8 +444,12 @@ impl ApplicationHandler for App {
             WindowEvent::Occluded(occluded) => self.occluded = occluded,
             WindowEvent::KeyboardInput { event, .. } => {
                 if let PhysicalKey::Code(code) = event.physical_key {
-                    if code == KeyCode::Escape && event.state == ElementState::Pressed {
-                        event_loop.exit();
+                    let pressed = event.state == ElementState::Pressed && !event.repeat;
+                    match (&mut self.game, code) {
+                        (Some(g), KeyCode::Escape) if pressed => g.paused = !g.paused,
+                        (Some(g), KeyCode::KeyQ) if pressed && g.paused => event_loop.exit(),
+                        (None, KeyCode::Escape) if pressed => event_loop.exit(),
+                        _ => {}
                     }
                     // V cycles the debug views; C switches light culling (tiled, brute force).
                     if event.state == ElementState::Pressed && !event.repeat {
@@ -453,7 +526,14 @@ impl ApplicationHandler for App {
 
 /// Opens the window and plays until it is closed (or the driver says exit).
 pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<WindowReport> {
-    let mut scene = Scene::load(args.scene.as_deref())?;
+    let game = match &args.game {
+        Some(g) => Some(GameSession::new(&g.level, g.seed, g.record.clone(), g.playback.clone())?),
+        None => None,
+    };
+    let mut scene = match &game {
+        Some(g) => g.level.scene.clone(),
+        None => Scene::load(args.scene.as_deref())?,
+    };
     args.settings.apply_to_scene(&mut scene);
     let mut builder = EventLoop::builder();
     // Tests drive the window from a test thread; Linux backends allow that when asked.
@@ -473,6 +553,8 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         input: Input::default(),
         running: None,
         driver,
+        game,
+        outcome: None,
         error: None,
         needs_swapchain: true,
         occluded: false,
@@ -499,5 +581,6 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         ticks_paused: app.ticks_paused,
         stats: app.final_stats.take(),
         validation_messages: std::mem::take(&mut app.messages),
+        outcome: app.outcome.take(),
     })
 }

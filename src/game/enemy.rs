@@ -84,6 +84,8 @@ pub struct Enemy {
     /// Horizontal velocity asked for this tick.
     pub velocity: Vec3,
     pub vertical: f32,
+    /// On the ground after the last move (a grounded enemy standing still is not moved).
+    pub grounded: bool,
     /// A leap in flight: (from, to, seconds of flight, height) and its visual lift now.
     pub leap: Option<(Vec3, Vec3, f32, f32)>,
     pub lift: f32,
@@ -110,6 +112,7 @@ impl Enemy {
             body,
             velocity: Vec3::ZERO,
             vertical: 0.0,
+            grounded: false,
             leap: None,
             lift: 0.0,
             active: kind != Kind::Boss,
@@ -261,6 +264,8 @@ pub fn fallback_enter(e: &mut Enemy, rng: &mut Rng) {
 }
 
 /// The built-in behaviour: each state's `update`.
+// One arm per state, as a state script reads; guards in the patterns would hide the list.
+#[allow(clippy::collapsible_match)]
 pub fn fallback_update(e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32) {
     let d = e.distance_to(s.hero_feet);
     let t = e.state_time;

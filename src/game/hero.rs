@@ -339,8 +339,8 @@ mod tests {
         h.update(dt, &press(ATTACK), ATTACK, 0.0);
         let mut steps = vec![];
         for k in 0..200 {
-            // Press again every 15 ticks.
-            let p = if k % 15 == 0 { ATTACK } else { 0 };
+            // Press again every 15 ticks through the three swings (1.85 s), then stop.
+            let p = if k % 15 == 0 && k < 100 { ATTACK } else { 0 };
             h.update(dt, &press(p), p, 0.0);
             if let HeroState::Attack { step, .. } = &h.state {
                 if steps.last() != Some(step) {

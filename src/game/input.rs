@@ -5,6 +5,7 @@
 //! `TICK MOVE_X MOVE_Y LOOK_X LOOK_Y BUTTONS`, holding until the next line:
 //! ```text
 //! yamidama-replay 1
+//! sim 1
 //! seed 42
 //! 0 0 1 0 0 -
 //! 90 0.5 1 0 0 D
@@ -13,10 +14,16 @@
 //! ```
 //! Buttons are letters (`-` for none): R roll, D dash, A attack, H potion, P pause,
 //! C confirm. `end` is the tick the replay stops at if the game has not ended by then.
+//! `sim` is the simulation's version: a change to the rules (speeds, timings, physics
+//! settings) bumps `SIM_VERSION`, and older replays are refused with a clear message rather
+//! than played into a different game.
 
 use std::fmt::Write as _;
 
 use glam::Vec2;
+
+/// The version of the game's rules that replays are recorded against.
+pub const SIM_VERSION: u32 = 1;
 
 pub const ROLL: u8 = 1;
 pub const DASH: u8 = 2;
@@ -94,7 +101,7 @@ impl Replay {
     }
 
     pub fn to_text(&self) -> String {
-        let mut s = format!("yamidama-replay 1\nseed {}\n", self.seed);
+        let mut s = format!("yamidama-replay 1\nsim {SIM_VERSION}\nseed {}\n", self.seed);
         for (t, i) in &self.changes {
             let mut b: String = LETTERS.iter().filter(|(f, _)| i.buttons & f != 0).map(|(_, c)| *c).collect();
             if b.is_empty() {
@@ -123,6 +130,15 @@ impl Replay {
             }
             let f: Vec<&str> = l.split_whitespace().collect();
             match f[0] {
+                "sim" if f.len() == 2 => {
+                    let v: u32 = f[1].parse().map_err(|_| err(n, format!("sim '{}' is not a version", f[1])))?;
+                    if v != SIM_VERSION {
+                        return Err(err(
+                            n,
+                            format!("recorded with simulation version {v}; this build plays version {SIM_VERSION}"),
+                        ));
+                    }
+                }
                 "seed" if f.len() == 2 => {
                     r.seed = f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", f[1])))?
                 }
@@ -218,6 +234,8 @@ mod tests {
         let e = Replay::parse("yamidama-replay 1\nseed 1\n0 0 NaN 0 0 -\nend 5\n", "x.replay").unwrap_err();
         assert_eq!(e.line, 3);
         assert!(e.to_string().starts_with("x.replay: line 3"), "{e}");
+        let e = Replay::parse("yamidama-replay 1\nsim 999\nend 5\n", "x").unwrap_err();
+        assert!(e.message.contains("simulation version 999"), "{e}");
         let e = Replay::parse("yamidama-replay 1\n0 0 0 0 0 Q\nend 5\n", "x").unwrap_err();
         assert!(e.message.contains("unknown button"), "{e}");
         let e = Replay::parse("yamidama-replay 1\n5 0 0 0 0 -\n5 0 0 0 0 -\nend 9\n", "x").unwrap_err();

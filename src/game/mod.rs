@@ -10,6 +10,7 @@ pub mod hero;
 pub mod input;
 pub mod level;
 pub mod physics;
+pub mod present;
 pub mod replay;
 pub mod rng;
 pub mod world;

@@ -24,6 +24,7 @@ const PICKUP_RADIUS: f32 = 1.0;
 const GATE_TIME: f32 = 1.6;
 /// Seconds after death (the hero's or the boss's) before the outcome is final.
 const OUTCOME_DELAY: f32 = 2.5;
+static NO_CLIPS: BTreeMap<String, f32> = BTreeMap::new();
 pub const BOSS_NAME: &str = "Yamidama, the Gate Warden";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -262,8 +263,8 @@ impl World {
                     e.velocity = facing(e.yaw) * a.def.lunge;
                 }
             }
-            let durations = self.durations.get(e.kind.name()).cloned().unwrap_or_default();
-            fallback_update(e, &senses, &mut self.rng, &durations, dt);
+            let durations = self.durations.get(e.kind.name()).unwrap_or(&NO_CLIPS);
+            fallback_update(e, &senses, &mut self.rng, durations, dt);
             if e.take_transition().is_some() {
                 if e.state == "death" {
                     self.physics.disable_character(&e.body);
@@ -291,7 +292,10 @@ impl World {
     fn move_characters(&mut self, hero_velocity: Vec3, dt: f32) {
         // The hero: horizontal intent plus gravity.
         let h = &mut self.hero;
-        h.vertical = (h.vertical - GRAVITY * dt).max(-30.0);
+        // On the ground the controller's snap keeps it there (down stairs too); gravity acts
+        // only in the air, so a standing character does not cast into the floor every tick.
+        let grounded = h.last_ground == h.feet;
+        h.vertical = if grounded { 0.0 } else { (h.vertical - GRAVITY * dt).max(-30.0) };
         let desired = hero_velocity * dt + Vec3::Y * h.vertical * dt;
         let moved = self.physics.move_character(&self.hero_body, h.feet, desired, dt);
         h.feet = moved.feet;
@@ -327,9 +331,14 @@ impl World {
             } else if e.attack.is_none() {
                 e.leap = None;
             }
-            e.vertical = (e.vertical - GRAVITY * dt).max(-30.0);
+            if e.grounded && desired.length_squared() < 1e-12 {
+                // Standing still on the ground: nothing to resolve (idle soldiers cost nothing).
+                continue;
+            }
+            e.vertical = if e.grounded { 0.0 } else { (e.vertical - GRAVITY * dt).max(-30.0) };
             desired.y += e.vertical * dt;
             let moved = self.physics.move_character(&e.body, e.feet, desired, dt);
+            e.grounded = moved.grounded;
             if moved.feet.is_finite() && moved.feet.y > FALL_LIMIT {
                 e.feet = moved.feet;
             }

@@ -67,6 +67,7 @@ pub fn run(effects: &str) {
         view: View::Lit,
         settings: Settings::from_pairs(&[format!("effects={effects}")]).unwrap(),
         device: common::validated(),
+        game: None,
     };
     let report = play(args, Some(Box::new(script))).expect("window run");
     eprintln!(

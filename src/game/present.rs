@@ -1,0 +1,183 @@
+//! From the world to what is drawn: each figure's placement and blended pose, gates where
+//! they have risen to, picked-up potions hidden, sparks. It calls the renderer's public
+//! methods only (no Vulkan here).
+
+use glam::{Mat4, Quat, Vec3};
+
+use super::level::Level;
+use super::world::{GameEvent, World};
+use crate::assets::animation::{NodePose, Pose};
+use crate::render::frame_data::Camera;
+use crate::render::Renderer;
+
+/// Seconds a figure takes to cross-fade from one clip to the next.
+const BLEND: f32 = 0.15;
+
+#[derive(Clone, Debug, Default)]
+struct FigureAnim {
+    clip: String,
+    time: f32,
+    looping: bool,
+    /// The clip faded out, its time, and how far the fade has got (1: done).
+    previous: Option<(String, f32, bool)>,
+    fade: f32,
+}
+
+impl FigureAnim {
+    /// Follows `clip`: a new clip starts a cross-fade; looping clips run on the presenter's
+    /// clock, one-shot clips at the simulation's time.
+    fn follow(&mut self, clip: &str, t: f32, looping: bool, dt: f32) {
+        if clip != self.clip {
+            self.previous = Some((std::mem::take(&mut self.clip), self.time, self.looping));
+            self.clip = clip.to_string();
+            self.fade = 0.0;
+            self.time = 0.0;
+        }
+        self.looping = looping;
+        self.time = if looping { self.time + dt } else { t };
+        self.fade = (self.fade + dt / BLEND).min(1.0);
+        if self.fade >= 1.0 {
+            self.previous = None;
+        }
+    }
+}
+
+/// Blends two poses node by node: translations and scales linearly, rotations by slerp.
+pub fn blend(a: &Pose, b: &Pose, w: f32) -> Pose {
+    let mut out = Pose::new();
+    for (node, pb) in b {
+        let p = match a.get(node) {
+            None => pb.clone(),
+            Some(pa) => NodePose {
+                translation: mix(pa.translation, pb.translation, |x, y| x.lerp(y, w)),
+                rotation: mix(pa.rotation, pb.rotation, |x, y| x.slerp(y, w)),
+                scale: mix(pa.scale, pb.scale, |x, y| x.lerp(y, w)),
+                weights: pb.weights.clone(),
+            },
+        };
+        out.insert(*node, p);
+    }
+    for (node, pa) in a {
+        out.entry(*node).or_insert_with(|| pa.clone());
+    }
+    out
+}
+
+fn mix<T: Copy>(a: Option<T>, b: Option<T>, f: impl Fn(T, T) -> T) -> Option<T> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(f(x, y)),
+        (x, y) => y.or(x),
+    }
+}
+
+pub struct Presenter {
+    anims: Vec<FigureAnim>,
+    fov: f32,
+}
+
+impl Presenter {
+    pub fn new(level: &Level) -> Presenter {
+        Presenter { anims: vec![FigureAnim::default(); level.figures.len()], fov: 60.0 }
+    }
+
+    /// The camera for this frame.
+    pub fn camera(&self, world: &World) -> Camera {
+        Camera::looking_at(world.camera.eye, world.camera.target, self.fov)
+    }
+
+    /// Poses, places and shows everything for one frame `dt` seconds after the last.
+    pub fn apply(&mut self, level: &Level, world: &World, renderer: &mut Renderer, dt: f32) {
+        let scene = &level.scene;
+        let mut poses: Vec<Pose> = vec![Pose::new(); scene.rigs.len()];
+        for (k, model) in level.figures.iter().enumerate() {
+            let m = &scene.models[*model];
+            let (feet, yaw, lift, clip, kind) = if k == 0 {
+                let (c, t, l) = world.hero.clip();
+                (world.hero.feet, world.hero.yaw, 0.0, (c, t, l), "hero")
+            } else {
+                let Some(e) = world.enemies.get(k - 1) else { continue };
+                (e.feet, e.yaw, e.lift, e.clip, e.kind.name())
+            };
+            let placement = Mat4::from_rotation_translation(Quat::from_rotation_y(yaw), feet + Vec3::Y * lift);
+            let anim = &mut self.anims[k];
+            anim.follow(clip.0, clip.1, clip.2, dt);
+            let durations = world.durations.get(kind);
+            let sample = |rig: &crate::scene::anim::Rig, name: &str, t: f32, looping: bool| {
+                let len = durations.and_then(|d| d.get(name)).copied().unwrap_or(1.0);
+                // One-shot clips hold their last pose instead of looping back.
+                let t = if looping { t } else { t.min(len * 0.999) };
+                rig.pose_at(Some(name), t)
+            };
+            for r in m.rigs.clone() {
+                renderer.set_rig_placement(r, placement);
+                let rig = &scene.rigs[r];
+                let now = sample(rig, &anim.clip, anim.time, anim.looping);
+                poses[r] = match &anim.previous {
+                    Some((c, t, l)) => blend(&sample(rig, c, *t, *l), &now, anim.fade),
+                    None => now,
+                };
+            }
+        }
+        renderer.set_poses(poses);
+        for (g, gate) in world.gates.iter().enumerate() {
+            let offset = world.gate_offset(g);
+            for d in gate.draws.clone() {
+                renderer.set_draw_transform(d, Some(offset * scene.draws[d].transform));
+            }
+        }
+        for p in world.potions.iter().filter(|p| p.taken) {
+            for d in p.draws.clone().into_iter().flatten() {
+                renderer.set_draw_transform(d, None);
+            }
+        }
+        for e in &world.events {
+            if let GameEvent::Sparks(at) = e {
+                renderer.spawn_sparks(*at, 24);
+            }
+        }
+    }
+}
+
+/// The numbers a HUD shows, as one line (the window's title carries it until the overlay
+/// pass exists).
+pub fn status_line(world: &World) -> String {
+    let mut s = format!(
+        "HP {:.0}/{:.0}  stamina {:.0}  potions {}",
+        world.hero.hp,
+        super::hero::MAX_HP,
+        world.hero.stamina,
+        world.hero.potions
+    );
+    if world.phase == super::world::Phase::BossFight {
+        if let Some(b) = world.boss() {
+            s.push_str(&format!("  |  {}: {:.0}", super::world::BOSS_NAME, b.hp));
+        }
+    }
+    match world.phase {
+        super::world::Phase::Victory => s.push_str("  |  VICTORY"),
+        super::world::Phase::Death => s.push_str("  |  YOU DIED"),
+        _ => {}
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blending_halfway_is_between_and_keeps_unshared_nodes() {
+        let mut a = Pose::new();
+        let mut b = Pose::new();
+        a.insert(0, NodePose { translation: Some(Vec3::ZERO), rotation: Some(Quat::IDENTITY), ..Default::default() });
+        b.insert(
+            0,
+            NodePose { translation: Some(Vec3::X), rotation: Some(Quat::from_rotation_y(1.0)), ..Default::default() },
+        );
+        a.insert(1, NodePose { scale: Some(Vec3::splat(2.0)), ..Default::default() });
+        let m = blend(&a, &b, 0.5);
+        assert_eq!(m[&0].translation, Some(Vec3::new(0.5, 0.0, 0.0)));
+        assert!((m[&0].rotation.unwrap().angle_between(Quat::from_rotation_y(0.5))).abs() < 1e-5);
+        assert_eq!(m[&1].scale, Some(Vec3::splat(2.0)));
+    }
+}

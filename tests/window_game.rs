@@ -1,0 +1,58 @@
+//! The game in a window (under xvfb on lavapipe): the fortress with its figures, driven by
+//! the committed victory replay, rendered with validation on; the figures, gates and camera
+//! go through the renderer's public calls only and must not upset the validation layer.
+
+mod common;
+
+use yamidama::app::window::{display_available, play, DriverAction, GameOptions, PlayArgs, WindowDriver, WindowState};
+use yamidama::game::input::Replay;
+use yamidama::render::frame_data::View;
+use yamidama::settings::Settings;
+
+struct ExitAfter(u64);
+
+impl WindowDriver for ExitAfter {
+    fn next(&mut self, s: &WindowState) -> DriverAction {
+        if s.frames_presented >= self.0 {
+            DriverAction::Exit
+        } else {
+            DriverAction::Continue
+        }
+    }
+}
+
+#[test]
+fn the_game_plays_a_replay_in_a_window_without_validation_messages() {
+    if !display_available() {
+        if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
+            eprintln!("skipped on request: no display");
+            return;
+        }
+        panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+    }
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/assets/replays/victory.replay")).unwrap();
+    let playback = Replay::parse(&text, "victory.replay").unwrap();
+    let args = PlayArgs {
+        scene: None,
+        width: 128,
+        height: 96,
+        view: View::Lit,
+        settings: Settings::from_pairs(&["shadow_size=512".to_string()]).unwrap(),
+        device: common::validated(),
+        game: Some(GameOptions {
+            level: format!("{root}/assets/scenes/fortress.toml").into(),
+            seed: playback.seed,
+            record: None,
+            playback: Some(playback),
+        }),
+    };
+    let report = play(args, Some(Box::new(ExitAfter(12)))).expect("window run");
+    let stats = report.stats.expect("stats");
+    common::assert_no_validation_messages(&stats, &report.validation_messages);
+    assert!(report.frames_presented >= 12);
+    let outcome = report.outcome.expect("an outcome line");
+    assert!(outcome.starts_with("outcome: "), "{outcome}");
+    // Figures are drawn: the hero, five soldiers and the boss are rigs of the scene.
+    assert!(stats.joints >= 7 * 16, "{} joints", stats.joints);
+}
