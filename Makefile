@@ -83,8 +83,11 @@ docs-images: build
 	$$bin render --scene assets/scenes/moonlit_floor.toml --size 960x540 --set anim=idle --set anim_time=0.5 \
 		--out docs/images/moonlit-floor.png && \
 	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set camera=0,2,12,0,2.5,-5 --out docs/images/bloom.png && \
-	$$bin replay assets/replays/victory.replay --screenshot-at 20 --size 640x360 --out docs/images/game-hall.png && \
-	$$bin replay assets/replays/victory.replay --screenshot-at 44 --size 640x360 --out docs/images/game-boss.png
+	$$bin replay assets/replays/victory.replay --screenshot-at 20 --size 960x540 --out docs/images/game-hall.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 44 --size 960x540 --out docs/images/game-boss.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 73 --size 960x540 --out docs/images/game-victory.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay title --size 960x540 --out docs/images/game-title.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay settings --size 960x540 --out docs/images/game-settings.png
 
 # docs/gallery.md: every sample model of ../shared/assets-ref rendered by the project.
 gallery: build

@@ -11,4 +11,5 @@ pub mod render;
 pub mod scene;
 pub mod settings;
 pub mod shaders;
+pub mod ui;
 pub mod vk;

@@ -107,6 +107,9 @@ struct ReplayOpts {
     /// simulation; the step's median and worst time are printed either way).
     #[arg(long, default_value_t = 0)]
     extra_soldiers: usize,
+    /// What --screenshot-at draws over the game: hud, title, pause, settings or none.
+    #[arg(long, default_value = "hud")]
+    overlay: String,
     /// Where --screenshot-at writes.
     #[arg(long, default_value = "out/game.png")]
     out: PathBuf,
@@ -149,9 +152,12 @@ struct Common {
 struct PlayOpts {
     #[command(flatten)]
     common: Common,
-    /// Window size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720")]
-    size: String,
+    /// Window size, WIDTHxHEIGHT (default: the settings file's, or 1280x720).
+    #[arg(long)]
+    size: Option<String>,
+    /// Neither read nor write the settings file (defaults for this run).
+    #[arg(long)]
+    no_config: bool,
     /// Record your input into this replay file (play it back with `yamidama replay FILE`).
     #[arg(long, value_name = "FILE")]
     record: Option<PathBuf>,
@@ -231,7 +237,7 @@ fn run_render(opts: &RenderOpts) -> Result<()> {
 
 fn run_play(opts: &PlayOpts) -> Result<()> {
     let settings = Settings::from_pairs(&opts.common.set)?;
-    let (width, height) = parse_size(&opts.size)?;
+    let (width, height) = parse_size(opts.size.as_deref().unwrap_or("1280x720"))?;
     let view = View::parse(&opts.common.view)?;
     if !display_available() {
         let out = PathBuf::from("out/play.png");
@@ -239,7 +245,7 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
         let ropts = RenderOpts {
             common: opts.common.clone(),
             out: out.clone(),
-            size: opts.size.clone(),
+            size: opts.size.clone().unwrap_or_else(|| "1280x720".into()),
             frames: 1,
             stats_json: None,
         };
@@ -249,13 +255,25 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
         return Ok(());
     }
     let device = device_options(&opts.common, &settings);
+    let config = (!opts.no_config).then(yamidama::game::config::default_path);
     let game = game_level(opts.common.scene.as_deref())?.map(|level| GameOptions {
         level,
         seed: opts.seed,
         record: opts.record.clone(),
         playback: None,
+        title: true,
+        config: config.clone(),
     });
-    let args = PlayArgs { scene: opts.common.scene.clone(), width, height, view, settings, device, game };
+    // The window's size: --size, else the settings file's (in the game), else 1280x720.
+    let (width, height) = match (&opts.size, &game, &config) {
+        (None, Some(_), Some(path)) => {
+            let (c, _) = yamidama::game::config::Config::load_quiet(path);
+            (c.width, c.height)
+        }
+        _ => (width, height),
+    };
+    let cli_pairs = opts.common.set.clone();
+    let args = PlayArgs { scene: opts.common.scene.clone(), width, height, view, settings, device, game, cli_pairs };
     let report = play(args, None)?;
     println!("played {} frames", report.frames_presented);
     if let Some(o) = report.outcome {
@@ -316,7 +334,8 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
             validation: settings.validation_enabled(),
             require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
         };
-        return yamidama::app::replay::screenshot(&args, at, parse_size(&opts.size)?, &settings, &device, &opts.out);
+        let size = parse_size(&opts.size)?;
+        return yamidama::app::replay::screenshot(&args, at, &opts.overlay, size, &settings, &device, &opts.out);
     }
     if !opts.headless && display_available() && opts.record_autopilot.is_none() {
         let name = opts.file.display().to_string();
@@ -335,7 +354,15 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
                 require_validation: false,
             },
             settings,
-            game: Some(GameOptions { level, seed: playback.seed, record: None, playback: Some(playback) }),
+            game: Some(GameOptions {
+                level,
+                seed: playback.seed,
+                record: None,
+                playback: Some(playback),
+                title: false,
+                config: None,
+            }),
+            cli_pairs: Vec::new(),
         };
         let report = play(args, None)?;
         println!("{}", report.outcome.unwrap_or_else(|| "outcome: timeout".into()));

@@ -5,6 +5,9 @@ use anyhow::{bail, Context as _, Result};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
+    /// The game's overlay (HUD, menus, banners): set by the game, not a `--set` knob; without
+    /// it the overlay pass and its atlas are never created.
+    pub overlay: bool,
     /// Multiplier on scene radiance before tonemapping.
     pub exposure: f32,
     /// Sun illuminance multiplier.
@@ -198,6 +201,7 @@ impl Default for Settings {
             anim_time: None,
             culling: Culling::Tiled,
             lights: None,
+            overlay: false,
             tile: crate::render::shared_constants::TILE_SIZE,
             position: PositionMode::Reconstructed,
             shading: true,

@@ -45,7 +45,10 @@ fn the_game_plays_a_replay_in_a_window_without_validation_messages() {
             seed: playback.seed,
             record: None,
             playback: Some(playback),
+            title: false,
+            config: None,
         }),
+        cli_pairs: Vec::new(),
     };
     let report = play(args, Some(Box::new(ExitAfter(12)))).expect("window run");
     let stats = report.stats.expect("stats");

@@ -1,60 +1,255 @@
-//! The game inside the window: the level, the world on its fixed tick, the presenter, pause,
-//! restart after the outcome, and recording the player's input as a replay.
+//! The game inside the window: the title screen, play, pause and settings menus, fades, the
+//! HUD, the settings file, restarting after the outcome, and recording or playing back the
+//! input. It speaks to the window through key names and requests, to the renderer through
+//! its public calls (poses, placements, overlay quads): no Vulkan here.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
 use glam::Vec2;
 
-use crate::game::input::{FixedStep, InputFrame, Replay, TICK};
+use crate::game::config::Config;
+use crate::game::hud::Hud;
+use crate::game::input::{self as gi, FixedStep, InputFrame, Replay, TICK};
 use crate::game::level::Level;
+use crate::game::menu::{Menu, MenuAction, MenuInput, Screen};
 use crate::game::present::{status_line, Presenter};
 use crate::game::world::World;
 use crate::render::frame_data::Camera;
 use crate::render::Renderer;
+use crate::ui::Canvas;
 
-/// Seconds the outcome banner stays before the game starts over.
+/// Seconds the outcome banner stays before the game goes back to the title.
 const RESTART_AFTER: f32 = 5.0;
+const FADE_OUT: f32 = 0.45;
+const FADE_IN: f32 = 0.7;
+
+/// What the session asks the window to do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Request {
+    Quit,
+    /// Resolution, fullscreen and vsync from the settings.
+    Display {
+        width: u32,
+        height: u32,
+        fullscreen: bool,
+        vsync: bool,
+    },
+    /// A new quality preset: the renderer is rebuilt with it.
+    Quality(String),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fade {
+    /// To black, then do this.
+    Out(f32, AfterFade),
+    In(f32),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum AfterFade {
+    StartGame,
+    ToTitle,
+}
 
 pub struct GameSession {
     pub level: Level,
     pub world: World,
     presenter: Presenter,
+    hud: Hud,
+    /// None while playing.
+    menu: Option<Menu>,
+    pub config: Config,
+    config_path: Option<PathBuf>,
+    /// A message for the player (a bad settings file), and how long it has been shown.
+    warning: Option<(String, f32)>,
+    fade: Option<Fade>,
     step: FixedStep,
-    pub paused: bool,
     seed: u64,
-    /// Where to write the recording, and the recording.
     record: Option<(PathBuf, Replay)>,
-    /// A replay being played back instead of the player's input.
     playback: Option<Replay>,
     over_for: f32,
+    held: BTreeSet<String>,
+    pressed: Vec<String>,
+    requests: Vec<Request>,
 }
 
 impl GameSession {
-    pub fn new(scene: &Path, seed: u64, record: Option<PathBuf>, playback: Option<Replay>) -> Result<GameSession> {
+    /// `title`: start at the title screen (else straight into play, as replays do).
+    /// `config_path`: the settings file to read and write (None: defaults, never saved).
+    pub fn new(
+        scene: &Path,
+        seed: u64,
+        record: Option<PathBuf>,
+        playback: Option<Replay>,
+        title: bool,
+        config_path: Option<PathBuf>,
+    ) -> Result<GameSession> {
+        eprintln!("loading {} ...", scene.display());
+        let t0 = std::time::Instant::now();
         let level = Level::load(scene).with_context(|| format!("loading the level {}", scene.display()))?;
         let seed = playback.as_ref().map_or(seed, |r| r.seed);
         let world = World::new(&level.scene, level.durations.clone(), seed)?;
+        eprintln!("  level ready in {:.1} s", t0.elapsed().as_secs_f64());
+        let (config, warning) = match &config_path {
+            Some(p) => Config::load(p),
+            None => (Config::default(), None),
+        };
+        if let Some(w) = &warning {
+            eprintln!("warning: {w}");
+        }
         let presenter = Presenter::new(&level);
         Ok(GameSession {
             level,
             world,
             presenter,
+            hud: Hud::new(),
+            menu: title.then(|| Menu::new(Screen::Title)),
+            config,
+            config_path,
+            warning: warning.map(|w| (w, 0.0)),
+            fade: Some(Fade::In(0.0)),
             step: FixedStep::default(),
-            paused: false,
             seed,
             record: record.map(|p| (p, Replay { seed, ..Default::default() })),
             playback,
             over_for: 0.0,
+            held: BTreeSet::new(),
+            pressed: Vec::new(),
+            requests: Vec::new(),
         })
     }
 
-    /// Runs the ticks `elapsed` seconds of wall time call for with `input` (the mouse's turn
-    /// spread over them), then poses the scene for the renderer.
-    pub fn frame(&mut self, elapsed: f64, input: InputFrame, mouse_look: Vec2, renderer: Option<&mut Renderer>) {
-        let ticks = if self.paused { 0 } else { self.step.advance(elapsed) };
+    /// A key (winit's name, `KeyW`) went down or up.
+    pub fn key(&mut self, name: &str, down: bool) {
+        if down {
+            if self.held.insert(name.to_string()) {
+                self.pressed.push(name.to_string());
+            }
+        } else {
+            self.held.remove(name);
+        }
+    }
+
+    /// Forgets held keys (the window lost focus).
+    pub fn release_all(&mut self) {
+        self.held.clear();
+    }
+
+    fn bound(&self, action: &str) -> bool {
+        self.held.contains(self.config.key_of(action))
+    }
+
+    fn was_pressed(&self, action: &str) -> bool {
+        let k = self.config.key_of(action);
+        self.pressed.iter().any(|p| p == k)
+    }
+
+    /// The bindings as the game's input for this frame.
+    fn play_input(&self, mouse_attack: bool) -> InputFrame {
+        let axis = |p: &str, n: &str| (self.bound(p) as i32 - self.bound(n) as i32) as f32;
+        let mut buttons = 0;
+        for (action, b) in [("roll", gi::ROLL), ("dash", gi::DASH), ("attack", gi::ATTACK), ("potion", gi::POTION)] {
+            if self.bound(action) {
+                buttons |= b;
+            }
+        }
+        if mouse_attack {
+            buttons |= gi::ATTACK;
+        }
+        InputFrame {
+            movement: Vec2::new(axis("move_right", "move_left"), axis("move_forward", "move_back")),
+            look: Vec2::new(axis("camera_right", "camera_left"), axis("camera_up", "camera_down")),
+            buttons,
+        }
+    }
+
+    fn menu_input(&self) -> MenuInput {
+        let any = |names: &[&str]| self.pressed.iter().any(|p| names.contains(&p.as_str()));
+        let k = |a: &str| self.config.key_of(a).to_string();
+        MenuInput {
+            up: any(&["ArrowUp", &k("move_forward")]),
+            down: any(&["ArrowDown", &k("move_back")]),
+            left: any(&["ArrowLeft", &k("move_left")]),
+            right: any(&["ArrowRight", &k("move_right")]),
+            confirm: any(&["Enter", "Space", "NumpadEnter", &k("roll")]),
+            back: any(&["Escape", "Backspace"]),
+        }
+    }
+
+    fn new_world(&mut self) {
+        self.save_recording();
+        if let Ok(w) = World::new(&self.level.scene, self.level.durations.clone(), self.seed) {
+            self.world = w;
+            self.presenter = Presenter::new(&self.level);
+            self.hud = Hud::new();
+            self.over_for = 0.0;
+            self.step = FixedStep::default();
+            if let Some((_, rec)) = &mut self.record {
+                *rec = Replay { seed: self.seed, ..Default::default() };
+            }
+        }
+        self.seed = self.seed.wrapping_add(1);
+    }
+
+    fn settings_changed(&mut self, before: &Config) {
+        if let Some(p) = &self.config_path {
+            if let Err(e) = self.config.save(p) {
+                self.warning = Some((format!("cannot save {}: {e}", p.display()), 0.0));
+            }
+        }
+        let c = &self.config;
+        if (c.width, c.height, c.fullscreen, c.vsync) != (before.width, before.height, before.fullscreen, before.vsync)
+        {
+            self.requests.push(Request::Display {
+                width: c.width,
+                height: c.height,
+                fullscreen: c.fullscreen,
+                vsync: c.vsync,
+            });
+        }
+        if c.quality != before.quality {
+            self.requests.push(Request::Quality(c.quality.clone()));
+        }
+    }
+
+    /// One window frame, `elapsed` seconds after the last: menus or the simulation's ticks,
+    /// then the scene and the overlay for the renderer. Returns what the window should do.
+    pub fn frame(
+        &mut self,
+        elapsed: f64,
+        mouse_look: Vec2,
+        mouse_attack: bool,
+        renderer: Option<&mut Renderer>,
+        scale_factor: f32,
+    ) -> Vec<Request> {
+        let dt = elapsed.clamp(0.0, 0.25) as f32;
+        let key = self.pressed.first().cloned();
+        // Menus.
+        if self.fade.is_none() || matches!(self.fade, Some(Fade::In(_))) {
+            if let Some(mut menu) = self.menu.take() {
+                let before = self.config.clone();
+                let action = menu.update(self.menu_input(), key.as_deref(), &mut self.config);
+                self.menu = Some(menu);
+                match action {
+                    Some(MenuAction::Start) => self.fade = Some(Fade::Out(0.0, AfterFade::StartGame)),
+                    Some(MenuAction::Resume) => self.menu = None,
+                    Some(MenuAction::ToTitle) => self.fade = Some(Fade::Out(0.0, AfterFade::ToTitle)),
+                    Some(MenuAction::Quit) => self.requests.push(Request::Quit),
+                    Some(MenuAction::Changed) => self.settings_changed(&before),
+                    None => {}
+                }
+            } else if self.was_pressed("pause") && self.playback.is_none() {
+                self.menu = Some(Menu::new(Screen::Paused));
+            }
+        }
+        // The simulation runs only in play (not under a menu or a fade to black).
+        let playing = self.menu.is_none() && !matches!(self.fade, Some(Fade::Out(..)));
+        let ticks = if playing { self.step.advance(elapsed) } else { 0 };
+        let base = self.play_input(mouse_attack);
         for _ in 0..ticks {
-            let mut i = input;
+            let mut i = base;
             i.look += mouse_look / ticks as f32;
             let i = match &self.playback {
                 Some(r) => r.input_at(self.world.tick),
@@ -63,31 +258,85 @@ impl GameSession {
             if let Some((_, rec)) = &mut self.record {
                 rec.record(self.world.tick, i);
             }
+            let before = self.world.events.len();
             self.world.step(i);
+            self.hud.update(&self.world, &self.world.events[before..], TICK);
         }
-        if self.world.over() && !self.paused {
-            self.over_for += elapsed as f32;
-            if self.over_for > RESTART_AFTER && self.playback.is_none() {
-                self.restart();
+        if !playing
+            && matches!(
+                self.menu.as_ref().map(|m| m.screen),
+                Some(Screen::Title)
+                    | Some(Screen::Settings { from_title: true })
+                    | Some(Screen::Rebind { from_title: true, .. })
+            )
+        {
+            // Behind the title, the camera circles the hero.
+            let w = &mut self.world;
+            w.camera.yaw += 0.12 * dt;
+            w.camera.update(dt, Vec2::ZERO, w.hero.feet, Some(&w.physics));
+        }
+        if self.world.over() && playing {
+            self.over_for += dt;
+            if self.over_for > RESTART_AFTER && self.playback.is_none() && self.fade.is_none() {
+                self.fade = Some(Fade::Out(0.0, AfterFade::ToTitle));
+            }
+        }
+        // Fades.
+        self.fade = match self.fade {
+            Some(Fade::Out(t, after)) if t + dt >= FADE_OUT => {
+                match after {
+                    AfterFade::StartGame => {
+                        self.new_world();
+                        self.menu = None;
+                    }
+                    AfterFade::ToTitle => {
+                        self.new_world();
+                        self.menu = Some(Menu::new(Screen::Title));
+                    }
+                }
+                Some(Fade::In(0.0))
+            }
+            Some(Fade::Out(t, after)) => Some(Fade::Out(t + dt, after)),
+            Some(Fade::In(t)) if t + dt >= FADE_IN => None,
+            Some(Fade::In(t)) => Some(Fade::In(t + dt)),
+            None => None,
+        };
+        if let Some((_, t)) = &mut self.warning {
+            *t += dt;
+            if *t > 12.0 {
+                self.warning = None;
             }
         }
         if let Some(r) = renderer {
-            let dt = if self.paused { 0.0 } else { ticks as f32 * TICK };
-            self.presenter.apply(&self.level, &self.world, r, dt);
+            let sim_dt = ticks as f32 * TICK;
+            self.presenter.apply(&self.level, &self.world, r, sim_dt);
+            let quads = r.overlay_atlas().map(|atlas| {
+                let e = r.extent();
+                let mut c = Canvas::new(atlas, e.width as f32, e.height as f32, scale_factor);
+                self.draw_overlay(&mut c);
+                c.quads
+            });
+            if let Some(q) = quads {
+                r.set_overlay(q);
+            }
         }
         self.world.events.clear();
+        self.pressed.clear();
+        std::mem::take(&mut self.requests)
     }
 
-    fn restart(&mut self) {
-        self.save_recording();
-        if let Ok(w) = World::new(&self.level.scene, self.level.durations.clone(), self.seed.wrapping_add(1)) {
-            self.seed = self.seed.wrapping_add(1);
-            self.world = w;
-            self.presenter = Presenter::new(&self.level);
-            self.over_for = 0.0;
-            if let Some((_, rec)) = &mut self.record {
-                *rec = Replay { seed: self.seed, ..Default::default() };
-            }
+    fn draw_overlay(&self, c: &mut Canvas<'_>) {
+        match &self.menu {
+            Some(m) => m.draw(&self.config, c, self.warning.as_ref().map(|(w, _)| w.as_str())),
+            None => self.hud.draw(&self.world, c),
+        }
+        let black = match self.fade {
+            Some(Fade::Out(t, _)) => (t / FADE_OUT).min(1.0),
+            Some(Fade::In(t)) => 1.0 - (t / FADE_IN).min(1.0),
+            None => 0.0,
+        };
+        if black > 0.0 {
+            c.fill([0.0, 0.0, 0.0, black]);
         }
     }
 
@@ -96,16 +345,20 @@ impl GameSession {
     }
 
     pub fn status(&self) -> String {
-        let mut s = status_line(&self.world);
-        if self.paused {
-            s.push_str("  |  PAUSED (Esc: resume, Q: quit)");
+        match self.menu.as_ref().map(|m| m.screen) {
+            Some(Screen::Title) => "title".into(),
+            Some(Screen::Paused) => format!("{}  |  paused", status_line(&self.world)),
+            Some(_) => "settings".into(),
+            None => status_line(&self.world),
         }
-        s
     }
 
-    /// Writes the recording so far (on quit, and before a restart).
+    /// Writes the recording so far (on quit, and before a new game).
     pub fn save_recording(&self) {
         if let Some((path, rec)) = &self.record {
+            if rec.changes.is_empty() {
+                return;
+            }
             let mut rec = rec.clone();
             rec.end = rec.end.max(self.world.tick);
             match std::fs::write(path, rec.to_text()) {

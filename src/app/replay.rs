@@ -94,9 +94,11 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
 
 /// Plays `replay` headless up to `seconds` and renders that moment to a PNG (`size`): the
 /// README's game screenshots. The last `settle` ticks are rendered too (particles, blends).
+#[allow(clippy::too_many_arguments)] // the replay, the moment, and how to render it
 pub fn screenshot(
     args: &ReplayArgs,
     seconds: f32,
+    overlay: &str,
     size: (u32, u32),
     settings: &crate::settings::Settings,
     device: &super::DeviceOptions,
@@ -112,6 +114,16 @@ pub fn screenshot(
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let mut scene = level.scene.clone();
     settings.apply_to_scene(&mut scene);
+    let mut settings = settings.clone();
+    settings.overlay = overlay != "none";
+    let mut hud = crate::game::hud::Hud::new();
+    let menu = match overlay {
+        "title" => Some(crate::game::menu::Menu::new(crate::game::menu::Screen::Title)),
+        "pause" => Some(crate::game::menu::Menu::new(crate::game::menu::Screen::Paused)),
+        "settings" => Some(crate::game::menu::Menu::new(crate::game::menu::Screen::Settings { from_title: true })),
+        "hud" | "none" => None,
+        other => anyhow::bail!("--overlay {other}: expected hud, title, pause, settings or none"),
+    };
     let ctx = super::create_context(device, Vec::new(), false)?;
     let mut r = Renderer::new(
         &ctx.gpu,
@@ -126,17 +138,33 @@ pub fn screenshot(
     )
     .context("creating the renderer")?;
     let mut presenter = Presenter::new(&level);
-    let target = (seconds * 60.0) as u64;
+    // Past the replay's end the world goes on with no input (the outcome's banner, say).
+    let target = ((seconds * 60.0) as u64).min(rec.end + 60 * 30);
     let settle = 20;
-    while w.tick < target && !w.over() {
-        w.step(rec.input_at(w.tick));
+    let draw_overlay = |w: &World, r: &mut Renderer, hud: &crate::game::hud::Hud| {
+        let Some(atlas) = r.overlay_atlas() else { return };
+        let mut c = crate::ui::Canvas::new(atlas, size.0 as f32, size.1 as f32, size.1 as f32 / 720.0);
+        match &menu {
+            Some(m) => m.draw(&crate::game::config::Config::default(), &mut c, None),
+            None => hud.draw(w, &mut c),
+        }
+        let quads = c.quads;
+        r.set_overlay(quads);
+    };
+    while w.tick < target {
+        let before = w.events.len();
+        let input = if w.tick < rec.end { rec.input_at(w.tick) } else { Default::default() };
+        w.step(input);
+        hud.update(&w, &w.events[before..], crate::game::input::TICK);
         if w.tick + settle >= target {
             presenter.apply(&level, &w, &mut r, crate::game::input::TICK);
+            draw_overlay(&w, &mut r, &hud);
             r.render_offscreen(&presenter.camera(&w))?;
         }
         w.events.clear();
     }
     presenter.apply(&level, &w, &mut r, crate::game::input::TICK);
+    draw_overlay(&w, &mut r, &hud);
     r.render_offscreen(&presenter.camera(&w))?;
     let img = r.read_output()?;
     if let Some(dir) = out.parent() {

@@ -36,6 +36,8 @@ pub struct PlayArgs {
     pub device: DeviceOptions,
     /// Play the game on this level instead of flying through `scene`.
     pub game: Option<GameOptions>,
+    /// The `--set` pairs as given (re-applied over the settings file's choices).
+    pub cli_pairs: Vec<String>,
 }
 
 #[derive(Clone, Debug)]
@@ -46,6 +48,10 @@ pub struct GameOptions {
     pub record: Option<std::path::PathBuf>,
     /// Play this replay instead of the player's input.
     pub playback: Option<crate::game::input::Replay>,
+    /// Start at the title screen (replays go straight into play).
+    pub title: bool,
+    /// The settings file (None: defaults, never written).
+    pub config: Option<std::path::PathBuf>,
 }
 
 /// True when some display server is reachable (X11 or Wayland).
@@ -136,6 +142,8 @@ struct App {
     running: Option<Running>,
     driver: Option<Box<dyn WindowDriver>>,
     game: Option<GameSession>,
+    /// The game asked to quit (its title menu).
+    quit: bool,
     /// The game's outcome line when the window closed.
     outcome: Option<String>,
     error: Option<anyhow::Error>,
@@ -275,51 +283,25 @@ impl App {
         self.camera.position += m.normalize_or_zero() * speed;
     }
 
-    /// The keyboard and mouse as the game's input (the bindings of the original).
-    fn game_input(&mut self) -> (crate::game::input::InputFrame, glam::Vec2) {
-        use crate::game::input as gi;
-        let k = |c| self.input.keys.contains(&c);
-        let axis = |pos: bool, neg: bool| (pos as i32 - neg as i32) as f32;
-        let movement =
-            glam::Vec2::new(axis(k(KeyCode::KeyD), k(KeyCode::KeyA)), axis(k(KeyCode::KeyW), k(KeyCode::KeyS)));
-        let look = glam::Vec2::new(
-            axis(k(KeyCode::ArrowRight), k(KeyCode::ArrowLeft)),
-            axis(k(KeyCode::ArrowUp), k(KeyCode::ArrowDown)),
-        );
-        let mut buttons = 0;
-        for (key, b) in [
-            (KeyCode::KeyJ, gi::ROLL),
-            (KeyCode::KeyK, gi::DASH),
-            (KeyCode::KeyL, gi::ATTACK),
-            (KeyCode::KeyE, gi::POTION),
-            (KeyCode::Enter, gi::CONFIRM),
-        ] {
-            if k(key) {
-                buttons |= b;
-            }
-        }
-        if self.input.looking {
-            buttons |= gi::ATTACK;
-        }
-        // Mouse: 0.003 rad a pixel, in stick units of the camera's turn rate.
-        let d = self.input.mouse_delta;
-        self.input.mouse_delta = (0.0, 0.0);
-        let per_pixel = 0.003 / crate::game::camera::LOOK_RATE;
-        let mouse = glam::Vec2::new(d.0 as f32 * per_pixel, -(d.1 as f32) * per_pixel);
-        (gi::InputFrame { movement, look, buttons }, mouse)
-    }
-
     fn frame(&mut self) -> Result<()> {
         let now = Instant::now();
         let elapsed = (now - self.last_frame).as_secs_f64();
         let dt = elapsed.min(0.1) as f32;
         self.last_frame = now;
         if self.game.is_some() {
-            let (input, mouse) = self.game_input();
+            // Mouse: 0.003 rad a pixel, in stick units of the camera's turn rate.
+            let d = std::mem::take(&mut self.input.mouse_delta);
+            let per_pixel = 0.003 / crate::game::camera::LOOK_RATE;
+            let mouse = glam::Vec2::new(d.0 as f32 * per_pixel, -(d.1 as f32) * per_pixel);
+            let scale = self.running.as_ref().map_or(1.0, |r| r.window.scale_factor() as f32);
             let renderer = self.running.as_mut().and_then(|r| r.renderer.as_mut());
+            let mut requests = Vec::new();
             if let Some(g) = self.game.as_mut() {
-                g.frame(elapsed, input, mouse, renderer);
+                requests = g.frame(elapsed, mouse, self.input.looking, renderer, scale);
                 self.camera = g.camera();
+            }
+            for r in requests {
+                self.apply_request(r);
             }
         } else {
             self.update_camera(dt);
@@ -354,6 +336,36 @@ impl App {
             self.title_frames = 0;
         }
         Ok(())
+    }
+
+    /// Carries out what the game asked for.
+    fn apply_request(&mut self, r: super::game_session::Request) {
+        use super::game_session::Request;
+        match r {
+            Request::Quit => self.quit = true,
+            Request::Display { width, height, fullscreen, vsync } => {
+                self.args.settings.present = if vsync { PresentMode::Fifo } else { PresentMode::Mailbox };
+                self.needs_swapchain = true;
+                if let Some(run) = &self.running {
+                    let full = fullscreen.then_some(winit::window::Fullscreen::Borderless(None));
+                    if run.window.fullscreen().is_some() != fullscreen {
+                        run.window.set_fullscreen(full);
+                    }
+                    if !fullscreen {
+                        let _ = run.window.request_inner_size(PhysicalSize::new(width, height));
+                    }
+                }
+            }
+            Request::Quality(q) => {
+                if self.args.settings.apply(&format!("quality={q}")).is_ok() {
+                    // A renderer of the new quality on the next frame.
+                    if let Some(run) = self.running.as_mut() {
+                        run.renderer = None;
+                    }
+                    self.needs_swapchain = true;
+                }
+            }
+        }
     }
 
     fn set_size(&mut self, w: u32, h: u32) {
@@ -445,10 +457,9 @@ impl ApplicationHandler for App {
             WindowEvent::KeyboardInput { event, .. } => {
                 if let PhysicalKey::Code(code) = event.physical_key {
                     let pressed = event.state == ElementState::Pressed && !event.repeat;
-                    match (&mut self.game, code) {
-                        (Some(g), KeyCode::Escape) if pressed => g.paused = !g.paused,
-                        (Some(g), KeyCode::KeyQ) if pressed && g.paused => event_loop.exit(),
-                        (None, KeyCode::Escape) if pressed => event_loop.exit(),
+                    match &mut self.game {
+                        Some(g) if !event.repeat => g.key(&format!("{code:?}"), event.state == ElementState::Pressed),
+                        None if pressed && code == KeyCode::Escape => event_loop.exit(),
                         _ => {}
                     }
                     // V cycles the debug views; C switches light culling (tiled, brute force).
@@ -481,7 +492,12 @@ impl ApplicationHandler for App {
             WindowEvent::MouseInput { state, button: MouseButton::Right | MouseButton::Left, .. } => {
                 self.input.looking = state == ElementState::Pressed;
             }
-            WindowEvent::Focused(false) => self.input = Input::default(),
+            WindowEvent::Focused(false) => {
+                self.input = Input::default();
+                if let Some(g) = self.game.as_mut() {
+                    g.release_all();
+                }
+            }
             WindowEvent::RedrawRequested => {
                 if let Err(e) = self.frame() {
                     self.fail(event_loop, e);
@@ -500,6 +516,10 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         self.tick += 1;
+        if self.quit {
+            event_loop.exit();
+            return;
+        }
         let paused = self.size.0 == 0 || self.size.1 == 0 || self.occluded;
         if paused {
             self.ticks_paused += 1;
@@ -527,9 +547,27 @@ impl ApplicationHandler for App {
 /// Opens the window and plays until it is closed (or the driver says exit).
 pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<WindowReport> {
     let game = match &args.game {
-        Some(g) => Some(GameSession::new(&g.level, g.seed, g.record.clone(), g.playback.clone())?),
+        Some(g) => {
+            Some(GameSession::new(&g.level, g.seed, g.record.clone(), g.playback.clone(), g.title, g.config.clone())?)
+        }
         None => None,
     };
+    let mut args = args;
+    if let Some(g) = &game {
+        // The game draws its HUD and menus on the overlay, at the settings file's quality
+        // and vsync (a `--set` on the command line still wins: it is applied after).
+        args.settings.overlay = true;
+        if args.game.as_ref().is_some_and(|o| o.config.is_some()) {
+            let mut s = Settings::from_pairs(&[format!("quality={}", g.config.quality)])?;
+            s.present = if g.config.vsync { PresentMode::Fifo } else { PresentMode::Mailbox };
+            s.overlay = true;
+            s.validation = args.settings.validation;
+            for pair in &args.cli_pairs {
+                s.apply(pair)?;
+            }
+            args.settings = s;
+        }
+    }
     let mut scene = match &game {
         Some(g) => g.level.scene.clone(),
         None => Scene::load(args.scene.as_deref())?,
@@ -554,6 +592,7 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         running: None,
         driver,
         game,
+        quit: false,
         outcome: None,
         error: None,
         needs_swapchain: true,

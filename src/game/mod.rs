@@ -5,10 +5,13 @@
 
 pub mod camera;
 pub mod combat;
+pub mod config;
 pub mod enemy;
 pub mod hero;
+pub mod hud;
 pub mod input;
 pub mod level;
+pub mod menu;
 pub mod physics;
 pub mod present;
 pub mod replay;

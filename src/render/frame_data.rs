@@ -91,6 +91,8 @@ pub const FRAME_BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(6, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "light_spheres"),
     // This frame's live particles, sorted far to near (particles effect; a placeholder otherwise).
     BindingDesc::new(7, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "particles"),
+    // This frame's overlay quads (the game's HUD and menus; a placeholder otherwise).
+    BindingDesc::new(8, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "overlay"),
 ];
 
 /// What the frame shows: the lit image or one G-buffer channel.

@@ -211,6 +211,8 @@ pub struct RecordContext<'a> {
     pub scene: &'a super::scene_gpu::SceneGpu,
     /// Live particles in this frame's particle buffer (set 0 binding 7).
     pub particles: u32,
+    /// Quads in this frame's overlay buffer (set 0 binding 8).
+    pub overlay_quads: u32,
     /// Per scene draw: inside the camera's frustum, and inside the sun's map (culling.rs).
     pub visible: &'a [bool],
     pub shadow_visible: &'a [bool],
@@ -223,6 +225,7 @@ pub struct FrameInputs<'a> {
     pub output_index: usize,
     pub scene: &'a super::scene_gpu::SceneGpu,
     pub particles: u32,
+    pub overlay_quads: u32,
     pub visible: &'a [bool],
     pub shadow_visible: &'a [bool],
 }
@@ -358,6 +361,7 @@ impl Graph {
             output_index: frame.output_index,
             scene: frame.scene,
             particles: frame.particles,
+            overlay_quads: frame.overlay_quads,
             visible: frame.visible,
             shadow_visible: frame.shadow_visible,
         };

@@ -96,6 +96,10 @@ pub struct Renderer {
     /// The particle effects (particles effect only), their buffer per frame slot, and when the
     /// last windowed frame was simulated.
     particle_system: Option<particles::ParticleSystem>,
+    /// The overlay's atlas and this frame's quads, and their buffer per frame slot.
+    overlay_atlas: Option<crate::ui::Atlas>,
+    overlay_quads: Vec<crate::ui::Quad>,
+    overlay_buffers: Vec<Buffer>,
     particle_buffers: Vec<Buffer>,
     last_particle_step: Option<Instant>,
     /// This frame's camera and sun projections, and which draws each holds (draw culling).
@@ -165,6 +169,12 @@ impl Renderer {
             None => 32,
         };
         let mut particle_buffers = Vec::new();
+        let overlay_size = if options.settings.overlay {
+            (crate::ui::canvas::MAX_QUADS * std::mem::size_of::<crate::ui::Quad>()) as u64
+        } else {
+            48
+        };
+        let mut overlay_buffers = Vec::new();
         for (i, set) in frame_sets.iter().enumerate() {
             let b = Buffer::new(
                 gpu,
@@ -211,6 +221,15 @@ impl Renderer {
                 BufferDesc::upload(particles_size, vk::BufferUsageFlags::STORAGE_BUFFER).category(category),
                 &name,
             )?;
+            let (category, name) = match options.settings.overlay {
+                true => ("overlay", format!("frame {i} overlay quads")),
+                false => ("placeholders", format!("frame {i} overlay quads (placeholder)")),
+            };
+            let ob = Buffer::new(
+                gpu,
+                BufferDesc::upload(overlay_size, vk::BufferUsageFlags::STORAGE_BUFFER).category(category),
+                &name,
+            )?;
             write_set(
                 gpu,
                 &frame_layout,
@@ -224,8 +243,10 @@ impl Renderer {
                     (5, Descriptor::StorageBuffer(st.raw, stats_size)),
                     (6, Descriptor::StorageBuffer(spheres.raw, spheres_size)),
                     (7, Descriptor::StorageBuffer(pb.raw, particles_size)),
+                    (8, Descriptor::StorageBuffer(ob.raw, overlay_size)),
                 ],
             );
+            overlay_buffers.push(ob);
             particle_buffers.push(pb);
             sphere_buffers.push(spheres);
             light_buffers.push(l);
@@ -239,6 +260,8 @@ impl Renderer {
             morph_weights[*first..*first + defaults.len()].copy_from_slice(defaults);
         }
         let skinned = scene_gpu.skin_vertices.is_some();
+        // The overlay's atlas (glyphs, sprites) only when the game asks for the overlay.
+        let overlay_atlas = options.settings.overlay.then(crate::ui::Atlas::build);
         let environment = environment::Environment::new(
             gpu,
             &cache,
@@ -256,6 +279,7 @@ impl Renderer {
             skinned,
             &options.settings,
             &environment.views,
+            overlay_atlas.as_ref(),
         )?;
         let mut gpu_draw_of = vec![None; scene.draws.len()];
         for (i, d) in scene_gpu.draws.iter().enumerate() {
@@ -293,6 +317,9 @@ impl Renderer {
             environment,
             particle_system,
             particle_buffers,
+            overlay_atlas,
+            overlay_quads: Vec::new(),
+            overlay_buffers,
             last_particle_step: None,
             view_proj: glam::Mat4::IDENTITY,
             shadow_view_proj: glam::Mat4::IDENTITY,
@@ -482,6 +509,30 @@ impl Renderer {
         Ok(list.len() as u32)
     }
 
+    /// The quads the overlay pass draws from the next frame on (the game's HUD and menus;
+    /// ignored without `settings.overlay`). At most `ui::canvas::MAX_QUADS` are kept.
+    pub fn set_overlay(&mut self, mut quads: Vec<crate::ui::Quad>) {
+        quads.truncate(crate::ui::canvas::MAX_QUADS);
+        self.overlay_quads = quads;
+    }
+
+    /// The overlay's atlas, for laying text out against its glyphs (None without overlay).
+    pub fn overlay_atlas(&self) -> Option<&crate::ui::Atlas> {
+        self.overlay_atlas.as_ref()
+    }
+
+    /// Writes this slot's overlay quads; returns how many there are.
+    fn write_overlay(&mut self, slot: usize) -> VkResult<u32> {
+        if self.overlay_atlas.is_none() || self.overlay_quads.is_empty() {
+            return Ok(0);
+        }
+        let q = &self.overlay_quads;
+        // SAFETY: Quad is repr(C) plain f32s without padding.
+        let bytes = unsafe { std::slice::from_raw_parts(q.as_ptr().cast::<u8>(), std::mem::size_of_val(&q[..])) };
+        self.overlay_buffers[slot].write_bytes(bytes)?;
+        Ok(q.len() as u32)
+    }
+
     /// A burst of sparks at a world position (scenes with the particles effect; the game calls
     /// this when a blade meets a shield).
     pub fn spawn_sparks(&mut self, position: glam::Vec3, count: u32) {
@@ -600,12 +651,14 @@ impl Renderer {
         self.light_stats_pending[slot_index] = true;
         let particles = self.simulate_particles(slot_index, camera)?;
         self.cull();
+        let overlay_quads = self.write_overlay(slot_index)?;
         let inputs = FrameInputs {
             cmd,
             frame_set: self.frame_sets[slot_index],
             output_index: 0,
             scene: &self.scene,
             particles,
+            overlay_quads,
             visible: &self.draw_visible,
             shadow_visible: &self.shadow_visible,
         };
@@ -635,12 +688,14 @@ impl Renderer {
         self.graph.set_external_output(swapchain.images[i], swapchain.views[i]);
         let particles = self.simulate_particles(slot_index, camera)?;
         self.cull();
+        let overlay_quads = self.write_overlay(slot_index)?;
         let inputs = FrameInputs {
             cmd,
             frame_set: self.frame_sets[slot_index],
             output_index: i,
             scene: &self.scene,
             particles,
+            overlay_quads,
             visible: &self.draw_visible,
             shadow_visible: &self.shadow_visible,
         };

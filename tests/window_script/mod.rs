@@ -68,6 +68,7 @@ pub fn run(effects: &str) {
         settings: Settings::from_pairs(&[format!("effects={effects}")]).unwrap(),
         device: common::validated(),
         game: None,
+        cli_pairs: Vec::new(),
     };
     let report = play(args, Some(Box::new(script))).expect("window run");
     eprintln!(

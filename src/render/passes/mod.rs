@@ -5,6 +5,7 @@ pub mod forward;
 pub mod fxaa;
 pub mod gbuffer;
 pub mod lighting;
+pub mod overlay;
 pub mod readback;
 pub mod screen_compute;
 pub mod shadow_blur;
@@ -69,6 +70,7 @@ pub fn all_pipeline_layouts() -> Vec<&'static PipelineLayoutDesc> {
         &bloom::LAYOUT,
         &tonemap::LAYOUT,
         &fxaa::LAYOUT,
+        &overlay::LAYOUT,
     ]
 }
 
@@ -112,6 +114,9 @@ pub fn plan(effects: &Effects, output: OutputKind, settings: &crate::settings::S
     if effects.contains(&Effect::Fxaa) {
         names.push(fxaa::NAME);
     }
+    if settings.overlay {
+        names.push(overlay::NAME);
+    }
     if output == OutputKind::Offscreen {
         names.push(readback::NAME);
     }
@@ -129,6 +134,7 @@ pub fn create(
     skinned: bool,
     settings: &crate::settings::Settings,
     env: &super::environment::EnvironmentViews,
+    atlas: Option<&crate::ui::Atlas>,
 ) -> VkResult<Vec<Box<dyn Pass>>> {
     let stored = settings.position == crate::settings::PositionMode::Stored;
     let shadows = effects.contains(&Effect::Shadows).then_some(settings.shadow.filter);
@@ -169,6 +175,10 @@ pub fn create(
                 effects.contains(&Effect::Bloom).then(|| bloom::result(settings.bloom.levels)),
             )?),
             fxaa::NAME => Box::new(fxaa::new(gpu, cache, frame_layout, output.format(), settings.fxaa)?),
+            overlay::NAME => {
+                let atlas = atlas.expect("the renderer builds the atlas when the overlay is on");
+                Box::new(overlay::OverlayPass::new(gpu, cache, frame_layout, output.format(), atlas)?)
+            }
             readback::NAME => Box::new(readback::ReadbackPass),
             other => unreachable!("plan() named an unknown pass '{other}'"),
         };
@@ -203,6 +213,13 @@ mod tests {
         // PCF and an unblurred VSM need no blur passes.
         let pcf = crate::settings::Settings::from_pairs(&["shadow_filter=pcf5"]).unwrap();
         assert_eq!(plan(&shadows, window, &pcf), vec!["gbuffer", "shadow_map", "lighting", "tonemap"]);
+        // The game's overlay comes last before the read-back, and only when asked for.
+        let game = crate::settings::Settings { overlay: true, ..Default::default() };
+        assert_eq!(
+            plan(&none, OutputKind::Offscreen, &game),
+            vec!["gbuffer", "lighting", "tonemap", "overlay", "readback"]
+        );
+        assert!(!plan(&sky, OutputKind::Offscreen, &s).contains(&"overlay"));
         let sharp = crate::settings::Settings::from_pairs(&["shadow_blur=0"]).unwrap();
         assert_eq!(plan(&shadows, window, &sharp), vec!["gbuffer", "shadow_map", "lighting", "tonemap"]);
     }

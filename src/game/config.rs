@@ -1,0 +1,241 @@
+//! The player's settings file (`settings.toml` in the user's config directory): resolution,
+//! fullscreen, vsync, quality preset, volumes and key bindings. A missing file means the
+//! defaults; a corrupt or older one gives a warning and the defaults, and is kept aside as
+//! `settings.toml.bad` (never overwritten silently).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+pub const CONFIG_VERSION: u32 = 1;
+pub const QUALITIES: [&str; 4] = ["low", "medium", "high", "ultra"];
+pub const RESOLUTIONS: [(u32, u32); 5] = [(1280, 720), (1600, 900), (1920, 1080), (2560, 1440), (3840, 2160)];
+
+/// The actions keys are bound to, in the settings menu's order, with their default keys
+/// (winit's key names).
+pub const ACTIONS: [(&str, &str); 13] = [
+    ("move_forward", "KeyW"),
+    ("move_back", "KeyS"),
+    ("move_left", "KeyA"),
+    ("move_right", "KeyD"),
+    ("camera_left", "ArrowLeft"),
+    ("camera_right", "ArrowRight"),
+    ("camera_up", "ArrowUp"),
+    ("camera_down", "ArrowDown"),
+    ("roll", "KeyJ"),
+    ("dash", "KeyK"),
+    ("attack", "KeyL"),
+    ("potion", "KeyE"),
+    ("pause", "Escape"),
+];
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub version: u32,
+    pub width: u32,
+    pub height: u32,
+    pub fullscreen: bool,
+    pub vsync: bool,
+    pub quality: String,
+    /// Volumes in [0, 1].
+    pub master_volume: f32,
+    pub music_volume: f32,
+    pub effects_volume: f32,
+    /// Action -> key name.
+    pub bindings: BTreeMap<String, String>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            version: CONFIG_VERSION,
+            width: 1280,
+            height: 720,
+            fullscreen: false,
+            vsync: true,
+            quality: "high".into(),
+            master_volume: 0.8,
+            music_volume: 0.6,
+            effects_volume: 0.9,
+            bindings: ACTIONS.iter().map(|(a, k)| (a.to_string(), k.to_string())).collect(),
+        }
+    }
+}
+
+/// Where the settings live: `$YAMIDAMA_CONFIG_DIR`, else `$XDG_CONFIG_HOME/yamidama`, else
+/// `~/.config/yamidama`.
+pub fn default_path() -> PathBuf {
+    let dir = std::env::var_os("YAMIDAMA_CONFIG_DIR").map(PathBuf::from).unwrap_or_else(|| {
+        let base = std::env::var_os("XDG_CONFIG_HOME")
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))
+            .unwrap_or_else(|| PathBuf::from("."));
+        base.join("yamidama")
+    });
+    dir.join("settings.toml")
+}
+
+impl Config {
+    /// Checks what a file could get wrong beyond its syntax.
+    fn validate(&self) -> Result<(), String> {
+        if self.version != CONFIG_VERSION {
+            return Err(format!("version {} (this build reads version {CONFIG_VERSION})", self.version));
+        }
+        if !(320..=16384).contains(&self.width) || !(200..=16384).contains(&self.height) {
+            return Err(format!("resolution {}x{} is out of range", self.width, self.height));
+        }
+        if !QUALITIES.contains(&self.quality.as_str()) {
+            return Err(format!("quality '{}' (expected one of {})", self.quality, QUALITIES.join(", ")));
+        }
+        for (name, v) in
+            [("master", self.master_volume), ("music", self.music_volume), ("effects", self.effects_volume)]
+        {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("{name}_volume {v} is not in [0, 1]"));
+            }
+        }
+        for (action, key) in &self.bindings {
+            if !ACTIONS.iter().any(|(a, _)| a == action) {
+                return Err(format!("unknown action '{action}' in bindings"));
+            }
+            if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric()) {
+                return Err(format!("binding {action} = '{key}' is not a key name"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Loads `path`: the defaults when it does not exist; on a bad file, the defaults and a
+    /// warning, with the file moved aside (`.bad`, `.bad.1`, ...).
+    pub fn load(path: &Path) -> (Config, Option<String>) {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return (Config::default(), None),
+            Err(e) => {
+                return (Config::default(), Some(format!("{}: cannot read ({e}); using defaults", path.display())))
+            }
+        };
+        let parsed = toml::from_str::<Config>(&text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+            match line {
+                Some(l) => format!("line {l}: {}", e.message()),
+                None => e.message().to_string(),
+            }
+        });
+        let problem = match parsed {
+            Ok(c) => match c.validate() {
+                Ok(()) => {
+                    let mut c = c;
+                    // Actions the file does not bind keep their default keys.
+                    for (a, k) in ACTIONS {
+                        c.bindings.entry(a.to_string()).or_insert_with(|| k.to_string());
+                    }
+                    return (c, None);
+                }
+                Err(m) => m,
+            },
+            Err(m) => m,
+        };
+        let aside = keep_aside(path);
+        let kept = match &aside {
+            Some(p) => format!("the file was kept as {}", p.display()),
+            None => "the file could not be moved aside and was left as it is".into(),
+        };
+        (Config::default(), Some(format!("{}: {problem}; using the defaults ({kept})", path.display())))
+    }
+
+    /// Loads `path` for a quick look (the window's size before the game starts): a bad file
+    /// gives the defaults and is left alone; `load` deals with it when the game starts.
+    pub fn load_quiet(path: &Path) -> (Config, bool) {
+        match std::fs::read_to_string(path).ok().and_then(|t| toml::from_str::<Config>(&t).ok()) {
+            Some(c) if c.validate().is_ok() => (c, true),
+            _ => (Config::default(), false),
+        }
+    }
+
+    /// Writes the settings (to a temporary file first, so a crash never leaves half a file).
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        let text = toml::to_string(self).map_err(std::io::Error::other)?;
+        let tmp = path.with_extension("toml.tmp");
+        std::fs::write(&tmp, format!("# YAMIDAMA settings (written by the game's settings menu)\n{text}"))?;
+        std::fs::rename(&tmp, path)
+    }
+
+    pub fn key_of(&self, action: &str) -> &str {
+        self.bindings.get(action).map(String::as_str).unwrap_or("")
+    }
+
+    /// The actions bound to the key named `key`.
+    pub fn actions_of<'a>(&'a self, key: &'a str) -> impl Iterator<Item = &'a str> + 'a {
+        self.bindings.iter().filter(move |(_, k)| k.as_str() == key).map(|(a, _)| a.as_str())
+    }
+}
+
+fn keep_aside(path: &Path) -> Option<PathBuf> {
+    for n in 0..100 {
+        let name = if n == 0 { "toml.bad".to_string() } else { format!("toml.bad.{n}") };
+        let aside = path.with_extension(name);
+        if !aside.exists() {
+            return std::fs::rename(path, &aside).ok().map(|_| aside);
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("yamidama-config-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn settings_round_trip() {
+        let p = dir("round").join("settings.toml");
+        let mut c = Config { quality: "low".into(), fullscreen: true, music_volume: 0.25, ..Default::default() };
+        c.bindings.insert("attack".into(), "KeyF".into());
+        c.save(&p).unwrap();
+        let (back, warning) = Config::load(&p);
+        assert_eq!(warning, None);
+        assert_eq!(back, c);
+        assert_eq!(back.actions_of("KeyF").collect::<Vec<_>>(), vec!["attack"]);
+    }
+
+    #[test]
+    fn a_missing_file_is_the_defaults_without_a_warning() {
+        let p = dir("missing").join("settings.toml");
+        assert_eq!(Config::load(&p), (Config::default(), None));
+    }
+
+    #[test]
+    fn corrupt_and_old_files_give_defaults_and_are_kept_aside() {
+        let d = dir("corrupt");
+        let p = d.join("settings.toml");
+        for (bad, expect) in [
+            ("this is = = not toml", "line 1"),
+            ("version = 0\n", "missing field"),
+            ("version = 7\nwidth = 1280\nheight = 720\nfullscreen = false\nvsync = true\nquality = \"high\"\nmaster_volume = 1.0\nmusic_volume = 1.0\neffects_volume = 1.0\n[bindings]\n", "version 7"),
+            ("version = 1\nwidth = 1280\nheight = 720\nfullscreen = false\nvsync = true\nquality = \"epic\"\nmaster_volume = 1.0\nmusic_volume = 1.0\neffects_volume = 1.0\n[bindings]\n", "quality 'epic'"),
+        ] {
+            std::fs::write(&p, bad).unwrap();
+            let (c, warning) = Config::load(&p);
+            let w = warning.expect("a warning");
+            assert_eq!(c, Config::default());
+            assert!(w.contains(expect) && w.contains("kept as"), "{w}");
+            assert!(!p.exists(), "the bad file was moved, not overwritten");
+        }
+        // Every bad file is still there, side by side.
+        let kept: Vec<_> = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok()).collect();
+        assert_eq!(kept.len(), 4);
+        assert!(std::fs::read_to_string(d.join("settings.toml.bad")).unwrap().contains("not toml"));
+    }
+}
