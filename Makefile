@@ -11,8 +11,8 @@ SHADERC_LIB_DIR ?= $(HOME)/.cache/yamidama/shaderc
 export SHADERC_LIB_DIR
 LVP_ICD := $(firstword $(wildcard /usr/share/vulkan/icd.d/lvp_icd.*.json))
 
-BUILD_PACKAGES := cmake ninja-build python3 git g++ make
-RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 \
+BUILD_PACKAGES := cmake ninja-build python3 git g++ make pkg-config libasound2-dev libudev-dev
+RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libasound2 libudev1 libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 \
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 

@@ -5,6 +5,7 @@
 
 pub mod app;
 pub mod assets;
+pub mod audio;
 pub mod content;
 pub mod game;
 pub mod render;

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result};
 use glam::Vec2;
 
+use crate::audio::Audio;
 use crate::game::config::Config;
 use crate::game::hud::Hud;
 use crate::game::input::{self as gi, FixedStep, InputFrame, Replay, TICK};
@@ -24,6 +25,19 @@ use crate::ui::Canvas;
 const RESTART_AFTER: f32 = 5.0;
 const FADE_OUT: f32 = 0.45;
 const FADE_IN: f32 = 0.7;
+
+/// The gamepad button of an action, by the names the window gives gamepad buttons: A roll
+/// (and confirm), B dash, R1 attack, Y potion, Start pause.
+fn pad_button(action: &str) -> Option<&'static str> {
+    match action {
+        "roll" => Some("PadSouth"),
+        "dash" => Some("PadEast"),
+        "attack" => Some("PadRightTrigger"),
+        "potion" => Some("PadNorth"),
+        "pause" => Some("PadStart"),
+        _ => None,
+    }
+}
 
 /// What the session asks the window to do.
 #[derive(Clone, Debug, PartialEq)]
@@ -73,6 +87,12 @@ pub struct GameSession {
     held: BTreeSet<String>,
     pressed: Vec<String>,
     requests: Vec<Request>,
+    pub audio: Audio,
+    /// The gamepad's sticks (left: move, right: camera), dead zone applied.
+    pad_sticks: (Vec2, Vec2),
+    /// Metres the hero has walked since the last footstep.
+    stride: f32,
+    last_feet: glam::Vec3,
 }
 
 impl GameSession {
@@ -100,6 +120,22 @@ impl GameSession {
             eprintln!("warning: {w}");
         }
         let presenter = Presenter::new(&level);
+        // Sounds sit beside the level's folder (assets/scenes -> assets/sounds).
+        let sounds = scene.parent().unwrap_or(Path::new(".")).join("../sounds");
+        let silent = std::env::var_os("YAMIDAMA_SILENT").is_some();
+        let audio = Audio::start(&sounds, silent);
+        match &audio.device {
+            Some(d) => eprintln!("  sound on {d}"),
+            None => eprintln!("  no audio device: the mixer runs on its clock, silently"),
+        }
+        audio.volumes(config.master_volume, config.music_volume, config.effects_volume);
+        let mut warning = warning;
+        if let Some(e) = audio.errors.first() {
+            let more = audio.errors.len() - 1;
+            let text = if more > 0 { format!("{e} (and {more} more sounds)") } else { e.clone() };
+            warning = Some(warning.map_or(text.clone(), |w| format!("{w}; {text}")));
+        }
+        let last_feet = world.hero.feet;
         Ok(GameSession {
             level,
             world,
@@ -118,6 +154,10 @@ impl GameSession {
             held: BTreeSet::new(),
             pressed: Vec::new(),
             requests: Vec::new(),
+            audio,
+            pad_sticks: (Vec2::ZERO, Vec2::ZERO),
+            stride: 0.0,
+            last_feet,
         })
     }
 
@@ -132,18 +172,25 @@ impl GameSession {
         }
     }
 
+    /// The gamepad's sticks this frame (each axis in [-1, 1], up positive).
+    pub fn pad_sticks(&mut self, left: Vec2, right: Vec2) {
+        let dead = |v: Vec2| if v.is_finite() && v.length() > 0.15 { v.clamp_length_max(1.0) } else { Vec2::ZERO };
+        self.pad_sticks = (dead(left), dead(right));
+    }
+
     /// Forgets held keys (the window lost focus).
     pub fn release_all(&mut self) {
         self.held.clear();
     }
 
+    /// The action's key is held, or its gamepad button (fixed: the original's layout).
     fn bound(&self, action: &str) -> bool {
-        self.held.contains(self.config.key_of(action))
+        self.held.contains(self.config.key_of(action)) || pad_button(action).is_some_and(|b| self.held.contains(b))
     }
 
     fn was_pressed(&self, action: &str) -> bool {
         let k = self.config.key_of(action);
-        self.pressed.iter().any(|p| p == k)
+        self.pressed.iter().any(|p| p == k || Some(p.as_str()) == pad_button(action))
     }
 
     /// The bindings as the game's input for this frame.
@@ -158,9 +205,11 @@ impl GameSession {
         if mouse_attack {
             buttons |= gi::ATTACK;
         }
+        let keys_move = Vec2::new(axis("move_right", "move_left"), axis("move_forward", "move_back"));
+        let keys_look = Vec2::new(axis("camera_right", "camera_left"), axis("camera_up", "camera_down"));
         InputFrame {
-            movement: Vec2::new(axis("move_right", "move_left"), axis("move_forward", "move_back")),
-            look: Vec2::new(axis("camera_right", "camera_left"), axis("camera_up", "camera_down")),
+            movement: (keys_move + self.pad_sticks.0).clamp_length_max(1.0),
+            look: (keys_look + self.pad_sticks.1).clamp(Vec2::splat(-1.0), Vec2::splat(1.0)),
             buttons,
         }
     }
@@ -169,12 +218,12 @@ impl GameSession {
         let any = |names: &[&str]| self.pressed.iter().any(|p| names.contains(&p.as_str()));
         let k = |a: &str| self.config.key_of(a).to_string();
         MenuInput {
-            up: any(&["ArrowUp", &k("move_forward")]),
-            down: any(&["ArrowDown", &k("move_back")]),
-            left: any(&["ArrowLeft", &k("move_left")]),
-            right: any(&["ArrowRight", &k("move_right")]),
-            confirm: any(&["Enter", "Space", "NumpadEnter", &k("roll")]),
-            back: any(&["Escape", "Backspace"]),
+            up: any(&["ArrowUp", "PadDPadUp", &k("move_forward")]),
+            down: any(&["ArrowDown", "PadDPadDown", &k("move_back")]),
+            left: any(&["ArrowLeft", "PadDPadLeft", &k("move_left")]),
+            right: any(&["ArrowRight", "PadDPadRight", &k("move_right")]),
+            confirm: any(&["Enter", "Space", "NumpadEnter", "PadSouth", &k("roll")]),
+            back: any(&["Escape", "Backspace", "PadEast"]),
         }
     }
 
@@ -209,6 +258,7 @@ impl GameSession {
                 vsync: c.vsync,
             });
         }
+        self.audio.volumes(c.master_volume, c.music_volume, c.effects_volume);
         if c.quality != before.quality {
             self.requests.push(Request::Quality(c.quality.clone()));
         }
@@ -307,6 +357,7 @@ impl GameSession {
                 self.warning = None;
             }
         }
+        self.sound();
         if let Some(r) = renderer {
             let sim_dt = ticks as f32 * TICK;
             self.presenter.apply(&self.level, &self.world, r, sim_dt);
@@ -323,6 +374,39 @@ impl GameSession {
         self.world.events.clear();
         self.pressed.clear();
         std::mem::take(&mut self.requests)
+    }
+
+    /// This frame's sounds, footsteps and the music for where the game is.
+    fn sound(&mut self) {
+        let cam = &self.world.camera;
+        let forward = (cam.target - cam.eye).normalize_or_zero();
+        let right = forward.cross(glam::Vec3::Y).normalize_or_zero();
+        for e in &self.world.events {
+            if let crate::game::world::GameEvent::Sound { name, at } = e {
+                self.audio.play(name, Some(*at), cam.eye, right);
+            }
+        }
+        let h = &self.world.hero;
+        let d = (h.feet - self.last_feet) * glam::Vec3::new(1.0, 0.0, 1.0);
+        self.last_feet = h.feet;
+        if h.alive() && !h.rolling() && d.length() < 1.0 {
+            self.stride += d.length();
+            if self.stride > 1.4 {
+                self.stride = 0.0;
+                self.audio.play("footstep", Some(h.feet), cam.eye, right);
+            }
+        }
+        use crate::game::world::Phase;
+        let track = match (self.menu.as_ref().map(|m| m.screen), self.world.phase) {
+            (
+                Some(Screen::Title | Screen::Settings { from_title: true } | Screen::Rebind { from_title: true, .. }),
+                _,
+            ) => Some("music_title"),
+            (_, Phase::Exploring) => Some("music_explore"),
+            (_, Phase::BossFight) => Some("music_boss"),
+            (_, Phase::Victory | Phase::Death) => None,
+        };
+        self.audio.music(track);
     }
 
     fn draw_overlay(&self, c: &mut Canvas<'_>) {

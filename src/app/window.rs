@@ -142,6 +142,8 @@ struct App {
     running: Option<Running>,
     driver: Option<Box<dyn WindowDriver>>,
     game: Option<GameSession>,
+    /// Gamepads (None when the system has no gamepad support, udev say).
+    pads: Option<gilrs::Gilrs>,
     /// The game asked to quit (its title menu).
     quit: bool,
     /// The game's outcome line when the window closed.
@@ -294,6 +296,7 @@ impl App {
             let per_pixel = 0.003 / crate::game::camera::LOOK_RATE;
             let mouse = glam::Vec2::new(d.0 as f32 * per_pixel, -(d.1 as f32) * per_pixel);
             let scale = self.running.as_ref().map_or(1.0, |r| r.window.scale_factor() as f32);
+            self.poll_pads();
             let renderer = self.running.as_mut().and_then(|r| r.renderer.as_mut());
             let mut requests = Vec::new();
             if let Some(g) = self.game.as_mut() {
@@ -336,6 +339,27 @@ impl App {
             self.title_frames = 0;
         }
         Ok(())
+    }
+
+    /// Gamepad buttons become key names (`PadSouth`...) for the game; the first connected
+    /// pad's sticks drive moving and the camera.
+    fn poll_pads(&mut self) {
+        let (Some(pads), Some(g)) = (self.pads.as_mut(), self.game.as_mut()) else { return };
+        while let Some(ev) = pads.next_event() {
+            let (button, down) = match ev.event {
+                gilrs::EventType::ButtonPressed(b, _) => (b, true),
+                gilrs::EventType::ButtonReleased(b, _) => (b, false),
+                _ => continue,
+            };
+            g.key(&format!("Pad{button:?}"), down);
+        }
+        if let Some((_, pad)) = pads.gamepads().next() {
+            use gilrs::Axis;
+            let v = |a| pad.value(a);
+            let left = glam::Vec2::new(v(Axis::LeftStickX), v(Axis::LeftStickY));
+            let right = glam::Vec2::new(v(Axis::RightStickX), v(Axis::RightStickY));
+            g.pad_sticks(left, right);
+        }
     }
 
     /// Carries out what the game asked for.
@@ -591,6 +615,11 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         input: Input::default(),
         running: None,
         driver,
+        pads: if game.is_some() {
+            gilrs::Gilrs::new().map_err(|e| log::warn!("gamepads unavailable: {e}")).ok()
+        } else {
+            None
+        },
         game,
         quit: false,
         outcome: None,

@@ -1,6 +1,6 @@
 //! The game's own content, made by code with no artist and no downloads: the fortress, the
 //! hero, the soldier and the boss (skinned, with clips), props, and their procedural stone,
-//! wood, metal and cloth textures. `yamidama bake` writes it to `assets/`; the output is
+//! wood, metal and cloth textures, and the sounds and music (`sounds.rs`). `yamidama bake` writes it to `assets/`; the output is
 //! deterministic (a test rebuilds it and compares bytes).
 
 pub mod characters;
@@ -8,6 +8,7 @@ pub mod fortress;
 pub mod gltf_writer;
 pub mod props;
 pub mod shapes;
+pub mod sounds;
 pub mod textures;
 
 use std::fmt::Write as _;
@@ -41,6 +42,9 @@ pub fn bake_all(mut progress: impl FnMut(&Path)) -> Vec<Baked> {
     add("models/torch.glb", props::torch(), &mut out);
     add("models/polished_floor.glb", props::polished_floor(), &mut out);
     add("scenes/fortress.toml", fortress_scene(&layout).into_bytes(), &mut out);
+    for (name, bytes) in sounds::all() {
+        add(&format!("sounds/{name}.wav"), bytes, &mut out);
+    }
     out
 }
 
