@@ -341,12 +341,13 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         let name = opts.file.display().to_string();
         let text = std::fs::read_to_string(&opts.file).map_err(|e| anyhow::anyhow!("reading {name}: {e}"))?;
         let playback = yamidama::game::input::Replay::parse(&text, &name)?;
-        let settings = Settings::default();
+        let settings = Settings::from_pairs(&opts.set)?;
+        let (width, height) = parse_size(&opts.size)?;
         let level = opts.scene.clone().unwrap_or_else(yamidama::game::level::default_scene);
         let args = PlayArgs {
             scene: None,
-            width: 1280,
-            height: 720,
+            width,
+            height,
             view: View::Lit,
             device: DeviceOptions {
                 gpu: GpuChoice::default(),
@@ -365,6 +366,16 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
             cli_pairs: Vec::new(),
         };
         let report = play(args, None)?;
+        if let Some(s) = &report.stats {
+            let ms = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2} ms"));
+            eprintln!(
+                "{} frames presented on {}; median frame: CPU {}, GPU {}",
+                report.frames_presented,
+                s.device.name,
+                ms(s.cpu_frame_ms),
+                ms(s.gpu_frame_ms)
+            );
+        }
         println!("{}", report.outcome.unwrap_or_else(|| "outcome: timeout".into()));
         return Ok(());
     }

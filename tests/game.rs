@@ -221,3 +221,55 @@ fn the_boss_is_dangerous_to_a_hero_who_never_dodges() {
     eprintln!("{} (boss hits {hits}, lowest hp {lowest})", replay::outcome(&w));
     assert!(hits >= 2, "the boss landed {hits} hits");
 }
+
+#[test]
+fn the_boss_leaps_and_the_camera_shakes_when_it_lands() {
+    let l = level();
+    let mut w = without(&l, "soldier");
+    let mut pilot = Autopilot::new(false, false);
+    while w.phase == Phase::Exploring && w.tick < 60 * 60 {
+        let i = pilot.next(&w);
+        w.step(i);
+    }
+    assert_eq!(w.phase, Phase::BossFight);
+    // Stand 9 m from the boss (its leap range) and wait for the jump.
+    let mut landed_trauma = 0.0f32;
+    let mut leapt = false;
+    for _ in 0..60 * 40 {
+        let b = w.boss().unwrap();
+        let (bf, d) = (b.feet, b.distance_to(w.hero.feet));
+        leapt |= b.state == "jump_attack";
+        let away = (w.hero.feet - bf).normalize_or_zero();
+        let dir = if d < 8.0 {
+            away
+        } else if d > 10.0 {
+            -away
+        } else {
+            Vec3::ZERO
+        };
+        let was_leaping = b.leap.is_some();
+        w.step(InputFrame { movement: stick_for(dir, w.camera.yaw), ..Default::default() });
+        if was_leaping && w.boss().unwrap().leap.is_none() {
+            landed_trauma = w.camera.trauma;
+            break;
+        }
+        if !w.hero.alive() {
+            break;
+        }
+    }
+    assert!(leapt, "the boss never chose its leap");
+    assert!(landed_trauma > 0.5, "the landing shook the camera: trauma {landed_trauma}");
+}
+
+#[test]
+fn dashing_and_rolling_into_a_wall_never_tunnel_through_it() {
+    let l = level();
+    let mut w = without(&l, "soldier");
+    // The courtyard's west wall stands at x = -16; run and roll at it for 10 s.
+    for k in 0..600 {
+        let buttons = if k % 50 == 0 { input::ROLL } else { input::DASH };
+        w.step(InputFrame { movement: stick_for(Vec3::NEG_X, w.camera.yaw), buttons, ..Default::default() });
+        assert!(w.hero.feet.x > -16.0, "through the wall at tick {k}: {:?}", w.hero.feet);
+    }
+    assert!(w.hero.feet.x < -13.0, "it reached the wall: {:?}", w.hero.feet);
+}

@@ -325,6 +325,12 @@ impl GameSession {
             w.camera.yaw += 0.12 * dt;
             w.camera.update(dt, Vec2::ZERO, w.hero.feet, Some(&w.physics));
         }
+        // A replay in a window ends a few seconds after its outcome, or after its last tick.
+        if let Some(r) = &self.playback {
+            if (self.world.over() && self.over_for > 3.0) || self.world.tick > r.end + 180 {
+                self.requests.push(Request::Quit);
+            }
+        }
         if self.world.over() && playing {
             self.over_for += dt;
             if self.over_for > RESTART_AFTER && self.playback.is_none() && self.fade.is_none() {

@@ -28,7 +28,8 @@ pub fn outcome(world: &World) -> Outcome {
         Phase::Death => "death",
         _ => "timeout",
     };
-    Outcome { result, seconds: world.seconds(), hp: world.hero.hp }
+    let tick = world.ended_tick.unwrap_or(world.tick);
+    Outcome { result, seconds: tick as f32 * super::input::TICK, hp: world.hero.hp }
 }
 
 /// Steps `world` through `replay` until the game ends or the replay does.

@@ -92,6 +92,8 @@ pub struct World {
     pub potions: Vec<Potion>,
     pub camera: OrbitCamera,
     pub phase: Phase,
+    /// The tick the outcome became final.
+    pub ended_tick: Option<u64>,
     /// Seconds since the hero or the boss died (for the outcome's delay).
     ending: f32,
     pub events: Vec<GameEvent>,
@@ -206,6 +208,7 @@ impl World {
             potions,
             camera,
             phase: Phase::Exploring,
+            ended_tick: None,
             ending: 0.0,
             events: Vec::new(),
             last_input: InputFrame::default(),
@@ -436,6 +439,7 @@ impl World {
             self.ending += dt;
             if self.ending >= OUTCOME_DELAY {
                 self.phase = if self.hero.alive() { Phase::Victory } else { Phase::Death };
+                self.ended_tick = Some(self.tick);
                 self.events.push(GameEvent::Outcome(self.phase));
             }
         }
