@@ -10,6 +10,7 @@ pub mod content;
 pub mod game;
 pub mod render;
 pub mod scene;
+pub mod script;
 pub mod settings;
 pub mod shaders;
 pub mod ui;

@@ -229,6 +229,25 @@ impl Enemy {
     }
 }
 
+/// What decides an enemy's behaviour: the built-in brains below, or the Lua state scripts
+/// (`script/`). The engine calls `enter` after every transition and `update` every tick.
+pub trait Brains {
+    fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng);
+    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32);
+}
+
+/// The built-in behaviour, in Rust.
+pub struct BuiltIn;
+
+impl Brains for BuiltIn {
+    fn enter(&mut self, e: &mut Enemy, _s: &Senses, rng: &mut Rng) {
+        fallback_enter(e, rng);
+    }
+    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32) {
+        fallback_update(e, s, rng, durations, dt);
+    }
+}
+
 /// The built-in behaviour: each state's `enter`.
 pub fn fallback_enter(e: &mut Enemy, rng: &mut Rng) {
     match (e.kind, e.state.as_str()) {

@@ -9,7 +9,7 @@ use std::ops::Range;
 use glam::{Mat4, Vec3};
 
 use super::camera::OrbitCamera;
-use super::enemy::{fallback_enter, fallback_update, Enemy, EnemyEvent, Kind, Senses};
+use super::enemy::{Brains, BuiltIn, Enemy, EnemyEvent, Kind, Senses};
 use super::hero::{facing, Hero, HeroState};
 use super::input::{self, InputFrame, TICK};
 use super::physics::{CharacterBody, Physics, PhysicsError};
@@ -100,6 +100,8 @@ pub struct World {
     last_input: InputFrame,
     /// Clip lengths by figure ("hero", "soldier", "boss") and clip name.
     pub durations: BTreeMap<String, BTreeMap<String, f32>>,
+    /// What drives the enemies: the built-in brains, or state scripts.
+    brains: Box<dyn Brains>,
 }
 
 /// The spawn names that are characters, in the order figures are placed and entities made
@@ -192,8 +194,10 @@ impl World {
         }
         physics.step();
         let mut rng = Rng::new(seed);
+        let mut brains: Box<dyn Brains> = Box::new(BuiltIn);
+        let senses = Senses { hero_feet: hero.feet, hero_alive: true, hero_rolling: false, hero_attacking: false };
         for e in &mut enemies {
-            fallback_enter(e, &mut rng);
+            brains.enter(e, &senses, &mut rng);
         }
         // The camera starts behind the hero (opposite its facing).
         let camera = OrbitCamera::new(player.position, hero_yaw + std::f32::consts::PI, seed);
@@ -213,7 +217,28 @@ impl World {
             events: Vec::new(),
             last_input: InputFrame::default(),
             durations,
+            brains,
         })
+    }
+
+    /// Drives the enemies with `brains` from now on (state scripts); each enemy's current
+    /// state is entered again under them.
+    pub fn set_brains(&mut self, mut brains: Box<dyn Brains>) {
+        let senses = self.senses();
+        for e in self.enemies.iter_mut().filter(|e| e.active) {
+            brains.enter(e, &senses, &mut self.rng);
+        }
+        self.brains = brains;
+    }
+
+    /// What the enemies know of the hero now.
+    pub fn senses(&self) -> Senses {
+        Senses {
+            hero_feet: self.hero.feet,
+            hero_alive: self.hero.alive(),
+            hero_rolling: self.hero.rolling(),
+            hero_attacking: self.hero.attacking(),
+        }
     }
 
     pub fn boss(&self) -> Option<&Enemy> {
@@ -243,13 +268,8 @@ impl World {
             self.events.push(GameEvent::Sound { name: s, at: self.hero.feet });
         }
 
-        // The enemies decide (the built-in brains; scripts replace these).
-        let senses = Senses {
-            hero_feet: self.hero.feet,
-            hero_alive: self.hero.alive(),
-            hero_rolling: self.hero.rolling(),
-            hero_attacking: self.hero.attacking(),
-        };
+        // The enemies decide (the built-in brains or the state scripts).
+        let senses = self.senses();
         for e in &mut self.enemies {
             e.velocity = Vec3::ZERO;
             if !e.active {
@@ -267,12 +287,12 @@ impl World {
                 }
             }
             let durations = self.durations.get(e.kind.name()).unwrap_or(&NO_CLIPS);
-            fallback_update(e, &senses, &mut self.rng, durations, dt);
+            self.brains.update(e, &senses, &mut self.rng, durations, dt);
             if e.take_transition().is_some() {
                 if e.state == "death" {
                     self.physics.disable_character(&e.body);
                 }
-                fallback_enter(e, &mut self.rng);
+                self.brains.enter(e, &senses, &mut self.rng);
             }
         }
 
@@ -422,6 +442,7 @@ impl World {
             }
         }
         // The arena.
+        let senses = self.senses();
         if self.phase == Phase::Exploring
             && self.physics.triggers_touching(&self.hero_body, self.hero.feet).contains(&"boss_arena")
         {
@@ -430,7 +451,7 @@ impl World {
             for e in self.enemies.iter_mut().filter(|e| e.kind == Kind::Boss) {
                 e.active = true;
                 e.state_time = 0.0;
-                fallback_enter(e, &mut self.rng);
+                self.brains.enter(e, &senses, &mut self.rng);
             }
         }
         // Outcomes.

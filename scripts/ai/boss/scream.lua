@@ -1,0 +1,14 @@
+-- A roar that shakes the hall (and gives the hero a moment).
+return {
+  enter = function(self)
+    self:play("scream", false)
+    self:sound("boss_roar")
+    self:shake(0.35)
+  end,
+  update = function(self, dt)
+    if self:animation_done() then
+      self:set_cooldown("scream", 12)
+      self:set_state("move")
+    end
+  end,
+}

@@ -1,0 +1,28 @@
+-- The harder boss (an example mod): it closes in faster and leaps more often.
+return {
+  enter = function(self)
+    self:play("walk", true)
+  end,
+  update = function(self, dt)
+    local d = self:distance_to_hero()
+    if not game.hero_alive() then
+      self:set_state("idle")
+    elseif d < 3.8 and self:cooldown_ready("swipe") then
+      self:set_state("swipe_attack")
+    elseif d >= 6 and d < 16 and self:cooldown_ready("jump") and math.random() < 0.05 then
+      self:set_state("jump_attack")
+    elseif self:state_time() > 3 and self:cooldown_ready("scream") and math.random() < 0.004 then
+      self:set_state("scream")
+    elseif d > 3 then
+      if d > 10 then
+        self:play("run", true)
+        self:move_toward_hero(7.0)
+      else
+        self:play("walk", true)
+        self:move_toward_hero(4.5)
+      end
+    else
+      self:turn_toward_hero(4)
+    end
+  end,
+}

@@ -1,0 +1,219 @@
+//! The API state scripts see: the `self` handle's methods (one enemy, during one call) and the
+//! `game` table. `API` is the one list of names, arguments and units: `check-scripts` checks
+//! calls against it and the LuaLS stubs (`scripts/api/yamidama.lua`) are tested against it.
+
+use std::collections::BTreeMap;
+
+use glam::Vec3;
+use mlua::{UserData, UserDataMethods};
+
+use crate::game::enemy::{Enemy, EnemyEvent, Senses};
+use crate::game::rng::Rng;
+
+/// (table, name, arguments, returns, what it does). Table: "self" or "game".
+pub const API: &[(&str, &str, &str, &str, &str)] = &[
+    ("self", "state", "", "string", "the current state's name"),
+    ("self", "state_time", "", "number", "seconds since the current state was entered"),
+    ("self", "kind", "", "string", "the enemy's kind (its folder: soldier, boss, ...)"),
+    ("self", "hp", "", "number", "hit points left"),
+    ("self", "max_hp", "", "number", "hit points at full health"),
+    ("self", "position", "", "number, number, number", "feet position x, y, z in metres"),
+    ("self", "facing", "", "number", "facing angle in radians (0 looks along +Z)"),
+    ("self", "distance_to_hero", "", "number", "horizontal distance to the hero in metres"),
+    ("self", "direction_to_hero", "", "number, number", "unit horizontal direction to the hero (x, z)"),
+    ("self", "distance_to_home", "", "number", "horizontal distance to the spawn point in metres"),
+    ("self", "animation_done", "", "boolean", "the running one-shot clip has played through"),
+    ("self", "cooldown_ready", "name: string", "boolean", "the named cooldown has run out (or was never set)"),
+    ("self", "set_state", "name: string", "", "change state after this update (the engine runs exit and enter)"),
+    (
+        "self",
+        "move_toward_hero",
+        "speed: number",
+        "",
+        "move towards the hero this tick at speed m/s, turning to face it",
+    ),
+    ("self", "move_away_from_hero", "speed: number", "", "move away from the hero this tick at speed m/s"),
+    ("self", "move_home", "speed: number", "", "move towards the spawn point this tick at speed m/s"),
+    ("self", "turn_toward_hero", "rate: number", "", "turn towards the hero at rate rad/s this tick"),
+    ("self", "face_home", "rate: number", "", "turn to the spawn's facing at rate rad/s this tick"),
+    ("self", "play", "clip: string, loop: boolean", "", "play an animation clip (looping or once)"),
+    (
+        "self",
+        "attack",
+        "name: string",
+        "",
+        "start the named attack (slash, swipe, jump): clip, hit box and damage from data",
+    ),
+    ("self", "attack_done", "", "boolean", "no attack is running (the last one finished)"),
+    ("self", "set_cooldown", "name: string, seconds: number", "", "start a named cooldown"),
+    (
+        "self",
+        "leap_to_hero",
+        "flight: number, height: number",
+        "",
+        "leap to where the hero stands: airborne flight s, height m",
+    ),
+    ("self", "sound", "name: string", "", "play a sound at the enemy (footstep, swing, hit, boss_roar, ...)"),
+    ("self", "effect", "name: string", "", "spawn an effect at the enemy (sparks)"),
+    ("self", "shake", "amount: number", "", "shake the camera (0..1, decaying)"),
+    ("game", "hero_alive", "", "boolean", "the hero is alive"),
+    ("game", "hero_rolling", "", "boolean", "the hero is rolling"),
+    ("game", "hero_attacking", "", "boolean", "the hero is swinging"),
+    ("game", "hero_position", "", "number, number, number", "the hero's feet x, y, z in metres"),
+    (
+        "game",
+        "random",
+        "[m: integer, [n: integer]]",
+        "number",
+        "the seeded generator, as math.random (which it replaces)",
+    ),
+    ("game", "log", "message: string", "", "write a line to the game's log"),
+];
+
+/// One enemy during one script call: its state (copied in and back), what it senses.
+pub struct EnemyCtx {
+    pub e: Enemy,
+    pub senses: Senses,
+    pub durations: BTreeMap<String, f32>,
+    pub dt: f32,
+}
+
+/// Where the calling script is (`path:line`), for errors raised on the Rust side.
+pub fn here(lua: &mlua::Lua) -> String {
+    lua.inspect_stack(1, |d| {
+        let src = d.source().short_src.map(|s| s.to_string()).unwrap_or_default();
+        format!("{src}:{}", d.current_line().unwrap_or(0))
+    })
+    .unwrap_or_else(|| "?".into())
+}
+
+fn finite(lua: &mlua::Lua, what: &str, v: f32) -> mlua::Result<f32> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(mlua::Error::RuntimeError(format!("{}: {what} must be a finite number, got {v}", here(lua))))
+    }
+}
+
+impl UserData for EnemyCtx {
+    fn add_methods<M: UserDataMethods<Self>>(m: &mut M) {
+        m.add_method("state", |_, c, ()| Ok(c.e.state.clone()));
+        m.add_method("state_time", |_, c, ()| Ok(c.e.state_time));
+        m.add_method("kind", |_, c, ()| Ok(c.e.kind.name()));
+        m.add_method("hp", |_, c, ()| Ok(c.e.hp));
+        m.add_method("max_hp", |_, c, ()| Ok(c.e.kind.max_hp()));
+        m.add_method("position", |_, c, ()| Ok((c.e.feet.x, c.e.feet.y, c.e.feet.z)));
+        m.add_method("facing", |_, c, ()| Ok(c.e.yaw));
+        m.add_method("distance_to_hero", |_, c, ()| Ok(c.e.distance_to(c.senses.hero_feet)));
+        m.add_method("direction_to_hero", |_, c, ()| {
+            let d = c.e.direction_to(c.senses.hero_feet);
+            Ok((d.x, d.z))
+        });
+        m.add_method("distance_to_home", |_, c, ()| Ok(c.e.distance_to(c.e.home)));
+        m.add_method("animation_done", |_, c, ()| Ok(c.e.animation_done(&c.durations)));
+        m.add_method("cooldown_ready", |_, c, name: String| Ok(c.e.cooldown_ready(&name)));
+        m.add_method("attack_done", |_, c, ()| Ok(c.e.attack.as_ref().is_none_or(|a| a.done())));
+        m.add_method_mut("set_state", |lua, c, name: String| {
+            if name.is_empty() {
+                return Err(mlua::Error::RuntimeError(format!("{}: set_state needs a state name", here(lua))));
+            }
+            c.e.set_state(&name);
+            Ok(())
+        });
+        m.add_method_mut("move_toward_hero", |lua, c, speed: f32| {
+            let s = finite(lua, "speed", speed)?;
+            let (t, dt) = (c.senses.hero_feet, c.dt);
+            c.e.move_toward(t, s, dt);
+            Ok(())
+        });
+        m.add_method_mut("move_away_from_hero", |lua, c, speed: f32| {
+            let s = finite(lua, "speed", speed)?;
+            let (t, dt) = (c.senses.hero_feet, c.dt);
+            c.e.move_away(t, s, dt);
+            Ok(())
+        });
+        m.add_method_mut("move_home", |lua, c, speed: f32| {
+            let s = finite(lua, "speed", speed)?;
+            let (t, dt) = (c.e.home, c.dt);
+            c.e.move_toward(t, s, dt);
+            Ok(())
+        });
+        m.add_method_mut("turn_toward_hero", |lua, c, rate: f32| {
+            let r = finite(lua, "rate", rate)?;
+            let (t, dt) = (c.senses.hero_feet, c.dt);
+            c.e.turn_toward(t, r, dt);
+            Ok(())
+        });
+        m.add_method_mut("face_home", |lua, c, rate: f32| {
+            let r = finite(lua, "rate", rate)?;
+            let target = c.e.home + crate::game::hero::facing(c.e.home_yaw);
+            let dt = c.dt;
+            c.e.turn_toward(target, r, dt);
+            Ok(())
+        });
+        m.add_method_mut("play", |_, c, (clip, looping): (String, Option<bool>)| {
+            // Clip names live as long as the program (a handful, interned once).
+            c.e.play(intern(&clip), looping.unwrap_or(false));
+            Ok(())
+        });
+        m.add_method_mut("attack", |lua, c, name: String| {
+            c.e.start_attack(&name).map_err(|m| mlua::Error::RuntimeError(format!("{}: {m}", here(lua))))
+        });
+        m.add_method_mut("set_cooldown", |lua, c, (name, seconds): (String, f32)| {
+            let s = finite(lua, "seconds", seconds)?;
+            c.e.set_cooldown(&name, s);
+            Ok(())
+        });
+        m.add_method_mut("leap_to_hero", |lua, c, (flight, height): (f32, f32)| {
+            let (f, h) = (finite(lua, "flight", flight)?, finite(lua, "height", height)?);
+            let t = c.senses.hero_feet;
+            c.e.leap_to(t, f.clamp(0.1, 3.0), h.clamp(0.0, 8.0));
+            Ok(())
+        });
+        m.add_method_mut("sound", |_, c, name: String| {
+            c.e.events.push(EnemyEvent::Sound(intern(&name)));
+            Ok(())
+        });
+        m.add_method_mut("effect", |_, c, _name: String| {
+            c.e.events.push(EnemyEvent::Sparks);
+            Ok(())
+        });
+        m.add_method_mut("shake", |lua, c, amount: f32| {
+            let a = finite(lua, "amount", amount)?;
+            c.e.events.push(EnemyEvent::Shake(a.clamp(0.0, 1.0)));
+            Ok(())
+        });
+    }
+}
+
+/// Interns a short name (clip or sound) as a `&'static str`: the engine keys clips and
+/// sounds by static names; scripts name a small, fixed set of them.
+pub fn intern(s: &str) -> &'static str {
+    use std::sync::{Mutex, OnceLock};
+    static NAMES: OnceLock<Mutex<Vec<&'static str>>> = OnceLock::new();
+    let names = NAMES.get_or_init(|| Mutex::new(Vec::new()));
+    let mut names = names.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(n) = names.iter().find(|n| **n == s) {
+        return n;
+    }
+    // At most a few hundred distinct names; a hostile script inventing endless names is
+    // capped so memory cannot grow without bound.
+    if names.len() >= 1024 {
+        return "idle";
+    }
+    let leaked: &'static str = Box::leak(s.to_string().into_boxed_str());
+    names.push(leaked);
+    leaked
+}
+
+/// The hero as `game.*` reads it, and the generator `game.random` and `math.random` use,
+/// set for the duration of a call.
+pub struct CallData {
+    pub senses: Senses,
+    pub rng: Rng,
+}
+
+pub fn hero_position(s: &Senses) -> (f32, f32, f32) {
+    let p: Vec3 = s.hero_feet;
+    (p.x, p.y, p.z)
+}

@@ -1,0 +1,454 @@
+//! Enemy and boss AI as Lua state scripts (`scripts/ai/<kind>/<state>.lua`, Lua 5.4 through
+//! `mlua`), sandboxed: only the table, string, math and utf8 libraries; no io, os, package,
+//! require, debug, dofile, loadfile or string.dump; `load` takes text only; `math.random` is
+//! the game's seeded generator. A memory cap for the whole Lua state and an instruction budget
+//! per call stop a runaway script within the frame, and a tripped budget stays tripped for the
+//! rest of that call even under `pcall`. Errors name `path:line`; the enemy drops to a safe
+//! state and the game goes on. See docs/modding.md.
+
+pub mod api;
+
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::Arc;
+use std::time::SystemTime;
+
+use mlua::{Function, HookTriggers, Lua, LuaOptions, RegistryKey, StdLib, Table, Value, VmState};
+
+use crate::game::enemy::{fallback_enter, fallback_update, Brains, Enemy, Senses};
+use crate::game::rng::Rng;
+use api::{CallData, EnemyCtx, API};
+
+/// Bytes the whole Lua state may hold.
+pub const MEMORY_LIMIT: usize = 32 << 20;
+/// Instructions one call (one enemy's update or enter) may run: far beyond any real state
+/// script (a few hundred), small enough to stop a runaway one in about a millisecond.
+pub const INSTRUCTION_BUDGET: u32 = 200_000;
+const HOOK_EVERY: u32 = 1000;
+
+/// A script problem: where, what, and the Lua traceback when there is one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScriptError {
+    pub path: String,
+    pub line: usize,
+    pub message: String,
+}
+
+impl std::fmt::Display for ScriptError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}: {}", self.path, self.line, self.message)
+    }
+}
+
+/// `path:line: message` out of a Lua error's text (the first such prefix), else the whole.
+fn parse_error(text: &str, fallback_path: &str) -> ScriptError {
+    for token in text.split_whitespace() {
+        let t = token.trim_end_matches(':');
+        if let Some((path, line)) = t.rsplit_once(':') {
+            if path.ends_with(".lua") {
+                if let Ok(line) = line.parse() {
+                    let message = text.split_once(token).map(|(_, m)| m.trim()).unwrap_or(text).to_string();
+                    let message = message.lines().next().unwrap_or("").to_string();
+                    return ScriptError { path: path.to_string(), line, message };
+                }
+            }
+        }
+    }
+    ScriptError { path: fallback_path.to_string(), line: 0, message: text.lines().next().unwrap_or("").to_string() }
+}
+
+struct StateScript {
+    table: RegistryKey,
+    path: PathBuf,
+    modified: Option<SystemTime>,
+}
+
+pub struct Runtime {
+    lua: Lua,
+    root: PathBuf,
+    /// kind -> state -> script.
+    scripts: BTreeMap<String, BTreeMap<String, StateScript>>,
+    used: Arc<AtomicU32>,
+    tripped: Arc<AtomicBool>,
+    /// Problems so far (compile errors, runtime errors, refused values), newest last.
+    pub errors: Vec<ScriptError>,
+    /// Bumped by every successful reload (tests and the HUD read it).
+    pub reloads: u32,
+}
+
+/// The sandboxed Lua state with the game's globals, the memory cap and the budget hook.
+fn new_lua(used: Arc<AtomicU32>, tripped: Arc<AtomicBool>) -> mlua::Result<Lua> {
+    let lua = Lua::new_with(StdLib::TABLE | StdLib::STRING | StdLib::MATH | StdLib::UTF8, LuaOptions::default())?;
+    lua.set_memory_limit(MEMORY_LIMIT)?;
+    let g = lua.globals();
+    for name in ["dofile", "loadfile", "require", "collectgarbage", "io", "os", "package", "debug"] {
+        g.set(name, Value::Nil)?;
+    }
+    let string: Table = g.get("string")?;
+    string.set("dump", Value::Nil)?;
+    // load: text only, and into the sandbox.
+    let raw_load: Function = g.get("load")?;
+    let load = lua.create_function(move |lua, (chunk, name): (Value, Option<String>)| {
+        if !matches!(chunk, Value::String(_)) {
+            return Err(mlua::Error::RuntimeError(format!("{}: load accepts source text only", api::here(lua))));
+        }
+        raw_load.call::<mlua::MultiValue>((chunk, name, "t"))
+    })?;
+    g.set("load", load)?;
+    let random = lua.create_function(|lua, (m, n): (Option<i64>, Option<i64>)| {
+        let mut data = lua.app_data_mut::<CallData>().ok_or_else(|| {
+            mlua::Error::RuntimeError("random numbers exist only while the game calls a script".into())
+        })?;
+        let u = data.rng.unit() as f64;
+        Ok(match (m, n) {
+            (None, _) => Value::Number(u),
+            (Some(m), None) if m >= 1 => Value::Integer(1 + (u * m as f64) as i64),
+            (Some(m), Some(n)) if n >= m => Value::Integer(m + (u * (n - m + 1) as f64) as i64),
+            _ => return Err(mlua::Error::RuntimeError(format!("{}: random: empty interval", api::here(lua)))),
+        })
+    })?;
+    let math: Table = g.get("math")?;
+    math.set("random", random.clone())?;
+    math.set("randomseed", Value::Nil)?;
+    let game = lua.create_table()?;
+    game.set("random", random)?;
+    game.set(
+        "log",
+        lua.create_function(|lua, msg: String| {
+            log::info!("script {}: {msg}", api::here(lua));
+            Ok(())
+        })?,
+    )?;
+    let senses = |f: fn(&Senses) -> bool| {
+        move |lua: &Lua, ()| Ok(lua.app_data_ref::<CallData>().map(|d| f(&d.senses)).unwrap_or(false))
+    };
+    game.set("hero_alive", lua.create_function(senses(|s| s.hero_alive))?)?;
+    game.set("hero_rolling", lua.create_function(senses(|s| s.hero_rolling))?)?;
+    game.set("hero_attacking", lua.create_function(senses(|s| s.hero_attacking))?)?;
+    game.set(
+        "hero_position",
+        lua.create_function(|lua, ()| {
+            Ok(lua.app_data_ref::<CallData>().map(|d| api::hero_position(&d.senses)).unwrap_or((0.0, 0.0, 0.0)))
+        })?,
+    )?;
+    g.set("game", game)?;
+    g.set(
+        "print",
+        lua.create_function(|lua, msg: mlua::Variadic<Value>| {
+            let parts: Vec<String> = msg.iter().map(|v| format!("{v:?}")).collect();
+            log::info!("script {}: {}", api::here(lua), parts.join(" "));
+            Ok(())
+        })?,
+    )?;
+    // The budget: counted every HOOK_EVERY instructions; once over, every later instruction
+    // batch and every function call of this call fails, so a pcall cannot swallow it for long.
+    lua.set_hook(HookTriggers::new().every_nth_instruction(HOOK_EVERY).on_calls(), move |lua, d| {
+        // Where the script is: this function, or (inside a C function such as pcall) its caller.
+        let at = || {
+            let src = d.source().short_src.map(|s| s.to_string()).unwrap_or_default();
+            if src.ends_with(".lua") {
+                format!("{src}:{}", d.current_line().unwrap_or(0))
+            } else {
+                api::here(lua)
+            }
+        };
+        if tripped.load(Ordering::Relaxed) {
+            return Err(mlua::Error::RuntimeError(format!(
+                "{}: instruction budget exceeded (the limit stays for this call)",
+                at()
+            )));
+        }
+        if d.event() == mlua::debug::DebugEvent::Count {
+            let n = used.fetch_add(HOOK_EVERY, Ordering::Relaxed) + HOOK_EVERY;
+            if n > INSTRUCTION_BUDGET {
+                tripped.store(true, Ordering::Relaxed);
+                return Err(mlua::Error::RuntimeError(format!(
+                    "{}: instruction budget exceeded ({INSTRUCTION_BUDGET} instructions in one call)",
+                    at()
+                )));
+            }
+        }
+        Ok(VmState::Continue)
+    })?;
+    Ok(lua)
+}
+
+fn relative(root: &Path, p: &Path) -> String {
+    let base = root.parent().unwrap_or(root);
+    p.strip_prefix(base).unwrap_or(p).display().to_string()
+}
+
+impl Runtime {
+    /// Loads every state script under `root/ai/`. Files that fail to compile are reported in
+    /// `errors` (their kind then falls back to the built-in state of that name).
+    pub fn load(root: &Path) -> Result<Runtime, String> {
+        let used = Arc::new(AtomicU32::new(0));
+        let tripped = Arc::new(AtomicBool::new(false));
+        let lua = new_lua(used.clone(), tripped.clone()).map_err(|e| format!("starting Lua: {e}"))?;
+        let mut r = Runtime {
+            lua,
+            root: root.to_path_buf(),
+            scripts: BTreeMap::new(),
+            used,
+            tripped,
+            errors: Vec::new(),
+            reloads: 0,
+        };
+        let ai = root.join("ai");
+        let kinds = std::fs::read_dir(&ai).map_err(|e| format!("{}: {e}", ai.display()))?;
+        let mut dirs: Vec<PathBuf> = kinds.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.is_dir()).collect();
+        dirs.sort();
+        for dir in dirs {
+            let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+                .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
+                .unwrap_or_default();
+            files.sort();
+            for f in files.into_iter().filter(|f| f.extension().is_some_and(|e| e == "lua")) {
+                let state = f.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                if let Err(e) = r.compile(&kind, &state, &f) {
+                    r.errors.push(e);
+                }
+            }
+        }
+        Ok(r)
+    }
+
+    /// Compiles one state file; on success it replaces the previous version.
+    fn compile(&mut self, kind: &str, state: &str, path: &Path) -> Result<(), ScriptError> {
+        let name = relative(&self.root, path);
+        let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+        let text = std::fs::read_to_string(path).map_err(|e| ScriptError {
+            path: name.clone(),
+            line: 0,
+            message: format!("cannot read: {e}"),
+        })?;
+        self.begin_call();
+        let value = self
+            .lua
+            .load(text.as_str())
+            .set_name(format!("@{name}"))
+            .set_mode(mlua::chunk::ChunkMode::Text)
+            .eval::<Value>();
+        self.end_call();
+        let table = match value {
+            Ok(Value::Table(t)) => t,
+            Ok(_) => {
+                return Err(ScriptError {
+                    path: name,
+                    line: 0,
+                    message: "the script must return a table with update(self, dt)".into(),
+                })
+            }
+            Err(e) => return Err(parse_error(&e.to_string(), &name)),
+        };
+        if !matches!(table.get::<Value>("update"), Ok(Value::Function(_))) {
+            return Err(ScriptError {
+                path: name,
+                line: 0,
+                message: "the returned table has no update function".into(),
+            });
+        }
+        let key = self.lua.create_registry_value(table).map_err(|e| parse_error(&e.to_string(), &name))?;
+        let states = self.scripts.entry(kind.to_string()).or_default();
+        if let Some(old) =
+            states.insert(state.to_string(), StateScript { table: key, path: path.to_path_buf(), modified })
+        {
+            let _ = self.lua.remove_registry_value(old.table);
+        }
+        Ok(())
+    }
+
+    fn begin_call(&self) {
+        self.used.store(0, Ordering::Relaxed);
+        self.tripped.store(false, Ordering::Relaxed);
+    }
+
+    fn end_call(&self) {
+        self.tripped.store(false, Ordering::Relaxed);
+    }
+
+    pub fn has(&self, kind: &str, state: &str) -> bool {
+        self.scripts.get(kind).is_some_and(|s| s.contains_key(state))
+    }
+
+    pub fn kinds(&self) -> impl Iterator<Item = &str> {
+        self.scripts.keys().map(String::as_str)
+    }
+
+    /// Re-compiles the scripts whose files changed since they were loaded (and new ones). A
+    /// script that fails keeps its previous version running; the error is recorded. Returns
+    /// how many were reloaded.
+    pub fn reload_changed(&mut self) -> usize {
+        let mut changed = Vec::new();
+        for (kind, states) in &self.scripts {
+            for (state, s) in states {
+                let now = std::fs::metadata(&s.path).and_then(|m| m.modified()).ok();
+                if now != s.modified {
+                    changed.push((kind.clone(), state.clone(), s.path.clone(), now));
+                }
+            }
+        }
+        let mut n = 0;
+        for (kind, state, path, now) in changed {
+            match self.compile(&kind, &state, &path) {
+                Ok(()) => {
+                    n += 1;
+                    log::info!("reloaded {}", relative(&self.root, &path));
+                }
+                Err(e) => {
+                    log::error!("{e} (the previous version keeps running)");
+                    self.errors.push(e);
+                    // Do not retry the same broken file every poll.
+                    if let Some(s) = self.scripts.get_mut(&kind).and_then(|m| m.get_mut(&state)) {
+                        s.modified = now;
+                    }
+                }
+            }
+        }
+        self.reloads += n as u32;
+        n
+    }
+
+    /// Runs `kind/state`'s `func` (update, enter, exit) for `e`. Errors are recorded and the
+    /// enemy falls back to `idle` (the safe state).
+    fn call(
+        &mut self,
+        func: &str,
+        e: &mut Enemy,
+        senses: &Senses,
+        rng: &mut Rng,
+        durations: &BTreeMap<String, f32>,
+        dt: f32,
+    ) -> bool {
+        let kind = e.kind.name();
+        let Some(script) = self.scripts.get(kind).and_then(|s| s.get(&e.state)) else { return false };
+        let path = relative(&self.root, &script.path);
+        let Ok(table) = self.lua.registry_value::<Table>(&script.table) else { return false };
+        let Ok(Value::Function(f)) = table.get::<Value>(func) else { return func == "update" };
+        let mut ctx = EnemyCtx { e: e.clone(), senses: *senses, durations: durations.clone(), dt };
+        self.lua.set_app_data(CallData { senses: *senses, rng: rng.clone() });
+        self.begin_call();
+        let result = self.lua.scope(|scope| {
+            let handle = scope.create_userdata_ref_mut(&mut ctx)?;
+            f.call::<()>((handle, dt))
+        });
+        self.end_call();
+        if let Some(data) = self.lua.remove_app_data::<CallData>() {
+            *rng = data.rng;
+        }
+        match result {
+            Ok(()) => {
+                *e = ctx.e;
+            }
+            Err(err) => {
+                let text = err.to_string();
+                let mut se = parse_error(&text, &path);
+                if se.line == 0 {
+                    se.path = path;
+                }
+                log::error!("{se}\n{text}");
+                self.errors.push(se);
+                if self.errors.len() > 256 {
+                    self.errors.remove(0);
+                }
+                // The safe state: stand still, idle.
+                e.velocity = glam::Vec3::ZERO;
+                e.attack = None;
+                e.set_state("idle");
+            }
+        }
+        true
+    }
+}
+
+/// The scripts as the world's brains (shared, so the session can hot-reload them). States
+/// without a script run the built-in behaviour of that name.
+#[derive(Clone)]
+pub struct ScriptBrains(pub Rc<RefCell<Runtime>>);
+
+impl Brains for ScriptBrains {
+    fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng) {
+        let ran = self.0.borrow_mut().call("enter", e, s, rng, &BTreeMap::new(), 0.0);
+        if !ran {
+            fallback_enter(e, rng);
+        }
+    }
+
+    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32) {
+        let ran = self.0.borrow_mut().call("update", e, s, rng, durations, dt);
+        if !ran {
+            fallback_update(e, s, rng, durations, dt);
+        }
+    }
+}
+
+/// `yamidama check-scripts`: compiles every script and reports syntax errors, missing
+/// `update` functions, and calls of `self:` or `game.` names the API does not have.
+pub fn check(root: &Path) -> Vec<ScriptError> {
+    let mut problems = match Runtime::load(root) {
+        Ok(r) => r.errors,
+        Err(e) => vec![ScriptError { path: root.display().to_string(), line: 0, message: e }],
+    };
+    let mut files = Vec::new();
+    let mut stack = vec![root.join("ai")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "lua") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    for f in files {
+        let Ok(text) = std::fs::read_to_string(&f) else { continue };
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("--").next().unwrap_or("");
+            for (prefix, table) in [("self:", "self"), ("game.", "game")] {
+                let mut rest = code;
+                while let Some(i) = rest.find(prefix) {
+                    let after = &rest[i + prefix.len()..];
+                    let name: String = after.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+                    let boundary = i == 0 || !rest.as_bytes()[i - 1].is_ascii_alphanumeric();
+                    if boundary && !name.is_empty() && !API.iter().any(|(t, n, ..)| *t == table && *n == name) {
+                        problems.push(ScriptError {
+                            path: relative(root, &f),
+                            line: n + 1,
+                            message: format!(
+                                "{table}{}{name} is not part of the API (see docs/modding.md)",
+                                &prefix[4..]
+                            ),
+                        });
+                    }
+                    rest = &after[name.len()..];
+                }
+            }
+        }
+    }
+    problems
+}
+
+/// The shipped scripts: `scripts/` in the working directory (a packaged game), else the
+/// source tree's.
+pub fn default_root() -> PathBuf {
+    let local = Path::new("scripts");
+    if local.join("ai").is_dir() {
+        local.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts")
+    }
+}
+
+/// Loads the scripts under `root` and hands them to `world`; returns the shared runtime (for
+/// hot reload) and the compile errors.
+pub fn attach(world: &mut crate::game::world::World, root: &Path) -> Result<Rc<RefCell<Runtime>>, String> {
+    let rt = Rc::new(RefCell::new(Runtime::load(root)?));
+    world.set_brains(Box::new(ScriptBrains(rt.clone())));
+    Ok(rt)
+}
