@@ -48,6 +48,9 @@ enum Command {
         after_help = "Replay files: docs/game.md. `--record-autopilot` first lets the built-in scripted player play (fighting and dodging) and writes its input to FILE. Replays are deterministic: the same file gives the same outcome, to the tick."
     )]
     Replay(ReplayOpts),
+    /// Load every enemy state script and report syntax errors and calls of names the API
+    /// does not have, with path:line; exits non-zero if anything is wrong.
+    CheckScripts(CheckOpts),
     /// List the Vulkan devices and which one is chosen by default.
     Gpus,
     /// Make the game's content (fortress, figures, props, textures, the level's scene file)
@@ -84,7 +87,28 @@ struct BenchOpts {
 }
 
 #[derive(Args, Clone)]
+struct CheckOpts {
+    /// The script root (holding ai/<kind>/<state>.lua). Default: the shipped scripts/.
+    dir: Option<PathBuf>,
+    /// Same as DIR, as on play and replay.
+    #[arg(long)]
+    scripts: Option<PathBuf>,
+    /// Print the LuaLS type stubs for the API (scripts/api/yamidama.lua) and exit.
+    #[arg(long)]
+    stubs: bool,
+    /// Print the API reference table (docs/modding.md) and exit.
+    #[arg(long)]
+    reference: bool,
+}
+
+#[derive(Args, Clone)]
 struct ReplayOpts {
+    /// Enemy state scripts from this root instead of the shipped scripts/ (a mod).
+    #[arg(long)]
+    scripts: Option<PathBuf>,
+    /// Use the built-in Rust brains instead of the state scripts.
+    #[arg(long)]
+    builtin_ai: bool,
     /// The replay file (text: docs/game.md).
     file: PathBuf,
     /// Simulate only: no window, no GPU (the only mode for now; a window replay comes with
@@ -155,6 +179,9 @@ struct PlayOpts {
     /// Window size, WIDTHxHEIGHT (default: the settings file's, or 1280x720).
     #[arg(long)]
     size: Option<String>,
+    /// Enemy state scripts from this root instead of the shipped scripts/ (a mod).
+    #[arg(long)]
+    scripts: Option<PathBuf>,
     /// Neither read nor write the settings file (defaults for this run).
     #[arg(long)]
     no_config: bool,
@@ -263,6 +290,7 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
         playback: None,
         title: true,
         config: config.clone(),
+        scripts: Some(opts.scripts.clone().unwrap_or_else(yamidama::script::default_root)),
     });
     // The window's size: --size, else the settings file's (in the game), else 1280x720.
     let (width, height) = match (&opts.size, &game, &config) {
@@ -320,12 +348,35 @@ fn run_bake(opts: &BakeOpts) -> Result<()> {
     Ok(())
 }
 
+fn run_check_scripts(opts: &CheckOpts) -> Result<()> {
+    if opts.stubs {
+        print!("{}", yamidama::script::api::stubs());
+        return Ok(());
+    }
+    if opts.reference {
+        print!("{}", yamidama::script::api::reference_table());
+        return Ok(());
+    }
+    let root = opts.dir.clone().or_else(|| opts.scripts.clone()).unwrap_or_else(yamidama::script::default_root);
+    let problems = yamidama::script::check(&root);
+    for p in &problems {
+        println!("{p}");
+    }
+    if problems.is_empty() {
+        println!("scripts under {} are fine", root.display());
+        Ok(())
+    } else {
+        anyhow::bail!("{} problem(s) in the scripts under {}", problems.len(), root.display())
+    }
+}
+
 fn run_replay(opts: &ReplayOpts) -> Result<()> {
     let args = yamidama::app::replay::ReplayArgs {
         file: opts.file.clone(),
         scene: opts.scene.clone(),
         record_autopilot: opts.record_autopilot.map(|s| (s, opts.max_seconds)),
         extra_soldiers: opts.extra_soldiers,
+        scripts: (!opts.builtin_ai).then(|| opts.scripts.clone().unwrap_or_else(yamidama::script::default_root)),
     };
     if let Some(at) = opts.screenshot_at {
         let settings = Settings::from_pairs(&opts.set)?;
@@ -362,6 +413,7 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
                 playback: Some(playback),
                 title: false,
                 config: None,
+                scripts: args.scripts.clone(),
             }),
             cli_pairs: Vec::new(),
         };
@@ -424,6 +476,7 @@ fn main() -> ExitCode {
         Some(Command::Render(r)) => run_render(r),
         Some(Command::Bench(b)) => run_bench(b),
         Some(Command::Replay(r)) => run_replay(r),
+        Some(Command::CheckScripts(c)) => run_check_scripts(c),
         Some(Command::Gpus) => list_gpus().map(|s| print!("{s}")),
         Some(Command::Bake(b)) => run_bake(b),
     };

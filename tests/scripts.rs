@@ -178,3 +178,27 @@ fn the_example_mod_loads_and_makes_the_boss_faster() {
     assert!(harder > normal * 1.2, "boss top speed {normal} -> {harder} m/s");
     let _ = Runtime::load(&root).unwrap();
 }
+
+#[test]
+fn the_docs_and_the_editor_stubs_match_the_registered_api() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let stubs = std::fs::read_to_string(root.join("scripts/api/yamidama.lua")).unwrap();
+    assert_eq!(stubs, script::api::stubs(), "regenerate: yamidama check-scripts --stubs > scripts/api/yamidama.lua");
+    let doc = std::fs::read_to_string(root.join("docs/modding.md")).unwrap();
+    assert!(
+        doc.contains(&script::api::reference_table()),
+        "docs/modding.md's API table is out of date (check-scripts --reference)"
+    );
+    // Every registered self method exists on the handle: calling each one with no arguments
+    // either works or complains about its arguments, never "no such method".
+    let mut missing = Vec::new();
+    for (table, name, ..) in script::api::API.iter().filter(|(t, ..)| *t == "self") {
+        let text = format!("return {{ update = function(self, dt) local ok, e = pcall(function() return self:{name}() end) if not ok and tostring(e):find('attempt to call') then error('missing {name}') end end }}");
+        let dir = mod_dir(&format!("api-{name}"), &[("ai/soldier/idle.lua", &text)]);
+        let errors = survive(&dir, 2);
+        if errors.iter().any(|e| e.message.contains("missing")) {
+            missing.push(format!("{table}:{name}"));
+        }
+    }
+    assert!(missing.is_empty(), "registered in API but not implemented: {missing:?}");
+}

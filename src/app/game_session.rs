@@ -88,6 +88,11 @@ pub struct GameSession {
     pressed: Vec<String>,
     requests: Vec<Request>,
     pub audio: Audio,
+    /// The state scripts (shared with the world's brains) and when they were last polled
+    /// for changes; errors already shown.
+    runtime: Option<std::rc::Rc<std::cell::RefCell<crate::script::Runtime>>>,
+    reload_timer: f32,
+    shown_errors: usize,
     /// The gamepad's sticks (left: move, right: camera), dead zone applied.
     pad_sticks: (Vec2, Vec2),
     /// Metres the hero has walked since the last footstep.
@@ -105,12 +110,19 @@ impl GameSession {
         playback: Option<Replay>,
         title: bool,
         config_path: Option<PathBuf>,
+        scripts: Option<PathBuf>,
     ) -> Result<GameSession> {
         eprintln!("loading {} ...", scene.display());
         let t0 = std::time::Instant::now();
         let level = Level::load(scene).with_context(|| format!("loading the level {}", scene.display()))?;
         let seed = playback.as_ref().map_or(seed, |r| r.seed);
-        let world = World::new(&level.scene, level.durations.clone(), seed)?;
+        let mut world = World::new(&level.scene, level.durations.clone(), seed)?;
+        let runtime = match &scripts {
+            Some(root) => {
+                Some(crate::script::attach(&mut world, root).map_err(|e| anyhow::anyhow!("loading the scripts: {e}"))?)
+            }
+            None => None,
+        };
         eprintln!("  level ready in {:.1} s", t0.elapsed().as_secs_f64());
         let (config, warning) = match &config_path {
             Some(p) => Config::load(p),
@@ -135,6 +147,10 @@ impl GameSession {
             let text = if more > 0 { format!("{e} (and {more} more sounds)") } else { e.clone() };
             warning = Some(warning.map_or(text.clone(), |w| format!("{w}; {text}")));
         }
+        if let Some(e) = runtime.as_ref().and_then(|r| r.borrow().errors.first().cloned()) {
+            eprintln!("script error: {e}");
+            warning = Some(warning.map_or(e.to_string(), |w| format!("{w}; {e}")));
+        }
         let last_feet = world.hero.feet;
         Ok(GameSession {
             level,
@@ -155,6 +171,9 @@ impl GameSession {
             pressed: Vec::new(),
             requests: Vec::new(),
             audio,
+            runtime,
+            reload_timer: 0.0,
+            shown_errors: 0,
             pad_sticks: (Vec2::ZERO, Vec2::ZERO),
             stride: 0.0,
             last_feet,
@@ -229,7 +248,10 @@ impl GameSession {
 
     fn new_world(&mut self) {
         self.save_recording();
-        if let Ok(w) = World::new(&self.level.scene, self.level.durations.clone(), self.seed) {
+        if let Ok(mut w) = World::new(&self.level.scene, self.level.durations.clone(), self.seed) {
+            if let Some(rt) = &self.runtime {
+                w.set_brains(Box::new(crate::script::ScriptBrains(rt.clone())));
+            }
             self.world = w;
             self.presenter = Presenter::new(&self.level);
             self.hud = Hud::new();
@@ -364,6 +386,7 @@ impl GameSession {
             }
         }
         self.sound();
+        self.poll_scripts(dt);
         if let Some(r) = renderer {
             let sim_dt = ticks as f32 * TICK;
             self.presenter.apply(&self.level, &self.world, r, sim_dt);
@@ -380,6 +403,27 @@ impl GameSession {
         self.world.events.clear();
         self.pressed.clear();
         std::mem::take(&mut self.requests)
+    }
+
+    /// Hot reload: twice a second, scripts whose files changed are compiled again (a broken
+    /// save keeps the old version running); new errors show on screen with path:line.
+    fn poll_scripts(&mut self, dt: f32) {
+        let Some(rt) = &self.runtime else { return };
+        self.reload_timer += dt;
+        if self.reload_timer >= 0.5 {
+            self.reload_timer = 0.0;
+            let n = rt.borrow_mut().reload_changed();
+            if n > 0 {
+                self.warning = Some((format!("reloaded {n} script(s)"), 0.0));
+            }
+        }
+        let rt = rt.borrow();
+        if rt.errors.len() > self.shown_errors {
+            if let Some(e) = rt.errors.last() {
+                self.warning = Some((format!("script error: {e}"), 0.0));
+            }
+            self.shown_errors = rt.errors.len();
+        }
     }
 
     /// This frame's sounds, footsteps and the music for where the game is.
@@ -418,7 +462,16 @@ impl GameSession {
     fn draw_overlay(&self, c: &mut Canvas<'_>) {
         match &self.menu {
             Some(m) => m.draw(&self.config, c, self.warning.as_ref().map(|(w, _)| w.as_str())),
-            None => self.hud.draw(&self.world, c),
+            None => {
+                self.hud.draw(&self.world, c);
+                // Script errors and reloads show over the game, for the modder at work.
+                if let Some((w, _)) = &self.warning {
+                    let s = c.scale;
+                    let y = c.height - 96.0 * s;
+                    let color = crate::ui::canvas::srgb(0.95, 0.6, 0.3, 1.0);
+                    c.shadowed(crate::ui::FontFace::Sans, 15.0 * s, 16.0 * s, y, crate::ui::Align::Left, color, w);
+                }
+            }
         }
         let black = match self.fade {
             Some(Fade::Out(t, _)) => (t / FADE_OUT).min(1.0),

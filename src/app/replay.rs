@@ -17,6 +17,21 @@ pub struct ReplayArgs {
     pub record_autopilot: Option<(u64, f32)>,
     /// Extra soldiers, spread over the courtyard and the hall (the simulation's stress test).
     pub extra_soldiers: usize,
+    /// The state scripts' root (None: the built-in brains).
+    pub scripts: Option<PathBuf>,
+}
+
+/// Drives `w`'s enemies with the scripts under `root`, reporting compile errors.
+fn attach_scripts(
+    w: &mut World,
+    root: Option<&Path>,
+) -> Result<Option<std::rc::Rc<std::cell::RefCell<crate::script::Runtime>>>> {
+    let Some(root) = root else { return Ok(None) };
+    let rt = crate::script::attach(w, root).map_err(|e| anyhow::anyhow!("loading the scripts: {e}"))?;
+    for e in &rt.borrow().errors {
+        eprintln!("script error: {e}");
+    }
+    Ok(Some(rt))
 }
 
 /// The level with `n` more soldier spawns on a grid over the courtyard and the hall.
@@ -43,6 +58,7 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
     let level = with_extra_soldiers(load_level(args.scene.as_deref())?, args.extra_soldiers);
     if let Some((seed, seconds)) = args.record_autopilot {
         let mut w = World::new(&level.scene, level.durations.clone(), seed)?;
+        attach_scripts(&mut w, args.scripts.as_deref())?;
         let mut pilot = Autopilot::new(true, true);
         let (rec, out) = replay::record(&mut w, &mut pilot, seed, (seconds * 60.0) as u64);
         std::fs::write(&args.file, rec.to_text()).with_context(|| format!("writing {}", args.file.display()))?;
@@ -52,6 +68,7 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
     let text = std::fs::read_to_string(&args.file).with_context(|| format!("reading {name}"))?;
     let rec = Replay::parse(&text, &name)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
+    let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
     let started = std::time::Instant::now();
     let mut last_report = 0;
     let mut steps = Vec::new();
@@ -83,6 +100,21 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
             steps.len()
         );
     }
+    if let Some(rt) = &runtime {
+        let mut us = rt.borrow().call_us.clone();
+        us.sort_by(f32::total_cmp);
+        if !us.is_empty() {
+            let per_tick = us.iter().sum::<f32>() / steps.len().max(1) as f32;
+            eprintln!(
+                "script calls: {} ({} errors), median {:.1} us, p99 {:.1} us; {:.3} ms of scripts per tick",
+                us.len(),
+                rt.borrow().errors.len(),
+                us[us.len() / 2],
+                us[(us.len() - 1) * 99 / 100],
+                per_tick / 1000.0
+            );
+        }
+    }
     eprintln!(
         "simulated {} ticks in {:.2} s ({:.0} ticks/s)",
         w.tick,
@@ -112,6 +144,7 @@ pub fn screenshot(
     let text = std::fs::read_to_string(&args.file).with_context(|| format!("reading {name}"))?;
     let rec = Replay::parse(&text, &name)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
+    attach_scripts(&mut w, args.scripts.as_deref())?;
     let mut scene = level.scene.clone();
     settings.apply_to_scene(&mut scene);
     let mut settings = settings.clone();

@@ -52,6 +52,8 @@ pub struct GameOptions {
     pub title: bool,
     /// The settings file (None: defaults, never written).
     pub config: Option<std::path::PathBuf>,
+    /// The enemy state scripts' root (None: the built-in brains).
+    pub scripts: Option<std::path::PathBuf>,
 }
 
 /// True when some display server is reachable (X11 or Wayland).
@@ -571,9 +573,15 @@ impl ApplicationHandler for App {
 /// Opens the window and plays until it is closed (or the driver says exit).
 pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<WindowReport> {
     let game = match &args.game {
-        Some(g) => {
-            Some(GameSession::new(&g.level, g.seed, g.record.clone(), g.playback.clone(), g.title, g.config.clone())?)
-        }
+        Some(g) => Some(GameSession::new(
+            &g.level,
+            g.seed,
+            g.record.clone(),
+            g.playback.clone(),
+            g.title,
+            g.config.clone(),
+            g.scripts.clone(),
+        )?),
         None => None,
     };
     let mut args = args;

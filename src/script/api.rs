@@ -217,3 +217,54 @@ pub fn hero_position(s: &Senses) -> (f32, f32, f32) {
     let p: Vec3 = s.hero_feet;
     (p.x, p.y, p.z)
 }
+
+/// The LuaLS type stubs (`scripts/api/yamidama.lua`), made from `API` so they cannot drift
+/// (a test compares the committed file with this).
+pub fn stubs() -> String {
+    let mut s = String::from(
+        "---@meta\n-- YAMIDAMA's state-script API, for editors with the Lua language server (LuaLS).\n\
+         -- Generated from src/script/api.rs: `yamidama check-scripts --stubs > scripts/api/yamidama.lua`.\n\n\
+         ---@class Enemy\nlocal Enemy = {}\n\n",
+    );
+    let lua_type = |t: &str| match t.trim() {
+        "number" => "number",
+        "string" => "string",
+        "boolean" => "boolean",
+        "integer" => "integer",
+        _ => "any",
+    };
+    for (table, name, args, returns, what) in API {
+        s.push_str(&format!("--- {what}\n"));
+        let mut params = Vec::new();
+        for a in args.split(',').map(str::trim).filter(|a| !a.is_empty()) {
+            let a = a.trim_matches(|c| c == '[' || c == ']');
+            if let Some((n, t)) = a.split_once(':') {
+                let optional = args.contains('[');
+                s.push_str(&format!("---@param {}{} {}\n", n.trim(), if optional { "?" } else { "" }, lua_type(t)));
+                params.push(n.trim().to_string());
+            }
+        }
+        for r in returns.split(',').map(str::trim).filter(|r| !r.is_empty()) {
+            s.push_str(&format!("---@return {}\n", lua_type(r)));
+        }
+        let owner = if *table == "self" { "Enemy:" } else { "game." };
+        s.push_str(&format!("function {owner}{name}({}) end\n\n", params.join(", ")));
+    }
+    s.insert_str(s.find("---@class Enemy").unwrap_or(0), "game = {}\n\n");
+    s.push_str(
+        "---@class StateScript\n---@field update fun(self: Enemy, dt: number)\n---@field enter? fun(self: Enemy)\n",
+    );
+    s
+}
+
+/// The API reference as a Markdown table (docs/modding.md embeds it; a test checks it).
+pub fn reference_table() -> String {
+    let mut s = String::from("| call | arguments | returns | what it does |\n| --- | --- | --- | --- |\n");
+    for (table, name, args, returns, what) in API {
+        let call = if *table == "self" { format!("`self:{name}`") } else { format!("`game.{name}`") };
+        let args = if args.is_empty() { "-".to_string() } else { format!("`{args}`") };
+        let returns = if returns.is_empty() { "-".to_string() } else { returns.to_string() };
+        s.push_str(&format!("| {call} | {args} | {returns} | {what} |\n"));
+    }
+    s
+}

@@ -77,6 +77,8 @@ pub struct Runtime {
     pub errors: Vec<ScriptError>,
     /// Bumped by every successful reload (tests and the HUD read it).
     pub reloads: u32,
+    /// Microseconds of each script call (the most recent 100 000), for the perf figures.
+    pub call_us: Vec<f32>,
 }
 
 /// The sandboxed Lua state with the game's globals, the memory cap and the budget hook.
@@ -196,6 +198,7 @@ impl Runtime {
             tripped,
             errors: Vec::new(),
             reloads: 0,
+            call_us: Vec::new(),
         };
         let ai = root.join("ai");
         let kinds = std::fs::read_dir(&ai).map_err(|e| format!("{}: {e}", ai.display()))?;
@@ -329,6 +332,7 @@ impl Runtime {
         let path = relative(&self.root, &script.path);
         let Ok(table) = self.lua.registry_value::<Table>(&script.table) else { return false };
         let Ok(Value::Function(f)) = table.get::<Value>(func) else { return func == "update" };
+        let t0 = std::time::Instant::now();
         let mut ctx = EnemyCtx { e: e.clone(), senses: *senses, durations: durations.clone(), dt };
         self.lua.set_app_data(CallData { senses: *senses, rng: rng.clone() });
         self.begin_call();
@@ -340,6 +344,10 @@ impl Runtime {
         if let Some(data) = self.lua.remove_app_data::<CallData>() {
             *rng = data.rng;
         }
+        if self.call_us.len() >= 100_000 {
+            self.call_us.clear();
+        }
+        self.call_us.push(t0.elapsed().as_secs_f32() * 1e6);
         match result {
             Ok(()) => {
                 *e = ctx.e;
