@@ -84,6 +84,9 @@ struct BenchOpts {
     /// Bench only these knobs (comma-separated, e.g. quality,shadow_filter). Default: all.
     #[arg(long, value_delimiter = ',')]
     knobs: Vec<String>,
+    /// Measure nothing: write bench.md and the plots again from this bench.json into --out.
+    #[arg(long, value_name = "BENCH_JSON")]
+    replot: Option<PathBuf>,
 }
 
 #[derive(Args, Clone)]
@@ -437,6 +440,16 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
 }
 
 fn run_bench(opts: &BenchOpts) -> Result<()> {
+    if let Some(json) = &opts.replot {
+        let report = yamidama::app::bench::replot(json, &opts.out)?;
+        println!(
+            "{} settings on {}: wrote {}/bench.md and plots",
+            report.rows.len(),
+            report.device,
+            opts.out.display()
+        );
+        return Ok(());
+    }
     let (width, height) = parse_size(&opts.size)?;
     // Validation off unless asked for: it would be timed too.
     let mut base = vec!["validation=off".to_string()];

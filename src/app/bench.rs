@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context as _, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{create_context, DeviceOptions};
 use crate::render::frame_data::{Camera, View};
@@ -255,7 +255,7 @@ fn reference_pairs(scene: &Scene, light_pairs: &[String], quick: bool) -> Vec<St
     p
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Row {
     pub scene: String,
     pub knob: String,
@@ -278,7 +278,7 @@ pub struct Row {
     pub passes_p10: BTreeMap<String, f64>,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, Deserialize)]
 pub struct Report {
     pub device: String,
     pub driver: String,
@@ -351,6 +351,8 @@ fn measure(
             warmed += 1;
         }
         r.finish_frames()?;
+        // The measured frames show the same moment whatever the warm-up took.
+        r.restart_clock();
         r.reset_timings();
         for _ in 0..frames {
             r.render_offscreen(cam)?;
@@ -631,6 +633,16 @@ pub fn pareto(rows: &[&Row]) -> Vec<bool> {
             })
         })
         .collect()
+}
+
+/// Writes bench.md and the plots again from a run's bench.json (into `out`).
+pub fn replot(json: &Path, out: &Path) -> Result<Report> {
+    let text = std::fs::read_to_string(json).with_context(|| format!("reading {}", json.display()))?;
+    let report: Report =
+        serde_json::from_str(&text).with_context(|| format!("{} is not a bench.json", json.display()))?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    write_outputs(out, &report)?;
+    Ok(report)
 }
 
 fn write_outputs(dir: &Path, report: &Report) -> Result<()> {

@@ -96,6 +96,10 @@ pub struct Renderer {
     /// The particle effects (particles effect only), their buffer per frame slot, and when the
     /// last windowed frame was simulated.
     particle_system: Option<particles::ParticleSystem>,
+    /// The particle system as it started, and the frame the headless clock counts from
+    /// (`restart_clock`).
+    particle_start: Option<particles::ParticleSystem>,
+    clock_base: u64,
     /// The overlay's atlas and this frame's quads, and their buffer per frame slot.
     overlay_atlas: Option<crate::ui::Atlas>,
     overlay_quads: Vec<crate::ui::Quad>,
@@ -315,6 +319,8 @@ impl Renderer {
             _morph_placeholder: placeholder,
             scene: scene_gpu,
             environment,
+            particle_start: particle_system.clone(),
+            clock_base: 0,
             particle_system,
             particle_buffers,
             overlay_atlas,
@@ -533,6 +539,16 @@ impl Renderer {
         Ok(q.len() as u32)
     }
 
+    /// Starts the headless clock again: animation time from zero and the particles as they
+    /// were created, so that what the next frames show does not depend on how many frames were
+    /// drawn before (the bench warms the GPU up for a varying number of frames).
+    pub fn restart_clock(&mut self) {
+        self.clock_base = self.frames.frame_number;
+        if let Some(p) = &self.particle_start {
+            self.particle_system = Some(p.clone());
+        }
+    }
+
     /// A burst of sparks at a world position (scenes with the particles effect; the game calls
     /// this when a blade meets a shield).
     pub fn spawn_sparks(&mut self, position: glam::Vec3, count: u32) {
@@ -584,7 +600,7 @@ impl Renderer {
             return Ok(());
         };
         let t = self.settings.anim_time.unwrap_or(match self.output {
-            OutputKind::Offscreen => self.frames.frame_number as f32 / 60.0,
+            OutputKind::Offscreen => (self.frames.frame_number - self.clock_base) as f32 / 60.0,
             OutputKind::Swapchain(_) => self.started.elapsed().as_secs_f32(),
         });
         let poses = match &self.poses {

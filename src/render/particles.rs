@@ -73,6 +73,7 @@ pub struct ParticleStats {
     pub dropped: u64,
 }
 
+#[derive(Clone)]
 pub struct ParticleSystem {
     emitters: Vec<Emitter>,
     particles: Vec<Particle>,
