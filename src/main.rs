@@ -212,6 +212,10 @@ struct RenderOpts {
     /// Write stats (device, per-pass GPU ms, validation counts, GPU memory) as JSON here.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
+    /// A mod's script root: its enemy kinds are registered and its scripts checked (a still
+    /// frame runs no AI; problems are printed).
+    #[arg(long)]
+    scripts: Option<PathBuf>,
 }
 
 fn device_options(common: &Common, settings: &Settings) -> DeviceOptions {
@@ -242,6 +246,11 @@ fn render_args(opts: &RenderOpts) -> Result<RenderArgs> {
 }
 
 fn run_render(opts: &RenderOpts) -> Result<()> {
+    if let Some(root) = &opts.scripts {
+        for p in yamidama::script::check(root) {
+            eprintln!("script problem: {p}");
+        }
+    }
     let args = render_args(opts)?;
     let out = render(&args, &[])?;
     let s = &out.stats;
@@ -278,6 +287,7 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
             size: opts.size.clone().unwrap_or_else(|| "1280x720".into()),
             frames: 1,
             stats_json: None,
+            scripts: None,
         };
         run_render(&ropts)?;
         let abs = std::fs::canonicalize(&out).unwrap_or(out);

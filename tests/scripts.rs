@@ -202,3 +202,78 @@ fn the_docs_and_the_editor_stubs_match_the_registered_api() {
     }
     assert!(missing.is_empty(), "registered in API but not implemented: {missing:?}");
 }
+
+#[test]
+fn scripted_soldiers_chase_a_near_hero_and_go_home_when_it_runs_far() {
+    let l = level();
+    let mut scene = l.scene.clone();
+    // One soldier, the first.
+    let mut seen = false;
+    scene.spawns.retain(|s| {
+        let keep = s.name != "soldier" || !seen;
+        seen |= s.name == "soldier";
+        keep
+    });
+    let mut w = World::new(&scene, l.durations.clone(), 9).unwrap();
+    script::attach(&mut w, &default_root()).unwrap();
+    let home = w.enemies[0].feet;
+    // Near: within 9 m it gives chase.
+    w.hero.feet = home + Vec3::new(0.0, 0.0, 7.0);
+    for _ in 0..30 {
+        w.step(InputFrame::default());
+    }
+    assert_eq!(w.enemies[0].state, "move");
+    assert!(w.enemies[0].feet.distance(home) > 0.5, "it moved towards the hero");
+    // Far: past 13 m it walks back and stands at its post again.
+    w.hero.feet = home + Vec3::new(0.0, 0.0, 30.0);
+    let mut went_back = false;
+    for _ in 0..60 * 15 {
+        w.step(InputFrame::default());
+        went_back |= w.enemies[0].state == "back";
+    }
+    assert!(went_back);
+    assert_eq!(w.enemies[0].state, "idle");
+    assert!(w.enemies[0].feet.distance(home) < 0.6, "home again: {:?} vs {home:?}", w.enemies[0].feet);
+}
+
+#[test]
+fn a_mod_adds_a_new_enemy_kind_with_a_folder() {
+    let root = mod_dir("ghoul", &[]);
+    std::fs::create_dir_all(root.join("ai/ghoul")).unwrap();
+    std::fs::write(root.join("ai/ghoul/kind.toml"), "hp = 30\nfigure = \"soldier.glb\"\nstaggers = false\n").unwrap();
+    std::fs::write(
+        root.join("ai/ghoul/idle.lua"),
+        "return { update = function(self, dt) if self:distance_to_hero() < 20 then self:set_state('move') end end }",
+    )
+    .unwrap();
+    std::fs::write(
+        root.join("ai/ghoul/move.lua"),
+        "return { update = function(self, dt) self:move_toward_hero(5) end }",
+    )
+    .unwrap();
+    assert!(check(&root).is_empty(), "{:?}", check(&root));
+    assert!(script::register_kinds(&root).is_empty());
+    let l = level();
+    let mut scene = l.scene.clone();
+    scene.spawns.retain(|s| s.name != "soldier");
+    scene.spawns.push(yamidama::scene::SpawnPoint {
+        name: "ghoul".into(),
+        position: Vec3::new(0.0, 0.0, 16.0),
+        yaw_degrees: 0.0,
+    });
+    let mut w = World::new(&scene, l.durations.clone(), 2).unwrap();
+    let rt = script::attach(&mut w, &root).unwrap();
+    let g = w.enemies.iter().position(|e| e.kind.name() == "ghoul").expect("the ghoul spawned");
+    assert_eq!(w.enemies[g].hp, 30.0);
+    let start = w.enemies[g].feet.distance(w.hero.feet);
+    for _ in 0..60 {
+        w.step(InputFrame::default());
+    }
+    assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
+    assert_eq!(w.enemies[g].state, "move");
+    assert!(w.enemies[g].feet.distance(w.hero.feet) < start - 3.0, "it came for the hero");
+    // A bad kind file is named with its line.
+    std::fs::write(root.join("ai/ghoul/kind.toml"), "hp = \"lots\"\n").unwrap();
+    let p = script::register_kinds(&root);
+    assert!(p.len() == 1 && p[0].path.ends_with("ghoul/kind.toml") && p[0].line == 1, "{p:?}");
+}

@@ -113,6 +113,12 @@ impl GameSession {
         scripts: Option<PathBuf>,
     ) -> Result<GameSession> {
         eprintln!("loading {} ...", scene.display());
+        if let Some(root) = &scripts {
+            // Kinds the scripts add must exist before the level places their figures.
+            for p in crate::script::register_kinds(root) {
+                eprintln!("script error: {p}");
+            }
+        }
         let t0 = std::time::Instant::now();
         let level = Level::load(scene).with_context(|| format!("loading the level {}", scene.display()))?;
         let seed = playback.as_ref().map_or(seed, |r| r.seed);

@@ -55,6 +55,9 @@ pub fn load_level(scene: Option<&Path>) -> Result<Level> {
 
 /// Runs the replay without a window: the simulation only.
 pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
+    if let Some(root) = &args.scripts {
+        crate::script::register_kinds(root);
+    }
     let level = with_extra_soldiers(load_level(args.scene.as_deref())?, args.extra_soldiers);
     if let Some((seed, seconds)) = args.record_autopilot {
         let mut w = World::new(&level.scene, level.durations.clone(), seed)?;

@@ -14,23 +14,69 @@ use super::hero::{facing, turn_towards, yaw_of};
 use super::physics::CharacterBody;
 use super::rng::Rng;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Kind {
     Soldier,
     Boss,
+    /// A kind a mod adds: a folder of state scripts with a `kind.toml` (script/kinds.rs).
+    Custom(&'static KindDef),
+}
+
+/// What a modded kind is: its name (the folder and the scene's spawn name), hit points,
+/// capsule, figure model, first state, and whether hits stagger it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KindDef {
+    pub name: &'static str,
+    pub hp: f32,
+    pub radius: f32,
+    pub height: f32,
+    pub figure: &'static str,
+    pub first_state: &'static str,
+    pub staggers: bool,
+}
+
+/// The kinds mods registered (`register_kind`), looked up by spawn name.
+fn custom_kinds() -> &'static std::sync::Mutex<Vec<&'static KindDef>> {
+    static KINDS: std::sync::OnceLock<std::sync::Mutex<Vec<&'static KindDef>>> = std::sync::OnceLock::new();
+    KINDS.get_or_init(|| std::sync::Mutex::new(Vec::new()))
+}
+
+/// Makes `def` a kind scenes can spawn (a later registration of the same name replaces it).
+pub fn register_kind(def: KindDef) -> Kind {
+    let mut kinds = custom_kinds().lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(k) = kinds.iter().find(|k| **k == &def) {
+        return Kind::Custom(k);
+    }
+    let leaked: &'static KindDef = Box::leak(Box::new(def));
+    kinds.retain(|k| k.name != leaked.name);
+    kinds.push(leaked);
+    Kind::Custom(leaked)
 }
 
 impl Kind {
+    /// The kind a scene's spawn name means, if any.
+    pub fn from_spawn(name: &str) -> Option<Kind> {
+        match name {
+            "soldier" => Some(Kind::Soldier),
+            "boss" => Some(Kind::Boss),
+            _ => {
+                let kinds = custom_kinds().lock().unwrap_or_else(|p| p.into_inner());
+                kinds.iter().find(|k| k.name == name).map(|k| Kind::Custom(k))
+            }
+        }
+    }
     pub fn name(self) -> &'static str {
         match self {
             Kind::Soldier => "soldier",
             Kind::Boss => "boss",
+            Kind::Custom(d) => d.name,
         }
     }
     pub fn max_hp(self) -> f32 {
         match self {
             Kind::Soldier => 60.0,
             Kind::Boss => 420.0,
+            Kind::Custom(d) => d.hp,
         }
     }
     /// Capsule (radius, height).
@@ -38,12 +84,30 @@ impl Kind {
         match self {
             Kind::Soldier => (0.38, 1.84),
             Kind::Boss => (0.95, 4.6),
+            Kind::Custom(d) => (d.radius, d.height),
         }
     }
     pub fn first_state(self) -> &'static str {
         match self {
             Kind::Soldier => "idle",
             Kind::Boss => "start",
+            Kind::Custom(d) => d.first_state,
+        }
+    }
+    /// The figure model (in assets/models).
+    pub fn figure(self) -> &'static str {
+        match self {
+            Kind::Soldier => "soldier.glb",
+            Kind::Boss => "boss.glb",
+            Kind::Custom(d) => d.figure,
+        }
+    }
+    /// A hit interrupts it (the `damage` state).
+    pub fn staggers(self) -> bool {
+        match self {
+            Kind::Soldier => true,
+            Kind::Boss => false,
+            Kind::Custom(d) => d.staggers,
         }
     }
 }
@@ -222,7 +286,7 @@ impl Enemy {
         self.events.push(EnemyEvent::Sound("hit"));
         if self.hp <= 0.0 {
             self.pending = Some("death".into());
-        } else if self.kind == Kind::Soldier {
+        } else if self.kind.staggers() {
             self.pending = Some("damage".into());
         }
         true

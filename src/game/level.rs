@@ -30,10 +30,9 @@ pub fn default_scene() -> PathBuf {
 }
 
 pub fn figure_file(kind: &str) -> &'static str {
-    match kind {
-        "boss" => "boss.glb",
-        "soldier" => "soldier.glb",
-        _ => "hero.glb",
+    match super::enemy::Kind::from_spawn(kind) {
+        Some(k) => k.figure(),
+        None => "hero.glb",
     }
 }
 
@@ -60,11 +59,12 @@ impl Level {
             if !loaded.contains_key(file) {
                 let p = models.join(file);
                 let model = crate::assets::gltf_scene::load(&p).with_context(|| format!("loading {}", p.display()))?;
-                let clips: BTreeMap<String, f32> =
-                    model.rigs.iter().flat_map(|r| r.clips.iter()).map(|c| (c.name.clone(), c.duration)).collect();
-                durations.insert(kind.to_string(), clips);
                 loaded.insert(file, model);
             }
+            // Clip lengths by kind (two kinds may share a figure).
+            let clips: BTreeMap<String, f32> =
+                loaded[file].rigs.iter().flat_map(|r| r.clips.iter()).map(|c| (c.name.clone(), c.duration)).collect();
+            durations.insert(kind.to_string(), clips);
             let placement = Mat4::from_rotation_translation(Quat::from_rotation_y(yaw.to_radians()), at);
             scene.place(file, &loaded[file], placement);
             figures.push(scene.models.len() - 1);

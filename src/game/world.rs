@@ -107,11 +107,7 @@ pub struct World {
 /// The spawn names that are characters, in the order figures are placed and entities made
 /// (entity 0 is the hero, then every enemy spawn in file order).
 pub fn enemy_kind(spawn: &str) -> Option<Kind> {
-    match spawn {
-        "soldier" => Some(Kind::Soldier),
-        "boss" => Some(Kind::Boss),
-        _ => None,
-    }
+    Kind::from_spawn(spawn)
 }
 
 fn draw_bounds(scene: &Scene, draws: &Range<usize>) -> Option<(Vec3, Vec3)> {

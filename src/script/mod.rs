@@ -190,6 +190,7 @@ impl Runtime {
         let used = Arc::new(AtomicU32::new(0));
         let tripped = Arc::new(AtomicBool::new(false));
         let lua = new_lua(used.clone(), tripped.clone()).map_err(|e| format!("starting Lua: {e}"))?;
+        let kind_problems = register_kinds(root);
         let mut r = Runtime {
             lua,
             root: root.to_path_buf(),
@@ -200,6 +201,7 @@ impl Runtime {
             reloads: 0,
             call_us: Vec::new(),
         };
+        r.errors.extend(kind_problems);
         let ai = root.join("ai");
         let kinds = std::fs::read_dir(&ai).map_err(|e| format!("{}: {e}", ai.display()))?;
         let mut dirs: Vec<PathBuf> = kinds.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.is_dir()).collect();
@@ -459,4 +461,91 @@ pub fn attach(world: &mut crate::game::world::World, root: &Path) -> Result<Rc<R
     let rt = Rc::new(RefCell::new(Runtime::load(root)?));
     world.set_brains(Box::new(ScriptBrains(rt.clone())));
     Ok(rt)
+}
+
+/// `ai/<kind>/kind.toml`: what a modded kind is (the shipped soldier and boss need none).
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KindFile {
+    hp: f32,
+    #[serde(default = "default_radius")]
+    radius: f32,
+    #[serde(default = "default_height")]
+    height: f32,
+    #[serde(default = "default_figure")]
+    figure: String,
+    #[serde(default = "default_first")]
+    first_state: String,
+    #[serde(default = "default_true")]
+    staggers: bool,
+}
+
+fn default_radius() -> f32 {
+    0.38
+}
+fn default_height() -> f32 {
+    1.84
+}
+fn default_figure() -> String {
+    "soldier.glb".into()
+}
+fn default_first() -> String {
+    "idle".into()
+}
+fn default_true() -> bool {
+    true
+}
+
+/// Registers every kind folder under `root/ai/` that has a `kind.toml`, so scenes can spawn it
+/// by its folder's name. Returns the problems (a bad file names itself and its line).
+pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
+    use crate::game::enemy::{register_kind, KindDef};
+    let mut problems = Vec::new();
+    let Ok(dirs) = std::fs::read_dir(root.join("ai")) else { return problems };
+    let mut dirs: Vec<PathBuf> = dirs.flatten().map(|e| e.path()).filter(|p| p.join("kind.toml").is_file()).collect();
+    dirs.sort();
+    for dir in dirs {
+        let path = dir.join("kind.toml");
+        let name = relative(root, &path);
+        let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        let file: KindFile = match toml::from_str(&text) {
+            Ok(f) => f,
+            Err(e) => {
+                let line = e.span().map(|s| text[..s.start].lines().count().max(1)).unwrap_or(0);
+                problems.push(ScriptError { path: name, line, message: e.message().to_string() });
+                continue;
+            }
+        };
+        let figures = ["soldier.glb", "boss.glb", "hero.glb"];
+        let bad = if ["soldier", "boss", "player", "potion", "arena_gate"].contains(&kind.as_str()) {
+            Some(format!("'{kind}' is a built-in name; a new kind needs a folder of its own name"))
+        } else if !(file.hp.is_finite() && file.hp > 0.0 && file.hp <= 100_000.0) {
+            Some(format!("hp {} must be a number in (0, 100000]", file.hp))
+        } else if !(file.radius > 0.05 && file.radius <= 3.0 && file.height > 2.0 * file.radius && file.height <= 12.0)
+        {
+            Some(format!(
+                "radius {} and height {} do not make a capsule (0.05 < radius <= 3, height > 2 radius, <= 12)",
+                file.radius, file.height
+            ))
+        } else if !figures.contains(&file.figure.as_str()) {
+            Some(format!("figure '{}' (expected one of {})", file.figure, figures.join(", ")))
+        } else {
+            None
+        };
+        if let Some(message) = bad {
+            problems.push(ScriptError { path: name, line: 0, message });
+            continue;
+        }
+        register_kind(KindDef {
+            name: api::intern(&kind),
+            hp: file.hp,
+            radius: file.radius,
+            height: file.height,
+            figure: api::intern(&file.figure),
+            first_state: api::intern(&file.first_state),
+            staggers: file.staggers,
+        });
+    }
+    problems
 }
