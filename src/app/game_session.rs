@@ -88,6 +88,8 @@ pub struct GameSession {
     pressed: Vec<String>,
     requests: Vec<Request>,
     pub audio: Audio,
+    /// The music track last asked for.
+    music: Option<&'static str>,
     /// The state scripts (shared with the world's brains) and when they were last polled
     /// for changes; errors already shown.
     runtime: Option<std::rc::Rc<std::cell::RefCell<crate::script::Runtime>>>,
@@ -177,6 +179,7 @@ impl GameSession {
             pressed: Vec::new(),
             requests: Vec::new(),
             audio,
+            music: None,
             runtime,
             reload_timer: 0.0,
             shown_errors: 0,
@@ -462,7 +465,10 @@ impl GameSession {
             (_, Phase::BossFight) => Some("music_boss"),
             (_, Phase::Victory | Phase::Death) => None,
         };
-        self.audio.music(track);
+        if track != self.music {
+            self.music = track;
+            self.audio.music(track);
+        }
     }
 
     fn draw_overlay(&self, c: &mut Canvas<'_>) {

@@ -112,6 +112,9 @@ impl Kind {
     }
 }
 
+/// A figure's clip lengths by clip name, shared (scripts get them on every call).
+pub type ClipLengths = std::sync::Arc<BTreeMap<String, f32>>;
+
 /// What an enemy knows of the hero this tick.
 #[derive(Clone, Copy, Debug)]
 pub struct Senses {
@@ -297,7 +300,7 @@ impl Enemy {
 /// (`script/`). The engine calls `enter` after every transition and `update` every tick.
 pub trait Brains {
     fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng);
-    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32);
+    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32);
 }
 
 /// The built-in behaviour, in Rust.
@@ -307,7 +310,7 @@ impl Brains for BuiltIn {
     fn enter(&mut self, e: &mut Enemy, _s: &Senses, rng: &mut Rng) {
         fallback_enter(e, rng);
     }
-    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32) {
+    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
         fallback_update(e, s, rng, durations, dt);
     }
 }

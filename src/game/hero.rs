@@ -92,11 +92,17 @@ pub fn turn_towards(from: f32, to: f32, max: f32) -> f32 {
     }
 }
 
-/// The camera-relative stick as a world direction (XZ) and its strength in [0, 1].
-pub fn world_direction(stick: Vec2, camera_yaw: f32) -> (Vec3, f32) {
-    // The camera looks along -(sin, 0, cos) of its yaw; right is 90 degrees clockwise.
+/// The camera's forward and right on the ground for its yaw: it looks along -(sin, 0, cos),
+/// and right is 90 degrees clockwise from that.
+pub fn camera_basis(camera_yaw: f32) -> (Vec3, Vec3) {
     let forward = -Vec3::new(camera_yaw.sin(), 0.0, camera_yaw.cos());
     let right = Vec3::new(camera_yaw.cos(), 0.0, -camera_yaw.sin());
+    (forward, right)
+}
+
+/// The camera-relative stick as a world direction (XZ) and its strength in [0, 1].
+pub fn world_direction(stick: Vec2, camera_yaw: f32) -> (Vec3, f32) {
+    let (forward, right) = camera_basis(camera_yaw);
     let v = right * stick.x + forward * stick.y;
     let len = v.length();
     if len < 0.15 {

@@ -201,11 +201,6 @@ impl FixedStep {
         self.accumulator -= n * TICK as f64;
         n as u32
     }
-
-    /// How far into the next tick we are, in [0, 1): for interpolating what is drawn.
-    pub fn alpha(&self) -> f32 {
-        (self.accumulator / TICK as f64) as f32
-    }
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@ pub struct Level {
     pub scene: Scene,
     /// Per entity (0 the hero, then the enemies in spawn order): its model in `scene.models`.
     pub figures: Vec<usize>,
-    pub durations: BTreeMap<String, BTreeMap<String, f32>>,
+    pub durations: BTreeMap<String, super::enemy::ClipLengths>,
 }
 
 /// The built-in level (`assets/scenes/fortress.toml`), from the working directory when the
@@ -64,7 +64,7 @@ impl Level {
             // Clip lengths by kind (two kinds may share a figure).
             let clips: BTreeMap<String, f32> =
                 loaded[file].rigs.iter().flat_map(|r| r.clips.iter()).map(|c| (c.name.clone(), c.duration)).collect();
-            durations.insert(kind.to_string(), clips);
+            durations.insert(kind.to_string(), std::sync::Arc::new(clips));
             let placement = Mat4::from_rotation_translation(Quat::from_rotation_y(yaw.to_radians()), at);
             scene.place(file, &loaded[file], placement);
             figures.push(scene.models.len() - 1);

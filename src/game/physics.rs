@@ -45,8 +45,6 @@ pub struct Physics {
     controller: KinematicCharacterController,
     gates: Vec<ColliderHandle>,
     triggers: Vec<(String, ColliderHandle)>,
-    /// Triangles in the static level collider (for stats and tests).
-    pub level_triangles: usize,
 }
 
 /// Where a character ended up after a move.
@@ -89,7 +87,6 @@ impl Physics {
         if indices.is_empty() {
             return Err(PhysicsError::NoCollision);
         }
-        let level_triangles = indices.len();
         let mut world = PhysicsWorld::new();
         world.gravity = Vec3::ZERO;
         let level = ColliderBuilder::trimesh(vertices, indices).map_err(|e| PhysicsError::BadMesh(format!("{e:?}")))?;
@@ -107,7 +104,7 @@ impl Physics {
             snap_to_ground: Some(CharacterLength::Absolute(0.3)),
             ..KinematicCharacterController::default()
         };
-        Ok(Physics { world, controller, gates: Vec::new(), triggers: Vec::new(), level_triangles })
+        Ok(Physics { world, controller, gates: Vec::new(), triggers: Vec::new() })
     }
 
     /// A gate's collider: a box, closed (solid) or open (disabled). Returns its index.
@@ -234,12 +231,5 @@ impl Physics {
             filter,
         );
         hit.map_or(1.0, |(_, h)| h.time_of_impact.clamp(0.0, 1.0))
-    }
-
-    /// The height of the level's surface under `p` (a ray down from 0.5 m above it).
-    pub fn ground_below(&self, p: Vec3, max_drop: f32) -> Option<f32> {
-        let filter = QueryFilter::exclude_kinematic().exclude_sensors();
-        let ray = Ray::new(p + Vec3::Y * 0.5, -Vec3::Y);
-        self.world.cast_ray(&ray, max_drop + 0.5, true, filter).map(|(_, toi)| p.y + 0.5 - toi)
     }
 }

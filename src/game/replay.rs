@@ -45,8 +45,7 @@ pub fn play(world: &mut World, replay: &Replay, mut each_tick: impl FnMut(&World
 /// The stick that moves the hero along world direction `dir` (XZ) with the camera at `yaw`:
 /// the inverse of `hero::world_direction`.
 pub fn stick_for(dir: Vec3, camera_yaw: f32) -> Vec2 {
-    let forward = -Vec3::new(camera_yaw.sin(), 0.0, camera_yaw.cos());
-    let right = Vec3::new(camera_yaw.cos(), 0.0, -camera_yaw.sin());
+    let (forward, right) = super::hero::camera_basis(camera_yaw);
     let v = Vec2::new(dir.dot(right), dir.dot(forward));
     if v.length() > 1.0 {
         v.normalize()

@@ -9,7 +9,7 @@ use std::ops::Range;
 use glam::{Mat4, Vec3};
 
 use super::camera::OrbitCamera;
-use super::enemy::{Brains, BuiltIn, Enemy, EnemyEvent, Kind, Senses};
+use super::enemy::{Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Senses};
 use super::hero::{facing, Hero, HeroState};
 use super::input::{self, InputFrame, TICK};
 use super::physics::{CharacterBody, Physics, PhysicsError};
@@ -24,7 +24,6 @@ const PICKUP_RADIUS: f32 = 1.0;
 const GATE_TIME: f32 = 1.6;
 /// Seconds after death (the hero's or the boss's) before the outcome is final.
 const OUTCOME_DELAY: f32 = 2.5;
-static NO_CLIPS: BTreeMap<String, f32> = BTreeMap::new();
 pub const BOSS_NAME: &str = "Yamidama, the Gate Warden";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -99,7 +98,7 @@ pub struct World {
     pub events: Vec<GameEvent>,
     last_input: InputFrame,
     /// Clip lengths by figure ("hero", "soldier", "boss") and clip name.
-    pub durations: BTreeMap<String, BTreeMap<String, f32>>,
+    pub durations: BTreeMap<String, ClipLengths>,
     /// What drives the enemies: the built-in brains, or state scripts.
     brains: Box<dyn Brains>,
 }
@@ -133,11 +132,7 @@ fn draw_bounds(scene: &Scene, draws: &Range<usize>) -> Option<(Vec3, Vec3)> {
 impl World {
     /// The world of `scene` (a level with spawns; figures need not be placed in it), with
     /// the figures' clip lengths and the seed of everything random.
-    pub fn new(
-        scene: &Scene,
-        durations: BTreeMap<String, BTreeMap<String, f32>>,
-        seed: u64,
-    ) -> Result<World, GameError> {
+    pub fn new(scene: &Scene, durations: BTreeMap<String, ClipLengths>, seed: u64) -> Result<World, GameError> {
         let gate_models: Vec<_> = scene.models.iter().filter(|m| m.file == "gate.glb").collect();
         let movable: Vec<Range<usize>> = gate_models.iter().map(|m| m.draws.clone()).collect();
         let mut physics = Physics::new(scene, &movable)?;
@@ -282,8 +277,8 @@ impl World {
                     e.velocity = facing(e.yaw) * a.def.lunge;
                 }
             }
-            let durations = self.durations.get(e.kind.name()).unwrap_or(&NO_CLIPS);
-            self.brains.update(e, &senses, &mut self.rng, durations, dt);
+            let durations = self.durations.get(e.kind.name()).cloned().unwrap_or_default();
+            self.brains.update(e, &senses, &mut self.rng, &durations, dt);
             if e.take_transition().is_some() {
                 if e.state == "death" {
                     self.physics.disable_character(&e.body);

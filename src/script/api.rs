@@ -2,8 +2,6 @@
 //! `game` table. `API` is the one list of names, arguments and units: `check-scripts` checks
 //! calls against it and the LuaLS stubs (`scripts/api/yamidama.lua`) are tested against it.
 
-use std::collections::BTreeMap;
-
 use glam::Vec3;
 use mlua::{UserData, UserDataMethods};
 
@@ -74,7 +72,7 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
 pub struct EnemyCtx {
     pub e: Enemy,
     pub senses: Senses,
-    pub durations: BTreeMap<String, f32>,
+    pub durations: crate::game::enemy::ClipLengths,
     pub dt: f32,
 }
 

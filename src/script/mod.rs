@@ -18,7 +18,7 @@ use std::time::SystemTime;
 
 use mlua::{Function, HookTriggers, Lua, LuaOptions, RegistryKey, StdLib, Table, Value, VmState};
 
-use crate::game::enemy::{fallback_enter, fallback_update, Brains, Enemy, Senses};
+use crate::game::enemy::{fallback_enter, fallback_update, Brains, ClipLengths, Enemy, Senses};
 use crate::game::rng::Rng;
 use api::{CallData, EnemyCtx, API};
 
@@ -75,8 +75,6 @@ pub struct Runtime {
     tripped: Arc<AtomicBool>,
     /// Problems so far (compile errors, runtime errors, refused values), newest last.
     pub errors: Vec<ScriptError>,
-    /// Bumped by every successful reload (tests and the HUD read it).
-    pub reloads: u32,
     /// Microseconds of each script call (the most recent 100 000), for the perf figures.
     pub call_us: Vec<f32>,
 }
@@ -198,7 +196,6 @@ impl Runtime {
             used,
             tripped,
             errors: Vec::new(),
-            reloads: 0,
             call_us: Vec::new(),
         };
         r.errors.extend(kind_problems);
@@ -276,14 +273,6 @@ impl Runtime {
         self.tripped.store(false, Ordering::Relaxed);
     }
 
-    pub fn has(&self, kind: &str, state: &str) -> bool {
-        self.scripts.get(kind).is_some_and(|s| s.contains_key(state))
-    }
-
-    pub fn kinds(&self) -> impl Iterator<Item = &str> {
-        self.scripts.keys().map(String::as_str)
-    }
-
     /// Re-compiles the scripts whose files changed since they were loaded (and new ones). A
     /// script that fails keeps its previous version running; the error is recorded. Returns
     /// how many were reloaded.
@@ -314,7 +303,6 @@ impl Runtime {
                 }
             }
         }
-        self.reloads += n as u32;
         n
     }
 
@@ -326,7 +314,7 @@ impl Runtime {
         e: &mut Enemy,
         senses: &Senses,
         rng: &mut Rng,
-        durations: &BTreeMap<String, f32>,
+        durations: &ClipLengths,
         dt: f32,
     ) -> bool {
         let kind = e.kind.name();
@@ -335,7 +323,7 @@ impl Runtime {
         let Ok(table) = self.lua.registry_value::<Table>(&script.table) else { return false };
         let Ok(Value::Function(f)) = table.get::<Value>(func) else { return func == "update" };
         let t0 = std::time::Instant::now();
-        let mut ctx = EnemyCtx { e: e.clone(), senses: *senses, durations: durations.clone(), dt };
+        let mut ctx = EnemyCtx { e: e.clone(), senses: *senses, durations: ClipLengths::clone(durations), dt };
         self.lua.set_app_data(CallData { senses: *senses, rng: rng.clone() });
         self.begin_call();
         let result = self.lua.scope(|scope| {
@@ -382,13 +370,13 @@ pub struct ScriptBrains(pub Rc<RefCell<Runtime>>);
 
 impl Brains for ScriptBrains {
     fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng) {
-        let ran = self.0.borrow_mut().call("enter", e, s, rng, &BTreeMap::new(), 0.0);
+        let ran = self.0.borrow_mut().call("enter", e, s, rng, &ClipLengths::default(), 0.0);
         if !ran {
             fallback_enter(e, rng);
         }
     }
 
-    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32) {
+    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
         let ran = self.0.borrow_mut().call("update", e, s, rng, durations, dt);
         if !ran {
             fallback_update(e, s, rng, durations, dt);

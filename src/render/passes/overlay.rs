@@ -138,11 +138,10 @@ impl Pass for OverlayPass {
             .render_pass(self.render_pass.raw)
             .framebuffer(fb.raw)
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: fb.extent });
-        let mut push = Vec::with_capacity(16);
-        push.extend((fb.extent.width as f32).to_le_bytes());
-        push.extend((fb.extent.height as f32).to_le_bytes());
-        push.extend(u32::from(self.srgb).to_le_bytes());
-        push.extend(0u32.to_le_bytes());
+        let mut push = [0u8; 16];
+        push[0..4].copy_from_slice(&(fb.extent.width as f32).to_le_bytes());
+        push[4..8].copy_from_slice(&(fb.extent.height as f32).to_le_bytes());
+        push[8..12].copy_from_slice(&u32::from(self.srgb).to_le_bytes());
         // SAFETY: recording outside a render pass; every bound object is alive for the frame.
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
