@@ -9,17 +9,22 @@ CARGO ?= cargo
 # compiled once and its static library kept here.
 SHADERC_LIB_DIR ?= $(HOME)/.cache/yamidama/shaderc
 export SHADERC_LIB_DIR
-LVP_ICD := $(firstword $(wildcard /usr/share/vulkan/icd.d/lvp_icd.*.json))
+# The oldest Rust the locked dependencies build with (the highest rust-version in Cargo.lock's
+# packages; Cargo.toml's rust-version says the same).
+RUST_MIN := 1.90
+# lavapipe's ICD file, looked up by the shell when the tests start: deps-test may only just have
+# installed mesa-vulkan-drivers, so it must not be resolved when this Makefile is parsed.
+LVP_ICD = $$(ls /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -n1)
 
 BUILD_PACKAGES := cmake ninja-build python3 git g++ make pkg-config libasound2-dev libudev-dev
 RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libasound2 libudev1 libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 \
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: play test build lint bake docs-images gallery deps-play deps-test shaderc-cache clean-shaderc gltf-validator
+.PHONY: play test build lint bake docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
 
-# The official glTF validator, for the test that checks the baked content; installed only
-# where npm exists (the test says it was skipped otherwise).
+# The official glTF validator (an npm package), for the tests that check the baked content and
+# the loader against it; `make test` installs nodejs and npm from apt where npm is missing.
 GLTF_VALIDATOR_DIR ?= $(HOME)/.cache/yamidama/node
 
 play: deps-play
@@ -38,6 +43,7 @@ test: deps-test gltf-validator
 	$(CARGO) build --all-targets
 	@$(MAKE) --no-print-directory shaderc-cache
 	$(CARGO) clippy --all-targets -- -D warnings
+	@$(if $(GPU),,icd=$(LVP_ICD); [ -n "$$icd" ] || { echo "lavapipe's ICD file is missing from /usr/share/vulkan/icd.d (mesa-vulkan-drivers)"; exit 1; })
 	$(if $(GPU),,VK_DRIVER_FILES=$(LVP_ICD)) YAMIDAMA_REQUIRE_VALIDATION=1 NODE_PATH=$(GLTF_VALIDATOR_DIR)/node_modules \
 		xvfb-run -a -s "-screen 0 1280x1024x24" $(CARGO) test -- $(TEST_ARGS)
 
@@ -45,11 +51,18 @@ test: deps-test gltf-validator
 bake: build
 	"$${CARGO_TARGET_DIR:-target}/debug/yamidama" bake
 
-gltf-validator:
-	@if command -v npm >/dev/null && [ ! -d "$(GLTF_VALIDATOR_DIR)/node_modules/gltf-validator" ]; then \
-		npm install --silent --no-audit --no-fund --prefix "$(GLTF_VALIDATOR_DIR)" gltf-validator@2.0.0-dev.3.10 \
-			|| echo "gltf-validator could not be installed: its test will be skipped"; \
+gltf-validator: deps-node
+	@if [ ! -d "$(GLTF_VALIDATOR_DIR)/node_modules/gltf-validator" ]; then \
+		echo "installing gltf-validator into $(GLTF_VALIDATOR_DIR)"; \
+		npm install --silent --no-audit --no-fund --prefix "$(GLTF_VALIDATOR_DIR)" gltf-validator@2.0.0-dev.3.10; \
 	fi
+
+# nodejs and npm from apt, only where no npm is on the PATH (a nodejs from elsewhere brings its own).
+deps-node:
+	@command -v npm >/dev/null || $(MAKE) --no-print-directory apt-node
+
+apt-node:
+	$(call apt_install,nodejs npm)
 
 lint:
 	$(CARGO) fmt --check
@@ -101,7 +114,11 @@ define apt_install
 		if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
 		$$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
 	fi
-	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust 1.85 or newer (https://rustup.rs)"; exit 1; }
+	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust $(RUST_MIN) or newer (https://rustup.rs)"; exit 1; }
+	@have=$$(rustc --version | sed -E 's/^rustc ([0-9]+\.[0-9]+).*/\1/'); \
+	if [ "$$(printf '%s\n%s\n' "$(RUST_MIN)" "$$have" | sort -V | head -n1)" != "$(RUST_MIN)" ]; then \
+		echo "Rust $$have is too old: the locked dependencies need Rust $(RUST_MIN) or newer (rustup update)"; exit 1; \
+	fi
 	@mkdir -p "$(SHADERC_LIB_DIR)"
 endef
 
