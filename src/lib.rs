@@ -6,6 +6,7 @@
 pub mod app;
 pub mod assets;
 pub mod audio;
+pub mod bounded_read;
 pub mod content;
 pub mod game;
 pub mod render;

@@ -384,6 +384,18 @@ fn run_check_scripts(opts: &CheckOpts) -> Result<()> {
 }
 
 fn run_replay(opts: &ReplayOpts) -> Result<()> {
+    let longest = yamidama::game::input::MAX_REPLAY_TICKS as f32 / 60.0;
+    if !(opts.max_seconds > 0.0 && opts.max_seconds <= longest) {
+        anyhow::bail!("--max-seconds {}: must be in (0, {longest}] (four hours)", opts.max_seconds);
+    }
+    if let Some(at) = opts.screenshot_at.filter(|at| !(*at >= 0.0 && *at <= longest)) {
+        anyhow::bail!("--screenshot-at {at}: must be in [0, {longest}] seconds");
+    }
+    // Each soldier is a physics body and a brain: thousands would make every tick take seconds.
+    const MAX_EXTRA_SOLDIERS: usize = 1000;
+    if opts.extra_soldiers > MAX_EXTRA_SOLDIERS {
+        anyhow::bail!("--extra-soldiers {}: at most {MAX_EXTRA_SOLDIERS}", opts.extra_soldiers);
+    }
     let args = yamidama::app::replay::ReplayArgs {
         file: opts.file.clone(),
         scene: opts.scene.clone(),
@@ -402,9 +414,7 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         return yamidama::app::replay::screenshot(&args, at, &opts.overlay, size, &settings, &device, &opts.out);
     }
     if !opts.headless && display_available() && opts.record_autopilot.is_none() {
-        let name = opts.file.display().to_string();
-        let text = std::fs::read_to_string(&opts.file).map_err(|e| anyhow::anyhow!("reading {name}: {e}"))?;
-        let playback = yamidama::game::input::Replay::parse(&text, &name)?;
+        let playback = yamidama::game::input::Replay::load(&opts.file)?;
         let settings = Settings::from_pairs(&opts.set)?;
         let (width, height) = parse_size(&opts.size)?;
         let level = opts.scene.clone().unwrap_or_else(yamidama::game::level::default_scene);

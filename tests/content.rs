@@ -1,6 +1,7 @@
 //! The game's own content: `yamidama bake` is deterministic and the committed assets are what
-//! the code makes; every baked glTF loads, passes the official validator (where node and the
-//! `gltf-validator` package exist), and the fortress is the level the game needs.
+//! the code makes; every baked glTF loads, passes the official validator (node and the
+//! `gltf-validator` package; `make test` installs them and requires them), and the fortress
+//! is the level the game needs.
 
 use std::path::{Path, PathBuf};
 
@@ -88,9 +89,12 @@ fn baked_files_pass_the_gltf_validator() {
         .map(PathBuf::from)
         .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("gltf-validator").is_dir()));
     if !node_ok || !module {
-        eprintln!(
-            "skipped: needs node and the gltf-validator package on NODE_PATH (make test installs it where npm exists)"
+        // `make test` installs both and says so: there a missing validator is a failure, not a skip.
+        assert!(
+            std::env::var_os("YAMIDAMA_REQUIRE_GLTF_VALIDATOR").is_none(),
+            "node and the gltf-validator package on NODE_PATH are required here (make test installs them)"
         );
+        eprintln!("skipped: needs node and the gltf-validator package on NODE_PATH (make test installs them)");
         return;
     }
     let files: Vec<PathBuf> = baked()

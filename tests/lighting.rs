@@ -163,3 +163,32 @@ fn stored_and_reconstructed_positions_light_alike() {
     // edge may move a level here and there.
     assert!(worst <= 2 && differing < rec.image.len() / 4 / 20, "up to {worst}/255 apart, {differing} pixels differ");
 }
+
+/// A surface emitting half float's range beside a blinding light: the lighting pass's sum of
+/// direct, ambient and emitted light once overflowed to infinity in the HDR target, which the
+/// tonemapper showed as black. It must be stored finite and shown white.
+#[test]
+fn blinding_emission_beside_a_light_shows_white() {
+    let mut scene = Scene::load(None).unwrap();
+    for d in &mut scene.draws {
+        d.material.emissive = Vec3::splat(1e6);
+    }
+    scene.lights = vec![PointLight {
+        position: scene.camera.target + Vec3::new(0.0, 0.5, 0.0),
+        color: Vec3::ONE,
+        intensity: 1e6,
+        radius: 50.0,
+        spot: None,
+    }];
+    let f = frame(Some(&scene), Culling::Tiled, |_| {});
+    assert!(f.hdr.iter().all(|x| x.is_finite() && *x <= 65504.0), "an HDR value overflowed half float");
+    let mut bright = 0;
+    for (k, rgba) in f.hdr.chunks_exact(4).enumerate() {
+        if rgba[..3].iter().all(|x| *x >= 1000.0) {
+            bright += 1;
+            let px = &f.image[4 * k..4 * k + 3];
+            assert!(px.iter().all(|c| *c >= 250), "pixel {k}: HDR {rgba:?} shows as {px:?}");
+        }
+    }
+    assert!(bright > f.hdr.len() / 16, "the emissive scene covers only {bright} pixels");
+}

@@ -9,6 +9,7 @@
 #include "octahedral.glsl"
 #include "brdf.glsl"
 #include "shadow.glsl"
+#include "radiance.glsl"
 
 // The tile edge is a specialization constant (`--set tile=8|16|32`; TILE_SIZE by default).
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_x_id = 0, local_size_y_id = 1) in;
@@ -376,8 +377,8 @@ void main() {
             ambient_light = diffuse_color * diffuse_amb + f0 * spec_amb * 2.0;
         }
         vec3 ambient = frame.sun_color.w * albedo_ao.a * ambient_light;
-        // Finite whatever the inputs (principle: no NaN or Inf reaches a pixel).
-        result = min(max(direct, vec3(0.0)), vec3(65000.0)) + ambient + texelFetch(g_emission, pixel, 0).rgb;
+        // Finite and storable whatever the inputs (principle: no NaN or Inf reaches a pixel).
+        result = radiance_sum(direct, ambient, texelFetch(g_emission, pixel, 0).rgb);
     }
     imageStore(hdr_out, pixel, vec4(result, 1.0));
 }

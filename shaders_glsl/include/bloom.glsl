@@ -2,6 +2,8 @@
 #ifndef BLOOM_GLSL
 #define BLOOM_GLSL
 
+#include "shared_constants.glsl"
+
 float bloom_luma(vec3 c) {
     return dot(c, vec3(0.2126, 0.7152, 0.0722));
 }
@@ -10,7 +12,7 @@ float bloom_luma(vec3 c) {
 // half-float's range, so one bad pixel can never spread over the screen.
 vec3 bloom_sanitize(vec3 c) {
     bvec3 bad = bvec3(isnan(c.r) || isinf(c.r), isnan(c.g) || isinf(c.g), isnan(c.b) || isinf(c.b));
-    return clamp(mix(c, vec3(0.0), bad), vec3(0.0), vec3(65000.0));
+    return clamp(mix(c, vec3(0.0), bad), vec3(0.0), vec3(HDR_MAX));
 }
 
 // The bright pass with a soft knee: nothing below threshold - knee, everything above

@@ -85,7 +85,7 @@ void main() {
         out_albedo.rgb = vec3(0.0);
         out_material = vec4(0.0, 1.0, 1.0, 1.0);  // z = 1 marks the pixel unlit
     }
-    out_emission = vec4(min(e, vec3(65000.0)), 1.0);
+    out_emission = vec4(min(e, vec3(HDR_MAX)), 1.0);
 #ifdef STORE_POSITION
     out_position = vec4(in_world, 1.0);
 #endif

@@ -67,9 +67,7 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
         std::fs::write(&args.file, rec.to_text()).with_context(|| format!("writing {}", args.file.display()))?;
         eprintln!("recorded the autopilot into {} ({out})", args.file.display());
     }
-    let name = args.file.display().to_string();
-    let text = std::fs::read_to_string(&args.file).with_context(|| format!("reading {name}"))?;
-    let rec = Replay::parse(&text, &name)?;
+    let rec = Replay::load(&args.file)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
     let started = std::time::Instant::now();
@@ -143,9 +141,7 @@ pub fn screenshot(
     use crate::render::frame_data::View;
     use crate::render::{OutputKind, Renderer, RendererOptions};
     let level = load_level(args.scene.as_deref())?;
-    let name = args.file.display().to_string();
-    let text = std::fs::read_to_string(&args.file).with_context(|| format!("reading {name}"))?;
-    let rec = Replay::parse(&text, &name)?;
+    let rec = Replay::load(&args.file)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     attach_scripts(&mut w, args.scripts.as_deref())?;
     let mut scene = level.scene.clone();

@@ -83,7 +83,22 @@ pub struct ReplayError {
     pub message: String,
 }
 
+/// The longest replay: four hours of ticks. Playing one headless takes well under a minute,
+/// and tick arithmetic never comes near overflowing.
+pub const MAX_REPLAY_TICKS: u64 = 4 * 60 * 60 * 60;
+/// The largest replay file: four hours with the input changing every tick is about 40 MiB.
+pub const MAX_REPLAY_BYTES: u64 = 64 << 20;
+
 impl Replay {
+    /// Reads and parses the replay file at `path` (a regular file of at most
+    /// `MAX_REPLAY_BYTES`); errors name the file and, past reading, the line.
+    pub fn load(path: &std::path::Path) -> Result<Replay, ReplayError> {
+        let file = path.display().to_string();
+        let text = crate::bounded_read::read_text(path, MAX_REPLAY_BYTES)
+            .map_err(|message| ReplayError { file: file.clone(), line: 0, message })?;
+        Replay::parse(&text, &file)
+    }
+
     /// The input at `tick`.
     pub fn input_at(&self, tick: u64) -> InputFrame {
         match self.changes.partition_point(|(t, _)| *t <= tick) {
@@ -143,10 +158,10 @@ impl Replay {
                     r.seed = f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", f[1])))?
                 }
                 "end" if f.len() == 2 => {
-                    end = Some(f[1].parse().map_err(|_| err(n, format!("end '{}' is not a tick", f[1])))?)
+                    end = Some(tick_number(f[1]).map_err(|m| err(n, format!("end: {m}")))?);
                 }
                 _ if f.len() == 6 => {
-                    let tick: u64 = f[0].parse().map_err(|_| err(n, format!("'{}' is not a tick", f[0])))?;
+                    let tick = tick_number(f[0]).map_err(|m| err(n, m))?;
                     if r.changes.last().is_some_and(|(t, _)| *t >= tick) {
                         return Err(err(n, format!("tick {tick} does not come after the line before")));
                     }
@@ -177,7 +192,22 @@ impl Replay {
             }
         }
         r.end = end.ok_or_else(|| err(text.lines().count(), "no 'end TICK' line".into()))?;
+        if let Some((t, _)) = r.changes.last().filter(|(t, _)| *t >= r.end) {
+            return Err(err(text.lines().count(), format!("input at tick {t} comes at or after the end ({})", r.end)));
+        }
         Ok(r)
+    }
+}
+
+/// A tick number of a replay file: a whole number of at most `MAX_REPLAY_TICKS`.
+fn tick_number(word: &str) -> Result<u64, String> {
+    match word.parse::<u64>() {
+        Ok(t) if t <= MAX_REPLAY_TICKS => Ok(t),
+        Ok(t) => Err(format!("tick {t} is past the longest replay ({MAX_REPLAY_TICKS} ticks, four hours)")),
+        Err(_) if !word.is_empty() && word.bytes().all(|b| b.is_ascii_digit()) => {
+            Err(format!("tick {word} is past the longest replay ({MAX_REPLAY_TICKS} ticks, four hours)"))
+        }
+        Err(_) => Err(format!("'{word}' is not a tick (a whole number)")),
     }
 }
 
@@ -236,6 +266,16 @@ mod tests {
         let e = Replay::parse("yamidama-replay 1\n5 0 0 0 0 -\n5 0 0 0 0 -\nend 9\n", "x").unwrap_err();
         assert_eq!(e.line, 3);
         assert!(Replay::parse("", "x").is_err());
+        // Ticks past four hours (or past u64) are refused, not played for ever.
+        let e = Replay::parse("yamidama-replay 1\nend 18446744073709551615\n", "x").unwrap_err();
+        assert!(e.message.contains("past the longest replay"), "{e}");
+        let e = Replay::parse("yamidama-replay 1\nend 99999999999999999999999\n", "x").unwrap_err();
+        assert!(e.message.contains("past the longest replay"), "{e}");
+        let e = Replay::parse("yamidama-replay 1\n18446744073709551614 0 0 0 0 -\nend 5\n", "x").unwrap_err();
+        assert_eq!(e.line, 2, "{e}");
+        let e = Replay::parse("yamidama-replay 1\n9 0 0 0 0 -\nend 5\n", "x").unwrap_err();
+        assert!(e.message.contains("at or after the end"), "{e}");
+        assert!(Replay::parse(&format!("yamidama-replay 1\nend {MAX_REPLAY_TICKS}\n"), "x").is_ok());
         assert!(Replay::parse("yamidama-replay 1\n", "x").unwrap_err().message.contains("end"));
     }
 

@@ -1,6 +1,7 @@
 //! Constants shared by Rust and GLSL, written once here. build.rs turns every
-//! `pub const NAME: u32 = VALUE;` line of this file into `#define NAME VALUEu` in the generated
-//! header `shared_constants.glsl`, which shaders include.
+//! `pub const NAME: u32 = VALUE;` line of this file into `#define NAME VALUEu` (and every
+//! `pub const NAME: f32 = VALUE;` into `#define NAME VALUE`) in the generated header
+//! `shared_constants.glsl`, which shaders include.
 
 /// Debug views (`FrameUniforms.viewport.z`), chosen with `--view`.
 pub const VIEW_LIT: u32 = 0;
@@ -81,3 +82,7 @@ pub const VIEW_BLOOM: u32 = 12;
 pub const IBL_NONE: u32 = 0;
 pub const IBL_PREFILTERED: u32 = 1;
 pub const IBL_MIP: u32 = 2;
+
+/// The largest radiance an HDR target is given (shaders_glsl/include/radiance.glsl): under
+/// half float's largest finite value, 65504, so that a stored sum never rounds to infinity.
+pub const HDR_MAX: f32 = 65000.0;

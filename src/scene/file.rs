@@ -75,8 +75,8 @@ struct SceneFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TriggerFile {
-    name: String,
-    center: [f32; 3],
+    name: Spanned<String>,
+    center: Spanned<[f32; 3]>,
     half_extents: Spanned<[f32; 3]>,
 }
 
@@ -85,30 +85,30 @@ struct TriggerFile {
 struct SunFile {
     direction: Spanned<[f32; 3]>,
     #[serde(default = "one3")]
-    color: [f32; 3],
+    color: Spanned<[f32; 3]>,
     #[serde(default = "one")]
-    ambient: f32,
+    ambient: Spanned<f32>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraFile {
-    position: [f32; 3],
-    target: [f32; 3],
+    position: Spanned<[f32; 3]>,
+    target: Spanned<[f32; 3]>,
     #[serde(default = "sixty")]
-    fov_y_degrees: f32,
+    fov_y_degrees: Spanned<f32>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ModelFile {
     file: Spanned<String>,
+    #[serde(default = "zero3")]
+    translation: Spanned<[f32; 3]>,
+    #[serde(default = "zero")]
+    rotation_y_degrees: Spanned<f32>,
     #[serde(default)]
-    translation: [f32; 3],
-    #[serde(default)]
-    rotation_y_degrees: f32,
-    #[serde(default)]
-    scale: Option<Scale>,
+    scale: Option<Spanned<Scale>>,
 }
 
 #[derive(Deserialize)]
@@ -121,30 +121,64 @@ enum Scale {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LightFile {
-    position: [f32; 3],
+    position: Spanned<[f32; 3]>,
     #[serde(default = "one3")]
-    color: [f32; 3],
-    intensity: f32,
+    color: Spanned<[f32; 3]>,
+    intensity: Spanned<f32>,
     radius: Spanned<f32>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SpawnFile {
-    name: String,
-    position: [f32; 3],
-    #[serde(default)]
-    rotation_y_degrees: f32,
+    name: Spanned<String>,
+    position: Spanned<[f32; 3]>,
+    #[serde(default = "zero")]
+    rotation_y_degrees: Spanned<f32>,
 }
 
-fn one() -> f32 {
-    1.0
+fn zero() -> Spanned<f32> {
+    Spanned::new(0..0, 0.0)
 }
-fn one3() -> [f32; 3] {
-    [1.0; 3]
+fn zero3() -> Spanned<[f32; 3]> {
+    Spanned::new(0..0, [0.0; 3])
 }
-fn sixty() -> f32 {
-    60.0
+fn one() -> Spanned<f32> {
+    Spanned::new(0..0, 1.0)
+}
+fn one3() -> Spanned<[f32; 3]> {
+    Spanned::new(0..0, [1.0; 3])
+}
+fn sixty() -> Spanned<f32> {
+    Spanned::new(0..0, 60.0)
+}
+
+/// What a scene file may hold. Every number is checked against these before it is used, so a
+/// scene from anyone renders or is refused with its line; each is far beyond what a real level
+/// needs (the fortress's file is 2 KiB and places six models within 100 m of the origin).
+pub mod limits {
+    /// The file itself.
+    pub const FILE_BYTES: u64 = 4 << 20;
+    /// Metres from the origin anything may stand: f32 positions still resolve millimetres.
+    pub const COORDINATE: f32 = 100_000.0;
+    /// Degrees of a yaw (any turn is a few multiples of 360; larger values lose precision).
+    pub const ANGLE_DEGREES: f32 = 36_000.0;
+    /// Vertical field of view in degrees, exclusive: 0 and 180 have no projection.
+    pub const FOV_DEGREES: (f32, f32) = (1.0, 170.0);
+    /// A model's scale per axis, in magnitude.
+    pub const SCALE: (f32, f32) = (1e-4, 1e4);
+    /// Colour components (linear, may exceed 1 for emitters).
+    pub const COLOR: f32 = 1_000.0;
+    /// The sun's ambient factor.
+    pub const AMBIENT: f32 = 100.0;
+    /// A light's intensity.
+    pub const INTENSITY: f32 = 1e6;
+    /// A light's radius in metres.
+    pub const RADIUS: f32 = 10_000.0;
+    /// Entries of each list (models, lights, spawns, triggers, effects).
+    pub const ENTRIES: usize = 65_536;
+    /// Bytes of a name.
+    pub const NAME_BYTES: usize = 256;
 }
 
 /// 1-based line of a byte offset, for messages.
@@ -154,7 +188,7 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 /// Loads a scene file and every model it names.
 pub fn load(path: &Path) -> Result<Scene, AssetError> {
-    let text = std::fs::read_to_string(path).map_err(|e| AssetError::new(path, format!("cannot read: {e}")))?;
+    let text = crate::bounded_read::read_text(path, limits::FILE_BYTES).map_err(|e| AssetError::new(path, e))?;
     let at = |span: std::ops::Range<usize>, m: String| {
         AssetError::new(path, format!("line {}: {m}", line_of(&text, span.start)))
     };
@@ -162,6 +196,7 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
         Some(span) => at(span, e.message().to_string()),
         None => AssetError::new(path, e.message().to_string()),
     })?;
+    check_numbers(&file).map_err(|(span, m)| at(span, m))?;
 
     let mut effects = std::collections::BTreeSet::new();
     for e in &file.effects {
@@ -193,10 +228,8 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
     };
     if let Some(sun) = &file.sun {
         let d = Vec3::from(*sun.direction.get_ref());
-        if !(d.is_finite() && d.length() > 1e-6) {
-            return Err(at(sun.direction.span(), "sun direction must be a non-zero vector".into()));
-        }
-        scene.sun = Sun { direction: d.normalize(), color: Vec3::from(sun.color), ambient: sun.ambient };
+        scene.sun =
+            Sun { direction: d.normalize(), color: Vec3::from(*sun.color.get_ref()), ambient: *sun.ambient.get_ref() };
     }
 
     // Each distinct file once: read, decoded (and later uploaded) a single time.
@@ -214,15 +247,11 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
             cache.insert(key.clone(), model);
         }
         let model = &cache[&key];
-        let scale = match m.scale {
-            None => Vec3::ONE,
-            Some(Scale::Uniform(s)) => Vec3::splat(s),
-            Some(Scale::Axes(a)) => Vec3::from(a),
-        };
+        let scale = m.scale.as_ref().map_or(Vec3::ONE, |s| s.get_ref().axes());
         let placement = Mat4::from_scale_rotation_translation(
             scale,
-            Quat::from_rotation_y(m.rotation_y_degrees.to_radians()),
-            Vec3::from(m.translation),
+            Quat::from_rotation_y(m.rotation_y_degrees.get_ref().to_radians()),
+            Vec3::from(*m.translation.get_ref()),
         );
         if !placement.is_finite() {
             return Err(at(m.file.span(), "model placement is not finite".into()));
@@ -243,45 +272,143 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
     }
     scene.camera = match (&file.camera, framing) {
         (Some(c), _) => CameraStart {
-            position: Vec3::from(c.position),
-            target: Vec3::from(c.target),
-            fov_y_degrees: c.fov_y_degrees,
+            position: Vec3::from(*c.position.get_ref()),
+            target: Vec3::from(*c.target.get_ref()),
+            fov_y_degrees: *c.fov_y_degrees.get_ref(),
         },
         (None, Some(f)) => f,
         (None, None) => scene.camera,
     };
     for l in &file.light {
-        let radius = *l.radius.get_ref();
-        // Also refuses NaN.
-        if radius.is_nan() || radius <= 0.0 {
-            return Err(at(l.radius.span(), "light radius must be greater than 0".into()));
-        }
         scene.lights.push(PointLight {
-            position: Vec3::from(l.position),
-            color: Vec3::from(l.color),
-            intensity: l.intensity,
-            radius,
+            position: Vec3::from(*l.position.get_ref()),
+            color: Vec3::from(*l.color.get_ref()),
+            intensity: *l.intensity.get_ref(),
+            radius: *l.radius.get_ref(),
             spot: None,
         });
     }
     for s in &file.spawn {
         scene.spawns.push(SpawnPoint {
-            name: s.name.clone(),
-            position: Vec3::from(s.position),
-            yaw_degrees: s.rotation_y_degrees,
+            name: s.name.get_ref().clone(),
+            position: Vec3::from(*s.position.get_ref()),
+            yaw_degrees: *s.rotation_y_degrees.get_ref(),
         });
     }
     for t in &file.trigger {
-        let h = Vec3::from(*t.half_extents.get_ref());
-        if !(h.is_finite() && h.min_element() > 0.0 && Vec3::from(t.center).is_finite()) {
-            return Err(at(
-                t.half_extents.span(),
-                format!("trigger '{}' needs a finite centre and half extents > 0", t.name),
-            ));
-        }
-        scene.triggers.push(Trigger { name: t.name.clone(), center: Vec3::from(t.center), half_extents: h });
+        scene.triggers.push(Trigger {
+            name: t.name.get_ref().clone(),
+            center: Vec3::from(*t.center.get_ref()),
+            half_extents: Vec3::from(*t.half_extents.get_ref()),
+        });
     }
     Ok(scene)
+}
+
+impl Scale {
+    fn axes(&self) -> Vec3 {
+        match self {
+            Scale::Uniform(s) => Vec3::splat(*s),
+            Scale::Axes(a) => Vec3::from(*a),
+        }
+    }
+}
+
+type Refusal = (std::ops::Range<usize>, String);
+
+/// Every number of the file finite and in its range (`limits`), every list and name bounded,
+/// before anything is placed: what a field says is refused with its line, never rendered.
+fn check_numbers(file: &SceneFile) -> Result<(), Refusal> {
+    use limits::*;
+    let scalar = |v: &Spanned<f32>, what: &str, lo: f32, hi: f32| -> Result<(), Refusal> {
+        let x = *v.get_ref();
+        // Written so that NaN fails too.
+        if x >= lo && x <= hi {
+            Ok(())
+        } else {
+            Err((v.span(), format!("{what} is {x}: it must be a number in [{lo}, {hi}]")))
+        }
+    };
+    let vector = |v: &Spanned<[f32; 3]>, what: &str, lo: f32, hi: f32| -> Result<(), Refusal> {
+        match v.get_ref().iter().find(|x| !(**x >= lo && **x <= hi)) {
+            None => Ok(()),
+            Some(x) => Err((v.span(), format!("{what} has {x}: each component must be a number in [{lo}, {hi}]"))),
+        }
+    };
+    let position = |v: &Spanned<[f32; 3]>, what: &str| vector(v, what, -COORDINATE, COORDINATE);
+    let name = |v: &Spanned<String>, what: &str| -> Result<(), Refusal> {
+        if v.get_ref().len() <= NAME_BYTES {
+            Ok(())
+        } else {
+            Err((v.span(), format!("{what} is {} bytes long (at most {NAME_BYTES})", v.get_ref().len())))
+        }
+    };
+    let lists = [
+        ("effects", file.effects.len()),
+        ("[[model]]", file.model.len()),
+        ("[[light]]", file.light.len()),
+        ("[[spawn]]", file.spawn.len()),
+        ("[[trigger]]", file.trigger.len()),
+    ];
+    if let Some((what, n)) = lists.iter().find(|(_, n)| *n > ENTRIES) {
+        return Err((0..0, format!("{n} {what} entries (at most {ENTRIES})")));
+    }
+    if file.name.as_ref().is_some_and(|n| n.len() > NAME_BYTES) {
+        return Err((0..0, format!("name is longer than {NAME_BYTES} bytes")));
+    }
+    if let Some(sun) = &file.sun {
+        vector(&sun.direction, "sun direction", -COORDINATE, COORDINATE)?;
+        if Vec3::from(*sun.direction.get_ref()).length() <= 1e-6 {
+            return Err((sun.direction.span(), "sun direction must be a non-zero vector".into()));
+        }
+        vector(&sun.color, "sun color", 0.0, COLOR)?;
+        scalar(&sun.ambient, "sun ambient", 0.0, AMBIENT)?;
+    }
+    if let Some(c) = &file.camera {
+        position(&c.position, "camera position")?;
+        position(&c.target, "camera target")?;
+        let (lo, hi) = FOV_DEGREES;
+        scalar(&c.fov_y_degrees, "camera fov_y_degrees", lo, hi)?;
+        if Vec3::from(*c.position.get_ref()).distance(Vec3::from(*c.target.get_ref())) < 1e-3 {
+            return Err((c.target.span(), "camera target is where the camera stands: it looks nowhere".into()));
+        }
+    }
+    for m in &file.model {
+        position(&m.translation, "model translation")?;
+        scalar(&m.rotation_y_degrees, "model rotation_y_degrees", -ANGLE_DEGREES, ANGLE_DEGREES)?;
+        if let Some(s) = &m.scale {
+            let (lo, hi) = SCALE;
+            if let Some(x) = s.get_ref().axes().to_array().into_iter().find(|x| !(x.abs() >= lo && x.abs() <= hi)) {
+                return Err((s.span(), format!("model scale has {x}: each axis's magnitude must be in [{lo}, {hi}]")));
+            }
+        }
+    }
+    for l in &file.light {
+        position(&l.position, "light position")?;
+        vector(&l.color, "light color", 0.0, COLOR)?;
+        scalar(&l.intensity, "light intensity", 0.0, INTENSITY)?;
+        if !(*l.radius.get_ref() > 0.0) {
+            return Err((l.radius.span(), "light radius must be greater than 0".into()));
+        }
+        scalar(&l.radius, "light radius", 0.0, RADIUS)?;
+    }
+    for s in &file.spawn {
+        name(&s.name, "spawn name")?;
+        position(&s.position, &format!("spawn '{}' position", s.name.get_ref()))?;
+        scalar(&s.rotation_y_degrees, "spawn rotation_y_degrees", -ANGLE_DEGREES, ANGLE_DEGREES)?;
+    }
+    for t in &file.trigger {
+        name(&t.name, "trigger name")?;
+        position(&t.center, &format!("trigger '{}' center", t.name.get_ref()))?;
+        vector(&t.half_extents, &format!("trigger '{}' half_extents", t.name.get_ref()), 0.0, COORDINATE)?;
+        if t.half_extents.get_ref().iter().any(|h| *h <= 0.0) {
+            return Err((
+                t.half_extents.span(),
+                format!("trigger '{}' needs a finite centre and half extents > 0", t.name.get_ref()),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Adds `model`'s draws to `scene`, placed by `placement`. Its meshes and images are added
