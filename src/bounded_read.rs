@@ -28,7 +28,8 @@ pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, String> {
 
 /// As `read_bytes`, for UTF-8 text.
 pub fn read_text(path: &Path, max_bytes: u64) -> Result<String, String> {
-    String::from_utf8(read_bytes(path, max_bytes)?).map_err(|e| format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
+    String::from_utf8(read_bytes(path, max_bytes)?)
+        .map_err(|e| format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
 }
 
 #[cfg(test)]

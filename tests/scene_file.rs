@@ -108,27 +108,83 @@ fn bad_scene_files_name_the_file_and_line() {
 fn out_of_range_numbers_are_refused_with_their_line() {
     let light = "[[light]]\nposition = [0.0, 1.0, 0.0]\n";
     let cases: Vec<(&str, String, &str)> = vec![
-        ("fov_zero", "[camera]\nposition = [0.0, 2.0, 8.0]\ntarget = [0.0, 1.0, 0.0]\nfov_y_degrees = 0.0\n".into(), "line 4: camera fov_y_degrees"),
-        ("fov_nan", "[camera]\nposition = [0.0, 2.0, 8.0]\ntarget = [0.0, 1.0, 0.0]\nfov_y_degrees = nan\n".into(), "line 4: camera fov_y_degrees is NaN"),
-        ("fov_180", "[camera]\nposition = [0.0, 2.0, 8.0]\ntarget = [0.0, 1.0, 0.0]\nfov_y_degrees = 180.0\n".into(), "line 4"),
-        ("camera_inf", "[camera]\nposition = [0.0, inf, 8.0]\ntarget = [0.0, 1.0, 0.0]\n".into(), "line 2: camera position has inf"),
-        ("camera_looks_nowhere", "[camera]\nposition = [1.0, 2.0, 3.0]\ntarget = [1.0, 2.0, 3.0]\n".into(), "line 3: camera target"),
-        ("spawn_far", "[[spawn]]\nname = \"player\"\nposition = [0.0, 0.0, 1e30]\n".into(), "line 3: spawn 'player' position"),
-        ("spawn_nan", "[[spawn]]\nname = \"soldier\"\nposition = [nan, 0.0, 0.0]\n".into(), "line 3: spawn 'soldier' position has NaN"),
-        ("spawn_yaw", "[[spawn]]\nname = \"soldier\"\nposition = [0.0, 0.0, 0.0]\nrotation_y_degrees = -inf\n".into(), "line 4: spawn rotation_y_degrees"),
+        (
+            "fov_zero",
+            "[camera]\nposition = [0.0, 2.0, 8.0]\ntarget = [0.0, 1.0, 0.0]\nfov_y_degrees = 0.0\n".into(),
+            "line 4: camera fov_y_degrees",
+        ),
+        (
+            "fov_nan",
+            "[camera]\nposition = [0.0, 2.0, 8.0]\ntarget = [0.0, 1.0, 0.0]\nfov_y_degrees = nan\n".into(),
+            "line 4: camera fov_y_degrees is NaN",
+        ),
+        (
+            "fov_180",
+            "[camera]\nposition = [0.0, 2.0, 8.0]\ntarget = [0.0, 1.0, 0.0]\nfov_y_degrees = 180.0\n".into(),
+            "line 4",
+        ),
+        (
+            "camera_inf",
+            "[camera]\nposition = [0.0, inf, 8.0]\ntarget = [0.0, 1.0, 0.0]\n".into(),
+            "line 2: camera position has inf",
+        ),
+        (
+            "camera_looks_nowhere",
+            "[camera]\nposition = [1.0, 2.0, 3.0]\ntarget = [1.0, 2.0, 3.0]\n".into(),
+            "line 3: camera target",
+        ),
+        (
+            "spawn_far",
+            "[[spawn]]\nname = \"player\"\nposition = [0.0, 0.0, 1e30]\n".into(),
+            "line 3: spawn 'player' position",
+        ),
+        (
+            "spawn_nan",
+            "[[spawn]]\nname = \"soldier\"\nposition = [nan, 0.0, 0.0]\n".into(),
+            "line 3: spawn 'soldier' position has NaN",
+        ),
+        (
+            "spawn_yaw",
+            "[[spawn]]\nname = \"soldier\"\nposition = [0.0, 0.0, 0.0]\nrotation_y_degrees = -inf\n".into(),
+            "line 4: spawn rotation_y_degrees",
+        ),
         ("light_negative", format!("{light}intensity = -1.0\nradius = 2.0\n"), "line 3: light intensity"),
         ("light_radius_inf", format!("{light}intensity = 1.0\nradius = inf\n"), "line 4: light radius"),
-        ("light_color", format!("{light}color = [1.0, -0.5, 0.0]\nintensity = 1.0\nradius = 2.0\n"), "line 3: light color"),
+        (
+            "light_color",
+            format!("{light}color = [1.0, -0.5, 0.0]\nintensity = 1.0\nradius = 2.0\n"),
+            "line 3: light color",
+        ),
         ("sun_color", "[sun]\ndirection = [0.0, 1.0, 0.0]\ncolor = [nan, 1.0, 1.0]\n".into(), "line 3: sun color"),
         ("sun_ambient", "[sun]\ndirection = [0.0, 1.0, 0.0]\nambient = 1e9\n".into(), "line 3: sun ambient"),
         ("sun_direction_inf", "[sun]\ndirection = [0.0, inf, 0.0]\n".into(), "line 2: sun direction"),
-        ("trigger_inf", "[[trigger]]\nname = \"boss_arena\"\ncenter = [0.0, 0.0, 0.0]\nhalf_extents = [1.0, inf, 1.0]\n".into(), "line 4: trigger 'boss_arena' half_extents"),
-        ("trigger_center", "[[trigger]]\nname = \"boss_arena\"\ncenter = [0.0, -1e20, 0.0]\nhalf_extents = [1.0, 1.0, 1.0]\n".into(), "line 3: trigger 'boss_arena' center"),
+        (
+            "trigger_inf",
+            "[[trigger]]\nname = \"boss_arena\"\ncenter = [0.0, 0.0, 0.0]\nhalf_extents = [1.0, inf, 1.0]\n".into(),
+            "line 4: trigger 'boss_arena' half_extents",
+        ),
+        (
+            "trigger_center",
+            "[[trigger]]\nname = \"boss_arena\"\ncenter = [0.0, -1e20, 0.0]\nhalf_extents = [1.0, 1.0, 1.0]\n".into(),
+            "line 3: trigger 'boss_arena' center",
+        ),
         ("model_scale_zero", "[[model]]\nfile = \"x.glb\"\nscale = 0.0\n".into(), "line 3: model scale"),
         ("model_scale_axes", "[[model]]\nfile = \"x.glb\"\nscale = [1.0, 1e9, 1.0]\n".into(), "line 3: model scale"),
-        ("model_translation", "[[model]]\nfile = \"x.glb\"\ntranslation = [1e6, 0.0, 0.0]\n".into(), "line 3: model translation"),
-        ("model_rotation", "[[model]]\nfile = \"x.glb\"\nrotation_y_degrees = nan\n".into(), "line 3: model rotation_y_degrees"),
-        ("long_name", format!("[[spawn]]\nname = \"{}\"\nposition = [0.0, 0.0, 0.0]\n", "x".repeat(300)), "line 2: spawn name is 300 bytes"),
+        (
+            "model_translation",
+            "[[model]]\nfile = \"x.glb\"\ntranslation = [1e6, 0.0, 0.0]\n".into(),
+            "line 3: model translation",
+        ),
+        (
+            "model_rotation",
+            "[[model]]\nfile = \"x.glb\"\nrotation_y_degrees = nan\n".into(),
+            "line 3: model rotation_y_degrees",
+        ),
+        (
+            "long_name",
+            format!("[[spawn]]\nname = \"{}\"\nposition = [0.0, 0.0, 0.0]\n", "x".repeat(300)),
+            "line 2: spawn name is 300 bytes",
+        ),
     ];
     for (name, text, want) in cases {
         let path = write_scene(&format!("{name}.toml"), &text);

@@ -175,7 +175,7 @@ fn check_accessors(root: &Value) -> Result<(), String> {
         if let Some(view) = view_of(root, a) {
             let view_index = uint(a, "bufferView").unwrap_or(0);
             check_offset(offset, component, view).map_err(|m| format!("accessors[{i}]: {m}"))?;
-            if kind.starts_with("MAT") && offset % 4 != 0 {
+            if kind.starts_with("MAT") && !offset.is_multiple_of(4) {
                 return Err(format!("accessors[{i}]: matrix byteOffset {offset} is not a multiple of 4"));
             }
             let stride = uint(view, "byteStride");
@@ -235,11 +235,11 @@ fn check_accessors(root: &Value) -> Result<(), String> {
 
 /// The offset of data in a buffer view, and in its buffer, is a multiple of its component size.
 fn check_offset(offset: u64, component: u64, view: &Value) -> Result<(), String> {
-    if offset % component != 0 {
+    if !offset.is_multiple_of(component) {
         return Err(format!("byteOffset {offset} is not a multiple of the component size {component}"));
     }
     let total = offset.saturating_add(uint(view, "byteOffset").unwrap_or(0));
-    if total % component != 0 {
+    if !total.is_multiple_of(component) {
         return Err(format!("its offset in the buffer, {total}, is not a multiple of the component size {component}"));
     }
     Ok(())
@@ -416,7 +416,7 @@ fn check_meshes(root: &Value) -> Result<(), String> {
                     let view = view_of(root, a);
                     let length = element_layout(a).map_or(0, |l| l.1);
                     let packed = view.is_some_and(|v| v.get("byteStride").is_none());
-                    if uint(a, "byteOffset").unwrap_or(0) % 4 != 0 || (packed && length % 4 != 0) {
+                    if !uint(a, "byteOffset").unwrap_or(0).is_multiple_of(4) || (packed && !length.is_multiple_of(4)) {
                         return Err(format!("{at}: vertex attribute data is not aligned to 4 bytes"));
                     }
                     if let (true, Some(v), Some(i)) = (packed, uint(a, "bufferView"), as_uint(index)) {

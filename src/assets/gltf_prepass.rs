@@ -204,7 +204,7 @@ pub fn normalize(doc: &mut Value, glb_has_bin: bool) -> bool {
 /// A GLB container with `json` in place of its JSON chunk and the same binary chunk.
 pub fn rebuild_glb(json: &Map<String, Value>, bin: Option<&[u8]>) -> Vec<u8> {
     let mut j = serde_json::to_vec(json).unwrap_or_default();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut bin = bin.map(<[u8]>::to_vec);

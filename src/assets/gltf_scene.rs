@@ -330,7 +330,7 @@ fn check_glb(b: &[u8]) -> Result<usize, String> {
             return Err(format!("chunk {chunk} header is cut off at byte {offset}"));
         };
         let len = len as usize;
-        if len % 4 != 0 {
+        if !len.is_multiple_of(4) {
             return Err(format!("chunk {chunk} length {len} is not a multiple of 4"));
         }
         if offset + 8 + len > b.len() {

@@ -94,8 +94,11 @@ impl Replay {
     /// `MAX_REPLAY_BYTES`); errors name the file and, past reading, the line.
     pub fn load(path: &std::path::Path) -> Result<Replay, ReplayError> {
         let file = path.display().to_string();
-        let text = crate::bounded_read::read_text(path, MAX_REPLAY_BYTES)
-            .map_err(|message| ReplayError { file: file.clone(), line: 0, message })?;
+        let text = crate::bounded_read::read_text(path, MAX_REPLAY_BYTES).map_err(|message| ReplayError {
+            file: file.clone(),
+            line: 0,
+            message,
+        })?;
         Replay::parse(&text, &file)
     }
 

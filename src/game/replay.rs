@@ -109,11 +109,11 @@ impl Autopilot {
             let away = -e.direction_to(h.feet) * -1.0;
             let side = Vec3::new(-away.z, 0.0, away.x);
             dir = (away + side * 0.6).normalize_or_zero();
-            if self.tick % 2 == 0 {
+            if self.tick.is_multiple_of(2) {
                 buttons |= input::ROLL;
             }
         } else if h.hp < 45.0 && h.potions > 0 && free {
-            if self.tick % 2 == 0 {
+            if self.tick.is_multiple_of(2) {
                 buttons |= input::POTION;
             }
         } else if let Some(e) = target {

@@ -387,10 +387,10 @@ fn check_numbers(file: &SceneFile) -> Result<(), Refusal> {
         position(&l.position, "light position")?;
         vector(&l.color, "light color", 0.0, COLOR)?;
         scalar(&l.intensity, "light intensity", 0.0, INTENSITY)?;
-        if !(*l.radius.get_ref() > 0.0) {
+        scalar(&l.radius, "light radius", 0.0, RADIUS)?;
+        if *l.radius.get_ref() == 0.0 {
             return Err((l.radius.span(), "light radius must be greater than 0".into()));
         }
-        scalar(&l.radius, "light radius", 0.0, RADIUS)?;
     }
     for s in &file.spawn {
         name(&s.name, "spawn name")?;
