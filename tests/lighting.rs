@@ -165,8 +165,10 @@ fn stored_and_reconstructed_positions_light_alike() {
 }
 
 /// A surface emitting half float's range beside a blinding light: the lighting pass's sum of
-/// direct, ambient and emitted light once overflowed to infinity in the HDR target, which the
-/// tonemapper showed as black. It must be stored finite and shown white.
+/// direct, ambient and emitted light once overflowed to infinity in the HDR target on GPUs
+/// that round a too-large half float to infinity, and the tonemapper showed it black. It must
+/// be stored finite and shown white. (lavapipe saturates such stores instead, so there this
+/// passes either way; tests/radiance.rs checks the sum itself on every device.)
 #[test]
 fn blinding_emission_beside_a_light_shows_white() {
     let mut scene = Scene::load(None).unwrap();
