@@ -117,3 +117,35 @@ fn tempdir() -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Replay files and replay options from strangers: refused with the file and line, at once.
+#[test]
+fn hostile_replays_are_refused_quickly() {
+    let dir = tempdir();
+    let endless = dir.join("endless.replay");
+    std::fs::write(&endless, "yamidama-replay 1\nsim 1\nseed 3\nend 18446744073709551615\n").unwrap();
+    let late = dir.join("late.replay");
+    std::fs::write(&late, "yamidama-replay 1\nsim 1\n18446744073709551614 0 0 0 0 -\nend 5\n").unwrap();
+    let endless_name = endless.display().to_string();
+    let late_name = late.display().to_string();
+    let cases: Vec<(Vec<&str>, String)> = vec![
+        (
+            vec!["replay", &endless_name, "--headless"],
+            format!("{endless_name}: line 4: end: tick 18446744073709551615 is past the longest replay"),
+        ),
+        (vec!["replay", &late_name, "--headless"], format!("{late_name}: line 3")),
+        (vec!["replay", "/dev/zero", "--headless"], "/dev/zero: not a regular file".into()),
+        (vec!["replay", &endless_name, "--headless", "--max-seconds", "1e30"], "--max-seconds".into()),
+        (vec!["replay", &endless_name, "--headless", "--screenshot-at", "NaN"], "--screenshot-at".into()),
+        (vec!["replay", &endless_name, "--headless", "--extra-soldiers", "100000"], "--extra-soldiers".into()),
+    ];
+    for (args, want) in cases {
+        let t0 = std::time::Instant::now();
+        let (code, _, err) = run(yamidama().args(&args));
+        assert!(t0.elapsed().as_secs_f32() < 10.0, "{args:?} took {:?}", t0.elapsed());
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains(&want), "{args:?}: expected '{want}' in: {err}");
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

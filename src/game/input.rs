@@ -75,8 +75,9 @@ pub struct Replay {
     pub end: u64,
 }
 
+/// A replay that cannot be played: its file, the line (0: the file as a whole) and why.
 #[derive(Debug, thiserror::Error)]
-#[error("{file}: line {line}: {message}")]
+#[error("{file}: {}{message}", if *line > 0 { format!("line {line}: ") } else { String::new() })]
 pub struct ReplayError {
     pub file: String,
     pub line: usize,
