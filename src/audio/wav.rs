@@ -91,8 +91,9 @@ pub fn decode(bytes: &[u8], file: &str) -> Result<Sound, WavError> {
 
 pub fn load(path: &Path) -> Result<Sound, WavError> {
     let name = path.display().to_string();
+    // A regular file of bounded size: ten minutes of 48 kHz stereo 16-bit is 110 MiB.
     let bytes =
-        std::fs::read(path).map_err(|e| WavError { file: name.clone(), message: format!("cannot read: {e}") })?;
+        crate::bounded_read::read_bytes(path, 128 << 20).map_err(|message| WavError { file: name.clone(), message })?;
     decode(&bytes, &name)
 }
 

@@ -77,6 +77,10 @@ pub fn default_path() -> PathBuf {
     dir.join("settings.toml")
 }
 
+/// The largest settings file read (a real one is under 1 KiB); a larger one, or one that is
+/// not a regular file, gives the defaults and a warning.
+pub const MAX_SETTINGS_BYTES: u64 = 1 << 20;
+
 impl Config {
     /// Checks what a file could get wrong beyond its syntax.
     fn validate(&self) -> Result<(), String> {
@@ -107,15 +111,15 @@ impl Config {
         Ok(())
     }
 
-    /// Loads `path`: the defaults when it does not exist; on a bad file, the defaults and a
+    /// Loads `path` (a regular file of at most `MAX_SETTINGS_BYTES`): the defaults when it does not exist; on a bad file, the defaults and a
     /// warning, with the file moved aside (`.bad`, `.bad.1`, ...).
     pub fn load(path: &Path) -> (Config, Option<String>) {
-        let text = match std::fs::read_to_string(path) {
+        if std::fs::symlink_metadata(path).is_err() {
+            return (Config::default(), None);
+        }
+        let text = match crate::bounded_read::read_text(path, MAX_SETTINGS_BYTES) {
             Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return (Config::default(), None),
-            Err(e) => {
-                return (Config::default(), Some(format!("{}: cannot read ({e}); using defaults", path.display())))
-            }
+            Err(e) => return (Config::default(), Some(format!("{}: {e}; using defaults", path.display()))),
         };
         let parsed = toml::from_str::<Config>(&text).map_err(|e| {
             let line = e.span().map(|s| text[..s.start].lines().count().max(1));
@@ -149,7 +153,10 @@ impl Config {
     /// Loads `path` for a quick look (the window's size before the game starts): a bad file
     /// gives the defaults and is left alone; `load` deals with it when the game starts.
     pub fn load_quiet(path: &Path) -> (Config, bool) {
-        match std::fs::read_to_string(path).ok().and_then(|t| toml::from_str::<Config>(&t).ok()) {
+        match crate::bounded_read::read_text(path, MAX_SETTINGS_BYTES)
+            .ok()
+            .and_then(|t| toml::from_str::<Config>(&t).ok())
+        {
             Some(c) if c.validate().is_ok() => (c, true),
             _ => (Config::default(), false),
         }
