@@ -40,6 +40,7 @@ pub fn check(root: &Value) -> Result<(), String> {
     }
     let nodes = obj.get("nodes").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
     check_nodes(nodes)?;
+    let forest = Forest::new(nodes);
     check_scenes(obj.get("scenes"), nodes)?;
     check_cameras(obj.get("cameras"))?;
     check_buffers(root)?;
@@ -54,8 +55,12 @@ pub fn check(root: &Value) -> Result<(), String> {
             if s.get("joints").and_then(Value::as_array).is_some_and(|j| j.is_empty()) {
                 return Err(format!("skins[{i}].joints is empty"));
             }
+            let mut seen = std::collections::HashSet::new();
+            if let Some(j) = array(s, "joints").iter().find(|j| !seen.insert(as_uint(j))) {
+                return Err(format!("skins[{i}].joints lists node {j} twice"));
+            }
         }
-        check_skin_roots(skins, nodes)?;
+        check_skin_roots(skins, &forest)?;
         check_inverse_bind_matrices(root)?;
     }
     for (i, img) in array(root, "images").iter().enumerate() {
@@ -63,7 +68,7 @@ pub fn check(root: &Value) -> Result<(), String> {
             return Err(format!("images[{i}]: its bufferView has a byteStride, which image data takes none of"));
         }
     }
-    check_skins_in_scenes(root, nodes)?;
+    check_skins_in_scenes(root, nodes, &forest)?;
     check_extensions(root, obj)?;
     check_uris(obj)?;
     Ok(())
@@ -74,6 +79,60 @@ pub fn check_glb_buffers(root: &Value, has_bin_chunk: bool) -> Result<(), String
     let first = array(root, "buffers").first();
     if first.is_some_and(|b| b.get("uri").is_none()) && !has_bin_chunk {
         return Err("buffers[0] has no uri, so it is the GLB binary chunk, which the file lacks".into());
+    }
+    Ok(())
+}
+
+/// What a file may ask for without holding it, against the budgets of `gltf_io.rs`: zeros
+/// for accessors without a bufferView and for buffers without a uri (outside the GLB binary
+/// chunk, `glb_bin`), and the buffers' declared lengths. Run on the JSON before anything is
+/// allocated for them.
+pub fn check_budgets(root: &Value, glb_bin: bool) -> Result<(), String> {
+    use super::gltf_io::{human, MAX_BUFFER_BYTES, MAX_ZERO_BYTES};
+    let (mut zeros, mut held) = (0u64, 0u64);
+    for (i, b) in array(root, "buffers").iter().enumerate() {
+        let len = uint(b, "byteLength").unwrap_or(0);
+        if b.get("uri").is_none() && !(i == 0 && glb_bin) {
+            zeros = zeros.saturating_add(len);
+            if zeros > MAX_ZERO_BYTES {
+                return Err(format!(
+                    "buffers[{i}].byteLength {len}: a buffer without uri or data stands for zeros, more than the {} budget for them",
+                    human(MAX_ZERO_BYTES)
+                ));
+            }
+        } else {
+            held = held.saturating_add(len);
+            if held > MAX_BUFFER_BYTES {
+                return Err(format!(
+                    "buffers[{i}].byteLength {len}: the buffers would take more than the {} budget",
+                    human(MAX_BUFFER_BYTES)
+                ));
+            }
+        }
+    }
+    let mut joints = 0usize;
+    for (i, s) in array(root, "skins").iter().enumerate() {
+        joints += array(s, "joints").len();
+        if joints > super::gltf_io::MAX_JOINTS {
+            return Err(format!(
+                "skins[{i}].joints: the skins list more than {} joints in all",
+                super::gltf_io::MAX_JOINTS
+            ));
+        }
+    }
+    for (i, a) in array(root, "accessors").iter().enumerate() {
+        let count = uint(a, "count").unwrap_or(0);
+        if a.get("bufferView").is_none() {
+            // An unknown type or component type (refused by the parser) counts as the largest.
+            let element = element_layout(a).map_or(64, |l| l.2);
+            zeros = zeros.saturating_add(element.saturating_mul(count));
+            if zeros > MAX_ZERO_BYTES {
+                return Err(format!(
+                    "accessors[{i}].count {count}: an accessor without a bufferView stands for zeros, more than the {} budget for them",
+                    human(MAX_ZERO_BYTES)
+                ));
+            }
+        }
     }
     Ok(())
 }
@@ -362,6 +421,7 @@ fn check_meshes(root: &Value) -> Result<(), String> {
     let accessor = |a: Option<u64>| item(root, "accessors", a);
     // Buffer views without byteStride that hold vertex attributes, and their accessors.
     let mut packed_views: std::collections::HashMap<u64, u64> = std::collections::HashMap::new();
+    let mut material_sets: std::collections::HashMap<u64, Vec<(String, u64)>> = std::collections::HashMap::new();
     for (m, mesh) in array(root, "meshes").iter().enumerate() {
         let primitives = array(mesh, "primitives");
         let target_count = primitives.first().map_or(0, |p| array(p, "targets").len());
@@ -448,9 +508,17 @@ fn check_meshes(root: &Value) -> Result<(), String> {
                     return Err(format!("{path}.indices: its bufferView has a byteStride, which indices take none of"));
                 }
             }
-            if let Some(material) = item(root, "materials", uint(prim, "material")) {
-                for (texture, set) in texture_coordinate_sets(material, String::new()) {
-                    if !(0..=set).all(|n| attributes.contains_key(&format!("TEXCOORD_{n}"))) {
+            if let Some(index) = uint(prim, "material").filter(|m| item(root, "materials", Some(*m)).is_some()) {
+                // Once per material: primitives times material size would be quadratic.
+                let sets = material_sets.entry(index).or_insert_with(|| {
+                    item(root, "materials", Some(index)).map(|m| texture_coordinate_sets(m, String::new())).unwrap_or_default()
+                });
+                for (texture, set) in sets.iter() {
+                    let (texture, set) = (texture.as_str(), *set);
+                    // (A set number beyond the attribute count cannot be there: no long loop.)
+                    let present = set < attributes.len() as u64
+                        && (0..=set).all(|n| attributes.contains_key(&format!("TEXCOORD_{n}")));
+                    if !present {
                         return Err(format!(
                             "{path}: its material's {texture} reads TEXCOORD_{set}, which the primitive does not have"
                         ));
@@ -490,13 +558,16 @@ fn texture_coordinate_sets(v: &Value, path: String) -> Vec<(String, u64)> {
 
 /// A node's skin needs a mesh with joints; its weights, one per morph target of its mesh.
 fn check_node_meshes(root: &Value) -> Result<(), String> {
+    let skinned = |p: &Value| {
+        p.get("attributes").and_then(Value::as_object).is_some_and(|a| a.keys().any(|k| k.starts_with("JOINTS_")))
+    };
+    // Once per mesh: nodes times primitives would be quadratic.
+    let mesh_skinned: Vec<bool> = array(root, "meshes").iter().map(|m| array(m, "primitives").iter().any(skinned)).collect();
     for (i, n) in array(root, "nodes").iter().enumerate() {
         let Some(mesh) = item(root, "meshes", uint(n, "mesh")) else { continue };
         let primitives = array(mesh, "primitives");
-        let skinned = |p: &Value| {
-            p.get("attributes").and_then(Value::as_object).is_some_and(|a| a.keys().any(|k| k.starts_with("JOINTS_")))
-        };
-        if n.get("skin").is_some() && !primitives.iter().any(skinned) {
+        let has_joints = uint(n, "mesh").and_then(|m| mesh_skinned.get(m as usize)).copied().unwrap_or(false);
+        if n.get("skin").is_some() && !has_joints {
             return Err(format!("nodes[{i}] has a skin, but its mesh has no JOINTS_n attributes"));
         }
         if let Some(weights) = n.get("weights").and_then(Value::as_array) {
@@ -625,45 +696,76 @@ fn check_inverse_bind_matrices(root: &Value) -> Result<(), String> {
 
 /// A skin's joints share one root, and its `skeleton` (if given) is an ancestor of, or one
 /// of, every joint.
-fn check_skin_roots(skins: &[Value], nodes: &[Value]) -> Result<(), String> {
-    let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
-    for (i, n) in nodes.iter().enumerate() {
-        for c in n.get("children").and_then(Value::as_array).into_iter().flatten().filter_map(Value::as_u64) {
-            if let Some(p) = parent.get_mut(c as usize) {
-                *p = Some(i);
-            }
-        }
-    }
-    // (check_nodes has refused cycles, so these walks end.)
-    let ancestors = |mut n: usize| {
-        let mut chain = vec![n];
-        while let Some(p) = parent.get(n).copied().flatten() {
-            chain.push(p);
-            n = p;
-        }
-        chain
-    };
+fn check_skin_roots(skins: &[Value], forest: &Forest) -> Result<(), String> {
     for (i, s) in skins.iter().enumerate() {
-        let joints: Vec<usize> = s
-            .get("joints")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-            .filter_map(Value::as_u64)
+        let joints: Vec<usize> = array(s, "joints")
+            .iter()
+            .filter_map(as_uint)
             .map(|j| j as usize)
+            .filter(|j| *j < forest.root.len())
             .collect();
-        let roots: std::collections::HashSet<usize> =
-            joints.iter().filter(|j| **j < nodes.len()).map(|j| *ancestors(*j).last().unwrap_or(j)).collect();
+        let roots: std::collections::HashSet<usize> = joints.iter().map(|j| forest.root[*j]).collect();
         if roots.len() > 1 {
             return Err(format!("skins[{i}]: its joints have no common root"));
         }
-        if let Some(skeleton) = s.get("skeleton").and_then(Value::as_u64).map(|k| k as usize) {
-            if joints.iter().filter(|j| **j < nodes.len()).any(|j| !ancestors(*j).contains(&skeleton)) {
+        if let Some(skeleton) = uint(s, "skeleton").map(|k| k as usize).filter(|k| *k < forest.root.len()) {
+            if joints.iter().any(|j| !forest.is_ancestor_or_self(skeleton, *j)) {
                 return Err(format!("skins[{i}].skeleton (node {skeleton}) is not a common root of its joints"));
             }
         }
     }
     Ok(())
+}
+
+/// The node hierarchy once `check_nodes` has found it a forest: each node's root, and when a
+/// depth-first walk enters and leaves it, so that "is an ancestor of" takes no walk up a
+/// chain (a long chain would make per-node walks quadratic).
+struct Forest {
+    root: Vec<usize>,
+    enter: Vec<usize>,
+    leave: Vec<usize>,
+}
+
+impl Forest {
+    fn new(nodes: &[Value]) -> Forest {
+        let n = nodes.len();
+        let children: Vec<Vec<usize>> = nodes
+            .iter()
+            .map(|node| array(node, "children").iter().filter_map(as_uint).map(|c| c as usize).filter(|c| *c < n).collect())
+            .collect();
+        let mut has_parent = vec![false; n];
+        for c in children.iter().flatten() {
+            has_parent[*c] = true;
+        }
+        let (mut root, mut enter, mut leave) = (vec![usize::MAX; n], vec![0; n], vec![0; n]);
+        let mut clock = 0;
+        for r in (0..n).filter(|i| !has_parent[*i]) {
+            root[r] = r;
+            enter[r] = clock;
+            clock += 1;
+            let mut stack = vec![(r, 0usize)];
+            while let Some(&(v, k)) = stack.last() {
+                if let Some(&c) = children[v].get(k) {
+                    if let Some(top) = stack.last_mut() {
+                        top.1 += 1;
+                    }
+                    root[c] = r;
+                    enter[c] = clock;
+                    clock += 1;
+                    stack.push((c, 0));
+                } else {
+                    leave[v] = clock;
+                    clock += 1;
+                    stack.pop();
+                }
+            }
+        }
+        Forest { root, enter, leave }
+    }
+
+    fn is_ancestor_or_self(&self, a: usize, b: usize) -> bool {
+        self.enter[a] <= self.enter[b] && self.leave[b] <= self.leave[a]
+    }
 }
 
 /// Every `extensions` object holds objects, and names only extensions in `extensionsUsed`.
@@ -832,7 +934,11 @@ fn check_nodes(nodes: &[Value]) -> Result<(), String> {
             if children.is_empty() {
                 return Err(format!("nodes[{i}].children is empty"));
             }
-            for c in children.iter().filter_map(Value::as_u64).map(|c| c as usize) {
+            for c in children {
+                // Every spelling of an index (`1`, `1.0`) counts; anything else is no index.
+                let Some(c) = as_uint(c).and_then(|c| usize::try_from(c).ok()) else {
+                    return Err(format!("nodes[{i}].children holds {c}, which is not a node index"));
+                };
                 if c == i || c >= nodes.len() {
                     return Err(format!("nodes[{i}].children names node {c}, which it cannot be"));
                 }
@@ -842,47 +948,68 @@ fn check_nodes(nodes: &[Value]) -> Result<(), String> {
             }
         }
     }
-    // With at most one parent each, a cycle is a walk up that never ends.
+    // With at most one parent each, a cycle is a walk up that comes back to itself. Each
+    // node is walked through once: a walk stops at a node an earlier walk has cleared.
+    let mut state = vec![0u8; nodes.len()]; // 0 unseen, 1 on this walk, 2 leads to a root
     for start in 0..nodes.len() {
-        let (mut n, mut steps) = (start, 0);
-        while let Some(p) = parent[n] {
-            n = p;
-            steps += 1;
-            if steps > nodes.len() {
-                return Err(format!("nodes[{start}] is part of a cycle"));
+        let mut n = start;
+        while state[n] == 0 {
+            state[n] = 1;
+            match parent[n] {
+                Some(p) => n = p,
+                None => break,
+            }
+        }
+        if state[n] == 1 && parent[n].is_some() {
+            return Err(format!("nodes[{n}] is part of a cycle"));
+        }
+        let mut m = start;
+        while state[m] == 1 {
+            state[m] = 2;
+            match parent[m] {
+                Some(p) => m = p,
+                None => break,
             }
         }
     }
     Ok(())
 }
 
-/// A node with a skinned mesh and its skin's joints are in the same scene.
-fn check_skins_in_scenes(root: &Value, nodes: &[Value]) -> Result<(), String> {
-    for (i, s) in array(root, "scenes").iter().enumerate() {
-        let mut inside = vec![false; nodes.len()];
-        let mut stack: Vec<usize> = array(s, "nodes")
-            .iter()
-            .filter_map(Value::as_u64)
-            .map(|n| n as usize)
-            .filter(|n| *n < nodes.len())
-            .collect();
-        while let Some(n) = stack.pop() {
-            if std::mem::replace(&mut inside[n], true) {
-                continue; // (cycles are refused elsewhere)
-            }
-            stack.extend(
-                array(&nodes[n], "children")
-                    .iter()
-                    .filter_map(Value::as_u64)
-                    .map(|c| c as usize)
-                    .filter(|c| *c < nodes.len()),
-            );
+/// A node with a skinned mesh and its skin's joints are in the same scene. Scenes list roots
+/// (`check_scenes`), so a node is in a scene when its root is; a skin's joints share one root
+/// (`check_skin_roots`).
+fn check_skins_in_scenes(root: &Value, nodes: &[Value], forest: &Forest) -> Result<(), String> {
+    use std::collections::{HashMap, HashSet};
+    let joint_root: Vec<Option<(usize, usize)>> = array(root, "skins")
+        .iter()
+        .map(|s| array(s, "joints").iter().filter_map(as_uint).map(|j| j as usize).find(|j| *j < nodes.len()))
+        .map(|j| j.map(|j| (forest.root[j], j)))
+        .collect();
+    // Root of a skinned node -> the roots its joints need beside it, with a node and joint
+    // to name.
+    let mut needs: HashMap<usize, HashMap<usize, (usize, usize)>> = HashMap::new();
+    for (n, node) in nodes.iter().enumerate() {
+        let Some(Some((rj, j))) = uint(node, "skin").and_then(|s| joint_root.get(s as usize)) else { continue };
+        if forest.root[n] != *rj {
+            needs.entry(forest.root[n]).or_default().entry(*rj).or_insert((n, *j));
         }
-        for (n, node) in nodes.iter().enumerate().filter(|(n, _)| inside[*n]) {
-            let Some(skin) = item(root, "skins", uint(node, "skin")) else { continue };
-            let joints = array(skin, "joints").iter().filter_map(Value::as_u64).map(|j| j as usize);
-            if let Some(j) = joints.clone().find(|j| *j < nodes.len() && !inside[*j]) {
-                return Err(format!("scenes[{i}] draws node {n} with a skin whose joint {j} is not in the scene"));
+    }
+    if needs.is_empty() {
+        return Ok(());
+    }
+    // Bounded work even for pathological files (many scenes times many skinned roots).
+    let mut work = 0usize;
+    for (i, s) in array(root, "scenes").iter().enumerate() {
+        let listed: HashSet<usize> = array(s, "nodes").iter().filter_map(as_uint).map(|n| n as usize).collect();
+        for rn in &listed {
+            for (rj, (n, j)) in needs.get(rn).into_iter().flatten() {
+                work += 1;
+                if work > 10_000_000 {
+                    return Err(format!("scenes[{i}]: too many skinned nodes across too many scenes to check"));
+                }
+                if !listed.contains(rj) {
+                    return Err(format!("scenes[{i}] draws node {n} with a skin whose joint {j} is not in the scene"));
+                }
             }
         }
     }
@@ -903,6 +1030,11 @@ fn check_scenes(scenes: Option<&Value>, nodes: &[Value]) -> Result<(), String> {
             }
             if let Some(n) = list.iter().filter_map(Value::as_u64).find(|n| is_child.contains(n)) {
                 return Err(format!("scenes[{i}] lists node {n}, which is not a root node"));
+            }
+            // Listed twice, a root's whole tree would be drawn twice.
+            let mut seen = std::collections::HashSet::new();
+            if let Some(n) = list.iter().find(|n| !seen.insert(as_uint(n))) {
+                return Err(format!("scenes[{i}].nodes lists node {n} twice"));
             }
         }
     }

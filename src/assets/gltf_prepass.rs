@@ -1,17 +1,18 @@
 //! Valid glTF that the `gltf` crate's parser refuses, rewritten into an equivalent document it
 //! accepts, before it sees it:
 //! - accessors without a `bufferView` (all zeros, or a base for sparse values) get a buffer
-//!   view of zeros in an extra buffer;
-//! - integers written as floats (`1.0` where an index is due) become integers;
+//!   view of an extra buffer without a uri, which the loader fills with zeros (`gltf_io.rs`,
+//!   within the budget `gltf_checks::check_budgets` has checked);
+//! - integers written as floats (`1.0` where an index is due) become integers (the loader
+//!   does this first, so that its checks and the parser see the same indices);
 //! - animation channels without a target node (allowed for extensions) are dropped;
 //! - scenes without `nodes` get an empty list;
-//! - buffers without a `uri` outside a GLB's binary chunk (unused placeholders) get zeros;
-//! - buffer data URIs are re-encoded in canonical padded base64;
 //! - KHR_mesh_quantization, read by `accessor.rs`, is taken off `extensionsRequired`.
 //!
-//! Also: a small base64 codec shared with the URI checks.
+//! Buffers are not read by the parser's own import (it would follow any path a URI names):
+//! `gltf_io.rs` reads them. Also here: a small base64 codec shared with the URI checks.
 
-use serde_json::{json, Map, Value};
+use serde_json::{json, Value};
 
 /// Extensions read by this program's own code (`accessor.rs` dequantizes), which the parser
 /// would refuse when required.
@@ -97,7 +98,8 @@ fn element_size(accessor: &Value) -> Option<u64> {
     Some(padded)
 }
 
-fn integral_floats_to_integers(v: &mut Value) {
+/// `1.0` becomes `1` wherever it appears (indices, counts, offsets: all integers in glTF).
+pub fn integral_floats_to_integers(v: &mut Value) {
     match v {
         Value::Number(n) if n.is_f64() => {
             if let Some(f) = n.as_f64() {
@@ -112,33 +114,11 @@ fn integral_floats_to_integers(v: &mut Value) {
     }
 }
 
-/// Rewrites `doc` as described above. `glb_has_bin` says whether a GLB binary chunk backs
-/// buffer 0. Returns whether anything changed.
-pub fn normalize(doc: &mut Value, glb_has_bin: bool) -> bool {
+/// Rewrites `doc` as described above. Returns whether anything changed.
+pub fn normalize(doc: &mut Value) -> bool {
     let before = doc.clone();
     integral_floats_to_integers(doc);
     let Some(root) = doc.as_object_mut() else { return false };
-
-    // Buffers: placeholders without a uri, and data URIs in canonical form.
-    if let Some(buffers) = root.get_mut("buffers").and_then(Value::as_array_mut) {
-        for (i, b) in buffers.iter_mut().enumerate() {
-            let len = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
-            match b.get("uri").and_then(Value::as_str) {
-                None if !(i == 0 && glb_has_bin) => {
-                    b["uri"] = json!(format!("data:application/octet-stream;base64,{}", base64_encode(&vec![0; len])));
-                }
-                Some(uri) if uri.starts_with("data:") => {
-                    if let Some((mime, Ok(bytes))) = parse_data_uri(uri) {
-                        let canonical = format!("data:{mime};base64,{}", base64_encode(&bytes));
-                        if canonical != uri {
-                            b["uri"] = json!(canonical);
-                        }
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
 
     // Accessors without a buffer view: zeros from a buffer of their own.
     let mut zero_views: Vec<(usize, u64)> = Vec::new();
@@ -156,10 +136,9 @@ pub fn normalize(doc: &mut Value, glb_has_bin: bool) -> bool {
         let buffers = root.entry("buffers").or_insert_with(|| json!([]));
         let buffer_index = buffers.as_array().map_or(0, Vec::len);
         if let Some(b) = buffers.as_array_mut() {
-            b.push(json!({
-                "byteLength": total.max(1),
-                "uri": format!("data:application/octet-stream;base64,{}", base64_encode(&vec![0; total.max(1) as usize])),
-            }));
+            // No uri: the loader gives a buffer without one zeros (never the GLB chunk: that
+            // is only for a buffer 0 the file itself left without a uri).
+            b.push(json!({ "byteLength": total.max(1), "name": ZERO_VIEW_NAME }));
         }
         let views = root.entry("bufferViews").or_insert_with(|| json!([]));
         let first_view = views.as_array().map_or(0, Vec::len);
@@ -201,34 +180,6 @@ pub fn normalize(doc: &mut Value, glb_has_bin: bool) -> bool {
     *doc != before
 }
 
-/// A GLB container with `json` in place of its JSON chunk and the same binary chunk.
-pub fn rebuild_glb(json: &Map<String, Value>, bin: Option<&[u8]>) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap_or_default();
-    while j.len() % 4 != 0 {
-        j.push(b' ');
-    }
-    let mut bin = bin.map(<[u8]>::to_vec);
-    if let Some(b) = &mut bin {
-        while b.len() % 4 != 0 {
-            b.push(0);
-        }
-    }
-    let total = 12 + 8 + j.len() + bin.as_ref().map_or(0, |b| 8 + b.len());
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    if let Some(b) = bin {
-        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&b);
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -253,7 +204,7 @@ mod tests {
             "scenes": [{}],
             "animations": [{"channels": [{"sampler": 0, "target": {"path": "rotation"}}], "samplers": []}],
         });
-        assert!(normalize(&mut doc, false));
+        assert!(normalize(&mut doc));
         assert_eq!(doc["accessors"][0]["bufferView"], 0);
         assert_eq!(doc["bufferViews"][0]["byteLength"], 36);
         assert_eq!(doc["scenes"][0]["nodes"], json!([]));

@@ -15,13 +15,20 @@
 //! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
 //! an http buffer URI. All 173 invalid files are refused, by the spec checks of
 //! `gltf_checks.rs` or the parser (`tests/gltf.rs` prints both lists).
+//!
+//! Files from strangers: every size and count the file states is checked against what it
+//! holds, or a budget, before it is paid for (`gltf_io.rs` lists the budgets): buffers and
+//! images are read only from the asset's own folder and only as far as needed, each distinct
+//! image is decoded once after its header's size is checked, the hierarchy must be a forest,
+//! meshes and draws are budgeted before they are built, and indices stay below their vertex
+//! count. Every refusal is one line naming the file and the field (`tests/gltf_hostile.rs`).
 
 use std::collections::HashMap;
 use std::path::Path;
 
 use glam::{Mat4, Vec3};
 
-use super::{accessor, AssetError};
+use super::{accessor, gltf_io, AssetError};
 use crate::scene::anim::{DrawAnim, Rig, RigNode, Skin, SkinVertex};
 use crate::scene::{
     AlphaMode, CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef,
@@ -29,13 +36,15 @@ use crate::scene::{
 };
 
 /// The animation clips of a glTF file, by name, for the node animation and skinning that
-/// build on them. Keyframes are checked (counts, finite values, increasing times).
+/// build on them. Keyframes are checked (counts, finite values, increasing times). The file
+/// goes through the same checks and bounded reader as `load`.
 pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, AssetError> {
     let err = |m: String| AssetError::new(path, m);
-    let gltf = gltf::Gltf::open(path).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
-    let buffers = gltf::import_buffers(&gltf.document, path.parent(), gltf.blob.clone())
-        .map_err(|e| err(format!("cannot load its buffers: {e}")))?;
-    quiet_catch_unwind(|| crate::assets::animation::from_gltf(&gltf.document, &buffers))
+    let parsed = match quiet_catch_unwind(|| parse(path)) {
+        Ok(r) => r?,
+        Err(msg) => return Err(err(format!("malformed file: the glTF parser crashed on it ({msg})"))),
+    };
+    quiet_catch_unwind(|| crate::assets::animation::from_gltf(&parsed.doc, &parsed.buffers))
         .map_err(|m| err(format!("malformed animation data ({m})")))?
         .map_err(err)
 }
@@ -83,91 +92,116 @@ fn quiet_catch_unwind<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Resu
     })
 }
 
-fn load_inner(path: &Path) -> Result<Scene, AssetError> {
+/// A glTF file checked and parsed, with its buffers read.
+struct Parsed {
+    doc: gltf::Document,
+    buffers: Vec<gltf::buffer::Data>,
+    folder: gltf_io::Folder,
+    /// EXT_mesh_gpu_instancing, which the parser does not read: node -> its attribute accessors.
+    instancing: HashMap<usize, [Option<usize>; 3]>,
+    /// Bytes the file really holds: itself and its external buffers.
+    bytes_held: u64,
+}
+
+/// Reads, checks and parses a glTF or GLB file and reads its buffers, every cost checked
+/// against what the file holds or a budget (`gltf_io.rs`) before it is paid.
+fn parse(path: &Path) -> Result<Parsed, AssetError> {
     let err = |m: String| AssetError::new(path, m);
-    let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
-    let mut bytes = bytes;
-    if bytes.starts_with(b"glTF") {
+    let bytes = gltf_io::read_main(path).map_err(err)?;
+    let glb = bytes.starts_with(b"glTF");
+    let (json, bin): (&[u8], Option<&[u8]>) = if glb {
         let length = check_glb(&bytes).map_err(|m| err(format!("not a valid GLB file: {m}")))?;
         if length < bytes.len() {
             log::warn!("{}: {} bytes after the end of the GLB container ignored", path.display(), bytes.len() - length);
-            bytes.truncate(length);
         }
-    }
-    // The spec's rules the parser does not check, on the JSON (the GLB's JSON chunk).
-    let json: &[u8] = if bytes.starts_with(b"glTF") {
-        let len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
-        &bytes[20..20 + len]
+        let b = &bytes[..length];
+        let len = u32::from_le_bytes([b[12], b[13], b[14], b[15]]) as usize;
+        (&b[20..20 + len], glb_bin_chunk(b))
     } else {
-        &bytes
+        (&bytes, None)
     };
-    let text = std::str::from_utf8(json).map(|t| t.trim_start_matches('\u{feff}'));
-    // EXT_mesh_gpu_instancing, which the parser does not read: node -> its attribute accessors.
+    if json.len() as u64 > gltf_io::MAX_JSON_BYTES {
+        return Err(err(format!(
+            "its JSON is {}, above the {} budget",
+            gltf_io::human(json.len() as u64),
+            gltf_io::human(gltf_io::MAX_JSON_BYTES)
+        )));
+    }
+    let text = std::str::from_utf8(json)
+        .map_err(|e| err(format!("not a valid glTF file: its JSON is not UTF-8 ({e})")))?
+        .trim_start_matches('\u{feff}');
+    let mut value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
+    // Indices written as floats (`1.0`) become integers first, so that every check below and
+    // the parser see the same indices.
+    super::gltf_prepass::integral_floats_to_integers(&mut value);
+    if glb {
+        super::gltf_checks::check_glb_buffers(&value, bin.is_some()).map_err(err)?;
+    }
+    // The binary chunk stands for buffer 0 only when the file leaves that one without a uri.
+    let first = value.get("buffers").and_then(|b| b.get(0));
+    let bin = bin.filter(|_| first.is_some_and(|b| b.get("uri").is_none()));
+    // What the file asks for without holding it, before anything else looks at its counts.
+    super::gltf_checks::check_budgets(&value, bin.is_some()).map_err(err)?;
+    super::gltf_checks::check(&value).map_err(err)?;
     let mut instancing: HashMap<usize, [Option<usize>; 3]> = HashMap::new();
-    if let Ok(mut value) =
-        text.map_err(|_| ()).and_then(|t| serde_json::from_str::<serde_json::Value>(t).map_err(|_| ()))
-    {
-        super::gltf_checks::check(&value).map_err(|m| err(format!("invalid glTF: {m}")))?;
-        for (i, n) in value.get("nodes").and_then(|n| n.as_array()).into_iter().flatten().enumerate() {
-            if let Some(a) = n.pointer("/extensions/EXT_mesh_gpu_instancing/attributes") {
-                let acc = |k: &str| a.get(k).and_then(|v| v.as_u64()).map(|v| v as usize);
-                instancing.insert(i, [acc("TRANSLATION"), acc("ROTATION"), acc("SCALE")]);
-            }
-        }
-        let glb = bytes.starts_with(b"glTF");
-        let bin = if glb { glb_bin_chunk(&bytes).map(<[u8]>::to_vec) } else { None };
-        if glb {
-            super::gltf_checks::check_glb_buffers(&value, bin.is_some())
-                .map_err(|m| err(format!("invalid glTF: {m}")))?;
-        }
-        // Valid constructs the parser refuses, rewritten for it (see gltf_prepass.rs); a GLB
-        // buffer 0 without uri reaches it only with a binary chunk to stand for.
-        if super::gltf_prepass::normalize(&mut value, bin.is_some()) {
-            bytes = match (glb, value.as_object()) {
-                (true, Some(obj)) => super::gltf_prepass::rebuild_glb(obj, bin.as_deref()),
-                _ => serde_json::to_vec(&value).unwrap_or_default(),
-            };
+    for (i, n) in value.get("nodes").and_then(|n| n.as_array()).into_iter().flatten().enumerate() {
+        if let Some(a) = n.pointer("/extensions/EXT_mesh_gpu_instancing/attributes") {
+            let acc = |k: &str| a.get(k).and_then(|v| v.as_u64()).map(|v| v as usize);
+            instancing.insert(i, [acc("TRANSLATION"), acc("ROTATION"), acc("SCALE")]);
         }
     }
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
+    // Valid constructs the parser refuses, rewritten for it (see gltf_prepass.rs). The parser
+    // gets the JSON alone: buffers, the binary chunk included, are read here.
+    super::gltf_prepass::normalize(&mut value);
+    let json = serde_json::to_vec(&value).map_err(|e| err(format!("cannot re-encode its JSON: {e}")))?;
+    drop(value);
+    let gltf = gltf::Gltf::from_slice(&json).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
+    drop(json);
     for ext in gltf.extensions_required() {
         if !SUPPORTED_REQUIRED_EXTENSIONS.contains(&ext) {
             return Err(err(format!("requires the extension {ext}, which this program does not support")));
         }
     }
+    let folder = gltf_io::Folder::of(path).map_err(err)?;
+    let buffers = gltf_io::load_buffers(&gltf.document, &folder, bin).map_err(err)?;
+    let external: u64 = gltf
+        .document
+        .buffers()
+        .filter(|b| matches!(b.source(), gltf::buffer::Source::Uri(u) if !u.starts_with("data:")))
+        .map(|b| b.length() as u64)
+        .sum();
+    Ok(Parsed { doc: gltf.document, buffers, folder, instancing, bytes_held: bytes.len() as u64 + external })
+}
+
+fn load_inner(path: &Path) -> Result<Scene, AssetError> {
+    let err = |m: String| AssetError::new(path, m);
+    let Parsed { doc, buffers, folder, instancing, bytes_held } = parse(path)?;
     // The parser's accessors unwrap fields the JSON may lack; check those first.
-    for (i, image) in gltf.document.as_json().images.iter().enumerate() {
+    for (i, image) in doc.as_json().images.iter().enumerate() {
         if image.uri.is_none() && image.buffer_view.is_none() {
-            return Err(err(format!("image {i} has neither a uri nor a bufferView")));
+            return Err(err(format!("images[{i}] has neither a uri nor a bufferView")));
         }
     }
-    let base = path.parent();
-    let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
-        .map_err(|e| err(format!("cannot load its buffers: {e}")))?;
-    // Every image is decoded once, here: one that cannot be (missing, truncated, not the
-    // format it claims) makes the file invalid, as the validator counts it. Materials then
-    // take their pixels from these.
-    // An image in a format other than PNG or JPEG is valid glTF (the validator warns): it is
-    // drawn untextured.
-    let mut decoded = Vec::new();
-    for image in gltf.document.images() {
-        let data = match gltf::image::Data::from_source(image.source(), base, &buffers) {
-            Ok(d) => Some(d),
-            Err(e) => match image_magic(&image.source(), base, &buffers) {
-                Some(false) => {
-                    log::warn!("{}: image {} is neither PNG nor JPEG; drawn untextured", path.display(), image.index());
-                    None
-                }
-                _ => return Err(err(format!("image {} cannot be decoded: {e}", image.index()))),
-            },
-        };
-        decoded.push(data);
+    // Every distinct image source is decoded once, here: one that cannot be (missing,
+    // truncated, not the format it claims, too large) makes the file invalid, as the
+    // validator counts it. Materials then take their pixels from these. An image in a format
+    // other than PNG or JPEG is valid glTF (the validator warns): it is drawn untextured.
+    let images = gltf_io::decode_images(&doc, &folder, &buffers).map_err(err)?;
+    for (i, s) in images.source_of.iter().enumerate() {
+        if images.sources[*s].is_none() {
+            log::warn!("{}: images[{i}] is neither PNG nor JPEG; drawn untextured", path.display());
+        }
     }
     let mut builder = Builder {
         path,
-        doc: &gltf.document,
+        doc: &doc,
         instancing,
-        decoded,
+        image_bytes: images.bytes,
+        images_src: images,
+        scene_bytes: 0,
+        scene_budget: gltf_io::scene_budget(bytes_held),
+        drawn_vertices: 0,
         buffers: &buffers,
         meshes: Vec::new(),
         draws: Vec::new(),
@@ -181,9 +215,7 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         collision_draws: Vec::new(),
         rig: None,
     };
-    let doc = &gltf.document;
-    // Images are decoded only when a material uses them; an undecodable image is a warning
-    // (the validator counts it as one), not a refusal.
+    let doc = &doc;
     if doc.skins().next().is_some() || doc.animations().next().is_some() {
         builder.rig = Some(build_rig(doc, &buffers, path).map_err(err)?);
     }
@@ -274,26 +306,6 @@ fn extras_flag(extras: &gltf::json::Extras, key: &str) -> bool {
         .is_some_and(|v| v.get(key) == Some(&serde_json::Value::Bool(true)))
 }
 
-/// Whether an image's bytes start like a PNG or a JPEG (None when they cannot be read).
-fn image_magic(source: &gltf::image::Source<'_>, base: Option<&Path>, buffers: &[gltf::buffer::Data]) -> Option<bool> {
-    let head: Vec<u8> = match source {
-        gltf::image::Source::View { view, .. } => {
-            let data = buffers.get(view.buffer().index())?;
-            data.0.get(view.offset()..view.offset() + view.length().min(8))?.to_vec()
-        }
-        gltf::image::Source::Uri { uri, .. } => match super::gltf_prepass::parse_data_uri(uri) {
-            Some((_, data)) => data.ok()?,
-            None => {
-                let mut f = std::fs::File::open(base?.join(uri)).ok()?;
-                let mut buf = [0u8; 8];
-                let n = std::io::Read::read(&mut f, &mut buf).ok()?;
-                buf[..n].to_vec()
-            }
-        },
-    };
-    Some(head.starts_with(b"\x89PNG") || head.starts_with(&[0xff, 0xd8, 0xff]))
-}
-
 /// The binary chunk of a GLB (checked by `check_glb` first), if it has one.
 fn glb_bin_chunk(b: &[u8]) -> Option<&[u8]> {
     let word = |i: usize| b.get(i..i + 4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]) as usize);
@@ -363,9 +375,17 @@ struct Builder<'a> {
     doc: &'a gltf::Document,
     /// Nodes drawn as several instances (EXT_mesh_gpu_instancing), with their accessors.
     instancing: HashMap<usize, [Option<usize>; 3]>,
-    /// Every image of the file, decoded (by glTF image index); None for formats other than
-    /// PNG and JPEG.
-    decoded: Vec<Option<gltf::image::Data>>,
+    /// Every distinct image source of the file, decoded; each is moved into `images` by the
+    /// first texture that uses it.
+    images_src: gltf_io::Images,
+    /// Decoded image bytes held, against `gltf_io::MAX_IMAGE_BYTES` (a second copy for the
+    /// other colour space counts too).
+    image_bytes: u64,
+    /// Mesh bytes built so far, and the most the file may make us build.
+    scene_bytes: u64,
+    scene_budget: u64,
+    /// Vertices over all draws so far, against `gltf_io::MAX_DRAWN_VERTICES`.
+    drawn_vertices: u64,
     buffers: &'a [gltf::buffer::Data],
     meshes: Vec<Mesh>,
     draws: Vec<Draw>,
@@ -375,7 +395,7 @@ struct Builder<'a> {
     sun: Option<Sun>,
     /// The first perspective camera in the scene graph, which becomes the start view.
     camera: Option<CameraStart>,
-    /// (glTF image index, sRGB) -> index in `images`; None when it could not be decoded.
+    /// (image source, sRGB) -> index in `images`; None when it is not PNG or JPEG.
     image_cache: HashMap<(usize, bool), Option<usize>>,
     /// (mesh index, primitive index, mirrored) -> our mesh, so instances share geometry.
     cache: HashMap<(usize, usize, bool, Option<usize>), usize>,
@@ -388,6 +408,20 @@ struct Builder<'a> {
 impl Builder<'_> {
     fn err(&self, m: String) -> AssetError {
         AssetError::new(self.path, m)
+    }
+
+    /// Counts `bytes` more of the scene against its budget (see `gltf_io::scene_budget`),
+    /// before they are allocated.
+    fn charge(&mut self, bytes: u64, what: impl FnOnce() -> String) -> Result<(), AssetError> {
+        self.scene_bytes = self.scene_bytes.saturating_add(bytes);
+        if self.scene_bytes > self.scene_budget {
+            return Err(self.err(format!(
+                "{}: the meshes built would take more than the {} this file's size allows",
+                what(),
+                gltf_io::human(self.scene_budget)
+            )));
+        }
+        Ok(())
     }
 
     /// A vertex attribute must have one entry per position.
@@ -429,11 +463,31 @@ impl Builder<'_> {
         }
     }
 
-    fn material(&mut self, m: &gltf::Material<'_>) -> Material {
+    fn material(&mut self, m: &gltf::Material<'_>) -> Result<Material, AssetError> {
         let pbr = m.pbr_metallic_roughness();
         let c = pbr.base_color_factor();
         let clamp01 = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
-        Material {
+        let occlusion_texture = match m.occlusion_texture() {
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), false)?,
+            None => None,
+        };
+        let base_color_texture = match pbr.base_color_texture() {
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), true)?,
+            None => None,
+        };
+        let metallic_roughness_texture = match pbr.metallic_roughness_texture() {
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), false)?,
+            None => None,
+        };
+        let emissive_texture = match m.emissive_texture() {
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), true)?,
+            None => None,
+        };
+        let normal_texture = match m.normal_texture() {
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), false)?,
+            None => None,
+        };
+        Ok(Material {
             base_color: Vec3::new(clamp01(c[0]), clamp01(c[1]), clamp01(c[2])),
             metallic: clamp01(pbr.metallic_factor()),
             roughness: clamp01(pbr.roughness_factor()),
@@ -443,11 +497,9 @@ impl Builder<'_> {
                 .filter(|s| s.is_finite())
                 .unwrap_or(1.0)
                 .clamp(0.0, 1.0),
-            occlusion_texture: m.occlusion_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
-            base_color_texture: pbr.base_color_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), true)),
-            metallic_roughness_texture: pbr
-                .metallic_roughness_texture()
-                .and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
+            occlusion_texture,
+            base_color_texture,
+            metallic_roughness_texture,
             double_sided: m.double_sided(),
             emissive: {
                 let e = Vec3::from(m.emissive_factor()) * m.emissive_strength().unwrap_or(1.0);
@@ -457,70 +509,75 @@ impl Builder<'_> {
                     Vec3::ZERO
                 }
             },
-            emissive_texture: m.emissive_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), true)),
+            emissive_texture,
             unlit: m.unlit(),
             normal_scale: m.normal_texture().map(|t| t.scale()).filter(|s| s.is_finite()).unwrap_or(1.0),
-            normal_texture: m.normal_texture().and_then(|t| self.texture(&t.texture(), t.tex_coord(), false)),
+            normal_texture,
             alpha_mode: match m.alpha_mode() {
                 gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
                 gltf::material::AlphaMode::Mask => AlphaMode::Mask(clamp01(m.alpha_cutoff().unwrap_or(0.5))),
                 gltf::material::AlphaMode::Blend => AlphaMode::Blend,
             },
             alpha: clamp01(c[3]),
-        }
+        })
     }
 
-    /// The texture's image, decoded once per (image, colour space). An image that cannot be
-    /// decoded is a warning and the material goes untextured (the validator's verdict too).
-    fn texture(&mut self, t: &gltf::Texture<'_>, tex_coord: u32, srgb: bool) -> Option<TextureRef> {
+    /// The texture's image: one per (image source, colour space), whichever glTF images
+    /// name that source. A source in another format than PNG or JPEG draws untextured.
+    fn texture(&mut self, t: &gltf::Texture<'_>, tex_coord: u32, srgb: bool) -> Result<Option<TextureRef>, AssetError> {
         if tex_coord > 1 {
             log::warn!(
                 "{}: texture {} uses TEXCOORD_{tex_coord}; only sets 0 and 1 are read",
                 self.path.display(),
                 t.index()
             );
-            return None;
+            return Ok(None);
         }
-        let image = t.source()?; // a texture without a source (allowed by extensions) draws untextured
-        let key = (image.index(), srgb);
+        // A texture without a source (allowed by extensions) draws untextured.
+        let Some(image) = t.source() else { return Ok(None) };
+        let Some(&source) = self.images_src.source_of.get(image.index()) else { return Ok(None) };
+        let key = (source, srgb);
         let index = match self.image_cache.get(&key) {
             Some(i) => *i,
             None => {
-                let decoded = self
-                    .decoded
-                    .get(image.index())
-                    .and_then(Option::as_ref)
-                    .ok_or_else(|| "not a PNG or JPEG image".to_string())
-                    .and_then(|d| {
-                        let rgba8 = to_rgba8(d).ok_or_else(|| "pixel data is shorter than its size".to_string())?;
-                        Ok(ImageData {
-                            name: image.name().map(str::to_owned).unwrap_or_else(|| format!("image {}", image.index())),
-                            width: d.width,
-                            height: d.height,
-                            rgba8,
-                            srgb,
-                        })
-                    });
-                let i = match decoded {
-                    Ok(data) if data.width > 0 && data.height > 0 => {
-                        self.images.push(data);
-                        Some(self.images.len() - 1)
-                    }
-                    Ok(_) => None,
-                    Err(e) => {
-                        log::warn!(
-                            "{}: image {} cannot be decoded ({e}); drawn untextured",
-                            self.path.display(),
-                            image.index()
-                        );
-                        None
-                    }
+                let name = match image.name() {
+                    Some(n) => format!("{}: images[{}] '{n}'", self.path.display(), image.index()),
+                    None => format!("{}: images[{}]", self.path.display(), image.index()),
                 };
+                // The same pixels in the other colour space: a copy, within the budget.
+                let other = self.image_cache.get(&(source, !srgb)).copied();
+                let data = match other {
+                    Some(Some(i)) => {
+                        let (width, height) = (self.images[i].width, self.images[i].height);
+                        let bytes = self.images[i].rgba8.len() as u64;
+                        if self.image_bytes + bytes > gltf_io::MAX_IMAGE_BYTES {
+                            return Err(self.err(format!(
+                                "images[{}]: used both as colour and as data, its copy takes the decoded images above the {} budget",
+                                image.index(),
+                                gltf_io::human(gltf_io::MAX_IMAGE_BYTES)
+                            )));
+                        }
+                        self.image_bytes += bytes;
+                        Some(ImageData { name, width, height, rgba8: self.images[i].rgba8.clone(), srgb })
+                    }
+                    Some(None) => None,
+                    None => self.images_src.sources.get_mut(source).and_then(Option::take).map(|d| ImageData {
+                        name,
+                        width: d.width,
+                        height: d.height,
+                        rgba8: d.rgba8,
+                        srgb,
+                    }),
+                };
+                let i = data.map(|d| {
+                    self.images.push(d);
+                    self.images.len() - 1
+                });
                 self.image_cache.insert(key, i);
                 i
             }
-        }?;
-        Some(TextureRef { image: index, sampler: sampler_desc(&t.sampler()), tex_coord: tex_coord as u8 })
+        };
+        Ok(index.map(|index| TextureRef { image: index, sampler: sampler_desc(&t.sampler()), tex_coord: tex_coord as u8 }))
     }
 
     fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize, collision: bool) -> Result<(), AssetError> {
@@ -548,7 +605,7 @@ impl Builder<'_> {
         }
         if let Some(mesh) = node.mesh() {
             let instanced = self.instancing.contains_key(&node.index());
-            for instance in self.instances(node.index())? {
+            for instance in self.instances(node.index(), mesh.primitives().len())? {
                 self.mesh_node(node, &mesh, world * instance, collision, instanced)?;
             }
         }
@@ -560,11 +617,21 @@ impl Builder<'_> {
 
     /// EXT_mesh_gpu_instancing: one transform per instance (identity for ordinary nodes).
     /// Instances become draws of their own, sharing the mesh.
-    fn instances(&self, node: usize) -> Result<Vec<Mat4>, AssetError> {
+    /// The draw budget is checked first, from the accessors' counts, before any is read.
+    fn instances(&self, node: usize, primitives: usize) -> Result<Vec<Mat4>, AssetError> {
         let Some(attrs) = self.instancing.get(&node) else { return Ok(vec![Mat4::IDENTITY]) };
+        let declared = attrs.iter().flatten().filter_map(|i| self.doc.accessors().nth(*i)).map(|a| a.count()).max();
+        let draws = declared.unwrap_or(1).saturating_mul(primitives);
+        if self.draws.len().saturating_add(draws) > gltf_io::MAX_DRAWS {
+            return Err(self.err(format!(
+                "nodes[{node}].extensions.EXT_mesh_gpu_instancing: {} instances of {primitives} primitive(s) take the scene above {} draws",
+                declared.unwrap_or(1),
+                gltf_io::MAX_DRAWS
+            )));
+        }
         let read = |i: Option<usize>, name: &str| -> Result<Option<Vec<[f32; 4]>>, AssetError> {
             let Some(acc) = i.and_then(|i| self.doc.accessors().nth(i)) else { return Ok(None) };
-            let e = |m: String| self.err(format!("node {node}: EXT_mesh_gpu_instancing {name} {m}"));
+            let e = |m: String| self.err(format!("nodes[{node}].extensions.EXT_mesh_gpu_instancing.attributes.{name}: {m}"));
             let v: Vec<[f32; 4]> = if name == "ROTATION" {
                 accessor::read_f32::<4>(&acc, self.buffers).map_err(e)?
             } else {
@@ -588,7 +655,7 @@ impl Builder<'_> {
             let sc = s.as_ref().and_then(|v| v.get(i)).map_or(Vec3::ONE, |v| Vec3::new(v[0], v[1], v[2]));
             let m = Mat4::from_scale_rotation_translation(sc, ro, tr);
             if !m.is_finite() {
-                return Err(self.err(format!("node {node}: instance {i} has a non-finite transform")));
+                return Err(self.err(format!("nodes[{node}]: instance {i} has a non-finite transform")));
             }
             out.push(m);
         }
@@ -633,6 +700,23 @@ impl Builder<'_> {
             };
             if let Some(mesh_index) = index {
                 let targets = self.meshes[mesh_index].morph_targets.len();
+                if self.draws.len() >= gltf_io::MAX_DRAWS {
+                    return Err(self.err(format!(
+                        "nodes[{}]: the hierarchy and its meshes take the scene above {} draws",
+                        node.index(),
+                        gltf_io::MAX_DRAWS
+                    )));
+                }
+                let what = || format!("nodes[{}] (meshes[{}].primitives[{}])", node.index(), mesh.index(), prim.index());
+                self.drawn_vertices += self.meshes[mesh_index].vertices.len() as u64;
+                if self.drawn_vertices > gltf_io::MAX_DRAWN_VERTICES {
+                    return Err(self.err(format!(
+                        "{}: the scene would draw more than {} vertices (meshes repeated by the hierarchy or instancing)",
+                        what(),
+                        gltf_io::MAX_DRAWN_VERTICES
+                    )));
+                }
+                self.charge(std::mem::size_of::<Draw>() as u64 + 4 * targets as u64, what)?;
                 let mut morph_weights = default_weights.clone();
                 morph_weights.resize(targets, 0.0);
                 for w in &mut morph_weights {
@@ -640,7 +724,7 @@ impl Builder<'_> {
                         *w = 0.0;
                     }
                 }
-                let material = self.material(&prim.material());
+                let material = self.material(&prim.material())?;
                 if collision {
                     self.collision_draws.push(self.draws.len());
                 }
@@ -660,13 +744,27 @@ impl Builder<'_> {
         skin_joints: Option<usize>,
     ) -> Result<Option<Mesh>, AssetError> {
         use gltf::mesh::Mode;
-        let what = format!("mesh {} primitive {}", mesh.index(), prim.index());
+        let what = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
         let mode = prim.mode();
         if matches!(mode, Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip) {
             self.skipped_modes += 1;
             return Ok(None);
         }
         let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else { return Ok(None) };
+        // What this mesh will take, from the accessors' counts, before any is read: vertices
+        // (one per triangle corner when flat shaded), indices, morph targets, skin data.
+        let positions_count = pos_acc.count() as u64;
+        let index_count = prim.indices().map_or(positions_count, |a| a.count() as u64);
+        let corners = match mode {
+            Mode::TriangleStrip | Mode::TriangleFan => index_count.saturating_sub(2).saturating_mul(3),
+            _ => index_count / 3 * 3,
+        };
+        let vertex_count = if prim.get(&gltf::Semantic::Normals).is_some() { positions_count } else { corners };
+        let per_vertex = std::mem::size_of::<Vertex>() as u64
+            + 24 * prim.morph_targets().count() as u64
+            + if skin_joints.is_some() { std::mem::size_of::<SkinVertex>() as u64 } else { 0 };
+        let estimate = vertex_count.saturating_mul(per_vertex).saturating_add(corners.saturating_mul(4));
+        self.charge(estimate, || what.clone())?;
         // Attributes in any component type (KHR_mesh_quantization), normalized or not.
         let read3 = |acc: &gltf::Accessor<'_>, name: &str| {
             accessor::read_f32::<3>(acc, self.buffers).map_err(|m| self.err(format!("{what}: {name} {m}")))
@@ -715,8 +813,13 @@ impl Builder<'_> {
             Some(i) => i.into_u32().collect(),
             None => (0..positions.len() as u32).collect(),
         };
-        if let Some(bad) = list.iter().find(|i| **i as usize >= positions.len()) {
-            return Err(self.err(format!("{what}: index {bad} is out of range ({} vertices)", positions.len())));
+        // Every index names a vertex the primitive has (the GPU would read past them).
+        if let Some((at, bad)) = list.iter().enumerate().find(|(_, i)| **i as usize >= positions.len()) {
+            let accessor = prim.indices().map_or(String::new(), |a| format!(" (accessors[{}])", a.index()));
+            return Err(self.err(format!(
+                "{what}.indices{accessor}: index {bad} at position {at} is not below the vertex count {}",
+                positions.len()
+            )));
         }
         let mut triangles = to_triangle_list(mode, &list);
         if mirrored {
@@ -906,64 +1009,50 @@ fn sampler_desc(s: &gltf::texture::Sampler<'_>) -> SamplerDesc {
     }
 }
 
-/// Converts any glTF image format to RGBA8 (16-bit and float channels are scaled down).
-fn to_rgba8(d: &gltf::image::Data) -> Option<Vec<u8>> {
-    use gltf::image::Format as F;
-    let n = (d.width as usize).checked_mul(d.height as usize)?;
-    let px = &d.pixels;
-    let u16_at = |i: usize| u16::from_le_bytes([px[2 * i], px[2 * i + 1]]);
-    let f32_at = |i: usize| f32::from_le_bytes([px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]]);
-    let (channels, size) = match d.format {
-        F::R8 => (1, 1),
-        F::R8G8 => (2, 1),
-        F::R8G8B8 => (3, 1),
-        F::R8G8B8A8 => (4, 1),
-        F::R16 => (1, 2),
-        F::R16G16 => (2, 2),
-        F::R16G16B16 => (3, 2),
-        F::R16G16B16A16 => (4, 2),
-        F::R32G32B32FLOAT => (3, 4),
-        F::R32G32B32A32FLOAT => (4, 4),
-    };
-    if px.len() < n * channels * size {
-        return None;
-    }
-    let mut out = vec![255u8; n * 4];
-    for i in 0..n {
-        for c in 0..channels {
-            let k = i * channels + c;
-            out[i * 4 + c] = match size {
-                1 => px[k],
-                2 => (u16_at(k) >> 8) as u8,
-                _ => (f32_at(k).clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
-            };
-        }
-        if channels < 3 {
-            // Grey (and grey + alpha): spread the first channel to RGB.
-            let g = out[i * 4];
-            out[i * 4 + 1] = g;
-            out[i * 4 + 2] = g;
-            if channels == 2 {
-                out[i * 4 + 3] = px[(i * 2 + 1) * size + size - 1];
-            }
-        }
-    }
-    Some(out)
-}
-
 /// A camera that sees the whole model: in front of and above the bounds' centre, far enough
 /// for the bounding sphere to fit the vertical field of view.
 /// A camera that frames the draws as they appear in the first frame: skinned meshes posed by
 /// their joints' rest transforms (their mesh space alone may be rotated or scaled away).
+/// Every vertex of every draw is transformed, unless a mesh shared by very many draws makes
+/// that too much work; draws then contribute their mesh's transformed bounding box (skinned
+/// ones still every vertex, once per mesh and skin, since their node does not place them).
 fn frame_camera(meshes: &[Mesh], draws: &[Draw], rig: Option<&Rig>) -> CameraStart {
+    const EXACT_WORK: usize = 1 << 25;
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     let world = rig.map(|r| r.world(&crate::assets::animation::Pose::new()));
+    let work: usize = draws.iter().map(|d| meshes[d.mesh].vertices.len()).sum();
+    let mut mesh_bounds: HashMap<usize, Option<(Vec3, Vec3)>> = HashMap::new();
+    let mut skinned_done = std::collections::HashSet::new();
     for d in draws {
         let mesh = &meshes[d.mesh];
         let joints = match (rig, &world, d.anim.and_then(|a| a.skin)) {
-            (Some(r), Some(w), Some(s)) if mesh.skin.len() == mesh.vertices.len() => Some(r.joint_matrices(s, w)),
+            (Some(r), Some(w), Some(s)) if mesh.skin.len() == mesh.vertices.len() => Some((s, r.joint_matrices(s, w))),
             _ => None,
         };
+        if work > EXACT_WORK {
+            match &joints {
+                Some((s, _)) if !skinned_done.insert((d.mesh, *s)) => continue,
+                Some(_) => {}
+                None => {
+                    if let Some((a, b)) = *mesh_bounds.entry(d.mesh).or_insert_with(|| mesh.bounds()) {
+                        for k in 0..8 {
+                            let corner = Vec3::new(
+                                if k & 1 == 0 { a.x } else { b.x },
+                                if k & 2 == 0 { a.y } else { b.y },
+                                if k & 4 == 0 { a.z } else { b.z },
+                            );
+                            let p = d.transform.transform_point3(corner);
+                            if p.is_finite() {
+                                lo = lo.min(p);
+                                hi = hi.max(p);
+                            }
+                        }
+                    }
+                    continue;
+                }
+            }
+        }
+        let joints = joints.map(|(_, j)| j);
         for (i, v) in mesh.vertices.iter().enumerate() {
             let m = match &joints {
                 Some(j) => {

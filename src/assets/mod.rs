@@ -3,6 +3,7 @@
 pub mod accessor;
 pub mod animation;
 pub mod gltf_checks;
+pub mod gltf_io;
 pub mod gltf_prepass;
 pub mod gltf_scene;
 

@@ -11,7 +11,7 @@ use super::passes::gbuffer::MATERIAL_BINDINGS;
 use crate::scene::{SamplerDesc, Scene, TextureRef, Vertex, Wrap};
 use crate::vk::descriptors::{write_set, Descriptor, DescriptorPool, DescriptorSetLayout};
 use crate::vk::resources::{Buffer, BufferDesc, Image, Sampler};
-use crate::vk::{Gpu, VkResult};
+use crate::vk::{Gpu, VkError, VkResult};
 
 /// Push constants of one G-buffer draw (`Draw` in include/draw.glsl): 128 bytes, std430,
 /// the most every Vulkan device guarantees.
@@ -119,8 +119,35 @@ fn draw_flags(m: &crate::scene::Material) -> u32 {
     uv1 | mode << 5 | byte(cutoff) << 7 | byte(m.alpha) << 15
 }
 
+/// What the device cannot take, refused before anything is allocated: an image larger than
+/// its `maxImageDimension2D` (loaders cap images at their own limit, which a device may be
+/// below), and an index past its mesh's vertices (the GPU would read out of bounds). The
+/// message names the image or mesh, whose name names the file it came from.
+pub fn check_against_device(scene: &Scene, max_image_dimension: u32) -> VkResult<()> {
+    for img in &scene.images {
+        if img.width > max_image_dimension || img.height > max_image_dimension {
+            return Err(VkError::Unsupported(format!(
+                "{}: {}x{} pixels is above this GPU's maxImageDimension2D, {max_image_dimension}",
+                img.name, img.width, img.height
+            )));
+        }
+    }
+    for m in &scene.meshes {
+        if let Some(bad) = m.indices.iter().find(|i| **i as usize >= m.vertices.len()) {
+            return Err(VkError::Unsupported(format!(
+                "scene '{}', mesh '{}': index {bad} is not below its vertex count {}",
+                scene.name,
+                m.name,
+                m.vertices.len()
+            )));
+        }
+    }
+    Ok(())
+}
+
 impl SceneGpu {
     pub fn upload(gpu: &Arc<Gpu>, scene: &Scene) -> VkResult<SceneGpu> {
+        check_against_device(scene, gpu.limits.max_image_dimension2_d)?;
         let mut vertices: Vec<Vertex> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
         let mut skin_vertices: Vec<crate::scene::anim::SkinVertex> = Vec::new();
@@ -212,6 +239,7 @@ impl SceneGpu {
             (Some(pool), sets)
         };
 
+        let mesh_bounds: Vec<Option<(glam::Vec3, glam::Vec3)>> = scene.meshes.iter().map(|m| m.bounds()).collect();
         let mut triangle_count = 0;
         let joint_bases = super::animation::joint_bases(scene);
         let mut morph_draws = Vec::new();
@@ -249,7 +277,8 @@ impl SceneGpu {
                     [0; 3]
                 };
                 triangle_count += index_count as u64 / 3;
-                let local_bounds = if skinned.is_some() || morph[2] & 0xff != 0 { None } else { mesh.bounds() };
+                // Once per mesh, not per draw: one mesh may be drawn many times.
+                let local_bounds = if skinned.is_some() || morph[2] & 0xff != 0 { None } else { mesh_bounds[d.mesh] };
                 let m = &d.material;
                 let key = m.textures();
                 let material_set = sets[keys.iter().position(|k| *k == key)?];
