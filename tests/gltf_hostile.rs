@@ -97,7 +97,7 @@ fn triangle(indices: &[u16], primitives: usize) -> Value {
     for i in indices {
         bin.extend_from_slice(&i.to_le_bytes());
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let primitive = json!({"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2});
@@ -123,7 +123,7 @@ fn triangle(indices: &[u16], primitives: usize) -> Value {
 /// A GLB container; `json_len` and `bin_len` override the chunk lengths it writes (lies).
 fn glb(v: &Value, bin: &[u8], json_len: Option<u32>, bin_len: Option<u32>) -> Vec<u8> {
     let mut j = serde_json::to_vec(v).unwrap();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let total = 12 + 8 + j.len() + 8 + bin.len();
@@ -175,8 +175,9 @@ fn hundred_images(uri: &str) -> Value {
     }
     v["images"] = json!(vec![json!({"uri": uri}); 100]);
     v["textures"] = json!((0..100).map(|i| json!({"source": i})).collect::<Vec<_>>());
-    v["materials"] =
-        json!((0..100).map(|i| json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": i}}})).collect::<Vec<_>>());
+    v["materials"] = json!((0..100)
+        .map(|i| json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": i}}}))
+        .collect::<Vec<_>>());
     v
 }
 
@@ -199,9 +200,19 @@ fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     };
     let cases = [
         ("cycle, float indices", json!([{"mesh": 0, "children": [1.0]}, {"children": [0.0]}]), json!([0]), "nodes["),
-        ("cycle, not from a root", json!([{"mesh": 0}, {"children": [2.0]}, {"children": [1.0]}]), json!([0]), "nodes["),
+        (
+            "cycle, not from a root",
+            json!([{"mesh": 0}, {"children": [2.0]}, {"children": [1.0]}]),
+            json!([0]),
+            "nodes[",
+        ),
         ("child twice, float", json!([{"mesh": 0, "children": [1, 1.0]}, {"mesh": 0}]), json!([0]), "nodes[1]"),
-        ("child of two parents", json!([{"children": [2.0]}, {"children": [2]}, {"mesh": 0}]), json!([0, 1]), "nodes[2]"),
+        (
+            "child of two parents",
+            json!([{"children": [2.0]}, {"children": [2]}, {"mesh": 0}]),
+            json!([0, 1]),
+            "nodes[2]",
+        ),
         ("child index 1.5", json!([{"mesh": 0, "children": [1.5]}, {}]), json!([0]), "nodes[0].children"),
         ("scene root twice", json!([{"mesh": 0}]), json!([0, 0.0]), "scenes[0].nodes"),
     ];
@@ -214,6 +225,19 @@ fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     chain.push(json!({"mesh": 0}));
     refused("exponential DAG", &d.gltf("dag.gltf", &nodes(json!(chain), json!([0]))), "nodes[1]");
 
+    // A chain of 100000 nodes (checks that walk up from every node would be quadratic).
+    let chain: Vec<Value> =
+        (0..100_000).map(|i| if i < 99_999 { json!({"children": [i + 1]}) } else { json!({"mesh": 0}) }).collect();
+    refused("100000-node chain", &d.gltf("chain.gltf", &nodes(json!(chain), json!([0]))), "nodes[65]");
+    let mut ring: Vec<Value> = (0..100_000).map(|i| json!({"children": [(i + 1) % 100_000]})).collect();
+    ring.push(json!({"mesh": 0}));
+    refused("100000-node cycle", &d.gltf("ring.gltf", &nodes(json!(ring), json!([100_000]))), "part of a cycle");
+
+    // 2M tiny values in 4 MB of JSON (each would take hundreds of bytes parsed).
+    let mut v = triangle(&[0, 1, 2], 1);
+    v["extras"] = json!(vec![json!([]); 2_000_000]);
+    refused("2M JSON values", &d.gltf("values.gltf", &v), "values, above the budget");
+
     // Sizes and counts the file does not hold.
     let mut v = triangle(&[0, 1, 2], 1);
     v["buffers"].as_array_mut().unwrap().push(json!({"byteLength": 4.0e12}));
@@ -222,7 +246,8 @@ fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     v["accessors"].as_array_mut().unwrap().push(json!({"componentType": 5126, "count": 1.0e9, "type": "VEC3"}));
     refused("accessor, no bufferView, huge count", &d.gltf("acc.gltf", &v), "accessors[3].count");
     let mut v = triangle(&[0, 1, 2], 1);
-    v["accessors"][0] = json!({"componentType": 5126, "count": 4000000000u64, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]});
+    v["accessors"][0] =
+        json!({"componentType": 5126, "count": 4000000000u64, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]});
     refused("POSITION without data, huge count", &d.gltf("pos.gltf", &v), "accessors[0].count");
     let mut v = triangle(&[0, 1, 2], 1);
     v["accessors"].as_array_mut().unwrap().push(json!({"componentType": 5126, "count": 1000000, "type": "VEC3",
@@ -252,7 +277,11 @@ fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     v["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = json!(1.0e15);
     refused("texCoord 10^15", &d.gltf("texcoord.gltf", &v), "meshes[0].primitives[0]");
     // Indices past the vertices.
-    refused("index past the vertices", &d.gltf("idx.gltf", &triangle(&[0, 1, 7], 1)), "meshes[0].primitives[0].indices (accessors[2])");
+    refused(
+        "index past the vertices",
+        &d.gltf("idx.gltf", &triangle(&[0, 1, 7], 1)),
+        "meshes[0].primitives[0].indices (accessors[2])",
+    );
 
     // GLB chunk lengths that lie.
     let v = triangle(&[0, 1, 2], 1);
@@ -325,7 +354,12 @@ fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     d.write("long%20file.bin", &long);
     v["buffers"][0]["uri"] = json!("long%2520file.bin");
     let (r, t, mem) = measure(|| gltf_scene::load(&d.gltf("long.gltf", &v)));
-    eprintln!("{:<34} {:>7.1} ms {:>6.1} MiB  loaded", "buffer file longer than byteLength", t.as_secs_f64() * 1e3, mem as f64 / 1048576.0);
+    eprintln!(
+        "{:<34} {:>7.1} ms {:>6.1} MiB  loaded",
+        "buffer file longer than byteLength",
+        t.as_secs_f64() * 1e3,
+        mem as f64 / 1048576.0
+    );
     r.unwrap_or_else(|e| panic!("{e}"));
     assert!(mem < 4 << 20, "read {mem} bytes more than the 64 the buffer needs");
 
@@ -343,7 +377,13 @@ fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     let path = d.gltf("shared.gltf", &hundred_images("./big.png"));
     let (r, t, mem) = measure(|| gltf_scene::load(&path));
     let scene = r.unwrap_or_else(|e| panic!("{e}"));
-    eprintln!("{:<34} {:>7.1} ms {:>6.1} MiB  loaded, {} image(s)", "100 images of one 2048x2048 PNG", t.as_secs_f64() * 1e3, mem as f64 / 1048576.0, scene.images.len());
+    eprintln!(
+        "{:<34} {:>7.1} ms {:>6.1} MiB  loaded, {} image(s)",
+        "100 images of one 2048x2048 PNG",
+        t.as_secs_f64() * 1e3,
+        mem as f64 / 1048576.0,
+        scene.images.len()
+    );
     assert_eq!(scene.images.len(), 1, "one decoded image for one source");
     assert_eq!(scene.draws.len(), 100);
     assert!(scene.draws.iter().all(|d| d.material.base_color_texture.is_some_and(|t| t.image == 0)));

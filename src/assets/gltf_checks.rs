@@ -234,7 +234,7 @@ fn check_accessors(root: &Value) -> Result<(), String> {
         if let Some(view) = view_of(root, a) {
             let view_index = uint(a, "bufferView").unwrap_or(0);
             check_offset(offset, component, view).map_err(|m| format!("accessors[{i}]: {m}"))?;
-            if kind.starts_with("MAT") && offset % 4 != 0 {
+            if kind.starts_with("MAT") && !offset.is_multiple_of(4) {
                 return Err(format!("accessors[{i}]: matrix byteOffset {offset} is not a multiple of 4"));
             }
             let stride = uint(view, "byteStride");
@@ -294,11 +294,11 @@ fn check_accessors(root: &Value) -> Result<(), String> {
 
 /// The offset of data in a buffer view, and in its buffer, is a multiple of its component size.
 fn check_offset(offset: u64, component: u64, view: &Value) -> Result<(), String> {
-    if offset % component != 0 {
+    if !offset.is_multiple_of(component) {
         return Err(format!("byteOffset {offset} is not a multiple of the component size {component}"));
     }
     let total = offset.saturating_add(uint(view, "byteOffset").unwrap_or(0));
-    if total % component != 0 {
+    if !total.is_multiple_of(component) {
         return Err(format!("its offset in the buffer, {total}, is not a multiple of the component size {component}"));
     }
     Ok(())
@@ -444,7 +444,10 @@ fn check_meshes(root: &Value) -> Result<(), String> {
             );
             attribute_sets.try_for_each(|(set, list)| -> Result<(), String> {
                 for (semantic, index) in list {
-                    let Some(a) = accessor(as_uint(index)) else { continue };
+                    let Some(a) = accessor(as_uint(index)) else {
+                        // (The parser would index past its accessors and panic.)
+                        return Err(format!("{path}.{set}.{semantic}: accessors[{index}] does not exist"));
+                    };
                     let at = format!("{path}.{set}.{semantic} (accessors[{index}])");
                     if set != "attributes" {
                         let Some(base) = attributes.get(semantic) else {
@@ -476,7 +479,7 @@ fn check_meshes(root: &Value) -> Result<(), String> {
                     let view = view_of(root, a);
                     let length = element_layout(a).map_or(0, |l| l.1);
                     let packed = view.is_some_and(|v| v.get("byteStride").is_none());
-                    if uint(a, "byteOffset").unwrap_or(0) % 4 != 0 || (packed && length % 4 != 0) {
+                    if !uint(a, "byteOffset").unwrap_or(0).is_multiple_of(4) || (packed && !length.is_multiple_of(4)) {
                         return Err(format!("{at}: vertex attribute data is not aligned to 4 bytes"));
                     }
                     if let (true, Some(v), Some(i)) = (packed, uint(a, "bufferView"), as_uint(index)) {
@@ -511,7 +514,9 @@ fn check_meshes(root: &Value) -> Result<(), String> {
             if let Some(index) = uint(prim, "material").filter(|m| item(root, "materials", Some(*m)).is_some()) {
                 // Once per material: primitives times material size would be quadratic.
                 let sets = material_sets.entry(index).or_insert_with(|| {
-                    item(root, "materials", Some(index)).map(|m| texture_coordinate_sets(m, String::new())).unwrap_or_default()
+                    item(root, "materials", Some(index))
+                        .map(|m| texture_coordinate_sets(m, String::new()))
+                        .unwrap_or_default()
                 });
                 for (texture, set) in sets.iter() {
                     let (texture, set) = (texture.as_str(), *set);
@@ -562,7 +567,8 @@ fn check_node_meshes(root: &Value) -> Result<(), String> {
         p.get("attributes").and_then(Value::as_object).is_some_and(|a| a.keys().any(|k| k.starts_with("JOINTS_")))
     };
     // Once per mesh: nodes times primitives would be quadratic.
-    let mesh_skinned: Vec<bool> = array(root, "meshes").iter().map(|m| array(m, "primitives").iter().any(skinned)).collect();
+    let mesh_skinned: Vec<bool> =
+        array(root, "meshes").iter().map(|m| array(m, "primitives").iter().any(skinned)).collect();
     for (i, n) in array(root, "nodes").iter().enumerate() {
         let Some(mesh) = item(root, "meshes", uint(n, "mesh")) else { continue };
         let primitives = array(mesh, "primitives");
@@ -731,7 +737,9 @@ impl Forest {
         let n = nodes.len();
         let children: Vec<Vec<usize>> = nodes
             .iter()
-            .map(|node| array(node, "children").iter().filter_map(as_uint).map(|c| c as usize).filter(|c| *c < n).collect())
+            .map(|node| {
+                array(node, "children").iter().filter_map(as_uint).map(|c| c as usize).filter(|c| *c < n).collect()
+            })
             .collect();
         let mut has_parent = vec![false; n];
         for c in children.iter().flatten() {
@@ -1078,7 +1086,7 @@ fn check_buffer_views(obj: &serde_json::Map<String, Value>) -> Result<(), String
             return Err(format!("bufferViews[{i}].byteLength is 0 (it must be at least 1)"));
         }
         if let Some(stride) = u("byteStride") {
-            if stride % 4 != 0 || !(4..=252).contains(&stride) {
+            if !stride.is_multiple_of(4) || !(4..=252).contains(&stride) {
                 return Err(format!("bufferViews[{i}].byteStride {stride} must be a multiple of 4 in 4..=252"));
             }
             if u("target") == Some(ELEMENT_ARRAY_BUFFER) {

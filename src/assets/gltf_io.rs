@@ -5,7 +5,8 @@
 //! ask for.
 //!
 //! The budgets (all documented here, the one place they are set):
-//! - the file itself (JSON or GLB): [`MAX_FILE_BYTES`], its JSON [`MAX_JSON_BYTES`];
+//! - the file itself (JSON or GLB): [`MAX_FILE_BYTES`], its JSON [`MAX_JSON_BYTES`] and
+//!   [`MAX_JSON_VALUES`];
 //! - buffers holding real bytes (files, data URIs, the GLB binary chunk): [`MAX_BUFFER_BYTES`]
 //!   in all;
 //! - zeros the file asks for without holding them (accessors without a bufferView, buffers
@@ -28,6 +29,9 @@ pub const MAX_FILE_BYTES: u64 = 1 << 30;
 /// Its JSON: parsed twice (checks, then the `gltf` crate), each parse some tens of bytes per
 /// byte of JSON.
 pub const MAX_JSON_BYTES: u64 = 64 * MIB;
+/// Values in its JSON (objects, arrays and the elements in them, counted before parsing):
+/// a parsed value takes some hundreds of bytes, whatever few bytes its text took.
+pub const MAX_JSON_VALUES: usize = 1 << 20;
 /// All buffers' bytes together, as read from their sources.
 pub const MAX_BUFFER_BYTES: u64 = 1 << 30;
 /// Zeros that stand for data the file does not hold (the spec allows them); a few hundred
@@ -54,6 +58,30 @@ pub const MAX_DRAWN_VERTICES: u64 = 1 << 27;
 /// indices takes about 42, most meshes far less), at least 64 MiB, at most 1 GiB.
 pub fn scene_budget(bytes_held: u64) -> u64 {
     (64 * MIB).saturating_add(bytes_held.saturating_mul(32)).min(1 << 30)
+}
+
+/// How many values a JSON text holds, roughly (each object, array, and each separator
+/// between elements or members; strings' contents are skipped): what parsing it will cost,
+/// counted in one pass over the bytes before any is parsed.
+pub fn json_values(text: &[u8]) -> usize {
+    let (mut n, mut in_string, mut escaped) = (0usize, false, false);
+    for &b in text {
+        if in_string {
+            match b {
+                _ if escaped => escaped = false,
+                b'\\' => escaped = true,
+                b'"' => in_string = false,
+                _ => {}
+            }
+        } else {
+            match b {
+                b'"' => in_string = true,
+                b'{' | b'[' | b',' | b':' => n += 1,
+                _ => {}
+            }
+        }
+    }
+    n
 }
 
 /// Sizes in words for messages.
@@ -164,7 +192,11 @@ pub fn read_main(path: &Path) -> Result<Vec<u8>, String> {
 /// chunk (`bin`, for buffer 0 without a uri when `bin` is given) or zeros (a buffer without
 /// a uri otherwise: the checks have budgeted them). Each holds exactly its byteLength,
 /// padded to 4 bytes like the `gltf` crate's own loader. Errors name the buffer.
-pub fn load_buffers(doc: &gltf::Document, folder: &Folder, bin: Option<&[u8]>) -> Result<Vec<gltf::buffer::Data>, String> {
+pub fn load_buffers(
+    doc: &gltf::Document,
+    folder: &Folder,
+    bin: Option<&[u8]>,
+) -> Result<Vec<gltf::buffer::Data>, String> {
     let mut total = 0u64;
     for b in doc.buffers() {
         total = total.saturating_add(b.length() as u64);
@@ -210,7 +242,7 @@ pub fn load_buffers(doc: &gltf::Document, folder: &Folder, bin: Option<&[u8]>) -
                 None => vec![0; len],
             },
         };
-        while data.len() % 4 != 0 {
+        while !data.len().is_multiple_of(4) {
             data.push(0);
         }
         out.push(gltf::buffer::Data(data));
@@ -244,11 +276,7 @@ enum Key<'a> {
 
 /// Decodes every image of `doc` once per distinct source, refusing before decoding what is
 /// too large (dimensions from the header) or over the budget. Errors name the image.
-pub fn decode_images(
-    doc: &gltf::Document,
-    folder: &Folder,
-    buffers: &[gltf::buffer::Data],
-) -> Result<Images, String> {
+pub fn decode_images(doc: &gltf::Document, folder: &Folder, buffers: &[gltf::buffer::Data]) -> Result<Images, String> {
     let mut out = Images { source_of: Vec::new(), sources: Vec::new(), bytes: 0 };
     let mut seen: HashMap<Key<'_>, usize> = HashMap::new();
     for image in doc.images() {
@@ -257,7 +285,9 @@ pub fn decode_images(
         // (The loader has checked that every image has a uri or a bufferView.)
         let (key, mime, ext) = match image.source() {
             gltf::image::Source::View { view, mime_type } => (Key::View(view.index()), Some(mime_type), None),
-            gltf::image::Source::Uri { uri, mime_type } if uri.starts_with("data:") => (Key::Data(uri), mime_type, None),
+            gltf::image::Source::Uri { uri, mime_type } if uri.starts_with("data:") => {
+                (Key::Data(uri), mime_type, None)
+            }
             gltf::image::Source::Uri { uri, mime_type } => {
                 let real = folder.resolve(uri).map_err(|m| field(format!(".uri: {m}")))?;
                 let ext = uri.rsplit('.').next().map(str::to_ascii_lowercase);
@@ -346,9 +376,7 @@ pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) ->
         return Err(format!("cannot be decoded: {w}x{h} pixels"));
     }
     if w > MAX_IMAGE_DIMENSION || h > MAX_IMAGE_DIMENSION {
-        return Err(format!(
-            "{w}x{h} pixels is above the largest image loaded, {MAX_IMAGE_DIMENSION} pixels a side"
-        ));
+        return Err(format!("{w}x{h} pixels is above the largest image loaded, {MAX_IMAGE_DIMENSION} pixels a side"));
     }
     let rgba_bytes = w as u64 * h as u64 * 4;
     if rgba_bytes > left {
@@ -409,6 +437,11 @@ mod tests {
     use super::*;
 
     #[test]
+    fn json_values_are_counted_outside_strings() {
+        assert_eq!(json_values(br#"{"a": [1, 2, {"b": "x,{[:\"]"}]}"#), 7);
+    }
+
+    #[test]
     fn percent_escapes_decode_and_bad_ones_are_refused() {
         assert_eq!(percent_decode("a%20b.png").unwrap(), "a b.png");
         assert_eq!(percent_decode("%2Fetc%2Fpasswd").unwrap(), "/etc/passwd");
@@ -417,11 +450,26 @@ mod tests {
     }
 
     #[test]
+    fn images_over_the_budget_are_refused_from_their_header() {
+        let mut png = std::io::Cursor::new(Vec::new());
+        image::RgbaImage::new(64, 32).write_to(&mut png, image::ImageFormat::Png).unwrap();
+        let png = png.into_inner();
+        let e = decode(&png, Some("image/png"), None, 64 * 32 * 4 - 1).err().unwrap();
+        assert!(e.contains("64x32") && e.contains("budget"), "{e}");
+        let d = decode(&png, None, Some("png"), 64 * 32 * 4).unwrap().unwrap();
+        assert_eq!((d.width, d.height, d.rgba8.len()), (64, 32, 64 * 32 * 4));
+        let e = decode(&png, Some("image/jpeg"), None, u64::MAX).err().unwrap();
+        assert!(e.contains("declared as JPEG"), "{e}");
+        assert!(decode(b"GIF89a", None, None, u64::MAX).unwrap().is_none(), "other formats draw untextured");
+    }
+
+    #[test]
     fn grey_and_16_bit_images_become_rgba8() {
         let grey = image::DynamicImage::ImageLumaA8(image::ImageBuffer::from_raw(1, 1, vec![7u8, 9]).unwrap());
         assert_eq!(to_rgba8(grey), vec![7, 7, 7, 9]);
-        let rgb16 =
-            image::DynamicImage::ImageRgb16(image::ImageBuffer::from_raw(1, 1, vec![0x1234u16, 0xff00, 0x00ff]).unwrap());
+        let rgb16 = image::DynamicImage::ImageRgb16(
+            image::ImageBuffer::from_raw(1, 1, vec![0x1234u16, 0xff00, 0x00ff]).unwrap(),
+        );
         assert_eq!(to_rgba8(rgb16), vec![0x12, 0xff, 0x00, 255]);
     }
 }

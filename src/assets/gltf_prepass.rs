@@ -114,11 +114,11 @@ pub fn integral_floats_to_integers(v: &mut Value) {
     }
 }
 
-/// Rewrites `doc` as described above. Returns whether anything changed.
-pub fn normalize(doc: &mut Value) -> bool {
-    let before = doc.clone();
+/// Rewrites `doc` as described above (in place: a copy to compare with would double the
+/// memory a large document takes).
+pub fn normalize(doc: &mut Value) {
     integral_floats_to_integers(doc);
-    let Some(root) = doc.as_object_mut() else { return false };
+    let Some(root) = doc.as_object_mut() else { return };
 
     // Accessors without a buffer view: zeros from a buffer of their own.
     let mut zero_views: Vec<(usize, u64)> = Vec::new();
@@ -177,7 +177,6 @@ pub fn normalize(doc: &mut Value) -> bool {
             s.entry("nodes").or_insert_with(|| json!([]));
         }
     }
-    *doc != before
 }
 
 #[cfg(test)]
@@ -204,7 +203,7 @@ mod tests {
             "scenes": [{}],
             "animations": [{"channels": [{"sampler": 0, "target": {"path": "rotation"}}], "samplers": []}],
         });
-        assert!(normalize(&mut doc));
+        normalize(&mut doc);
         assert_eq!(doc["accessors"][0]["bufferView"], 0);
         assert_eq!(doc["bufferViews"][0]["byteLength"], 36);
         assert_eq!(doc["scenes"][0]["nodes"], json!([]));

@@ -127,9 +127,18 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
             gltf_io::human(gltf_io::MAX_JSON_BYTES)
         )));
     }
-    let text = std::str::from_utf8(json)
-        .map_err(|e| err(format!("not a valid glTF file: its JSON is not UTF-8 ({e})")))?
-        .trim_start_matches('\u{feff}');
+    let values = gltf_io::json_values(json);
+    if values > gltf_io::MAX_JSON_VALUES {
+        return Err(err(format!(
+            "its JSON holds about {values} values, above the budget of {}",
+            gltf_io::MAX_JSON_VALUES
+        )));
+    }
+    let text =
+        std::str::from_utf8(json).map_err(|e| err(format!("not a valid glTF file: its JSON is not UTF-8 ({e})")))?;
+    if text.starts_with('\u{feff}') {
+        return Err(err("not a valid glTF file: its JSON starts with a byte order mark, which glTF forbids".into()));
+    }
     let mut value: serde_json::Value =
         serde_json::from_str(text).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
     // Indices written as floats (`1.0`) become integers first, so that every check below and
@@ -181,6 +190,9 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     for (i, image) in doc.as_json().images.iter().enumerate() {
         if image.uri.is_none() && image.buffer_view.is_none() {
             return Err(err(format!("images[{i}] has neither a uri nor a bufferView")));
+        }
+        if image.buffer_view.is_some() && image.mime_type.is_none() {
+            return Err(err(format!("images[{i}].mimeType is missing, which an image in a bufferView needs")));
         }
     }
     // Every distinct image source is decoded once, here: one that cannot be (missing,
@@ -342,7 +354,7 @@ fn check_glb(b: &[u8]) -> Result<usize, String> {
             return Err(format!("chunk {chunk} header is cut off at byte {offset}"));
         };
         let len = len as usize;
-        if len % 4 != 0 {
+        if !len.is_multiple_of(4) {
             return Err(format!("chunk {chunk} length {len} is not a multiple of 4"));
         }
         if offset + 8 + len > b.len() {
@@ -577,12 +589,18 @@ impl Builder<'_> {
                 i
             }
         };
-        Ok(index.map(|index| TextureRef { image: index, sampler: sampler_desc(&t.sampler()), tex_coord: tex_coord as u8 }))
+        Ok(index.map(|index| TextureRef {
+            image: index,
+            sampler: sampler_desc(&t.sampler()),
+            tex_coord: tex_coord as u8,
+        }))
     }
 
     fn visit(&mut self, node: &gltf::Node<'_>, parent: Mat4, depth: usize, collision: bool) -> Result<(), AssetError> {
         if depth > MAX_NODE_DEPTH {
-            return Err(self.err(format!("node hierarchy deeper than {MAX_NODE_DEPTH} (a cycle?)")));
+            return Err(
+                self.err(format!("nodes[{}]: the node hierarchy is deeper than {MAX_NODE_DEPTH} levels", node.index()))
+            );
         }
         let collision = collision || extras_flag(node.extras(), "collision");
         let local = Mat4::from_cols_array_2d(&node.transform().matrix());
@@ -631,7 +649,9 @@ impl Builder<'_> {
         }
         let read = |i: Option<usize>, name: &str| -> Result<Option<Vec<[f32; 4]>>, AssetError> {
             let Some(acc) = i.and_then(|i| self.doc.accessors().nth(i)) else { return Ok(None) };
-            let e = |m: String| self.err(format!("nodes[{node}].extensions.EXT_mesh_gpu_instancing.attributes.{name}: {m}"));
+            let e = |m: String| {
+                self.err(format!("nodes[{node}].extensions.EXT_mesh_gpu_instancing.attributes.{name}: {m}"))
+            };
             let v: Vec<[f32; 4]> = if name == "ROTATION" {
                 accessor::read_f32::<4>(&acc, self.buffers).map_err(e)?
             } else {
@@ -707,7 +727,8 @@ impl Builder<'_> {
                         gltf_io::MAX_DRAWS
                     )));
                 }
-                let what = || format!("nodes[{}] (meshes[{}].primitives[{}])", node.index(), mesh.index(), prim.index());
+                let what =
+                    || format!("nodes[{}] (meshes[{}].primitives[{}])", node.index(), mesh.index(), prim.index());
                 self.drawn_vertices += self.meshes[mesh_index].vertices.len() as u64;
                 if self.drawn_vertices > gltf_io::MAX_DRAWN_VERTICES {
                     return Err(self.err(format!(
