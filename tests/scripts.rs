@@ -70,11 +70,11 @@ fn survive(root: &Path, ticks: u32) -> Vec<script::ScriptError> {
 #[test]
 fn hostile_scripts_are_survived_and_named() {
     let cases: &[(&str, &str, &str)] = &[
-        ("loop", "return { update = function(self, dt) while true do end end }", "instruction budget"),
+        ("loop", "return { update = function(self, dt) while true do end end }", "budget exceeded"),
         (
             "pcall_loop",
             "return { update = function(self, dt) while true do pcall(function() while true do end end) end end }",
-            "instruction budget",
+            "budget exceeded",
         ),
         ("memory", "return { update = function(self, dt) local t = {} while true do t[#t + 1] = string.rep('x', 4096) end end }", ""),
         ("os", "return { update = function(self, dt) os.execute('touch /tmp/pwned') end }", "os"),
@@ -276,4 +276,360 @@ fn a_mod_adds_a_new_enemy_kind_with_a_folder() {
     std::fs::write(root.join("ai/ghoul/kind.toml"), "hp = \"lots\"\n").unwrap();
     let p = script::register_kinds(&root);
     assert!(p.len() == 1 && p[0].path.ends_with("ghoul/kind.toml") && p[0].line == 1, "{p:?}");
+}
+
+/// Lua source for a byte string (every byte escaped, so any pattern goes through).
+fn lua_quote(s: &[u8]) -> String {
+    let mut q = String::from("\"");
+    for b in s {
+        q.push_str(&format!("\\{b}"));
+    }
+    q.push('"');
+    q
+}
+
+/// Runs every pattern function with several replacements on (subject, pattern, init) and
+/// prints the results (errors as their message, without the position).
+const PATTERN_HARNESS: &str = r#"
+local function ser(...)
+  local out = {}
+  for i = 1, select('#', ...) do
+    local v = select(i, ...)
+    out[#out + 1] = type(v) .. ':' .. tostring(v)
+  end
+  return table.concat(out, ',')
+end
+local function try(f, ...)
+  local r = table.pack(pcall(f, ...))
+  if r[1] then return ser(table.unpack(r, 2, r.n)) end
+  return 'ERR:' .. tostring(r[2])
+end
+function H(s, p, init)
+  local r = {}
+  r[1] = try(string.find, s, p, init)
+  r[2] = try(string.find, s, p, init, true)
+  r[3] = try(string.match, s, p, init)
+  r[4] = try(function()
+    local t = {}
+    for a, b in string.gmatch(s, p, init) do t[#t + 1] = tostring(a) .. '|' .. tostring(b) end
+    return table.concat(t, ';')
+  end)
+  r[5] = try(string.gsub, s, p, '<%0>')
+  r[6] = try(string.gsub, s, p, '%1-%%', 2)
+  r[7] = try(string.gsub, s, p, function(a, b)
+    if a == 'a' then return nil end
+    return '[' .. tostring(a) .. tostring(b) .. ']'
+  end)
+  r[8] = try(string.gsub, s, p, { a = 'A', b = false, c = 7, ['1'] = 'one' })
+  r[9] = try(function() return (s):find(p, init) end)
+  return table.concat(r, '\1')
+end
+"#;
+
+/// An error's message without where it happened (the two libraries name the frame apart).
+fn without_position(text: &str) -> String {
+    text.split('\u{1}')
+        .map(|l| match l.strip_prefix("ERR:") {
+            Some(m) => {
+                let first = m.lines().next().unwrap_or("");
+                format!("ERR:{}", first.rsplit(": ").next().unwrap_or(first))
+            }
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
+#[test]
+fn patterns_match_the_lua_library() {
+    // The reference: Lua 5.4's own string library in a plain state.
+    let real = mlua::Lua::new();
+    real.load(PATTERN_HARNESS).exec().unwrap();
+    let mut rt = Runtime::load(&default_root()).unwrap();
+    rt.run_snippet(PATTERN_HARNESS, 1).unwrap();
+    let mut cases: Vec<(Vec<u8>, Vec<u8>, String)> = Vec::new();
+    let fixed: &[(&str, &str)] = &[
+        ("hello world", "o w"),
+        ("hello world", "(o)(.)"),
+        ("hello", "l+"),
+        ("hello", "l*"),
+        ("hello", "l-"),
+        ("hello", "^h.-o$"),
+        ("hello", "^(h)(e)"),
+        ("THE (quick) fox", "%((%a+)%)"),
+        ("THE (quick) fox", "%f[%a]%a+"),
+        ("THE (quick) fox", "%f[%A]"),
+        ("x = [[a]] y = [[b]]", "%b[]"),
+        ("f(a(b)c) g()", "%b()"),
+        ("abcabc", "(abc)%1"),
+        ("abab", "(a)(b)%2"),
+        ("key = value", "(%w+)%s*=%s*(%w+)"),
+        ("  trim  ", "^%s*(.-)%s*$"),
+        ("a,b,,c", "([^,]*)"),
+        ("a.b.c", "%."),
+        ("a.b.c", "."),
+        ("aaa", "()a()"),
+        ("aaa", "a?"),
+        ("", ""),
+        ("", "^$"),
+        ("abc", ""),
+        ("abc", "$"),
+        ("abc", "^"),
+        ("a^b", "a^b"),
+        ("a$b", "a$b"),
+        ("x1 y22 z333", "%a(%d+)"),
+        ("x1 y22 z333", "[%a%d]+"),
+        ("x1 y22 z333", "[^%s]+"),
+        ("0x1F zz", "%x+"),
+        ("A-z", "[A-Z%-]"),
+        ("]]", "[]]"),
+        ("a]b", "[^]]"),
+        ("tab\tnl\nvt\x0bend", "%s"),
+        ("ctl\x01\x7f", "%c+"),
+        ("pun!ct.", "%p"),
+        ("%", "%%"),
+        ("abc", "%"),
+        ("abc", "[a"),
+        ("abc", "(a"),
+        ("abc", "a)"),
+        ("abc", "%1"),
+        ("abc", "(a)%2"),
+        ("abc", "%b"),
+        ("abc", "%f"),
+        ("abc", "%fa"),
+        ("abc", "(()"),
+        ("abc", "%g+"),
+        ("hello", "%u"),
+        ("HeLLo", "%l+"),
+        ("a+b", "a+b"),
+        ("a+b", "a%+b"),
+    ];
+    for (s, p) in fixed {
+        for init in ["nil", "1", "2", "-2", "0", "40", "-40"] {
+            cases.push((s.as_bytes().to_vec(), p.as_bytes().to_vec(), init.to_string()));
+        }
+    }
+    // Random patterns over a small alphabet of pattern pieces, malformed ones included.
+    let pieces = [
+        "a", "b", "c", ".", "%a", "%d", "%s", "%w", "%p", "%A", "[ab]", "[^b]", "[a-c]", "[%a_]", "[]]", "*", "+", "-",
+        "?", "(", ")", "()", "%1", "%2", "%b()", "%f[%a]", "%f[%A]", "^", "$", "%", "[", "x", " ", "%.", "%%",
+    ];
+    let subjects = ["", "a", "aab", "abc abc", "(a(b)c)", "x1 y22 z333", "aaa", "ba^$", " a.b%c ", "[]]a", "bbbbbbbba"];
+    let inits = ["nil", "1", "2", "-1", "-3", "0", "10", "-100"];
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    for _ in 0..1500 {
+        let len = 1 + next(6);
+        let p: String = (0..len).map(|_| pieces[next(pieces.len())]).collect();
+        let s = subjects[next(subjects.len())];
+        cases.push((s.as_bytes().to_vec(), p.into_bytes(), inits[next(inits.len())].to_string()));
+    }
+    let mut differ = Vec::new();
+    for (s, p, init) in &cases {
+        let call = format!("return H({}, {}, {init})", lua_quote(s), lua_quote(p));
+        let want: String = real.load(&call).eval().unwrap();
+        let got = rt.run_snippet(&call, 1).unwrap_or_else(|e| panic!("{call}: {e}"));
+        let got = got.strip_prefix("string:").unwrap_or(&got).to_string();
+        if without_position(&want) != without_position(&got) {
+            differ.push(format!(
+                "subject {:?} pattern {:?} init {init}:\n  lua:  {}\n  ours: {}",
+                String::from_utf8_lossy(s),
+                String::from_utf8_lossy(p),
+                without_position(&want),
+                without_position(&got)
+            ));
+        }
+    }
+    assert!(
+        differ.is_empty(),
+        "{} of {} cases differ:\n{}",
+        differ.len(),
+        cases.len(),
+        differ[..differ.len().min(10)].join("\n")
+    );
+}
+
+#[test]
+fn math_random_covers_the_whole_integer_range() {
+    let mut rt = Runtime::load(&default_root()).unwrap();
+    let r = rt
+        .run_snippet(
+            "local lo, hi = math.mininteger, math.maxinteger
+             local neg, pos = 0, 0
+             for i = 1, 2000 do
+               local v = math.random(lo, hi)
+               assert(math.type(v) == 'integer')
+               if v < 0 then neg = neg + 1 else pos = pos + 1 end
+               local w = math.random(-10, -5)
+               assert(w >= -10 and w <= -5, w)
+               local z = math.random(0)
+               assert(math.type(z) == 'integer')
+               local u = math.random(7)
+               assert(u >= 1 and u <= 7)
+               assert(math.random(lo, lo) == lo and math.random(hi, hi) == hi)
+               assert(math.random(hi - 1, hi) >= hi - 1)
+             end
+             return neg > 500, pos > 500",
+            7,
+        )
+        .unwrap();
+    assert_eq!(r, "boolean:true,boolean:true");
+    let e = rt.run_snippet("return math.random(5, 4)", 7).unwrap_err();
+    assert!(e.path == "snippet.lua" && e.line == 1 && e.message.contains("interval is empty"), "{e}");
+    // The same seed draws the same numbers (replays).
+    let a = rt.run_snippet("return math.random(math.mininteger, math.maxinteger), math.random(0)", 3).unwrap();
+    assert_eq!(a, rt.run_snippet("return math.random(math.mininteger, math.maxinteger), math.random(0)", 3).unwrap());
+}
+
+/// Mods of every hostile kind from the issue: each call ends within its budget with an error
+/// naming the script and line, the deterministic budget (never the watchdog) stops it, and
+/// the Lua heap and the engine's structures stay bounded.
+#[test]
+fn hostile_mods_of_every_kind_are_bounded() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("backtracking", "string.find(string.rep('a', 40), string.rep('a-', 20) .. 'b')", "budget exceeded"),
+        ("backtracking_gsub", "string.gsub(string.rep('a', 5000), '(a*)*b', '')", "budget exceeded"),
+        ("gmatch_long", "for w in string.gmatch(string.rep('ab', 100000), '.-b') do end", "budget exceeded"),
+        ("deep_pattern", "string.find(string.rep('a', 300), string.rep('a?', 300))", "pattern too complex"),
+        ("rep_loop", "while true do local s = string.rep('x', 1 << 20) end", "budget exceeded"),
+        ("rep_huge", "local s = string.rep('x', 1 << 40)", "the cap is 4 MiB"),
+        (
+            "concat_loop",
+            "local t = {} for i = 1, 100000 do t[i] = 'x' end while true do table.concat(t) end",
+            "budget exceeded",
+        ),
+        ("dotdot_loop", "local s = string.rep('x', 1 << 20) while true do local u = s .. 'y' end", "budget exceeded"),
+        (
+            "format_loop",
+            "local s = string.rep('x', 1 << 19) while true do local u = string.format('%s%s', s, s) end",
+            "budget exceeded",
+        ),
+        ("unpack_huge", "local t = table.unpack({}, 1, 1 << 30)", "elements"),
+        ("recursion", "local function f(n) return f(n + 1) + 1 end f(1)", "call depth over 200"),
+        ("pcall_recursion", "local function f(n) pcall(f, n + 1) end f(1) while true do end", "budget exceeded"),
+        ("gc", "setmetatable({}, { __gc = function() while true do end end })", "finalizers (__gc)"),
+        ("string_metatable", "getmetatable('').__index = function() while true do end end", "index a string"),
+        ("cooldown_names", "for i = 1, 1000000 do self:set_cooldown('c' .. i, 1) end", "cooldown names"),
+        ("cooldown_long", "self:set_cooldown(string.rep('n', 1000), 1)", "cooldown name of 1000 bytes"),
+        ("clip_long", "self:play(string.rep('c', 100000), true)", "name of 100000 bytes"),
+        ("state_long", "self:set_state(string.rep('s', 1 << 20))", "state name of"),
+        ("sound_spam", "for i = 1, 1000 do self:sound('hit') end", "more than 32"),
+        ("load_huge", "load(string.rep(' ', 3 << 20))", "budget exceeded"),
+    ];
+    let l = level();
+    for (name, body, expect) in cases {
+        let text = format!("return {{ update = function(self, dt)\n{body}\nend }}");
+        let root = mod_dir(name, &[("ai/soldier/idle.lua", &text)]);
+        let mut w = World::new(&l.scene, l.durations.clone(), 3).unwrap();
+        let rt = script::attach(&mut w, &root).unwrap();
+        let t0 = std::time::Instant::now();
+        let ticks = 1;
+        for _ in 0..ticks {
+            w.step(InputFrame::default());
+            w.events.clear();
+        }
+        let took = t0.elapsed();
+        let r = rt.borrow();
+        let e = r.errors.first().unwrap_or_else(|| panic!("{name}: no error"));
+        assert!(e.path.ends_with("ai/soldier/idle.lua") && e.line == 2, "{name}: {e}");
+        assert!(r.errors.iter().all(|e| e.message.contains(expect)), "{name}: {:?}", r.errors);
+        assert_eq!(r.watchdog_fired(), 0, "{name}: the budget must stop it before the watchdog");
+        assert!(w.enemies.iter().all(|e| e.cooldowns.len() <= 32 && e.state.len() <= 64), "{name}");
+        let heap = r.heap_after_gc();
+        assert!(heap < 1 << 20, "{name}: {heap} bytes of Lua heap left behind");
+        let calls = r.errors.len();
+        eprintln!(
+            "{name}: {calls} calls in {:.1} ms ({:.2} ms a call), heap after {heap} bytes",
+            took.as_secs_f64() * 1e3,
+            took.as_secs_f64() * 1e3 / calls.max(1) as f64
+        );
+    }
+}
+
+/// A hostile enemy beside the shipped ones changes nothing for them: the recorded victory
+/// plays out to the same tick, with the same states, as with a harmless mod enemy there.
+#[test]
+fn a_hostile_mod_enemy_leaves_the_rest_of_the_game_unchanged() {
+    let hostile = "local n = 0
+return { update = function(self, dt)
+  n = n + 1
+  local k = n % 60
+  if k == 1 then string.find(string.rep('a', 40), string.rep('a-', 20) .. 'b')
+  elseif k == 16 then local t = {} while true do t[#t + 1] = string.rep('x', 4096) end
+  elseif k == 31 then local function f() return f() + 1 end f()
+  elseif k == 46 then for i = 1, 100 do self:set_cooldown('c' .. i, 1) end
+  end
+  local s = math.random()
+  self:move_toward_hero(3)
+  error('hostile ' .. s)
+end }";
+    let harmless = "return { update = function(self, dt) end }";
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/replays/victory.replay")).unwrap();
+    let rec = Replay::parse(&text, "victory.replay").unwrap();
+    let run = |name: &str, idle: &str| {
+        let root = mod_dir(name, &[]);
+        std::fs::create_dir_all(root.join("ai/warden_ghost")).unwrap();
+        std::fs::write(root.join("ai/warden_ghost/kind.toml"), "hp = 30\n").unwrap();
+        std::fs::write(root.join("ai/warden_ghost/idle.lua"), idle).unwrap();
+        assert!(script::register_kinds(&root).is_empty());
+        let l = level();
+        let mut scene = l.scene.clone();
+        scene.spawns.push(yamidama::scene::SpawnPoint {
+            name: "warden_ghost".into(),
+            position: Vec3::new(0.0, 0.0, 16.0),
+            yaw_degrees: 0.0,
+        });
+        let mut w = World::new(&scene, l.durations.clone(), rec.seed).unwrap();
+        let rt = script::attach(&mut w, &root).unwrap();
+        let mut trace = Vec::new();
+        let out = replay::play(&mut w, &rec, |w| {
+            let others: Vec<(String, [u32; 3])> = w
+                .enemies
+                .iter()
+                .filter(|e| e.kind.name() != "warden_ghost")
+                .map(|e| (e.state.clone(), e.feet.to_array().map(f32::to_bits)))
+                .collect();
+            trace.push((others, w.hero.hp.to_bits()));
+        });
+        let errors = rt.borrow().errors.len();
+        let fired = rt.borrow().watchdog_fired();
+        (out, trace, errors, fired)
+    };
+    let (a, trace_a, errors_a, _) = run("ghost_harmless", harmless);
+    let (b, trace_b, errors_b, fired) = run("ghost_hostile", hostile);
+    assert_eq!(errors_a, 0);
+    assert!(errors_b > 100, "the hostile enemy failed every call: {errors_b}");
+    assert_eq!(fired, 0, "the budget, not the watchdog, stopped it");
+    assert_eq!(a, b);
+    assert!(trace_a == trace_b, "every other enemy and the hero the same, tick by tick");
+}
+
+/// An hour of game time (216 000 ticks) headless with the shipped scripts and the hero
+/// standing still: the Lua heap after a full collection stays where it was after the first
+/// minute (a leak of even a few bytes a call would show as megabytes).
+#[test]
+fn an_hour_of_play_keeps_the_lua_heap_flat() {
+    let l = level();
+    let mut w = World::new(&l.scene, l.durations.clone(), 3).unwrap();
+    let rt = script::attach(&mut w, &default_root()).unwrap();
+    let mut first = 0;
+    for minute in 0..60 {
+        for _ in 0..60 * 60 {
+            w.step(InputFrame::default());
+            w.events.clear();
+        }
+        let heap = rt.borrow().heap_after_gc();
+        if minute == 0 {
+            first = heap;
+        }
+        assert!(heap <= first + 4096, "minute {minute}: the Lua heap grew from {first} to {heap} bytes");
+    }
+    assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
+    assert!(w.enemies.iter().all(|e| e.cooldowns.len() <= 8));
 }

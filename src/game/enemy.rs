@@ -112,6 +112,13 @@ impl Kind {
     }
 }
 
+/// Cooldown names one enemy may have (the shipped scripts use five).
+pub const MAX_COOLDOWNS: usize = 32;
+/// The longest name (state, cooldown, clip, sound) a script may use.
+pub const MAX_NAME_BYTES: usize = 64;
+/// Events (sounds, effects, shakes) one enemy may raise in one tick.
+pub const MAX_EVENTS: usize = 32;
+
 /// A figure's clip lengths by clip name, shared (scripts get them on every call).
 pub type ClipLengths = std::sync::Arc<BTreeMap<String, f32>>;
 
@@ -258,6 +265,19 @@ impl Enemy {
         if seconds.is_finite() {
             self.cooldowns.insert(name.to_string(), seconds.max(0.0));
         }
+    }
+
+    /// `set_cooldown` for a script: the names are bounded (MAX_COOLDOWNS of at most
+    /// MAX_NAME_BYTES each), since every enemy keeps them and ticks walk them.
+    pub fn try_set_cooldown(&mut self, name: &str, seconds: f32) -> Result<(), String> {
+        if name.len() > MAX_NAME_BYTES {
+            return Err(format!("cooldown name of {} bytes (the most is {MAX_NAME_BYTES})", name.len()));
+        }
+        if !self.cooldowns.contains_key(name) && self.cooldowns.len() >= MAX_COOLDOWNS {
+            return Err(format!("more than {MAX_COOLDOWNS} cooldown names on one enemy"));
+        }
+        self.set_cooldown(name, seconds);
+        Ok(())
     }
 
     /// Leaps to `target` (the boss's jump): airborne for `flight` seconds from now.

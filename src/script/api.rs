@@ -5,7 +5,7 @@
 use glam::Vec3;
 use mlua::{UserData, UserDataMethods};
 
-use crate::game::enemy::{Enemy, EnemyEvent, Senses};
+use crate::game::enemy::{Enemy, EnemyEvent, Senses, MAX_EVENTS, MAX_NAME_BYTES};
 use crate::game::rng::Rng;
 
 /// (table, name, arguments, returns, what it does). Table: "self" or "game".
@@ -115,6 +115,13 @@ impl UserData for EnemyCtx {
             if name.is_empty() {
                 return Err(mlua::Error::RuntimeError(format!("{}: set_state needs a state name", here(lua))));
             }
+            if name.len() > MAX_NAME_BYTES {
+                return Err(mlua::Error::RuntimeError(format!(
+                    "{}: state name of {} bytes (the most is {MAX_NAME_BYTES})",
+                    here(lua),
+                    name.len()
+                )));
+            }
             c.e.set_state(&name);
             Ok(())
         });
@@ -149,9 +156,10 @@ impl UserData for EnemyCtx {
             c.e.turn_toward(target, r, dt);
             Ok(())
         });
-        m.add_method_mut("play", |_, c, (clip, looping): (String, Option<bool>)| {
+        m.add_method_mut("play", |lua, c, (clip, looping): (String, Option<bool>)| {
             // Clip names live as long as the program (a handful, interned once).
-            c.e.play(intern(&clip), looping.unwrap_or(false));
+            let clip = try_intern(&clip).map_err(|m| mlua::Error::RuntimeError(format!("{}: {m}", here(lua))))?;
+            c.e.play(clip, looping.unwrap_or(false));
             Ok(())
         });
         m.add_method_mut("attack", |lua, c, name: String| {
@@ -159,8 +167,7 @@ impl UserData for EnemyCtx {
         });
         m.add_method_mut("set_cooldown", |lua, c, (name, seconds): (String, f32)| {
             let s = finite(lua, "seconds", seconds)?;
-            c.e.set_cooldown(&name, s);
-            Ok(())
+            c.e.try_set_cooldown(&name, s).map_err(|m| mlua::Error::RuntimeError(format!("{}: {m}", here(lua))))
         });
         m.add_method_mut("leap_to_hero", |lua, c, (flight, height): (f32, f32)| {
             let (f, h) = (finite(lua, "flight", flight)?, finite(lua, "height", height)?);
@@ -168,40 +175,53 @@ impl UserData for EnemyCtx {
             c.e.leap_to(t, f.clamp(0.1, 3.0), h.clamp(0.0, 8.0));
             Ok(())
         });
-        m.add_method_mut("sound", |_, c, name: String| {
-            c.e.events.push(EnemyEvent::Sound(intern(&name)));
-            Ok(())
+        m.add_method_mut("sound", |lua, c, name: String| {
+            let name = try_intern(&name).map_err(|m| mlua::Error::RuntimeError(format!("{}: {m}", here(lua))))?;
+            push_event(lua, c, EnemyEvent::Sound(name))
         });
-        m.add_method_mut("effect", |_, c, _name: String| {
-            c.e.events.push(EnemyEvent::Sparks);
-            Ok(())
-        });
+        m.add_method_mut("effect", |lua, c, _name: String| push_event(lua, c, EnemyEvent::Sparks));
         m.add_method_mut("shake", |lua, c, amount: f32| {
             let a = finite(lua, "amount", amount)?;
-            c.e.events.push(EnemyEvent::Shake(a.clamp(0.0, 1.0)));
-            Ok(())
+            push_event(lua, c, EnemyEvent::Shake(a.clamp(0.0, 1.0)))
         });
     }
 }
 
-/// Interns a short name (clip or sound) as a `&'static str`: the engine keys clips and
-/// sounds by static names; scripts name a small, fixed set of them.
-pub fn intern(s: &str) -> &'static str {
+/// An event from a script, at most MAX_EVENTS per enemy and tick (the world drains them).
+fn push_event(lua: &mlua::Lua, c: &mut EnemyCtx, ev: EnemyEvent) -> mlua::Result<()> {
+    if c.e.events.len() >= MAX_EVENTS {
+        return Err(mlua::Error::RuntimeError(format!(
+            "{}: more than {MAX_EVENTS} sounds, effects and shakes in one tick",
+            here(lua)
+        )));
+    }
+    c.e.events.push(ev);
+    Ok(())
+}
+
+/// Distinct names `intern` keeps (they live as long as the program).
+pub const MAX_INTERNED: usize = 1024;
+
+/// Interns a short name (clip, sound, kind) as a `&'static str`: the engine keys clips and
+/// sounds by static names; scripts name a small, fixed set of them. Bounded in count
+/// (MAX_INTERNED) and length (MAX_NAME_BYTES), so a script inventing names cannot grow it.
+pub fn try_intern(s: &str) -> Result<&'static str, String> {
     use std::sync::{Mutex, OnceLock};
     static NAMES: OnceLock<Mutex<Vec<&'static str>>> = OnceLock::new();
+    if s.len() > MAX_NAME_BYTES {
+        return Err(format!("name of {} bytes (the most is {MAX_NAME_BYTES})", s.len()));
+    }
     let names = NAMES.get_or_init(|| Mutex::new(Vec::new()));
     let mut names = names.lock().unwrap_or_else(|p| p.into_inner());
     if let Some(n) = names.iter().find(|n| **n == s) {
-        return n;
+        return Ok(n);
     }
-    // At most a few hundred distinct names; a hostile script inventing endless names is
-    // capped so memory cannot grow without bound.
-    if names.len() >= 1024 {
-        return "idle";
+    if names.len() >= MAX_INTERNED {
+        return Err(format!("more than {MAX_INTERNED} distinct clip and sound names"));
     }
     let leaked: &'static str = Box::leak(s.to_string().into_boxed_str());
     names.push(leaked);
-    leaked
+    Ok(leaked)
 }
 
 /// The hero as `game.*` reads it, and the generator `game.random` and `math.random` use,
@@ -209,6 +229,8 @@ pub fn intern(s: &str) -> &'static str {
 pub struct CallData {
     pub senses: Senses,
     pub rng: Rng,
+    /// Log lines written in this call (they are capped).
+    pub log_lines: u32,
 }
 
 pub fn hero_position(s: &Senses) -> (f32, f32, f32) {

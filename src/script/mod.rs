@@ -7,12 +7,13 @@
 //! state and the game goes on. See docs/modding.md.
 
 pub mod api;
+pub mod budget;
+pub mod pattern;
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::Arc;
 use std::time::SystemTime;
 
@@ -21,13 +22,14 @@ use mlua::{Function, HookTriggers, Lua, LuaOptions, RegistryKey, StdLib, Table, 
 use crate::game::enemy::{fallback_enter, fallback_update, Brains, ClipLengths, Enemy, Senses};
 use crate::game::rng::Rng;
 use api::{CallData, EnemyCtx, API};
+use budget::{AllocHook, Meter, HOOK_EVERY};
 
 /// Bytes the whole Lua state may hold.
 pub const MEMORY_LIMIT: usize = 32 << 20;
-/// Instructions one call (one enemy's update or enter) may run: far beyond any real state
-/// script (a few hundred), small enough to stop a runaway one in about a millisecond.
-pub const INSTRUCTION_BUDGET: u32 = 200_000;
-const HOOK_EVERY: u32 = 1000;
+pub use budget::{BYTES_PER_UNIT, CALL_BUDGET, MAX_CALL_DEPTH, MAX_RESULT, WATCHDOG};
+/// Log lines (`print`, `game.log`) one call may write, and their length.
+pub const LOG_LINES_PER_CALL: u32 = 4;
+pub const LOG_LINE_BYTES: usize = 240;
 
 /// A script problem: where, what, and the Lua traceback when there is one.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,19 +70,21 @@ struct StateScript {
 
 pub struct Runtime {
     lua: Lua,
+    /// The counting allocator in front of mlua's; given back before the state closes.
+    alloc: Option<AllocHook>,
     root: PathBuf,
     /// kind -> state -> script.
     scripts: BTreeMap<String, BTreeMap<String, StateScript>>,
-    used: Arc<AtomicU32>,
-    tripped: Arc<AtomicBool>,
+    meter: Arc<Meter>,
     /// Problems so far (compile errors, runtime errors, refused values), newest last.
     pub errors: Vec<ScriptError>,
     /// Microseconds of each script call (the most recent 100 000), for the perf figures.
     pub call_us: Vec<f32>,
 }
 
-/// The sandboxed Lua state with the game's globals, the memory cap and the budget hook.
-fn new_lua(used: Arc<AtomicU32>, tripped: Arc<AtomicBool>) -> mlua::Result<Lua> {
+/// The sandboxed Lua state with the game's globals, the memory cap, the charged library and
+/// the budget hook (see `budget.rs`).
+fn new_lua(meter: Arc<Meter>) -> mlua::Result<(Lua, AllocHook)> {
     let lua = Lua::new_with(StdLib::TABLE | StdLib::STRING | StdLib::MATH | StdLib::UTF8, LuaOptions::default())?;
     lua.set_memory_limit(MEMORY_LIMIT)?;
     let g = lua.globals();
@@ -89,12 +93,14 @@ fn new_lua(used: Arc<AtomicU32>, tripped: Arc<AtomicBool>) -> mlua::Result<Lua> 
     }
     let string: Table = g.get("string")?;
     string.set("dump", Value::Nil)?;
-    // load: text only, and into the sandbox.
+    // load: text only, into the sandbox, charged by its length.
     let raw_load: Function = g.get("load")?;
+    let m = meter.clone();
     let load = lua.create_function(move |lua, (chunk, name): (Value, Option<String>)| {
-        if !matches!(chunk, Value::String(_)) {
+        let Value::String(text) = &chunk else {
             return Err(mlua::Error::RuntimeError(format!("{}: load accepts source text only", api::here(lua))));
-        }
+        };
+        budget::charge_source(lua, &m, &text.as_bytes())?;
         raw_load.call::<mlua::MultiValue>((chunk, name, "t"))
     })?;
     g.set("load", load)?;
@@ -103,12 +109,7 @@ fn new_lua(used: Arc<AtomicU32>, tripped: Arc<AtomicBool>) -> mlua::Result<Lua> 
             mlua::Error::RuntimeError("random numbers exist only while the game calls a script".into())
         })?;
         let u = data.rng.unit() as f64;
-        Ok(match (m, n) {
-            (None, _) => Value::Number(u),
-            (Some(m), None) if m >= 1 => Value::Integer(1 + (u * m as f64) as i64),
-            (Some(m), Some(n)) if n >= m => Value::Integer(m + (u * (n - m + 1) as f64) as i64),
-            _ => return Err(mlua::Error::RuntimeError(format!("{}: random: empty interval", api::here(lua)))),
-        })
+        budget::random_value(u, m, n).map_err(|e| mlua::Error::RuntimeError(format!("{}: {e}", api::here(lua))))
     })?;
     let math: Table = g.get("math")?;
     math.set("random", random.clone())?;
@@ -117,8 +118,8 @@ fn new_lua(used: Arc<AtomicU32>, tripped: Arc<AtomicBool>) -> mlua::Result<Lua> 
     game.set("random", random)?;
     game.set(
         "log",
-        lua.create_function(|lua, msg: String| {
-            log::info!("script {}: {msg}", api::here(lua));
+        lua.create_function(|lua, msg: mlua::LuaString| {
+            log_line(lua, &msg.to_string_lossy());
             Ok(())
         })?,
     )?;
@@ -138,13 +139,23 @@ fn new_lua(used: Arc<AtomicU32>, tripped: Arc<AtomicBool>) -> mlua::Result<Lua> 
     g.set(
         "print",
         lua.create_function(|lua, msg: mlua::Variadic<Value>| {
-            let parts: Vec<String> = msg.iter().map(|v| format!("{v:?}")).collect();
-            log::info!("script {}: {}", api::here(lua), parts.join(" "));
+            let mut line = String::new();
+            for v in msg.iter() {
+                if line.len() > LOG_LINE_BYTES {
+                    break;
+                }
+                line.push_str(&format!("{v:?} "));
+            }
+            log_line(lua, line.trim_end());
             Ok(())
         })?,
     )?;
-    // The budget: counted every HOOK_EVERY instructions; once over, every later instruction
-    // batch and every function call of this call fails, so a pcall cannot swallow it for long.
+    budget::install(&lua, &meter)?;
+    // The budget: the hook runs every HOOK_EVERY instructions and on every call. Once over,
+    // every later batch and every call of this call fails, so a pcall cannot swallow it for
+    // long. On calls it also bounds the depth (deep recursion costs each tick a huge stack
+    // to unwind).
+    let m = meter.clone();
     lua.set_hook(HookTriggers::new().every_nth_instruction(HOOK_EVERY).on_calls(), move |lua, d| {
         // Where the script is: this function, or (inside a C function such as pcall) its caller.
         let at = || {
@@ -155,25 +166,42 @@ fn new_lua(used: Arc<AtomicU32>, tripped: Arc<AtomicBool>) -> mlua::Result<Lua> 
                 api::here(lua)
             }
         };
-        if tripped.load(Ordering::Relaxed) {
-            return Err(mlua::Error::RuntimeError(format!(
-                "{}: instruction budget exceeded (the limit stays for this call)",
-                at()
-            )));
+        let count = d.event() == mlua::debug::DebugEvent::Count;
+        // Calls of C functions pass: Lua calls the error handler as one, and failing that
+        // call would replace the error's message; C recursion is bounded by Lua itself.
+        if !count && d.source().what == "C" {
+            return Ok(VmState::Continue);
         }
-        if d.event() == mlua::debug::DebugEvent::Count {
-            let n = used.fetch_add(HOOK_EVERY, Ordering::Relaxed) + HOOK_EVERY;
-            if n > INSTRUCTION_BUDGET {
-                tripped.store(true, Ordering::Relaxed);
-                return Err(mlua::Error::RuntimeError(format!(
-                    "{}: instruction budget exceeded ({INSTRUCTION_BUDGET} instructions in one call)",
-                    at()
-                )));
-            }
+        m.check(&at, if count { HOOK_EVERY as u64 } else { 0 })?;
+        if !count && lua.inspect_stack(MAX_CALL_DEPTH, |_| ()).is_some() {
+            return Err(mlua::Error::RuntimeError(format!(
+                "{}: call depth over {MAX_CALL_DEPTH} levels (runaway recursion?)",
+                api::here(lua)
+            )));
         }
         Ok(VmState::Continue)
     })?;
-    Ok(lua)
+    // Last: from here on every allocation is charged to the running call.
+    let alloc = AllocHook::install(&lua, meter)?;
+    Ok((lua, alloc))
+}
+
+/// One log line from a script (`print`, `game.log`): at most LOG_LINES_PER_CALL per call,
+/// each cut to LOG_LINE_BYTES, so a chatty mod cannot fill the disk.
+fn log_line(lua: &Lua, text: &str) {
+    let Some(mut data) = lua.app_data_mut::<CallData>() else { return };
+    data.log_lines += 1;
+    let n = data.log_lines;
+    drop(data);
+    if n > LOG_LINES_PER_CALL {
+        return;
+    }
+    let mut end = text.len().min(LOG_LINE_BYTES);
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let more = if n == LOG_LINES_PER_CALL { " (further lines of this call dropped)" } else { "" };
+    log::info!("script {}: {}{more}", api::here(lua), &text[..end]);
 }
 
 fn relative(root: &Path, p: &Path) -> String {
@@ -185,16 +213,15 @@ impl Runtime {
     /// Loads every state script under `root/ai/`. Files that fail to compile are reported in
     /// `errors` (their kind then falls back to the built-in state of that name).
     pub fn load(root: &Path) -> Result<Runtime, String> {
-        let used = Arc::new(AtomicU32::new(0));
-        let tripped = Arc::new(AtomicBool::new(false));
-        let lua = new_lua(used.clone(), tripped.clone()).map_err(|e| format!("starting Lua: {e}"))?;
+        let meter = Meter::new();
+        let (lua, alloc) = new_lua(meter.clone()).map_err(|e| format!("starting Lua: {e}"))?;
         let kind_problems = register_kinds(root);
         let mut r = Runtime {
             lua,
+            alloc: Some(alloc),
             root: root.to_path_buf(),
             scripts: BTreeMap::new(),
-            used,
-            tripped,
+            meter,
             errors: Vec::new(),
             call_us: Vec::new(),
         };
@@ -264,13 +291,54 @@ impl Runtime {
         Ok(())
     }
 
+    /// Runs `code` as one script call (the budget, the charged library, `math.random` seeded
+    /// with `seed`), for tests and tools: its results as `type:value` text, comma-separated.
+    pub fn run_snippet(&mut self, code: &str, seed: u64) -> Result<String, ScriptError> {
+        let senses =
+            Senses { hero_feet: glam::Vec3::ZERO, hero_alive: true, hero_rolling: false, hero_attacking: false };
+        self.lua.set_app_data(CallData { senses, rng: Rng::new(seed), log_lines: 0 });
+        self.begin_call();
+        let r = self.lua.load(code).set_name("@snippet.lua").eval::<mlua::MultiValue>();
+        self.end_call();
+        self.lua.remove_app_data::<CallData>();
+        let values = r.map_err(|e| parse_error(&e.to_string(), "snippet.lua"))?;
+        let text: Vec<String> = values
+            .iter()
+            .map(|v| match v {
+                Value::String(s) => format!("string:{}", s.to_string_lossy()),
+                Value::Integer(i) => format!("integer:{i}"),
+                Value::Number(n) => format!("number:{n}"),
+                Value::Boolean(b) => format!("boolean:{b}"),
+                Value::Nil => "nil".to_string(),
+                other => other.type_name().to_string(),
+            })
+            .collect();
+        Ok(text.join(","))
+    }
+
+    /// Bytes the Lua heap holds after a full collection (for the leak test).
+    pub fn heap_after_gc(&self) -> usize {
+        let _ = self.lua.gc_collect();
+        let _ = self.lua.gc_collect();
+        self.lua.used_memory()
+    }
+
+    /// Bytes the Lua heap holds now.
+    pub fn heap(&self) -> usize {
+        self.lua.used_memory()
+    }
+
     fn begin_call(&self) {
-        self.used.store(0, Ordering::Relaxed);
-        self.tripped.store(false, Ordering::Relaxed);
+        self.meter.begin();
     }
 
     fn end_call(&self) {
-        self.tripped.store(false, Ordering::Relaxed);
+        self.meter.end();
+    }
+
+    /// How many times the wall-clock watchdog stopped a call.
+    pub fn watchdog_fired(&self) -> u64 {
+        self.meter.watchdog_fired.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Re-compiles the scripts whose files changed since they were loaded (and new ones). A
@@ -324,15 +392,19 @@ impl Runtime {
         let Ok(Value::Function(f)) = table.get::<Value>(func) else { return func == "update" };
         let t0 = std::time::Instant::now();
         let mut ctx = EnemyCtx { e: e.clone(), senses: *senses, durations: ClipLengths::clone(durations), dt };
-        self.lua.set_app_data(CallData { senses: *senses, rng: rng.clone() });
+        self.lua.set_app_data(CallData { senses: *senses, rng: rng.clone(), log_lines: 0 });
         self.begin_call();
         let result = self.lua.scope(|scope| {
             let handle = scope.create_userdata_ref_mut(&mut ctx)?;
             f.call::<()>((handle, dt))
         });
         self.end_call();
+        // A failed call leaves no trace but the enemy's safe state: not even the random
+        // numbers it drew, so a broken mod enemy does not change the others' fight.
         if let Some(data) = self.lua.remove_app_data::<CallData>() {
-            *rng = data.rng;
+            if result.is_ok() {
+                *rng = data.rng;
+            }
         }
         if self.call_us.len() >= 100_000 {
             self.call_us.clear();
@@ -363,6 +435,14 @@ impl Runtime {
     }
 }
 
+impl Drop for Runtime {
+    fn drop(&mut self) {
+        if let Some(a) = self.alloc.take() {
+            a.uninstall(&self.lua);
+        }
+    }
+}
+
 /// The scripts as the world's brains (shared, so the session can hot-reload them). States
 /// without a script run the built-in behaviour of that name.
 #[derive(Clone)]
@@ -388,7 +468,7 @@ impl Brains for ScriptBrains {
 /// `update` functions, and calls of `self:` or `game.` names the API does not have.
 pub fn check(root: &Path) -> Vec<ScriptError> {
     let mut problems = match Runtime::load(root) {
-        Ok(r) => r.errors,
+        Ok(mut r) => std::mem::take(&mut r.errors),
         Err(e) => vec![ScriptError { path: root.display().to_string(), line: 0, message: e }],
     };
     let mut files = Vec::new();
@@ -496,6 +576,11 @@ pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
         let path = dir.join("kind.toml");
         let name = relative(root, &path);
         let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        // Kind, figure and first state become program-long names: bounded like a script's.
+        if let Err(message) = api::try_intern(&kind) {
+            problems.push(ScriptError { path: name, line: 0, message });
+            continue;
+        }
         let text = std::fs::read_to_string(&path).unwrap_or_default();
         let file: KindFile = match toml::from_str(&text) {
             Ok(f) => f,
@@ -518,6 +603,8 @@ pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
             ))
         } else if !figures.contains(&file.figure.as_str()) {
             Some(format!("figure '{}' (expected one of {})", file.figure, figures.join(", ")))
+        } else if let Err(m) = api::try_intern(&file.first_state) {
+            Some(format!("first_state: {m}"))
         } else {
             None
         };
@@ -525,13 +612,19 @@ pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
             problems.push(ScriptError { path: name, line: 0, message });
             continue;
         }
+        let (Ok(kind), Ok(figure), Ok(first_state)) =
+            (api::try_intern(&kind), api::try_intern(&file.figure), api::try_intern(&file.first_state))
+        else {
+            problems.push(ScriptError { path: name, line: 0, message: "too many names".into() });
+            continue;
+        };
         register_kind(KindDef {
-            name: api::intern(&kind),
+            name: kind,
             hp: file.hp,
             radius: file.radius,
             height: file.height,
-            figure: api::intern(&file.figure),
-            first_state: api::intern(&file.first_state),
+            figure,
+            first_state,
             staggers: file.staggers,
         });
     }
