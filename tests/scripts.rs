@@ -611,25 +611,32 @@ end }";
 }
 
 /// An hour of game time (216 000 ticks) headless with the shipped scripts and the hero
-/// standing still: the Lua heap after a full collection stays where it was after the first
-/// minute (a leak of even a few bytes a call would show as megabytes).
+/// standing still. The heap as play sees it (no collection forced after the first minute) stays
+/// under a megabyte at every tick: Lua's incremental collector alone let it grow by about
+/// 200 KiB a game-minute until, within the hour, every call failed at the 32 MiB cap. And
+/// what is live at the end, after a full collection, is what was live after the first minute
+/// (a leak of even a few bytes a call would show as megabytes).
 #[test]
 fn an_hour_of_play_keeps_the_lua_heap_flat() {
     let l = level();
     let mut w = World::new(&l.scene, l.durations.clone(), 3).unwrap();
     let rt = script::attach(&mut w, &default_root()).unwrap();
-    let mut first = 0;
+    let mut peak = 0;
+    let mut after_first_minute = 0;
     for minute in 0..60 {
         for _ in 0..60 * 60 {
             w.step(InputFrame::default());
             w.events.clear();
+            peak = peak.max(rt.borrow().heap());
         }
-        let heap = rt.borrow().heap_after_gc();
+        assert!(peak <= 1 << 20, "minute {minute}: the Lua heap reached {peak} bytes in play");
         if minute == 0 {
-            first = heap;
+            // The one collection the test forces: 59 game-minutes follow without one.
+            after_first_minute = rt.borrow().heap_after_gc();
         }
-        assert!(heap <= first + 4096, "minute {minute}: the Lua heap grew from {first} to {heap} bytes");
     }
+    let live = rt.borrow().heap_after_gc();
+    assert!(live <= after_first_minute + 4096, "live Lua data grew from {after_first_minute} to {live} bytes");
     assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
     assert!(w.enemies.iter().all(|e| e.cooldowns.len() <= 8));
 }

@@ -80,7 +80,24 @@ pub struct Runtime {
     pub errors: Vec<ScriptError>,
     /// Microseconds of each script call (the most recent 100 000), for the perf figures.
     pub call_us: Vec<f32>,
+    /// Bytes the heap held after the last full collection (`collect_if_grown`).
+    live_after_collect: usize,
+    /// Full collections `collect_if_grown` has run.
+    pub collections: u64,
 }
+
+/// Garbage the heap may hold beyond twice its live size before a full collection runs.
+///
+/// Why the game collects by itself: every call hands the script a fresh `self` handle (a
+/// scoped userdata, so it cannot outlive its call), and mlua gives each one a finalizer.
+/// Lua's incremental collector runs only a few pending finalizers per step, fewer than the
+/// calls create, so finalized-but-unfreed handles piled up: with the shipped scripts the
+/// heap grew by about 200 KiB a game-minute with 40 KiB live. An emergency collection at the
+/// memory cap runs no finalizers at all, so after about an hour every call failed with "not
+/// enough memory". Two full collections (the first runs the finalizers, the second frees
+/// their objects) of such a heap take tens of microseconds and come every few game-minutes;
+/// when they run depends only on byte counts, never on time, so replays stay the same.
+pub const GC_SLACK: usize = 512 << 10;
 
 /// The sandboxed Lua state with the game's globals, the memory cap, the charged library and
 /// the budget hook (see `budget.rs`).
@@ -224,6 +241,8 @@ impl Runtime {
             meter,
             errors: Vec::new(),
             call_us: Vec::new(),
+            live_after_collect: 0,
+            collections: 0,
         };
         r.errors.extend(kind_problems);
         let ai = root.join("ai");
@@ -336,6 +355,18 @@ impl Runtime {
         self.meter.end();
     }
 
+    /// A full collection once the heap holds more than twice what was live after the last one
+    /// plus `GC_SLACK` (see there). Runs between calls, outside every budget.
+    fn collect_if_grown(&mut self) {
+        if self.lua.used_memory() > 2 * self.live_after_collect + GC_SLACK {
+            // Twice: the first cycle runs the handles' finalizers, the second frees them.
+            let _ = self.lua.gc_collect();
+            let _ = self.lua.gc_collect();
+            self.live_after_collect = self.lua.used_memory();
+            self.collections += 1;
+        }
+    }
+
     /// How many times the wall-clock watchdog stopped a call.
     pub fn watchdog_fired(&self) -> u64 {
         self.meter.watchdog_fired.load(std::sync::atomic::Ordering::Relaxed)
@@ -399,6 +430,7 @@ impl Runtime {
             f.call::<()>((handle, dt))
         });
         self.end_call();
+        self.collect_if_grown();
         // A failed call leaves no trace but the enemy's safe state: not even the random
         // numbers it drew, so a broken mod enemy does not change the others' fight.
         if let Some(data) = self.lua.remove_app_data::<CallData>() {
