@@ -640,3 +640,30 @@ fn an_hour_of_play_keeps_the_lua_heap_flat() {
     assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
     assert!(w.enemies.iter().all(|e| e.cooldowns.len() <= 8));
 }
+
+/// Mod files that are not scripts a person wrote: a FIFO named like a state (opening it would
+/// block for ever), a state file of 2 MiB, a kind.toml that is a FIFO, and a symlink loop in
+/// the folder `check-scripts` walks. Each is named and skipped at once; the rest still runs.
+#[test]
+fn mod_files_that_are_not_scripts_are_named_and_skipped() {
+    let dir = mod_dir(
+        "files",
+        &[("ai/soldier/huge.lua", &format!("return {{ update = function() end }}\n--{}", "x".repeat(2 << 20)))],
+    );
+    let fifo = |p: PathBuf| assert!(std::process::Command::new("mkfifo").arg(&p).status().unwrap().success());
+    fifo(dir.join("ai/soldier/stuck.lua"));
+    std::fs::create_dir_all(dir.join("ai/ghoul")).unwrap();
+    fifo(dir.join("ai/ghoul/kind.toml"));
+    std::os::unix::fs::symlink(dir.join("ai"), dir.join("ai/boss/loop")).unwrap();
+    let t0 = std::time::Instant::now();
+    let problems = check(&dir);
+    assert!(t0.elapsed().as_secs() < 10, "check-scripts took {:?}", t0.elapsed());
+    let text: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+    let named = |file: &str, what: &str| text.iter().any(|t| t.contains(file) && t.contains(what));
+    assert!(named("soldier/huge.lua", "larger than"), "{text:?}");
+    assert!(named("soldier/stuck.lua", "not a regular file"), "{text:?}");
+    assert!(named("ghoul/kind.toml", "not a regular file"), "{text:?}");
+    // The shipped states still load and play.
+    assert!(survive(&dir, 120).iter().all(|e| !e.path.contains("idle.lua")));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -24,6 +24,13 @@ use crate::game::rng::Rng;
 use api::{CallData, EnemyCtx, API};
 use budget::{AllocHook, Meter, HOOK_EVERY};
 
+/// The largest state script read (the shipped ones are under 2 KiB); a larger file, or one
+/// that is not a regular file, is reported with its path and not loaded.
+pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
+/// State files one mod may hold, all kinds together (the shipped scripts have 14).
+pub const MAX_STATE_FILES: usize = 512;
+/// The largest `kind.toml` read.
+pub const MAX_KIND_FILE_BYTES: u64 = 64 << 10;
 /// Bytes the whole Lua state may hold.
 pub const MEMORY_LIMIT: usize = 32 << 20;
 pub use budget::{BYTES_PER_UNIT, CALL_BUDGET, MAX_CALL_DEPTH, MAX_RESULT, WATCHDOG};
@@ -249,14 +256,27 @@ impl Runtime {
         let kinds = std::fs::read_dir(&ai).map_err(|e| format!("{}: {e}", ai.display()))?;
         let mut dirs: Vec<PathBuf> = kinds.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.is_dir()).collect();
         dirs.sort();
+        let mut compiled = 0;
         for dir in dirs {
             let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
                 .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
                 .unwrap_or_default();
             files.sort();
-            for f in files.into_iter().filter(|f| f.extension().is_some_and(|e| e == "lua")) {
+            files.retain(|f| f.extension().is_some_and(|e| e == "lua"));
+            for f in files {
                 let state = f.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                compiled += 1;
+                if compiled > MAX_STATE_FILES {
+                    r.errors.push(ScriptError {
+                        path: relative(root, &f),
+                        line: 0,
+                        message: format!(
+                            "more than {MAX_STATE_FILES} state files: this one and the rest are not loaded"
+                        ),
+                    });
+                    break;
+                }
                 if let Err(e) = r.compile(&kind, &state, &f) {
                     r.errors.push(e);
                 }
@@ -269,10 +289,10 @@ impl Runtime {
     fn compile(&mut self, kind: &str, state: &str, path: &Path) -> Result<(), ScriptError> {
         let name = relative(&self.root, path);
         let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
-        let text = std::fs::read_to_string(path).map_err(|e| ScriptError {
+        let text = crate::bounded_read::read_text(path, MAX_SCRIPT_BYTES).map_err(|message| ScriptError {
             path: name.clone(),
             line: 0,
-            message: format!("cannot read: {e}"),
+            message,
         })?;
         self.begin_call();
         let value = self
@@ -504,20 +524,26 @@ pub fn check(root: &Path) -> Vec<ScriptError> {
         Err(e) => vec![ScriptError { path: root.display().to_string(), line: 0, message: e }],
     };
     let mut files = Vec::new();
-    let mut stack = vec![root.join("ai")];
-    while let Some(d) = stack.pop() {
+    // ai/<kind>/<state>.lua, as `load` reads them: two levels, so a symlink loop cannot
+    // make the walk endless.
+    let mut stack = vec![(root.join("ai"), 0)];
+    while let Some((d, depth)) = stack.pop() {
         for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
             let p = e.path();
             if p.is_dir() {
-                stack.push(p);
+                if depth == 0 {
+                    stack.push((p, 1));
+                }
             } else if p.extension().is_some_and(|x| x == "lua") {
                 files.push(p);
             }
         }
     }
     files.sort();
+    files.truncate(MAX_STATE_FILES);
     for f in files {
-        let Ok(text) = std::fs::read_to_string(&f) else { continue };
+        // Unreadable files were reported by `load` already.
+        let Ok(text) = crate::bounded_read::read_text(&f, MAX_SCRIPT_BYTES) else { continue };
         for (n, line) in text.lines().enumerate() {
             let code = line.split("--").next().unwrap_or("");
             for (prefix, table) in [("self:", "self"), ("game.", "game")] {
@@ -602,7 +628,8 @@ pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
     use crate::game::enemy::{register_kind, KindDef};
     let mut problems = Vec::new();
     let Ok(dirs) = std::fs::read_dir(root.join("ai")) else { return problems };
-    let mut dirs: Vec<PathBuf> = dirs.flatten().map(|e| e.path()).filter(|p| p.join("kind.toml").is_file()).collect();
+    let mut dirs: Vec<PathBuf> =
+        dirs.flatten().map(|e| e.path()).filter(|p| std::fs::symlink_metadata(p.join("kind.toml")).is_ok()).collect();
     dirs.sort();
     for dir in dirs {
         let path = dir.join("kind.toml");
@@ -613,7 +640,13 @@ pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
             problems.push(ScriptError { path: name, line: 0, message });
             continue;
         }
-        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        let text = match crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES) {
+            Ok(t) => t,
+            Err(message) => {
+                problems.push(ScriptError { path: name, line: 0, message });
+                continue;
+            }
+        };
         let file: KindFile = match toml::from_str(&text) {
             Ok(f) => f,
             Err(e) => {
