@@ -84,7 +84,7 @@ fn hostile_scripts_are_survived_and_named() {
         ("binary_load", "return { update = function(self, dt) load(function() return nil end) end }", "source text only"),
         ("nan", "return { update = function(self, dt) self:move_toward_hero(0/0) end }", "finite"),
         ("inf", "return { update = function(self, dt) self:set_cooldown('x', math.huge) end }", "finite"),
-        ("error", "return { enter = function(self) error('in enter') end, update = function(self, dt) error('boom') end }", "boom"),
+        ("error", "return { enter = function(self) error('in enter') end, update = function(self, dt) error('boom') end }", "in enter"),
         ("bad_attack", "return { update = function(self, dt) self:attack('fireball') end }", "fireball"),
     ];
     for (name, text, expect) in cases {
@@ -97,6 +97,9 @@ fn hostile_scripts_are_survived_and_named() {
             assert!(errors.iter().any(|e| e.message.contains(expect)), "{name}: {errors:?}");
         }
         assert!(e.line > 0 || name == &"memory", "{name}: no line in {e}");
+        // Failing every tick, the script is switched off after a few calls, and says so.
+        assert!(errors.len() <= 2 * script::MAX_FAILURES_IN_A_ROW as usize, "{name}: {} errors", errors.len());
+        assert!(errors.iter().any(|e| e.message.contains("switched off")), "{name}: {errors:?}");
     }
     assert!(!Path::new("/tmp/pwned").exists());
 }
@@ -537,7 +540,11 @@ fn hostile_mods_of_every_kind_are_bounded() {
         let r = rt.borrow();
         let e = r.errors.first().unwrap_or_else(|| panic!("{name}: no error"));
         assert!(e.path.ends_with("ai/soldier/idle.lua") && e.line == 2, "{name}: {e}");
-        assert!(r.errors.iter().all(|e| e.message.contains(expect)), "{name}: {:?}", r.errors);
+        assert!(
+            r.errors.iter().all(|e| e.message.contains(expect) || e.message.contains("switched off")),
+            "{name}: {:?}",
+            r.errors
+        );
         assert_eq!(r.watchdog_fired(), 0, "{name}: the budget must stop it before the watchdog");
         assert!(w.enemies.iter().all(|e| e.cooldowns.len() <= 32 && e.state.len() <= 64), "{name}");
         let heap = r.heap_after_gc();
@@ -604,7 +611,8 @@ end }";
     let (a, trace_a, errors_a, _) = run("ghost_harmless", harmless);
     let (b, trace_b, errors_b, fired) = run("ghost_hostile", hostile);
     assert_eq!(errors_a, 0);
-    assert!(errors_b > 100, "the hostile enemy failed every call: {errors_b}");
+    // Each of its states failed until it was switched off (three calls in a row each).
+    assert!(errors_b >= 4, "the hostile enemy's calls failed: {errors_b}");
     assert_eq!(fired, 0, "the budget, not the watchdog, stopped it");
     assert_eq!(a, b);
     assert!(trace_a == trace_b, "every other enemy and the hero the same, tick by tick");
@@ -666,4 +674,53 @@ fn mod_files_that_are_not_scripts_are_named_and_skipped() {
     // The shipped states still load and play.
     assert!(survive(&dir, 120).iter().all(|e| !e.path.contains("idle.lua")));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Calls that cost much and fail every tick are switched off: a script that spends its whole
+/// budget, a `string.rep` of empty strings (Lua's C loop would run for ever) and a script that
+/// keeps the heap at the cap. After three failed calls in a row the state is off (its enemy
+/// stands still) until the file changes; a fixed save switches it on again.
+#[test]
+fn scripts_that_keep_failing_are_switched_off_until_their_file_changes() {
+    let cases = [
+        ("spin", "return { update = function(self, dt) while true do end end }", "budget exceeded"),
+        ("rep_empty", "return { update = function(self, dt) local s = string.rep('', math.maxinteger) end }", "copies"),
+        ("rep_empty_sep", "return { update = function(self, dt) local s = ('').rep('', 1e9, '') end }", "copies"),
+        ("pack", "return { update = function(self, dt) string.pack('c1073741824', '') end }", "pack"),
+        (
+            "hoard",
+            "hoard = hoard or {}\nreturn { update = function(self, dt) hoard[#hoard + 1] = ('x'):rep(4000000) .. #hoard end }",
+            "",
+        ),
+    ];
+    for (name, text, expect) in cases {
+        let root = mod_dir(name, &[("ai/soldier/idle.lua", text)]);
+        let l = level();
+        let mut w = World::new(&l.scene, l.durations.clone(), 3).unwrap();
+        let rt = script::attach(&mut w, &root).unwrap();
+        let t0 = std::time::Instant::now();
+        for _ in 0..600 {
+            w.step(InputFrame::default());
+            w.events.clear();
+        }
+        assert!(t0.elapsed().as_secs() < 20, "{name}: ten game seconds took {:?}", t0.elapsed());
+        let errors = rt.borrow().errors.clone();
+        assert!(errors.iter().any(|e| e.message.contains("switched off")), "{name}: {errors:?}");
+        assert!(errors.len() <= 3 * script::MAX_FAILURES_IN_A_ROW as usize, "{name}: {} errors", errors.len());
+        assert!(errors.iter().all(|e| e.path.ends_with("ai/soldier/idle.lua")), "{name}: {errors:?}");
+        assert!(errors.iter().any(|e| e.message.contains(expect)), "{name}: {errors:?}");
+        drop(errors);
+        // A fixed save switches it on: the shipped idle again, so no more errors.
+        let shipped = std::fs::read_to_string(default_root().join("ai/soldier/idle.lua")).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::fs::write(root.join("ai/soldier/idle.lua"), shipped).unwrap();
+        assert_eq!(rt.borrow_mut().reload_changed(), 1, "{name}");
+        let before = rt.borrow().errors.len();
+        for _ in 0..120 {
+            w.step(InputFrame::default());
+            w.events.clear();
+        }
+        assert_eq!(rt.borrow().errors.len(), before, "{name}: the fixed script still fails");
+        let _ = std::fs::remove_dir_all(&root);
+    }
 }

@@ -138,7 +138,7 @@ impl Replay {
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
         match lines.next() {
             Some((_, "yamidama-replay 1")) => {}
-            Some((n, l)) => return Err(err(n, format!("expected 'yamidama-replay 1', found '{l}'"))),
+            Some((n, l)) => return Err(err(n, format!("expected 'yamidama-replay 1', found '{}'", excerpt(l)))),
             None => return Err(err(1, "the file is empty".into())),
         }
         let mut r = Replay::default();
@@ -150,7 +150,8 @@ impl Replay {
             let f: Vec<&str> = l.split_whitespace().collect();
             match f[0] {
                 "sim" if f.len() == 2 => {
-                    let v: u32 = f[1].parse().map_err(|_| err(n, format!("sim '{}' is not a version", f[1])))?;
+                    let v: u32 =
+                        f[1].parse().map_err(|_| err(n, format!("sim '{}' is not a version", excerpt(f[1]))))?;
                     if v != SIM_VERSION {
                         return Err(err(
                             n,
@@ -159,7 +160,8 @@ impl Replay {
                     }
                 }
                 "seed" if f.len() == 2 => {
-                    r.seed = f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", f[1])))?
+                    r.seed =
+                        f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", excerpt(f[1]))))?
                 }
                 "end" if f.len() == 2 => {
                     end = Some(tick_number(f[1]).map_err(|m| err(n, format!("end: {m}")))?);
@@ -171,11 +173,9 @@ impl Replay {
                     }
                     let mut axes = [0.0f32; 4];
                     for (k, a) in axes.iter_mut().enumerate() {
-                        *a = f[1 + k]
-                            .parse()
-                            .ok()
-                            .filter(|v: &f32| v.is_finite() && v.abs() <= 1.0)
-                            .ok_or_else(|| err(n, format!("axis '{}' must be a number in [-1, 1]", f[1 + k])))?;
+                        *a = f[1 + k].parse().ok().filter(|v: &f32| v.is_finite() && v.abs() <= 1.0).ok_or_else(
+                            || err(n, format!("axis '{}' must be a number in [-1, 1]", excerpt(f[1 + k]))),
+                        )?;
                     }
                     let mut buttons = 0;
                     for c in f[5].chars().filter(|c| *c != '-') {
@@ -192,7 +192,7 @@ impl Replay {
                     };
                     r.changes.push((tick, input));
                 }
-                _ => return Err(err(n, format!("cannot read '{l}' (expected TICK MX MY LX LY BUTTONS)"))),
+                _ => return Err(err(n, format!("cannot read '{}' (expected TICK MX MY LX LY BUTTONS)", excerpt(l)))),
             }
         }
         r.end = end.ok_or_else(|| err(text.lines().count(), "no 'end TICK' line".into()))?;
@@ -203,15 +203,23 @@ impl Replay {
     }
 }
 
+/// At most 60 characters of `text` for an error message (a bad line may be megabytes long).
+fn excerpt(text: &str) -> String {
+    match text.char_indices().nth(60) {
+        Some((i, _)) => format!("{}...", &text[..i]),
+        None => text.to_string(),
+    }
+}
+
 /// A tick number of a replay file: a whole number of at most `MAX_REPLAY_TICKS`.
 fn tick_number(word: &str) -> Result<u64, String> {
     match word.parse::<u64>() {
         Ok(t) if t <= MAX_REPLAY_TICKS => Ok(t),
         Ok(t) => Err(format!("tick {t} is past the longest replay ({MAX_REPLAY_TICKS} ticks, four hours)")),
         Err(_) if !word.is_empty() && word.bytes().all(|b| b.is_ascii_digit()) => {
-            Err(format!("tick {word} is past the longest replay ({MAX_REPLAY_TICKS} ticks, four hours)"))
+            Err(format!("tick {} is past the longest replay ({MAX_REPLAY_TICKS} ticks, four hours)", excerpt(word)))
         }
-        Err(_) => Err(format!("'{word}' is not a tick (a whole number)")),
+        Err(_) => Err(format!("'{}' is not a tick (a whole number)", excerpt(word))),
     }
 }
 
@@ -280,6 +288,11 @@ mod tests {
         let e = Replay::parse("yamidama-replay 1\n9 0 0 0 0 -\nend 5\n", "x").unwrap_err();
         assert!(e.message.contains("at or after the end"), "{e}");
         assert!(Replay::parse(&format!("yamidama-replay 1\nend {MAX_REPLAY_TICKS}\n"), "x").is_ok());
+        // A megabyte-long bad line is quoted in part, not echoed whole.
+        let e = Replay::parse(&format!("yamidama-replay 1\n{}\nend 5\n", "x".repeat(1 << 20)), "x").unwrap_err();
+        assert!(e.to_string().len() < 200, "{} bytes of error", e.to_string().len());
+        let e = Replay::parse(&format!("yamidama-replay 1\nend {}\n", "9".repeat(1 << 20)), "x").unwrap_err();
+        assert!(e.to_string().len() < 200, "{} bytes of error", e.to_string().len());
         assert!(Replay::parse("yamidama-replay 1\n", "x").unwrap_err().message.contains("end"));
     }
 

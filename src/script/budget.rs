@@ -485,7 +485,12 @@ fn install_charges(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
     wrap(lua, &string, "rep", move |lua, a| {
         let n = int_arg(a, 1).unwrap_or(0).max(0) as u128;
         let bytes = n * str_len(a, 0) as u128 + n.saturating_sub(1) * str_len(a, 2) as u128;
-        m.afford_bytes(lua, "string.rep", bytes.min(u64::MAX as u128) as u64)
+        m.afford_bytes(lua, "string.rep", bytes.min(u64::MAX as u128) as u64)?;
+        // Lua's loop runs once a copy even when the copies are empty: the count is work too.
+        if n > MAX_RESULT as u128 {
+            return Err(rt_err(lua, format!("string.rep of {n} copies (the cap is {MAX_RESULT})")));
+        }
+        m.afford_bytes(lua, "string.rep", n as u64)
     })?;
     for name in ["upper", "lower", "reverse"] {
         let m = meter.clone();

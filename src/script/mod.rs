@@ -1,10 +1,11 @@
 //! Enemy and boss AI as Lua state scripts (`scripts/ai/<kind>/<state>.lua`, Lua 5.4 through
 //! `mlua`), sandboxed: only the table, string, math and utf8 libraries; no io, os, package,
-//! require, debug, dofile, loadfile or string.dump; `load` takes text only; `math.random` is
-//! the game's seeded generator. A memory cap for the whole Lua state and an instruction budget
-//! per call stop a runaway script within the frame, and a tripped budget stays tripped for the
-//! rest of that call even under `pcall`. Errors name `path:line`; the enemy drops to a safe
-//! state and the game goes on. See docs/modding.md.
+//! require, debug, dofile, loadfile, string.dump or string.pack/unpack/packsize; `load` takes
+//! text only; `math.random` is the game's seeded generator. A memory cap for the whole Lua
+//! state and a budget per call stop a runaway script within the frame, and a tripped budget
+//! stays tripped for the rest of that call even under `pcall`. Errors name `path:line`; the
+//! enemy drops to a safe state and the game goes on; a state script whose calls keep failing
+//! is switched off until its file changes. See docs/modding.md.
 
 pub mod api;
 pub mod budget;
@@ -73,7 +74,15 @@ struct StateScript {
     table: RegistryKey,
     path: PathBuf,
     modified: Option<SystemTime>,
+    /// Calls in a row that failed; at `MAX_FAILURES_IN_A_ROW` the script is switched off.
+    failures: u32,
 }
+
+/// Failed calls in a row after which a state script is switched off until its file changes:
+/// each failed call may have spent a whole budget (or met the memory cap, which costs a full
+/// collection), so a script that fails every tick would slow the game for as long as it runs.
+/// A switched-off state holds its enemy still, as a failed call does.
+pub const MAX_FAILURES_IN_A_ROW: u32 = 3;
 
 pub struct Runtime {
     lua: Lua,
@@ -116,7 +125,12 @@ fn new_lua(meter: Arc<Meter>) -> mlua::Result<(Lua, AllocHook)> {
         g.set(name, Value::Nil)?;
     }
     let string: Table = g.get("string")?;
-    string.set("dump", Value::Nil)?;
+    // dump makes bytecode; pack pads and unpacks byte by byte in C, where no budget reaches
+    // (a single `string.pack("c1073741824", "")` runs until the memory cap), and AI has no
+    // use for binary formats.
+    for name in ["dump", "pack", "unpack", "packsize"] {
+        string.set(name, Value::Nil)?;
+    }
     // load: text only, into the sandbox, charged by its length.
     let raw_load: Function = g.get("load")?;
     let m = meter.clone();
@@ -322,8 +336,8 @@ impl Runtime {
         }
         let key = self.lua.create_registry_value(table).map_err(|e| parse_error(&e.to_string(), &name))?;
         let states = self.scripts.entry(kind.to_string()).or_default();
-        if let Some(old) =
-            states.insert(state.to_string(), StateScript { table: key, path: path.to_path_buf(), modified })
+        if let Some(old) = states
+            .insert(state.to_string(), StateScript { table: key, path: path.to_path_buf(), modified, failures: 0 })
         {
             let _ = self.lua.remove_registry_value(old.table);
         }
@@ -437,7 +451,13 @@ impl Runtime {
         dt: f32,
     ) -> bool {
         let kind = e.kind.name();
-        let Some(script) = self.scripts.get(kind).and_then(|s| s.get(&e.state)) else { return false };
+        let state = e.state.clone();
+        let Some(script) = self.scripts.get(kind).and_then(|s| s.get(&state)) else { return false };
+        if script.failures >= MAX_FAILURES_IN_A_ROW {
+            e.velocity = glam::Vec3::ZERO;
+            e.attack = None;
+            return true;
+        }
         let path = relative(&self.root, &script.path);
         let Ok(table) = self.lua.registry_value::<Table>(&script.table) else { return false };
         let Ok(Value::Function(f)) = table.get::<Value>(func) else { return func == "update" };
@@ -462,6 +482,10 @@ impl Runtime {
             self.call_us.clear();
         }
         self.call_us.push(t0.elapsed().as_secs_f32() * 1e6);
+        let failures = self.scripts.get_mut(kind).and_then(|s| s.get_mut(&state)).map(|s| {
+            s.failures = if result.is_ok() { 0 } else { s.failures + 1 };
+            s.failures
+        });
         match result {
             Ok(()) => {
                 *e = ctx.e;
@@ -470,7 +494,7 @@ impl Runtime {
                 let text = err.to_string();
                 let mut se = parse_error(&text, &path);
                 if se.line == 0 {
-                    se.path = path;
+                    se.path = path.clone();
                 }
                 log::error!("{se}\n{text}");
                 self.errors.push(se);
@@ -481,6 +505,17 @@ impl Runtime {
                 e.velocity = glam::Vec3::ZERO;
                 e.attack = None;
                 e.set_state("idle");
+                if failures == Some(MAX_FAILURES_IN_A_ROW) {
+                    let off = ScriptError {
+                        path: path.clone(),
+                        line: 0,
+                        message: format!(
+                            "failed {MAX_FAILURES_IN_A_ROW} calls in a row: switched off until the file changes (its enemies stand still)"
+                        ),
+                    };
+                    log::error!("{off}");
+                    self.errors.push(off);
+                }
             }
         }
         true
