@@ -385,3 +385,47 @@ fn instanced_nodes_draw_every_instance() {
     origins.dedup();
     assert_eq!(origins.len(), count);
 }
+
+/// Every sample model and every game model keeps MikkTSpace tangents: none comes near the
+/// cost above which tangents are accumulated per vertex instead (issue: coincident
+/// triangles made MikkTSpace quadratic). Also prints what each file draws, against the
+/// scene budgets (the numbers docs/robustness.md quotes).
+#[test]
+fn real_models_stay_far_within_the_tangent_and_draw_budgets() {
+    use yamidama::assets::gltf_io;
+    use yamidama::scene::tangents;
+    // The normal-mapped samples (whose renders check the tangents' convention) and every
+    // game model; loading all samples takes a minute in a debug build, so not here.
+    let mut files = Vec::new();
+    for name in ["NormalTangentTest", "WaterBottle", "CesiumMan", "SimpleInstancing"] {
+        gltf_files(&assets_ref().join(name).join("glTF"), &mut files);
+    }
+    gltf_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models"), &mut files);
+    assert!(files.len() >= 12, "only {} files", files.len());
+    let (mut most_draws, mut most_vertices, mut most_indices) = (0, 0, 0);
+    for f in &files {
+        let scene = gltf_scene::load(f).unwrap_or_else(|e| panic!("{e}"));
+        for m in &scene.meshes {
+            let corners = m.indices.len() as u64 / 3 * 3;
+            let (cost, largest) = tangents::mikktspace_cost(m);
+            // A tenth of the allowance: real meshes must not be anywhere near the fallback.
+            assert!(
+                cost <= tangents::allowed_cost(corners) / 10 && largest <= tangents::MAX_CORNERS_AT_ONE_POSITION / 10,
+                "{}: mesh '{}' ({} corners) costs {cost} (largest group {largest})",
+                f.display(),
+                m.name,
+                corners
+            );
+        }
+        let vertices: u64 = scene.draws.iter().map(|d| scene.meshes[d.mesh].vertices.len() as u64).sum();
+        let indices: u64 = scene.draws.iter().map(|d| scene.meshes[d.mesh].indices.len() as u64).sum();
+        eprintln!("{}: {} draws, {vertices} drawn vertices, {indices} drawn indices", f.display(), scene.draws.len());
+        most_draws = most_draws.max(scene.draws.len());
+        most_vertices = most_vertices.max(vertices);
+        most_indices = most_indices.max(indices);
+    }
+    // The budgets leave real files a wide margin (at least 16 times what the largest uses).
+    assert!(most_draws * 16 <= gltf_io::MAX_DRAWS, "{most_draws} draws");
+    assert!(most_vertices * 16 <= gltf_io::MAX_DRAWN_VERTICES, "{most_vertices} vertices");
+    assert!(most_indices * 16 <= gltf_io::MAX_DRAWN_INDICES, "{most_indices} indices");
+}

@@ -15,7 +15,10 @@
 //!   [`MAX_IMAGE_DIMENSION`] pixels a side (the GPU's own limit is checked at upload too);
 //! - the scene built from them (vertices, indices, morph targets, skins): see [`scene_budget`];
 //!   draws after the hierarchy and instancing expand: [`MAX_DRAWS`], and the vertices they
-//!   draw together: [`MAX_DRAWN_VERTICES`]; joints over all skins: [`MAX_JOINTS`].
+//!   draw together: [`MAX_DRAWN_VERTICES`], and their indices (triangles) together:
+//!   [`MAX_DRAWN_INDICES`]; joints over all skins: [`MAX_JOINTS`]. A scene file placing
+//!   models holds all its placements together to the same draw, vertex, index and joint
+//!   budgets (`scene::file`).
 
 use std::collections::HashMap;
 use std::fs::File;
@@ -45,13 +48,24 @@ pub const MAX_IMAGE_BYTES: u64 = 512 * MIB;
 pub const MAX_IMAGE_DIMENSION: u32 = 16384;
 /// One encoded image file (PNG or JPEG) read from disk.
 pub const MAX_IMAGE_FILE_BYTES: u64 = 256 * MIB;
-/// Draws after node instancing (EXT_mesh_gpu_instancing) and the hierarchy expand.
-pub const MAX_DRAWS: usize = 100_000;
+/// Draws after node instancing (EXT_mesh_gpu_instancing) and the hierarchy expand. Each
+/// costs some 4 to 8 KiB of host memory and ~50 us of load and upload in a debug build, and
+/// CPU every frame (culling, sorting, recording): 16384 keep a scene near 100 MiB and a
+/// second. The game's fortress has 188, the largest Khronos sample 123.
+pub const MAX_DRAWS: usize = 1 << 14;
 /// Joints over all skins: each costs matrices at load and in every frame's joint palette.
 pub const MAX_JOINTS: usize = 1 << 16;
 /// Vertices over all draws (a mesh drawn N times counts N times): what every frame would
 /// shade, and what per-draw work at load and upload (bounds) walks through.
 pub const MAX_DRAWN_VERTICES: u64 = 1 << 27;
+/// Indices over all draws (a mesh drawn N times counts N times), three per triangle: the
+/// triangles every frame rasterizes. Vertices alone do not bound them: three vertices can
+/// carry any number of triangles. 2^24 is 5.6 million triangles a frame, what a desktop GPU
+/// draws at interactive rates; the largest Khronos sample here (MetalRoughSpheresNoTextures)
+/// draws 3.1 million indices, the game's fortress 52 thousand. (Lavapipe, rendering on the
+/// CPU, bins each triangle covering the view for some 0.5 KiB: a file at the budget costs it
+/// gigabytes; the budget is set for the GPUs the game targets.)
+pub const MAX_DRAWN_INDICES: u64 = 1 << 24;
 
 /// Bytes of meshes (vertices, indices, morph targets, skin data) a file may make the loader
 /// build: proportional to the bytes it really holds (32 per byte: flat shading of 16-bit

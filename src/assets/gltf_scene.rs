@@ -214,6 +214,7 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
         scene_bytes: 0,
         scene_budget: gltf_io::scene_budget(bytes_held),
         drawn_vertices: 0,
+        drawn_indices: 0,
         buffers: &buffers,
         meshes: Vec::new(),
         draws: Vec::new(),
@@ -398,6 +399,8 @@ struct Builder<'a> {
     scene_budget: u64,
     /// Vertices over all draws so far, against `gltf_io::MAX_DRAWN_VERTICES`.
     drawn_vertices: u64,
+    /// Indices over all draws so far, against `gltf_io::MAX_DRAWN_INDICES`.
+    drawn_indices: u64,
     buffers: &'a [gltf::buffer::Data],
     meshes: Vec<Mesh>,
     draws: Vec<Draw>,
@@ -647,6 +650,29 @@ impl Builder<'_> {
                 gltf_io::MAX_DRAWS
             )));
         }
+        // The indices those draws would take, from the primitives' accessor counts (three per
+        // triangle, as built): a few bytes of instancing must not multiply a mesh's triangles
+        // past the budget before anything is read.
+        let per_instance: u64 = self.doc.nodes().nth(node).and_then(|n| n.mesh()).map_or(0, |mesh| {
+            mesh.primitives()
+                .map(|p| {
+                    use gltf::mesh::Mode;
+                    let count = p.indices().or_else(|| p.get(&gltf::Semantic::Positions)).map_or(0, |a| a.count() as u64);
+                    match p.mode() {
+                        Mode::Triangles => count / 3 * 3,
+                        Mode::TriangleStrip | Mode::TriangleFan => count.saturating_sub(2).saturating_mul(3),
+                        _ => 0,
+                    }
+                })
+                .fold(0u64, u64::saturating_add)
+        });
+        let instances = declared.unwrap_or(1) as u64;
+        if self.drawn_indices.saturating_add(per_instance.saturating_mul(instances)) > gltf_io::MAX_DRAWN_INDICES {
+            return Err(self.err(format!(
+                "nodes[{node}].extensions.EXT_mesh_gpu_instancing: {instances} instances of {per_instance} indices take the scene above {} drawn indices",
+                gltf_io::MAX_DRAWN_INDICES
+            )));
+        }
         let read = |i: Option<usize>, name: &str| -> Result<Option<Vec<[f32; 4]>>, AssetError> {
             let Some(acc) = i.and_then(|i| self.doc.accessors().nth(i)) else { return Ok(None) };
             let e = |m: String| {
@@ -735,6 +761,14 @@ impl Builder<'_> {
                         "{}: the scene would draw more than {} vertices (meshes repeated by the hierarchy or instancing)",
                         what(),
                         gltf_io::MAX_DRAWN_VERTICES
+                    )));
+                }
+                self.drawn_indices += self.meshes[mesh_index].indices.len() as u64;
+                if self.drawn_indices > gltf_io::MAX_DRAWN_INDICES {
+                    return Err(self.err(format!(
+                        "{}: the scene would draw more than {} indices (meshes repeated by the hierarchy or instancing)",
+                        what(),
+                        gltf_io::MAX_DRAWN_INDICES
                     )));
                 }
                 self.charge(std::mem::size_of::<Draw>() as u64 + 4 * targets as u64, what)?;

@@ -237,6 +237,8 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
     let mut cache: HashMap<PathBuf, Scene> = HashMap::new();
     let mut placed: HashMap<PathBuf, (usize, usize)> = HashMap::new();
     let mut framing = None;
+    // Every placement draws its model again: the per-file budgets hold for the whole scene.
+    let mut totals = Totals::default();
     for m in &file.model {
         let rel = Path::new(m.file.get_ref());
         let model_path = base.join(rel);
@@ -256,6 +258,7 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
         if !placement.is_finite() {
             return Err(at(m.file.span(), "model placement is not finite".into()));
         }
+        totals.add(model).map_err(|e| at(m.file.span(), format!("model '{}': {e}", rel.display())))?;
         framing.get_or_insert(model.camera);
         let (draws, rigs) = (scene.draws.len(), scene.rigs.len());
         let offsets = append(&mut scene, model, placement, placed.get(&key).copied());
@@ -409,6 +412,45 @@ fn check_numbers(file: &SceneFile) -> Result<(), Refusal> {
         }
     }
     Ok(())
+}
+
+/// What a scene's placements draw together, against the budgets a single glTF file gets
+/// (`gltf_io`): placing a file N times costs N times what it does once.
+#[derive(Default)]
+struct Totals {
+    draws: usize,
+    vertices: u64,
+    indices: u64,
+    joints: usize,
+}
+
+impl Totals {
+    /// Counts one more placement of `model`, or says which budget it would pass (before any
+    /// of it is appended).
+    fn add(&mut self, model: &Scene) -> Result<(), String> {
+        use crate::assets::gltf_io::{MAX_DRAWN_INDICES, MAX_DRAWN_VERTICES, MAX_DRAWS, MAX_JOINTS};
+        let mesh = |d: &crate::scene::Draw| model.meshes.get(d.mesh);
+        let vertices: u64 = model.draws.iter().filter_map(mesh).map(|m| m.vertices.len() as u64).sum();
+        let indices: u64 = model.draws.iter().filter_map(mesh).map(|m| m.indices.len() as u64).sum();
+        let joints: usize = model.rigs.iter().flat_map(|r| &r.skins).map(|s| s.joints.len()).sum();
+        let draws = self.draws.saturating_add(model.draws.len());
+        let (vertices, indices) = (self.vertices.saturating_add(vertices), self.indices.saturating_add(indices));
+        let joints = self.joints.saturating_add(joints);
+        if draws > MAX_DRAWS {
+            return Err(format!("its {} draws take the scene's placements above {MAX_DRAWS} draws", model.draws.len()));
+        }
+        if vertices > MAX_DRAWN_VERTICES {
+            return Err(format!("placing it takes the scene above {MAX_DRAWN_VERTICES} drawn vertices"));
+        }
+        if indices > MAX_DRAWN_INDICES {
+            return Err(format!("placing it takes the scene above {MAX_DRAWN_INDICES} drawn indices"));
+        }
+        if joints > MAX_JOINTS {
+            return Err(format!("placing it takes the scene's rigs above {MAX_JOINTS} joints"));
+        }
+        *self = Totals { draws, vertices, indices, joints };
+        Ok(())
+    }
 }
 
 /// Adds `model`'s draws to `scene`, placed by `placement`. Its meshes and images are added
