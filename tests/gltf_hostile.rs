@@ -417,3 +417,59 @@ fn images_above_the_device_limit_are_refused_at_upload() {
     };
     assert!(e.contains(name) && e.contains("maxImageDimension2D"), "{e}");
 }
+
+/// `triangle` with a NORMAL accessor (one per vertex, +Z), so its vertices are shared rather
+/// than flat shaded: three vertices for all of its triangles.
+fn smooth_triangle(indices: &[u16]) -> Value {
+    let mut v = triangle(indices, 1);
+    let normals: Vec<u8> = [0.0f32, 0.0, 1.0].repeat(3).iter().flat_map(|c| c.to_le_bytes()).collect();
+    v["buffers"].as_array_mut().unwrap().push(json!({"byteLength": 36, "uri": data_uri(&normals)}));
+    v["bufferViews"].as_array_mut().unwrap().push(json!({"buffer": 1, "byteOffset": 0, "byteLength": 36}));
+    v["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC3"}));
+    v["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(3);
+    v
+}
+
+/// Tiny files whose few vertices carry many triangles: tangent generation stays linear on
+/// coincident triangles (MikkTSpace took 12.8 s on 30000 of them), and triangles repeated by
+/// instancing or the hierarchy are held to the drawn-index budget.
+#[test]
+fn coincident_and_repeated_triangles_are_bounded() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let d = TempDir::new("tris");
+    let tri = [0u16, 1, 2];
+
+    // 30000 identical triangles on 3 shared vertices, and the same flat shaded (90000
+    // vertices at 3 positions): loaded, every tangent unit length and perpendicular to its
+    // normal, in bounded time.
+    for (case, v) in [("30000 coincident triangles", smooth_triangle(&tri.repeat(30000))), ("30000 coincident, flat", triangle(&tri.repeat(30000), 1))] {
+        let path = d.gltf("coincident.gltf", &v);
+        let (r, t, mem) = measure(|| gltf_scene::load(&path));
+        let scene = r.unwrap_or_else(|e| panic!("{case}: {e}"));
+        eprintln!("{case:<34} {:>7.1} ms {:>6.1} MiB  loaded", t.as_secs_f64() * 1e3, mem as f64 / (1 << 20) as f64);
+        assert!(t < TIME_BOUND, "{case}: took {t:?}");
+        assert!(mem < MEMORY_BOUND, "{case}: peak memory rose by {mem} bytes");
+        let m = &scene.meshes[0];
+        assert_eq!(m.indices.len(), 90000, "{case}");
+        for v in &m.vertices {
+            let (n, tg) = (glam::Vec3::from(v.normal), glam::Vec4::from(v.tangent));
+            assert!((tg.truncate().length() - 1.0).abs() < 1e-3 && tg.truncate().dot(n).abs() < 1e-3, "{case}: {v:?}");
+            assert!(tg.w == 1.0 || tg.w == -1.0, "{case}: {v:?}");
+        }
+    }
+
+    // 3000 indices drawn by 10000 instances from zeros: 30M drawn indices, refused before the
+    // instances are read (the draws are within their budget).
+    let mut v = triangle(&tri.repeat(1000), 1);
+    v["extensionsUsed"] = json!(["EXT_mesh_gpu_instancing"]);
+    v["nodes"][0]["extensions"] = json!({"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": 3}}});
+    v["accessors"].as_array_mut().unwrap().push(json!({"componentType": 5126, "count": 10000, "type": "VEC3"}));
+    let e = refused("10000 instances x 1000 triangles", &d.gltf("inst.gltf", &v), "nodes[0].extensions.EXT_mesh_gpu_instancing");
+    assert!(e.contains("16777216 drawn indices"), "{e}");
+    // 90000 indices drawn by 200 nodes: 18M drawn indices through the hierarchy.
+    let mut v = triangle(&tri.repeat(30000), 1);
+    v["nodes"] = json!(vec![json!({"mesh": 0}); 200]);
+    v["scenes"] = json!([{"nodes": (0..200).collect::<Vec<_>>()}]);
+    let e = refused("200 nodes x 30000 triangles", &d.gltf("nodes.gltf", &v), "(meshes[0].primitives[0])");
+    assert!(e.contains("more than 16777216 indices"), "{e}");
+}

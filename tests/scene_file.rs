@@ -211,3 +211,56 @@ fn out_of_range_numbers_are_refused_with_their_line() {
         file::load(&p).unwrap_or_else(|e| panic!("{s}: {e}"));
     }
 }
+
+/// A glTF of one triangle (three vertices, `triangles` copies of it) drawn by `instances`
+/// instances at the origin (EXT_mesh_gpu_instancing from zeros: the file holds no instance
+/// data), written as `name` next to the scenes.
+fn instanced_model(name: &str, triangles: usize, instances: usize) {
+    let mut bin: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0].iter().flat_map(|c| c.to_le_bytes()).collect();
+    bin.extend([0u8, 1, 2].repeat(triangles));
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let uri = format!("data:application/octet-stream;base64,{}", yamidama::assets::gltf_prepass::base64_encode(&bin));
+    let v = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["EXT_mesh_gpu_instancing"],
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": 2}}}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": bin.len(), "uri": uri}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 3 * triangles}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5121, "count": 3 * triangles, "type": "SCALAR"},
+            {"componentType": 5126, "count": instances, "type": "VEC3"}
+        ]
+    });
+    write_scene(name, &serde_json::to_string(&v).unwrap());
+}
+
+/// Placing a model again draws it again: the budgets one glTF file gets hold for all of a
+/// scene's placements together (20 placements of a file at the draw budget took gigabytes).
+#[test]
+fn placements_together_are_held_to_the_scene_budgets() {
+    use yamidama::assets::gltf_io::{MAX_DRAWN_INDICES, MAX_DRAWS};
+    // Draws: 10000 instances of one triangle, within the budget once, not twice.
+    instanced_model("many_draws.gltf", 1, 10000);
+    // Indices: 5000 instances of 1000 triangles (15M indices), within the budget once.
+    instanced_model("many_tris.gltf", 1000, 5000);
+    for (model, budget) in [("many_draws.gltf", format!("{MAX_DRAWS} draws")), ("many_tris.gltf", format!("{MAX_DRAWN_INDICES} drawn indices"))] {
+        let once = write_scene("once.toml", &format!("[[model]]\nfile = \"{model}\"\n"));
+        let t0 = std::time::Instant::now();
+        assert!(file::load(&once).is_ok(), "{model} placed once");
+        let path = write_scene("twice.toml", &format!("[[model]]\nfile = \"{model}\"\n\n[[model]]\nfile = \"{model}\"\n"));
+        let e = file::load(&path).err().unwrap_or_else(|| panic!("{model} placed twice was loaded")).to_string();
+        let t = t0.elapsed();
+        eprintln!("{model} twice: {t:?}: {e}");
+        assert!(e.starts_with(&format!("{}: line 5: model '{model}': ", path.display())), "{e}");
+        assert!(e.contains(&budget), "{e}");
+        assert!(t < std::time::Duration::from_secs(5), "{model}: {t:?}");
+    }
+}
