@@ -212,11 +212,13 @@ fn out_of_range_numbers_are_refused_with_their_line() {
     }
 }
 
-/// A glTF of one triangle (three vertices, `triangles` copies of it) drawn by `instances`
+/// A glTF of one triangle (three vertices with normals, so shared by `triangles` copies of
+/// it rather than flat shaded) drawn by `instances`
 /// instances at the origin (EXT_mesh_gpu_instancing from zeros: the file holds no instance
 /// data), written as `name` next to the scenes.
 fn instanced_model(name: &str, triangles: usize, instances: usize) {
-    let mut bin: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0].iter().flat_map(|c| c.to_le_bytes()).collect();
+    let corners = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    let mut bin: Vec<u8> = corners.iter().flat_map(|c| c.to_le_bytes()).collect();
     bin.extend([0u8, 1, 2].repeat(triangles));
     while !bin.len().is_multiple_of(4) {
         bin.push(0);
@@ -227,16 +229,18 @@ fn instanced_model(name: &str, triangles: usize, instances: usize) {
         "extensionsUsed": ["EXT_mesh_gpu_instancing"],
         "scenes": [{"nodes": [0]}],
         "nodes": [{"mesh": 0, "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": 2}}}}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 3}, "indices": 1}]}],
         "buffers": [{"byteLength": bin.len(), "uri": uri}],
         "bufferViews": [
             {"buffer": 0, "byteOffset": 0, "byteLength": 36},
-            {"buffer": 0, "byteOffset": 36, "byteLength": 3 * triangles}
+            {"buffer": 0, "byteOffset": 72, "byteLength": 3 * triangles},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 36}
         ],
         "accessors": [
             {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
             {"bufferView": 1, "componentType": 5121, "count": 3 * triangles, "type": "SCALAR"},
-            {"componentType": 5126, "count": instances, "type": "VEC3"}
+            {"componentType": 5126, "count": instances, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC3"}
         ]
     });
     write_scene(name, &serde_json::to_string(&v).unwrap());
