@@ -425,7 +425,10 @@ fn smooth_triangle(indices: &[u16]) -> Value {
     let normals: Vec<u8> = [0.0f32, 0.0, 1.0].repeat(3).iter().flat_map(|c| c.to_le_bytes()).collect();
     v["buffers"].as_array_mut().unwrap().push(json!({"byteLength": 36, "uri": data_uri(&normals)}));
     v["bufferViews"].as_array_mut().unwrap().push(json!({"buffer": 1, "byteOffset": 0, "byteLength": 36}));
-    v["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC3"}));
+    v["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC3"}));
     v["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(3);
     v
 }
@@ -442,7 +445,10 @@ fn coincident_and_repeated_triangles_are_bounded() {
     // 30000 identical triangles on 3 shared vertices, and the same flat shaded (90000
     // vertices at 3 positions): loaded, every tangent unit length and perpendicular to its
     // normal, in bounded time.
-    for (case, v) in [("30000 coincident triangles", smooth_triangle(&tri.repeat(30000))), ("30000 coincident, flat", triangle(&tri.repeat(30000), 1))] {
+    for (case, v) in [
+        ("30000 coincident triangles", smooth_triangle(&tri.repeat(30000))),
+        ("30000 coincident, flat", triangle(&tri.repeat(30000), 1)),
+    ] {
         let path = d.gltf("coincident.gltf", &v);
         let (r, t, mem) = measure(|| gltf_scene::load(&path));
         let scene = r.unwrap_or_else(|e| panic!("{case}: {e}"));
@@ -464,7 +470,11 @@ fn coincident_and_repeated_triangles_are_bounded() {
     v["extensionsUsed"] = json!(["EXT_mesh_gpu_instancing"]);
     v["nodes"][0]["extensions"] = json!({"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": 3}}});
     v["accessors"].as_array_mut().unwrap().push(json!({"componentType": 5126, "count": 10000, "type": "VEC3"}));
-    let e = refused("10000 instances x 1000 triangles", &d.gltf("inst.gltf", &v), "nodes[0].extensions.EXT_mesh_gpu_instancing");
+    let e = refused(
+        "10000 instances x 1000 triangles",
+        &d.gltf("inst.gltf", &v),
+        "nodes[0].extensions.EXT_mesh_gpu_instancing",
+    );
     assert!(e.contains("16777216 drawn indices"), "{e}");
     // 90000 indices drawn by 200 nodes: 18M drawn indices through the hierarchy.
     let mut v = triangle(&tri.repeat(30000), 1);

@@ -255,11 +255,15 @@ fn placements_together_are_held_to_the_scene_budgets() {
     instanced_model("many_draws.gltf", 1, 10000);
     // Indices: 5000 instances of 1000 triangles (15M indices), within the budget once.
     instanced_model("many_tris.gltf", 1000, 5000);
-    for (model, budget) in [("many_draws.gltf", format!("{MAX_DRAWS} draws")), ("many_tris.gltf", format!("{MAX_DRAWN_INDICES} drawn indices"))] {
+    for (model, budget) in [
+        ("many_draws.gltf", format!("{MAX_DRAWS} draws")),
+        ("many_tris.gltf", format!("{MAX_DRAWN_INDICES} drawn indices")),
+    ] {
         let once = write_scene("once.toml", &format!("[[model]]\nfile = \"{model}\"\n"));
         let t0 = std::time::Instant::now();
         assert!(file::load(&once).is_ok(), "{model} placed once");
-        let path = write_scene("twice.toml", &format!("[[model]]\nfile = \"{model}\"\n\n[[model]]\nfile = \"{model}\"\n"));
+        let path =
+            write_scene("twice.toml", &format!("[[model]]\nfile = \"{model}\"\n\n[[model]]\nfile = \"{model}\"\n"));
         let e = file::load(&path).err().unwrap_or_else(|| panic!("{model} placed twice was loaded")).to_string();
         let t = t0.elapsed();
         eprintln!("{model} twice: {t:?}: {e}");

@@ -657,7 +657,8 @@ impl Builder<'_> {
             mesh.primitives()
                 .map(|p| {
                     use gltf::mesh::Mode;
-                    let count = p.indices().or_else(|| p.get(&gltf::Semantic::Positions)).map_or(0, |a| a.count() as u64);
+                    let count =
+                        p.indices().or_else(|| p.get(&gltf::Semantic::Positions)).map_or(0, |a| a.count() as u64);
                     match p.mode() {
                         Mode::Triangles => count / 3 * 3,
                         Mode::TriangleStrip | Mode::TriangleFan => count.saturating_sub(2).saturating_mul(3),

@@ -153,7 +153,10 @@ pub fn accumulate(mesh: &mut Mesh) {
         let Some(v) = i.iter().map(|&i| mesh.vertices.get(i)).collect::<Option<Vec<_>>>() else { continue };
         // The same v flip as the MikkTSpace path, so both agree on the bitangent's sign.
         let uv = |k: usize| Vec2::new(v[k].uv[0], 1.0 - v[k].uv[1]);
-        let (e1, e2) = (Vec3::from(v[1].position) - Vec3::from(v[0].position), Vec3::from(v[2].position) - Vec3::from(v[0].position));
+        let (e1, e2) = (
+            Vec3::from(v[1].position) - Vec3::from(v[0].position),
+            Vec3::from(v[2].position) - Vec3::from(v[0].position),
+        );
         let (d1, d2) = (uv(1) - uv(0), uv(2) - uv(0));
         let det = d1.x * d2.y - d2.x * d1.y;
         if det == 0.0 || !det.is_finite() {
