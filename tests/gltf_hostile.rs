@@ -464,6 +464,51 @@ fn coincident_and_repeated_triangles_are_bounded() {
         }
     }
 
+    // 8000 good triangles and 8000 degenerate ones (two corners at one position) on vertices
+    // of their own: MikkTSpace searches every good corner for each degenerate corner
+    // (2 * 10^8 steps; 20000 of each took over 40 s).
+    let (mut pos, mut idx) = (Vec::<[f32; 3]>::new(), Vec::<u32>::new());
+    for t in 0..8000u32 {
+        let (b, x) = (pos.len() as u32, t as f32);
+        pos.extend([[x, 0.0, 0.0], [x, 1.0, 0.0], [x, 0.0, 1.0]]);
+        idx.extend([b, b + 1, b + 2]);
+        let b = pos.len() as u32;
+        pos.extend([[x, 5.0, 5.0], [x, 6.0, 6.0]]);
+        idx.extend([b, b, b + 1]);
+    }
+    let mut bin: Vec<u8> = pos.iter().flatten().flat_map(|c| c.to_le_bytes()).collect();
+    bin.extend(pos.iter().flat_map(|_| [0.0f32, 0.0, 1.0]).flat_map(|c| c.to_le_bytes()));
+    bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
+    let n = pos.len();
+    let v = json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2}]}],
+        "buffers": [{"byteLength": bin.len(), "uri": data_uri(&bin)}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 12 * n},
+            {"buffer": 0, "byteOffset": 12 * n, "byteLength": 12 * n},
+            {"buffer": 0, "byteOffset": 24 * n, "byteLength": 4 * idx.len()}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3", "min": [0, 0, 0], "max": [8000, 6, 6]},
+            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}
+        ]
+    });
+    let path = d.gltf("degenerate.gltf", &v);
+    let (r, t, mem) = measure(|| gltf_scene::load(&path));
+    let scene = r.unwrap_or_else(|e| panic!("degenerate triangles: {e}"));
+    eprintln!(
+        "{:<34} {:>7.1} ms {:>6.1} MiB  loaded",
+        "8000 good + 8000 degenerate",
+        t.as_secs_f64() * 1e3,
+        mem as f64 / (1 << 20) as f64
+    );
+    assert!(t < TIME_BOUND, "degenerate triangles: took {t:?}");
+    assert!(scene.meshes[0].vertices.iter().all(|v| v.tangent.iter().all(|c| c.is_finite())));
+
     // 3000 indices drawn by 10000 instances from zeros: 30M drawn indices, refused before the
     // instances are read (the draws are within their budget).
     let mut v = triangle(&tri.repeat(1000), 1);
