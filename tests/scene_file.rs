@@ -272,3 +272,26 @@ fn placements_together_are_held_to_the_scene_budgets() {
         assert!(t < std::time::Duration::from_secs(5), "{model}: {t:?}");
     }
 }
+
+/// A model of no draws but 40 000 point lights (one light definition on 40 000 nodes), placed
+/// twice: the scene's lights in all are held to `limits::LIGHTS` (no draw budget sees them).
+#[test]
+fn placed_lights_are_held_to_the_scene_budget() {
+    let n = 40_000;
+    let nodes: Vec<String> =
+        (0..n).map(|_| r#"{"extensions":{"KHR_lights_punctual":{"light":0}}}"#.to_string()).collect();
+    let roots: Vec<String> = (0..n).map(|i| i.to_string()).collect();
+    let gltf = format!(
+        r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["KHR_lights_punctual"],"extensions":{{"KHR_lights_punctual":{{"lights":[{{"type":"point","intensity":1.0,"range":2.0}}]}}}},"nodes":[{}],"scenes":[{{"nodes":[{}]}}],"scene":0}}"#,
+        nodes.join(","),
+        roots.join(",")
+    );
+    write_scene("lights.gltf", &gltf);
+    let once = write_scene("lights_once.toml", "[[model]]\nfile = \"lights.gltf\"\n");
+    let scene = file::load(&once).unwrap_or_else(|e| panic!("placed once: {e}"));
+    assert_eq!(scene.lights.len(), n);
+    let twice =
+        write_scene("lights_twice.toml", "[[model]]\nfile = \"lights.gltf\"\n\n[[model]]\nfile = \"lights.gltf\"\n");
+    let e = file::load(&twice).err().expect("placed twice").to_string();
+    assert!(e.contains("line 5: model 'lights.gltf': its 40000 lights take the scene's lights above 65536"), "{e}");
+}

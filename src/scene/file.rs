@@ -179,6 +179,8 @@ pub mod limits {
     pub const ENTRIES: usize = 65_536;
     /// Bytes of a name.
     pub const NAME_BYTES: usize = 256;
+    /// Point lights in all, the file's and its models' (as `--set lights` allows).
+    pub const LIGHTS: usize = 65_536;
 }
 
 /// 1-based line of a byte offset, for messages.
@@ -238,7 +240,7 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
     let mut placed: HashMap<PathBuf, (usize, usize)> = HashMap::new();
     let mut framing = None;
     // Every placement draws its model again: the per-file budgets hold for the whole scene.
-    let mut totals = Totals::default();
+    let mut totals = Totals { lights: file.light.len(), ..Totals::default() };
     for m in &file.model {
         let rel = Path::new(m.file.get_ref());
         let model_path = base.join(rel);
@@ -422,6 +424,8 @@ struct Totals {
     vertices: u64,
     indices: u64,
     joints: usize,
+    /// Point lights: the file's own and every placement's (a model's lights come with each).
+    lights: usize,
 }
 
 impl Totals {
@@ -436,6 +440,10 @@ impl Totals {
         let draws = self.draws.saturating_add(model.draws.len());
         let (vertices, indices) = (self.vertices.saturating_add(vertices), self.indices.saturating_add(indices));
         let joints = self.joints.saturating_add(joints);
+        let lights = self.lights.saturating_add(model.lights.len());
+        if lights > limits::LIGHTS {
+            return Err(format!("its {} lights take the scene's lights above {}", model.lights.len(), limits::LIGHTS));
+        }
         if draws > MAX_DRAWS {
             return Err(format!("its {} draws take the scene's placements above {MAX_DRAWS} draws", model.draws.len()));
         }
@@ -448,7 +456,7 @@ impl Totals {
         if joints > MAX_JOINTS {
             return Err(format!("placing it takes the scene's rigs above {MAX_JOINTS} joints"));
         }
-        *self = Totals { draws, vertices, indices, joints };
+        *self = Totals { draws, vertices, indices, joints, lights };
         Ok(())
     }
 }
