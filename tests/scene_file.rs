@@ -292,6 +292,6 @@ fn placed_lights_are_held_to_the_scene_budget() {
     assert_eq!(scene.lights.len(), n);
     let twice =
         write_scene("lights_twice.toml", "[[model]]\nfile = \"lights.gltf\"\n\n[[model]]\nfile = \"lights.gltf\"\n");
-    let e = file::load(&twice).err().expect("placed twice").to_string();
+    let e = file::load(&twice).expect_err("placed twice").to_string();
     assert!(e.contains("line 5: model 'lights.gltf': its 40000 lights take the scene's lights above 65536"), "{e}");
 }
