@@ -159,11 +159,11 @@ fn sixty() -> Spanned<f32> {
 pub mod limits {
     /// The file itself.
     pub const FILE_BYTES: u64 = 4 << 20;
-    /// Metres from the origin anything may stand: f32 positions still resolve millimetres.
+    /// Metres from the origin anything may stand: f32 positions there still resolve 8 mm.
     pub const COORDINATE: f32 = 100_000.0;
     /// Degrees of a yaw (any turn is a few multiples of 360; larger values lose precision).
     pub const ANGLE_DEGREES: f32 = 36_000.0;
-    /// Vertical field of view in degrees, exclusive: 0 and 180 have no projection.
+    /// Vertical field of view in degrees, inclusive (0 and 180 have no projection).
     pub const FOV_DEGREES: (f32, f32) = (1.0, 170.0);
     /// A model's scale per axis, in magnitude.
     pub const SCALE: (f32, f32) = (1e-4, 1e4);
