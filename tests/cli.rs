@@ -142,7 +142,8 @@ fn hostile_replays_are_refused_quickly() {
     for (args, want) in cases {
         let t0 = std::time::Instant::now();
         let (code, _, err) = run(yamidama().args(&args));
-        assert!(t0.elapsed().as_secs_f32() < 10.0, "{args:?} took {:?}", t0.elapsed());
+        // A hang guard: an end near u64::MAX used to play for ever.
+        assert!(t0.elapsed().as_secs_f32() < 30.0, "{args:?} took {:?}", t0.elapsed());
         assert_eq!(code, 1, "{args:?}: {err}");
         assert!(err.contains(&want), "{args:?}: expected '{want}' in: {err}");
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");

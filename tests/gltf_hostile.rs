@@ -16,8 +16,10 @@ use yamidama::assets::gltf_scene;
 /// The cases measure the process's peak memory, so they run one at a time.
 static SERIAL: Mutex<()> = Mutex::new(());
 
-/// Generous: a refusal is expected in milliseconds; debug builds and a busy machine are slower.
-const TIME_BOUND: Duration = Duration::from_secs(2);
+/// A guard against hangs, not a speed test (the measured times are printed and go to
+/// docs/robustness.md): the unbounded cases took tens of seconds to forever, a refusal takes
+/// milliseconds, and a busy 2-core CI machine running a debug build may be many times slower.
+const TIME_BOUND: Duration = Duration::from_secs(20);
 const MEMORY_BOUND: u64 = 256 << 20;
 
 struct TempDir(PathBuf);

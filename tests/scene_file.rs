@@ -190,7 +190,8 @@ fn out_of_range_numbers_are_refused_with_their_line() {
         let path = write_scene(&format!("{name}.toml"), &text);
         let t0 = std::time::Instant::now();
         let e = file::load(&path).err().unwrap_or_else(|| panic!("{name} should not load")).to_string();
-        assert!(t0.elapsed().as_secs_f32() < 1.0, "{name}: took {:?}", t0.elapsed());
+        // A hang guard, not a speed test: a refusal takes milliseconds.
+        assert!(t0.elapsed().as_secs_f32() < 10.0, "{name}: took {:?}", t0.elapsed());
         assert!(e.starts_with(&path.display().to_string()), "{name}: error does not name the file: {e}");
         assert!(e.contains(want), "{name}: expected '{want}' in: {e}");
     }
@@ -269,7 +270,8 @@ fn placements_together_are_held_to_the_scene_budgets() {
         eprintln!("{model} twice: {t:?}: {e}");
         assert!(e.starts_with(&format!("{}: line 5: model '{model}': ", path.display())), "{e}");
         assert!(e.contains(&budget), "{e}");
-        assert!(t < std::time::Duration::from_secs(5), "{model}: {t:?}");
+        // A hang guard (placing it twice used to hang), not a speed test.
+        assert!(t < std::time::Duration::from_secs(20), "{model}: {t:?}");
     }
 }
 

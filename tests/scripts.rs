@@ -665,7 +665,8 @@ fn mod_files_that_are_not_scripts_are_named_and_skipped() {
     std::os::unix::fs::symlink(dir.join("ai"), dir.join("ai/boss/loop")).unwrap();
     let t0 = std::time::Instant::now();
     let problems = check(&dir);
-    assert!(t0.elapsed().as_secs() < 10, "check-scripts took {:?}", t0.elapsed());
+    // A hang guard: opening the FIFO would block for ever.
+    assert!(t0.elapsed().as_secs() < 30, "check-scripts took {:?}", t0.elapsed());
     let text: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
     let named = |file: &str, what: &str| text.iter().any(|t| t.contains(file) && t.contains(what));
     assert!(named("soldier/huge.lua", "larger than"), "{text:?}");
@@ -703,7 +704,8 @@ fn scripts_that_keep_failing_are_switched_off_until_their_file_changes() {
             w.step(InputFrame::default());
             w.events.clear();
         }
-        assert!(t0.elapsed().as_secs() < 20, "{name}: ten game seconds took {:?}", t0.elapsed());
+        // A hang guard, not a speed test: before, some of these never returned.
+        assert!(t0.elapsed().as_secs() < 60, "{name}: ten game seconds took {:?}", t0.elapsed());
         let errors = rt.borrow().errors.clone();
         assert!(errors.iter().any(|e| e.message.contains("switched off")), "{name}: {errors:?}");
         assert!(errors.len() <= 3 * script::MAX_FAILURES_IN_A_ROW as usize, "{name}: {} errors", errors.len());
