@@ -191,15 +191,7 @@ fn read_prefix(f: File, n: u64, what: &str) -> Result<Vec<u8>, String> {
 
 /// The glTF or GLB file itself: a regular file within the budget.
 pub fn read_main(path: &Path) -> Result<Vec<u8>, String> {
-    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read: {e}"))?;
-    if !meta.is_file() {
-        return Err("not a regular file".into());
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(format!("{} is above the {} budget for a glTF file", human(meta.len()), human(MAX_FILE_BYTES)));
-    }
-    let f = File::open(path).map_err(|e| format!("cannot read: {e}"))?;
-    read_prefix(f, meta.len(), "the file")
+    crate::bounded_read::read_bytes(path, MAX_FILE_BYTES)
 }
 
 /// Every buffer's bytes, from its data URI, its file in the asset's folder, the GLB binary
