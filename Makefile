@@ -21,7 +21,7 @@ RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libasound2 libudev1 libx11-6 
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: play test build lint bake docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
+.PHONY: play test build lint bake soak docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
 
 # The official glTF validator (an npm package), for the tests that check the baked content and
 # the loader against it; `make test` installs nodejs and npm from apt where npm is missing.
@@ -101,6 +101,13 @@ docs-images: build
 	$$bin replay assets/replays/victory.replay --screenshot-at 73 --size 960x540 --out docs/images/game-victory.png && \
 	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay title --size 960x540 --out docs/images/game-title.png && \
 	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay settings --size 960x540 --out docs/images/game-settings.png
+
+# The soak (docs/perf.md): the game in a window under Xvfb for MINUTES (default 60), replays
+# on a loop through the menus and resizes, memory sampled; out/soak/soak.{tsv,png,md}.
+soak: deps-test
+	$(CARGO) build --release
+	@$(MAKE) --no-print-directory shaderc-cache
+	YAMIDAMA_BIN="$${CARGO_TARGET_DIR:-target}/release/yamidama" tools/soak.sh $(or $(MINUTES),60)
 
 # docs/gallery.md: every sample model of ../shared/assets-ref rendered by the project.
 gallery: build

@@ -56,6 +56,32 @@ enum Command {
     /// Make the game's content (fortress, figures, props, textures, the level's scene file)
     /// from code and write it under assets/. Deterministic: the same bytes every time.
     Bake(BakeOpts),
+    /// Leave the game running in a window for a long time (a replay on a loop, resizes, the
+    /// menus and the settings screen) and sample its memory: writes soak.tsv, soak.png and
+    /// soak.md.
+    #[command(
+        after_help = "A tool for a developer's machine, not a test: run it under Xvfb on lavapipe with `tools/soak.sh MINUTES` (validation on), or in a real session. docs/perf.md has an hour's figures."
+    )]
+    Soak(SoakOpts),
+}
+
+#[derive(Args, Clone)]
+struct SoakOpts {
+    /// How long to run, in minutes.
+    #[arg(long, default_value_t = 60.0)]
+    minutes: f64,
+    /// Seconds between memory samples.
+    #[arg(long, default_value_t = 5.0)]
+    sample_every: f64,
+    /// The replay played on a loop.
+    #[arg(long, default_value = "assets/replays/victory.replay")]
+    replay: PathBuf,
+    /// Where soak.tsv, soak.png and soak.md go.
+    #[arg(long, default_value = "out/soak")]
+    out: PathBuf,
+    /// A knob for the whole run, KEY=VALUE (repeatable); `validation=on` for zero-message checks.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 #[derive(Args, Clone)]
@@ -304,6 +330,7 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
         title: true,
         config: config.clone(),
         scripts: Some(opts.scripts.clone().unwrap_or_else(yamidama::script::default_root)),
+        loop_playback: false,
     });
     // The window's size: --size, else the settings file's (in the game), else 1280x720.
     let (width, height) = match (&opts.size, &game, &config) {
@@ -332,6 +359,65 @@ fn game_level(scene: Option<&str>) -> Result<Option<PathBuf>> {
     }
     let file = yamidama::scene::file::load(std::path::Path::new(s))?;
     Ok(file.spawns.iter().any(|p| p.name == "player").then(|| PathBuf::from(s)))
+}
+
+fn run_soak(opts: &SoakOpts) -> Result<()> {
+    // A week at most: the samples stay a few megabytes.
+    if !(opts.minutes > 0.0 && opts.minutes <= 7.0 * 24.0 * 60.0) {
+        anyhow::bail!("--minutes {}: must be in (0, 10080]", opts.minutes);
+    }
+    if !(opts.sample_every >= 0.5 && opts.sample_every <= 600.0) {
+        anyhow::bail!("--sample-every {}: must be in [0.5, 600] seconds", opts.sample_every);
+    }
+    if !display_available() {
+        anyhow::bail!("the soak needs a display (run it under Xvfb: tools/soak.sh)");
+    }
+    let playback = yamidama::game::input::Replay::load(&opts.replay)?;
+    let settings = Settings::from_pairs(&opts.set)?;
+    let (width, height) = yamidama::app::soak::START_SIZE;
+    let args = PlayArgs {
+        scene: None,
+        width,
+        height,
+        view: View::Lit,
+        device: DeviceOptions {
+            gpu: GpuChoice::default(),
+            validation: settings.validation_enabled(),
+            require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
+        },
+        settings,
+        game: Some(GameOptions {
+            level: yamidama::game::level::default_scene(),
+            seed: playback.seed,
+            record: None,
+            playback: Some(playback),
+            title: true,
+            config: None,
+            scripts: Some(yamidama::script::default_root()),
+            loop_playback: true,
+        }),
+        cli_pairs: opts.set.clone(),
+    };
+    let plan = yamidama::app::soak::SoakPlan {
+        duration: std::time::Duration::from_secs_f64(opts.minutes * 60.0),
+        sample_every: std::time::Duration::from_secs_f64(opts.sample_every),
+        out: opts.out.clone(),
+    };
+    let report = yamidama::app::soak::run(args, plan)?;
+    print!("{}", report.summary);
+    for m in report.validation_messages.iter().take(5) {
+        eprintln!("validation: {m}");
+    }
+    println!("wrote {}/soak.tsv, soak.png and soak.md", opts.out.display());
+    let victories = report.outcomes.iter().filter(|o| o.contains("victory")).count();
+    if report.validation_total > 0 || victories != report.outcomes.len() {
+        anyhow::bail!(
+            "the soak saw {} validation message(s) and {} loop(s) that were not victories",
+            report.validation_total,
+            report.outcomes.len() - victories
+        );
+    }
+    Ok(())
 }
 
 fn run_bake(opts: &BakeOpts) -> Result<()> {
@@ -437,6 +523,7 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
                 title: false,
                 config: None,
                 scripts: args.scripts.clone(),
+                loop_playback: false,
             }),
             cli_pairs: Vec::new(),
         };
@@ -512,6 +599,7 @@ fn main() -> ExitCode {
         Some(Command::CheckScripts(c)) => run_check_scripts(c),
         Some(Command::Gpus) => list_gpus().map(|s| print!("{s}")),
         Some(Command::Bake(b)) => run_bake(b),
+        Some(Command::Soak(s)) => run_soak(s),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -253,7 +253,11 @@ pub const KEYS: &[(&str, &str, &str)] = &[
     ("shadow_filter", "vsm|hard|pcf2|pcf5", "sun shadows: variance shadow map (default), hard test, 2x2 or 5x5 PCF"),
     ("shadow_moments", "32|16", "bits per VSM moment: RG32F (default) or RG16F"),
     ("shadow_blur", "0..=16", "VSM moments blur radius in texels (default 4; 0 = no blur)"),
-    ("shadow_min_variance", "number >= 0", "VSM minimum variance, normalised depth squared (default 1e-6)"),
+    (
+        "shadow_min_variance",
+        "number >= 0",
+        "VSM minimum variance, normalised depth squared (default 1e-6; 16-bit moments raise it to their rounding's floor)",
+    ),
     ("shadow_bleed", "0..1", "VSM light-bleeding reduction (default 0.3)"),
     ("shadow_distance", "metres > 0", "how far from the camera the sun's shadow map reaches (default 40)"),
     ("bloom", "number >= 0", "bloom intensity, for scenes with the bloom effect (default 0.8)"),

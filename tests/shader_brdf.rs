@@ -244,6 +244,77 @@ fn octahedral_normals_survive_the_gbuffer_within_a_tenth_of_a_degree() {
     assert!(worst < 0.1 && mean < 0.03, "max {worst} deg, mean {mean} deg");
 }
 
+/// The unit roundoff of a half float (RG16F moments): 11 significant bits.
+const U16: f64 = 1.0 / 2048.0;
+
+/// Chebyshev's bound as shadow.glsl documents it, in f64: with the variance less the moments'
+/// rounding noise, and at least 99 (4 roundings of the mean)^2.
+fn vsm_bound(mean: f64, m2: f64, d: f64, min_var: f64, r: f64, u: f64) -> f64 {
+    if d <= mean {
+        return 1.0;
+    }
+    let noise = u * (m2.abs() + 2.0 * mean * mean);
+    let floor = min_var.max(0.0).max(99.0 * (4.0 * u * mean.abs()).powi(2));
+    let var = (m2 - mean * mean - noise).max(floor);
+    let t = d - mean;
+    let p = var / (var + t * t);
+    ((p - r) / (1.0 - r)).clamp(0.0, 1.0)
+}
+
+/// `x` rounded to a half float's 11 significant bits, towards `dir` (-1 down, 0 nearest, 1 up):
+/// the worst a stored RG16F moment can be (normal range; the moments are in [0, 1]).
+fn to_half(x: f64, dir: i32) -> f64 {
+    if x == 0.0 {
+        return 0.0;
+    }
+    let ulp = 2f64.powi(x.abs().log2().floor() as i32 - 10);
+    let q = x / ulp;
+    ulp * match dir {
+        -1 => q.floor(),
+        1 => q.ceil(),
+        _ => q.round(),
+    }
+}
+
+/// 16-bit moments through the real GLSL: for occluders at any depth and the moments rounded the
+/// worst way (the mean down or up by a rounding, the second moment the other way), a flat
+/// surface is lit on itself (no acne: the mean's rounding stays inside the raised minimum
+/// variance) and a receiver 4% of the map's depth range behind it is dark (with the default
+/// bleeding reduction, 0.3) (the rounding noise
+/// in m2 - m1^2 does not leak light, as it did when 16 bits kept the 32-bit minimum variance).
+#[test]
+fn sixteen_bit_moments_neither_leak_nor_shadow_their_own_surface() {
+    let mut rows = Vec::new();
+    for k in 1..=40 {
+        let z = k as f64 / 40.0;
+        for (dm, d2) in [(-1, 1), (1, -1), (0, 0), (-1, -1), (1, 1)] {
+            let (m1, m2) = (to_half(z, dm), to_half(z * z, d2));
+            rows.push([m1, m2, z, 1e-6]);
+            rows.push([m1, m2, z + 0.04, 1e-6]);
+        }
+    }
+    let input: Vec<[f32; 4]> = rows.iter().map(|r| r.map(|x| x as f32)).collect();
+    let ctx = create_context(&common::validated(), Vec::new(), false).expect("a Vulkan device");
+    let out = run_table(&ctx.gpu, "tests/shadow.comp", &input, 1).expect("shader test");
+    let mut exact_leaks = 0;
+    for (r, o) in rows.iter().zip(&out) {
+        let behind = r[2] > r[0] + 0.01;
+        let (rounded_aware, exact_16) = (o[3] as f64, o[1] as f64);
+        if behind {
+            assert!(rounded_aware <= 0.02, "{r:?}: 16-bit moments leak {rounded_aware} through a flat occluder");
+            // Without allowing for the rounding (roundoff 0), the same moments leak.
+            exact_leaks += usize::from(exact_16 > 0.02);
+        } else {
+            assert!(rounded_aware >= 0.99, "{r:?}: 16-bit moments shadow their own surface to {rounded_aware}");
+        }
+    }
+    eprintln!(
+        "16-bit moments read as exact: {exact_leaks} of {} receivers behind an occluder leak light",
+        rows.len() / 2
+    );
+    assert!(exact_leaks > 0, "the sweep must reach the rounding the bound allows for");
+}
+
 /// Chebyshev's upper bound for variance shadow maps (shadow.glsl) against its closed form
 /// over a sweep of variance and receiver distance, with the documented clamps: a flat
 /// occluder (variance 0) is raised to the minimum variance, receivers in front of the mean are
@@ -270,27 +341,20 @@ fn chebyshev_bound_matches_its_closed_form() {
     input.extend_from_slice(&specials);
     let ctx = create_context(&common::validated(), Vec::new(), false).expect("a Vulkan device");
     let out = run_table(&ctx.gpu, "tests/shadow.comp", &input, 1).expect("shader test");
-    let reference = |mean: f64, m2: f64, d: f64, min_var: f64, r: f64| -> f64 {
-        if d <= mean {
-            return 1.0;
-        }
-        let var = (m2 - mean * mean).max(min_var.max(0.0));
-        let t = d - mean;
-        let p = var / (var + t * t);
-        ((p - r) / (1.0 - r)).clamp(0.0, 1.0)
-    };
     for (i, r) in rows.iter().enumerate() {
-        let (g0, g3) = (out[i][0] as f64, out[i][1] as f64);
         // From the f32 inputs the shader saw, so input rounding is not counted as error.
         let f = input[i].map(|x| x as f64);
-        let want0 = reference(f[0], f[1], f[2], f[3], 0.0);
-        let want3 = reference(f[0], f[1], f[2], f[3], 0.3);
         // m2 - mean^2 cancels catastrophically in f32 for large means: allow for it there.
         let tol = if r[0] >= 10.0 { 0.05 } else { 2e-3 };
-        assert!((g0 - want0).abs() <= tol, "{r:?}: bound {g0}, closed form {want0}");
-        assert!((g3 - want3).abs() <= tol, "{r:?}: reduced bound {g3}, closed form {want3}");
-        assert!((0.0..=1.0).contains(&g0) && (0.0..=1.0).contains(&g3));
-        assert!(g3 <= g0 + 1e-6, "the bleeding reduction never adds light");
+        for (k, (bleed, u)) in [(0.0, 0.0), (0.3, 0.0), (0.0, U16), (0.3, U16)].into_iter().enumerate() {
+            let (got, want) = (out[i][k] as f64, vsm_bound(f[0], f[1], f[2], f[3], bleed, u));
+            assert!(
+                (got - want).abs() <= tol,
+                "{r:?} (reduction {bleed}, roundoff {u}): bound {got}, closed form {want}"
+            );
+            assert!((0.0..=1.0).contains(&got));
+        }
+        assert!(out[i][1] <= out[i][0] + 1e-6, "the bleeding reduction never adds light");
     }
     for (k, s) in specials.iter().enumerate() {
         let g = out[rows.len() + k];

@@ -150,8 +150,16 @@ fn every_filter_shadows_what_a_ray_cast_hides_and_lights_the_rest() {
     let (shadowed, lit) =
         (truth.iter().filter(|t| **t == Some(true)).count(), truth.iter().filter(|t| **t == Some(false)).count());
     assert!(shadowed > 150 && lit > 3000, "the scene shows both: {shadowed} shadowed, {lit} lit pixels");
-    for filter in FILTERS {
-        let shot = shoot(&s, |a| a.settings.apply(&format!("shadow_filter={filter}")).unwrap());
+    // VSM also with 16-bit moments, whose rounding the bound allows for (shadow.glsl): read as
+    // exact, they leaked light into 26 of these shadowed pixels.
+    let runs = FILTERS.iter().map(|f| (*f, "32")).chain([("vsm", "16")]);
+    for (filter, bits) in runs {
+        let shot = shoot(&s, |a| {
+            a.settings.apply(&format!("shadow_filter={filter}")).unwrap();
+            a.settings.apply(&format!("shadow_moments={bits}")).unwrap();
+        });
+        let filter = format!("{filter} ({bits}-bit moments)");
+        let filter = filter.as_str();
         let mut wrong_dark = 0;
         let mut wrong_lit = 0;
         for (v, t) in shot.visibility.iter().zip(&truth) {
@@ -165,7 +173,7 @@ fn every_filter_shadows_what_a_ray_cast_hides_and_lights_the_rest() {
         assert_eq!(wrong_lit, 0, "{filter}: {wrong_lit} of {shadowed} shadowed pixels lit");
         let names: Vec<_> = shot.stats.passes.iter().map(|p| p.name.as_str()).collect();
         assert!(names.contains(&"shadow_map"), "{filter}: {names:?}");
-        assert_eq!(names.contains(&"shadow_blur_h"), filter == "vsm", "{filter}: {names:?}");
+        assert_eq!(names.contains(&"shadow_blur_h"), filter.starts_with("vsm"), "{filter}: {names:?}");
     }
 }
 
@@ -199,13 +207,23 @@ fn overlapping_occluders_bleed_no_more_than_the_reduction_allows() {
         [(Vec3::new(0.0, 5.0, 0.0), Vec3::new(2.5, 0.05, 2.5)), (Vec3::new(0.0, 0.6, 0.0), Vec3::new(0.9, 0.05, 0.9))];
     let s = scene(&boxes, Vec3::new(0.15, 1.0, 0.1), Vec3::new(0.0, 3.5, 7.0), Vec3::new(0.0, 0.0, 0.0));
     let truth = classify(&s, &boxes, 0.35);
-    let worst_in_shadow = |bleed: &str| {
-        let shot = shoot(&s, |a| a.settings.apply(&format!("shadow_bleed={bleed}")).unwrap());
-        shot.visibility.iter().zip(&truth).filter(|(_, t)| **t == Some(true)).map(|(v, _)| *v).fold(0.0f32, f32::max)
-    };
-    let (raw, reduced) = (worst_in_shadow("0"), worst_in_shadow("0.3"));
-    assert!(reduced <= raw, "the reduction never adds light: {reduced} > {raw}");
-    assert!(reduced <= 0.1, "with the default reduction, shadowed floor reaches {reduced}");
+    for bits in ["32", "16"] {
+        let worst_in_shadow = |bleed: &str| {
+            let shot = shoot(&s, |a| {
+                a.settings.apply(&format!("shadow_bleed={bleed}")).unwrap();
+                a.settings.apply(&format!("shadow_moments={bits}")).unwrap();
+            });
+            shot.visibility
+                .iter()
+                .zip(&truth)
+                .filter(|(_, t)| **t == Some(true))
+                .map(|(v, _)| *v)
+                .fold(0.0f32, f32::max)
+        };
+        let (raw, reduced) = (worst_in_shadow("0"), worst_in_shadow("0.3"));
+        assert!(reduced <= raw, "{bits}-bit moments: the reduction never adds light: {reduced} > {raw}");
+        assert!(reduced <= 0.1, "{bits}-bit moments: with the default reduction, shadowed floor reaches {reduced}");
+    }
 }
 
 #[test]

@@ -48,6 +48,7 @@ fn the_game_plays_a_replay_in_a_window_without_validation_messages() {
             title: false,
             config: None,
             scripts: Some(format!("{root}/scripts").into()),
+            loop_playback: false,
         }),
         cli_pairs: Vec::new(),
     };

@@ -108,7 +108,8 @@ float sun_visibility(vec3 p, vec3 n) {
     uint filter_mode = frame.shadow_mode.x;
     if (filter_mode == SHADOW_FILTER_VSM) {
         vec2 m = textureLod(shadow_map, c.xy, 0.0).rg;
-        return chebyshev_upper_bound(m, c.z, frame.shadow_params.x, frame.shadow_params.y);
+        float roundoff = moment_roundoff(frame.shadow_mode.z);
+        return chebyshev_upper_bound(m, c.z, frame.shadow_params.x, frame.shadow_params.y, roundoff);
     }
     // Slope-scaled bias: a surface at angle theta to the light changes depth by tan(theta)
     // texel depths per texel, and a kernel reaching k texels away compares against texels that

@@ -17,7 +17,7 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     uvec4 lights;        // x: point/spot lights; y: CULLING_* mode; z: 1 = stored positions; w: 1 = skip light loops
     mat4 shadow_view_proj;  // world -> the sun's shadow-map clip space (depth 0..1, not reversed)
     vec4 shadow_params;  // x: VSM min variance; y: bleeding reduction; z: normal offset (m); w: depth bias
-    uvec4 shadow_mode;   // x: SHADOW_FILTER_*; y: map edge in texels
+    uvec4 shadow_mode;   // x: SHADOW_FILTER_*; y: map edge in texels; z: bits per VSM moment (16, 32)
     vec4 post;           // x: bloom intensity; y: bright-pass threshold; z: knee; w: bloom levels
     uvec4 env;           // x: IBL_* mode; y: sky cube levels; z: prefiltered cube levels; w: 1 = Lambert diffuse
 } frame;

@@ -9,7 +9,24 @@
 // zero; `bleed_reduction` in [0, 1) cuts the bound's low tail (light bleeding where occluders
 // overlap): p' = clamp((p - r) / (1 - r), 0, 1). Non-finite moments count as fully lit rather
 // than spreading NaN.
-float chebyshev_upper_bound(vec2 moments, float d, float min_variance, float bleed_reduction) {
+//
+// `roundoff` is the unit roundoff of the moments' storage (`moment_roundoff`). Each stored
+// moment is within roundoff times itself of its value, so m2 - m1^2 over a flat occluder (true
+// variance 0) comes out anywhere within roundoff * (m2 + 2 m1^2): at 16 bits about 1e-3 of the
+// map's depth range squared, far above the variance at a contact, and light leaks through
+// (tests/shadows.rs counted 26 leaking pixels at 16 bits before this). That much is taken off
+// the variance. The mean, rounded in the moments pass and in each blur pass, may also sit up to
+// VSM_MEAN_ROUNDINGS roundings in front of a lit receiver: the minimum variance is raised to
+// 99 (that error)^2, which keeps such a receiver at p >= 0.99. At 32 bits both terms are below
+// 1e-11 and the user's minimum variance rules.
+#define VSM_MEAN_ROUNDINGS 4.0
+
+float moment_roundoff(uint bits) {
+    // 11 significant bits in a half float, 24 in a float.
+    return bits == 16u ? 1.0 / 2048.0 : 1.0 / 16777216.0;
+}
+
+float chebyshev_upper_bound(vec2 moments, float d, float min_variance, float bleed_reduction, float roundoff) {
     if (any(isnan(moments)) || any(isinf(moments)) || isnan(d) || isinf(d)) {
         return 1.0;
     }
@@ -17,7 +34,11 @@ float chebyshev_upper_bound(vec2 moments, float d, float min_variance, float ble
     if (d <= mean) {
         return 1.0;
     }
-    float variance = max(moments.y - mean * mean, max(min_variance, 0.0));
+    float u = clamp(roundoff, 0.0, 0.01);
+    float noise = u * (abs(moments.y) + 2.0 * mean * mean);
+    float mean_error = VSM_MEAN_ROUNDINGS * u * abs(mean);
+    float floor_variance = max(max(min_variance, 0.0), 99.0 * mean_error * mean_error);
+    float variance = max(moments.y - mean * mean - noise, floor_variance);
     float t = d - mean;
     float p = variance / (variance + t * t);
     float r = clamp(bleed_reduction, 0.0, 0.999);

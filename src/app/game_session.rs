@@ -83,6 +83,8 @@ pub struct GameSession {
     seed: u64,
     record: Option<(PathBuf, Replay)>,
     playback: Option<Replay>,
+    /// At the replay's end, back to the title and, on Start, the replay again (the soak).
+    loop_playback: bool,
     over_for: f32,
     held: BTreeSet<String>,
     pressed: Vec<String>,
@@ -174,6 +176,7 @@ impl GameSession {
             seed,
             record: record.map(|p| (p, Replay { seed, ..Default::default() })),
             playback,
+            loop_playback: false,
             over_for: 0.0,
             held: BTreeSet::new(),
             pressed: Vec::new(),
@@ -187,6 +190,22 @@ impl GameSession {
             stride: 0.0,
             last_feet,
         })
+    }
+
+    /// With a replay: at its end go back to the title instead of asking to quit, and play it
+    /// from its start again on Start; the pause menu works as in play (`yamidama soak`).
+    pub fn set_loop_playback(&mut self, on: bool) {
+        self.loop_playback = on && self.playback.is_some();
+    }
+
+    /// The menu on screen and its selected row; None while playing.
+    pub fn menu_state(&self) -> Option<(Screen, usize)> {
+        self.menu.as_ref().map(|m| (m.screen, m.selected))
+    }
+
+    /// `outcome: ...` once the fight is over, None before.
+    pub fn outcome_line(&self) -> Option<String> {
+        self.world.over().then(|| crate::game::replay::outcome(&self.world).to_string())
     }
 
     /// A key (winit's name, `KeyW`) went down or up.
@@ -257,7 +276,9 @@ impl GameSession {
 
     fn new_world(&mut self) {
         self.save_recording();
-        if let Ok(mut w) = World::new(&self.level.scene, self.level.durations.clone(), self.seed) {
+        // A replay plays again from its own seed; a new game gets the next seed.
+        let seed = self.playback.as_ref().map_or(self.seed, |r| r.seed);
+        if let Ok(mut w) = World::new(&self.level.scene, self.level.durations.clone(), seed) {
             if let Some(rt) = &self.runtime {
                 w.set_brains(Box::new(crate::script::ScriptBrains(rt.clone())));
             }
@@ -321,7 +342,7 @@ impl GameSession {
                     Some(MenuAction::Changed) => self.settings_changed(&before),
                     None => {}
                 }
-            } else if self.was_pressed("pause") && self.playback.is_none() {
+            } else if self.was_pressed("pause") && (self.playback.is_none() || self.loop_playback) {
                 self.menu = Some(Menu::new(Screen::Paused));
             }
         }
@@ -359,7 +380,11 @@ impl GameSession {
         // A replay in a window ends a few seconds after its outcome, or after its last tick.
         if let Some(r) = &self.playback {
             if (self.world.over() && self.over_for > 3.0) || self.world.tick > r.end + 180 {
-                self.requests.push(Request::Quit);
+                if !self.loop_playback {
+                    self.requests.push(Request::Quit);
+                } else if self.fade.is_none() && self.menu.is_none() {
+                    self.fade = Some(Fade::Out(0.0, AfterFade::ToTitle));
+                }
             }
         }
         if self.world.over() && playing {

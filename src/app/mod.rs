@@ -6,6 +6,7 @@ pub mod game_session;
 pub mod headless;
 pub mod plot;
 pub mod replay;
+pub mod soak;
 pub mod window;
 
 use std::path::Path;

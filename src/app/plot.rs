@@ -325,3 +325,41 @@ fn light_scaling(dir: &Path, report: &Report) -> Result<()> {
     }
     c.save(&dir.join("light-scaling.png"))
 }
+
+/// Lines of (x, y) points on linear axes from zero, with a legend; for the soak's memory over
+/// time. Points that are not finite are skipped.
+pub fn line_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<()> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let all: Vec<(f64, f64)> = series.iter().flat_map(|(_, s)| s.iter().filter(finite).copied()).collect();
+    let xmax = all.iter().map(|p| p.0).fold(0.0, f64::max);
+    let ymax = all.iter().map(|p| p.1).fold(0.0, f64::max);
+    let mut c = Canvas::new(900, 560);
+    let ax = Axes {
+        x0: 90,
+        y0: 70,
+        w: 760,
+        h: 400,
+        xr: nice_range(0.0, xmax),
+        yr: nice_range(0.0, ymax),
+        log_x: false,
+        log_y: false,
+    };
+    ax.draw(&mut c, title, x_label, y_label);
+    for (k, (name, s)) in series.iter().enumerate() {
+        let col = PALETTE[k % PALETTE.len()];
+        let points: Vec<(i32, i32)> = s.iter().filter(finite).map(|p| (ax.tx(p.0), ax.ty(p.1))).collect();
+        for w in points.windows(2) {
+            c.line(w[0], w[1], col, 2);
+        }
+        let y = ax.y0 + 10 + 14 * k as i32;
+        c.rect(ax.x0 + 12, y, ax.x0 + 28, y + 8, col);
+        c.text(ax.x0 + 34, y, name, 1, INK);
+    }
+    c.save(path)
+}

@@ -54,6 +54,9 @@ pub struct GameOptions {
     pub config: Option<std::path::PathBuf>,
     /// The enemy state scripts' root (None: the built-in brains).
     pub scripts: Option<std::path::PathBuf>,
+    /// With `playback`: when the replay ends, go back to the title instead of closing, and
+    /// play it again from the start on Start (the soak: `yamidama soak`); pausing is allowed.
+    pub loop_playback: bool,
 }
 
 /// True when some display server is reachable (X11 or Wayland).
@@ -72,21 +75,46 @@ pub enum DriverAction {
     /// Behave as if the window manager reported a zero-sized window (a window dragged to
     /// nothing, or minimised where minimising reports size 0).
     ZeroSize,
+    /// A key (winit's name, `Enter`, `ArrowDown`...) goes down (true) or up, as the game would
+    /// get it from the keyboard.
+    Key(&'static str, bool),
     Exit,
 }
 
 /// What the driver sees each tick.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct WindowState {
     pub tick: u64,
     pub frames_presented: u64,
     /// The window has zero area and nothing is being rendered.
     pub paused: bool,
     pub size: (u32, u32),
+    /// The game's menu on screen and its selected row (None while playing, or no game).
+    pub menu: Option<(crate::game::menu::Screen, usize)>,
+    /// The game's outcome line once the fight is over (`outcome: victory ...`).
+    pub outcome: Option<String>,
+    /// Renderers made so far (a new quality preset makes a new one).
+    pub renderers_created: u64,
+}
+
+/// What a driver that asks for it is shown of the running program.
+#[derive(Clone, Debug)]
+pub struct Observation {
+    /// The current renderer's stats (None between renderers, e.g. while minimised).
+    pub stats: Option<Stats>,
+    /// Validation messages so far, over every renderer of this window.
+    pub validation: crate::vk::ValidationCounts,
+    pub swapchain_recreations: u64,
 }
 
 pub trait WindowDriver {
     fn next(&mut self, state: &WindowState) -> DriverAction;
+    /// Whether `observe` should be called before this tick's `next` (stats cost a little:
+    /// a soak asks every few seconds, tests never).
+    fn wants_observation(&mut self, _state: &WindowState) -> bool {
+        false
+    }
+    fn observe(&mut self, _seen: &Observation) {}
 }
 
 #[derive(Debug)]
@@ -159,6 +187,7 @@ struct App {
     tick: u64,
     frames: u64,
     recreations: u64,
+    renderers_created: u64,
     ticks_paused: u64,
     last_frame: Instant,
     title_timer: Instant,
@@ -246,6 +275,7 @@ impl App {
             )?;
             r.bind_outputs(&sc.views)?;
             run.renderer = Some(r);
+            self.renderers_created += 1;
         } else if let Some(r) = run.renderer.as_mut() {
             r.resize(w, h, &sc.views)?;
         }
@@ -406,7 +436,24 @@ impl App {
             return;
         };
         let paused = self.size.0 == 0 || self.size.1 == 0;
-        let state = WindowState { tick: self.tick, frames_presented: self.frames, paused, size: self.size };
+        let state = WindowState {
+            tick: self.tick,
+            frames_presented: self.frames,
+            paused,
+            size: self.size,
+            menu: self.game.as_ref().and_then(|g| g.menu_state()),
+            outcome: self.game.as_ref().and_then(|g| g.outcome_line()),
+            renderers_created: self.renderers_created,
+        };
+        if driver.wants_observation(&state) {
+            let run = self.running.as_ref();
+            let seen = Observation {
+                stats: run.and_then(|r| r.renderer.as_ref()).map(|r| r.stats()),
+                validation: run.and_then(|r| r.context.as_ref()).map(|c| c.counters.counts()).unwrap_or_default(),
+                swapchain_recreations: self.recreations,
+            };
+            driver.observe(&seen);
+        }
         let action = driver.next(&state);
         let window = self.running.as_ref().map(|r| r.window.clone());
         match action {
@@ -429,6 +476,11 @@ impl App {
                 }
             }
             DriverAction::ZeroSize => self.set_size(0, 0),
+            DriverAction::Key(name, down) => {
+                if let Some(g) = self.game.as_mut() {
+                    g.key(name, down);
+                }
+            }
             DriverAction::Exit => event_loop.exit(),
         }
     }
@@ -584,6 +636,10 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         )?),
         None => None,
     };
+    let mut game = game;
+    if let (Some(session), Some(options)) = (game.as_mut(), args.game.as_ref()) {
+        session.set_loop_playback(options.loop_playback);
+    }
     let mut args = args;
     if let Some(g) = &game {
         // The game draws its HUD and menus on the overlay, at the settings file's quality
@@ -638,6 +694,7 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         tick: 0,
         frames: 0,
         recreations: 0,
+        renderers_created: 0,
         ticks_paused: 0,
         last_frame: Instant::now(),
         title_timer: Instant::now(),

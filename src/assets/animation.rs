@@ -78,14 +78,34 @@ impl Channel {
         if self.times.iter().chain(&self.values).any(|x| !x.is_finite()) {
             return Err("keyframes hold NaN or infinity".into());
         }
+        if self.path == Path::Rotation {
+            // A rotation key must be a unit quaternion; one of zero length has no direction
+            // to normalise to (glam's normalize would give NaN). Tangents may be anything.
+            let value_at = if per_key == w { 0 } else { w };
+            for k in 0..self.times.len() {
+                let q = Quat::from_slice(&self.values[k * per_key + value_at..][..w]);
+                if q.length_squared() < MIN_ROTATION_LENGTH_SQUARED {
+                    return Err(format!("rotation keyframe {k} is a zero-length quaternion {q}"));
+                }
+            }
+        }
         if self.times.windows(2).any(|t| t[1] <= t[0]) {
             return Err("keyframe times are not strictly increasing".into());
         }
         Ok(())
     }
 
-    /// The channel's value at time `t` (clamped to its first and last keyframes).
+    /// The channel's value at time `t` (clamped to its first and last keyframes). Rotations
+    /// come out unit length whatever the keys (see `unit_rotation`).
     pub fn sample(&self, t: f32) -> Vec<f32> {
+        let out = self.sample_raw(t);
+        if self.path == Path::Rotation {
+            return unit_rotation(Quat::from_slice(&out)).to_array().to_vec();
+        }
+        out
+    }
+
+    fn sample_raw(&self, t: f32) -> Vec<f32> {
         let w = self.path.width();
         let cubic = self.interpolation == Interpolation::CubicSpline;
         let stride = if cubic { 3 * w } else { w };
@@ -106,7 +126,7 @@ impl Channel {
             Interpolation::Step => value(k).to_vec(),
             Interpolation::Linear if self.path == Path::Rotation => {
                 let (a, b) = (Quat::from_slice(value(k)), Quat::from_slice(value(k + 1)));
-                return a.normalize().slerp(b.normalize(), s).normalize().to_array().to_vec();
+                return unit_rotation(a).slerp(unit_rotation(b), s).to_array().to_vec();
             }
             Interpolation::Linear => value(k).iter().zip(value(k + 1)).map(|(a, b)| a + (b - a) * s).collect(),
             Interpolation::CubicSpline => {
@@ -122,10 +142,23 @@ impl Channel {
                     .collect()
             }
         };
-        if self.path == Path::Rotation {
-            return Quat::from_slice(&out).normalize().to_array().to_vec();
-        }
         out
+    }
+}
+
+/// Below this squared length a quaternion is taken as zero: `validate` refuses such rotation
+/// keys, and `unit_rotation` maps what still gets that short (a cubic spline passing through
+/// zero between valid keys, a code-built clip) to the identity instead of NaN.
+const MIN_ROTATION_LENGTH_SQUARED: f32 = 1e-12;
+
+/// `q` scaled to unit length; the identity when it is (nearly) zero or not finite, so that no
+/// NaN reaches a pose, a skinning palette or a vertex.
+pub fn unit_rotation(q: Quat) -> Quat {
+    let l2 = q.length_squared();
+    if l2.is_finite() && l2 >= MIN_ROTATION_LENGTH_SQUARED {
+        q * l2.sqrt().recip()
+    } else {
+        Quat::IDENTITY
     }
 }
 
@@ -164,7 +197,9 @@ pub fn blend(a: &Pose, b: &Pose, w: f32) -> Pose {
             *node,
             NodePose {
                 translation: mix(&pa.translation, &pb.translation, |x, y| x.lerp(*y, w)),
-                rotation: mix(&pa.rotation, &pb.rotation, |x, y| x.slerp(*y, w).normalize()),
+                rotation: mix(&pa.rotation, &pb.rotation, |x, y| {
+                    unit_rotation(unit_rotation(*x).slerp(unit_rotation(*y), w))
+                }),
                 scale: mix(&pa.scale, &pb.scale, |x, y| x.lerp(*y, w)),
                 weights: mix(&pa.weights, &pb.weights, |x, y| x.iter().zip(y).map(|(p, q)| p + (q - p) * w).collect()),
             },
@@ -251,6 +286,39 @@ mod tests {
         let mid = Quat::from_slice(&c.sample(0.5));
         assert!((mid.length() - 1.0).abs() < 1e-6);
         assert!(mid.angle_between(Quat::from_rotation_y(std::f32::consts::FRAC_PI_4)) < 1e-4);
+    }
+
+    #[test]
+    fn zero_length_rotations_are_refused_and_never_sampled_as_nan() {
+        let zero = [0.0f32; 4];
+        let q1 = Quat::from_rotation_x(1.0).to_array();
+        for interpolation in [Interpolation::Linear, Interpolation::Step] {
+            let v: Vec<f32> = q1.into_iter().chain(zero).collect();
+            let c = channel(Path::Rotation, interpolation, &[0.0, 1.0], &v);
+            let e = c.validate().unwrap_err();
+            assert!(e.contains("rotation keyframe 1 is a zero-length quaternion"), "{e}");
+            // Sampled anyway (a clip built in code skips validate): unit, never NaN.
+            for t in [-1.0, 0.0, 0.5, 0.999, 1.0, 2.0] {
+                let q = Quat::from_slice(&c.sample(t));
+                assert!(q.is_finite() && (q.length() - 1.0).abs() < 1e-5, "{interpolation:?} at {t}: {q}");
+            }
+        }
+        // A cubic spline between two valid keys whose tangents take it through zero halfway:
+        // q(0.5) = (q0 + q1) / 2 + (m0 - m1) / 8 = 0 for q1 = -q0 and m0 = m1.
+        let q0 = Quat::IDENTITY.to_array();
+        let q1 = (-Quat::IDENTITY).to_array();
+        let v: Vec<f32> = [zero, q0, zero, zero, q1, zero].concat();
+        let c = channel(Path::Rotation, Interpolation::CubicSpline, &[0.0, 1.0], &v);
+        c.validate().unwrap();
+        let mid = Quat::from_slice(&c.sample(0.5));
+        assert!(mid.is_finite() && (mid.length() - 1.0).abs() < 1e-5, "{mid}");
+        // Blending towards a zero rotation (a pose built in code) stays unit as well.
+        let mut a = Pose::new();
+        a.insert(0, NodePose { rotation: Some(Quat::from_rotation_y(0.3)), ..Default::default() });
+        let mut b = Pose::new();
+        b.insert(0, NodePose { rotation: Some(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)), ..Default::default() });
+        let r = blend(&a, &b, 0.5)[&0].rotation.unwrap();
+        assert!(r.is_finite() && (r.length() - 1.0).abs() < 1e-5, "{r}");
     }
 
     #[test]

@@ -440,7 +440,8 @@ impl Renderer {
                 1.5 * fit.texel_m,
                 fit.texel_m / fit.depth_range_m.max(1e-6),
             ],
-            shadow_mode: [shadow.filter.shader_value(), shadow.size, 0, 0],
+            // z: the moments' precision, which the VSM bound allows for (shadow.glsl).
+            shadow_mode: [shadow.filter.shader_value(), shadow.size, shadow.moment_bits, 0],
             post: [bloom.intensity, bloom.threshold, bloom.knee, bloom.levels as f32],
             env: [
                 match (self.environment.has_ibl, self.settings.ibl) {
