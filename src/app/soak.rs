@@ -99,6 +99,8 @@ struct SoakDriver {
     last_minimise: Instant,
     last_pause: Instant,
     resize_index: usize,
+    /// Playing (no menu) since the last plan.
+    in_play: bool,
     playing_outcome: Option<String>,
     loops: u64,
     last_state: Option<WindowState>,
@@ -131,6 +133,7 @@ impl SoakDriver {
             last_minimise: now,
             last_pause: now,
             resize_index: 0,
+            in_play: false,
             playing_outcome: None,
             loops: 0,
             last_state: None,
@@ -153,6 +156,9 @@ impl SoakDriver {
 
     /// The next keys or window actions, from what is on screen.
     fn plan_next(&mut self, state: &WindowState, now: Instant) {
+        if state.menu.is_some() {
+            self.in_play = false;
+        }
         match state.menu {
             Some((Screen::Title, selected)) => {
                 self.settings_done = false;
@@ -176,15 +182,19 @@ impl SoakDriver {
                 self.settings_done = true;
                 self.visits += 1;
                 if from_title {
-                    // A new quality preset (a new renderer), a resolution one step up or back
-                    // down (the window resizes), and the first action rebound and back.
+                    // A new quality preset (a new renderer): one step down, back up on the next
+                    // visit (medium and low: the presets above draw 4096-texel shadow maps,
+                    // seconds a frame on lavapipe). The resolution one step up and back (the
+                    // window resizes twice), and the first action rebound, back on the next.
+                    let odd = self.visits % 2 == 1;
                     self.select(selected, ROW_QUALITY);
-                    self.press("ArrowRight");
+                    self.press(if odd { "ArrowLeft" } else { "ArrowRight" });
                     self.select(ROW_QUALITY, ROW_RESOLUTION);
-                    self.press(if self.visits % 2 == 1 { "ArrowRight" } else { "ArrowLeft" });
+                    self.press("ArrowRight");
+                    self.press("ArrowLeft");
                     self.select(ROW_RESOLUTION, ROW_FIRST_BINDING);
                     self.press("Enter");
-                    self.press(if self.visits % 2 == 1 { "KeyI" } else { "KeyW" });
+                    self.press(if odd { "KeyI" } else { "KeyW" });
                 } else {
                     // Vsync (a new swapchain's present mode) and the music volume, each and back.
                     self.select(selected, ROW_VSYNC);
@@ -210,7 +220,13 @@ impl SoakDriver {
                 }
             }
             None if state.outcome.is_none() => {
-                if now - self.last_minimise >= MINIMISE_EVERY {
+                if !self.in_play {
+                    // Back in play from a menu whose resolution is 1280x720 or more: small again.
+                    self.in_play = true;
+                    self.last_resize = now;
+                    let (w, h) = PLAY_SIZES[self.resize_index];
+                    self.pending.push_back(DriverAction::Resize(w, h));
+                } else if now - self.last_minimise >= MINIMISE_EVERY {
                     self.last_minimise = now;
                     self.pending.push_back(DriverAction::ZeroSize);
                     self.pending.push_back(DriverAction::Restore);
@@ -313,6 +329,11 @@ impl WindowDriver for SoakDriver {
     }
 
     fn observe(&mut self, seen: &Observation) {
+        // Between two renderers (a new quality preset) there is no GPU figure: sample on the
+        // next tick instead of plotting a drop to zero.
+        if seen.stats.is_none() {
+            return;
+        }
         self.next_sample = self.started.elapsed() + self.plan.sample_every;
         let Some(state) = self.last_state.clone() else { return };
         if let Err(e) = self.record(seen, &state) {
@@ -405,8 +426,8 @@ pub fn plot(path: &Path, samples: &[Sample], device: &str) -> Result<()> {
     };
     super::plot::line_plot(
         path,
-        &format!("Soak on {device}: memory over time"),
-        "minutes",
+        "Soak: memory over time",
+        &format!("minutes (on {device})"),
         "MiB",
         &[
             ("RSS", series(|s| s.rss_bytes)),
@@ -485,14 +506,15 @@ mod tests {
         };
         assert_eq!(actions(&mut d, &state, &mut clock), keys(&["ArrowDown", "Enter"]));
         state.menu = Some((Screen::Settings { from_title: true }, 0));
-        let mut want = keys(&["ArrowRight", "ArrowDown", "ArrowRight"]);
+        let mut want = keys(&["ArrowLeft", "ArrowDown", "ArrowRight", "ArrowLeft"]);
         want.extend(keys(&["ArrowDown"; 6]));
         want.extend(keys(&["Enter", "KeyI", "Escape"]));
         assert_eq!(actions(&mut d, &state, &mut clock), want);
         state.menu = Some((Screen::Title, 1));
         assert_eq!(actions(&mut d, &state, &mut clock), keys(&["ArrowUp", "Enter"]));
-        // In play, the next thing due is a resize (every 20 s), then a pause (every 35 s).
+        // In play: at once a resize to a small window, then every 20 s another.
         state.menu = None;
+        assert_eq!(actions(&mut d, &state, &mut clock), vec![DriverAction::Resize(START_SIZE.0, START_SIZE.1)]);
         let first: Vec<DriverAction> = (0..30)
             .filter_map(|_| {
                 clock += Duration::from_secs(1);
