@@ -1,6 +1,7 @@
 # YAMIDAMA: two commands.
 #   make play   build (release) and play the game; without a display, renders the demo to out/play.png
 #   make test   fmt + clippy + the whole test suite, on lavapipe unless GPU=1
+#   make fuzz   libFuzzer on every parser of untrusted input, FUZZ_SECONDS (60) each
 # Both first install the Debian/Ubuntu packages they need, only those missing.
 
 SHELL := /bin/bash
@@ -21,7 +22,7 @@ RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libasound2 libudev1 libx11-6 
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: play test build lint bake docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
+.PHONY: play test fuzz build lint bake docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
 
 # The official glTF validator (an npm package), for the tests that check the baked content and
 # the loader against it; `make test` installs nodejs and npm from apt where npm is missing.
@@ -46,6 +47,15 @@ test: deps-test gltf-validator
 	@$(if $(GPU),,icd=$(LVP_ICD); [ -n "$$icd" ] || { echo "lavapipe's ICD file is missing from /usr/share/vulkan/icd.d (mesa-vulkan-drivers)"; exit 1; })
 	$(if $(GPU),,VK_DRIVER_FILES=$(LVP_ICD)) YAMIDAMA_REQUIRE_VALIDATION=1 YAMIDAMA_REQUIRE_GLTF_VALIDATOR=1 NODE_PATH=$(GLTF_VALIDATOR_DIR)/node_modules \
 		xvfb-run -a -s "-screen 0 1280x1024x24" $(CARGO) test -- $(TEST_ARGS)
+
+# Each parser of untrusted input under libFuzzer (fuzz/, tools/fuzz.sh; docs/robustness.md,
+# "Fuzzing") for FUZZ_SECONDS each; FUZZ_TARGETS picks some of
+# gltf scene replay settings set_pairs wav. Not part of `make test`, which only replays the
+# seed corpus and the recorded crashes (tests/fuzz_regressions.rs).
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= gltf scene replay settings set_pairs wav
+fuzz: deps-play
+	CARGO="$(CARGO)" FUZZ_SECONDS=$(FUZZ_SECONDS) tools/fuzz.sh $(FUZZ_TARGETS)
 
 # Re-make the game's content (assets/models, assets/scenes/fortress.toml) from src/content.
 bake: build

@@ -8,6 +8,7 @@ pub mod assets;
 pub mod audio;
 pub mod bounded_read;
 pub mod content;
+pub mod fuzz_targets;
 pub mod game;
 pub mod render;
 pub mod scene;
