@@ -6,7 +6,8 @@
 #   tools/fuzz.sh [TARGET...]        (default: every target; see docs/robustness.md, "Fuzzing")
 #
 # Environment: FUZZ_SECONDS (60), FUZZ_WORK (~/.cache/yamidama/fuzz: working corpora and logs),
-# FUZZ_CARGO_TARGET_DIR (fuzz/target), FUZZ_RSS_MB (2048), FUZZ_TIMEOUT (10 s per input).
+# FUZZ_CARGO_TARGET_DIR (fuzz/target), FUZZ_RSS_MB (2048), FUZZ_TIMEOUT (10 s per input),
+# FUZZ_BUILD=0 (skip the build, run the binaries there are).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -28,7 +29,10 @@ rustflags="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
 # Its own target folder: other RUSTFLAGS would rebuild the game's every time. --target keeps
 # the instrumentation off build scripts and proc macros.
 export CARGO_TARGET_DIR=${FUZZ_CARGO_TARGET_DIR:-$PWD/fuzz/target}
-(cd fuzz && RUSTFLAGS="$rustflags" ${CARGO:-cargo} build --release --target "$triple" --bins)
+# FUZZ_BUILD=0 runs the binaries already built (when another build holds the machine).
+if [ "${FUZZ_BUILD:-1}" != 0 ]; then
+    (cd fuzz && RUSTFLAGS="$rustflags" ${CARGO:-cargo} build --release --target "$triple" --bins)
+fi
 bin_dir=$CARGO_TARGET_DIR/$triple/release
 
 # The glTF target also starts from the small sample models of ../shared/assets-ref when it is
@@ -53,25 +57,47 @@ for t in "${targets[@]}"; do
         name=$(echo "${f#../shared/assets-ref/}" | tr '/' '_')
         [ -e "$corpus/$name" ] || cp "$f" "$corpus/$name"
     done
-    scratch=$(mktemp -d "${TMPDIR_FUZZ:-/dev/shm}/yamidama-fuzz-XXXXXX" 2>/dev/null || mktemp -d)
-    before=$(find "$artifacts" -type f | wc -l)
+    scratch=$(mktemp -d /dev/shm/yamidama-fuzz-XXXXXX 2>/dev/null || mktemp -d)
+    start=$work/logs/$t.start
+    touch "$start"
     echo "== $t: ${seconds}s, working corpus $corpus, log $log"
-    # New inputs go to the first folder (the working corpus); the seeds and regressions are read.
+    # Fork mode with every kind of finding ignored: a crash, hang or OOM is saved and the
+    # fuzzing goes on in a fresh child, so one known bug does not hide the next. New inputs
+    # go to the first folder (the working corpus); the seeds and regressions are only read.
     rc=0
     YAMIDAMA_FUZZ_DIR=$scratch nice -n 10 "$bin_dir/$t" "$corpus" "fuzz/corpus/$t" "fuzz/regressions/$t" \
+        -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
         -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb="$rss_mb" \
-        -artifact_prefix="$artifacts/" -print_final_stats=1 >"$log" 2>&1 || rc=$?
-    rm -rf "$scratch"
-    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n1)
-    rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n1)
-    rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$log" | tail -n1)
-    cov=$(grep -oE 'cov: [0-9]+ ft: [0-9]+ corp: [0-9]+' "$log" | tail -n1)
-    new=$(( $(find "$artifacts" -type f | wc -l) - before ))
-    line="$t: ${execs:-?} executions, ${rate:-?} exec/s, ${cov:-no coverage line}, peak ${rss:-?} MB, $new new finding(s)"
-    if [ "$new" -gt 0 ] || [ "$rc" -ne 0 ]; then
+        -artifact_prefix="$artifacts/" >"$log" 2>&1 || rc=$?
+    # The last status line: "#EXECS: cov: C ft: F corp: N exec/s: R oom/timeout/crash: O/T/C time: Ss ...".
+    status=$(grep -E '^#[0-9]+: cov:' "$log" | tail -n1)
+    execs=$(sed -nE 's/^#([0-9]+):.*/\1/p' <<<"$status")
+    secs=$(sed -nE 's/.* time: ([0-9]+)s.*/\1/p' <<<"$status")
+    cov=$(grep -oE 'cov: [0-9]+ ft: [0-9]+ corp: [0-9]+' <<<"$status" || true)
+    otc=$(sed -nE 's#.*oom/timeout/crash: ([0-9]+/[0-9]+/[0-9]+).*#\1#p' <<<"$status")
+    rate="?"
+    [ -n "$execs" ] && [ "${secs:-0}" -gt 0 ] && rate=$((execs / secs))
+    line="$t: ${execs:-?} executions in ${secs:-?}s (${rate} exec/s), ${cov:-no status line}, oom/timeout/crash ${otc:-?}"
+    # Each new finding, re-run alone, grouped by where it panicked (or what kind it is).
+    new=$(find "$artifacts" -type f -newer "$start" | sort)
+    if [ -n "$new" ]; then
         found=1
-        line="$line (exit $rc): $(grep -m1 -E 'panicked at|ERROR: libFuzzer|SUMMARY' "$log" || true)"
+        line="$line; new findings by place:"
+        kinds=$(for f in $new; do
+            case $(basename "$f") in
+                crash-*)
+                    out=$(YAMIDAMA_FUZZ_DIR=$scratch timeout 60 "$bin_dir/$t" "$f" 2>&1 || true)
+                    grep -m1 -oE 'panicked at [^ ]+' <<<"$out" || echo "crash without a panic"
+                    ;;
+                *) basename "$f" | cut -d- -f1;;
+            esac
+        done | sort | uniq -c | sed 's/^ */    /')
+        line="$line"$'\n'"$kinds"
+    elif [ "$rc" -ne 0 ]; then
+        found=1
+        line="$line; libFuzzer exited with $rc (see the log)"
     fi
+    rm -rf "$scratch"
     echo "$line"
     summary+=("$line")
 done
