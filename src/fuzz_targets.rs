@@ -42,8 +42,7 @@ fn make_scratch_dir() -> PathBuf {
             std::env::temp_dir()
         }
     });
-    let dir =
-        base.join(format!("yamidama-fuzz-{}-{}", std::process::id(), NEXT.fetch_add(1, Ordering::Relaxed)));
+    let dir = base.join(format!("yamidama-fuzz-{}-{}", std::process::id(), NEXT.fetch_add(1, Ordering::Relaxed)));
     // A harness that cannot write its scratch files tests nothing: a bug of the set-up.
     std::fs::create_dir_all(&dir).expect("fuzz scratch folder");
     dir
@@ -223,8 +222,11 @@ pub fn wav(data: &[u8]) {
     assert_eq!(back.samples.len(), sound.samples.len(), "wav: re-encoded to another length");
 }
 
+/// A target body: the fuzzer's bytes in, a panic for a finding.
+pub type Target = fn(&[u8]);
+
 /// The targets by name, as `fuzz/` and the regression test know them.
-pub const TARGETS: [(&str, fn(&[u8])); 6] = [
+pub const TARGETS: [(&str, Target); 6] = [
     ("gltf", gltf),
     ("scene", scene),
     ("replay", replay),
