@@ -62,9 +62,11 @@ pub const START_SIZE: (u32, u32) = PLAY_SIZES[0];
 const RESIZE_EVERY: Duration = Duration::from_secs(20);
 const MINIMISE_EVERY: Duration = Duration::from_secs(55);
 const PAUSE_EVERY: Duration = Duration::from_secs(35);
-/// Time between two driver keys: long enough for the menu to see each press on its own frame
-/// even at a few frames per second.
-const KEY_GAP: Duration = Duration::from_millis(400);
+/// Time between two driver keys, and frames presented between them: the menu reads the keys
+/// pressed during a frame as one set, so two presses of ArrowDown in one frame would move it
+/// once (on lavapipe a frame can take seconds).
+const KEY_GAP: Duration = Duration::from_millis(200);
+const KEY_GAP_FRAMES: u64 = 2;
 /// Rows of the settings menu the soak touches (game/menu.rs: quality, resolution, vsync, a
 /// volume, the first key binding).
 const ROW_QUALITY: usize = 0;
@@ -88,6 +90,8 @@ struct SoakDriver {
     next_sample: Duration,
     pending: VecDeque<DriverAction>,
     wait_until: Instant,
+    /// No action before this many frames have been presented.
+    wait_frames: u64,
     /// This visit of a settings screen has had its changes (leave it next).
     settings_done: bool,
     /// The title has had its settings visit this round (Start next).
@@ -125,6 +129,7 @@ impl SoakDriver {
             next_sample: Duration::ZERO,
             pending: VecDeque::new(),
             wait_until: now,
+            wait_frames: 0,
             settings_done: false,
             title_settings_done: false,
             pause_settings_done: false,
@@ -303,7 +308,7 @@ impl SoakDriver {
         if self.failed.is_some() || now.saturating_duration_since(self.started) >= self.plan.duration {
             return DriverAction::Exit;
         }
-        if now < self.wait_until {
+        if now < self.wait_until || state.frames_presented < self.wait_frames {
             return DriverAction::Continue;
         }
         if self.pending.is_empty() {
@@ -312,6 +317,10 @@ impl SoakDriver {
         match self.pending.pop_front() {
             Some(action) => {
                 self.wait_until = now + if action == DriverAction::ZeroSize { Duration::from_secs(2) } else { KEY_GAP };
+                // Nothing is presented while minimised: only keys wait for frames.
+                if matches!(action, DriverAction::Key(..)) {
+                    self.wait_frames = state.frames_presented + KEY_GAP_FRAMES;
+                }
                 action
             }
             None => DriverAction::Continue,
@@ -469,10 +478,11 @@ mod tests {
 
     /// The driver's actions for one look at `state`, one a second of a made-up clock, until
     /// its queue is empty (the real screen would have changed by then).
-    fn actions(d: &mut SoakDriver, state: &WindowState, clock: &mut Instant) -> Vec<DriverAction> {
+    fn actions(d: &mut SoakDriver, state: &mut WindowState, clock: &mut Instant) -> Vec<DriverAction> {
         let mut out = Vec::new();
         for _ in 0..64 {
             *clock += Duration::from_secs(1);
+            state.frames_presented += 1;
             match d.step(state, *clock) {
                 DriverAction::Continue => {}
                 a => out.push(a),
@@ -504,28 +514,35 @@ mod tests {
             outcome: None,
             renderers_created: 1,
         };
-        assert_eq!(actions(&mut d, &state, &mut clock), keys(&["ArrowDown", "Enter"]));
+        assert_eq!(actions(&mut d, &mut state, &mut clock), keys(&["ArrowDown", "Enter"]));
         state.menu = Some((Screen::Settings { from_title: true }, 0));
         let mut want = keys(&["ArrowLeft", "ArrowDown", "ArrowRight", "ArrowLeft"]);
         want.extend(keys(&["ArrowDown"; 6]));
         want.extend(keys(&["Enter", "KeyI", "Escape"]));
-        assert_eq!(actions(&mut d, &state, &mut clock), want);
+        assert_eq!(actions(&mut d, &mut state, &mut clock), want);
         state.menu = Some((Screen::Title, 1));
-        assert_eq!(actions(&mut d, &state, &mut clock), keys(&["ArrowUp", "Enter"]));
-        // In play: at once a resize to a small window, then every 20 s another.
+        assert_eq!(actions(&mut d, &mut state, &mut clock), keys(&["ArrowUp", "Enter"]));
+        // In play: at once a resize to a small window, then the timed actions.
         state.menu = None;
-        assert_eq!(actions(&mut d, &state, &mut clock), vec![DriverAction::Resize(START_SIZE.0, START_SIZE.1)]);
+        assert_eq!(actions(&mut d, &mut state, &mut clock), vec![DriverAction::Resize(START_SIZE.0, START_SIZE.1)]);
         let first: Vec<DriverAction> = (0..30)
             .filter_map(|_| {
                 clock += Duration::from_secs(1);
+                state.frames_presented += 1;
                 Some(d.step(&state, clock)).filter(|a| *a != DriverAction::Continue)
             })
             .collect();
-        assert_eq!(first.first(), Some(&DriverAction::Resize(PLAY_SIZES[1].0, PLAY_SIZES[1].1)), "{first:?}");
+        // Every one of them was due (more than 55 s have passed): a minimise and restore, a
+        // pause, and the next size.
+        let resize = DriverAction::Resize(PLAY_SIZES[1].0, PLAY_SIZES[1].1);
+        for want in [DriverAction::ZeroSize, DriverAction::Restore, DriverAction::Key("Escape", true), resize] {
+            assert!(first.contains(&want), "{want:?} missing from {first:?}");
+        }
         // The fight's end is a loop, counted once however long the outcome stays on screen.
         state.outcome = Some("outcome: victory time=70.0s hp=40".into());
         for _ in 0..5 {
             clock += Duration::from_secs(1);
+            state.frames_presented += 1;
             d.step(&state, clock);
         }
         assert_eq!(d.loops, 1);
