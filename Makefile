@@ -21,24 +21,24 @@ RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libasound2 libudev1 libx11-6 
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: play test build lint bake docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
+.PHONY: lua-seed play test build lint bake docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
 
 # The official glTF validator (an npm package), for the tests that check the baked content and
 # the loader against it; `make test` installs nodejs and npm from apt where npm is missing.
 GLTF_VALIDATOR_DIR ?= $(HOME)/.cache/yamidama/node
 
-play: deps-play
+play: deps-play lua-seed
 	$(CARGO) build --release
 	@$(MAKE) --no-print-directory shaderc-cache
 	"$${CARGO_TARGET_DIR:-target}/release/yamidama" play $(ARGS)
 
-build: deps-play
+build: deps-play lua-seed
 	$(CARGO) build
 	@$(MAKE) --no-print-directory shaderc-cache
 
 # Tests pin lavapipe (VK_DRIVER_FILES) so Mesa's hardware drivers are not probed and results
 # are the same everywhere; `make test GPU=1` uses the machine's real devices instead.
-test: deps-test gltf-validator
+test: deps-test gltf-validator lua-seed
 	$(CARGO) fmt --check
 	$(CARGO) build --all-targets
 	@$(MAKE) --no-print-directory shaderc-cache
@@ -46,6 +46,18 @@ test: deps-test gltf-validator
 	@$(if $(GPU),,icd=$(LVP_ICD); [ -n "$$icd" ] || { echo "lavapipe's ICD file is missing from /usr/share/vulkan/icd.d (mesa-vulkan-drivers)"; exit 1; })
 	$(if $(GPU),,VK_DRIVER_FILES=$(LVP_ICD)) YAMIDAMA_REQUIRE_VALIDATION=1 YAMIDAMA_REQUIRE_GLTF_VALIDATOR=1 NODE_PATH=$(GLTF_VALIDATOR_DIR)/node_modules \
 		xvfb-run -a -s "-screen 0 1280x1024x24" $(CARGO) test -- $(TEST_ARGS)
+
+# The vendored Lua's fixed string-hash seed is a C flag in .cargo/config.toml (HOST_CFLAGS), and
+# cargo does not rebuild the Lua library when such a flag changes: when the flag differs from
+# the one the target folder's Lua was built with (or that is unknown), mlua-sys is rebuilt
+# (about half a minute). The game checks the seed at start too (docs/modding.md).
+lua-seed:
+	@dir="$${CARGO_TARGET_DIR:-target}"; stamp="$$dir/.lua-seed-flag"; \
+	flag="$$(grep -m1 '^HOST_CFLAGS' .cargo/config.toml)"; \
+	if [ "$$(cat "$$stamp" 2>/dev/null)" != "$$flag" ]; then \
+		echo "rebuilding the vendored Lua for its hash seed ($$flag)"; \
+		$(CARGO) clean -p mlua-sys && mkdir -p "$$dir" && printf '%s\n' "$$flag" > "$$stamp"; \
+	fi
 
 # Re-make the game's content (assets/models, assets/scenes/fortress.toml) from src/content.
 bake: build

@@ -131,6 +131,13 @@ impl GameSession {
             }
             None => None,
         };
+        let recorded_now = crate::app::replay::scripts_now(runtime.as_ref().map(|r| r.borrow()).as_deref());
+        if let Some(rec) = &playback {
+            let rt = runtime.as_ref().map(|r| r.borrow());
+            for n in crate::app::replay::script_notes(rec, "the replay", rt.as_deref()) {
+                eprintln!("{n}");
+            }
+        }
         eprintln!("  level ready in {:.1} s", t0.elapsed().as_secs_f64());
         let (config, warning) = match &config_path {
             Some(p) => Config::load(p),
@@ -172,7 +179,7 @@ impl GameSession {
             fade: Some(Fade::In(0.0)),
             step: FixedStep::default(),
             seed,
-            record: record.map(|p| (p, Replay { seed, ..Default::default() })),
+            record: record.map(|p| (p, Replay { seed, scripts: recorded_now, ..Default::default() })),
             playback,
             over_for: 0.0,
             held: BTreeSet::new(),
@@ -267,7 +274,8 @@ impl GameSession {
             self.over_for = 0.0;
             self.step = FixedStep::default();
             if let Some((_, rec)) = &mut self.record {
-                *rec = Replay { seed: self.seed, ..Default::default() };
+                let scripts = crate::app::replay::scripts_now(self.runtime.as_ref().map(|r| r.borrow()).as_deref());
+                *rec = Replay { seed: self.seed, scripts, ..Default::default() };
             }
         }
         self.seed = self.seed.wrapping_add(1);

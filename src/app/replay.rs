@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
 
-use crate::game::input::Replay;
+use crate::game::input::{RecordedScripts, Replay};
 use crate::game::level::{default_scene, Level};
 use crate::game::replay::{self, Autopilot, Outcome};
 use crate::game::world::World;
@@ -34,6 +34,30 @@ fn attach_scripts(
     Ok(Some(rt))
 }
 
+/// What a game driven by `runtime` records (None: the built-in brains).
+pub fn scripts_now(runtime: Option<&crate::script::Runtime>) -> RecordedScripts {
+    runtime.map_or(RecordedScripts::Builtin, |rt| rt.recorded_scripts())
+}
+
+/// What to tell someone playing `rec` (read from `file`) with `runtime`'s scripts (None:
+/// the built-in brains): nothing when they are the scripts it was recorded with.
+pub fn script_notes(rec: &Replay, file: &str, runtime: Option<&crate::script::Runtime>) -> Vec<String> {
+    let files = |kind: &str| runtime.map(|rt| rt.kind_files(kind)).unwrap_or_default();
+    rec.scripts.notes(&scripts_now(runtime), file, &files)
+}
+
+/// Prints `script_notes` to stderr.
+fn print_script_notes(
+    rec: &Replay,
+    file: &Path,
+    runtime: Option<&std::rc::Rc<std::cell::RefCell<crate::script::Runtime>>>,
+) {
+    let rt = runtime.map(|r| r.borrow());
+    for n in script_notes(rec, &file.display().to_string(), rt.as_deref()) {
+        eprintln!("{n}");
+    }
+}
+
 /// The level with `n` more soldier spawns on a grid over the courtyard and the hall.
 fn with_extra_soldiers(mut level: Level, n: usize) -> Level {
     for i in 0..n {
@@ -61,15 +85,17 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
     let level = with_extra_soldiers(load_level(args.scene.as_deref())?, args.extra_soldiers);
     if let Some((seed, seconds)) = args.record_autopilot {
         let mut w = World::new(&level.scene, level.durations.clone(), seed)?;
-        attach_scripts(&mut w, args.scripts.as_deref())?;
+        let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
         let mut pilot = Autopilot::new(true, true);
-        let (rec, out) = replay::record(&mut w, &mut pilot, seed, (seconds * 60.0) as u64);
+        let (mut rec, out) = replay::record(&mut w, &mut pilot, seed, (seconds * 60.0) as u64);
+        rec.scripts = scripts_now(runtime.as_ref().map(|r| r.borrow()).as_deref());
         std::fs::write(&args.file, rec.to_text()).with_context(|| format!("writing {}", args.file.display()))?;
         eprintln!("recorded the autopilot into {} ({out})", args.file.display());
     }
     let rec = Replay::load(&args.file)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
+    print_script_notes(&rec, &args.file, runtime.as_ref());
     let started = std::time::Instant::now();
     let mut last_report = 0;
     let mut steps = Vec::new();
@@ -143,7 +169,8 @@ pub fn screenshot(
     let level = load_level(args.scene.as_deref())?;
     let rec = Replay::load(&args.file)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
-    attach_scripts(&mut w, args.scripts.as_deref())?;
+    let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
+    print_script_notes(&rec, &args.file, runtime.as_ref());
     let mut scene = level.scene.clone();
     settings.apply_to_scene(&mut scene);
     let mut settings = settings.clone();

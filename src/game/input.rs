@@ -7,6 +7,8 @@
 //! yamidama-replay 1
 //! sim 1
 //! seed 42
+//! scripts boss 3f1c0a2b9d8e7f60
+//! scripts soldier 0a1b2c3d4e5f6789
 //! 0 0 1 0 0 -
 //! 90 0.5 1 0 0 D
 //! 120 0 0 0 0 A
@@ -17,7 +19,14 @@
 //! `sim` is the simulation's version: a change to the rules (speeds, timings, physics
 //! settings) bumps `SIM_VERSION`, and older replays are refused with a clear message rather
 //! than played into a different game.
+//!
+//! `scripts KIND HASH` says which enemy scripts made the replay: one line per kind, the hash
+//! of that kind's files (`script::fingerprint`); `scripts builtin`: the built-in brains;
+//! `scripts none`: scripts, but no kind had any. A replay played with other scripts still
+//! plays, with a warning (`RecordedScripts::notes`); one without the lines (older files)
+//! plays with a note.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use glam::Vec2;
@@ -73,6 +82,97 @@ pub struct Replay {
     pub changes: Vec<(u64, InputFrame)>,
     /// The tick the replay stops at.
     pub end: u64,
+    /// What drove the enemies when it was recorded.
+    pub scripts: RecordedScripts,
+}
+
+/// What drove the enemies of a recorded game (a replay's `scripts` lines).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum RecordedScripts {
+    /// The file does not say (recorded before replays named their scripts).
+    #[default]
+    Unknown,
+    /// The built-in Rust brains (`--builtin-ai`).
+    Builtin,
+    /// State scripts: each kind's name (`replay_kind_name`) and the hash of its files.
+    Kinds(BTreeMap<String, u64>),
+}
+
+/// Kinds one replay may name (the script loader holds at most 512 state files).
+pub const MAX_RECORDED_KINDS: usize = 512;
+/// The longest kind name in a replay (names are at most 64 bytes; escaping triples them).
+const MAX_KIND_NAME: usize = 3 * 64;
+
+/// A kind's name as replays write it: bytes other than ASCII letters, digits, `_`, `-` and
+/// `.` as `%XX`, so that a folder name with spaces stays one word.
+pub fn replay_kind_name(kind: &str) -> String {
+    let mut out = String::new();
+    for b in kind.bytes() {
+        if b.is_ascii_alphanumeric() || matches!(b, b'_' | b'-' | b'.') {
+            out.push(b as char);
+        } else {
+            let _ = write!(out, "%{b:02X}");
+        }
+    }
+    out
+}
+
+impl RecordedScripts {
+    /// What to tell someone who plays a replay recorded with `self` against `now`: nothing
+    /// when they are the same. `files(kind)` lists the files behind a kind's hash now.
+    pub fn notes(&self, now: &RecordedScripts, file: &str, files: &dyn Fn(&str) -> Vec<String>) -> Vec<String> {
+        let differ = "its outcome may differ from the recorded game's";
+        match (self, now) {
+            (RecordedScripts::Unknown, _) => vec![format!(
+                "note: {file} does not say which enemy scripts it was recorded with (an older replay); {differ} \
+                 if they were not these"
+            )],
+            (a, b) if a == b => Vec::new(),
+            (RecordedScripts::Builtin, _) => {
+                vec![format!(
+                    "warning: {file} was recorded with the built-in enemy brains, and plays with scripts; {differ}"
+                )]
+            }
+            (_, RecordedScripts::Builtin) => {
+                vec![format!(
+                    "warning: {file} was recorded with enemy scripts, and plays with the built-in brains; {differ}"
+                )]
+            }
+            (RecordedScripts::Kinds(then), RecordedScripts::Kinds(now)) => {
+                let mut out = Vec::new();
+                let kinds: std::collections::BTreeSet<&String> = then.keys().chain(now.keys()).collect();
+                for k in kinds {
+                    let list = || {
+                        let f = files(k);
+                        if f.is_empty() {
+                            "no files".to_string()
+                        } else {
+                            f.join(", ")
+                        }
+                    };
+                    match (then.get(k), now.get(k)) {
+                        (Some(a), Some(b)) if a != b => out.push(format!(
+                            "warning: {file}: the {k} scripts differ from the recording's (recorded {a:016x}, now \
+                             {b:016x} from {})",
+                            list()
+                        )),
+                        (Some(a), None) => out
+                            .push(format!("warning: {file}: recorded with {k} scripts ({a:016x}); there are none now")),
+                        (None, Some(b)) => out.push(format!(
+                            "warning: {file}: the {k} scripts ({b:016x} from {}) were not in the recording",
+                            list()
+                        )),
+                        _ => {}
+                    }
+                }
+                if !out.is_empty() {
+                    out.push(format!("warning: {file} plays on with these scripts; {differ}"));
+                }
+                out
+            }
+            (RecordedScripts::Kinds(_), RecordedScripts::Unknown) => Vec::new(),
+        }
+    }
 }
 
 /// A replay that cannot be played: its file, the line (0: the file as a whole) and why.
@@ -121,6 +221,16 @@ impl Replay {
 
     pub fn to_text(&self) -> String {
         let mut s = format!("yamidama-replay 1\nsim {SIM_VERSION}\nseed {}\n", self.seed);
+        match &self.scripts {
+            RecordedScripts::Unknown => {}
+            RecordedScripts::Builtin => s.push_str("scripts builtin\n"),
+            RecordedScripts::Kinds(k) if k.is_empty() => s.push_str("scripts none\n"),
+            RecordedScripts::Kinds(k) => {
+                for (kind, hash) in k {
+                    let _ = writeln!(s, "scripts {kind} {hash:016x}");
+                }
+            }
+        }
         for (t, i) in &self.changes {
             let mut b: String = LETTERS.iter().filter(|(f, _)| i.buttons & f != 0).map(|(_, c)| *c).collect();
             if b.is_empty() {
@@ -163,6 +273,9 @@ impl Replay {
                     r.seed =
                         f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", excerpt(f[1]))))?
                 }
+                "scripts" if f.len() == 2 || f.len() == 3 => {
+                    r.scripts = scripts_line(&r.scripts, &f[1..]).map_err(|m| err(n, m))?;
+                }
                 "end" if f.len() == 2 => {
                     end = Some(tick_number(f[1]).map_err(|m| err(n, format!("end: {m}")))?);
                 }
@@ -200,6 +313,44 @@ impl Replay {
             return Err(err(text.lines().count(), format!("input at tick {t} comes at or after the end ({})", r.end)));
         }
         Ok(r)
+    }
+}
+
+/// `scripts` after the lines before (`before`): `builtin`, `none` or `KIND HASH`.
+fn scripts_line(before: &RecordedScripts, words: &[&str]) -> Result<RecordedScripts, String> {
+    let mixed = || "scripts: builtin, none and kind lines do not mix".to_string();
+    match (words, before) {
+        (["builtin"], RecordedScripts::Unknown) => Ok(RecordedScripts::Builtin),
+        (["none"], RecordedScripts::Unknown) => Ok(RecordedScripts::Kinds(BTreeMap::new())),
+        ([w], _) if *w == "builtin" || *w == "none" => Err(mixed()),
+        ([w], _) => Err(format!("scripts '{}': expected builtin, none or KIND HASH", excerpt(w))),
+        ([kind, hash], RecordedScripts::Unknown | RecordedScripts::Kinds(_)) => {
+            let mut kinds = match before {
+                RecordedScripts::Kinds(k) if k.is_empty() => return Err(mixed()),
+                RecordedScripts::Kinds(k) => k.clone(),
+                _ => BTreeMap::new(),
+            };
+            let name_ok = kind.len() <= MAX_KIND_NAME
+                && kind.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'_' | b'-' | b'.' | b'%'));
+            if !name_ok {
+                return Err(format!(
+                    "scripts: '{}' is not a kind name (letters, digits, _ - . and %XX, at most {MAX_KIND_NAME})",
+                    excerpt(kind)
+                ));
+            }
+            if hash.len() != 16 || !hash.bytes().all(|b| b.is_ascii_hexdigit()) {
+                return Err(format!("scripts {kind}: '{}' is not a hash (16 hex digits)", excerpt(hash)));
+            }
+            let value = u64::from_str_radix(hash, 16).map_err(|e| format!("scripts {kind}: {e}"))?;
+            if kinds.len() >= MAX_RECORDED_KINDS {
+                return Err(format!("scripts: more than {MAX_RECORDED_KINDS} kinds"));
+            }
+            if kinds.insert(kind.to_string(), value).is_some() {
+                return Err(format!("scripts: {kind} is named twice"));
+            }
+            Ok(RecordedScripts::Kinds(kinds))
+        }
+        _ => Err(mixed()),
     }
 }
 
@@ -294,6 +445,39 @@ mod tests {
         let e = Replay::parse(&format!("yamidama-replay 1\nend {}\n", "9".repeat(1 << 20)), "x").unwrap_err();
         assert!(e.to_string().len() < 200, "{} bytes of error", e.to_string().len());
         assert!(Replay::parse("yamidama-replay 1\n", "x").unwrap_err().message.contains("end"));
+    }
+
+    #[test]
+    fn scripts_lines_round_trip_and_bad_ones_name_their_line() {
+        let mut kinds = BTreeMap::new();
+        kinds.insert("boss".to_string(), 0x0123_4567_89ab_cdef);
+        kinds.insert(replay_kind_name("my ghoul"), u64::MAX);
+        for scripts in
+            [RecordedScripts::Builtin, RecordedScripts::Kinds(BTreeMap::new()), RecordedScripts::Kinds(kinds)]
+        {
+            let r = Replay { seed: 2, end: 5, scripts, ..Default::default() };
+            assert_eq!(Replay::parse(&r.to_text(), "x").unwrap(), r, "{}", r.to_text());
+        }
+        assert_eq!(replay_kind_name("my ghoul"), "my%20ghoul");
+        let bad = |lines: &str| Replay::parse(&format!("yamidama-replay 1\n{lines}\nend 5\n"), "x").unwrap_err();
+        for (lines, line, what) in [
+            ("scripts boss 0123", 2, "not a hash"),
+            ("scripts boss 0123456789abcdeg", 2, "not a hash"),
+            ("scripts boss 0123456789abcdef\nscripts boss 0123456789abcdef", 3, "named twice"),
+            ("scripts builtin\nscripts boss 0123456789abcdef", 3, "do not mix"),
+            ("scripts boss 0123456789abcdef\nscripts none", 3, "do not mix"),
+            ("scripts b/o/ss 0123456789abcdef", 2, "not a kind name"),
+            ("scripts whatever", 2, "expected builtin, none or KIND HASH"),
+        ] {
+            let e = bad(lines);
+            assert_eq!(e.line, line, "{lines}: {e}");
+            assert!(e.message.contains(what), "{lines}: {e}");
+        }
+        // A kind name of a megabyte is quoted in part; the kinds are bounded.
+        let e = bad(&format!("scripts {} 0123456789abcdef", "k".repeat(1 << 20)));
+        assert!(e.to_string().len() < 300, "{} bytes of error", e.to_string().len());
+        let many: String = (0..=MAX_RECORDED_KINDS).map(|i| format!("scripts k{i} 0123456789abcdef\n")).collect();
+        assert!(bad(many.trim_end()).message.contains("more than"));
     }
 
     #[test]

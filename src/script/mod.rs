@@ -1,15 +1,21 @@
-//! Enemy and boss AI as Lua state scripts (`scripts/ai/<kind>/<state>.lua`, Lua 5.4 through
-//! `mlua`), sandboxed: only the table, string, math and utf8 libraries; no io, os, package,
-//! require, debug, dofile, loadfile, string.dump or string.pack/unpack/packsize; `load` takes
-//! text only; `math.random` is the game's seeded generator. A memory cap for the whole Lua
-//! state and a budget per call stop a runaway script within the frame, and a tripped budget
-//! stays tripped for the rest of that call even under `pcall`. Errors name `path:line`; the
-//! enemy drops to a safe state and the game goes on; a state script whose calls keep failing
-//! is switched off until its file changes. See docs/modding.md.
+//! Enemy and boss AI as Lua state scripts (`scripts/ai/<kind>/<state>.lua`, and mods'
+//! `scripts/mods/<mod>/ai/<kind>/<state>.lua` layered over them; Lua 5.4 through `mlua`),
+//! sandboxed: only the table, string, math and utf8 libraries; no io, os, package, require,
+//! debug, dofile, loadfile, string.dump or string.pack/unpack/packsize; `load` takes text
+//! only; `math.random` is the game's seeded generator. Each layer (the root's own scripts,
+//! each mod) runs in a Lua state of its own with its own memory cap, and each kind in an
+//! environment of its own with read-only libraries (`sandbox.rs`), so no script can change
+//! what another runs. A budget per call stops a runaway script within the frame, and a
+//! tripped budget stays tripped for the rest of that call even under `pcall`. Errors name
+//! `path:line`; the enemy drops to a safe state and the game goes on; a state script whose
+//! calls keep failing is switched off until its file changes. See docs/modding.md.
 
 pub mod api;
 pub mod budget;
+pub mod fingerprint;
+pub mod layers;
 pub mod pattern;
+pub mod sandbox;
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -18,21 +24,23 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::time::SystemTime;
 
-use mlua::{Function, HookTriggers, Lua, LuaOptions, RegistryKey, StdLib, Table, Value, VmState};
+use mlua::{Lua, RegistryKey, Table, Value};
 
 use crate::game::enemy::{fallback_enter, fallback_update, Brains, ClipLengths, Enemy, Senses};
 use crate::game::rng::Rng;
 use api::{CallData, EnemyCtx, API};
-use budget::{AllocHook, Meter, HOOK_EVERY};
+use budget::Meter;
+use layers::{Layer, StateFile};
+use sandbox::Sandbox;
 
 /// The largest state script read (the shipped ones are under 2 KiB); a larger file, or one
 /// that is not a regular file, is reported with its path and not loaded.
 pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
-/// State files one mod may hold, all kinds together (the shipped scripts have 14).
+/// State files one root may hold, all layers and kinds together (the shipped scripts have 14).
 pub const MAX_STATE_FILES: usize = 512;
 /// The largest `kind.toml` read.
 pub const MAX_KIND_FILE_BYTES: u64 = 64 << 10;
-/// Bytes the whole Lua state may hold.
+/// Bytes one layer's Lua state may hold (each layer has its own state: `layers.rs`).
 pub const MEMORY_LIMIT: usize = 32 << 20;
 pub use budget::{BYTES_PER_UNIT, CALL_BUDGET, MAX_CALL_DEPTH, MAX_RESULT, WATCHDOG};
 /// Log lines (`print`, `game.log`) one call may write, and their length.
@@ -53,26 +61,36 @@ impl std::fmt::Display for ScriptError {
     }
 }
 
-/// `path:line: message` out of a Lua error's text (the first such prefix), else the whole.
+/// `path:line: message` out of a Lua error's text: the first such prefix of its first line,
+/// else (an error raised in a library function, without a position) the first line as the
+/// message and the traceback's first script position; else the whole first line.
 fn parse_error(text: &str, fallback_path: &str) -> ScriptError {
-    for token in text.split_whitespace() {
-        let t = token.trim_end_matches(':');
-        if let Some((path, line)) = t.rsplit_once(':') {
-            if path.ends_with(".lua") {
-                if let Ok(line) = line.parse() {
-                    let message = text.split_once(token).map(|(_, m)| m.trim()).unwrap_or(text).to_string();
-                    let message = message.lines().next().unwrap_or("").to_string();
-                    return ScriptError { path: path.to_string(), line, message };
-                }
-            }
-        }
+    let first = text.lines().next().unwrap_or("");
+    fn position(line: &str) -> Option<(&str, String, usize)> {
+        line.split_whitespace().find_map(|token| {
+            let t = token.trim_end_matches(':');
+            let (path, n) = t.rsplit_once(':')?;
+            let n = n.parse().ok().filter(|_| path.ends_with(".lua"))?;
+            Some((token, path.to_string(), n))
+        })
     }
-    ScriptError { path: fallback_path.to_string(), line: 0, message: text.lines().next().unwrap_or("").to_string() }
+    if let Some((token, path, line)) = position(first) {
+        let message = first.split_once(token).map(|(_, m)| m.trim()).unwrap_or(first).to_string();
+        return ScriptError { path, line, message };
+    }
+    if let Some((_, path, line)) = text.lines().skip(1).find_map(position) {
+        return ScriptError { path, line, message: first.trim().to_string() };
+    }
+    ScriptError { path: fallback_path.to_string(), line: 0, message: first.to_string() }
 }
 
 struct StateScript {
+    /// The layer (an index into `Runtime::layers`) whose Lua state holds it.
+    layer: usize,
     table: RegistryKey,
     path: PathBuf,
+    /// Its path relative to the root, `/`-separated (the replay hash's name for it).
+    key: String,
     modified: Option<SystemTime>,
     /// Calls in a row that failed; at `MAX_FAILURES_IN_A_ROW` the script is switched off.
     failures: u32,
@@ -84,20 +102,41 @@ struct StateScript {
 /// A switched-off state holds its enemy still, as a failed call does.
 pub const MAX_FAILURES_IN_A_ROW: u32 = 3;
 
+/// One layer's Lua state and its kinds' environments.
+struct LoadedLayer {
+    layer: Layer,
+    sandbox: Sandbox,
+    /// kind -> its environment in this layer.
+    envs: BTreeMap<String, Table>,
+    /// Bytes the heap held after the last full collection (`collect_if_grown`).
+    live_after_collect: usize,
+}
+
+impl LoadedLayer {
+    fn env(&mut self, kind: &str) -> mlua::Result<Table> {
+        if let Some(e) = self.envs.get(kind) {
+            return Ok(e.clone());
+        }
+        let env = self.sandbox.environment()?;
+        self.envs.insert(kind.to_string(), env.clone());
+        Ok(env)
+    }
+}
+
 pub struct Runtime {
-    lua: Lua,
-    /// The counting allocator in front of mlua's; given back before the state closes.
-    alloc: Option<AllocHook>,
+    /// The root's own scripts, then each mod's (`layers.rs`), each in its own Lua state.
+    layers: Vec<LoadedLayer>,
     root: PathBuf,
-    /// kind -> state -> script.
-    scripts: BTreeMap<String, BTreeMap<String, StateScript>>,
+    /// kind -> state -> the scripts of the layers that have it, lowest layer first; the
+    /// last one runs.
+    scripts: BTreeMap<String, BTreeMap<String, Vec<StateScript>>>,
+    /// kind -> the files its enemies run (root-relative path -> content hash), for replays.
+    files: BTreeMap<String, BTreeMap<String, u64>>,
     meter: Arc<Meter>,
     /// Problems so far (compile errors, runtime errors, refused values), newest last.
     pub errors: Vec<ScriptError>,
     /// Microseconds of each script call (the most recent 100 000), for the perf figures.
     pub call_us: Vec<f32>,
-    /// Bytes the heap held after the last full collection (`collect_if_grown`).
-    live_after_collect: usize,
     /// Full collections `collect_if_grown` has run.
     pub collections: u64,
 }
@@ -114,115 +153,6 @@ pub struct Runtime {
 /// their objects) of such a heap take tens of microseconds and come every few game-minutes;
 /// when they run depends only on byte counts, never on time, so replays stay the same.
 pub const GC_SLACK: usize = 512 << 10;
-
-/// The sandboxed Lua state with the game's globals, the memory cap, the charged library and
-/// the budget hook (see `budget.rs`).
-fn new_lua(meter: Arc<Meter>) -> mlua::Result<(Lua, AllocHook)> {
-    let lua = Lua::new_with(StdLib::TABLE | StdLib::STRING | StdLib::MATH | StdLib::UTF8, LuaOptions::default())?;
-    lua.set_memory_limit(MEMORY_LIMIT)?;
-    let g = lua.globals();
-    for name in ["dofile", "loadfile", "require", "collectgarbage", "io", "os", "package", "debug"] {
-        g.set(name, Value::Nil)?;
-    }
-    let string: Table = g.get("string")?;
-    // dump makes bytecode; pack pads and unpacks byte by byte in C, where no budget reaches
-    // (a single `string.pack("c1073741824", "")` runs until the memory cap), and AI has no
-    // use for binary formats.
-    for name in ["dump", "pack", "unpack", "packsize"] {
-        string.set(name, Value::Nil)?;
-    }
-    // load: text only, into the sandbox, charged by its length.
-    let raw_load: Function = g.get("load")?;
-    let m = meter.clone();
-    let load = lua.create_function(move |lua, (chunk, name): (Value, Option<String>)| {
-        let Value::String(text) = &chunk else {
-            return Err(mlua::Error::RuntimeError(format!("{}: load accepts source text only", api::here(lua))));
-        };
-        budget::charge_source(lua, &m, &text.as_bytes())?;
-        raw_load.call::<mlua::MultiValue>((chunk, name, "t"))
-    })?;
-    g.set("load", load)?;
-    let random = lua.create_function(|lua, (m, n): (Option<i64>, Option<i64>)| {
-        let mut data = lua.app_data_mut::<CallData>().ok_or_else(|| {
-            mlua::Error::RuntimeError("random numbers exist only while the game calls a script".into())
-        })?;
-        let u = data.rng.unit() as f64;
-        budget::random_value(u, m, n).map_err(|e| mlua::Error::RuntimeError(format!("{}: {e}", api::here(lua))))
-    })?;
-    let math: Table = g.get("math")?;
-    math.set("random", random.clone())?;
-    math.set("randomseed", Value::Nil)?;
-    let game = lua.create_table()?;
-    game.set("random", random)?;
-    game.set(
-        "log",
-        lua.create_function(|lua, msg: mlua::LuaString| {
-            log_line(lua, &msg.to_string_lossy());
-            Ok(())
-        })?,
-    )?;
-    let senses = |f: fn(&Senses) -> bool| {
-        move |lua: &Lua, ()| Ok(lua.app_data_ref::<CallData>().map(|d| f(&d.senses)).unwrap_or(false))
-    };
-    game.set("hero_alive", lua.create_function(senses(|s| s.hero_alive))?)?;
-    game.set("hero_rolling", lua.create_function(senses(|s| s.hero_rolling))?)?;
-    game.set("hero_attacking", lua.create_function(senses(|s| s.hero_attacking))?)?;
-    game.set(
-        "hero_position",
-        lua.create_function(|lua, ()| {
-            Ok(lua.app_data_ref::<CallData>().map(|d| api::hero_position(&d.senses)).unwrap_or((0.0, 0.0, 0.0)))
-        })?,
-    )?;
-    g.set("game", game)?;
-    g.set(
-        "print",
-        lua.create_function(|lua, msg: mlua::Variadic<Value>| {
-            let mut line = String::new();
-            for v in msg.iter() {
-                if line.len() > LOG_LINE_BYTES {
-                    break;
-                }
-                line.push_str(&format!("{v:?} "));
-            }
-            log_line(lua, line.trim_end());
-            Ok(())
-        })?,
-    )?;
-    budget::install(&lua, &meter)?;
-    // The budget: the hook runs every HOOK_EVERY instructions and on every call. Once over,
-    // every later batch and every call of this call fails, so a pcall cannot swallow it for
-    // long. On calls it also bounds the depth (deep recursion costs each tick a huge stack
-    // to unwind).
-    let m = meter.clone();
-    lua.set_hook(HookTriggers::new().every_nth_instruction(HOOK_EVERY).on_calls(), move |lua, d| {
-        // Where the script is: this function, or (inside a C function such as pcall) its caller.
-        let at = || {
-            let src = d.source().short_src.map(|s| s.to_string()).unwrap_or_default();
-            if src.ends_with(".lua") {
-                format!("{src}:{}", d.current_line().unwrap_or(0))
-            } else {
-                api::here(lua)
-            }
-        };
-        let count = d.event() == mlua::debug::DebugEvent::Count;
-        // Calls of C functions pass: Lua calls the error handler as one, and failing that
-        // call would replace the error's message; C recursion is bounded by Lua itself.
-        if !count && d.source().what == "C" {
-            return Ok(VmState::Continue);
-        }
-        m.check(&at, if count { HOOK_EVERY as u64 } else { 0 })?;
-        if !count && lua.inspect_stack(MAX_CALL_DEPTH, |_| ()).is_some() {
-            return Err(mlua::Error::RuntimeError(format!(
-                "{}: call depth over {MAX_CALL_DEPTH} levels (runaway recursion?)",
-                api::here(lua)
-            )));
-        }
-        Ok(VmState::Continue)
-    })?;
-    // Last: from here on every allocation is charged to the running call.
-    let alloc = AllocHook::install(&lua, meter)?;
-    Ok((lua, alloc))
-}
 
 /// One log line from a script (`print`, `game.log`): at most LOG_LINES_PER_CALL per call,
 /// each cut to LOG_LINE_BYTES, so a chatty mod cannot fill the disk.
@@ -242,80 +172,101 @@ fn log_line(lua: &Lua, text: &str) {
     log::info!("script {}: {}{more}", api::here(lua), &text[..end]);
 }
 
+/// `p` as errors name it: relative to the root's parent (`scripts/ai/boss/move.lua`).
 fn relative(root: &Path, p: &Path) -> String {
     let base = root.parent().unwrap_or(root);
     p.strip_prefix(base).unwrap_or(p).display().to_string()
 }
 
+/// The problem a build without the fixed string-hash seed reports (see `sandbox.rs`).
+fn seed_problem() -> ScriptError {
+    ScriptError {
+        path: "(the Lua library)".into(),
+        line: 0,
+        message: "built without the fixed string-hash seed (.cargo/config.toml's HOST_CFLAGS): pairs order over \
+                  string keys changes between runs and replays of scripts that use it break; rebuild it with \
+                  `cargo clean -p mlua-sys` (make test does this by itself)"
+            .into(),
+    }
+}
+
 impl Runtime {
-    /// Loads every state script under `root/ai/`. Files that fail to compile are reported in
-    /// `errors` (their kind then falls back to the built-in state of that name).
+    /// Loads every layer's state scripts (`layers.rs`: `root/ai/` and `root/mods/*/ai/`).
+    /// Files that fail to compile are reported in `errors`; their state then runs the layer
+    /// below's script, or the built-in state of that name.
     pub fn load(root: &Path) -> Result<Runtime, String> {
         let meter = Meter::new();
-        let (lua, alloc) = new_lua(meter.clone()).map_err(|e| format!("starting Lua: {e}"))?;
-        let kind_problems = register_kinds(root);
+        let (layer_dirs, mut problems) = layers::layers(root);
+        let (files, file_problems) = layers::state_files(root, &layer_dirs)?;
+        problems.extend(file_problems);
+        problems.extend(register_kinds(root));
+        if !sandbox::hash_seed_is_fixed() {
+            log::error!("{}", seed_problem());
+            problems.push(seed_problem());
+        }
+        let mut layers = Vec::new();
+        for layer in layer_dirs {
+            let sandbox = Sandbox::new(meter.clone()).map_err(|e| format!("starting Lua: {e}"))?;
+            layers.push(LoadedLayer { layer, sandbox, envs: BTreeMap::new(), live_after_collect: 0 });
+        }
         let mut r = Runtime {
-            lua,
-            alloc: Some(alloc),
+            layers,
             root: root.to_path_buf(),
             scripts: BTreeMap::new(),
+            files: BTreeMap::new(),
             meter,
-            errors: Vec::new(),
+            errors: problems,
             call_us: Vec::new(),
-            live_after_collect: 0,
             collections: 0,
         };
-        r.errors.extend(kind_problems);
-        let ai = root.join("ai");
-        let kinds = std::fs::read_dir(&ai).map_err(|e| format!("{}: {e}", ai.display()))?;
-        let mut dirs: Vec<PathBuf> = kinds.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.is_dir()).collect();
-        dirs.sort();
-        let mut compiled = 0;
-        for dir in dirs {
-            let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-                .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
-                .unwrap_or_default();
-            files.sort();
-            files.retain(|f| f.extension().is_some_and(|e| e == "lua"));
-            for f in files {
-                let state = f.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-                compiled += 1;
-                if compiled > MAX_STATE_FILES {
-                    r.errors.push(ScriptError {
-                        path: relative(root, &f),
-                        line: 0,
-                        message: format!(
-                            "more than {MAX_STATE_FILES} state files: this one and the rest are not loaded"
-                        ),
-                    });
-                    break;
-                }
-                if let Err(e) = r.compile(&kind, &state, &f) {
-                    r.errors.push(e);
-                }
+        r.fingerprint_kind_files();
+        for f in files {
+            if let Err(e) = r.compile(&f) {
+                r.errors.push(e);
             }
         }
         Ok(r)
     }
 
-    /// Compiles one state file; on success it replaces the previous version.
-    fn compile(&mut self, kind: &str, state: &str, path: &Path) -> Result<(), ScriptError> {
-        let name = relative(&self.root, path);
-        let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
-        let text = crate::bounded_read::read_text(path, MAX_SCRIPT_BYTES).map_err(|message| ScriptError {
-            path: name.clone(),
-            line: 0,
-            message,
-        })?;
-        self.begin_call();
-        let value = self
+    /// Each kind's `kind.toml`s (every layer's) into `files`.
+    fn fingerprint_kind_files(&mut self) {
+        for l in &self.layers {
+            for dir in layers::kind_dirs(&l.layer).unwrap_or_default() {
+                let path = dir.join("kind.toml");
+                if std::fs::symlink_metadata(&path).is_err() {
+                    continue;
+                }
+                let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                let hash = crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES)
+                    .map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
+                let key = format!("{}ai/{kind}/kind.toml", l.layer.prefix());
+                self.files.entry(kind).or_default().insert(key, hash);
+            }
+        }
+    }
+
+    /// Compiles one state file in its layer's Lua state, into its kind's environment; on
+    /// success it replaces that layer's previous version.
+    fn compile(&mut self, f: &StateFile) -> Result<(), ScriptError> {
+        let name = relative(&self.root, &f.path);
+        let modified = std::fs::metadata(&f.path).and_then(|m| m.modified()).ok();
+        let read = crate::bounded_read::read_text(&f.path, MAX_SCRIPT_BYTES);
+        let hash = read.as_ref().map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
+        self.files.entry(f.kind.clone()).or_default().insert(f.key.clone(), hash);
+        let text = read.map_err(|message| ScriptError { path: name.clone(), line: 0, message })?;
+        let internal = |e: mlua::Error| parse_error(&e.to_string(), &name);
+        let layer = &mut self.layers[f.layer];
+        let env = layer.env(&f.kind).map_err(internal)?;
+        self.meter.begin();
+        let value = layer
+            .sandbox
             .lua
             .load(text.as_str())
             .set_name(format!("@{name}"))
             .set_mode(mlua::chunk::ChunkMode::Text)
+            .set_environment(env)
             .eval::<Value>();
-        self.end_call();
+        self.meter.end();
         let table = match value {
             Ok(Value::Table(t)) => t,
             Ok(_) => {
@@ -334,26 +285,39 @@ impl Runtime {
                 message: "the returned table has no update function".into(),
             });
         }
-        let key = self.lua.create_registry_value(table).map_err(|e| parse_error(&e.to_string(), &name))?;
-        let states = self.scripts.entry(kind.to_string()).or_default();
-        if let Some(old) = states
-            .insert(state.to_string(), StateScript { table: key, path: path.to_path_buf(), modified, failures: 0 })
-        {
-            let _ = self.lua.remove_registry_value(old.table);
+        let lua = &layer.sandbox.lua;
+        let key = lua.create_registry_value(table).map_err(internal)?;
+        let script =
+            StateScript { layer: f.layer, table: key, path: f.path.clone(), key: f.key.clone(), modified, failures: 0 };
+        let versions = self.scripts.entry(f.kind.clone()).or_default().entry(f.state.clone()).or_default();
+        match versions.iter().position(|s| s.layer == f.layer) {
+            Some(i) => {
+                let old = std::mem::replace(&mut versions[i], script);
+                let _ = lua.remove_registry_value(old.table);
+            }
+            None => {
+                versions.push(script);
+                versions.sort_by_key(|s| s.layer);
+            }
         }
         Ok(())
     }
 
     /// Runs `code` as one script call (the budget, the charged library, `math.random` seeded
-    /// with `seed`), for tests and tools: its results as `type:value` text, comma-separated.
+    /// with `seed`) in an environment of the root's own layer kept for snippets, for tests
+    /// and tools: its results as `type:value` text, comma-separated.
     pub fn run_snippet(&mut self, code: &str, seed: u64) -> Result<String, ScriptError> {
         let senses =
             Senses { hero_feet: glam::Vec3::ZERO, hero_alive: true, hero_rolling: false, hero_attacking: false };
-        self.lua.set_app_data(CallData { senses, rng: Rng::new(seed), log_lines: 0 });
-        self.begin_call();
-        let r = self.lua.load(code).set_name("@snippet.lua").eval::<mlua::MultiValue>();
-        self.end_call();
-        self.lua.remove_app_data::<CallData>();
+        let layer = &mut self.layers[0];
+        // Not a folder name, so no kind shares it.
+        let env = layer.env("/snippet").map_err(|e| parse_error(&e.to_string(), "snippet.lua"))?;
+        let lua = &layer.sandbox.lua;
+        lua.set_app_data(CallData { senses, rng: Rng::new(seed), log_lines: 0 });
+        self.meter.begin();
+        let r = lua.load(code).set_name("@snippet.lua").set_environment(env).eval::<mlua::MultiValue>();
+        self.meter.end();
+        lua.remove_app_data::<CallData>();
         let values = r.map_err(|e| parse_error(&e.to_string(), "snippet.lua"))?;
         let text: Vec<String> = values
             .iter()
@@ -369,34 +333,52 @@ impl Runtime {
         Ok(text.join(","))
     }
 
-    /// Bytes the Lua heap holds after a full collection (for the leak test).
+    /// Bytes all layers' heaps hold after a full collection (for the leak test).
     pub fn heap_after_gc(&self) -> usize {
-        let _ = self.lua.gc_collect();
-        let _ = self.lua.gc_collect();
-        self.lua.used_memory()
+        for l in &self.layers {
+            let _ = l.sandbox.lua.gc_collect();
+            let _ = l.sandbox.lua.gc_collect();
+        }
+        self.heap()
     }
 
-    /// Bytes the Lua heap holds now.
+    /// Bytes all layers' heaps hold now.
     pub fn heap(&self) -> usize {
-        self.lua.used_memory()
+        self.layers.iter().map(|l| l.sandbox.lua.used_memory()).sum()
     }
 
-    fn begin_call(&self) {
-        self.meter.begin();
+    /// Each layer's name (`""` for the root's own, `mods/<mod>`) and the bytes its heap
+    /// holds now (each has its own `MEMORY_LIMIT`).
+    pub fn layer_heaps(&self) -> Vec<(String, usize)> {
+        self.layers.iter().map(|l| (l.layer.name.clone(), l.sandbox.lua.used_memory())).collect()
     }
 
-    fn end_call(&self) {
-        self.meter.end();
+    /// What each kind's enemies run, as a replay records it: kind -> hash of its files.
+    pub fn recorded_scripts(&self) -> crate::game::input::RecordedScripts {
+        crate::game::input::RecordedScripts::Kinds(
+            self.files
+                .iter()
+                .map(|(kind, files)| (crate::game::input::replay_kind_name(kind), fingerprint::kind_hash(files)))
+                .collect(),
+        )
     }
 
-    /// A full collection once the heap holds more than twice what was live after the last one
-    /// plus `GC_SLACK` (see there). Runs between calls, outside every budget.
-    fn collect_if_grown(&mut self) {
-        if self.lua.used_memory() > 2 * self.live_after_collect + GC_SLACK {
+    /// The files behind `kind`'s hash (root-relative paths), for messages.
+    pub fn kind_files(&self, kind: &str) -> Vec<String> {
+        let kind = self.files.keys().find(|k| crate::game::input::replay_kind_name(k) == kind);
+        kind.and_then(|k| self.files.get(k)).map(|f| f.keys().cloned().collect()).unwrap_or_default()
+    }
+
+    /// A full collection of `layer`'s heap once it holds more than twice what was live after
+    /// the last one plus `GC_SLACK` (see there). Runs between calls, outside every budget.
+    fn collect_if_grown(&mut self, layer: usize) {
+        let l = &mut self.layers[layer];
+        let lua = &l.sandbox.lua;
+        if lua.used_memory() > 2 * l.live_after_collect + GC_SLACK {
             // Twice: the first cycle runs the handles' finalizers, the second frees them.
-            let _ = self.lua.gc_collect();
-            let _ = self.lua.gc_collect();
-            self.live_after_collect = self.lua.used_memory();
+            let _ = lua.gc_collect();
+            let _ = lua.gc_collect();
+            l.live_after_collect = lua.used_memory();
             self.collections += 1;
         }
     }
@@ -406,31 +388,41 @@ impl Runtime {
         self.meter.watchdog_fired.load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// Re-compiles the scripts whose files changed since they were loaded (and new ones). A
-    /// script that fails keeps its previous version running; the error is recorded. Returns
-    /// how many were reloaded.
+    /// Re-compiles the scripts whose files changed since they were loaded. A script that
+    /// fails keeps its previous version running; the error is recorded. Returns how many
+    /// were reloaded.
     pub fn reload_changed(&mut self) -> usize {
         let mut changed = Vec::new();
         for (kind, states) in &self.scripts {
-            for (state, s) in states {
-                let now = std::fs::metadata(&s.path).and_then(|m| m.modified()).ok();
-                if now != s.modified {
-                    changed.push((kind.clone(), state.clone(), s.path.clone(), now));
+            for (state, versions) in states {
+                for s in versions {
+                    let now = std::fs::metadata(&s.path).and_then(|m| m.modified()).ok();
+                    if now != s.modified {
+                        let f = StateFile {
+                            layer: s.layer,
+                            kind: kind.clone(),
+                            state: state.clone(),
+                            path: s.path.clone(),
+                            key: s.key.clone(),
+                        };
+                        changed.push((f, now));
+                    }
                 }
             }
         }
         let mut n = 0;
-        for (kind, state, path, now) in changed {
-            match self.compile(&kind, &state, &path) {
+        for (f, now) in changed {
+            match self.compile(&f) {
                 Ok(()) => {
                     n += 1;
-                    log::info!("reloaded {}", relative(&self.root, &path));
+                    log::info!("reloaded {}", relative(&self.root, &f.path));
                 }
                 Err(e) => {
                     log::error!("{e} (the previous version keeps running)");
                     self.errors.push(e);
                     // Do not retry the same broken file every poll.
-                    if let Some(s) = self.scripts.get_mut(&kind).and_then(|m| m.get_mut(&state)) {
+                    let versions = self.scripts.get_mut(&f.kind).and_then(|m| m.get_mut(&f.state));
+                    if let Some(s) = versions.and_then(|v| v.iter_mut().find(|s| s.layer == f.layer)) {
                         s.modified = now;
                     }
                 }
@@ -439,8 +431,8 @@ impl Runtime {
         n
     }
 
-    /// Runs `kind/state`'s `func` (update, enter, exit) for `e`. Errors are recorded and the
-    /// enemy falls back to `idle` (the safe state).
+    /// Runs `kind/state`'s `func` (update, enter, exit) for `e`, in the top layer that has
+    /// that state. Errors are recorded and the enemy falls back to `idle` (the safe state).
     fn call(
         &mut self,
         func: &str,
@@ -452,37 +444,41 @@ impl Runtime {
     ) -> bool {
         let kind = e.kind.name();
         let state = e.state.clone();
-        let Some(script) = self.scripts.get(kind).and_then(|s| s.get(&state)) else { return false };
+        let Some(script) = self.scripts.get(kind).and_then(|s| s.get(&state)).and_then(|v| v.last()) else {
+            return false;
+        };
         if script.failures >= MAX_FAILURES_IN_A_ROW {
             e.velocity = glam::Vec3::ZERO;
             e.attack = None;
             return true;
         }
+        let layer = script.layer;
         let path = relative(&self.root, &script.path);
-        let Ok(table) = self.lua.registry_value::<Table>(&script.table) else { return false };
+        let lua = &self.layers[layer].sandbox.lua;
+        let Ok(table) = lua.registry_value::<Table>(&script.table) else { return false };
         let Ok(Value::Function(f)) = table.get::<Value>(func) else { return func == "update" };
         let t0 = std::time::Instant::now();
         let mut ctx = EnemyCtx { e: e.clone(), senses: *senses, durations: ClipLengths::clone(durations), dt };
-        self.lua.set_app_data(CallData { senses: *senses, rng: rng.clone(), log_lines: 0 });
-        self.begin_call();
-        let result = self.lua.scope(|scope| {
+        lua.set_app_data(CallData { senses: *senses, rng: rng.clone(), log_lines: 0 });
+        self.meter.begin();
+        let result = lua.scope(|scope| {
             let handle = scope.create_userdata_ref_mut(&mut ctx)?;
             f.call::<()>((handle, dt))
         });
-        self.end_call();
-        self.collect_if_grown();
+        self.meter.end();
         // A failed call leaves no trace but the enemy's safe state: not even the random
         // numbers it drew, so a broken mod enemy does not change the others' fight.
-        if let Some(data) = self.lua.remove_app_data::<CallData>() {
+        if let Some(data) = lua.remove_app_data::<CallData>() {
             if result.is_ok() {
                 *rng = data.rng;
             }
         }
+        self.collect_if_grown(layer);
         if self.call_us.len() >= 100_000 {
             self.call_us.clear();
         }
         self.call_us.push(t0.elapsed().as_secs_f32() * 1e6);
-        let failures = self.scripts.get_mut(kind).and_then(|s| s.get_mut(&state)).map(|s| {
+        let failures = self.scripts.get_mut(kind).and_then(|s| s.get_mut(&state)).and_then(|v| v.last_mut()).map(|s| {
             s.failures = if result.is_ok() { 0 } else { s.failures + 1 };
             s.failures
         });
@@ -522,14 +518,6 @@ impl Runtime {
     }
 }
 
-impl Drop for Runtime {
-    fn drop(&mut self) {
-        if let Some(a) = self.alloc.take() {
-            a.uninstall(&self.lua);
-        }
-    }
-}
-
 /// The scripts as the world's brains (shared, so the session can hot-reload them). States
 /// without a script run the built-in behaviour of that name.
 #[derive(Clone)]
@@ -558,24 +546,11 @@ pub fn check(root: &Path) -> Vec<ScriptError> {
         Ok(mut r) => std::mem::take(&mut r.errors),
         Err(e) => vec![ScriptError { path: root.display().to_string(), line: 0, message: e }],
     };
-    let mut files = Vec::new();
-    // ai/<kind>/<state>.lua, as `load` reads them: two levels, so a symlink loop cannot
-    // make the walk endless.
-    let mut stack = vec![(root.join("ai"), 0)];
-    while let Some((d, depth)) = stack.pop() {
-        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                if depth == 0 {
-                    stack.push((p, 1));
-                }
-            } else if p.extension().is_some_and(|x| x == "lua") {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
-    files.truncate(MAX_STATE_FILES);
+    // The files `load` read, every layer's.
+    let (layer_dirs, _) = layers::layers(root);
+    let files: Vec<PathBuf> = layers::state_files(root, &layer_dirs)
+        .map(|(f, _)| f.into_iter().map(|f| f.path).collect())
+        .unwrap_or_default();
     for f in files {
         // Unreadable files were reported by `load` already.
         let Ok(text) = crate::bounded_read::read_text(&f, MAX_SCRIPT_BYTES) else { continue };
@@ -657,15 +632,18 @@ fn default_true() -> bool {
     true
 }
 
-/// Registers every kind folder under `root/ai/` that has a `kind.toml`, so scenes can spawn it
-/// by its folder's name. Returns the problems (a bad file names itself and its line).
+/// Registers every kind folder of every layer (`root/ai/`, `root/mods/*/ai/`) that has a
+/// `kind.toml`, so scenes can spawn it by its folder's name; a later layer's `kind.toml`
+/// replaces an earlier one's. Returns the problems (a bad file names itself and its line).
 pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
     use crate::game::enemy::{register_kind, KindDef};
     let mut problems = Vec::new();
-    let Ok(dirs) = std::fs::read_dir(root.join("ai")) else { return problems };
-    let mut dirs: Vec<PathBuf> =
-        dirs.flatten().map(|e| e.path()).filter(|p| std::fs::symlink_metadata(p.join("kind.toml")).is_ok()).collect();
-    dirs.sort();
+    let (layer_dirs, _) = layers::layers(root);
+    let dirs: Vec<PathBuf> = layer_dirs
+        .iter()
+        .flat_map(|l| layers::kind_dirs(l).unwrap_or_default())
+        .filter(|p| std::fs::symlink_metadata(p.join("kind.toml")).is_ok())
+        .collect();
     for dir in dirs {
         let path = dir.join("kind.toml");
         let name = relative(root, &path);
