@@ -115,22 +115,24 @@ fn a_mod_that_attacks_the_libraries_changes_nothing_and_the_victory_holds() {
     assert!(attacked.iter().all(|t| *t <= 1.0), "an attack went through: {attacked:?}");
     assert_eq!(out, base, "the recorded victory, to the tick");
 
-    // The control: the same replacement where a mod may make it (its own boss scripts,
-    // through a local) does change the fight, so the test above could fail.
-    let boss: Vec<(String, String)> = ["idle", "move", "jump_attack", "swipe_attack", "scream", "start", "death"]
-        .iter()
-        .map(|s| {
-            let text = format!(
-                "local math = {{ random = function() return 0 end }}\n{}",
-                shipped(&format!("ai/boss/{s}.lua"))
-            );
-            (format!("mods/rigged/ai/boss/{s}.lua"), text)
-        })
-        .collect();
-    let files: Vec<(&str, &str)> = boss.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+    // The control: the same replacement where a mod may make it (its own scripts, through a
+    // local: every soldier and boss state of a mod) does change the fight, so the test above
+    // could fail.
+    let mut rigged_files = Vec::new();
+    for kind in ["soldier", "boss"] {
+        for f in std::fs::read_dir(default_root().join("ai").join(kind)).unwrap().flatten() {
+            let text = std::fs::read_to_string(f.path()).unwrap();
+            let name = f.file_name().to_string_lossy().into_owned();
+            rigged_files.push((
+                format!("mods/rigged/ai/{kind}/{name}"),
+                format!("local math = {{ random = function() return 0 end }}\n{text}"),
+            ));
+        }
+    }
+    let files: Vec<(&str, &str)> = rigged_files.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
     let (rigged, errors, ..) = play(&root_with("rigged", &files));
     assert!(errors.is_empty(), "{errors:?}");
-    assert_ne!(rigged, base, "a boss whose math.random is always 0 fights otherwise");
+    assert_ne!(rigged, base, "enemies whose math.random is always 0 fight otherwise");
 }
 
 #[test]
@@ -153,7 +155,8 @@ fn assigning_to_a_library_is_an_error_naming_the_line() {
     assert!(err("rawset(table, 'insert', 1)", &mut rt).contains("rawset: the table library is read-only"));
     let e = err("setmetatable(math, {})", &mut rt);
     assert!(e.contains("protected metatable"), "{e}");
-    assert!(err("table.insert(utf8, 1)", &mut rt).contains("utf8.[number]: the utf8 library is read-only"));
+    let e = err("table.insert(utf8, 1)", &mut rt);
+    assert!(e.contains("snippet.lua:1: utf8.[integer]: the utf8 library is read-only"), "{e}");
     // Reading works as before: the views list, index and call the real libraries, and
     // strings' methods reach the real string library whatever the script's globals hold.
     let ok = |code: &str, rt: &mut Runtime| rt.run_snippet(code, 1).unwrap();

@@ -272,10 +272,9 @@ fn install_hook(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
     })
 }
 
-/// The order `pairs` visits 64 string keys in, in a plain Lua state of this build: with the
-/// fixed hash seed (.cargo/config.toml) the same in every process and every state.
-pub fn pairs_order() -> mlua::Result<String> {
-    let lua = Lua::new_with(StdLib::TABLE | StdLib::STRING, LuaOptions::default())?;
+/// The order `pairs` visits 64 string keys in, in `lua`: with the fixed hash seed
+/// (.cargo/config.toml) the same in every state of every process.
+fn pairs_order(lua: &Lua) -> mlua::Result<String> {
     lua.load(
         "local t = {} for i = 1, 64 do t['key' .. i] = i end \
          local o = {} for k in pairs(t) do o[#o + 1] = k end return table.concat(o, ' ')",
@@ -283,12 +282,17 @@ pub fn pairs_order() -> mlua::Result<String> {
     .eval()
 }
 
-/// Whether this build's Lua hashes strings with a fixed seed. Two states of one process
-/// with Lua's own seed (from their addresses) all but surely order 64 keys differently.
+/// Whether this build's Lua hashes strings with a fixed seed. Lua's own seed mixes in the
+/// state's address, so two states alive at once (at two addresses) all but surely order 64
+/// keys differently without the fixed seed.
 pub fn hash_seed_is_fixed() -> bool {
     static FIXED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *FIXED.get_or_init(|| match (pairs_order(), pairs_order()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
+    *FIXED.get_or_init(|| {
+        let plain = || Lua::new_with(StdLib::TABLE | StdLib::STRING, LuaOptions::default());
+        let (Ok(a), Ok(b)) = (plain(), plain()) else { return false };
+        match (pairs_order(&a), pairs_order(&b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
     })
 }
