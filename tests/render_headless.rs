@@ -193,9 +193,9 @@ fn floor_scene(
 
 /// A uniform 1x1 linear texture and the reference to it as image 0.
 fn solid_texture(px: [u8; 4]) -> (Vec<yamidama::scene::ImageData>, Option<yamidama::scene::TextureRef>) {
-    use yamidama::scene::{ImageData, SamplerDesc, TextureRef};
+    use yamidama::scene::{ImageData, SamplerDesc, TextureRef, UvTransform};
     let image = ImageData { name: "solid".into(), width: 1, height: 1, rgba8: px.to_vec(), srgb: false };
-    (vec![image], Some(TextureRef { image: 0, sampler: SamplerDesc::default(), tex_coord: 0 }))
+    (vec![image], Some(TextureRef { image: 0, sampler: SamplerDesc::default(), tex_coord: 0, transform: UvTransform::IDENTITY }))
 }
 
 /// The centre pixel of a one-frame 16x16 render, with zero validation messages.
@@ -284,7 +284,7 @@ fn occlusion_maps_scale_ambient_by_their_strength() {
 #[test]
 fn textures_sample_the_uv_set_they_name() {
     use yamidama::render::frame_data::View;
-    use yamidama::scene::{ImageData, Material, SamplerDesc, TextureRef};
+    use yamidama::scene::{ImageData, Material, SamplerDesc, TextureRef, UvTransform};
     let mut rgba8 = Vec::new();
     for y in 0..2 {
         for x in 0..2 {
@@ -299,7 +299,7 @@ fn textures_sample_the_uv_set_they_name() {
     let nearest = SamplerDesc { mag_linear: false, min_linear: false, mip_linear: None, ..SamplerDesc::default() };
     let albedo_with = |tex_coord: u8| {
         let material = Material {
-            base_color_texture: Some(TextureRef { image: 0, sampler: nearest, tex_coord }),
+            base_color_texture: Some(TextureRef { image: 0, sampler: nearest, tex_coord, transform: UvTransform::IDENTITY }),
             ..Material::dielectric(glam::Vec3::ONE, 0.5)
         };
         let mut scene = floor_scene(material, vec![image.clone()], 1.0);

@@ -11,6 +11,12 @@ layout(set = 2, binding = 1) uniform sampler2D metallic_roughness_tex;  // G: ro
 layout(set = 2, binding = 2) uniform sampler2D emissive_tex;            // sRGB
 layout(set = 2, binding = 3) uniform sampler2D normal_tex;              // tangent space, linear
 layout(set = 2, binding = 4) uniform sampler2D occlusion_tex;           // R: ambient occlusion
+// KHR_texture_transform of each texture above, in binding order: rows 2i and 2i + 1 hold
+// texture i's affine map, u' = dot(rows[2i].xyz, (u, v, 1)), v' = dot(rows[2i + 1].xyz, ...).
+// Read only by draws with DRAW_FLAG_UV_TRANSFORM (`MaterialUvTransforms` in scene_gpu.rs).
+layout(set = 2, binding = 5, std140) uniform MaterialUvTransforms {
+    vec4 rows[2 * MATERIAL_TEXTURES];
+} uv_transforms;
 
 layout(location = 0) in vec3 in_normal;
 layout(location = 1) in vec4 in_uv;  // xy: TEXCOORD_0, zw: TEXCOORD_1
@@ -31,9 +37,16 @@ uint draw_flags() {
     return uint(draw.emissive.w);
 }
 
-// The UV set texture binding `slot` of set 2 samples with.
+// The UVs texture binding `slot` of set 2 samples at: its UV set, through its transform when
+// the material has any (the flag is the same for the whole draw, so the branch is uniform).
 vec2 uv_for(uint slot) {
-    return ((draw_flags() >> slot) & 1u) != 0u ? in_uv.zw : in_uv.xy;
+    uint flags = draw_flags();
+    vec2 uv = ((flags >> slot) & 1u) != 0u ? in_uv.zw : in_uv.xy;
+    if ((flags & DRAW_FLAG_UV_TRANSFORM) != 0u) {
+        vec3 p = vec3(uv, 1.0);
+        uv = vec2(dot(uv_transforms.rows[2u * slot].xyz, p), dot(uv_transforms.rows[2u * slot + 1u].xyz, p));
+    }
+    return uv;
 }
 
 // 4x4 ordered-dither threshold in (0, 1) for this pixel (screen-door transparency).

@@ -265,7 +265,7 @@ pub struct Decoded {
 
 /// The images of a file: for every glTF image the index of its source, and every distinct
 /// source (same file, same data URI, same bufferView) decoded once; None for a source in a
-/// format other than PNG or JPEG (valid glTF: drawn untextured).
+/// format other than PNG, JPEG or WebP (valid glTF: drawn untextured).
 pub struct Images {
     pub source_of: Vec<usize>,
     pub sources: Vec<Option<Decoded>>,
@@ -356,21 +356,28 @@ impl SourceUri for gltf::Image<'_> {
 
 /// One encoded image: its size from the header checked first (against the dimension limit
 /// and the `left` bytes of the budget), then decoded under limits that hold the decoder to
-/// that size. Ok(None) for data that is neither PNG nor JPEG.
+/// that size. Ok(None) for data that is neither PNG, JPEG nor WebP (EXT_texture_webp).
 pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) -> Result<Option<Decoded>, String> {
     use image::ImageFormat;
     let actual = if bytes.starts_with(b"\x89PNG") {
         ImageFormat::Png
     } else if bytes.starts_with(&[0xff, 0xd8, 0xff]) {
         ImageFormat::Jpeg
+    } else if bytes.starts_with(b"RIFF") && bytes.get(8..12) == Some(b"WEBP") {
+        ImageFormat::WebP
     } else {
         return Ok(None);
     };
-    let name = |f: ImageFormat| if f == ImageFormat::Png { "PNG" } else { "JPEG" };
+    let name = |f: ImageFormat| match f {
+        ImageFormat::Png => "PNG",
+        ImageFormat::Jpeg => "JPEG",
+        _ => "WebP",
+    };
     // What the file says it is (mimeType, else the file's extension) must be what it holds.
     let claimed = match (mime, ext) {
         (Some("image/png"), _) | (None, Some("png")) => Some(ImageFormat::Png),
         (Some("image/jpeg"), _) | (None, Some("jpg" | "jpeg")) => Some(ImageFormat::Jpeg),
+        (Some("image/webp"), _) | (None, Some("webp")) => Some(ImageFormat::WebP),
         _ => None,
     };
     if let Some(c) = claimed.filter(|c| *c != actual) {
@@ -467,6 +474,34 @@ mod tests {
         let e = decode(&png, Some("image/jpeg"), None, u64::MAX).err().unwrap();
         assert!(e.contains("declared as JPEG"), "{e}");
         assert!(decode(b"GIF89a", None, None, u64::MAX).unwrap().is_none(), "other formats draw untextured");
+    }
+
+    /// EXT_texture_webp: lossless WebP decodes to its pixels, its declared type must match,
+    /// and its size is checked from the header before anything is decoded.
+    #[test]
+    fn webp_images_decode_under_the_same_checks() {
+        let pixels: Vec<u8> = (0..4 * 3 * 4).map(|i| (i * 5) as u8).collect();
+        let mut webp = Vec::new();
+        image::codecs::webp::WebPEncoder::new_lossless(&mut webp)
+            .encode(&pixels, 4, 3, image::ExtendedColorType::Rgba8)
+            .unwrap();
+        let d = decode(&webp, Some("image/webp"), None, u64::MAX).unwrap().unwrap();
+        assert_eq!((d.width, d.height, &d.rgba8), (4, 3, &pixels));
+        assert!(decode(&webp, None, Some("webp"), u64::MAX).unwrap().is_some());
+        let e = decode(&webp, Some("image/png"), None, u64::MAX).err().unwrap();
+        assert!(e.contains("holds WebP data but is declared as PNG"), "{e}");
+        // A lossless header claiming 16384x16384 (1 GiB decoded), with nothing behind it.
+        let size_bits: u32 = (16384 - 1) | (16384 - 1) << 14;
+        let mut chunk = vec![0x2f];
+        chunk.extend_from_slice(&size_bits.to_le_bytes());
+        chunk.extend_from_slice(&[0; 11]);
+        let mut huge = b"RIFF".to_vec();
+        huge.extend_from_slice(&(4 + 8 + chunk.len() as u32).to_le_bytes());
+        huge.extend_from_slice(b"WEBPVP8L");
+        huge.extend_from_slice(&(chunk.len() as u32).to_le_bytes());
+        huge.extend_from_slice(&chunk);
+        let e = decode(&huge, None, Some("webp"), MAX_IMAGE_BYTES).err().unwrap();
+        assert!(e.contains("16384x16384") && e.contains("budget"), "{e}");
     }
 
     #[test]

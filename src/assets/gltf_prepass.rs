@@ -7,16 +7,18 @@
 //!   does this first, so that its checks and the parser see the same indices);
 //! - animation channels without a target node (allowed for extensions) are dropped;
 //! - scenes without `nodes` get an empty list;
-//! - KHR_mesh_quantization, read by `accessor.rs`, is taken off `extensionsRequired`.
+//! - KHR_mesh_quantization, read by `accessor.rs`, and KHR_texture_transform, read by
+//!   `gltf_texture_ext.rs`, are taken off `extensionsRequired`.
 //!
 //! Buffers are not read by the parser's own import (it would follow any path a URI names):
 //! `gltf_io.rs` reads them. Also here: a small base64 codec shared with the URI checks.
 
 use serde_json::{json, Value};
 
-/// Extensions read by this program's own code (`accessor.rs` dequantizes), which the parser
-/// would refuse when required.
-const OWN_EXTENSIONS: &[&str] = &["KHR_mesh_quantization"];
+/// Extensions read by this program's own code (`accessor.rs` dequantizes,
+/// `gltf_texture_ext.rs` reads texture transforms), which the parser would refuse when
+/// required.
+const OWN_EXTENSIONS: &[&str] = &["KHR_mesh_quantization", "KHR_texture_transform"];
 
 /// Name of the buffer views the pre-pass makes for accessors without one: readers can tell
 /// that the data is the spec's zeros rather than the file's.

@@ -28,11 +28,12 @@ use std::path::Path;
 
 use glam::{Mat4, Vec3};
 
+use super::gltf_texture_ext::{self, Slot, TextureExtensions};
 use super::{accessor, gltf_io, AssetError};
 use crate::scene::anim::{DrawAnim, Rig, RigNode, Skin, SkinVertex};
 use crate::scene::{
     AlphaMode, CameraStart, Draw, Effect, ImageData, Material, Mesh, PointLight, SamplerDesc, Scene, Sun, TextureRef,
-    Vertex, Wrap,
+    UvTransform, Vertex, Wrap,
 };
 
 /// The animation clips of a glTF file, by name, for the node animation and skinning that
@@ -52,7 +53,7 @@ pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, As
 /// Extensions a file may *require* and still be drawn correctly (those we read, or those
 /// that only add information we can ignore without drawing anything wrong).
 const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] =
-    &["KHR_materials_emissive_strength", "KHR_materials_unlit", "KHR_mesh_quantization"];
+    &["EXT_texture_webp", "KHR_materials_emissive_strength", "KHR_materials_unlit", "KHR_mesh_quantization", "KHR_texture_transform"];
 
 /// Loads a glTF file; any error (malformed file, missing buffer, unsupported required
 /// extension, bad indices...) names the file. Never panics: the third-party parser runs
@@ -99,6 +100,8 @@ struct Parsed {
     folder: gltf_io::Folder,
     /// EXT_mesh_gpu_instancing, which the parser does not read: node -> its attribute accessors.
     instancing: HashMap<usize, [Option<usize>; 3]>,
+    /// KHR_texture_transform and EXT_texture_webp, which it does not read either.
+    texture_ext: TextureExtensions,
     /// Bytes the file really holds: itself and its external buffers.
     bytes_held: u64,
 }
@@ -160,6 +163,7 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
             instancing.insert(i, [acc("TRANSLATION"), acc("ROTATION"), acc("SCALE")]);
         }
     }
+    let texture_ext = gltf_texture_ext::read(&value).map_err(err)?;
     // Valid constructs the parser refuses, rewritten for it (see gltf_prepass.rs). The parser
     // gets the JSON alone: buffers, the binary chunk included, are read here.
     super::gltf_prepass::normalize(&mut value);
@@ -180,12 +184,12 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
         .filter(|b| matches!(b.source(), gltf::buffer::Source::Uri(u) if !u.starts_with("data:")))
         .map(|b| b.length() as u64)
         .sum();
-    Ok(Parsed { doc: gltf.document, buffers, folder, instancing, bytes_held: bytes.len() as u64 + external })
+    Ok(Parsed { doc: gltf.document, buffers, folder, instancing, texture_ext, bytes_held: bytes.len() as u64 + external })
 }
 
 fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     let err = |m: String| AssetError::new(path, m);
-    let Parsed { doc, buffers, folder, instancing, bytes_held } = parse(path)?;
+    let Parsed { doc, buffers, folder, instancing, texture_ext, bytes_held } = parse(path)?;
     // The parser's accessors unwrap fields the JSON may lack; check those first.
     for (i, image) in doc.as_json().images.iter().enumerate() {
         if image.uri.is_none() && image.buffer_view.is_none() {
@@ -198,17 +202,20 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     // Every distinct image source is decoded once, here: one that cannot be (missing,
     // truncated, not the format it claims, too large) makes the file invalid, as the
     // validator counts it. Materials then take their pixels from these. An image in a format
-    // other than PNG or JPEG is valid glTF (the validator warns): it is drawn untextured.
+    // other than PNG, JPEG or WebP is valid glTF (the validator warns): it is drawn untextured.
     let images = gltf_io::decode_images(&doc, &folder, &buffers).map_err(err)?;
     for (i, s) in images.source_of.iter().enumerate() {
         if images.sources[*s].is_none() {
-            log::warn!("{}: images[{i}] is neither PNG nor JPEG; drawn untextured", path.display());
+            log::warn!("{}: images[{i}] is neither PNG, JPEG nor WebP; drawn untextured", path.display());
         }
     }
+    let decoded = images.sources.iter().map(Option::is_some).collect();
     let mut builder = Builder {
         path,
         doc: &doc,
         instancing,
+        texture_ext,
+        decoded,
         image_bytes: images.bytes,
         images_src: images,
         scene_bytes: 0,
@@ -388,6 +395,11 @@ struct Builder<'a> {
     doc: &'a gltf::Document,
     /// Nodes drawn as several instances (EXT_mesh_gpu_instancing), with their accessors.
     instancing: HashMap<usize, [Option<usize>; 3]>,
+    /// Texture transforms by material slot, and WebP sources by texture.
+    texture_ext: TextureExtensions,
+    /// Per image source: whether it decoded (a format we read). Kept apart from `images_src`,
+    /// whose pixels move out when first used.
+    decoded: Vec<bool>,
     /// Every distinct image source of the file, decoded; each is moved into `images` by the
     /// first texture that uses it.
     images_src: gltf_io::Images,
@@ -410,7 +422,7 @@ struct Builder<'a> {
     sun: Option<Sun>,
     /// The first perspective camera in the scene graph, which becomes the start view.
     camera: Option<CameraStart>,
-    /// (image source, sRGB) -> index in `images`; None when it is not PNG or JPEG.
+    /// (image source, sRGB) -> index in `images`; None when it is not PNG, JPEG or WebP.
     image_cache: HashMap<(usize, bool), Option<usize>>,
     /// (mesh index, primitive index, mirrored) -> our mesh, so instances share geometry.
     cache: HashMap<(usize, usize, bool, Option<usize>), usize>,
@@ -483,23 +495,23 @@ impl Builder<'_> {
         let c = pbr.base_color_factor();
         let clamp01 = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
         let occlusion_texture = match m.occlusion_texture() {
-            Some(t) => self.texture(&t.texture(), t.tex_coord(), false)?,
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), false, (m.index(), Slot::Occlusion))?,
             None => None,
         };
         let base_color_texture = match pbr.base_color_texture() {
-            Some(t) => self.texture(&t.texture(), t.tex_coord(), true)?,
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), true, (m.index(), Slot::BaseColor))?,
             None => None,
         };
         let metallic_roughness_texture = match pbr.metallic_roughness_texture() {
-            Some(t) => self.texture(&t.texture(), t.tex_coord(), false)?,
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), false, (m.index(), Slot::MetallicRoughness))?,
             None => None,
         };
         let emissive_texture = match m.emissive_texture() {
-            Some(t) => self.texture(&t.texture(), t.tex_coord(), true)?,
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), true, (m.index(), Slot::Emissive))?,
             None => None,
         };
         let normal_texture = match m.normal_texture() {
-            Some(t) => self.texture(&t.texture(), t.tex_coord(), false)?,
+            Some(t) => self.texture(&t.texture(), t.tex_coord(), false, (m.index(), Slot::Normal))?,
             None => None,
         };
         Ok(Material {
@@ -538,8 +550,22 @@ impl Builder<'_> {
     }
 
     /// The texture's image: one per (image source, colour space), whichever glTF images
-    /// name that source. A source in another format than PNG or JPEG draws untextured.
-    fn texture(&mut self, t: &gltf::Texture<'_>, tex_coord: u32, srgb: bool) -> Result<Option<TextureRef>, AssetError> {
+    /// name that source. EXT_texture_webp's image is taken when it decoded, else the core
+    /// `source`; a texture left with neither (or with an image in another format than PNG,
+    /// JPEG or WebP) draws untextured. KHR_texture_transform's `texCoord` replaces the
+    /// textureInfo's. `slot` names the material (None for the default material) and its slot.
+    fn texture(
+        &mut self,
+        t: &gltf::Texture<'_>,
+        tex_coord: u32,
+        srgb: bool,
+        slot: (Option<usize>, Slot),
+    ) -> Result<Option<TextureRef>, AssetError> {
+        let ext = slot.0.and_then(|material| self.texture_ext.transform(material, slot.1));
+        let tex_coord = match ext.and_then(|e| e.tex_coord) {
+            Some(set) => set.min(u32::MAX as u64) as u32,
+            None => tex_coord,
+        };
         if tex_coord > 1 {
             log::warn!(
                 "{}: texture {} uses TEXCOORD_{tex_coord}; only sets 0 and 1 are read",
@@ -548,8 +574,10 @@ impl Builder<'_> {
             );
             return Ok(None);
         }
+        let webp = self.texture_ext.webp_source(t.index()).and_then(|i| self.doc.images().nth(i));
+        let webp = webp.filter(|i| self.images_src.source_of.get(i.index()).is_some_and(|s| self.decoded[*s]));
         // A texture without a source (allowed by extensions) draws untextured.
-        let Some(image) = t.source() else { return Ok(None) };
+        let Some(image) = webp.or_else(|| t.source()) else { return Ok(None) };
         let Some(&source) = self.images_src.source_of.get(image.index()) else { return Ok(None) };
         let key = (source, srgb);
         let index = match self.image_cache.get(&key) {
@@ -596,6 +624,7 @@ impl Builder<'_> {
             image: index,
             sampler: sampler_desc(&t.sampler()),
             tex_coord: tex_coord as u8,
+            transform: ext.map(|e| e.transform).unwrap_or(UvTransform::IDENTITY),
         }))
     }
 

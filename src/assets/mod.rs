@@ -6,6 +6,7 @@ pub mod gltf_checks;
 pub mod gltf_io;
 pub mod gltf_prepass;
 pub mod gltf_scene;
+pub mod gltf_texture_ext;
 
 use std::path::{Path, PathBuf};
 

@@ -1,5 +1,6 @@
 //! The scene on the GPU: one vertex buffer, one index buffer, the textures with their mips
-//! and samplers, one material set per distinct texture pair, and the draw list.
+//! and samplers, one material set per distinct combination of textures (with their UV
+//! transforms), and the draw list.
 
 use std::sync::Arc;
 
@@ -8,6 +9,7 @@ use ash::vk;
 use std::collections::HashMap;
 
 use super::passes::gbuffer::MATERIAL_BINDINGS;
+use super::shared_constants::{DRAW_FLAG_UV_TRANSFORM, MATERIAL_TEXTURES};
 use crate::scene::{SamplerDesc, Scene, TextureRef, Vertex, Wrap};
 use crate::vk::descriptors::{write_set, Descriptor, DescriptorPool, DescriptorSetLayout};
 use crate::vk::resources::{Buffer, BufferDesc, Image, Sampler};
@@ -24,7 +26,8 @@ pub struct DrawPush {
     pub material: [f32; 4],
     /// rgb: emitted radiance; w: packed flags, an integer stored as a float (exact below
     /// 2^24): bits 0-4 = material texture i samples TEXCOORD_1; bits 5-6 = alpha mode (0
-    /// opaque, 1 mask, 2 blend); bits 7-14 = alpha cutoff x 255; bits 15-22 = base alpha x 255.
+    /// opaque, 1 mask, 2 blend); bits 7-14 = alpha cutoff x 255; bits 15-22 = base alpha x 255;
+    /// bit 23 (`DRAW_FLAG_UV_TRANSFORM`) = the material's textures have UV transforms.
     pub emissive: [f32; 4],
     /// x: the draw's first joint in the frame's joint palette (skinned draws); for morphed
     /// draws y: the first displacement minus the draw's vertex offset (wrapping, so that
@@ -36,6 +39,34 @@ pub struct DrawPush {
 impl DrawPush {
     pub fn as_bytes(&self) -> &[u8] {
         // SAFETY: repr(C), 4-byte fields only, no padding.
+        unsafe { std::slice::from_raw_parts((self as *const Self).cast::<u8>(), std::mem::size_of::<Self>()) }
+    }
+}
+
+/// Set 2 binding 5 (`MaterialUvTransforms` in include/gbuffer_fragment.glsl, std140): each
+/// material texture's KHR_texture_transform as two rows of a 2x3 affine map, in binding
+/// order; the fourth float of each row is padding.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaterialUvTransforms {
+    pub rows: [[f32; 4]; 2 * MATERIAL_TEXTURES as usize],
+}
+
+impl MaterialUvTransforms {
+    /// The transforms of a material's textures (identity for an absent texture).
+    pub fn of(textures: &[Option<TextureRef>; MATERIAL_TEXTURES as usize]) -> MaterialUvTransforms {
+        let mut rows = [[0.0; 4]; 2 * MATERIAL_TEXTURES as usize];
+        for (i, t) in textures.iter().enumerate() {
+            let m = t.map(|t| t.transform).unwrap_or(crate::scene::UvTransform::IDENTITY);
+            for (r, row) in m.rows.iter().enumerate() {
+                rows[2 * i + r] = [row[0], row[1], row[2], 0.0];
+            }
+        }
+        MaterialUvTransforms { rows }
+    }
+
+    fn as_bytes(&self) -> &[u8] {
+        // SAFETY: repr(C) f32 data without padding.
         unsafe { std::slice::from_raw_parts((self as *const Self).cast::<u8>(), std::mem::size_of::<Self>()) }
     }
 }
@@ -80,6 +111,8 @@ pub struct SceneGpu {
     _samplers: Vec<Sampler>,
     _material_layout: DescriptorSetLayout,
     _material_pool: Option<DescriptorPool>,
+    /// Every material set's `MaterialUvTransforms`, one aligned block per set.
+    _uv_transforms: Option<Buffer>,
 }
 
 fn sampler_info(d: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
@@ -105,18 +138,21 @@ fn sampler_info(d: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
         .max_lod(if d.mip_linear.is_some() { vk::LOD_CLAMP_NONE } else { 0.0 })
 }
 
-/// `DrawPush::emissive.w`: which textures use the second UV set, and the alpha mode.
+/// `DrawPush::emissive.w`: which textures use the second UV set, the alpha mode, and whether
+/// any texture has a UV transform (without, the shader never reads the transforms).
 fn draw_flags(m: &crate::scene::Material) -> u32 {
     use crate::scene::AlphaMode;
     let uv1: u32 =
         m.textures().iter().enumerate().filter(|(_, t)| t.is_some_and(|t| t.tex_coord == 1)).map(|(i, _)| 1 << i).sum();
+    let transformed = m.textures().iter().flatten().any(|t| !t.transform.is_identity());
+    let transform = if transformed { DRAW_FLAG_UV_TRANSFORM } else { 0 };
     let byte = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u32;
     let (mode, cutoff) = match m.alpha_mode {
         AlphaMode::Opaque => (0, 0.0),
         AlphaMode::Mask(c) => (1, c),
         AlphaMode::Blend => (2, 0.0),
     };
-    uv1 | mode << 5 | byte(cutoff) << 7 | byte(m.alpha) << 15
+    uv1 | mode << 5 | byte(cutoff) << 7 | byte(m.alpha) << 15 | transform
 }
 
 /// What the device cannot take, refused before anything is allocated: an image larger than
@@ -206,7 +242,7 @@ impl SceneGpu {
             Ok(samplers[samplers.len() - 1].raw)
         };
 
-        // One set per distinct combination of textures.
+        // One set per distinct combination of textures (images, samplers, UV sets, transforms).
         let material_layout = DescriptorSetLayout::new(gpu, MATERIAL_BINDINGS, "set 2 (per material)")?;
         let mut keys: Vec<[Option<TextureRef>; 5]> = Vec::new();
         for d in &scene.draws {
@@ -215,11 +251,30 @@ impl SceneGpu {
                 keys.push(k);
             }
         }
-        let (material_pool, sets) = if keys.is_empty() {
-            (None, Vec::new())
+        // Each set's UV transforms, at offsets the device allows for a uniform buffer range.
+        let block = std::mem::size_of::<MaterialUvTransforms>() as u64;
+        let align = gpu.limits.min_uniform_buffer_offset_alignment.max(1);
+        let stride = block.div_ceil(align) * align;
+        let mut uv_bytes = vec![0u8; stride as usize * keys.len()];
+        for (k, key) in keys.iter().enumerate() {
+            let at = k * stride as usize;
+            uv_bytes[at..at + block as usize].copy_from_slice(MaterialUvTransforms::of(key).as_bytes());
+        }
+        let uv_transforms = if keys.is_empty() {
+            None
         } else {
+            Some(Buffer::with_data(
+                gpu,
+                BufferDesc::gpu_only(0, vk::BufferUsageFlags::UNIFORM_BUFFER).category("materials"),
+                &uv_bytes,
+                &format!("{} material UV transforms", scene.name),
+            )?)
+        };
+        let (material_pool, sets) = match &uv_transforms {
+            None => (None, Vec::new()),
+            Some(uv_buffer) => {
             let (pool, sets) = DescriptorPool::for_sets(gpu, &material_layout, keys.len() as u32, "materials")?;
-            for (key, set) in keys.iter().zip(&sets) {
+            for (k, (key, set)) in keys.iter().zip(&sets).enumerate() {
                 let mut bind = |t: Option<TextureRef>, white: usize| -> VkResult<Descriptor> {
                     let (image, sampler) = match t {
                         Some(t) if t.image < white_srgb => (t.image, t.sampler),
@@ -233,10 +288,12 @@ impl SceneGpu {
                     (2, bind(key[2], white_srgb)?),
                     (3, bind(key[3], flat_normal)?),
                     (4, bind(key[4], white_linear)?),
+                    (5, Descriptor::UniformBufferRange(uv_buffer.raw, k as u64 * stride, block)),
                 ];
                 write_set(gpu, &material_layout, *set, &writes);
             }
             (Some(pool), sets)
+            }
         };
 
         let mesh_bounds: Vec<Option<(glam::Vec3, glam::Vec3)>> = scene.meshes.iter().map(|m| m.bounds()).collect();
@@ -372,6 +429,7 @@ impl SceneGpu {
             _samplers: samplers,
             _material_layout: material_layout,
             _material_pool: material_pool,
+            _uv_transforms: uv_transforms,
         })
     }
 }

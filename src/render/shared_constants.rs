@@ -86,3 +86,11 @@ pub const IBL_MIP: u32 = 2;
 /// The largest radiance an HDR target is given (shaders_glsl/include/radiance.glsl): under
 /// half float's largest finite value, 65504, so that a stored sum never rounds to infinity.
 pub const HDR_MAX: f32 = 65000.0;
+
+/// Textures of a material, in set 2's binding order (base colour, metallic-roughness,
+/// emissive, normal, occlusion): `Material::textures`.
+pub const MATERIAL_TEXTURES: u32 = 5;
+/// Bit of the G-buffer draw's packed flags (`DrawPush::emissive.w`): one of the material's
+/// textures has a KHR_texture_transform, so the shader reads the material's UV transforms
+/// (set 2 binding 5). Bit 23, the last one a float holds exactly with the bits below it.
+pub const DRAW_FLAG_UV_TRANSFORM: u32 = 8388608;

@@ -209,6 +209,59 @@ pub struct TextureRef {
     pub sampler: SamplerDesc,
     /// Which UV set it is sampled with: 0 (TEXCOORD_0) or 1 (TEXCOORD_1).
     pub tex_coord: u8,
+    /// What is done to that UV set before sampling (glTF KHR_texture_transform).
+    pub transform: UvTransform,
+}
+
+/// An affine map of texture coordinates: `u' = rows[0] . (u, v, 1)`, `v' = rows[1] . (u, v, 1)`
+/// (glTF's KHR_texture_transform). Always finite: the loader refuses anything else. Compared
+/// and hashed by bits, so that equal transforms share a material set.
+#[derive(Clone, Copy, Debug)]
+pub struct UvTransform {
+    pub rows: [[f32; 3]; 2],
+}
+
+impl UvTransform {
+    pub const IDENTITY: UvTransform = UvTransform { rows: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] };
+
+    /// KHR_texture_transform's `offset`, `rotation` (radians) and `scale`, applied as the
+    /// extension orders them: scale, then rotation, then offset (T * R * S). The rotation
+    /// turns UVs counter-clockwise as seen in UV space, whose v axis points down: the matrix
+    /// [[cos, sin], [-sin, cos]] (row-major), which is what the Khronos sample models and
+    /// viewers use (the GLSL listing in the extension's text has the transpose, a known
+    /// erratum). Computed in f64; None if the result is not finite in f32.
+    pub fn from_offset_rotation_scale(offset: [f64; 2], rotation: f64, scale: [f64; 2]) -> Option<UvTransform> {
+        let (s, c) = rotation.sin_cos();
+        let rows = [
+            [c * scale[0], s * scale[1], offset[0]],
+            [-s * scale[0], c * scale[1], offset[1]],
+        ]
+        // (+ 0.0 turns -0.0 into 0.0, so that a written zero is still the identity.)
+        .map(|r| r.map(|x| x as f32 + 0.0));
+        rows.iter().flatten().all(|x| x.is_finite()).then_some(UvTransform { rows })
+    }
+
+    pub fn is_identity(&self) -> bool {
+        *self == UvTransform::IDENTITY
+    }
+
+    fn bits(&self) -> [[u32; 3]; 2] {
+        self.rows.map(|r| r.map(f32::to_bits))
+    }
+}
+
+impl PartialEq for UvTransform {
+    fn eq(&self, other: &Self) -> bool {
+        self.bits() == other.bits()
+    }
+}
+
+impl Eq for UvTransform {}
+
+impl std::hash::Hash for UvTransform {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.bits().hash(state);
+    }
 }
 
 /// Decoded pixels, RGBA8, row-major from the top.

@@ -103,6 +103,9 @@ impl Drop for DescriptorPool {
 /// What one binding of a set points at.
 pub enum Descriptor {
     UniformBuffer(vk::Buffer, u64),
+    /// A range of a uniform buffer shared by several sets: (buffer, offset, size); the offset
+    /// a multiple of `minUniformBufferOffsetAlignment`.
+    UniformBufferRange(vk::Buffer, u64, u64),
     StorageBuffer(vk::Buffer, u64),
     /// Sampled image in SHADER_READ_ONLY_OPTIMAL with its sampler.
     SampledImage(vk::ImageView, vk::Sampler),
@@ -121,6 +124,10 @@ pub fn write_set(gpu: &Gpu, layout: &DescriptorSetLayout, set: vk::DescriptorSet
         let ty = match d {
             Descriptor::UniformBuffer(b, size) => {
                 buffer_infos.push((*binding, vk::DescriptorBufferInfo { buffer: *b, offset: 0, range: *size }));
+                vk::DescriptorType::UNIFORM_BUFFER
+            }
+            Descriptor::UniformBufferRange(b, offset, size) => {
+                buffer_infos.push((*binding, vk::DescriptorBufferInfo { buffer: *b, offset: *offset, range: *size }));
                 vk::DescriptorType::UNIFORM_BUFFER
             }
             Descriptor::StorageBuffer(b, size) => {

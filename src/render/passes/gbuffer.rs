@@ -18,8 +18,9 @@ use crate::vk::{Gpu, VkResult};
 
 pub const NAME: &str = "gbuffer";
 
-/// Set 2 (per material) of gbuffer.frag. `SceneGpu` makes one set per distinct material
-/// texture pair from this same table (identically defined layouts are compatible).
+/// Set 2 (per material) of gbuffer.frag. `SceneGpu` makes one set per distinct combination
+/// of material textures (with their transforms) from this same table (identically defined
+/// layouts are compatible).
 const FS: vk::ShaderStageFlags = vk::ShaderStageFlags::FRAGMENT;
 const TEXTURE: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
 
@@ -29,6 +30,8 @@ pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
     BindingDesc::new(2, TEXTURE, FS, "emissive_tex"),
     BindingDesc::new(3, TEXTURE, FS, "normal_tex"),
     BindingDesc::new(4, TEXTURE, FS, "occlusion_tex"),
+    // The textures' KHR_texture_transform (`MaterialUvTransforms` in scene_gpu.rs).
+    BindingDesc::new(5, vk::DescriptorType::UNIFORM_BUFFER, FS, "uv_transforms"),
 ];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
