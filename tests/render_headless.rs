@@ -195,7 +195,10 @@ fn floor_scene(
 fn solid_texture(px: [u8; 4]) -> (Vec<yamidama::scene::ImageData>, Option<yamidama::scene::TextureRef>) {
     use yamidama::scene::{ImageData, SamplerDesc, TextureRef, UvTransform};
     let image = ImageData { name: "solid".into(), width: 1, height: 1, rgba8: px.to_vec(), srgb: false };
-    (vec![image], Some(TextureRef { image: 0, sampler: SamplerDesc::default(), tex_coord: 0, transform: UvTransform::IDENTITY }))
+    (
+        vec![image],
+        Some(TextureRef { image: 0, sampler: SamplerDesc::default(), tex_coord: 0, transform: UvTransform::IDENTITY }),
+    )
 }
 
 /// The centre pixel of a one-frame 16x16 render, with zero validation messages.
@@ -299,7 +302,12 @@ fn textures_sample_the_uv_set_they_name() {
     let nearest = SamplerDesc { mag_linear: false, min_linear: false, mip_linear: None, ..SamplerDesc::default() };
     let albedo_with = |tex_coord: u8| {
         let material = Material {
-            base_color_texture: Some(TextureRef { image: 0, sampler: nearest, tex_coord, transform: UvTransform::IDENTITY }),
+            base_color_texture: Some(TextureRef {
+                image: 0,
+                sampler: nearest,
+                tex_coord,
+                transform: UvTransform::IDENTITY,
+            }),
             ..Material::dielectric(glam::Vec3::ONE, 0.5)
         };
         let mut scene = floor_scene(material, vec![image.clone()], 1.0);

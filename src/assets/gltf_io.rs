@@ -269,6 +269,10 @@ pub struct Decoded {
 pub struct Images {
     pub source_of: Vec<usize>,
     pub sources: Vec<Option<Decoded>>,
+    /// (glTF image, why) for sources left undecoded for another reason than their format: a
+    /// WebP the decoder cannot read. The validator does not look inside WebP data, so such a
+    /// file stays valid; its textures fall back to their core source or draw untextured.
+    pub unreadable: Vec<(usize, String)>,
     /// Decoded bytes so far, against [`MAX_IMAGE_BYTES`].
     pub bytes: u64,
 }
@@ -283,7 +287,7 @@ enum Key<'a> {
 /// Decodes every image of `doc` once per distinct source, refusing before decoding what is
 /// too large (dimensions from the header) or over the budget. Errors name the image.
 pub fn decode_images(doc: &gltf::Document, folder: &Folder, buffers: &[gltf::buffer::Data]) -> Result<Images, String> {
-    let mut out = Images { source_of: Vec::new(), sources: Vec::new(), bytes: 0 };
+    let mut out = Images { source_of: Vec::new(), sources: Vec::new(), unreadable: Vec::new(), bytes: 0 };
     let mut seen: HashMap<Key<'_>, usize> = HashMap::new();
     for image in doc.images() {
         let i = image.index();
@@ -330,7 +334,14 @@ pub fn decode_images(doc: &gltf::Document, folder: &Folder, buffers: &[gltf::buf
             _ => return Err(field(": source changed while loading".into())),
         };
         let left = MAX_IMAGE_BYTES - out.bytes;
-        let decoded = decode(&bytes, mime, ext.as_deref(), left).map_err(|m| field(format!(": {m}")))?;
+        let decoded = match decode(&bytes, mime, ext.as_deref(), left) {
+            Ok(d) => d,
+            Err(DecodeError { message, corrupt: true }) if is_webp(&bytes) => {
+                out.unreadable.push((i, message));
+                None
+            }
+            Err(e) => return Err(field(format!(": {e}"))),
+        };
         if let Some(d) = &decoded {
             out.bytes += d.rgba8.len() as u64;
         }
@@ -354,16 +365,41 @@ impl SourceUri for gltf::Image<'_> {
     }
 }
 
+/// Why an image was not decoded.
+#[derive(Debug)]
+pub struct DecodeError {
+    pub message: String,
+    /// The decoder failed on the data (rather than a budget or the declared type refusing it).
+    pub corrupt: bool,
+}
+
+impl std::fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl From<String> for DecodeError {
+    fn from(message: String) -> Self {
+        DecodeError { message, corrupt: false }
+    }
+}
+
+fn is_webp(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"RIFF") && bytes.get(8..12) == Some(b"WEBP")
+}
+
 /// One encoded image: its size from the header checked first (against the dimension limit
 /// and the `left` bytes of the budget), then decoded under limits that hold the decoder to
 /// that size. Ok(None) for data that is neither PNG, JPEG nor WebP (EXT_texture_webp).
-pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) -> Result<Option<Decoded>, String> {
+pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) -> Result<Option<Decoded>, DecodeError> {
     use image::ImageFormat;
+    let corrupt = |e: image::ImageError| DecodeError { message: format!("cannot be decoded: {e}"), corrupt: true };
     let actual = if bytes.starts_with(b"\x89PNG") {
         ImageFormat::Png
     } else if bytes.starts_with(&[0xff, 0xd8, 0xff]) {
         ImageFormat::Jpeg
-    } else if bytes.starts_with(b"RIFF") && bytes.get(8..12) == Some(b"WEBP") {
+    } else if is_webp(bytes) {
         ImageFormat::WebP
     } else {
         return Ok(None);
@@ -381,15 +417,17 @@ pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) ->
         _ => None,
     };
     if let Some(c) = claimed.filter(|c| *c != actual) {
-        return Err(format!("holds {} data but is declared as {}", name(actual), name(c)));
+        return Err(format!("holds {} data but is declared as {}", name(actual), name(c)).into());
     }
     let reader = || image::ImageReader::with_format(std::io::Cursor::new(bytes), actual);
-    let (w, h) = reader().into_dimensions().map_err(|e| format!("cannot be decoded: {e}"))?;
+    let (w, h) = reader().into_dimensions().map_err(corrupt)?;
     if w == 0 || h == 0 {
-        return Err(format!("cannot be decoded: {w}x{h} pixels"));
+        return Err(DecodeError { message: format!("cannot be decoded: {w}x{h} pixels"), corrupt: true });
     }
     if w > MAX_IMAGE_DIMENSION || h > MAX_IMAGE_DIMENSION {
-        return Err(format!("{w}x{h} pixels is above the largest image loaded, {MAX_IMAGE_DIMENSION} pixels a side"));
+        return Err(
+            format!("{w}x{h} pixels is above the largest image loaded, {MAX_IMAGE_DIMENSION} pixels a side").into()
+        );
     }
     let rgba_bytes = w as u64 * h as u64 * 4;
     if rgba_bytes > left {
@@ -397,7 +435,8 @@ pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) ->
             "{w}x{h} pixels ({} decoded) would take the file's decoded images above the {} budget",
             human(rgba_bytes),
             human(MAX_IMAGE_BYTES)
-        ));
+        )
+        .into());
     }
     let mut r = reader();
     let mut limits = image::Limits::default();
@@ -406,9 +445,10 @@ pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) ->
     // The decoder's own output (up to 8 bytes a pixel for 16-bit RGBA) and its working rows.
     limits.max_alloc = Some(rgba_bytes * 2 + 16 * MIB);
     r.limits(limits);
-    let img = r.decode().map_err(|e| format!("cannot be decoded: {e}"))?;
+    let img = r.decode().map_err(corrupt)?;
     if (img.width(), img.height()) != (w, h) {
-        return Err(format!("decodes to {}x{}, its header says {w}x{h}", img.width(), img.height()));
+        let message = format!("decodes to {}x{}, its header says {w}x{h}", img.width(), img.height());
+        return Err(DecodeError { message, corrupt: true });
     }
     Ok(Some(Decoded { width: w, height: h, rgba8: to_rgba8(img) }))
 }
@@ -467,11 +507,11 @@ mod tests {
         let mut png = std::io::Cursor::new(Vec::new());
         image::RgbaImage::new(64, 32).write_to(&mut png, image::ImageFormat::Png).unwrap();
         let png = png.into_inner();
-        let e = decode(&png, Some("image/png"), None, 64 * 32 * 4 - 1).err().unwrap();
+        let e = decode(&png, Some("image/png"), None, 64 * 32 * 4 - 1).err().unwrap().to_string();
         assert!(e.contains("64x32") && e.contains("budget"), "{e}");
         let d = decode(&png, None, Some("png"), 64 * 32 * 4).unwrap().unwrap();
         assert_eq!((d.width, d.height, d.rgba8.len()), (64, 32, 64 * 32 * 4));
-        let e = decode(&png, Some("image/jpeg"), None, u64::MAX).err().unwrap();
+        let e = decode(&png, Some("image/jpeg"), None, u64::MAX).err().unwrap().to_string();
         assert!(e.contains("declared as JPEG"), "{e}");
         assert!(decode(b"GIF89a", None, None, u64::MAX).unwrap().is_none(), "other formats draw untextured");
     }
@@ -489,7 +529,9 @@ mod tests {
         assert_eq!((d.width, d.height, &d.rgba8), (4, 3, &pixels));
         assert!(decode(&webp, None, Some("webp"), u64::MAX).unwrap().is_some());
         let e = decode(&webp, Some("image/png"), None, u64::MAX).err().unwrap();
-        assert!(e.contains("holds WebP data but is declared as PNG"), "{e}");
+        assert!(e.message.contains("holds WebP data but is declared as PNG") && !e.corrupt, "{e}");
+        let e = decode(&webp[..webp.len() / 2], None, None, u64::MAX).err().unwrap();
+        assert!(e.message.starts_with("cannot be decoded") && e.corrupt, "{e}");
         // A lossless header claiming 16384x16384 (1 GiB decoded), with nothing behind it.
         let size_bits: u32 = (16384 - 1) | (16384 - 1) << 14;
         let mut chunk = vec![0x2f];
@@ -501,7 +543,7 @@ mod tests {
         huge.extend_from_slice(&(chunk.len() as u32).to_le_bytes());
         huge.extend_from_slice(&chunk);
         let e = decode(&huge, None, Some("webp"), MAX_IMAGE_BYTES).err().unwrap();
-        assert!(e.contains("16384x16384") && e.contains("budget"), "{e}");
+        assert!(e.message.contains("16384x16384") && e.message.contains("budget") && !e.corrupt, "{e}");
     }
 
     #[test]

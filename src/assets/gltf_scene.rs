@@ -52,8 +52,13 @@ pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, As
 
 /// Extensions a file may *require* and still be drawn correctly (those we read, or those
 /// that only add information we can ignore without drawing anything wrong).
-const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] =
-    &["EXT_texture_webp", "KHR_materials_emissive_strength", "KHR_materials_unlit", "KHR_mesh_quantization", "KHR_texture_transform"];
+const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
+    "EXT_texture_webp",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_mesh_quantization",
+    "KHR_texture_transform",
+];
 
 /// Loads a glTF file; any error (malformed file, missing buffer, unsupported required
 /// extension, bad indices...) names the file. Never panics: the third-party parser runs
@@ -184,7 +189,14 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
         .filter(|b| matches!(b.source(), gltf::buffer::Source::Uri(u) if !u.starts_with("data:")))
         .map(|b| b.length() as u64)
         .sum();
-    Ok(Parsed { doc: gltf.document, buffers, folder, instancing, texture_ext, bytes_held: bytes.len() as u64 + external })
+    Ok(Parsed {
+        doc: gltf.document,
+        buffers,
+        folder,
+        instancing,
+        texture_ext,
+        bytes_held: bytes.len() as u64 + external,
+    })
 }
 
 fn load_inner(path: &Path) -> Result<Scene, AssetError> {
@@ -201,11 +213,16 @@ fn load_inner(path: &Path) -> Result<Scene, AssetError> {
     }
     // Every distinct image source is decoded once, here: one that cannot be (missing,
     // truncated, not the format it claims, too large) makes the file invalid, as the
-    // validator counts it. Materials then take their pixels from these. An image in a format
-    // other than PNG, JPEG or WebP is valid glTF (the validator warns): it is drawn untextured.
+    // validator counts it; a WebP the decoder cannot read is the exception (the validator does
+    // not look inside WebP data), left to the texture's fallback. Materials then take their
+    // pixels from these. An image in a format other than PNG, JPEG or WebP is valid glTF (the
+    // validator warns): it is drawn untextured.
     let images = gltf_io::decode_images(&doc, &folder, &buffers).map_err(err)?;
+    for (i, why) in &images.unreadable {
+        log::warn!("{}: images[{i}]: {why}; its textures use their fallback or draw untextured", path.display());
+    }
     for (i, s) in images.source_of.iter().enumerate() {
-        if images.sources[*s].is_none() {
+        if images.sources[*s].is_none() && !images.unreadable.iter().any(|(u, _)| images.source_of[*u] == *s) {
             log::warn!("{}: images[{i}] is neither PNG, JPEG nor WebP; drawn untextured", path.display());
         }
     }

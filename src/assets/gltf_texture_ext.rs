@@ -25,7 +25,8 @@ pub enum Slot {
 }
 
 impl Slot {
-    pub const ALL: [Slot; 5] = [Slot::BaseColor, Slot::MetallicRoughness, Slot::Emissive, Slot::Normal, Slot::Occlusion];
+    pub const ALL: [Slot; 5] =
+        [Slot::BaseColor, Slot::MetallicRoughness, Slot::Emissive, Slot::Normal, Slot::Occlusion];
 
     /// Where the slot's textureInfo sits in a material object.
     fn json_path(self) -> &'static [&'static str] {
@@ -174,7 +175,10 @@ mod tests {
             (json!(5), ""),
         ] {
             let e = read(&material_with(ext.clone())).expect_err(&ext.to_string());
-            let at = format!("materials[0].normalTexture.extensions.KHR_texture_transform{}", if field.is_empty() { String::new() } else { format!(".{field}") });
+            let at = format!(
+                "materials[0].normalTexture.extensions.KHR_texture_transform{}",
+                if field.is_empty() { String::new() } else { format!(".{field}") }
+            );
             assert!(e.starts_with(&at), "{ext}: {e}");
         }
     }
@@ -184,7 +188,8 @@ mod tests {
         let root = json!({"images": [{"uri": "a.webp"}], "textures": [{"source": 0}, {"extensions": {"EXT_texture_webp": {"source": 0}}}]});
         let read = read(&root).unwrap();
         assert_eq!((read.webp_source(0), read.webp_source(1), read.webp_source(2)), (None, Some(0), None));
-        let bad = json!({"images": [{"uri": "a.webp"}], "textures": [{"extensions": {"EXT_texture_webp": {"source": 1}}}]});
+        let bad =
+            json!({"images": [{"uri": "a.webp"}], "textures": [{"extensions": {"EXT_texture_webp": {"source": 1}}}]});
         let e = super::read(&bad).unwrap_err();
         assert!(e.starts_with("textures[0].extensions.EXT_texture_webp.source: 1 is not"), "{e}");
     }

@@ -273,26 +273,26 @@ impl SceneGpu {
         let (material_pool, sets) = match &uv_transforms {
             None => (None, Vec::new()),
             Some(uv_buffer) => {
-            let (pool, sets) = DescriptorPool::for_sets(gpu, &material_layout, keys.len() as u32, "materials")?;
-            for (k, (key, set)) in keys.iter().zip(&sets).enumerate() {
-                let mut bind = |t: Option<TextureRef>, white: usize| -> VkResult<Descriptor> {
-                    let (image, sampler) = match t {
-                        Some(t) if t.image < white_srgb => (t.image, t.sampler),
-                        _ => (white, SamplerDesc::default()),
+                let (pool, sets) = DescriptorPool::for_sets(gpu, &material_layout, keys.len() as u32, "materials")?;
+                for (k, (key, set)) in keys.iter().zip(&sets).enumerate() {
+                    let mut bind = |t: Option<TextureRef>, white: usize| -> VkResult<Descriptor> {
+                        let (image, sampler) = match t {
+                            Some(t) if t.image < white_srgb => (t.image, t.sampler),
+                            _ => (white, SamplerDesc::default()),
+                        };
+                        Ok(Descriptor::SampledImage(textures[image].view, sampler_for(sampler)?))
                     };
-                    Ok(Descriptor::SampledImage(textures[image].view, sampler_for(sampler)?))
-                };
-                let writes = [
-                    (0, bind(key[0], white_srgb)?),
-                    (1, bind(key[1], white_linear)?),
-                    (2, bind(key[2], white_srgb)?),
-                    (3, bind(key[3], flat_normal)?),
-                    (4, bind(key[4], white_linear)?),
-                    (5, Descriptor::UniformBufferRange(uv_buffer.raw, k as u64 * stride, block)),
-                ];
-                write_set(gpu, &material_layout, *set, &writes);
-            }
-            (Some(pool), sets)
+                    let writes = [
+                        (0, bind(key[0], white_srgb)?),
+                        (1, bind(key[1], white_linear)?),
+                        (2, bind(key[2], white_srgb)?),
+                        (3, bind(key[3], flat_normal)?),
+                        (4, bind(key[4], white_linear)?),
+                        (5, Descriptor::UniformBufferRange(uv_buffer.raw, k as u64 * stride, block)),
+                    ];
+                    write_set(gpu, &material_layout, *set, &writes);
+                }
+                (Some(pool), sets)
             }
         };
 

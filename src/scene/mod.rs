@@ -232,12 +232,9 @@ impl UvTransform {
     /// erratum). Computed in f64; None if the result is not finite in f32.
     pub fn from_offset_rotation_scale(offset: [f64; 2], rotation: f64, scale: [f64; 2]) -> Option<UvTransform> {
         let (s, c) = rotation.sin_cos();
-        let rows = [
-            [c * scale[0], s * scale[1], offset[0]],
-            [-s * scale[0], c * scale[1], offset[1]],
-        ]
-        // (+ 0.0 turns -0.0 into 0.0, so that a written zero is still the identity.)
-        .map(|r| r.map(|x| x as f32 + 0.0));
+        let rows = [[c * scale[0], s * scale[1], offset[0]], [-s * scale[0], c * scale[1], offset[1]]]
+            // (+ 0.0 turns -0.0 into 0.0, so that a written zero is still the identity.)
+            .map(|r| r.map(|x| x as f32 + 0.0));
         rows.iter().flatten().all(|x| x.is_finite()).then_some(UvTransform { rows })
     }
 
