@@ -71,7 +71,7 @@ fn webp(texel: fn(usize, usize) -> [u8; 4]) -> Vec<u8> {
 /// Quad q's top-left corner in the XY plane: q = 0 top-left, 1 top-right, 2 bottom-left,
 /// 3 bottom-right, each 1 m square, together covering [-1, 1]^2.
 fn quad_corner(q: usize) -> (f64, f64) {
-    (if q % 2 == 0 { -1.0 } else { 0.0 }, if q < 2 { 1.0 } else { 0.0 })
+    (if q.is_multiple_of(2) { -1.0 } else { 0.0 }, if q < 2 { 1.0 } else { 0.0 })
 }
 
 /// Writes the four quads' geometry (positions, normals, TEXCOORD_0 with (0, 0) at each quad's

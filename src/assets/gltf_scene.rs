@@ -8,8 +8,9 @@
 //! and skins (joints, weights, inverse bind matrices) with the node hierarchy and clips become
 //! a `Rig` for GPU skinning and node animation; morph targets (positions and normals) blend
 //! on the GPU; attributes may use any component type (KHR_mesh_quantization, sparse
-//! accessors: `accessor.rs`); textures sample TEXCOORD_0 or TEXCOORD_1 as they say;
-//! EXT_mesh_gpu_instancing nodes become one draw per instance. Not
+//! accessors: `accessor.rs`); textures sample TEXCOORD_0 or TEXCOORD_1 as they say, through
+//! their KHR_texture_transform, and take EXT_texture_webp's image when it decodes
+//! (`gltf_texture_ext.rs`); EXT_mesh_gpu_instancing nodes become one draw per instance. Not
 //! yet read: tangent displacements, and tangents for normal maps on the second UV set. On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
 //! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
 //! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
