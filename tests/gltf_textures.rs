@@ -323,8 +323,10 @@ fn texture_transforms_move_every_slot_as_the_extension_says() {
     let materials = (0..4)
         .map(|q| json!({"pbrMetallicRoughness": {"metallicFactor": 0.0}, "occlusionTexture": texture_info(1, OCCLUSION[q])}))
         .collect();
-    let path =
-        dir.write("occlusion.gltf", &serde_json::to_vec(&quads_gltf(&dir, materials, textures, images, &ext)).unwrap());
+    // KHR_texture_transform marked required this time: the loader reads it, so accepts it.
+    let mut gltf = quads_gltf(&dir, materials, textures, images, &ext);
+    gltf["extensionsRequired"] = json!(ext);
+    let path = dir.write("occlusion.gltf", &serde_json::to_vec(&gltf).unwrap());
     let lit = render(&path, View::LitNoPost, |a| a.settings.sun_intensity = 0.0);
     assert_ordered(&lit, "occlusion", &OCCLUSION, r, |p| p[0] as i32 + p[1] as i32 + p[2] as i32);
 }
