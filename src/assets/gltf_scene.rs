@@ -1176,12 +1176,22 @@ fn frame_camera(meshes: &[Mesh], draws: &[Draw], rig: Option<&Rig>) -> CameraSta
     if !(lo.is_finite() && hi.is_finite()) {
         (lo, hi) = (Vec3::splat(-1.0), Vec3::splat(1.0));
     }
+    // In f64: finite f32 bounds may lie up to 2^128 apart, and already a box of 1e20 has a
+    // squared diagonal past f32::MAX (an infinite radius, a camera at infinity; the fuzzer
+    // found it: fuzz/regressions/gltf).
+    let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
     let centre = (lo + hi) * 0.5;
     let radius = ((hi - lo).length() * 0.5).max(1e-3);
     let fov_y_degrees = 45.0f32;
-    let distance = radius / (fov_y_degrees.to_radians() * 0.5).sin() * 1.1;
-    let dir = Vec3::new(0.35, 0.35, 1.0).normalize();
-    CameraStart { position: centre + dir * distance, target: centre, fov_y_degrees }
+    let distance = radius / (f64::from(fov_y_degrees).to_radians() * 0.5).sin() * 1.1;
+    let dir = glam::DVec3::new(0.35, 0.35, 1.0).normalize();
+    let (position, target) = ((centre + dir * distance).as_vec3(), centre.as_vec3());
+    if position.is_finite() && target.is_finite() {
+        CameraStart { position, target, fov_y_degrees }
+    } else {
+        // Bounds near f32::MAX: no f32 camera stands far enough back; frame the origin.
+        CameraStart { position: Vec3::new(0.35, 0.35, 1.0).normalize() * 4.0, target: Vec3::ZERO, fov_y_degrees }
+    }
 }
 
 #[cfg(test)]
