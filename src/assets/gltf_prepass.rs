@@ -7,16 +7,23 @@
 //!   does this first, so that its checks and the parser see the same indices);
 //! - animation channels without a target node (allowed for extensions) are dropped;
 //! - scenes without `nodes` get an empty list;
-//! - KHR_mesh_quantization, read by `accessor.rs`, is taken off `extensionsRequired`.
+//! - values outside an enumeration that the schema leaves open (the validator only warns)
+//!   get what this program can draw: unknown sampler filters and wraps, and buffer view
+//!   targets, are dropped (defaults); an unknown interpolation is LINEAR, alpha mode
+//!   OPAQUE, primitive mode points (not drawn), accessor type SCALAR, light a dark point
+//!   light; channels of an unknown path are dropped. Each is reported (`normalize` returns
+//!   the notes, which the loader logs as warnings);
+//! - KHR_mesh_quantization and EXT_mesh_gpu_instancing, read by this program's own code, are
+//!   taken off `extensionsRequired`.
 //!
 //! Buffers are not read by the parser's own import (it would follow any path a URI names):
 //! `gltf_io.rs` reads them. Also here: a small base64 codec shared with the URI checks.
 
 use serde_json::{json, Value};
 
-/// Extensions read by this program's own code (`accessor.rs` dequantizes), which the parser
-/// would refuse when required.
-const OWN_EXTENSIONS: &[&str] = &["KHR_mesh_quantization"];
+/// Extensions read by this program's own code (`accessor.rs` dequantizes, `gltf_scene.rs`
+/// instances), which the parser would refuse when required.
+const OWN_EXTENSIONS: &[&str] = &["KHR_mesh_quantization", "EXT_mesh_gpu_instancing"];
 
 /// Name of the buffer views the pre-pass makes for accessors without one: readers can tell
 /// that the data is the spec's zeros rather than the file's.
@@ -116,9 +123,10 @@ pub fn integral_floats_to_integers(v: &mut Value) {
 
 /// Rewrites `doc` as described above (in place: a copy to compare with would double the
 /// memory a large document takes).
-pub fn normalize(doc: &mut Value) {
+pub fn normalize(doc: &mut Value) -> Vec<String> {
     integral_floats_to_integers(doc);
-    let Some(root) = doc.as_object_mut() else { return };
+    let notes = open_enumerations(doc);
+    let Some(root) = doc.as_object_mut() else { return notes };
 
     // Accessors without a buffer view: zeros from a buffer of their own.
     let mut zero_views: Vec<(usize, u64)> = Vec::new();
@@ -177,6 +185,95 @@ pub fn normalize(doc: &mut Value) {
             s.entry("nodes").or_insert_with(|| json!([]));
         }
     }
+    notes
+}
+
+/// The objects of a top-level array (or of `extensions.KHR_lights_punctual.lights`), each
+/// with its path.
+fn objects_mut<'a>(doc: &'a mut Value, pointer: &str) -> Vec<(String, &'a mut serde_json::Map<String, Value>)> {
+    let name = pointer.trim_start_matches('/').replace('/', ".");
+    match doc.pointer_mut(pointer).and_then(Value::as_array_mut) {
+        Some(a) => a.iter_mut().enumerate().filter_map(|(i, v)| Some((format!("{name}[{i}]"), v.as_object_mut()?))).collect(),
+        None => Vec::new(),
+    }
+}
+
+/// Values outside the enumerations the schema leaves open, replaced as the module says.
+fn open_enumerations(doc: &mut Value) -> Vec<String> {
+    let mut notes = Vec::new();
+    let known = |v: &Value, list: &[Value]| list.contains(v);
+    let fix = |notes: &mut Vec<String>, o: &mut serde_json::Map<String, Value>, at: &str, key: &str, list: &[Value], to: Option<Value>| {
+        let Some(v) = o.get(key) else { return };
+        if known(v, list) {
+            return;
+        }
+        notes.push(format!("{at}.{key} {v} is not one glTF defines; {}", match &to {
+            Some(t) => format!("read as {t}"),
+            None => "ignored".to_string(),
+        }));
+        match to {
+            Some(t) => o.insert(key.into(), t),
+            None => o.remove(key),
+        };
+    };
+    for (at, o) in objects_mut(doc, "/accessors") {
+        let types = ["SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"].map(|t| json!(t));
+        fix(&mut notes, o, &at, "type", &types, Some(json!("SCALAR")));
+    }
+    for (at, o) in objects_mut(doc, "/bufferViews") {
+        fix(&mut notes, o, &at, "target", &[json!(34962), json!(34963)], None);
+    }
+    for (at, o) in objects_mut(doc, "/samplers") {
+        fix(&mut notes, o, &at, "magFilter", &[json!(9728), json!(9729)], None);
+        let min = [9728, 9729, 9984, 9985, 9986, 9987].map(|f| json!(f));
+        fix(&mut notes, o, &at, "minFilter", &min, None);
+        for key in ["wrapS", "wrapT"] {
+            fix(&mut notes, o, &at, key, &[json!(33071), json!(33648), json!(10497)], None);
+        }
+    }
+    for (at, o) in objects_mut(doc, "/materials") {
+        fix(&mut notes, o, &at, "alphaMode", &["OPAQUE", "MASK", "BLEND"].map(|m| json!(m)), Some(json!("OPAQUE")));
+    }
+    for (m, mesh) in objects_mut(doc, "/meshes") {
+        let Some(primitives) = mesh.get_mut("primitives").and_then(Value::as_array_mut) else { continue };
+        for (p, prim) in primitives.iter_mut().enumerate().filter_map(|(p, v)| Some((p, v.as_object_mut()?))) {
+            let modes = (0..=6).map(|m| json!(m)).collect::<Vec<_>>();
+            fix(&mut notes, prim, &format!("{m}.primitives[{p}]"), "mode", &modes, Some(json!(0)));
+        }
+    }
+    for (a, anim) in objects_mut(doc, "/animations") {
+        if let Some(samplers) = anim.get_mut("samplers").and_then(Value::as_array_mut) {
+            for (s, sampler) in samplers.iter_mut().enumerate().filter_map(|(s, v)| Some((s, v.as_object_mut()?))) {
+                let kinds = ["LINEAR", "STEP", "CUBICSPLINE"].map(|k| json!(k));
+                fix(&mut notes, sampler, &format!("{a}.samplers[{s}]"), "interpolation", &kinds, Some(json!("LINEAR")));
+            }
+        }
+        if let Some(channels) = anim.get_mut("channels").and_then(Value::as_array_mut) {
+            let paths = ["translation", "rotation", "scale", "weights"].map(|p| json!(p));
+            let before = channels.len();
+            channels.retain(|c| c.pointer("/target/path").is_none_or(|p| paths.contains(p)));
+            if channels.len() < before {
+                notes.push(format!("{a}: {} channel(s) of a target path glTF does not define ignored", before - channels.len()));
+            }
+        }
+    }
+    for (at, o) in objects_mut(doc, "/cameras") {
+        if o.get("type").is_some_and(|t| t != "perspective" && t != "orthographic") {
+            let kind = if o.contains_key("orthographic") { "orthographic" } else { "perspective" };
+            fix(&mut notes, o, &at, "type", &[], Some(json!(kind)));
+            if !o.contains_key(kind) {
+                o.insert(kind.into(), json!({"yfov": 1.0, "znear": 0.1}));
+            }
+        }
+    }
+    for (at, o) in objects_mut(doc, "/extensions/KHR_lights_punctual/lights") {
+        let kinds = ["directional", "point", "spot"].map(|k| json!(k));
+        if o.get("type").is_some_and(|t| !kinds.contains(t)) {
+            fix(&mut notes, o, &at, "type", &kinds, Some(json!("point")));
+            o.insert("intensity".into(), json!(0.0));
+        }
+    }
+    notes
 }
 
 #[cfg(test)]

@@ -51,8 +51,14 @@ pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, As
 
 /// Extensions a file may *require* and still be drawn correctly (those we read, or those
 /// that only add information we can ignore without drawing anything wrong).
-const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] =
-    &["KHR_materials_emissive_strength", "KHR_materials_unlit", "KHR_mesh_quantization"];
+const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
+    "EXT_texture_webp",
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_mesh_quantization",
+    "KHR_texture_transform",
+];
 
 /// Loads a glTF file; any error (malformed file, missing buffer, unsupported required
 /// extension, bad indices...) names the file. Never panics: the third-party parser runs
@@ -162,9 +168,10 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
     }
     // Valid constructs the parser refuses, rewritten for it (see gltf_prepass.rs). The parser
     // gets the JSON alone: buffers, the binary chunk included, are read here.
-    super::gltf_prepass::normalize(&mut value);
+    for note in super::gltf_prepass::normalize(&mut value) {
+        log::warn!("{}: {note}", path.display());
+    }
     let json = serde_json::to_vec(&value).map_err(|e| err(format!("cannot re-encode its JSON: {e}")))?;
-    drop(value);
     let gltf = gltf::Gltf::from_slice(&json).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
     drop(json);
     for ext in gltf.extensions_required() {
@@ -172,8 +179,16 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
             return Err(err(format!("requires the extension {ext}, which this program does not support")));
         }
     }
+    // Optional extensions this program does not implement: drawn without them, said so.
+    for ext in super::gltf_checks::extensions::unimplemented(&value) {
+        log::warn!("{}: uses the extension {ext}, which this program does not implement; drawn without it", path.display());
+    }
     let folder = gltf_io::Folder::of(path).map_err(err)?;
     let buffers = gltf_io::load_buffers(&gltf.document, &folder, bin).map_err(err)?;
+    // What the accessors hold (the normalized JSON's buffers are the ones just read).
+    let views: Vec<&[u8]> = buffers.iter().map(|b| b.0.as_slice()).collect();
+    super::gltf_checks::data::check(&value, &views, bin.is_some()).map_err(err)?;
+    drop(value);
     let external: u64 = gltf
         .document
         .buffers()

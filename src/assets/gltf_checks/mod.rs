@@ -1,5 +1,10 @@
 //! Checks from the glTF 2.0 specification that the `gltf` crate does not make, run on the
-//! JSON before it is parsed. Each returns the first problem as a sentence with a JSON path.
+//! JSON before it is parsed (`data` runs on the accessors' data once the buffers are read).
+//! Each returns the first problem as a sentence with a JSON path.
+
+pub mod data;
+pub mod extensions;
+mod schema;
 
 use serde_json::Value;
 
@@ -28,6 +33,7 @@ pub fn check(root: &Value) -> Result<(), String> {
         }
     }
     check_asset(obj.get("asset"))?;
+    schema::check(root)?;
     for key in ["extensionsUsed", "extensionsRequired"] {
         if let Some(list) = obj.get(key).and_then(Value::as_array) {
             let mut seen = std::collections::HashSet::new();
@@ -69,7 +75,7 @@ pub fn check(root: &Value) -> Result<(), String> {
         }
     }
     check_skins_in_scenes(root, nodes, &forest)?;
-    check_extensions(root, obj)?;
+    extensions::check(root)?;
     check_uris(obj)?;
     Ok(())
 }
@@ -221,6 +227,9 @@ fn check_buffers(root: &Value) -> Result<(), String> {
 /// one element; all elements inside the view; sparse parts in range and inside their views.
 fn check_accessors(root: &Value) -> Result<(), String> {
     for (i, a) in array(root, "accessors").iter().enumerate() {
+        if uint(a, "count") == Some(0) {
+            return Err(format!("accessors[{i}].count is 0 (it must be at least 1)"));
+        }
         if a.get("bufferView").is_none() && a.get("byteOffset").is_some() {
             return Err(format!("accessors[{i}]: byteOffset without a bufferView"));
         }
@@ -776,52 +785,6 @@ impl Forest {
     }
 }
 
-/// Every `extensions` object holds objects, and names only extensions in `extensionsUsed`.
-fn check_extensions(root: &Value, obj: &serde_json::Map<String, Value>) -> Result<(), String> {
-    let used: std::collections::HashSet<&str> =
-        obj.get("extensionsUsed").and_then(Value::as_array).into_iter().flatten().filter_map(Value::as_str).collect();
-    fn walk(v: &Value, path: &mut String, used: &std::collections::HashSet<&str>) -> Result<(), String> {
-        match v {
-            Value::Object(o) => {
-                for (k, child) in o {
-                    let len = path.len();
-                    path.push('/');
-                    path.push_str(k);
-                    if k == "extensions" {
-                        let Some(exts) = child.as_object() else {
-                            return Err(format!("{path} is not an object"));
-                        };
-                        for (name, e) in exts {
-                            if !e.is_object() {
-                                return Err(format!("{path}/{name} is not an object"));
-                            }
-                            if !used.contains(name.as_str()) {
-                                return Err(format!("{path} uses {name}, which extensionsUsed does not declare"));
-                            }
-                        }
-                    }
-                    // Extras are the application's own: anything goes there.
-                    if k != "extras" {
-                        walk(child, path, used)?;
-                    }
-                    path.truncate(len);
-                }
-            }
-            Value::Array(a) => {
-                for (i, child) in a.iter().enumerate() {
-                    let len = path.len();
-                    path.push_str(&format!("/{i}"));
-                    walk(child, path, used)?;
-                    path.truncate(len);
-                }
-            }
-            _ => {}
-        }
-        Ok(())
-    }
-    walk(root, &mut String::new(), &used)
-}
-
 /// Data URIs of buffers and images: well formed, of an allowed media type, long enough, and
 /// (for images) holding the format they declare; other URIs need a path.
 fn check_uris(obj: &serde_json::Map<String, Value>) -> Result<(), String> {
@@ -842,14 +805,16 @@ fn check_uris(obj: &serde_json::Map<String, Value>) -> Result<(), String> {
             check_relative_uri(uri).map_err(|m| format!("buffers[{i}]: {m}"))?;
         }
     }
+    // WebP is allowed where EXT_texture_webp is declared (`extensions.rs` checks that).
+    let webp = list("extensionsUsed").iter().any(|e| e == "EXT_texture_webp");
+    let allowed = |m: &str| m == "image/png" || m == "image/jpeg" || (webp && m == "image/webp");
     for (i, img) in list("images").iter().enumerate() {
+        // Another declared type is valid (the validator warns); a texture may not use it
+        // (`extensions.rs`), and it is drawn untextured.
         let declared = img.get("mimeType").and_then(Value::as_str);
-        if declared.is_some_and(|m| m != "image/png" && m != "image/jpeg") {
-            return Err(format!("images[{i}].mimeType {declared:?} is not image/png or image/jpeg"));
-        }
         let Some(uri) = img.get("uri").and_then(Value::as_str) else { continue };
         if let Some((mime, data)) = parse_data_uri(uri) {
-            if mime != "image/png" && mime != "image/jpeg" {
+            if !allowed(mime) {
                 return Err(format!("images[{i}]: data URI media type '{mime}' is not image/png or image/jpeg"));
             }
             let data = data.map_err(|_| format!("images[{i}]: data URI is not valid base64"))?;
@@ -912,6 +877,54 @@ fn check_asset(asset: Option<&Value>) -> Result<(), String> {
     Ok(())
 }
 
+/// Whether a column-major matrix is translation * rotation * scale, as the validator judges
+/// it: last row (0, 0, 0, 1), non-zero determinant, and the matrix rebuilt from its
+/// decomposition of the same norm (largest column sum of magnitudes) within 5e-5.
+fn matrix_is_trs(m: &[f32; 16]) -> bool {
+    if m[3] != 0.0 || m[7] != 0.0 || m[11] != 0.0 || m[15] != 1.0 {
+        return false;
+    }
+    let det = glam::Mat4::from_cols_array(m).determinant();
+    if det == 0.0 {
+        return false;
+    }
+    let length = |c: usize| (m[c] * m[c] + m[c + 1] * m[c + 1] + m[c + 2] * m[c + 2]).sqrt();
+    let mut scale = [length(0), length(4), length(8)];
+    if det < 0.0 {
+        scale[0] = -scale[0];
+    }
+    // The rotation part, column-major 3x3, and its quaternion.
+    let r = |row: usize, col: usize| m[col * 4 + row] / scale[col];
+    let trace = r(0, 0) + r(1, 1) + r(2, 2);
+    let q = if trace > 0.0 {
+        let s = (trace + 1.0).sqrt();
+        let t = 0.5 / s;
+        [(r(2, 1) - r(1, 2)) * t, (r(0, 2) - r(2, 0)) * t, (r(1, 0) - r(0, 1)) * t, s * 0.5]
+    } else {
+        let i = if r(0, 0) < r(1, 1) { if r(1, 1) < r(2, 2) { 2 } else { 1 } } else if r(0, 0) < r(2, 2) { 2 } else { 0 };
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let s = (r(i, i) - r(j, j) - r(k, k) + 1.0).sqrt();
+        let t = 0.5 / s;
+        let mut q = [0.0f32; 4];
+        q[i] = s * 0.5;
+        q[3] = (r(k, j) - r(j, k)) * t;
+        q[j] = (r(j, i) + r(i, j)) * t;
+        q[k] = (r(k, i) + r(i, k)) * t;
+        q
+    };
+    let rebuilt = glam::Mat4::from_scale_rotation_translation(
+        glam::Vec3::from(scale),
+        glam::Quat::from_array(q),
+        glam::Vec3::new(m[12], m[13], m[14]),
+    )
+    .to_cols_array();
+    // Summed in double precision, as the validator (JavaScript) does.
+    let norm = |a: &[f32; 16]| {
+        (0..4).map(|c| a[c * 4..c * 4 + 4].iter().map(|x| x.abs() as f64).sum::<f64>()).fold(0.0, f64::max)
+    };
+    (norm(&rebuilt) - norm(m)).abs() < 5e-5
+}
+
 fn check_nodes(nodes: &[Value]) -> Result<(), String> {
     let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
     for (i, n) in nodes.iter().enumerate() {
@@ -920,16 +933,18 @@ fn check_nodes(nodes: &[Value]) -> Result<(), String> {
             return Err(format!("nodes[{i}] has both a matrix and translation/rotation/scale"));
         }
         if let Some(m) = n.get("matrix").and_then(Value::as_array) {
-            let m: Vec<f64> = m.iter().filter_map(Value::as_f64).collect();
-            // Column-major: the bottom row (3, 7, 11, 15) of a TRS matrix is (0, 0, 0, 1).
-            if m.len() == 16 && !(m[3] == 0.0 && m[7] == 0.0 && m[11] == 0.0 && m[15] == 1.0) {
-                return Err(format!("nodes[{i}].matrix is not decomposable into translation, rotation and scale"));
+            let m: Vec<f32> = m.iter().filter_map(Value::as_f64).map(|x| x as f32).collect();
+            if let Ok(m) = <[f32; 16]>::try_from(m) {
+                if !matrix_is_trs(&m) {
+                    return Err(format!("nodes[{i}].matrix is not decomposable into translation, rotation and scale"));
+                }
             }
         }
         if let Some(q) = n.get("rotation").and_then(Value::as_array) {
-            let len2: f64 = q.iter().filter_map(Value::as_f64).map(|x| x * x).sum();
-            if (len2.sqrt() - 1.0).abs() > 1e-3 {
-                return Err(format!("nodes[{i}].rotation is not a unit quaternion"));
+            // Single-precision components, as the validator reads them.
+            let len2: f64 = q.iter().filter_map(Value::as_f64).map(|x| (x as f32 as f64).powi(2)).sum();
+            if (len2.sqrt() - 1.0).abs() > data::UNIT_QUATERNION_TOLERANCE {
+                return Err(format!("nodes[{i}].rotation has length {}, not a unit quaternion", len2.sqrt()));
             }
         }
         if has("skin") && !has("mesh") {
