@@ -116,11 +116,12 @@ fn malformed_corpus_is_refused_cleanly_and_valid_files_load() {
     eprintln!("invalid but accepted (checks still to add):\n  {}", invalid_accepted.join("\n  "));
     eprintln!("parser panics caught and reported as errors:\n  {}", parser_crashes.join("\n  "));
     eprintln!("valid but refused (mostly limits of the gltf crate's parser):\n  {}", valid_refused.join("\n  "));
-    // Floors, not goals: the content issue is not finished (see the note in
-    // src/assets/gltf_scene.rs). A change that loads fewer valid files or refuses fewer invalid
-    // ones than this fails; raise the floors as checks are added.
-    assert!(valid_ok >= 66, "only {valid_ok} valid files load (was 66)");
-    assert!(invalid_refused >= 173, "only {invalid_refused} invalid files refused (was 173)");
+    // Floors: `tests/gltf_validator_agreement.rs` holds the exact policy (docs/robustness.md),
+    // under which the one valid file refused names an http URI (no network), and the one
+    // "invalid" file accepted, root/extensions_non_objects.gltf, has errors only in the
+    // contents of extensions nothing here implements (worth a warning).
+    assert!(valid_ok >= 68, "only {valid_ok} valid files load (was 68)");
+    assert!(invalid_refused >= 172, "only {invalid_refused} invalid files refused (was 172)");
 }
 
 /// A small deterministic mutation fuzzer over self-contained sample files: flipped bytes,

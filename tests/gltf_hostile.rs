@@ -494,7 +494,7 @@ fn coincident_and_repeated_triangles_are_bounded() {
             {"buffer": 0, "byteOffset": 24 * n, "byteLength": 4 * idx.len()}
         ],
         "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3", "min": [0, 0, 0], "max": [8000, 6, 6]},
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3", "min": [0, 0, 0], "max": [7999, 6, 6]},
             {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
             {"bufferView": 2, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}
         ]

@@ -23,6 +23,13 @@ use yamidama::assets::gltf_checks::extensions::IMPLEMENTED;
 use yamidama::assets::gltf_prepass::{base64_encode, parse_data_uri};
 use yamidama::assets::gltf_scene;
 
+/// Refusals of valid files the policy allows: the loader's budgets are its own, it reads no
+/// URI that is not a relative path (no network), and the validator reads floats beyond
+/// single precision (which glTF's floats are) as doubles.
+fn allowed_refusal(e: &str) -> bool {
+    e.contains("budget") || e.contains("beyond single precision") || e.contains("is not a relative path")
+}
+
 /// Whether the policy refuses a file with these validator errors (code, JSON pointer).
 fn policy_refuses(errors: &[(String, String)], doc: Option<&Value>) -> bool {
     let required: Vec<&str> = doc
@@ -158,7 +165,9 @@ struct Mutant {
     external: Option<(usize, Vec<u8>)>,
 }
 
-const CLASSES: &[&str] = &["number", "index", "remove", "string", "rotation", "data", "extension"];
+/// Mutation classes, in the order seeds take them (data and extensions, the policy's
+/// newest checks, twice).
+const CLASSES: &[&str] = &["data", "number", "extension", "index", "data", "remove", "string", "extension", "rotation"];
 
 fn mutate(seed: &Seed, rng: &mut Rng, class: &'static str) -> Option<Mutant> {
     let mut json = seed.json.clone();
@@ -173,9 +182,29 @@ fn mutate(seed: &Seed, rng: &mut Rng, class: &'static str) -> Option<Mutant> {
                 let parent = p.rsplit('/').nth(1).unwrap_or_default();
                 matches!(
                     last,
-                    "bufferView" | "buffer" | "indices" | "material" | "mesh" | "skin" | "camera" | "input" | "output"
-                        | "sampler" | "node" | "source" | "index" | "texCoord" | "skeleton" | "inverseBindMatrices"
-                        | "scene" | "light" | "byteOffset" | "count" | "byteStride" | "componentType" | "byteLength"
+                    "bufferView"
+                        | "buffer"
+                        | "indices"
+                        | "material"
+                        | "mesh"
+                        | "skin"
+                        | "camera"
+                        | "input"
+                        | "output"
+                        | "sampler"
+                        | "node"
+                        | "source"
+                        | "index"
+                        | "texCoord"
+                        | "skeleton"
+                        | "inverseBindMatrices"
+                        | "scene"
+                        | "light"
+                        | "byteOffset"
+                        | "count"
+                        | "byteStride"
+                        | "componentType"
+                        | "byteLength"
                 ) || matches!(parent, "attributes" | "children" | "joints" | "nodes")
                     || p.contains("/targets/")
             };
@@ -230,9 +259,27 @@ fn mutate(seed: &Seed, rng: &mut Rng, class: &'static str) -> Option<Mutant> {
             pointers(&json, String::new(), &|p, v| v.is_string() && !skip(p), &mut found);
             let p = rng.pick(&found)?.clone();
             let values = [
-                "SCALAR", "VEC2", "VEC3", "VEC4", "MAT4", "rotation", "translation", "scale", "weights", "STEP",
-                "CUBICSPLINE", "LINEAR", "MASK", "BLEND", "OPAQUE", "image/png", "image/jpeg", "image/webp", "2.1",
-                "3.0", "x",
+                "SCALAR",
+                "VEC2",
+                "VEC3",
+                "VEC4",
+                "MAT4",
+                "rotation",
+                "translation",
+                "scale",
+                "weights",
+                "STEP",
+                "CUBICSPLINE",
+                "LINEAR",
+                "MASK",
+                "BLEND",
+                "OPAQUE",
+                "image/png",
+                "image/jpeg",
+                "image/webp",
+                "2.1",
+                "3.0",
+                "x",
             ];
             let new = *rng.pick(&values)?;
             what = format!("{p}: -> {new}");
@@ -308,7 +355,8 @@ fn mutate(seed: &Seed, rng: &mut Rng, class: &'static str) -> Option<Mutant> {
             match uri {
                 None => bin = Some(bytes),
                 Some(u) if u.starts_with("data:") => {
-                    json["buffers"][b]["uri"] = json!(format!("data:application/octet-stream;base64,{}", base64_encode(&bytes)));
+                    json["buffers"][b]["uri"] =
+                        json!(format!("data:application/octet-stream;base64,{}", base64_encode(&bytes)));
                 }
                 Some(_) => external = Some((b, bytes)),
             }
@@ -323,10 +371,16 @@ fn mutate(seed: &Seed, rng: &mut Rng, class: &'static str) -> Option<Mutant> {
 /// Adds, breaks or moves an extension object; declares it (mostly) and sometimes requires it.
 fn mutate_extension(json: &mut Value, rng: &mut Rng) -> Option<String> {
     let count = |k: &str, json: &Value| json.get(k).and_then(Value::as_array).map_or(0, Vec::len);
-    let light_values = [json!({"type": "point"}), json!({"type": "point", "color": [1.2, 0, 0]}),
+    let light_values = [
+        json!({"type": "point"}),
+        json!({"type": "point", "color": [1.2, 0, 0]}),
         json!({"type": "spot", "spot": {"innerConeAngle": 0.8, "outerConeAngle": 0.5}}),
-        json!({"type": "spot", "spot": {"outerConeAngle": 2.0}}), json!({"type": "directional", "intensity": -3}),
-        json!({"type": "point", "range": 0}), json!({"type": "spot", "spot": {}}), json!({"type": "point", "range": 5, "intensity": 2})];
+        json!({"type": "spot", "spot": {"outerConeAngle": 2.0}}),
+        json!({"type": "directional", "intensity": -3}),
+        json!({"type": "point", "range": 0}),
+        json!({"type": "spot", "spot": {}}),
+        json!({"type": "point", "range": 5, "intensity": 2}),
+    ];
     let (name, what): (&str, String) = match rng.below(7) {
         0 => {
             let light = rng.pick(&light_values)?.clone();
@@ -351,8 +405,13 @@ fn mutate_extension(json: &mut Value, rng: &mut Rng) -> Option<String> {
         2 => {
             let m = rng.below(count("materials", json).max(1));
             let info = json.pointer_mut(&format!("/materials/{m}/pbrMetallicRoughness/baseColorTexture"))?;
-            let t = [json!({"offset": [0.5, 0.5]}), json!({"offset": [1, 2, 3]}), json!({"scale": [2]}),
-                json!({"rotation": 0.3, "texCoord": 0}), json!({"texCoord": -1})][rng.below(5)]
+            let t = [
+                json!({"offset": [0.5, 0.5]}),
+                json!({"offset": [1, 2, 3]}),
+                json!({"scale": [2]}),
+                json!({"rotation": 0.3, "texCoord": 0}),
+                json!({"texCoord": -1}),
+            ][rng.below(5)]
             .clone();
             info["extensions"]["KHR_texture_transform"] = t.clone();
             ("KHR_texture_transform", format!("materials[{m}] baseColorTexture transform {t}"))
@@ -410,7 +469,10 @@ fn mutate_extension(json: &mut Value, rng: &mut Rng) -> Option<String> {
         req.push(json!(name));
         json["extensionsRequired"] = json!(req);
     }
-    Some(format!("{what}{}", ["", " (undeclared)", " (required)"][(declare == 0) as usize + 2 * (declare == 9) as usize]))
+    Some(format!(
+        "{what}{}",
+        ["", " (undeclared)", " (required)"][(declare == 0) as usize + 2 * (declare == 9) as usize]
+    ))
 }
 
 /// External files a .gltf seed names (relative paths only), to copy beside its mutants.
@@ -439,7 +501,10 @@ fn seeds() -> Vec<Seed> {
     gltf_files(&root.join("_glTF-Validator-tests"), &mut corpus);
     for f in corpus {
         let report = std::fs::read_to_string(format!("{}.report.json", f.display()));
-        let valid = report.ok().and_then(|t| serde_json::from_str::<Value>(&t).ok()).is_some_and(|r| r["issues"]["numErrors"] == 0);
+        let valid = report
+            .ok()
+            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+            .is_some_and(|r| r["issues"]["numErrors"] == 0);
         if valid {
             files.push(f);
         }
@@ -450,11 +515,20 @@ fn seeds() -> Vec<Seed> {
         let Some((json, bin)) = split(&bytes) else { continue };
         let folder = f.parent().unwrap().to_path_buf();
         let externals = external_uris(&json);
-        // Small seeds only (the whole test must stay well under a minute in a debug build),
+        // Small seeds only (the whole test must stay well under a minute in a debug build:
+        // MetalRoughSpheresNoTextures' 3.1 million indices take seconds a load),
         // and only those whose external files are plain relative names.
         let size: u64 = bytes.len() as u64
-            + externals.iter().map(|u| std::fs::metadata(folder.join(u)).map_or(u64::MAX / 4, |m| m.len())).sum::<u64>();
-        if size > 400_000 || externals.iter().any(|u| u.contains("..") || u.contains('%') || u.contains(':')) {
+            + externals
+                .iter()
+                .map(|u| std::fs::metadata(folder.join(u)).map_or(u64::MAX / 4, |m| m.len()))
+                .sum::<u64>();
+        let elements: u64 =
+            json["accessors"].as_array().into_iter().flatten().filter_map(|a| a["count"].as_u64()).sum();
+        if size > 400_000
+            || elements > 200_000
+            || externals.iter().any(|u| u.contains("..") || u.contains('%') || u.contains(':'))
+        {
             continue;
         }
         let name = f.strip_prefix(&root).or_else(|_| f.strip_prefix(&models)).unwrap_or(&f).display().to_string();
@@ -486,7 +560,21 @@ fn load_all(files: &[PathBuf]) -> Vec<Result<(), String>> {
     std::thread::scope(|s| {
         let parts: Vec<_> = files
             .chunks(half.max(1))
-            .map(|chunk| s.spawn(move || chunk.iter().map(|f| gltf_scene::load(f).map(|_| ()).map_err(|e| e.to_string())).collect::<Vec<_>>()))
+            .map(|chunk| {
+                s.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|f| {
+                            let t0 = std::time::Instant::now();
+                            let r = gltf_scene::load(f).map(|_| ()).map_err(|e| e.to_string());
+                            if std::env::var_os("AGREEMENT_TIMES").is_some() {
+                                eprintln!("TIME {:?} {}", t0.elapsed(), f.display());
+                            }
+                            r
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
             .collect();
         parts.into_iter().flat_map(|p| p.join().unwrap()).collect()
     })
@@ -526,6 +614,9 @@ fn mutants_agree_with_the_validator() {
             let path = folder.join(format!("m{k}.{}", if glb_file { "glb" } else { "gltf" }));
             let bytes = if glb_file { glb(&m.json, m.bin.as_deref()) } else { serde_json::to_vec(&m.json).unwrap() };
             std::fs::write(&path, bytes).unwrap();
+            if std::env::var_os("AGREEMENT_TIMES").is_some() {
+                eprintln!("SEED {} {}", path.display(), seed.name);
+            }
             mutants.push((path, m.class, format!("{}: {}", seed.name, m.what), m.json));
         }
     }
@@ -574,9 +665,7 @@ fn mutants_agree_with_the_validator() {
                 entry.1 += 1;
             }
             // The loader's budgets are its own: a valid file beyond them is refused.
-            // Budgets are the loader's own; floats beyond single precision (which glTF's are)
-            // the validator reads as doubles.
-            (false, Err(e)) if e.contains("budget") || e.contains("beyond single precision") => {
+            (false, Err(e)) if allowed_refusal(e) => {
                 budget += 1;
                 entry.1 += 1;
             }
@@ -586,7 +675,7 @@ fn mutants_agree_with_the_validator() {
     }
     let n = mutants.len() - skipped;
     eprintln!(
-        "{n} mutants of {} seeds: {invalid} invalid under the policy; {agree} verdicts agree, {budget} valid ones refused by a budget or for a float beyond single precision, {} disagree ({skipped} the validator threw on)",
+        "{n} mutants of {} seeds: {invalid} invalid under the policy; {agree} verdicts agree, {budget} valid ones refused as allowed (budgets, floats beyond single precision), {} disagree ({skipped} the validator threw on)",
         seeds.len(),
         disagreements.len()
     );
@@ -619,6 +708,7 @@ fn corpus_verdicts_follow_the_policy() {
         checked += 1;
         match (refuse, gltf_scene::load(f)) {
             (true, Err(_)) | (false, Ok(_)) => {}
+            (false, Err(e)) if allowed_refusal(&e.to_string()) => {}
             (true, Ok(_)) => disagreements.push(format!("{}: accepted, validator: {errors:?}", f.display())),
             (false, Err(e)) => disagreements.push(format!("refused a valid file: {e}")),
         }
@@ -626,4 +716,253 @@ fn corpus_verdicts_follow_the_policy() {
     eprintln!("{checked} corpus files, {} disagree with the policy", disagreements.len());
     assert!(checked >= 200);
     assert!(disagreements.is_empty(), "{}", disagreements.join("\n"));
+}
+
+/// A small valid skinned, animated triangle with an embedded buffer, after `json` and
+/// `bytes` have rewritten it, written to a file. Accessors: 0 POSITION, 1 NORMAL, 2 JOINTS_0,
+/// 3 WEIGHTS_0, 4 indices, 5 key times, 6 rotation keys, 7 inverse bind matrices.
+fn triangle(name: &str, json: impl FnOnce(&mut Value), bytes: impl FnOnce(&mut Vec<u8>)) -> PathBuf {
+    let f32s = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+    let mut data = Vec::new();
+    data.extend(f32s(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0])); // 0: positions
+    data.extend(f32s(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0])); // 36: normals
+    data.extend([0u8, 1, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0]); // 72: joints
+    data.extend(f32s(&[0.5, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.25, 0.75, 0.0, 0.0])); // 84: weights
+    data.extend([0u8, 0, 1, 0, 2, 0, 0, 0]); // 132: indices, padded
+    data.extend(f32s(&[0.0, 1.0])); // 140: times
+    data.extend(f32s(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.6, 0.0, 0.8])); // 148: rotations
+    for _ in 0..2 {
+        data.extend(f32s(&[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]));
+        // 180: IBMs
+    }
+    let views: Vec<Value> = [
+        (0, 36, Some(34962)),
+        (36, 36, Some(34962)),
+        (72, 12, Some(34962)),
+        (84, 48, Some(34962)),
+        (132, 6, Some(34963)),
+        (140, 8, None),
+        (148, 32, None),
+        (180, 128, None),
+    ]
+    .iter()
+    .map(|(o, l, t)| match t {
+        Some(t) => json!({"buffer": 0, "byteOffset": o, "byteLength": l, "target": t}),
+        None => json!({"buffer": 0, "byteOffset": o, "byteLength": l}),
+    })
+    .collect();
+    let mut doc = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [{"mesh": 0, "skin": 0}, {"rotation": [0, 0, 0, 1], "children": [2]}, {"translation": [1, 0, 0]}],
+        "skins": [{"joints": [1, 2], "inverseBindMatrices": 7}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "JOINTS_0": 2, "WEIGHTS_0": 3},
+            "indices": 4, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 1]}}],
+        "animations": [{"samplers": [{"input": 5, "output": 6}],
+            "channels": [{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5121, "count": 3, "type": "VEC4"},
+            {"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC4"},
+            {"bufferView": 4, "componentType": 5123, "count": 3, "type": "SCALAR"},
+            {"bufferView": 5, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]},
+            {"bufferView": 6, "componentType": 5126, "count": 2, "type": "VEC4"},
+            {"bufferView": 7, "componentType": 5126, "count": 2, "type": "MAT4"}
+        ],
+        "bufferViews": views,
+        "buffers": [{"byteLength": data.len()}],
+    });
+    let mut data = data;
+    json(&mut doc);
+    bytes(&mut data);
+    doc["buffers"][0]["uri"] = json!(format!("data:application/octet-stream;base64,{}", base64_encode(&data)));
+    let dir = std::env::temp_dir().join(format!("yamidama-classes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.gltf"));
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+    path
+}
+
+fn set_f32(data: &mut [u8], at: usize, v: f32) {
+    data[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+/// Expected verdicts of hand-made mutants, one or more per class (what the validator says of
+/// each: an error, or only warnings). Runs without node.
+#[test]
+fn mutation_classes_without_node() {
+    type Json = Box<dyn FnOnce(&mut Value)>;
+    type Bytes = Box<dyn FnOnce(&mut Vec<u8>)>;
+    let none_j = || -> Json { Box::new(|_| {}) };
+    let none_b = || -> Bytes { Box::new(|_| {}) };
+    // (name, JSON change, data change, None = loads, Some(part of the refusal))
+    let cases: Vec<(&str, Json, Bytes, Option<&str>)> = vec![
+        ("valid", none_j(), none_b(), None),
+        // data
+        ("nan", none_j(), Box::new(|d| set_f32(d, 4, f32::NAN)), Some("accessors[0]: element 0 holds NaN")),
+        ("max", none_j(), Box::new(|d| set_f32(d, 12, 0.5)), Some("accessors[0].max[0] is 1")),
+        ("normal", none_j(), Box::new(|d| set_f32(d, 44, 0.9)), Some("NORMAL (accessors[1]): element 0 has length")),
+        ("joint", none_j(), Box::new(|d| d[73] = 2), Some("vertex 0 names joint 2")),
+        ("duplicate joint", none_j(), Box::new(|d| d[73] = 0), Some("lists joint 0 twice")),
+        ("weights", none_j(), Box::new(|d| set_f32(d, 88, 0.4)), Some("sum to 0.9")),
+        (
+            "negative weight",
+            none_j(),
+            Box::new(|d| {
+                set_f32(d, 84, 1.5);
+                set_f32(d, 88, -0.5)
+            }),
+            Some("negative weight"),
+        ),
+        ("index", none_j(), Box::new(|d| d[136] = 3), Some("element 2 is 3, past the primitive's 3 vertices")),
+        (
+            "restart",
+            none_j(),
+            Box::new(|d| {
+                d[136] = 0xff;
+                d[137] = 0xff
+            }),
+            Some("primitive restart"),
+        ),
+        (
+            "time",
+            Box::new(|j| j["accessors"][5]["max"] = json!([0])),
+            Box::new(|d| set_f32(d, 144, 0.0)),
+            Some("time 1 is 0, not after the previous 0"),
+        ),
+        ("zero quaternion", none_j(), Box::new(|d| set_f32(d, 160, 0.0)), Some("element 0 has length 0")),
+        ("quaternion within tolerance", none_j(), Box::new(|d| set_f32(d, 160, 1.005)), None),
+        ("ibm", none_j(), Box::new(|d| set_f32(d, 180 + 12, 0.5)), Some("matrix 0 has 0.5 at [3]")),
+        // numbers and rotations
+        (
+            "factor",
+            Box::new(|j| j["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"][0] = json!(1.5)),
+            none_b(),
+            Some("baseColorFactor[0] is 1.5, outside [0, 1]"),
+        ),
+        (
+            "rotation",
+            Box::new(|j| j["nodes"][2]["rotation"] = json!([0, 0, 0.6, 0.82])),
+            none_b(),
+            Some("not a unit quaternion"),
+        ),
+        (
+            "float beyond single precision",
+            Box::new(|j| j["nodes"][2]["translation"][0] = json!(1e39)),
+            none_b(),
+            Some("beyond single precision"),
+        ),
+        (
+            "shear matrix",
+            Box::new(|j| j["nodes"][2] = json!({"matrix": [1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]})),
+            none_b(),
+            Some("not decomposable"),
+        ),
+        (
+            "trs matrix",
+            Box::new(|j| j["nodes"][2] = json!({"matrix": [0, 2, 0, 0, -2, 0, 0, 0, 0, 0, 2, 0, 1, 2, 3, 1]})),
+            none_b(),
+            None,
+        ),
+        // indices and removed properties
+        ("index off by one", Box::new(|j| j["meshes"][0]["primitives"][0]["indices"] = json!(8)), none_b(), Some("")),
+        (
+            "removed max",
+            Box::new(|j| {
+                j["accessors"][0].as_object_mut().unwrap().remove("max");
+            }),
+            none_b(),
+            Some("POSITION accessor needs min and max"),
+        ),
+        (
+            "empty min",
+            Box::new(|j| j["accessors"][5]["min"] = json!([])),
+            none_b(),
+            Some("accessors[5].min has 0 values"),
+        ),
+        // enumerations the schema leaves open: warnings, the file loads
+        (
+            "interpolation",
+            Box::new(|j| j["animations"][0]["samplers"][0]["interpolation"] = json!("MASK")),
+            none_b(),
+            None,
+        ),
+        ("alpha mode", Box::new(|j| j["materials"][0]["alphaMode"] = json!("X")), none_b(), None),
+        ("target", Box::new(|j| j["bufferViews"][0]["target"] = json!(7)), none_b(), None),
+        // extensions
+        (
+            "light",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+                j["extensions"] = json!({"KHR_lights_punctual": {"lights": [{"type": "point", "color": [2, 0, 0]}]}});
+            }),
+            none_b(),
+            Some("lights[0].color holds 2"),
+        ),
+        (
+            "misplaced",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_materials_unlit"]);
+                j["nodes"][2]["extensions"] = json!({"KHR_materials_unlit": {}});
+            }),
+            none_b(),
+            Some("nodes[2].extensions.KHR_materials_unlit: KHR_materials_unlit has no place"),
+        ),
+        (
+            "undeclared",
+            Box::new(|j| j["materials"][0]["extensions"] = json!({"KHR_materials_unlit": {}})),
+            none_b(),
+            Some("not declared in extensionsUsed"),
+        ),
+        (
+            "unimplemented",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_materials_clearcoat"]);
+                j["materials"][0]["extensions"] = json!({"KHR_materials_clearcoat": {"clearcoatFactor": 7}});
+            }),
+            none_b(),
+            None,
+        ),
+        (
+            "unimplemented required",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_materials_clearcoat"]);
+                j["extensionsRequired"] = json!(["KHR_materials_clearcoat"]);
+                j["materials"][0]["extensions"] = json!({"KHR_materials_clearcoat": {"clearcoatFactor": 7}});
+            }),
+            none_b(),
+            Some("KHR_materials_clearcoat"),
+        ),
+        (
+            "texture transform",
+            Box::new(|j| {
+                j["extensionsUsed"] = json!(["KHR_texture_transform"]);
+                j["materials"][0]["emissiveTexture"] =
+                    json!({"index": 0, "extensions": {"KHR_texture_transform": {"scale": [1]}}});
+                j["textures"] = json!([{}]);
+            }),
+            none_b(),
+            Some("emissiveTexture.extensions.KHR_texture_transform.scale"),
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (name, j, b, expected) in cases {
+        let path = triangle(&name.replace(' ', "_"), j, b);
+        let result = gltf_scene::load(&path);
+        let ok = match (&result, expected) {
+            (Ok(_), None) => true,
+            (Err(e), Some(part)) => e.to_string().contains(part) && !e.to_string().contains('\n'),
+            _ => false,
+        };
+        if !ok {
+            failures.push(format!(
+                "{name}: expected {expected:?}, got {:?}",
+                result.map(|_| ()).map_err(|e| e.to_string())
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -376,6 +376,10 @@ pub fn decode(bytes: &[u8], mime: Option<&str>, ext: Option<&str>, left: u64) ->
     if let Some(c) = claimed.filter(|c| *c != actual) {
         return Err(format!("holds {} data but is declared as {}", name(actual), name(c)));
     }
+    // A declared type of another name is not what the data is either.
+    if let Some(m) = mime.filter(|_| claimed.is_none()) {
+        return Err(format!("holds {} data but is declared as {m}", name(actual)));
+    }
     let reader = || image::ImageReader::with_format(std::io::Cursor::new(bytes), actual);
     let (w, h) = reader().into_dimensions().map_err(|e| format!("cannot be decoded: {e}"))?;
     if w == 0 || h == 0 {

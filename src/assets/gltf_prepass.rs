@@ -10,9 +10,9 @@
 //! - values outside an enumeration that the schema leaves open (the validator only warns)
 //!   get what this program can draw: unknown sampler filters and wraps, and buffer view
 //!   targets, are dropped (defaults); an unknown interpolation is LINEAR, alpha mode
-//!   OPAQUE, primitive mode points (not drawn), accessor type SCALAR, light a dark point
-//!   light; channels of an unknown path are dropped. Each is reported (`normalize` returns
-//!   the notes, which the loader logs as warnings);
+//!   OPAQUE, accessor type SCALAR and component type FLOAT (such an accessor is valid only
+//!   where nothing uses it), light a dark point light; channels of an unknown path, and primitives without POSITION, are dropped. Each
+//!   is reported (`normalize` returns the notes, which the loader logs as warnings);
 //! - KHR_mesh_quantization and EXT_mesh_gpu_instancing, read by this program's own code, are
 //!   taken off `extensionsRequired`.
 //!
@@ -193,7 +193,9 @@ pub fn normalize(doc: &mut Value) -> Vec<String> {
 fn objects_mut<'a>(doc: &'a mut Value, pointer: &str) -> Vec<(String, &'a mut serde_json::Map<String, Value>)> {
     let name = pointer.trim_start_matches('/').replace('/', ".");
     match doc.pointer_mut(pointer).and_then(Value::as_array_mut) {
-        Some(a) => a.iter_mut().enumerate().filter_map(|(i, v)| Some((format!("{name}[{i}]"), v.as_object_mut()?))).collect(),
+        Some(a) => {
+            a.iter_mut().enumerate().filter_map(|(i, v)| Some((format!("{name}[{i}]"), v.as_object_mut()?))).collect()
+        }
         None => Vec::new(),
     }
 }
@@ -202,15 +204,27 @@ fn objects_mut<'a>(doc: &'a mut Value, pointer: &str) -> Vec<(String, &'a mut se
 fn open_enumerations(doc: &mut Value) -> Vec<String> {
     let mut notes = Vec::new();
     let known = |v: &Value, list: &[Value]| list.contains(v);
-    let fix = |notes: &mut Vec<String>, o: &mut serde_json::Map<String, Value>, at: &str, key: &str, list: &[Value], to: Option<Value>| {
+    let fix = |notes: &mut Vec<String>,
+               o: &mut serde_json::Map<String, Value>,
+               at: &str,
+               key: &str,
+               list: &[Value],
+               to: Option<Value>| {
         let Some(v) = o.get(key) else { return };
-        if known(v, list) {
+        // Only a value of the enumeration's JSON type (an integer for a number): another type
+        // is an error, which the parser refuses.
+        let same_type =
+            list.first().is_none_or(|l| if l.is_string() { v.is_string() } else { v.is_i64() || v.is_u64() });
+        if known(v, list) || !same_type {
             return;
         }
-        notes.push(format!("{at}.{key} {v} is not one glTF defines; {}", match &to {
-            Some(t) => format!("read as {t}"),
-            None => "ignored".to_string(),
-        }));
+        notes.push(format!(
+            "{at}.{key} {v} is not one glTF defines; {}",
+            match &to {
+                Some(t) => format!("read as {t}"),
+                None => "ignored".to_string(),
+            }
+        ));
         match to {
             Some(t) => o.insert(key.into(), t),
             None => o.remove(key),
@@ -219,6 +233,8 @@ fn open_enumerations(doc: &mut Value) -> Vec<String> {
     for (at, o) in objects_mut(doc, "/accessors") {
         let types = ["SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"].map(|t| json!(t));
         fix(&mut notes, o, &at, "type", &types, Some(json!("SCALAR")));
+        let components = [5120, 5121, 5122, 5123, 5125, 5126].map(|c| json!(c));
+        fix(&mut notes, o, &at, "componentType", &components, Some(json!(5126)));
     }
     for (at, o) in objects_mut(doc, "/bufferViews") {
         fix(&mut notes, o, &at, "target", &[json!(34962), json!(34963)], None);
@@ -236,9 +252,11 @@ fn open_enumerations(doc: &mut Value) -> Vec<String> {
     }
     for (m, mesh) in objects_mut(doc, "/meshes") {
         let Some(primitives) = mesh.get_mut("primitives").and_then(Value::as_array_mut) else { continue };
-        for (p, prim) in primitives.iter_mut().enumerate().filter_map(|(p, v)| Some((p, v.as_object_mut()?))) {
-            let modes = (0..=6).map(|m| json!(m)).collect::<Vec<_>>();
-            fix(&mut notes, prim, &format!("{m}.primitives[{p}]"), "mode", &modes, Some(json!(0)));
+        // Valid (the validator warns), but the parser needs a POSITION, and nothing is drawn.
+        let before = primitives.len();
+        primitives.retain(|p| p.pointer("/attributes/POSITION").is_some());
+        if primitives.len() < before {
+            notes.push(format!("{m}: {} primitive(s) without POSITION not drawn", before - primitives.len()));
         }
     }
     for (a, anim) in objects_mut(doc, "/animations") {
@@ -253,7 +271,10 @@ fn open_enumerations(doc: &mut Value) -> Vec<String> {
             let before = channels.len();
             channels.retain(|c| c.pointer("/target/path").is_none_or(|p| paths.contains(p)));
             if channels.len() < before {
-                notes.push(format!("{a}: {} channel(s) of a target path glTF does not define ignored", before - channels.len()));
+                notes.push(format!(
+                    "{a}: {} channel(s) of a target path glTF does not define ignored",
+                    before - channels.len()
+                ));
             }
         }
     }

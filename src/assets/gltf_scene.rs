@@ -181,7 +181,10 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
     }
     // Optional extensions this program does not implement: drawn without them, said so.
     for ext in super::gltf_checks::extensions::unimplemented(&value) {
-        log::warn!("{}: uses the extension {ext}, which this program does not implement; drawn without it", path.display());
+        log::warn!(
+            "{}: uses the extension {ext}, which this program does not implement; drawn without it",
+            path.display()
+        );
     }
     let folder = gltf_io::Folder::of(path).map_err(err)?;
     let buffers = gltf_io::load_buffers(&gltf.document, &folder, bin).map_err(err)?;

@@ -295,7 +295,9 @@ fn check_indices(reader: &mut Reader<'_>) -> Result<(), String> {
                 let mut largest = 0f64;
                 data.each(|e, v| {
                     if v[0] == restart {
-                        return Err(format!("{at}: element {e} is {restart}, the primitive restart value, which glTF forbids"));
+                        return Err(format!(
+                            "{at}: element {e} is {restart}, the primitive restart value, which glTF forbids"
+                        ));
                     }
                     largest = largest.max(v[0]);
                     Ok(())
@@ -326,7 +328,9 @@ fn check_attributes(reader: &mut Reader<'_>) -> Result<(), String> {
     for (path, prim, _) in primitives(root) {
         let Some(attributes) = prim.get("attributes").and_then(Value::as_object) else { continue };
         for (semantic, index) in attributes {
-            if !matches!(semantic.as_str(), "NORMAL" | "TANGENT" | "COLOR_0") || !seen.insert((semantic, as_uint(index))) {
+            if !matches!(semantic.as_str(), "NORMAL" | "TANGENT" | "COLOR_0")
+                || !seen.insert((semantic, as_uint(index)))
+            {
                 continue;
             }
             let Some((a, data)) = reader.named(as_uint(index))? else { continue };
@@ -342,12 +346,12 @@ fn check_attributes(reader: &mut Reader<'_>) -> Result<(), String> {
                     }
                     Ok(())
                 })?,
-                ("COLOR_0", _) if data.component_type == 5126 => data.each(|e, v| {
-                    match v.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+                ("COLOR_0", _) if data.component_type == 5126 => {
+                    data.each(|e, v| match v.iter().find(|x| !(0.0..=1.0).contains(*x)) {
                         Some(x) => Err(format!("{at}: element {e} holds {x}, outside [0, 1]")),
                         None => Ok(()),
-                    }
-                })?,
+                    })?
+                }
                 _ => {}
             }
         }
@@ -482,7 +486,9 @@ fn check_skins(reader: &mut Reader<'_>) -> Result<(), String> {
                         }
                         used.push(j[c]);
                         if weight < 0.0 {
-                            return Err(format!("{path}.attributes.WEIGHTS_{k}: vertex {v} has a negative weight {weight}"));
+                            return Err(format!(
+                                "{path}.attributes.WEIGHTS_{k}: vertex {v} has a negative weight {weight}"
+                            ));
                         }
                         sum = (sum as f64 + weight) as f32;
                         tolerance += WEIGHT_SUM_TOLERANCE_PER_WEIGHT;

@@ -156,13 +156,14 @@ fn walk<'a>(v: &'a Value, path: &mut Vec<Step<'a>>, used: &HashSet<&str>) -> Res
                 for (name, e) in exts {
                     path.push(Step::Key(name));
                     let at = show(path);
-                    if !e.is_object() {
-                        return Err(format!("{at} is not an object"));
-                    }
                     if !used.contains(name.as_str()) {
                         return Err(format!("{at}: {name} is not declared in extensionsUsed"));
                     }
+                    // One the validator does not know may hold anything (nothing reads it).
                     if let Some(places) = allowed(name) {
+                        if !e.is_object() {
+                            return Err(format!("{at} is not an object"));
+                        }
                         if !places.contains(&here) {
                             return Err(format!("{at}: {name} has no place on this object"));
                         }
@@ -195,7 +196,8 @@ fn number(v: &Value, key: &str, path: &str) -> Result<Option<f64>, String> {
 /// An array of `n` numbers, or absent.
 fn numbers(v: &Value, key: &str, n: usize, path: &str) -> Result<Option<Vec<f64>>, String> {
     let Some(x) = v.get(key) else { return Ok(None) };
-    let list: Option<Vec<f64>> = x.as_array().filter(|a| a.len() == n).map(|a| a.iter().filter_map(Value::as_f64).collect());
+    let list: Option<Vec<f64>> =
+        x.as_array().filter(|a| a.len() == n).map(|a| a.iter().filter_map(Value::as_f64).collect());
     match list {
         Some(l) if l.len() == n => Ok(Some(l)),
         _ => Err(format!("{path}.{key} is not an array of {n} numbers")),
@@ -337,7 +339,9 @@ fn check_textures(root: &Value, webp_declared: bool) -> Result<(), String> {
         let Some(e) = texture.pointer("/extensions/EXT_texture_webp") else { continue };
         let at = format!("textures[{t}].extensions.EXT_texture_webp.source");
         let Some(s) = uint(e, "source") else { return Err(format!("{at} is missing")) };
-        let Some(image) = item(root, "images", Some(s)) else { return Err(format!("{at}: images[{s}] does not exist")) };
+        let Some(image) = item(root, "images", Some(s)) else {
+            return Err(format!("{at}: images[{s}] does not exist"));
+        };
         if let Some(kind) = image_type(image).filter(|k| k != "image/webp") {
             return Err(format!("{at}: images[{s}] is {kind}, not image/webp"));
         }
@@ -379,7 +383,9 @@ mod tests {
     #[test]
     fn implemented_extension_values_are_checked() {
         let light = |l: Value| {
-            base(json!({"extensionsUsed": ["KHR_lights_punctual"], "extensions": {"KHR_lights_punctual": {"lights": [l]}}}))
+            base(
+                json!({"extensionsUsed": ["KHR_lights_punctual"], "extensions": {"KHR_lights_punctual": {"lights": [l]}}}),
+            )
         };
         assert_eq!(check(&light(json!({"type": "point", "color": [1, 0.5, 0], "range": 2}))), Ok(()));
         assert!(check(&light(json!({"type": "point", "color": [1.5, 0, 0]}))).unwrap_err().contains("color"));

@@ -34,6 +34,7 @@ pub fn check(root: &Value) -> Result<(), String> {
     }
     check_asset(obj.get("asset"))?;
     schema::check(root)?;
+    extensions::check(root)?;
     for key in ["extensionsUsed", "extensionsRequired"] {
         if let Some(list) = obj.get(key).and_then(Value::as_array) {
             let mut seen = std::collections::HashSet::new();
@@ -75,7 +76,6 @@ pub fn check(root: &Value) -> Result<(), String> {
         }
     }
     check_skins_in_scenes(root, nodes, &forest)?;
-    extensions::check(root)?;
     check_uris(obj)?;
     Ok(())
 }
@@ -234,6 +234,18 @@ fn check_accessors(root: &Value) -> Result<(), String> {
             return Err(format!("accessors[{i}]: byteOffset without a bufferView"));
         }
         let (kind, component_type, normalized) = format(a);
+        if let Some((columns, rows)) = shape(kind) {
+            for key in ["min", "max"] {
+                let n = a.get(key).and_then(Value::as_array).map(Vec::len);
+                if n.is_some_and(|n| n as u64 != columns * rows) {
+                    return Err(format!(
+                        "accessors[{i}].{key} has {} values, a {kind} has {} components",
+                        n.unwrap_or(0),
+                        columns * rows
+                    ));
+                }
+            }
+        }
         if normalized && matches!(component_type, 5125 | 5126) {
             return Err(format!("accessors[{i}]: only (unsigned) byte and short accessors can be normalized"));
         }
@@ -653,7 +665,9 @@ fn check_animations(root: &Value) -> Result<(), String> {
                         "{path} animates weights of node {node_index}, whose mesh has no morph targets"
                     ));
                 }
-                _ => {}
+                "translation" | "rotation" | "scale" | "weights" => {}
+                // A path glTF does not define: the channel is ignored (gltf_prepass.rs).
+                _ => continue,
             }
             let Some(sampler) = samplers.get(uint(channel, "sampler").unwrap_or(u64::MAX) as usize) else { continue };
             let (Some(input), Some(output)) = (accessor(uint(sampler, "input")), accessor(uint(sampler, "output")))
@@ -879,12 +893,15 @@ fn check_asset(asset: Option<&Value>) -> Result<(), String> {
 
 /// Whether a column-major matrix is translation * rotation * scale, as the validator judges
 /// it: last row (0, 0, 0, 1), non-zero determinant, and the matrix rebuilt from its
-/// decomposition of the same norm (largest column sum of magnitudes) within 5e-5.
-fn matrix_is_trs(m: &[f32; 16]) -> bool {
+/// decomposition of the same norm (largest column sum of magnitudes) within 5e-5. The
+/// arithmetic is the validator's: double precision, rounded to single where it stores.
+fn matrix_is_trs(m32: &[f32; 16]) -> bool {
+    let f = |x: f64| x as f32 as f64;
+    let m: Vec<f64> = m32.iter().map(|x| *x as f64).collect();
     if m[3] != 0.0 || m[7] != 0.0 || m[11] != 0.0 || m[15] != 1.0 {
         return false;
     }
-    let det = glam::Mat4::from_cols_array(m).determinant();
+    let det = glam::DMat4::from_cols_slice(&m).determinant();
     if det == 0.0 {
         return false;
     }
@@ -893,36 +910,52 @@ fn matrix_is_trs(m: &[f32; 16]) -> bool {
     if det < 0.0 {
         scale[0] = -scale[0];
     }
-    // The rotation part, column-major 3x3, and its quaternion.
-    let r = |row: usize, col: usize| m[col * 4 + row] / scale[col];
+    // The rotation part, stored in single precision, and its quaternion.
+    let inverse = scale.map(|s| 1.0 / s);
+    let r = |row: usize, col: usize| f(m[col * 4 + row] * inverse[col]);
     let trace = r(0, 0) + r(1, 1) + r(2, 2);
     let q = if trace > 0.0 {
         let s = (trace + 1.0).sqrt();
         let t = 0.5 / s;
         [(r(2, 1) - r(1, 2)) * t, (r(0, 2) - r(2, 0)) * t, (r(1, 0) - r(0, 1)) * t, s * 0.5]
     } else {
-        let i = if r(0, 0) < r(1, 1) { if r(1, 1) < r(2, 2) { 2 } else { 1 } } else if r(0, 0) < r(2, 2) { 2 } else { 0 };
+        let i = if r(0, 0) < r(1, 1) {
+            if r(1, 1) < r(2, 2) {
+                2
+            } else {
+                1
+            }
+        } else if r(0, 0) < r(2, 2) {
+            2
+        } else {
+            0
+        };
         let (j, k) = ((i + 1) % 3, (i + 2) % 3);
         let s = (r(i, i) - r(j, j) - r(k, k) + 1.0).sqrt();
         let t = 0.5 / s;
-        let mut q = [0.0f32; 4];
+        let mut q = [0.0f64; 4];
         q[i] = s * 0.5;
         q[3] = (r(k, j) - r(j, k)) * t;
         q[j] = (r(j, i) + r(i, j)) * t;
         q[k] = (r(k, i) + r(i, k)) * t;
         q
     };
-    let rebuilt = glam::Mat4::from_scale_rotation_translation(
-        glam::Vec3::from(scale),
-        glam::Quat::from_array(q),
-        glam::Vec3::new(m[12], m[13], m[14]),
-    )
-    .to_cols_array();
-    // Summed in double precision, as the validator (JavaScript) does.
-    let norm = |a: &[f32; 16]| {
-        (0..4).map(|c| a[c * 4..c * 4 + 4].iter().map(|x| x.abs() as f64).sum::<f64>()).fold(0.0, f64::max)
-    };
-    (norm(&rebuilt) - norm(m)).abs() < 5e-5
+    let [x, y, z, w] = q.map(f);
+    let (x2, y2, z2) = (x + x, y + y, z + z);
+    let (xx, xy, xz, yy, yz, zz) = (x * x2, x * y2, x * z2, y * y2, y * z2, z * z2);
+    let (wx, wy, wz) = (w * x2, w * y2, w * z2);
+    let rotation =
+        [[1.0 - (yy + zz), xy + wz, xz - wy], [xy - wz, 1.0 - (xx + zz), yz + wx], [xz + wy, yz - wx, 1.0 - (xx + yy)]];
+    let mut rebuilt = [0.0f64; 16];
+    for c in 0..3 {
+        for row in 0..3 {
+            rebuilt[c * 4 + row] = f(f(rotation[c][row]) * f(scale[c]));
+        }
+    }
+    rebuilt[12..15].copy_from_slice(&m[12..15]);
+    rebuilt[15] = 1.0;
+    let norm = |a: &[f64]| (0..4).map(|c| a[c * 4..c * 4 + 4].iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    (norm(&rebuilt) - norm(&m)).abs() < 5e-5
 }
 
 fn check_nodes(nodes: &[Value]) -> Result<(), String> {

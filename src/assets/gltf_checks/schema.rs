@@ -21,6 +21,7 @@ const RANGES: &[(&[&str], Range)] = &[
     (&["materials", "*", "occlusionTexture", "strength"], UNIT),
     (&["materials", "*", "alphaCutoff"], NON_NEGATIVE),
     (&["nodes", "*", "rotation", "*"], ((-1.0, false), (1.0, false))),
+    (&["meshes", "*", "primitives", "*", "mode"], ((0.0, false), (6.0, false))),
     (&["cameras", "*", "perspective", "znear"], POSITIVE),
     (&["cameras", "*", "perspective", "zfar"], POSITIVE),
     (&["cameras", "*", "perspective", "yfov"], POSITIVE),
@@ -61,9 +62,42 @@ pub fn check(root: &Value) -> Result<(), String> {
             if prim.get("targets").and_then(Value::as_array).is_some_and(Vec::is_empty) {
                 return Err(format!("{at}.targets is empty"));
             }
+            if let Some(attributes) = prim.get("attributes").and_then(Value::as_object) {
+                attribute_names(attributes.keys().map(String::as_str)).map_err(|m| format!("{at}.attributes: {m}"))?;
+            }
+        }
+    }
+    for (i, image) in array(root, "images").iter().enumerate() {
+        if image.get("uri").is_some() && image.get("bufferView").is_some() {
+            return Err(format!("images[{i}] has both a uri and a bufferView"));
         }
     }
     single_precision(root)
+}
+
+/// Attribute names are the spec's semantics (sets numbered from 0 without gaps) or
+/// application-specific ones starting with an underscore.
+fn attribute_names<'a>(names: impl Iterator<Item = &'a str>) -> Result<(), String> {
+    let mut sets: std::collections::HashMap<&str, Vec<u64>> = std::collections::HashMap::new();
+    for name in names {
+        if name.starts_with('_') || matches!(name, "POSITION" | "NORMAL" | "TANGENT") {
+            continue;
+        }
+        let set = name.split_once('_').and_then(|(semantic, n)| {
+            let numbered = matches!(semantic, "TEXCOORD" | "COLOR" | "JOINTS" | "WEIGHTS");
+            let n = n.parse::<u64>().ok().filter(|_| numbered && (n == "0" || !n.starts_with('0')))?;
+            Some((semantic, n))
+        });
+        let Some((semantic, n)) = set else { return Err(format!("{name} is not an attribute name glTF defines")) };
+        sets.entry(semantic).or_default().push(n);
+    }
+    for (semantic, mut numbers) in sets {
+        numbers.sort_unstable();
+        if numbers.iter().enumerate().any(|(i, n)| *n != i as u64) {
+            return Err(format!("the {semantic}_n sets are not numbered 0, 1, 2... without gaps"));
+        }
+    }
+    Ok(())
 }
 
 fn in_range(v: &Value, path: &[&str], range: Range, at: &mut String) -> Result<(), String> {
