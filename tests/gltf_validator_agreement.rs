@@ -229,7 +229,7 @@ fn mutate(seed: &Seed, rng: &mut Rng, class: &'static str) -> Option<Mutant> {
                     5 => json!(-1e-4),
                     6 => json!(old + 1.0),
                     7 => json!(old * 1.01),
-                    8 => json!(old * -1.0),
+                    8 => json!(-old),
                     9 => json!(4294967296u64),
                     _ => json!(1e39),
                 }
@@ -562,17 +562,7 @@ fn load_all(files: &[PathBuf]) -> Vec<Result<(), String>> {
             .chunks(half.max(1))
             .map(|chunk| {
                 s.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|f| {
-                            let t0 = std::time::Instant::now();
-                            let r = gltf_scene::load(f).map(|_| ()).map_err(|e| e.to_string());
-                            if std::env::var_os("AGREEMENT_TIMES").is_some() {
-                                eprintln!("TIME {:?} {}", t0.elapsed(), f.display());
-                            }
-                            r
-                        })
-                        .collect::<Vec<_>>()
+                    chunk.iter().map(|f| gltf_scene::load(f).map(|_| ()).map_err(|e| e.to_string())).collect::<Vec<_>>()
                 })
             })
             .collect();
@@ -614,9 +604,6 @@ fn mutants_agree_with_the_validator() {
             let path = folder.join(format!("m{k}.{}", if glb_file { "glb" } else { "gltf" }));
             let bytes = if glb_file { glb(&m.json, m.bin.as_deref()) } else { serde_json::to_vec(&m.json).unwrap() };
             std::fs::write(&path, bytes).unwrap();
-            if std::env::var_os("AGREEMENT_TIMES").is_some() {
-                eprintln!("SEED {} {}", path.display(), seed.name);
-            }
             mutants.push((path, m.class, format!("{}: {}", seed.name, m.what), m.json));
         }
     }
@@ -775,7 +762,6 @@ fn triangle(name: &str, json: impl FnOnce(&mut Value), bytes: impl FnOnce(&mut V
         "bufferViews": views,
         "buffers": [{"byteLength": data.len()}],
     });
-    let mut data = data;
     json(&mut doc);
     bytes(&mut data);
     doc["buffers"][0]["uri"] = json!(format!("data:application/octet-stream;base64,{}", base64_encode(&data)));
