@@ -9,12 +9,15 @@
 //! a `Rig` for GPU skinning and node animation; morph targets (positions and normals) blend
 //! on the GPU; attributes may use any component type (KHR_mesh_quantization, sparse
 //! accessors: `accessor.rs`); textures sample TEXCOORD_0 or TEXCOORD_1 as they say;
-//! EXT_mesh_gpu_instancing nodes become one draw per instance. Not
-//! yet read: tangent displacements, and tangents for normal maps on the second UV set. On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
-//! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
-//! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
-//! an http buffer URI. All 173 invalid files are refused, by the spec checks of
-//! `gltf_checks.rs` or the parser (`tests/gltf.rs` prints both lists).
+//! EXT_mesh_gpu_instancing nodes become one draw per instance. Not yet read: tangent
+//! displacements, and tangents for normal maps on the second UV set.
+//!
+//! A file is refused exactly when the official validator reports an error in what this
+//! loader reads (docs/robustness.md; `gltf_checks/`, held by
+//! `tests/gltf_validator_agreement.rs`); an optional extension it does not implement is
+//! named in a warning. On the glTF-Validator corpus 68 of 69 valid files load (the other
+//! names an http URI), and every invalid one is refused but one whose only errors are in
+//! extensions nothing here implements.
 //!
 //! Files from strangers: every size and count the file states is checked against what it
 //! holds, or a budget, before it is paid for (`gltf_io.rs` lists the budgets): buffers and
