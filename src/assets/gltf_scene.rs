@@ -11,11 +11,14 @@
 //! accessors: `accessor.rs`); textures sample TEXCOORD_0 or TEXCOORD_1 as they say, through
 //! their KHR_texture_transform, and take EXT_texture_webp's image when it decodes
 //! (`gltf_texture_ext.rs`); EXT_mesh_gpu_instancing nodes become one draw per instance. Not
-//! yet read: tangent displacements, and tangents for normal maps on the second UV set. On the glTF-Validator corpus 66 of 69 valid files load (the pre-pass,
-//! `gltf_prepass.rs`, lifts most limits of the `gltf` crate's parser); the other three are an
-//! unknown accessor type and a primitive without POSITION (the parser's remaining limits) and
-//! an http buffer URI. All 173 invalid files are refused, by the spec checks of
-//! `gltf_checks.rs` or the parser (`tests/gltf.rs` prints both lists).
+//! yet read: tangent displacements, and tangents for normal maps on the second UV set.
+//!
+//! A file is refused exactly when the official validator reports an error in what this
+//! loader reads (docs/robustness.md; `gltf_checks/`, held by
+//! `tests/gltf_validator_agreement.rs`); an optional extension it does not implement is
+//! named in a warning. On the glTF-Validator corpus 68 of 69 valid files load (the other
+//! names an http URI), and every invalid one is refused but one whose only errors are in
+//! extensions nothing here implements.
 //!
 //! Files from strangers: every size and count the file states is checked against what it
 //! holds, or a budget, before it is paid for (`gltf_io.rs` lists the budgets): buffers and
@@ -55,6 +58,7 @@ pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, As
 /// that only add information we can ignore without drawing anything wrong).
 const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
     "EXT_texture_webp",
+    "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_unlit",
     "KHR_mesh_quantization",
@@ -172,9 +176,10 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
     let texture_ext = gltf_texture_ext::read(&value).map_err(err)?;
     // Valid constructs the parser refuses, rewritten for it (see gltf_prepass.rs). The parser
     // gets the JSON alone: buffers, the binary chunk included, are read here.
-    super::gltf_prepass::normalize(&mut value);
+    for note in super::gltf_prepass::normalize(&mut value) {
+        log::warn!("{}: {note}", path.display());
+    }
     let json = serde_json::to_vec(&value).map_err(|e| err(format!("cannot re-encode its JSON: {e}")))?;
-    drop(value);
     let gltf = gltf::Gltf::from_slice(&json).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
     drop(json);
     for ext in gltf.extensions_required() {
@@ -182,8 +187,19 @@ fn parse(path: &Path) -> Result<Parsed, AssetError> {
             return Err(err(format!("requires the extension {ext}, which this program does not support")));
         }
     }
+    // Optional extensions this program does not implement: drawn without them, said so.
+    for ext in super::gltf_checks::extensions::unimplemented(&value) {
+        log::warn!(
+            "{}: uses the extension {ext}, which this program does not implement; drawn without it",
+            path.display()
+        );
+    }
     let folder = gltf_io::Folder::of(path).map_err(err)?;
     let buffers = gltf_io::load_buffers(&gltf.document, &folder, bin).map_err(err)?;
+    // What the accessors hold (the normalized JSON's buffers are the ones just read).
+    let views: Vec<&[u8]> = buffers.iter().map(|b| b.0.as_slice()).collect();
+    super::gltf_checks::data::check(&value, &views, bin.is_some()).map_err(err)?;
+    drop(value);
     let external: u64 = gltf
         .document
         .buffers()
