@@ -361,6 +361,39 @@ fn game_level(scene: Option<&str>) -> Result<Option<PathBuf>> {
     Ok(file.spawns.iter().any(|p| p.name == "player").then(|| PathBuf::from(s)))
 }
 
+/// A replay played in a window on `level` (the soak and `yamidama replay` with a display):
+/// straight into play, the built-in brains unless the caller names scripts, no settings file.
+fn window_replay(
+    playback: yamidama::game::input::Replay,
+    settings: Settings,
+    size: (u32, u32),
+    level: PathBuf,
+) -> PlayArgs {
+    PlayArgs {
+        scene: None,
+        width: size.0,
+        height: size.1,
+        view: View::Lit,
+        device: DeviceOptions {
+            gpu: GpuChoice::default(),
+            validation: settings.validation_enabled(),
+            require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
+        },
+        settings,
+        game: Some(GameOptions {
+            level,
+            seed: playback.seed,
+            record: None,
+            playback: Some(playback),
+            title: false,
+            config: None,
+            scripts: None,
+            loop_playback: false,
+        }),
+        cli_pairs: Vec::new(),
+    }
+}
+
 fn run_soak(opts: &SoakOpts) -> Result<()> {
     // A week at most: the samples stay a few megabytes.
     if !(opts.minutes > 0.0 && opts.minutes <= 7.0 * 24.0 * 60.0) {
@@ -375,29 +408,13 @@ fn run_soak(opts: &SoakOpts) -> Result<()> {
     let playback = yamidama::game::input::Replay::load(&opts.replay)?;
     let settings = Settings::from_pairs(&opts.set)?;
     let (width, height) = yamidama::app::soak::START_SIZE;
-    let args = PlayArgs {
-        scene: None,
-        width,
-        height,
-        view: View::Lit,
-        device: DeviceOptions {
-            gpu: GpuChoice::default(),
-            validation: settings.validation_enabled(),
-            require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
-        },
-        settings,
-        game: Some(GameOptions {
-            level: yamidama::game::level::default_scene(),
-            seed: playback.seed,
-            record: None,
-            playback: Some(playback),
-            title: true,
-            config: None,
-            scripts: Some(yamidama::script::default_root()),
-            loop_playback: true,
-        }),
-        cli_pairs: opts.set.clone(),
-    };
+    let mut args = window_replay(playback, settings, (width, height), yamidama::game::level::default_scene());
+    if let Some(game) = args.game.as_mut() {
+        game.title = true;
+        game.scripts = Some(yamidama::script::default_root());
+        game.loop_playback = true;
+    }
+    args.cli_pairs = opts.set.clone();
     let plan = yamidama::app::soak::SoakPlan {
         duration: std::time::Duration::from_secs_f64(opts.minutes * 60.0),
         sample_every: std::time::Duration::from_secs_f64(opts.sample_every),
@@ -504,29 +521,11 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         let settings = Settings::from_pairs(&opts.set)?;
         let (width, height) = parse_size(&opts.size)?;
         let level = opts.scene.clone().unwrap_or_else(yamidama::game::level::default_scene);
-        let args = PlayArgs {
-            scene: None,
-            width,
-            height,
-            view: View::Lit,
-            device: DeviceOptions {
-                gpu: GpuChoice::default(),
-                validation: settings.validation_enabled(),
-                require_validation: false,
-            },
-            settings,
-            game: Some(GameOptions {
-                level,
-                seed: playback.seed,
-                record: None,
-                playback: Some(playback),
-                title: false,
-                config: None,
-                scripts: args.scripts.clone(),
-                loop_playback: false,
-            }),
-            cli_pairs: Vec::new(),
-        };
+        let scripts = args.scripts.clone();
+        let mut args = window_replay(playback, settings, (width, height), level);
+        if let Some(game) = args.game.as_mut() {
+            game.scripts = scripts;
+        }
         let report = play(args, None)?;
         if let Some(s) = &report.stats {
             let ms = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2} ms"));

@@ -3,6 +3,8 @@
 //! `gltf-validator` package; `make test` installs them and requires them), and the fortress
 //! is the level the game needs.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use yamidama::content::{bake_all, Baked};
@@ -84,17 +86,7 @@ fn the_fortress_is_a_level() {
 
 #[test]
 fn baked_files_pass_the_gltf_validator() {
-    let node_ok = std::process::Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
-    let module = std::env::var_os("NODE_PATH")
-        .map(PathBuf::from)
-        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("gltf-validator").is_dir()));
-    if !node_ok || !module {
-        // `make test` installs both and says so: there a missing validator is a failure, not a skip.
-        assert!(
-            std::env::var_os("YAMIDAMA_REQUIRE_GLTF_VALIDATOR").is_none(),
-            "node and the gltf-validator package on NODE_PATH are required here (make test installs them)"
-        );
-        eprintln!("skipped: needs node and the gltf-validator package on NODE_PATH (make test installs them)");
+    if !common::gltf_validator_available() {
         return;
     }
     let files: Vec<PathBuf> = baked()

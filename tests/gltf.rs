@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::assets_ref;
+use common::{assets_ref, gltf_files};
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -20,19 +20,6 @@ fn note_slowest(slowest: &mut (Duration, String), t0: Instant, what: impl FnOnce
 
 use yamidama::app::headless::render_scene;
 use yamidama::assets::gltf_scene;
-
-fn gltf_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
-    let mut entries: Vec<_> = entries.flatten().map(|e| e.path()).collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            gltf_files(&p, out);
-        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
-            out.push(p);
-        }
-    }
-}
 
 #[test]
 fn every_sample_model_loads_and_renders_validation_clean() {

@@ -5,7 +5,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use common::TempDir;
+
+use std::path::Path;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -21,31 +23,6 @@ static SERIAL: Mutex<()> = Mutex::new(());
 /// milliseconds, and a busy 2-core CI machine running a debug build may be many times slower.
 const TIME_BOUND: Duration = Duration::from_secs(20);
 const MEMORY_BOUND: u64 = 256 << 20;
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!("yamidama-hostile-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-    fn write(&self, name: &str, bytes: &[u8]) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, bytes).unwrap();
-        p
-    }
-    fn gltf(&self, name: &str, v: &Value) -> PathBuf {
-        self.write(name, &serde_json::to_vec(v).unwrap())
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 fn status_kib(key: &str) -> u64 {
     let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
@@ -186,7 +163,7 @@ fn hundred_images(uri: &str) -> Value {
 #[test]
 fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let d = TempDir::new("load");
+    let d = TempDir::new("hostile-load");
 
     // The control: the triangle itself loads, so every refusal below is the hostile part's.
     let ok = d.gltf("ok.gltf", &triangle(&[0, 1, 2], 1));
@@ -300,7 +277,7 @@ fn hostile_files_are_refused_or_survived_in_bounded_time_and_memory() {
     refused("GLB buffer 0 longer than BIN", &d.write("l.glb", &glb(&v, &[0; 8], None, None)), "buffers[0].byteLength");
 
     // URIs that lead out of the asset's folder or to things that are not files.
-    let outside = TempDir::new("outside");
+    let outside = TempDir::new("hostile-outside");
     let secret = outside.write("secret.bin", &[7; 64]);
     std::os::unix::fs::symlink(&secret, d.0.join("link.bin")).unwrap();
     std::os::unix::fs::symlink(&outside.0, d.0.join("updir")).unwrap();
@@ -441,7 +418,7 @@ fn smooth_triangle(indices: &[u16]) -> Value {
 #[test]
 fn coincident_and_repeated_triangles_are_bounded() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let d = TempDir::new("tris");
+    let d = TempDir::new("hostile-tris");
     let tri = [0u16, 1, 2];
 
     // 30000 identical triangles on 3 shared vertices, and the same flat shaded (90000

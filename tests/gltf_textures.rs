@@ -5,7 +5,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use common::TempDir;
+
+use std::path::Path;
 
 use serde_json::{json, Value};
 use yamidama::app::headless::render_scene;
@@ -14,28 +16,6 @@ use yamidama::render::frame_data::View;
 
 /// Render size (square, so that the view shows exactly the 2x2 m the quads cover).
 const SIZE: u32 = 64;
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!("yamidama-textures-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-    fn write(&self, name: &str, bytes: &[u8]) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, bytes).unwrap();
-        p
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// The colour texture: texel (i, j) (column, row from the top) is (40 + 60 i, 40 + 60 j, 128).
 fn colour_texel(i: usize, j: usize) -> [u8; 4] {
@@ -286,7 +266,7 @@ const OCCLUSION: [Transform; 4] = [
 /// (PNG), 1 data (PNG).
 #[test]
 fn texture_transforms_move_every_slot_as_the_extension_says() {
-    let dir = TempDir::new("transform");
+    let dir = TempDir::new("textures-transform");
     dir.write("colour.png", &png(colour_texel));
     dir.write("data.png", &png(data_texel));
     let textures = json!([{"source": 0, "sampler": 0}, {"source": 1, "sampler": 0}]);
@@ -337,7 +317,7 @@ fn texture_transforms_move_every_slot_as_the_extension_says() {
 /// so the file is still valid) the fallback is used, or with none the texture is left out.
 #[test]
 fn webp_textures_are_used_with_and_without_a_fallback() {
-    let dir = TempDir::new("webp");
+    let dir = TempDir::new("textures-webp");
     let colour = webp(colour_texel);
     dir.write("colour.webp", &colour);
     dir.write("broken.webp", &colour[..colour.len() / 2]);

@@ -17,6 +17,8 @@
 
 mod common;
 
+use common::gltf_files;
+
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use yamidama::assets::gltf_checks::extensions::IMPLEMENTED;
@@ -48,19 +50,6 @@ fn policy_refuses(errors: &[(String, String)], doc: Option<&Value>) -> bool {
         });
         !in_unimplemented
     })
-}
-
-fn gltf_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
-    let mut entries: Vec<_> = entries.flatten().map(|e| e.path()).collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            gltf_files(&p, out);
-        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
-            out.push(p);
-        }
-    }
 }
 
 /// The JSON of a .gltf or .glb file, and the GLB binary chunk.
@@ -537,23 +526,6 @@ fn seeds() -> Vec<Seed> {
     out
 }
 
-fn validator_available() -> bool {
-    let node_ok = std::process::Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
-    let module = std::env::var_os("NODE_PATH")
-        .map(PathBuf::from)
-        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("gltf-validator").is_dir()));
-    if !node_ok || !module {
-        // `make test` installs both and says so: there a missing validator is a failure, not a skip.
-        assert!(
-            std::env::var_os("YAMIDAMA_REQUIRE_GLTF_VALIDATOR").is_none(),
-            "node and the gltf-validator package on NODE_PATH are required here (make test installs them)"
-        );
-        eprintln!("skipped: needs node and the gltf-validator package on NODE_PATH (make test installs them)");
-        return false;
-    }
-    true
-}
-
 /// The loader's verdict on each file, two threads (loading dominates the test's time).
 fn load_all(files: &[PathBuf]) -> Vec<Result<(), String>> {
     let half = files.len().div_ceil(2);
@@ -572,7 +544,7 @@ fn load_all(files: &[PathBuf]) -> Vec<Result<(), String>> {
 
 #[test]
 fn mutants_agree_with_the_validator() {
-    if !validator_available() {
+    if !common::gltf_validator_available() {
         return;
     }
     let dir = std::env::temp_dir().join(format!("yamidama-agreement-{}", std::process::id()));

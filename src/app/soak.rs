@@ -59,9 +59,13 @@ pub fn resident_bytes() -> Option<u64> {
 const PLAY_SIZES: [(u32, u32); 3] = [(640, 360), (800, 450), (512, 288)];
 pub const START_SIZE: (u32, u32) = PLAY_SIZES[0];
 /// How often, during play, the soak resizes the window, minimises it, and pauses.
-const RESIZE_EVERY: Duration = Duration::from_secs(20);
-const MINIMISE_EVERY: Duration = Duration::from_secs(55);
-const PAUSE_EVERY: Duration = Duration::from_secs(35);
+/// Each is due when both this much time and this many presented frames have passed since it
+/// last happened: on a GPU the times rule, on lavapipe (a frame can take seconds) the frames
+/// do, so that the replay still gets most of the frames and ends (a pause visit alone takes
+/// some 25 frames).
+const RESIZE_EVERY: (Duration, u64) = (Duration::from_secs(20), 60);
+const MINIMISE_EVERY: (Duration, u64) = (Duration::from_secs(55), 150);
+const PAUSE_EVERY: (Duration, u64) = (Duration::from_secs(35), 200);
 /// Time between two driver keys, and frames presented between them: the menu reads the keys
 /// pressed during a frame as one set, so two presses of ArrowDown in one frame would move it
 /// once (on lavapipe a frame can take seconds).
@@ -99,9 +103,10 @@ struct SoakDriver {
     /// The pause menu has had its settings visit (Resume next).
     pause_settings_done: bool,
     visits: u64,
-    last_resize: Instant,
-    last_minimise: Instant,
-    last_pause: Instant,
+    /// When each timed action last happened: (time, frames presented then).
+    last_resize: (Instant, u64),
+    last_minimise: (Instant, u64),
+    last_pause: (Instant, u64),
     resize_index: usize,
     /// Playing (no menu) since the last plan.
     in_play: bool,
@@ -134,9 +139,9 @@ impl SoakDriver {
             title_settings_done: false,
             pause_settings_done: false,
             visits: 0,
-            last_resize: now,
-            last_minimise: now,
-            last_pause: now,
+            last_resize: (now, 0),
+            last_minimise: (now, 0),
+            last_pause: (now, 0),
             resize_index: 0,
             in_play: false,
             playing_outcome: None,
@@ -225,23 +230,27 @@ impl SoakDriver {
                 }
             }
             None if state.outcome.is_none() => {
+                let frames = state.frames_presented;
+                let due = |last: (Instant, u64), every: (Duration, u64)| {
+                    now.saturating_duration_since(last.0) >= every.0 && frames.saturating_sub(last.1) >= every.1
+                };
                 if !self.in_play {
                     // Back in play from a menu whose resolution is 1280x720 or more: small again.
                     self.in_play = true;
-                    self.last_resize = now;
+                    self.last_resize = (now, frames);
                     let (w, h) = PLAY_SIZES[self.resize_index];
                     self.pending.push_back(DriverAction::Resize(w, h));
-                } else if now - self.last_minimise >= MINIMISE_EVERY {
-                    self.last_minimise = now;
+                } else if due(self.last_minimise, MINIMISE_EVERY) {
+                    self.last_minimise = (now, frames);
                     self.pending.push_back(DriverAction::ZeroSize);
                     self.pending.push_back(DriverAction::Restore);
-                } else if now - self.last_resize >= RESIZE_EVERY {
-                    self.last_resize = now;
+                } else if due(self.last_resize, RESIZE_EVERY) {
+                    self.last_resize = (now, frames);
                     self.resize_index = (self.resize_index + 1) % PLAY_SIZES.len();
                     let (w, h) = PLAY_SIZES[self.resize_index];
                     self.pending.push_back(DriverAction::Resize(w, h));
-                } else if now - self.last_pause >= PAUSE_EVERY {
-                    self.last_pause = now;
+                } else if due(self.last_pause, PAUSE_EVERY) {
+                    self.last_pause = (now, frames);
                     self.press("Escape");
                 }
             }
@@ -528,11 +537,11 @@ mod tests {
         let first: Vec<DriverAction> = (0..30)
             .filter_map(|_| {
                 clock += Duration::from_secs(1);
-                state.frames_presented += 1;
+                state.frames_presented += 10;
                 Some(d.step(&state, clock)).filter(|a| *a != DriverAction::Continue)
             })
             .collect();
-        // Every one of them was due (more than 55 s have passed): a minimise and restore, a
+        // Every one of them was due (55 s and 200 frames have passed): a minimise and restore, a
         // pause, and the next size.
         let resize = DriverAction::Resize(PLAY_SIZES[1].0, PLAY_SIZES[1].1);
         for want in [DriverAction::ZeroSize, DriverAction::Restore, DriverAction::Key("Escape", true), resize] {

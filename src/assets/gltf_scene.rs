@@ -54,16 +54,10 @@ pub fn load_clips(path: &Path) -> Result<Vec<crate::assets::animation::Clip>, As
         .map_err(err)
 }
 
-/// Extensions a file may *require* and still be drawn correctly (those we read, or those
-/// that only add information we can ignore without drawing anything wrong).
-const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
-    "EXT_texture_webp",
-    "KHR_lights_punctual",
-    "KHR_materials_emissive_strength",
-    "KHR_materials_unlit",
-    "KHR_mesh_quantization",
-    "KHR_texture_transform",
-];
+/// Extensions a file may *require* and still be drawn correctly: those the loader reads
+/// (one list, `gltf_checks::extensions::IMPLEMENTED`; the pre-pass takes the ones the parser
+/// does not know off `extensionsRequired` before the parser sees them).
+const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = super::gltf_checks::extensions::IMPLEMENTED;
 
 /// Loads a glTF file; any error (malformed file, missing buffer, unsupported required
 /// extension, bad indices...) names the file. Never panics: the third-party parser runs

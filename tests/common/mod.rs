@@ -1,4 +1,5 @@
-//! Shared by the integration tests: validated device options and message checks.
+//! Shared by the integration tests: validated device options and message checks, temporary
+//! folders, the glTF files under a folder, and whether the official glTF validator is here.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -67,4 +68,65 @@ pub fn assets_ref() -> PathBuf {
         p.display()
     );
     std::fs::canonicalize(p).unwrap()
+}
+
+/// A folder of its own under the system's temp folder, removed when dropped.
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    /// `yamidama-<tag>-<pid>`, emptied first.
+    pub fn new(tag: &str) -> TempDir {
+        let p = std::env::temp_dir().join(format!("yamidama-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+
+    pub fn write(&self, name: &str, bytes: &[u8]) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    }
+
+    pub fn gltf(&self, name: &str, v: &serde_json::Value) -> PathBuf {
+        self.write(name, &serde_json::to_vec(v).unwrap())
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Every .gltf and .glb file under `dir`, in path order.
+pub fn gltf_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let mut entries: Vec<_> = entries.flatten().map(|e| e.path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            gltf_files(&p, out);
+        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
+            out.push(p);
+        }
+    }
+}
+
+/// Whether node and the gltf-validator package (on NODE_PATH) can run. Under `make test`
+/// (YAMIDAMA_REQUIRE_GLTF_VALIDATOR) their absence is a failure, not a skip.
+pub fn gltf_validator_available() -> bool {
+    let node_ok = std::process::Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
+    let module = std::env::var_os("NODE_PATH")
+        .map(PathBuf::from)
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("gltf-validator").is_dir()));
+    if !node_ok || !module {
+        assert!(
+            std::env::var_os("YAMIDAMA_REQUIRE_GLTF_VALIDATOR").is_none(),
+            "node and the gltf-validator package on NODE_PATH are required here (make test installs them)"
+        );
+        eprintln!("skipped: needs node and the gltf-validator package on NODE_PATH (make test installs them)");
+        return false;
+    }
+    true
 }
