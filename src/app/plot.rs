@@ -129,6 +129,11 @@ fn nice_range(lo: f64, hi: f64) -> (f64, f64) {
 }
 
 impl Axes {
+    /// The plot area of a 900x560 single-panel figure.
+    fn single_panel(xr: (f64, f64), yr: (f64, f64), log_x: bool, log_y: bool) -> Axes {
+        Axes { x0: 90, y0: 70, w: 760, h: 400, xr, yr, log_x, log_y }
+    }
+
     fn tx(&self, v: f64) -> i32 {
         let (a, b, v) =
             if self.log_x { (self.xr.0.ln(), self.xr.1.ln(), v.max(1e-12).ln()) } else { (self.xr.0, self.xr.1, v) };
@@ -301,16 +306,7 @@ fn light_scaling(dir: &Path, report: &Report) -> Result<()> {
     let ymin = all.iter().map(|p| p.1).fold(f64::INFINITY, f64::min).max(1e-3);
     let ymax = all.iter().map(|p| p.1).fold(0.0, f64::max);
     let mut c = Canvas::new(900, 560);
-    let ax = Axes {
-        x0: 90,
-        y0: 70,
-        w: 760,
-        h: 400,
-        xr: (xmin * 0.8, xmax * 1.25),
-        yr: (ymin * 0.8, ymax * 1.25),
-        log_x: true,
-        log_y: true,
-    };
+    let ax = Axes::single_panel((xmin * 0.8, xmax * 1.25), (ymin * 0.8, ymax * 1.25), true, true);
     ax.draw(&mut c, &format!("GPU frame time against light count ({})", report.device), "lights", "ms");
     for (s, col, name) in [(&tiled, POINT, "tiled"), (&brute, FRONT, "brute force (culling=none)")] {
         for w in s.windows(2) {
@@ -340,16 +336,7 @@ pub fn line_plot(
     let xmax = all.iter().map(|p| p.0).fold(0.0, f64::max);
     let ymax = all.iter().map(|p| p.1).fold(0.0, f64::max);
     let mut c = Canvas::new(900, 560);
-    let ax = Axes {
-        x0: 90,
-        y0: 70,
-        w: 760,
-        h: 400,
-        xr: nice_range(0.0, xmax),
-        yr: nice_range(0.0, ymax),
-        log_x: false,
-        log_y: false,
-    };
+    let ax = Axes::single_panel(nice_range(0.0, xmax), nice_range(0.0, ymax), false, false);
     ax.draw(&mut c, title, x_label, y_label);
     for (k, (name, s)) in series.iter().enumerate() {
         let col = PALETTE[k % PALETTE.len()];

@@ -562,6 +562,18 @@ mod tests {
     }
 
     #[test]
+    fn the_plot_is_written_even_with_odd_samples() {
+        let path = std::env::temp_dir().join(format!("yamidama-soak-plot-{}.png", std::process::id()));
+        let mut samples: Vec<Sample> = (0..50).map(|i| sample(i as f64 * 5.0, 100 + i)).collect();
+        samples[7].seconds = f64::NAN;
+        plot(&path, &samples, "lavapipe").unwrap();
+        let img = image::open(&path).unwrap();
+        assert_eq!((img.width(), img.height()), (900, 560));
+        plot(&path, &[], "lavapipe").unwrap();
+        let _ = std::fs::remove_file(path);
+    }
+
+    #[test]
     fn resident_memory_is_read_from_proc() {
         let rss = resident_bytes().expect("/proc/self/status has VmRSS on Linux");
         assert!(rss > 1 << 20 && rss < 64 << 30, "{rss}");
