@@ -60,7 +60,7 @@ enum Command {
     /// menus and the settings screen) and sample its memory: writes soak.tsv, soak.png and
     /// soak.md.
     #[command(
-        after_help = "A tool for a developer's machine, not a test: run it under Xvfb on lavapipe with `tools/soak.sh MINUTES` (validation on), or in a real session. docs/perf.md has an hour's figures."
+        after_help = "A tool for a developer's machine, not a test: run it under Xvfb on lavapipe with `tools/soak.sh MINUTES` (validation on), or in a real session. docs/perf.md has a run's figures."
     )]
     Soak(SoakOpts),
 }
@@ -426,12 +426,11 @@ fn run_soak(opts: &SoakOpts) -> Result<()> {
         eprintln!("validation: {m}");
     }
     println!("wrote {}/soak.tsv, soak.png and soak.md", opts.out.display());
-    let victories = report.outcomes.iter().filter(|o| o.contains("victory")).count();
-    if report.validation_total > 0 || victories != report.outcomes.len() {
+    let diverged = yamidama::app::soak::diverged_loops(&report.outcomes);
+    if report.validation_total > 0 || diverged > 0 {
         anyhow::bail!(
-            "the soak saw {} validation message(s) and {} loop(s) that were not victories",
-            report.validation_total,
-            report.outcomes.len() - victories
+            "the soak saw {} validation message(s) and {diverged} loop(s) that ended unlike the first",
+            report.validation_total
         );
     }
     Ok(())

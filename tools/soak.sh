@@ -2,7 +2,7 @@
 # The soak (docs/perf.md): the game left running in a window for MINUTES (default 60), on
 # lavapipe under Xvfb with validation on, memory sampled every few seconds. Not a CI test: it
 # takes the hour it says. Writes OUT (default out/soak)/soak.tsv, soak.png and soak.md; exits
-# non-zero on any validation message or a loop of the replay that is not a victory.
+# non-zero on any validation message or a loop of the replay that ends unlike the first.
 #   tools/soak.sh [MINUTES] [OUT]       YAMIDAMA_BIN picks the binary (default: release build)
 set -euo pipefail
 minutes="${1:-60}"

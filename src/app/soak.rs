@@ -372,6 +372,12 @@ pub struct SoakReport {
     pub summary: String,
 }
 
+/// Loops whose outcome differs from the first loop's: a replay is deterministic, so every
+/// loop must end the same, to the tick and the hit point.
+pub fn diverged_loops(outcomes: &[String]) -> usize {
+    outcomes.iter().filter(|o| Some(*o) != outcomes.first()).count()
+}
+
 /// Median of `values` (0 when empty).
 fn median(mut values: Vec<f64>) -> f64 {
     if values.is_empty() {
@@ -392,15 +398,18 @@ pub fn summarize(samples: &[Sample], outcomes: &[String], validation_total: u32,
     let last = &settled[settled.len().saturating_sub(tenth)..];
     let med = |set: &[&Sample], f: fn(&Sample) -> u64| median(set.iter().map(|s| f(s) as f64).collect());
     let peak = |f: fn(&Sample) -> u64| samples.iter().map(f).max().unwrap_or(0) as f64;
-    let victories = outcomes.iter().filter(|o| o.contains("victory")).count();
+    let diverged = diverged_loops(outcomes);
     let last_sample = samples.last();
     let mut out = String::new();
     out += &format!("# Soak: {:.1} minutes on {device}\n\n", end / 60.0);
-    out += &format!(
-        "- loops: {} ({victories} victories){}\n",
-        outcomes.len(),
-        if victories == outcomes.len() { "" } else { " - a loop that is not a victory means the replay diverged" }
-    );
+    out += &match outcomes.first() {
+        None => "- loops: none finished\n".to_string(),
+        Some(first) if diverged == 0 => format!("- loops: {}, each `{first}`\n", outcomes.len()),
+        Some(first) => format!(
+            "- loops: {}, {diverged} of them unlike the first (`{first}`): the replay diverged\n",
+            outcomes.len()
+        ),
+    };
     out += &format!(
         "- frames: {}, swapchains made: {}, renderers made: {}\n",
         last_sample.map_or(0, |s| s.frames),
@@ -478,8 +487,12 @@ mod tests {
         // RSS grows by 1 MiB a minute from 100 MiB; samples every 5 s for 20 minutes.
         let samples: Vec<Sample> = (0..=240).map(|i| sample(i as f64 * 5.0, 100 + i / 12)).collect();
         let text = summarize(&samples, &["outcome: victory".into(), "outcome: death".into()], 0, "lavapipe");
+        assert_eq!(diverged_loops(&["a".into(), "a".into(), "b".into()]), 1);
+        assert!(
+            summarize(&samples, &vec!["outcome: death".to_string(); 3], 0, "x").contains("- loops: 3, each `outcome: death`")
+        );
         assert!(text.contains("20.0 minutes on lavapipe"), "{text}");
-        assert!(text.contains("2 (1 victories) - a loop that is not a victory"), "{text}");
+        assert!(text.contains("2, 1 of them unlike the first (`outcome: victory`): the replay diverged"), "{text}");
         // Settled samples run from minute 1 to 20 (229 of them); a tenth is 22, whose medians
         // are at about minutes 1.9 and 19.1.
         assert!(text.contains("| RSS (MiB) | 101.0 | 119.0 | 120.0 |"), "{text}");
