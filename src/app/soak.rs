@@ -488,9 +488,8 @@ mod tests {
         let samples: Vec<Sample> = (0..=240).map(|i| sample(i as f64 * 5.0, 100 + i / 12)).collect();
         let text = summarize(&samples, &["outcome: victory".into(), "outcome: death".into()], 0, "lavapipe");
         assert_eq!(diverged_loops(&["a".into(), "a".into(), "b".into()]), 1);
-        assert!(
-            summarize(&samples, &vec!["outcome: death".to_string(); 3], 0, "x").contains("- loops: 3, each `outcome: death`")
-        );
+        let deaths: Vec<String> = std::iter::repeat_n("outcome: death".to_string(), 3).collect();
+        assert!(summarize(&samples, &deaths, 0, "x").contains("- loops: 3, each `outcome: death`"));
         assert!(text.contains("20.0 minutes on lavapipe"), "{text}");
         assert!(text.contains("2, 1 of them unlike the first (`outcome: victory`): the replay diverged"), "{text}");
         // Settled samples run from minute 1 to 20 (229 of them); a tenth is 22, whose medians
