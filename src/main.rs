@@ -117,11 +117,13 @@ struct BenchOpts {
 
 #[derive(Args, Clone)]
 struct CheckOpts {
-    /// The script root (holding ai/<kind>/<state>.lua). Default: the shipped scripts/.
+    /// A script root (holding ai/<kind>/<state>.lua) or a mod (with a mod.toml). Default: the
+    /// shipped scripts/.
     dir: Option<PathBuf>,
-    /// Same as DIR, as on play and replay.
+    /// As on play and replay: mods (folders with a mod.toml) stacked over the shipped scripts
+    /// in the order given, or one script root first. Repeatable.
     #[arg(long)]
-    scripts: Option<PathBuf>,
+    scripts: Vec<PathBuf>,
     /// Print the LuaLS type stubs for the API (scripts/api/yamidama.lua) and exit.
     #[arg(long)]
     stubs: bool,
@@ -132,9 +134,10 @@ struct CheckOpts {
 
 #[derive(Args, Clone)]
 struct ReplayOpts {
-    /// Enemy state scripts from this root instead of the shipped scripts/ (a mod).
+    /// A mod (a folder with a mod.toml) stacked over the shipped scripts/; repeat it to stack
+    /// several, in order. A folder without mod.toml is a whole script root instead (first only).
     #[arg(long)]
-    scripts: Option<PathBuf>,
+    scripts: Vec<PathBuf>,
     /// Use the built-in Rust brains instead of the state scripts.
     #[arg(long)]
     builtin_ai: bool,
@@ -208,9 +211,10 @@ struct PlayOpts {
     /// Window size, WIDTHxHEIGHT (default: the settings file's, or 1280x720).
     #[arg(long)]
     size: Option<String>,
-    /// Enemy state scripts from this root instead of the shipped scripts/ (a mod).
+    /// A mod (a folder with a mod.toml) stacked over the shipped scripts/; repeat it to stack
+    /// several, in order. A folder without mod.toml is a whole script root instead (first only).
     #[arg(long)]
-    scripts: Option<PathBuf>,
+    scripts: Vec<PathBuf>,
     /// Neither read nor write the settings file (defaults for this run).
     #[arg(long)]
     no_config: bool,
@@ -238,10 +242,10 @@ struct RenderOpts {
     /// Write stats (device, per-pass GPU ms, validation counts, GPU memory) as JSON here.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
-    /// A mod's script root: its enemy kinds are registered and its scripts checked (a still
-    /// frame runs no AI; problems are printed).
+    /// Mods or a script root, as on play: their enemy kinds are registered and their scripts
+    /// checked (a still frame runs no AI; problems are printed). Repeatable.
     #[arg(long)]
-    scripts: Option<PathBuf>,
+    scripts: Vec<PathBuf>,
 }
 
 fn device_options(common: &Common, settings: &Settings) -> DeviceOptions {
@@ -272,8 +276,8 @@ fn render_args(opts: &RenderOpts) -> Result<RenderArgs> {
 }
 
 fn run_render(opts: &RenderOpts) -> Result<()> {
-    if let Some(root) = &opts.scripts {
-        for p in yamidama::script::check(root) {
+    if !opts.scripts.is_empty() {
+        for p in yamidama::script::check::check_stack(&script_sources(&opts.scripts)?) {
             eprintln!("script problem: {p}");
         }
     }
@@ -313,7 +317,7 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
             size: opts.size.clone().unwrap_or_else(|| "1280x720".into()),
             frames: 1,
             stats_json: None,
-            scripts: None,
+            scripts: Vec::new(),
         };
         run_render(&ropts)?;
         let abs = std::fs::canonicalize(&out).unwrap_or(out);
@@ -322,6 +326,7 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
     }
     let device = device_options(&opts.common, &settings);
     let config = (!opts.no_config).then(yamidama::game::config::default_path);
+    let sources = script_sources(&opts.scripts)?;
     let game = game_level(opts.common.scene.as_deref())?.map(|level| GameOptions {
         level,
         seed: opts.seed,
@@ -329,7 +334,7 @@ fn run_play(opts: &PlayOpts) -> Result<()> {
         playback: None,
         title: true,
         config: config.clone(),
-        scripts: Some(opts.scripts.clone().unwrap_or_else(yamidama::script::default_root)),
+        scripts: Some(sources.clone()),
         loop_playback: false,
     });
     // The window's size: --size, else the settings file's (in the game), else 1280x720.
@@ -411,7 +416,7 @@ fn run_soak(opts: &SoakOpts) -> Result<()> {
     let mut args = window_replay(playback, settings, (width, height), yamidama::game::level::default_scene());
     if let Some(game) = args.game.as_mut() {
         game.title = true;
-        game.scripts = Some(yamidama::script::default_root());
+        game.scripts = Some(yamidama::script::Sources::root(&yamidama::script::default_root()));
         game.loop_playback = true;
     }
     args.cli_pairs = opts.set.clone();
@@ -463,6 +468,11 @@ fn run_bake(opts: &BakeOpts) -> Result<()> {
     Ok(())
 }
 
+/// The `--scripts` folders as what the game runs: mods stacked over the shipped scripts.
+fn script_sources(folders: &[PathBuf]) -> Result<yamidama::script::Sources> {
+    yamidama::script::Sources::from_folders(folders, &yamidama::script::default_root()).map_err(anyhow::Error::msg)
+}
+
 fn run_check_scripts(opts: &CheckOpts) -> Result<()> {
     if opts.stubs {
         print!("{}", yamidama::script::api::stubs());
@@ -472,16 +482,26 @@ fn run_check_scripts(opts: &CheckOpts) -> Result<()> {
         print!("{}", yamidama::script::api::reference_table());
         return Ok(());
     }
-    let root = opts.dir.clone().or_else(|| opts.scripts.clone()).unwrap_or_else(yamidama::script::default_root);
-    let problems = yamidama::script::check(&root);
+    let folders: Vec<PathBuf> = opts.dir.iter().chain(&opts.scripts).cloned().collect();
+    let sources = script_sources(&folders)?;
+    let problems = yamidama::script::check::check_stack(&sources);
+    if let Ok(rt) = yamidama::script::Runtime::load_stack(&sources) {
+        for line in &rt.report {
+            println!("{line}");
+        }
+    }
     for p in &problems {
         println!("{p}");
     }
+    let what = std::iter::once(sources.root.display().to_string())
+        .chain(sources.mods.iter().map(|m| m.display().to_string()))
+        .collect::<Vec<_>>()
+        .join(" + ");
     if problems.is_empty() {
-        println!("scripts under {} are fine", root.display());
+        println!("scripts under {what} are fine");
         Ok(())
     } else {
-        anyhow::bail!("{} problem(s) in the scripts under {}", problems.len(), root.display())
+        anyhow::bail!("{} problem(s) in the scripts under {what}", problems.len())
     }
 }
 
@@ -503,7 +523,7 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         scene: opts.scene.clone(),
         record_autopilot: opts.record_autopilot.map(|s| (s, opts.max_seconds)),
         extra_soldiers: opts.extra_soldiers,
-        scripts: (!opts.builtin_ai).then(|| opts.scripts.clone().unwrap_or_else(yamidama::script::default_root)),
+        scripts: if opts.builtin_ai { None } else { Some(script_sources(&opts.scripts)?) },
     };
     if let Some(at) = opts.screenshot_at {
         let settings = Settings::from_pairs(&opts.set)?;

@@ -123,9 +123,20 @@ fn tempdir() -> std::path::PathBuf {
 fn hostile_replays_are_refused_quickly() {
     let dir = tempdir();
     let endless = dir.join("endless.replay");
-    std::fs::write(&endless, "yamidama-replay 1\nsim 1\nseed 3\nend 18446744073709551615\n").unwrap();
+    std::fs::write(
+        &endless,
+        format!("yamidama-replay 1\nsim {}\nseed 3\nend 18446744073709551615\n", yamidama::game::input::SIM_VERSION),
+    )
+    .unwrap();
     let late = dir.join("late.replay");
-    std::fs::write(&late, "yamidama-replay 1\nsim 1\n18446744073709551614 0 0 0 0 -\nend 5\n").unwrap();
+    std::fs::write(
+        &late,
+        format!(
+            "yamidama-replay 1\nsim {}\n18446744073709551614 0 0 0 0 -\nend 5\n",
+            yamidama::game::input::SIM_VERSION
+        ),
+    )
+    .unwrap();
     let endless_name = endless.display().to_string();
     let late_name = late.display().to_string();
     let cases: Vec<(Vec<&str>, String)> = vec![

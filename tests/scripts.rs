@@ -151,18 +151,20 @@ fn hot_reload_keeps_state_and_survives_a_broken_save() {
 
 #[test]
 fn the_example_mod_loads_and_makes_the_boss_faster() {
-    let root = mod_dir("example", &[]);
-    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/examples/harder_boss/ai/boss");
-    for f in std::fs::read_dir(&example).unwrap().flatten() {
-        std::fs::copy(f.path(), root.join("ai/boss").join(f.file_name())).unwrap();
-    }
-    assert!(check(&root).is_empty(), "{:?}", check(&root));
-    let speed = |root: &Path| {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/examples/harder_boss");
+    let modded = stacked(&[example]);
+    let problems = check::check_stack(&modded);
+    assert!(problems.is_empty(), "{problems:?}");
+    // Its attacks.toml retunes one key of the shipped swipe.
+    let rt = Runtime::load_stack(&modded).unwrap();
+    let swipe = rt.kind_data("boss").attacks["swipe"];
+    assert_eq!((swipe.speed, swipe.damage, swipe.window), (1.25, 25.0, (0.5, 0.74)));
+    let speed = |sources: &script::Sources| {
         let l = level();
         let mut scene = l.scene.clone();
         scene.spawns.retain(|s| s.name != "soldier");
         let mut w = World::new(&scene, l.durations.clone(), 5).unwrap();
-        script::attach(&mut w, root).unwrap();
+        script::attach_stack(&mut w, sources).unwrap();
         // Wake the boss and stand far from it.
         w.hero.feet = Vec3::new(0.0, 3.0, -70.0);
         let mut best = 0.0f32;
@@ -177,9 +179,8 @@ fn the_example_mod_loads_and_makes_the_boss_faster() {
         }
         best
     };
-    let (normal, harder) = (speed(&mod_dir("example_base", &[])), speed(&root));
+    let (normal, harder) = (speed(&stacked(&[])), speed(&modded));
     assert!(harder > normal * 1.2, "boss top speed {normal} -> {harder} m/s");
-    let _ = Runtime::load(&root).unwrap();
 }
 
 #[test]
@@ -252,6 +253,13 @@ fn a_mod_adds_a_new_enemy_kind_with_a_folder() {
     std::fs::write(
         root.join("ai/ghoul/move.lua"),
         "return { update = function(self, dt) self:move_toward_hero(5) end }",
+    )
+    .unwrap();
+    // Without a death state, check-scripts says the kind needs one.
+    assert!(check(&root).iter().any(|p| p.message.contains("ghoul has no 'death' state")), "{:?}", check(&root));
+    std::fs::write(
+        root.join("ai/ghoul/death.lua"),
+        "return { enter = function(self) self:play('death') end, update = function() end }",
     )
     .unwrap();
     assert!(check(&root).is_empty(), "{:?}", check(&root));
@@ -725,4 +733,373 @@ fn scripts_that_keep_failing_are_switched_off_until_their_file_changes() {
         assert_eq!(rt.borrow().errors.len(), before, "{name}: the fixed script still fails");
         let _ = std::fs::remove_dir_all(&root);
     }
+}
+
+/// The shipped scripts with `mods` stacked over them (folders holding a mod.toml).
+fn stacked(mods: &[PathBuf]) -> script::Sources {
+    script::Sources { root: default_root(), mods: mods.to_vec() }
+}
+
+/// A mod folder in a temporary place: a manifest and `files` (relative path, text).
+fn a_mod(name: &str, files: &[(&str, &str)]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("yamidama-mod-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("ai")).unwrap();
+    std::fs::write(dir.join("mod.toml"), format!("name = \"{name}\"\nversion = \"1.0\"\napi_version = 2\n")).unwrap();
+    for (rel, text) in files {
+        let p = dir.join(rel);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    }
+    dir
+}
+
+/// Puts the hero 1.3 m in front of soldier `i` facing it, the other enemies asleep.
+fn face_soldier(w: &mut World, i: usize) {
+    for (k, e) in w.enemies.iter_mut().enumerate() {
+        e.active = k == i;
+    }
+    let at = w.enemies[i].feet + Vec3::new(0.0, 0.0, 1.3);
+    w.hero.feet = at;
+    w.hero.yaw = std::f32::consts::PI; // facing -Z, at the soldier
+    w.physics.place_character(&w.enemies[i].body, w.enemies[i].feet);
+}
+
+/// The race the issue names: a script that asks for a state on every tick (and in on_hit)
+/// cannot keep an enemy at 0 HP alive; death comes on the tick of the killing blow and stays.
+#[test]
+fn engine_transitions_win_over_a_script_that_keeps_asking() {
+    let stubborn = "return { update = function(self, dt) self:set_state('attack') end, on_hit = function(self) self:set_state('attack') end }";
+    let mut files: Vec<(String, String)> = Vec::new();
+    for st in ["idle", "move", "attack_break", "back", "damage"] {
+        files.push((format!("ai/soldier/{st}.lua"), stubborn.to_string()));
+    }
+    // The attack state asks for attack_break at once and every tick.
+    files.push((
+        "ai/soldier/attack.lua".into(),
+        "return { update = function(self, dt) self:set_state('attack_break') end }".into(),
+    ));
+    let refs: Vec<(&str, &str)> = files.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+    let m = a_mod("stubborn", &refs);
+    let l = level();
+    let mut w = World::new(&l.scene, l.durations.clone(), 4).unwrap();
+    let rt = script::attach_stack(&mut w, &stacked(&[m])).unwrap();
+    let i = w.enemies.iter().position(|e| e.kind.name() == "soldier").unwrap();
+    face_soldier(&mut w, i);
+    w.enemies[i].hp = 1.0;
+    let mut died_at = None;
+    for t in 0..240u64 {
+        let attack = if t % 20 < 2 { yamidama::game::input::ATTACK } else { 0 };
+        w.step(InputFrame { buttons: attack, ..Default::default() });
+        let e = &w.enemies[i];
+        if e.hp <= 0.0 && died_at.is_none() {
+            assert_eq!(e.state, "death", "the killing blow's own tick ends in death");
+            died_at = Some(w.tick);
+        }
+        if died_at.is_some() {
+            assert_eq!(e.state, "death", "tick {}: death is final", w.tick);
+        }
+    }
+    assert!(died_at.is_some(), "the hero's swings landed: hp {}", w.enemies[i].hp);
+    assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
+}
+
+/// The state table's whole vocabulary at once: exit runs before the next enter, on_hit
+/// before the engine's damage, a timeline's action once per entry, a timer's event,
+/// on_animation_end, tags the engine obeys (busy), and memory that is each enemy's own and
+/// survives a hot reload.
+#[test]
+fn states_have_exit_events_timelines_timers_tags_and_their_own_memory() {
+    let m = a_mod(
+        "vocab",
+        &[
+            (
+                "ai/soldier/idle.lua",
+                r#"return {
+  tags = { "busy", "calm" },
+  timeline = { { 0.25, function(self) self.memory.ticks = (self.memory.ticks or 0) + 1 end } },
+  enter = function(self)
+    self.memory.entered = (self.memory.entered or 0) + 1
+    self:start_timer("wake", 0.5)
+    self:play("hit", false)
+  end,
+  update = function(self, dt) end,
+  exit = function(self) self.memory.exited = (self.memory.exited or 0) + 1 end,
+  on_hit = function(self, attacker, damage)
+    self.memory.hit_by = attacker
+    self.memory.damage = damage
+  end,
+  on_animation_end = function(self, clip) self.memory.clip_done = clip end,
+  on_event = function(self, name, data)
+    if name == "wake" then self:set_state("back") end
+  end,
+}"#,
+            ),
+            (
+                "ai/soldier/back.lua",
+                "return { update = function(self, dt) if self:state_time() > 0.2 then self:set_state('idle') end end }",
+            ),
+        ],
+    );
+    let l = level();
+    let mut w = World::new(&l.scene, l.durations.clone(), 4).unwrap();
+    let rt = script::attach_stack(&mut w, &stacked(&[m.clone()])).unwrap();
+    let soldiers: Vec<usize> =
+        w.enemies.iter().enumerate().filter(|(_, e)| e.kind.name() == "soldier").map(|(i, _)| i).collect();
+    let (a, b) = (soldiers[0], soldiers[1]);
+    // Two rounds of idle (0.5 s, then the timer) and back (0.2 s): about 0.72 s each.
+    for _ in 0..90 {
+        w.step(InputFrame::default());
+    }
+    let mem = |w: &World, i: usize, k: &str| w.enemies[i].memory.get(k).cloned();
+    use yamidama::game::enemy::Datum;
+    let entered = mem(&w, a, "entered");
+    assert!(matches!(entered, Some(Datum::Int(n)) if n >= 2), "{:?}", w.enemies[a].memory);
+    assert!(matches!(mem(&w, a, "exited"), Some(Datum::Int(n)) if n >= 1));
+    // The timeline ran once per entry: as often as idle was entered, or once less.
+    let (Some(Datum::Int(ent)), Some(Datum::Int(ticks))) = (mem(&w, a, "entered"), mem(&w, a, "ticks")) else {
+        panic!()
+    };
+    assert!(ticks == ent || ticks == ent - 1, "timeline {ticks} for {ent} entries");
+    assert_eq!(mem(&w, a, "clip_done"), Some(Datum::Text("hit".into())));
+    assert!(w.enemies[a].tags.contains(&"busy") || w.enemies[a].state == "back");
+    // Memory is each enemy's own: b counted its own entries (the same here, but its table).
+    w.enemies[b].memory.insert("mine".into(), Datum::Bool(true));
+    assert!(mem(&w, a, "mine").is_none());
+    // A hot reload keeps memory.
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let p = m.join("ai/soldier/back.lua");
+    std::fs::write(
+        &p,
+        "return { update = function(self, dt) if self:state_time() > 0.3 then self:set_state('idle') end end }",
+    )
+    .unwrap();
+    assert_eq!(rt.borrow_mut().reload_changed(), 1);
+    assert_eq!(mem(&w, a, "entered"), entered);
+    // A hit while busy: on_hit runs, the damage is taken, no stagger.
+    while w.enemies[a].state != "idle" {
+        w.step(InputFrame::default());
+    }
+    face_soldier(&mut w, a);
+    let hp = w.enemies[a].hp;
+    let mut hit = false;
+    for t in 0..60u64 {
+        let attack = if t < 2 { yamidama::game::input::ATTACK } else { 0 };
+        w.step(InputFrame { buttons: attack, ..Default::default() });
+        if w.enemies[a].hp < hp {
+            hit = true;
+            assert_ne!(w.enemies[a].state, "damage", "busy: no stagger");
+            break;
+        }
+    }
+    assert!(hit, "the swing landed");
+    assert_eq!(mem(&w, a, "hit_by"), Some(Datum::Text("hero".into())));
+    assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
+    // Memory holds plain data only: a table is refused with the key's name.
+    let bad =
+        a_mod("badmem", &[("ai/soldier/idle.lua", "return { update = function(self, dt) self.memory.t = {} end }")]);
+    let errors = {
+        let l = level();
+        let mut w = World::new(&l.scene, l.durations.clone(), 4).unwrap();
+        let rt = script::attach_stack(&mut w, &stacked(&[bad])).unwrap();
+        for _ in 0..3 {
+            w.step(InputFrame::default());
+        }
+        let e = rt.borrow().errors.clone();
+        e
+    };
+    assert!(errors.iter().any(|e| e.message.contains("self.memory.t: a table")), "{errors:?}");
+}
+
+/// Mods stack over the shipped scripts: a state a mod does not ship runs the shipped Lua, a
+/// later mod wins a conflict and the report says so, attacks merge key by key, and a mod
+/// for a newer API is refused with its manifest's line.
+#[test]
+fn stacked_mods_fall_back_to_the_shipped_lua_and_report_their_order() {
+    let a = a_mod("first", &[("ai/boss/move.lua", "return { update = function(self, dt) end }")]);
+    let b = a_mod(
+        "second",
+        &[
+            ("ai/boss/move.lua", "return { update = function(self, dt) self:move_toward_hero(1) end }"),
+            ("ai/boss/attacks.toml", "[swipe]\nspeed = 2\n"),
+        ],
+    );
+    let rt = Runtime::load_stack(&stacked(&[a.clone(), b.clone()])).unwrap();
+    assert!(rt.errors.is_empty(), "{:?}", rt.errors);
+    let report = rt.report.join("\n");
+    assert!(report.contains("\"first\" 1.0 (API 2): boss/move"), "{report}");
+    assert!(
+        report.contains("conflict: boss/move.lua") && report.contains("second") && report.contains("wins"),
+        "{report}"
+    );
+    let swipe = rt.kind_data("boss").attacks["swipe"];
+    assert_eq!((swipe.speed, swipe.damage, swipe.window), (2.0, 25.0, (0.5, 0.74)), "merged key by key");
+    // The stacked game plays the shipped soldiers: the victory replay's soldiers fall as before.
+    assert!(check::check_stack(&stacked(&[a.clone(), b.clone()])).is_empty());
+    // A newer API: refused, naming the manifest's line.
+    let future = a_mod("future", &[]);
+    std::fs::write(future.join("mod.toml"), "name = \"f\"\nversion = \"9\"\napi_version = 99\n").unwrap();
+    let rt = Runtime::load_stack(&stacked(&[future])).unwrap();
+    let e = rt.errors.iter().find(|e| e.path.ends_with("mod.toml")).expect("refused");
+    assert!(e.line == 3 && e.message.contains("API 99") && e.message.contains("not loaded"), "{e}");
+    // The command line's rules.
+    let none = std::env::temp_dir().join("yamidama-not-a-mod");
+    std::fs::create_dir_all(&none).unwrap();
+    assert!(script::Sources::from_folders(&[none], &default_root()).unwrap_err().contains("neither a mod"));
+    let s = script::Sources::from_folders(&[a.clone(), b.clone()], &default_root()).unwrap();
+    assert_eq!(s.mods, vec![a, b]);
+}
+
+/// Hot reload takes in a new file, a file that failed at launch once it is fixed, a changed
+/// attacks.toml and kind.toml, and a deleted file (its state falls back); re-registering a
+/// kind many times does not grow anything.
+#[test]
+fn hot_reload_picks_up_new_fixed_and_data_files_without_growing() {
+    let m = a_mod(
+        "live",
+        &[
+            ("ai/soldier/idle.lua", "return { update = function(self, dt) this is broken end }"),
+            ("ai/imp/kind.toml", "hp = 10\n"),
+            ("ai/imp/idle.lua", "return { update = function(self, dt) end }"),
+            ("ai/imp/death.lua", "return { update = function(self, dt) end }"),
+            ("ai/imp/damage.lua", "return { update = function(self, dt) end }"),
+        ],
+    );
+    let sources = stacked(&[m.clone()]);
+    let mut rt = Runtime::load_stack(&sources).unwrap();
+    assert!(rt.errors.iter().any(|e| e.path.ends_with("idle.lua") && e.line == 1), "{:?}", rt.errors);
+    let wait = || std::thread::sleep(std::time::Duration::from_millis(20));
+    wait();
+    std::fs::write(m.join("ai/soldier/idle.lua"), "return { tags = {'fixed'}, update = function(self, dt) end }")
+        .unwrap();
+    std::fs::write(m.join("ai/soldier/extra.lua"), "return { update = function(self, dt) end }").unwrap();
+    assert_eq!(rt.reload_changed(), 2, "the fixed file and the new one");
+    assert!(rt.report.join("\n").contains("soldier/extra"), "{:?}", rt.report);
+    wait();
+    std::fs::write(m.join("ai/soldier/attacks.toml"), "[slash]\ndamage = 99\n").unwrap();
+    assert!(rt.reload_changed() >= 1);
+    assert_eq!(rt.kind_data("soldier").attacks["slash"].damage, 99.0);
+    let imp = yamidama::game::enemy::Kind::from_spawn("imp").unwrap();
+    assert_eq!(imp.max_hp(), 10.0);
+    for hp in 11..40 {
+        wait();
+        std::fs::write(m.join("ai/imp/kind.toml"), format!("hp = {hp}\n")).unwrap();
+        rt.reload_changed();
+    }
+    assert_eq!(yamidama::game::enemy::Kind::from_spawn("imp"), Some(imp), "the same kind, replaced in place");
+    assert_eq!(imp.max_hp(), 39.0);
+    std::fs::remove_file(m.join("ai/soldier/extra.lua")).unwrap();
+    rt.reload_changed();
+    assert!(!rt.report.join("\n").contains("soldier/extra"), "{:?}", rt.report);
+}
+
+/// A mod that fails on every tick of every soldier says so a few times, then is muted.
+#[test]
+fn a_mod_that_fails_every_tick_is_muted_after_a_few_messages() {
+    // Fails on every other call, so it is never switched off.
+    let m = a_mod(
+        "noisy",
+        &[(
+            "ai/soldier/idle.lua",
+            "n = (n or 0) + 0\nreturn { update = function(self, dt) k = (k or 0) + 1 if k % 2 == 0 then error('boom ' .. k) end end }",
+        )],
+    );
+    let l = level();
+    let mut w = World::new(&l.scene, l.durations.clone(), 4).unwrap();
+    let rt = script::attach_stack(&mut w, &stacked(&[m])).unwrap();
+    for _ in 0..600 {
+        w.step(InputFrame::default());
+    }
+    let rt = rt.borrow();
+    let from_mod: Vec<_> = rt.errors.iter().filter(|e| e.path.ends_with("idle.lua")).collect();
+    assert!(from_mod.len() as u32 <= script::MAX_LOGGED_ERRORS + 1, "{} messages: {from_mod:?}", from_mod.len());
+    assert!(from_mod.last().unwrap().message.contains("muted"), "{from_mod:?}");
+    assert!(rt.muted_errors > 1000, "the rest were counted: {}", rt.muted_errors);
+}
+
+/// check-scripts finds, with path:line, what a static read can: states, clips, sounds,
+/// attacks and settings that do not exist, a misspelt handler, bad attack data.
+#[test]
+fn check_scripts_names_missing_states_clips_sounds_attacks_and_bad_data() {
+    let m = a_mod(
+        "typos",
+        &[
+            (
+                "ai/soldier/move.lua",
+                "return {\n  update = function(self, dt)\n    self:set_state('atack')\n    self:play('runn', true)\n    self:sound('boom')\n    self:attack('stab')\n    self:setting('speed')\n  end,\n  on_hits = function(self) end,\n}\n",
+            ),
+            ("ai/soldier/attacks.toml", "[slash]\nactive = [0.5, 2.0]\n"),
+        ],
+    );
+    let problems: Vec<String> = check::check_stack(&stacked(&[m])).iter().map(|p| p.to_string()).collect();
+    let has =
+        |line: &str, what: &str| problems.iter().any(|p| p.contains(&format!("move.lua:{line}:")) && p.contains(what));
+    assert!(has("3", "soldier has no state 'atack'"), "{problems:#?}");
+    assert!(has("4", "no clip 'runn'"), "{problems:#?}");
+    assert!(has("5", "no such sound"), "{problems:#?}");
+    assert!(has("6", "no attack 'stab'"), "{problems:#?}");
+    assert!(has("7", "has no 'speed'"), "{problems:#?}");
+    assert!(has("9", "'on_hits' is not a handler"), "{problems:#?}");
+    assert!(problems.iter().any(|p| p.contains("attacks.toml:2:") && p.contains("end <= duration")), "{problems:#?}");
+}
+
+/// The tutorial's mod (docs/modding.md), as written there: it checks clean, and a cultist
+/// stalks the hero, lunges (pushing it back, no stagger), retreats on its timer, calls for
+/// help when hurt, and dies; it counts for the hall gate as a guard.
+#[test]
+fn the_tutorial_cultist_stalks_strikes_retreats_and_calls_for_help() {
+    let cultist = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/examples/cultist");
+    let sources = stacked(&[cultist]);
+    let problems = check::check_stack(&sources);
+    assert!(problems.is_empty(), "{problems:?}");
+    assert!(script::kinds::register_kinds(&sources).is_empty());
+    let l = level();
+    let mut scene = l.scene.clone();
+    scene.spawns.retain(|s| s.name != "soldier" && s.name != "boss");
+    let hero = scene.spawns.iter().find(|s| s.name == "player").unwrap().position;
+    for dx in [-1.5, 1.5, 30.0] {
+        scene.spawns.push(yamidama::scene::SpawnPoint {
+            name: "cultist".into(),
+            position: hero + Vec3::new(dx, 0.0, -8.0),
+            yaw_degrees: 0.0,
+        });
+    }
+    let mut durations = l.durations.clone();
+    durations.insert("cultist".into(), durations["soldier"].clone());
+    let mut w = World::new(&scene, durations, 6).unwrap();
+    let rt = script::attach_stack(&mut w, &sources).unwrap();
+    let mut seen = std::collections::BTreeSet::new();
+    let (hp0, mut pushed) = (w.hero.hp, false);
+    for _ in 0..60 * 12 {
+        let before = w.hero.feet;
+        w.step(InputFrame::default());
+        for e in &w.enemies {
+            seen.insert(e.state.clone());
+        }
+        pushed |= w.hero.push.length() > 1.0 && (w.hero.feet - before).length() > 0.02;
+        // Keep the hero alive and in place (it only stands).
+        w.hero.hp = w.hero.hp.max(50.0);
+    }
+    assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
+    for st in ["stalk", "strike", "retreat"] {
+        assert!(seen.contains(st), "{st} never ran: {seen:?}");
+    }
+    assert!(w.hero.hp < hp0 || pushed, "the lunges landed");
+    assert!(pushed, "the knockback pushed the hero");
+    // The far one (30 m away, beyond its sight) is called to the fight by a hurt one's
+    // broadcast (damage.lua: 15 m).
+    let far = w.enemies.iter().position(|e| (e.feet - hero).x > 20.0).expect("the far cultist");
+    assert_eq!(w.enemies[far].state, "idle", "it never saw the hero");
+    let near = (0..w.enemies.len()).find(|i| *i != far).unwrap();
+    // The near one is hurt 8 m from the far one, both beyond sight of the hero.
+    let at = w.enemies[far].feet - Vec3::new(8.0, 0.0, 0.0);
+    w.enemies[near].feet = at;
+    w.physics.place_character(&w.enemies[near].body, at);
+    w.enemies[near].set_state("damage");
+    for _ in 0..3 {
+        w.step(InputFrame::default());
+    }
+    assert_eq!(w.enemies[far].state, "stalk", "it heard the call for help");
+    // A guard: the hall gate waits for the cultists.
+    assert!(w.enemies.iter().all(|e| e.kind.role() == yamidama::game::enemy::Role::Guard));
 }

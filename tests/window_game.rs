@@ -47,7 +47,7 @@ fn the_game_plays_a_replay_in_a_window_without_validation_messages() {
             playback: Some(playback),
             title: false,
             config: None,
-            scripts: Some(format!("{root}/scripts").into()),
+            scripts: Some(yamidama::script::Sources::root(std::path::Path::new(&format!("{root}/scripts")))),
             loop_playback: false,
         }),
         cli_pairs: Vec::new(),

@@ -5,6 +5,7 @@
 game = {}
 
 ---@class Enemy
+---@field memory table<string, number|string|boolean> this enemy's own table, kept across states and hot reloads: numbers, strings and booleans under string keys (64 keys, texts of 256 bytes)
 local Enemy = {}
 
 --- the current state's name
@@ -88,7 +89,7 @@ function Enemy:face_home(rate) end
 ---@param loop boolean
 function Enemy:play(clip, loop) end
 
---- start the named attack (slash, swipe, jump): clip, hit box and damage from data
+--- start the named attack of the kind's attacks.toml (slash, swipe, jump): clip, speed, hit box, damage
 ---@param name string
 function Enemy:attack(name) end
 
@@ -117,6 +118,31 @@ function Enemy:effect(name) end
 --- shake the camera (0..1, decaying)
 ---@param amount number
 function Enemy:shake(amount) end
+
+--- the current state has this tag (its table's tags list)
+---@param name string
+---@return boolean
+function Enemy:has_tag(name) end
+
+--- start (or restart) a named timer: on_event(name) runs when it runs out (timers outlive states)
+---@param name string
+---@param seconds number
+function Enemy:start_timer(name, seconds) end
+
+--- stop a named timer without its event
+---@param name string
+function Enemy:cancel_timer(name) end
+
+--- a setting of the kind's kind.toml [settings] (number, integer, boolean or string); unknown names are errors
+---@param name string
+---@return any
+function Enemy:setting(name) end
+
+--- send on_event(name, data) to the other enemies within radius m, on their next turn (data: nil, number, string, boolean)
+---@param name string
+---@param data any
+---@param radius number
+function Enemy:broadcast(name, data, radius) end
 
 --- the hero is alive
 ---@return boolean
@@ -147,5 +173,11 @@ function game.random(m, n) end
 function game.log(message) end
 
 ---@class StateScript
----@field update fun(self: Enemy, dt: number)
----@field enter? fun(self: Enemy)
+---@field update fun(self: Enemy, dt: number) every tick while the state runs (required)
+---@field enter? fun(self: Enemy) when the state starts (after the last state's exit)
+---@field exit? fun(self: Enemy) when the state ends, before the next one's enter; its set_state is ignored
+---@field on_hit? fun(self: Enemy, attacker: string, damage: number) a hit landed (before the engine's damage or death)
+---@field on_animation_end? fun(self: Enemy, clip: string) the one-shot clip playing has reached its end
+---@field on_event? fun(self: Enemy, name: string, data: any) a timer ran out (data nil) or another enemy broadcast
+---@field tags? string[] the state's tags: busy (hits do not stagger), invulnerable (hits do not land), or your own
+---@field timeline? {[1]: number, [2]: fun(self: Enemy)}[] actions at seconds into the state, each once per entry: {{0.45, function(self) ... end}}

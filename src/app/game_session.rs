@@ -114,12 +114,12 @@ impl GameSession {
         playback: Option<Replay>,
         title: bool,
         config_path: Option<PathBuf>,
-        scripts: Option<PathBuf>,
+        scripts: Option<crate::script::Sources>,
     ) -> Result<GameSession> {
         eprintln!("loading {} ...", scene.display());
-        if let Some(root) = &scripts {
+        if let Some(sources) = &scripts {
             // Kinds the scripts add must exist before the level places their figures.
-            for p in crate::script::register_kinds(root) {
+            for p in crate::script::kinds::register_kinds(sources) {
                 eprintln!("script error: {p}");
             }
         }
@@ -128,8 +128,15 @@ impl GameSession {
         let seed = playback.as_ref().map_or(seed, |r| r.seed);
         let mut world = World::new(&level.scene, level.durations.clone(), seed)?;
         let runtime = match &scripts {
-            Some(root) => {
-                Some(crate::script::attach(&mut world, root).map_err(|e| anyhow::anyhow!("loading the scripts: {e}"))?)
+            Some(sources) => {
+                let rt = crate::script::attach_stack(&mut world, sources)
+                    .map_err(|e| anyhow::anyhow!("loading the scripts: {e}"))?;
+                if !sources.mods.is_empty() || rt.borrow().report.len() > 2 {
+                    for line in &rt.borrow().report {
+                        eprintln!("{line}");
+                    }
+                }
+                Some(rt)
             }
             None => None,
         };

@@ -17,17 +17,22 @@ pub struct ReplayArgs {
     pub record_autopilot: Option<(u64, f32)>,
     /// Extra soldiers, spread over the courtyard and the hall (the simulation's stress test).
     pub extra_soldiers: usize,
-    /// The state scripts' root (None: the built-in brains).
-    pub scripts: Option<PathBuf>,
+    /// The state scripts and the mods stacked over them (None: the built-in brains).
+    pub scripts: Option<crate::script::Sources>,
 }
 
 /// Drives `w`'s enemies with the scripts under `root`, reporting compile errors.
 fn attach_scripts(
     w: &mut World,
-    root: Option<&Path>,
+    sources: Option<&crate::script::Sources>,
 ) -> Result<Option<std::rc::Rc<std::cell::RefCell<crate::script::Runtime>>>> {
-    let Some(root) = root else { return Ok(None) };
-    let rt = crate::script::attach(w, root).map_err(|e| anyhow::anyhow!("loading the scripts: {e}"))?;
+    let Some(sources) = sources else { return Ok(None) };
+    let rt = crate::script::attach_stack(w, sources).map_err(|e| anyhow::anyhow!("loading the scripts: {e}"))?;
+    if !sources.mods.is_empty() {
+        for line in &rt.borrow().report {
+            eprintln!("{line}");
+        }
+    }
     for e in &rt.borrow().errors {
         eprintln!("script error: {e}");
     }
@@ -79,13 +84,14 @@ pub fn load_level(scene: Option<&Path>) -> Result<Level> {
 
 /// Runs the replay without a window: the simulation only.
 pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
-    if let Some(root) = &args.scripts {
-        crate::script::register_kinds(root);
+    if let Some(sources) = &args.scripts {
+        // Problems are reported once, by attach_scripts.
+        let _ = crate::script::kinds::register_kinds(sources);
     }
     let level = with_extra_soldiers(load_level(args.scene.as_deref())?, args.extra_soldiers);
     if let Some((seed, seconds)) = args.record_autopilot {
         let mut w = World::new(&level.scene, level.durations.clone(), seed)?;
-        let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
+        let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
         let mut pilot = Autopilot::new(true, true);
         let (mut rec, out) = replay::record(&mut w, &mut pilot, seed, (seconds * 60.0) as u64);
         rec.scripts = scripts_now(runtime.as_ref().map(|r| r.borrow()).as_deref());
@@ -94,7 +100,7 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
     }
     let rec = Replay::load(&args.file)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
-    let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
+    let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
     print_script_notes(&rec, &args.file, runtime.as_ref());
     let started = std::time::Instant::now();
     let mut last_report = 0;
@@ -166,10 +172,13 @@ pub fn screenshot(
     use crate::game::present::Presenter;
     use crate::render::frame_data::View;
     use crate::render::{OutputKind, Renderer, RendererOptions};
+    if let Some(sources) = &args.scripts {
+        let _ = crate::script::kinds::register_kinds(sources);
+    }
     let level = load_level(args.scene.as_deref())?;
     let rec = Replay::load(&args.file)?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
-    let runtime = attach_scripts(&mut w, args.scripts.as_deref())?;
+    let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
     print_script_notes(&rec, &args.file, runtime.as_ref());
     let mut scene = level.scene.clone();
     settings.apply_to_scene(&mut scene);

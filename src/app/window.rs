@@ -53,7 +53,7 @@ pub struct GameOptions {
     /// The settings file (None: defaults, never written).
     pub config: Option<std::path::PathBuf>,
     /// The enemy state scripts' root (None: the built-in brains).
-    pub scripts: Option<std::path::PathBuf>,
+    pub scripts: Option<crate::script::Sources>,
     /// With `playback`: when the replay ends, go back to the title instead of closing, and
     /// play it again from the start on Start (the soak: `yamidama soak`); pausing is allowed.
     pub loop_playback: bool,

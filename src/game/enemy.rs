@@ -3,28 +3,44 @@
 //! methods a state script can call (see the Lua issue), so scripts replace it one for one.
 //!
 //! The engine owns transitions: a brain asks for a state with `set_state`, and the change
-//! happens after its update, with the state timer reset and the new state's `enter` run.
+//! happens after its turn (`exit` of the old state, the timer reset, `enter` of the new). The
+//! engine's own transitions win over a brain's: a hit's `damage` and, above all, `death`
+//! once HP is 0 (`next_state`); death is final.
 
 use std::collections::BTreeMap;
 
 use glam::Vec3;
 
-use super::combat::{enemy_attack, ActiveAttack};
+use std::sync::Arc;
+
+use super::attacks::AttackSet;
+use super::combat::ActiveAttack;
 use super::hero::{facing, turn_towards, yaw_of};
 use super::physics::CharacterBody;
 use super::rng::Rng;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
     Soldier,
     Boss,
-    /// A kind a mod adds: a folder of state scripts with a `kind.toml` (script/kinds.rs).
-    Custom(&'static KindDef),
+    /// A kind a mod adds: a folder of state scripts with a `kind.toml` (script/kinds.rs); an
+    /// index into the registry below.
+    Custom(u16),
+}
+
+/// What a kind is to the level: a guard counts for the hall gate (it opens once every guard
+/// is down), the boss waits in the arena and its death wins the game.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    Guard,
+    Boss,
+    None,
 }
 
 /// What a modded kind is: its name (the folder and the scene's spawn name), hit points,
-/// capsule, figure model, first state, and whether hits stagger it.
-#[derive(Clone, Debug, PartialEq)]
+/// capsule, figure model, first state, whether hits stagger it, its role and the name the
+/// HUD gives it.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KindDef {
     pub name: &'static str,
     pub hp: f32,
@@ -33,24 +49,33 @@ pub struct KindDef {
     pub figure: &'static str,
     pub first_state: &'static str,
     pub staggers: bool,
+    pub role: Role,
+    pub title: &'static str,
 }
 
-/// The kinds mods registered (`register_kind`), looked up by spawn name.
-fn custom_kinds() -> &'static std::sync::Mutex<Vec<&'static KindDef>> {
-    static KINDS: std::sync::OnceLock<std::sync::Mutex<Vec<&'static KindDef>>> = std::sync::OnceLock::new();
-    KINDS.get_or_init(|| std::sync::Mutex::new(Vec::new()))
+/// Kinds the mods may register in one run (names are reused: a kind registered again, as
+/// hot reload does, replaces its own entry, so nothing grows).
+pub const MAX_KINDS: usize = 256;
+
+/// The kinds mods registered (`register_kind`), by index.
+fn custom_kinds() -> &'static std::sync::RwLock<Vec<KindDef>> {
+    static KINDS: std::sync::OnceLock<std::sync::RwLock<Vec<KindDef>>> = std::sync::OnceLock::new();
+    KINDS.get_or_init(|| std::sync::RwLock::new(Vec::new()))
 }
 
-/// Makes `def` a kind scenes can spawn (a later registration of the same name replaces it).
-pub fn register_kind(def: KindDef) -> Kind {
-    let mut kinds = custom_kinds().lock().unwrap_or_else(|p| p.into_inner());
-    if let Some(k) = kinds.iter().find(|k| **k == &def) {
-        return Kind::Custom(k);
+/// Makes `def` a kind scenes can spawn; registering a name again replaces its definition in
+/// place (enemies of that kind see the new one from their next tick).
+pub fn register_kind(def: KindDef) -> Result<Kind, String> {
+    let mut kinds = custom_kinds().write().unwrap_or_else(|p| p.into_inner());
+    if let Some(i) = kinds.iter().position(|k| k.name == def.name) {
+        kinds[i] = def;
+        return Ok(Kind::Custom(i as u16));
     }
-    let leaked: &'static KindDef = Box::leak(Box::new(def));
-    kinds.retain(|k| k.name != leaked.name);
-    kinds.push(leaked);
-    Kind::Custom(leaked)
+    if kinds.len() >= MAX_KINDS {
+        return Err(format!("more than {MAX_KINDS} enemy kinds"));
+    }
+    kinds.push(def);
+    Ok(Kind::Custom(kinds.len() as u16 - 1))
 }
 
 impl Kind {
@@ -60,23 +85,30 @@ impl Kind {
             "soldier" => Some(Kind::Soldier),
             "boss" => Some(Kind::Boss),
             _ => {
-                let kinds = custom_kinds().lock().unwrap_or_else(|p| p.into_inner());
-                kinds.iter().find(|k| k.name == name).map(|k| Kind::Custom(k))
+                let kinds = custom_kinds().read().unwrap_or_else(|p| p.into_inner());
+                kinds.iter().position(|k| k.name == name).map(|i| Kind::Custom(i as u16))
             }
+        }
+    }
+    /// A modded kind's definition.
+    fn def(self) -> Option<KindDef> {
+        match self {
+            Kind::Custom(i) => custom_kinds().read().unwrap_or_else(|p| p.into_inner()).get(i as usize).copied(),
+            _ => None,
         }
     }
     pub fn name(self) -> &'static str {
         match self {
             Kind::Soldier => "soldier",
             Kind::Boss => "boss",
-            Kind::Custom(d) => d.name,
+            Kind::Custom(_) => self.def().map_or("?", |d| d.name),
         }
     }
     pub fn max_hp(self) -> f32 {
         match self {
             Kind::Soldier => 60.0,
             Kind::Boss => 420.0,
-            Kind::Custom(d) => d.hp,
+            Kind::Custom(_) => self.def().map_or(1.0, |d| d.hp),
         }
     }
     /// Capsule (radius, height).
@@ -84,14 +116,14 @@ impl Kind {
         match self {
             Kind::Soldier => (0.38, 1.84),
             Kind::Boss => (0.95, 4.6),
-            Kind::Custom(d) => (d.radius, d.height),
+            Kind::Custom(_) => self.def().map_or((0.38, 1.84), |d| (d.radius, d.height)),
         }
     }
     pub fn first_state(self) -> &'static str {
         match self {
             Kind::Soldier => "idle",
             Kind::Boss => "start",
-            Kind::Custom(d) => d.first_state,
+            Kind::Custom(_) => self.def().map_or("idle", |d| d.first_state),
         }
     }
     /// The figure model (in assets/models).
@@ -99,7 +131,7 @@ impl Kind {
         match self {
             Kind::Soldier => "soldier.glb",
             Kind::Boss => "boss.glb",
-            Kind::Custom(d) => d.figure,
+            Kind::Custom(_) => self.def().map_or("soldier.glb", |d| d.figure),
         }
     }
     /// A hit interrupts it (the `damage` state).
@@ -107,9 +139,61 @@ impl Kind {
         match self {
             Kind::Soldier => true,
             Kind::Boss => false,
-            Kind::Custom(d) => d.staggers,
+            Kind::Custom(_) => self.def().is_some_and(|d| d.staggers),
         }
     }
+    pub fn role(self) -> Role {
+        match self {
+            Kind::Soldier => Role::Guard,
+            Kind::Boss => Role::Boss,
+            Kind::Custom(_) => self.def().map_or(Role::None, |d| d.role),
+        }
+    }
+    /// The name the HUD shows for it (the boss's bar).
+    pub fn title(self) -> &'static str {
+        match self {
+            Kind::Boss => super::world::BOSS_NAME,
+            Kind::Custom(_) => self.def().map_or("?", |d| d.title),
+            Kind::Soldier => "Soldier",
+        }
+    }
+}
+
+/// A value a script keeps in an enemy's memory or sends with an event: plain data only, so it
+/// crosses Lua states (each mod has its own) and replays the same everywhere.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Datum {
+    Bool(bool),
+    Int(i64),
+    Num(f64),
+    Text(String),
+}
+
+/// Keys one enemy's memory may hold, and the longest text it keeps.
+pub const MAX_MEMORY_KEYS: usize = 64;
+pub const MAX_TEXT_BYTES: usize = 256;
+/// Timers one enemy may run, and events it may have waiting.
+pub const MAX_TIMERS: usize = 16;
+pub const MAX_INBOX: usize = 32;
+/// Tags one state may carry.
+pub const MAX_TAGS: usize = 8;
+
+/// What an enemy's state hears about, besides its tick (`on_hit`, `on_animation_end`,
+/// `on_event` in a script).
+#[derive(Clone, Debug, PartialEq)]
+pub enum StateEvent {
+    Hit { attacker: &'static str, damage: f32 },
+    AnimationEnd { clip: &'static str },
+    Event { name: String, data: Option<Datum> },
+}
+
+/// An event an enemy sends to the others within `radius` metres (`game.broadcast`),
+/// delivered at the start of their next turn.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Message {
+    pub name: String,
+    pub data: Option<Datum>,
+    pub radius: f32,
 }
 
 /// Cooldown names one enemy may have (the shipped scripts use five).
@@ -149,11 +233,31 @@ pub struct Enemy {
     pub hp: f32,
     pub state: String,
     pub state_time: f32,
+    /// The state its brain asked for this tick (`set_state`).
     pending: Option<String>,
+    /// The state the engine sends it to (a hit's `damage`); wins over `pending`, and death
+    /// (HP at 0) wins over both (`next_state`).
+    forced: Option<String>,
     /// Clip, its time, looping.
     pub clip: (&'static str, f32, bool),
+    /// How fast the clip plays (an attack's speed; 1 otherwise).
+    pub clip_speed: f32,
     pub attack: Option<ActiveAttack>,
+    /// The attacks its kind has (the scripts' layered data, or the shipped data).
+    pub attacks: Arc<AttackSet>,
     pub cooldowns: BTreeMap<String, f32>,
+    /// The current state's tags (`busy`, `invulnerable`, `attack`, ...).
+    pub tags: Vec<&'static str>,
+    /// What its scripts keep for it (`self.memory`), across states and hot reloads.
+    pub memory: BTreeMap<String, Datum>,
+    /// Named timers (seconds left): each fires `on_event(name)` when it runs out.
+    pub timers: Vec<(String, f32)>,
+    /// The next entry of its state's timeline to run (the scripts' cursor, reset on entry).
+    pub timeline_next: usize,
+    /// Events waiting for its next turn (timers, messages from other enemies).
+    pub inbox: Vec<StateEvent>,
+    /// Messages it sent this tick (`game.broadcast`); the world delivers them.
+    pub outbox: Vec<Message>,
     pub body: CharacterBody,
     /// Horizontal velocity asked for this tick.
     pub velocity: Vec3,
@@ -180,16 +284,25 @@ impl Enemy {
             state: kind.first_state().to_string(),
             state_time: 0.0,
             pending: None,
+            forced: None,
             clip: ("idle", 0.0, true),
+            clip_speed: 1.0,
             attack: None,
+            attacks: super::attacks::shipped(kind.name()),
             cooldowns: BTreeMap::new(),
+            tags: Vec::new(),
+            memory: BTreeMap::new(),
+            timers: Vec::new(),
+            timeline_next: 0,
+            inbox: Vec::new(),
+            outbox: Vec::new(),
             body,
             velocity: Vec3::ZERO,
             vertical: 0.0,
             grounded: false,
             leap: None,
             lift: 0.0,
-            active: kind != Kind::Boss,
+            active: kind.role() != Role::Boss,
             events: Vec::new(),
         }
     }
@@ -217,6 +330,10 @@ impl Enemy {
 
     pub fn cooldown_ready(&self, name: &str) -> bool {
         self.cooldowns.get(name).is_none_or(|t| *t <= 0.0)
+    }
+
+    pub fn has_tag(&self, tag: &str) -> bool {
+        self.tags.iter().any(|t| *t == tag)
     }
 
     // ---- What a brain does ----
@@ -249,15 +366,26 @@ impl Enemy {
     pub fn play(&mut self, clip: &'static str, looping: bool) {
         if self.clip.0 != clip || self.clip.2 != looping {
             self.clip = (clip, 0.0, looping);
+            self.clip_speed = 1.0;
         }
     }
 
-    /// Starts the named attack (hit box, damage and clip from `combat.rs`).
+    /// Starts the named attack of its kind (`attacks.rs`: clip, speed, hit box, damage).
     pub fn start_attack(&mut self, name: &str) -> Result<(), String> {
-        let def = *enemy_attack(name).ok_or_else(|| format!("no attack named '{name}'"))?;
+        let Some(def) = self.attacks.get(name).copied() else {
+            let known: Vec<&str> = self.attacks.keys().copied().collect();
+            return Err(format!(
+                "no attack named '{name}' for {} (its attacks.toml has: {})",
+                self.kind.name(),
+                if known.is_empty() { "none".to_string() } else { known.join(", ") }
+            ));
+        };
         self.clip = (def.clip, 0.0, false);
+        self.clip_speed = def.speed;
         self.attack = Some(ActiveAttack::new(def));
-        self.events.push(EnemyEvent::Sound(if self.kind == Kind::Boss { "boss_swing" } else { "swing" }));
+        if let Some(s) = def.telegraph {
+            self.events.push(EnemyEvent::Sound(s));
+        }
         Ok(())
     }
 
@@ -280,6 +408,30 @@ impl Enemy {
         Ok(())
     }
 
+    /// Starts (or restarts) the timer `name`: `on_event(name)` runs when it has run for
+    /// `seconds`. Bounded: MAX_TIMERS names of at most MAX_NAME_BYTES.
+    pub fn start_timer(&mut self, name: &str, seconds: f32) -> Result<(), String> {
+        if name.is_empty() || name.len() > MAX_NAME_BYTES {
+            return Err(format!("a timer needs a name of 1 to {MAX_NAME_BYTES} bytes"));
+        }
+        if !(seconds.is_finite() && seconds >= 0.0) {
+            return Err(format!("timer '{name}': seconds must be a finite number >= 0, got {seconds}"));
+        }
+        if let Some(t) = self.timers.iter_mut().find(|t| t.0 == name) {
+            t.1 = seconds;
+            return Ok(());
+        }
+        if self.timers.len() >= MAX_TIMERS {
+            return Err(format!("more than {MAX_TIMERS} timers on one enemy"));
+        }
+        self.timers.push((name.to_string(), seconds));
+        Ok(())
+    }
+
+    pub fn cancel_timer(&mut self, name: &str) {
+        self.timers.retain(|t| t.0 != name);
+    }
+
     /// Leaps to `target` (the boss's jump): airborne for `flight` seconds from now.
     pub fn leap_to(&mut self, target: Vec3, flight: f32, height: f32) {
         if target.is_finite() && flight > 0.0 {
@@ -287,40 +439,71 @@ impl Enemy {
         }
     }
 
-    /// Applies a requested state change after the brain's update; returns the new state.
-    pub fn take_transition(&mut self) -> Option<String> {
-        let next = self.pending.take()?;
-        if next == self.state {
+    /// The state to change to after its turn, if any: death once HP is 0 (whatever was
+    /// asked), else the engine's (a hit's `damage`), else its brain's request; none out of
+    /// death, which is final. Clears both requests.
+    pub fn next_state(&mut self) -> Option<String> {
+        let requested = self.pending.take();
+        let forced = self.forced.take();
+        if !self.alive() {
             return None;
         }
-        self.state = next.clone();
-        self.state_time = 0.0;
-        self.attack = None;
-        Some(next)
+        let next = if self.hp <= 0.0 { Some("death".to_string()) } else { forced.or(requested) }?;
+        (next != self.state).then_some(next)
     }
 
-    /// Takes a hit; a soldier staggers, the boss does not. Returns whether it landed.
+    /// Drops a request made while leaving a state (`exit` cannot redirect a transition).
+    pub fn clear_requests(&mut self) {
+        self.pending = None;
+        self.forced = None;
+    }
+
+    /// Makes `next` the current state: its timer restarts, a running attack stops, the old
+    /// state's tags go (the new state's `enter` sets its own).
+    pub fn enter_state(&mut self, next: String) {
+        self.state = next;
+        self.state_time = 0.0;
+        self.attack = None;
+        self.tags.clear();
+        self.timeline_next = 0;
+    }
+
+    /// Takes a hit; returns whether it landed (not dead, not waiting, not `invulnerable`).
+    /// HP at 0 sends it to `death`; otherwise a kind that staggers goes to `damage` unless
+    /// its state is `busy`.
     pub fn take_hit(&mut self, damage: f32) -> bool {
-        if !self.alive() || !self.active || !damage.is_finite() {
+        if !self.alive() || !self.active || !damage.is_finite() || self.has_tag("invulnerable") {
             return false;
         }
         self.hp = (self.hp - damage.max(0.0)).max(0.0);
         self.events.push(EnemyEvent::Sparks);
         self.events.push(EnemyEvent::Sound("hit"));
         if self.hp <= 0.0 {
-            self.pending = Some("death".into());
-        } else if self.kind.staggers() {
-            self.pending = Some("damage".into());
+            self.forced = Some("death".into());
+        } else if self.kind.staggers() && !self.has_tag("busy") {
+            self.forced = Some("damage".into());
         }
         true
     }
 }
 
 /// What decides an enemy's behaviour: the built-in brains below, or the Lua state scripts
-/// (`script/`). The engine calls `enter` after every transition and `update` every tick.
+/// (`script/`). The engine calls `update` every tick, `event` for what the state hears of,
+/// and on a transition `exit` (in the old state) then `enter` (in the new one).
 pub trait Brains {
     fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng);
     fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32);
+    fn exit(&mut self, _e: &mut Enemy, _s: &Senses, _rng: &mut Rng) {}
+    fn event(&mut self, _e: &mut Enemy, _s: &Senses, _rng: &mut Rng, _event: &StateEvent) {}
+}
+
+/// The states the built-in behaviour has for `kind` (none for a modded kind).
+pub fn built_in_states(kind: Kind) -> &'static [&'static str] {
+    match kind {
+        Kind::Soldier => &["idle", "move", "attack", "attack_break", "back", "damage", "death"],
+        Kind::Boss => &["start", "idle", "move", "swipe_attack", "jump_attack", "scream", "death"],
+        Kind::Custom(_) => &[],
+    }
 }
 
 /// The built-in behaviour, in Rust.

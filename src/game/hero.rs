@@ -59,7 +59,12 @@ pub struct Hero {
     pub vertical: f32,
     /// The last place the hero stood on ground, for the (never expected) fall out of the level.
     pub last_ground: Vec3,
+    /// A knockback's velocity (m/s, horizontal), decaying to nothing in KNOCKBACK_TIME.
+    pub push: Vec3,
 }
+
+/// Seconds a knockback takes to die away.
+pub const KNOCKBACK_TIME: f32 = 0.25;
 
 /// What the hero wants to do this tick: a horizontal velocity, and sounds to make.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -127,6 +132,7 @@ impl Hero {
             dashing: false,
             vertical: 0.0,
             last_ground: feet,
+            push: Vec3::ZERO,
         }
     }
 
@@ -158,13 +164,34 @@ impl Hero {
 
     /// Takes a hit of `damage`; returns whether it landed.
     pub fn take_hit(&mut self, damage: f32) -> bool {
+        self.take_blow(damage, true, Vec3::ZERO)
+    }
+
+    /// Takes a hit of `damage` that interrupts the hero (`stagger`: its hit reaction) or not,
+    /// and pushes it at `push` m/s (a knockback); returns whether it landed.
+    pub fn take_blow(&mut self, damage: f32, stagger: bool, push: Vec3) -> bool {
         if self.invulnerable() || !damage.is_finite() {
             return false;
         }
         self.hp = (self.hp - damage.max(0.0)).max(0.0);
         self.grace = HIT_GRACE;
-        self.state = if self.hp <= 0.0 { HeroState::Dead { t: 0.0 } } else { HeroState::Hit { t: 0.0 } };
+        if self.hp <= 0.0 {
+            self.state = HeroState::Dead { t: 0.0 };
+        } else if stagger {
+            self.state = HeroState::Hit { t: 0.0 };
+        }
+        if push.is_finite() {
+            self.push = Vec3::new(push.x, 0.0, push.z);
+        }
         true
+    }
+
+    /// This tick's share of the knockback (m/s), which then decays.
+    pub fn take_push(&mut self, dt: f32) -> Vec3 {
+        let now = self.push;
+        let fade = (1.0 - dt / KNOCKBACK_TIME).max(0.0);
+        self.push = if now.length_squared() * fade * fade < 1e-4 { Vec3::ZERO } else { now * fade };
+        now
     }
 
     /// One tick of the hero's logic for `input` (with `pressed` edges), the camera's yaw.

@@ -38,7 +38,9 @@ impl Hud {
         }
         for e in new_events {
             let banner = match e {
-                GameEvent::BossFightStarted => Some((BOSS_NAME.to_string(), srgb(0.85, 0.2, 0.15, 1.0))),
+                GameEvent::BossFightStarted => {
+                    Some((world.boss().map_or(BOSS_NAME, |b| b.kind.title()).to_string(), srgb(0.85, 0.2, 0.15, 1.0)))
+                }
                 GameEvent::GateMoved(GateRole::Hall) => Some(("The gate opens".into(), srgb(0.9, 0.85, 0.7, 1.0))),
                 GameEvent::Outcome(Phase::Victory) => Some(("VICTORY".into(), srgb(0.95, 0.8, 0.35, 1.0))),
                 GameEvent::Outcome(Phase::Death) => Some(("YOU DIED".into(), srgb(0.75, 0.05, 0.05, 1.0))),
@@ -91,7 +93,7 @@ impl Hud {
                     by - 30.0 * s,
                     Align::Left,
                     srgb(0.92, 0.88, 0.8, 1.0),
-                    BOSS_NAME,
+                    b.kind.title(),
                 );
                 let max = b.kind.max_hp();
                 c.bar(bx, by, bw, 10.0 * s, b.hp / max, self.boss_trail / max, srgb(0.6, 0.05, 0.05, 1.0));

@@ -5,7 +5,7 @@
 //! `TICK MOVE_X MOVE_Y LOOK_X LOOK_Y BUTTONS`, holding until the next line:
 //! ```text
 //! yamidama-replay 1
-//! sim 1
+//! sim 2
 //! seed 42
 //! scripts boss 3f1c0a2b9d8e7f60
 //! scripts soldier 0a1b2c3d4e5f6789
@@ -32,7 +32,17 @@ use std::fmt::Write as _;
 use glam::Vec2;
 
 /// The version of the game's rules that replays are recorded against.
-pub const SIM_VERSION: u32 = 1;
+pub const SIM_VERSION: u32 = 2;
+
+/// What each version changed, for the message that refuses an older replay.
+pub const SIM_CHANGES: &[(u32, &str)] = &[
+    (1, "the first rules"),
+    (
+        2,
+        "an enemy's death and stagger now happen on the tick of the hit, before any script runs again, and hits \
+         carry knockback",
+    ),
+];
 
 pub const ROLL: u8 = 1;
 pub const DASH: u8 = 2;
@@ -263,9 +273,21 @@ impl Replay {
                     let v: u32 =
                         f[1].parse().map_err(|_| err(n, format!("sim '{}' is not a version", excerpt(f[1]))))?;
                     if v != SIM_VERSION {
+                        let since: Vec<String> = SIM_CHANGES
+                            .iter()
+                            .filter(|(k, _)| *k > v && *k <= SIM_VERSION)
+                            .map(|(k, what)| format!("{k}: {what}"))
+                            .collect();
+                        let why = if since.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" (since then: {})", since.join("; "))
+                        };
                         return Err(err(
                             n,
-                            format!("recorded with simulation version {v}; this build plays version {SIM_VERSION}"),
+                            format!(
+                                "recorded with simulation version {v}; this build plays version {SIM_VERSION}{why}, so it would play a different game: record it again"
+                            ),
                         ));
                     }
                 }

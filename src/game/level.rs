@@ -29,6 +29,11 @@ pub fn default_scene() -> PathBuf {
     }
 }
 
+/// The figures' models (`assets/models`), as `default_scene` finds the level.
+pub fn models_dir() -> PathBuf {
+    default_scene().parent().unwrap_or(Path::new(".")).join("../models")
+}
+
 pub fn figure_file(kind: &str) -> &'static str {
     match super::enemy::Kind::from_spawn(kind) {
         Some(k) => k.figure(),

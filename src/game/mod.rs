@@ -3,6 +3,7 @@
 //! camera, and what presents it (`present.rs`: figures' poses, gates, the HUD's numbers).
 //! Nothing here touches Vulkan: the renderer is driven through its public calls.
 
+pub mod attacks;
 pub mod camera;
 pub mod combat;
 pub mod config;

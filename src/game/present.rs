@@ -150,7 +150,7 @@ pub fn status_line(world: &World) -> String {
     );
     if world.phase == super::world::Phase::BossFight {
         if let Some(b) = world.boss() {
-            s.push_str(&format!("  |  {}: {:.0}", super::world::BOSS_NAME, b.hp));
+            s.push_str(&format!("  |  {}: {:.0}", b.kind.title(), b.hp));
         }
     }
     match world.phase {

@@ -4,7 +4,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::enemy::Kind;
+use super::enemy::Role;
 use super::hero::{facing, HeroState};
 use super::input::{self, InputFrame, Replay};
 use super::world::{Phase, World};
@@ -91,7 +91,7 @@ impl Autopilot {
             .enemies
             .iter()
             .filter(|e| e.alive() && e.active && self.fight)
-            .filter(|e| e.kind == Kind::Soldier || w.phase == Phase::BossFight)
+            .filter(|e| e.kind.role() == Role::Guard || w.phase == Phase::BossFight)
             // Awake ones, or ones close by: the route leads to the others (no path finding).
             .filter(|e| !matches!(e.state.as_str(), "idle" | "back") || e.distance_to(h.feet) < 6.0)
             .min_by(|a, b| a.distance_to(h.feet).total_cmp(&b.distance_to(h.feet)));
@@ -118,7 +118,7 @@ impl Autopilot {
             }
         } else if let Some(e) = target {
             let d = e.distance_to(h.feet);
-            let range = if e.kind == Kind::Boss { 2.6 } else { 1.5 };
+            let range = if e.kind.role() == Role::Boss { 2.6 } else { 1.5 };
             if d > range {
                 dir = e.direction_to(h.feet) * -1.0;
                 if d > 6.0 {

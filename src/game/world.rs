@@ -9,7 +9,7 @@ use std::ops::Range;
 use glam::{Mat4, Vec3};
 
 use super::camera::OrbitCamera;
-use super::enemy::{Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Senses};
+use super::enemy::{Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Role, Senses, StateEvent, MAX_INBOX};
 use super::hero::{facing, Hero, HeroState};
 use super::input::{self, InputFrame, TICK};
 use super::physics::{CharacterBody, Physics, PhysicsError};
@@ -232,8 +232,9 @@ impl World {
         }
     }
 
+    /// The level's boss: the first enemy whose kind has the boss's role.
     pub fn boss(&self) -> Option<&Enemy> {
-        self.enemies.iter().find(|e| e.kind == Kind::Boss)
+        self.enemies.iter().find(|e| e.kind.role() == Role::Boss)
     }
 
     /// True once the outcome is final (victory or death).
@@ -259,37 +260,36 @@ impl World {
             self.events.push(GameEvent::Sound { name: s, at: self.hero.feet });
         }
 
-        // The enemies decide (the built-in brains or the state scripts).
+        // The enemies decide (the built-in brains or the state scripts), one after another
+        // in spawn order: each hears its events, runs its state's update, then changes state
+        // if it asked to (docs/modding.md, "The order of a tick").
         let senses = self.senses();
         for e in &mut self.enemies {
             e.velocity = Vec3::ZERO;
             if !e.active {
                 continue;
             }
-            e.state_time += dt;
-            e.clip.1 += dt;
-            for c in e.cooldowns.values_mut() {
-                *c -= dt;
-            }
-            if let Some(a) = &mut e.attack {
-                a.t += dt;
-                if a.t < a.def.window.1 && a.def.lunge > 0.0 {
-                    e.velocity = facing(e.yaw) * a.def.lunge;
-                }
-            }
             let durations = self.durations.get(e.kind.name()).cloned().unwrap_or_default();
-            self.brains.update(e, &senses, &mut self.rng, &durations, dt);
-            if e.take_transition().is_some() {
-                if e.state == "death" {
-                    self.physics.disable_character(&e.body);
-                }
-                self.brains.enter(e, &senses, &mut self.rng);
+            let heard = advance_clocks(e, &durations, dt);
+            for ev in &heard {
+                self.brains.event(e, &senses, &mut self.rng, ev);
             }
+            self.brains.update(e, &senses, &mut self.rng, &durations, dt);
+            transition(self.brains.as_mut(), &mut self.physics, e, &senses, &mut self.rng);
         }
+        self.deliver_messages();
 
         self.move_characters(intent.velocity, dt);
         self.physics.step();
-        self.resolve_attacks();
+        // Hits land, each enemy hit hears of it (`on_hit`), and the engine's transitions
+        // (death at 0 HP, a stagger's `damage`) happen now, before any script runs again.
+        let hits = self.resolve_attacks();
+        let senses = self.senses();
+        for (i, damage) in hits {
+            let e = &mut self.enemies[i];
+            self.brains.event(e, &senses, &mut self.rng, &StateEvent::Hit { attacker: "hero", damage });
+            transition(self.brains.as_mut(), &mut self.physics, e, &senses, &mut self.rng);
+        }
         self.update_world(dt);
         self.camera.update(dt, input.look, self.hero.feet, Some(&self.physics));
         for e in &mut self.enemies {
@@ -303,6 +303,24 @@ impl World {
         }
     }
 
+    /// Hands every message sent this tick (`game.broadcast`) to the other active enemies
+    /// within its radius of the sender, for their next turn; an inbox holds MAX_INBOX.
+    fn deliver_messages(&mut self) {
+        let mut sent = Vec::new();
+        for (i, e) in self.enemies.iter_mut().enumerate() {
+            for m in e.outbox.drain(..) {
+                sent.push((i, e.feet, m));
+            }
+        }
+        for (from, at, m) in sent {
+            for (j, e) in self.enemies.iter_mut().enumerate() {
+                if j != from && e.active && e.distance_to(at) <= m.radius && e.inbox.len() < MAX_INBOX {
+                    e.inbox.push(StateEvent::Event { name: m.name.clone(), data: m.data.clone() });
+                }
+            }
+        }
+    }
+
     fn move_characters(&mut self, hero_velocity: Vec3, dt: f32) {
         // The hero: horizontal intent plus gravity.
         let h = &mut self.hero;
@@ -310,7 +328,8 @@ impl World {
         // only in the air, so a standing character does not cast into the floor every tick.
         let grounded = h.last_ground == h.feet;
         h.vertical = if grounded { 0.0 } else { (h.vertical - GRAVITY * dt).max(-30.0) };
-        let desired = hero_velocity * dt + Vec3::Y * h.vertical * dt;
+        let walk = if h.push == Vec3::ZERO { hero_velocity } else { hero_velocity + h.take_push(dt) };
+        let desired = walk * dt + Vec3::Y * h.vertical * dt;
         let moved = self.physics.move_character(&self.hero_body, h.feet, desired, dt);
         h.feet = moved.feet;
         if moved.grounded {
@@ -363,8 +382,10 @@ impl World {
         }
     }
 
-    /// Live hit boxes against hurt boxes: each swing hits each target once.
-    fn resolve_attacks(&mut self) {
+    /// Live hit boxes against hurt boxes: each swing hits each target once. Returns the
+    /// enemies the hero's swing hit (index, damage), for their `on_hit` and transitions.
+    fn resolve_attacks(&mut self) -> Vec<(usize, f32)> {
+        let mut landed = Vec::new();
         if let HeroState::Attack { attack, .. } = &mut self.hero.state {
             if attack.live() {
                 let centre = attack.hit_centre(self.hero.feet, facing(self.hero.yaw));
@@ -373,8 +394,9 @@ impl World {
                         continue;
                     }
                     attack.hit.push(id);
-                    if let Some(e) = self.enemies.get_mut(id as usize - 1) {
-                        e.take_hit(attack.def.damage);
+                    let i = id as usize - 1;
+                    if self.enemies.get_mut(i).is_some_and(|e| e.take_hit(attack.def.damage)) {
+                        landed.push((i, attack.def.damage));
                     }
                 }
             }
@@ -388,18 +410,21 @@ impl World {
             let centre = a.hit_centre(e.feet, facing(e.yaw));
             if self.physics.hurt_boxes_in_ball(centre, a.def.radius, &e.body).contains(&0) {
                 a.hit.push(0);
-                if self.hero.take_hit(a.def.damage) {
+                let away = Vec3::new(self.hero.feet.x - e.feet.x, 0.0, self.hero.feet.z - e.feet.z).normalize_or_zero();
+                if self.hero.take_blow(a.def.damage, a.def.stagger, away * a.def.knockback) {
                     self.events.push(GameEvent::HeroHit);
                     self.events.push(GameEvent::Sound { name: "hit", at: self.hero.feet });
                     self.events.push(GameEvent::Sparks(self.hero.feet + Vec3::Y * 1.2));
                 }
             }
         }
+        landed
     }
 
     fn update_world(&mut self, dt: f32) {
-        // The hall gate opens once every soldier is down.
-        let soldiers_down = self.enemies.iter().filter(|e| e.kind == Kind::Soldier).all(|e| !e.alive());
+        // The hall gate opens once every guard (the soldiers, and modded kinds of that role)
+        // is down.
+        let soldiers_down = self.enemies.iter().filter(|e| e.kind.role() == Role::Guard).all(|e| !e.alive());
         let fight = self.phase == Phase::BossFight;
         for gate in self.gates.iter_mut() {
             let want_closed = match gate.role {
@@ -439,7 +464,7 @@ impl World {
         {
             self.phase = Phase::BossFight;
             self.events.push(GameEvent::BossFightStarted);
-            for e in self.enemies.iter_mut().filter(|e| e.kind == Kind::Boss) {
+            for e in self.enemies.iter_mut().filter(|e| e.kind.role() == Role::Boss) {
                 e.active = true;
                 e.state_time = 0.0;
                 self.brains.enter(e, &senses, &mut self.rng);
@@ -463,4 +488,58 @@ impl World {
         let s = gate.raised * gate.raised * (3.0 - 2.0 * gate.raised);
         Mat4::from_translation(Vec3::Y * gate.lift * s)
     }
+}
+
+/// Advances `e`'s clocks by a tick: its state's time, its clip (at the clip's speed), its
+/// cooldowns, its timers, its attack (with a lunge, and the attack's sound as its window
+/// opens). Returns what it hears this turn, in order: its one-shot clip ending, timers that
+/// ran out (in the order they were started), then its inbox.
+fn advance_clocks(e: &mut Enemy, durations: &ClipLengths, dt: f32) -> Vec<StateEvent> {
+    let mut heard = Vec::new();
+    e.state_time += dt;
+    let clip_before = e.clip.1;
+    e.clip.1 += dt * e.clip_speed;
+    if !e.clip.2 {
+        let length = durations.get(e.clip.0).copied().unwrap_or(1.0);
+        if clip_before < length && e.clip.1 >= length {
+            heard.push(StateEvent::AnimationEnd { clip: e.clip.0 });
+        }
+    }
+    for c in e.cooldowns.values_mut() {
+        *c -= dt;
+    }
+    for t in &mut e.timers {
+        t.1 -= dt;
+    }
+    while let Some(i) = e.timers.iter().position(|t| t.1 <= 0.0) {
+        let (name, _) = e.timers.remove(i);
+        heard.push(StateEvent::Event { name, data: None });
+    }
+    heard.append(&mut e.inbox);
+    if let Some(a) = &mut e.attack {
+        let before = a.t;
+        a.advance(dt);
+        if before < a.def.window.0 && a.t >= a.def.window.0 {
+            if let Some(s) = a.def.sound {
+                e.events.push(EnemyEvent::Sound(s));
+            }
+        }
+        if a.t < a.def.window.1 && a.def.lunge > 0.0 {
+            e.velocity = facing(e.yaw) * a.def.lunge;
+        }
+    }
+    heard
+}
+
+/// `e`'s transition after its turn or a hit, if it has one (`Enemy::next_state`): `exit`
+/// in the old state, then the new state and its `enter`. A dead enemy leaves the physics.
+fn transition(brains: &mut dyn Brains, physics: &mut Physics, e: &mut Enemy, senses: &Senses, rng: &mut Rng) {
+    let Some(next) = e.next_state() else { return };
+    brains.exit(e, senses, rng);
+    e.clear_requests();
+    e.enter_state(next);
+    if e.state == "death" {
+        physics.disable_character(&e.body);
+    }
+    brains.enter(e, senses, rng);
 }

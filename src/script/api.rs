@@ -2,10 +2,16 @@
 //! `game` table. `API` is the one list of names, arguments and units: `check-scripts` checks
 //! calls against it and the LuaLS stubs (`scripts/api/yamidama.lua`) are tested against it.
 
-use glam::Vec3;
-use mlua::{UserData, UserDataMethods};
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::sync::Arc;
 
-use crate::game::enemy::{Enemy, EnemyEvent, Senses, MAX_EVENTS, MAX_NAME_BYTES};
+use glam::Vec3;
+use mlua::{UserData, UserDataFields, UserDataMethods, Value};
+
+use crate::game::enemy::{
+    Datum, Enemy, EnemyEvent, Message, Senses, MAX_EVENTS, MAX_MEMORY_KEYS, MAX_NAME_BYTES, MAX_TEXT_BYTES,
+};
 use crate::game::rng::Rng;
 
 /// (table, name, arguments, returns, what it does). Table: "self" or "game".
@@ -40,7 +46,7 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
         "attack",
         "name: string",
         "",
-        "start the named attack (slash, swipe, jump): clip, hit box and damage from data",
+        "start the named attack of the kind's attacks.toml (slash, swipe, jump): clip, speed, hit box, damage",
     ),
     ("self", "attack_done", "", "boolean", "no attack is running (the last one finished)"),
     ("self", "set_cooldown", "name: string, seconds: number", "", "start a named cooldown"),
@@ -54,6 +60,29 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
     ("self", "sound", "name: string", "", "play a sound at the enemy (footstep, swing, hit, boss_roar, ...)"),
     ("self", "effect", "name: string", "", "spawn an effect at the enemy (sparks)"),
     ("self", "shake", "amount: number", "", "shake the camera (0..1, decaying)"),
+    ("self", "has_tag", "name: string", "boolean", "the current state has this tag (its table's tags list)"),
+    (
+        "self",
+        "start_timer",
+        "name: string, seconds: number",
+        "",
+        "start (or restart) a named timer: on_event(name) runs when it runs out (timers outlive states)",
+    ),
+    ("self", "cancel_timer", "name: string", "", "stop a named timer without its event"),
+    (
+        "self",
+        "setting",
+        "name: string",
+        "any",
+        "a setting of the kind's kind.toml [settings] (number, integer, boolean or string); unknown names are errors",
+    ),
+    (
+        "self",
+        "broadcast",
+        "name: string, data: any, radius: number",
+        "",
+        "send on_event(name, data) to the other enemies within radius m, on their next turn (data: nil, number, string, boolean)",
+    ),
     ("game", "hero_alive", "", "boolean", "the hero is alive"),
     ("game", "hero_rolling", "", "boolean", "the hero is rolling"),
     ("game", "hero_attacking", "", "boolean", "the hero is swinging"),
@@ -68,12 +97,89 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
     ("game", "log", "message: string", "", "write a line to the game's log"),
 ];
 
-/// One enemy during one script call: its state (copied in and back), what it senses.
+/// Fields of the `self` handle (not calls): name, type, what it holds.
+pub const FIELDS: &[(&str, &str, &str)] = &[(
+    "memory",
+    "table<string, number|string|boolean>",
+    "this enemy's own table, kept across states and hot reloads: numbers, strings and booleans under string keys (64 keys, texts of 256 bytes)",
+)];
+
+/// One enemy during one script call: its state (copied in and back), what it senses, its
+/// kind's settings, and its memory as a Lua table once the script touches `self.memory`.
 pub struct EnemyCtx {
     pub e: Enemy,
     pub senses: Senses,
     pub durations: crate::game::enemy::ClipLengths,
     pub dt: f32,
+    pub settings: Arc<BTreeMap<String, Datum>>,
+    memory: RefCell<Option<mlua::Table>>,
+}
+
+impl EnemyCtx {
+    pub fn new(
+        e: Enemy,
+        senses: Senses,
+        durations: crate::game::enemy::ClipLengths,
+        dt: f32,
+        settings: Arc<BTreeMap<String, Datum>>,
+    ) -> EnemyCtx {
+        EnemyCtx { e, senses, durations, dt, settings, memory: RefCell::new(None) }
+    }
+
+    /// Copies `self.memory` back into the enemy, if the script touched it: string keys and
+    /// plain values only, bounded. An error names the offending key.
+    pub fn take_memory(&mut self) -> Result<(), String> {
+        let Some(t) = self.memory.get_mut().take() else { return Ok(()) };
+        let mut out = BTreeMap::new();
+        for pair in t.pairs::<Value, Value>() {
+            let (k, v) = pair.map_err(|e| e.to_string())?;
+            let Value::String(k) = k else {
+                return Err(format!("self.memory: keys must be strings, not {}", k.type_name()));
+            };
+            let k = k.to_string_lossy();
+            if k.len() > MAX_NAME_BYTES {
+                return Err(format!("self.memory: a key of {} bytes (the most is {MAX_NAME_BYTES})", k.len()));
+            }
+            let d = datum_from_lua(&v).map_err(|m| format!("self.memory.{k}: {m}"))?;
+            if let Some(d) = d {
+                if out.len() >= MAX_MEMORY_KEYS {
+                    return Err(format!("self.memory: more than {MAX_MEMORY_KEYS} keys"));
+                }
+                out.insert(k, d);
+            }
+        }
+        self.e.memory = out;
+        Ok(())
+    }
+}
+
+/// A Lua value as plain data: nil is None; tables, functions and the rest are errors.
+pub fn datum_from_lua(v: &Value) -> Result<Option<Datum>, String> {
+    Ok(Some(match v {
+        Value::Nil => return Ok(None),
+        Value::Boolean(b) => Datum::Bool(*b),
+        Value::Integer(i) => Datum::Int(*i),
+        Value::Number(x) if x.is_finite() => Datum::Num(*x),
+        Value::Number(x) => return Err(format!("{x} is not a finite number")),
+        Value::String(s) => {
+            let b = s.as_bytes();
+            if b.len() > MAX_TEXT_BYTES {
+                return Err(format!("a string of {} bytes (the most is {MAX_TEXT_BYTES})", b.len()));
+            }
+            Datum::Text(s.to_string_lossy())
+        }
+        other => return Err(format!("a {} (only numbers, strings and booleans are kept)", other.type_name())),
+    }))
+}
+
+pub fn datum_to_lua(lua: &mlua::Lua, d: Option<&Datum>) -> mlua::Result<Value> {
+    Ok(match d {
+        None => Value::Nil,
+        Some(Datum::Bool(b)) => Value::Boolean(*b),
+        Some(Datum::Int(i)) => Value::Integer(*i),
+        Some(Datum::Num(x)) => Value::Number(*x),
+        Some(Datum::Text(t)) => Value::String(lua.create_string(t)?),
+    })
 }
 
 /// Where the calling script is (`path:line`), for errors raised on the Rust side.
@@ -93,7 +199,25 @@ fn finite(lua: &mlua::Lua, what: &str, v: f32) -> mlua::Result<f32> {
     }
 }
 
+fn script_error(lua: &mlua::Lua, m: impl std::fmt::Display) -> mlua::Error {
+    mlua::Error::RuntimeError(format!("{}: {m}", here(lua)))
+}
+
 impl UserData for EnemyCtx {
+    fn add_fields<F: UserDataFields<Self>>(f: &mut F) {
+        f.add_field_method_get("memory", |lua, c| {
+            if let Some(t) = c.memory.borrow().as_ref() {
+                return Ok(t.clone());
+            }
+            let t = lua.create_table()?;
+            for (k, v) in &c.e.memory {
+                t.raw_set(k.as_str(), datum_to_lua(lua, Some(v))?)?;
+            }
+            *c.memory.borrow_mut() = Some(t.clone());
+            Ok(t)
+        });
+    }
+
     fn add_methods<M: UserDataMethods<Self>>(m: &mut M) {
         m.add_method("state", |_, c, ()| Ok(c.e.state.clone()));
         m.add_method("state_time", |_, c, ()| Ok(c.e.state_time));
@@ -180,6 +304,40 @@ impl UserData for EnemyCtx {
             push_event(lua, c, EnemyEvent::Sound(name))
         });
         m.add_method_mut("effect", |lua, c, _name: String| push_event(lua, c, EnemyEvent::Sparks));
+        m.add_method("has_tag", |_, c, name: String| Ok(c.e.has_tag(&name)));
+        m.add_method_mut("start_timer", |lua, c, (name, seconds): (String, f32)| {
+            c.e.start_timer(&name, seconds).map_err(|m| script_error(lua, m))
+        });
+        m.add_method_mut("cancel_timer", |_, c, name: String| {
+            c.e.cancel_timer(&name);
+            Ok(())
+        });
+        m.add_method("setting", |lua, c, name: String| match c.settings.get(&name) {
+            Some(d) => datum_to_lua(lua, Some(d)),
+            None => {
+                let known: Vec<&str> = c.settings.keys().map(String::as_str).collect();
+                Err(script_error(
+                    lua,
+                    format!(
+                        "no setting '{name}' in {}'s kind.toml [settings] (it has: {})",
+                        c.e.kind.name(),
+                        if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                    ),
+                ))
+            }
+        });
+        m.add_method_mut("broadcast", |lua, c, (name, data, radius): (String, Value, f32)| {
+            if name.is_empty() || name.len() > MAX_NAME_BYTES {
+                return Err(script_error(lua, format!("broadcast needs an event name of 1 to {MAX_NAME_BYTES} bytes")));
+            }
+            let radius = finite(lua, "radius", radius)?.clamp(0.0, 1000.0);
+            let data = datum_from_lua(&data).map_err(|m| script_error(lua, format!("broadcast data: {m}")))?;
+            if c.e.outbox.len() >= MAX_EVENTS {
+                return Err(script_error(lua, format!("more than {MAX_EVENTS} broadcasts in one tick")));
+            }
+            c.e.outbox.push(Message { name, data, radius });
+            Ok(())
+        });
         m.add_method_mut("shake", |lua, c, amount: f32| {
             let a = finite(lua, "amount", amount)?;
             push_event(lua, c, EnemyEvent::Shake(a.clamp(0.0, 1.0)))
@@ -244,8 +402,12 @@ pub fn stubs() -> String {
     let mut s = String::from(
         "---@meta\n-- YAMIDAMA's state-script API, for editors with the Lua language server (LuaLS).\n\
          -- Generated from src/script/api.rs: `yamidama check-scripts --stubs > scripts/api/yamidama.lua`.\n\n\
-         ---@class Enemy\nlocal Enemy = {}\n\n",
+         ---@class Enemy\n",
     );
+    for (name, ty, what) in FIELDS {
+        s.push_str(&format!("---@field {name} {ty} {what}\n"));
+    }
+    s.push_str("local Enemy = {}\n\n");
     let lua_type = |t: &str| match t.trim() {
         "number" => "number",
         "string" => "string",
@@ -271,11 +433,26 @@ pub fn stubs() -> String {
         s.push_str(&format!("function {owner}{name}({}) end\n\n", params.join(", ")));
     }
     s.insert_str(s.find("---@class Enemy").unwrap_or(0), "game = {}\n\n");
-    s.push_str(
-        "---@class StateScript\n---@field update fun(self: Enemy, dt: number)\n---@field enter? fun(self: Enemy)\n",
-    );
+    s.push_str("---@class StateScript\n");
+    for (name, args, what) in super::STATE_FUNCTIONS {
+        let optional = if *name == "update" { "" } else { "?" };
+        s.push_str(&format!("---@field {name}{optional} fun({args}) {what}\n"));
+    }
+    for (name, ty, what) in STATE_FIELDS {
+        s.push_str(&format!("---@field {name}? {ty} {what}\n"));
+    }
     s
 }
+
+/// The data fields of a state table (beside its functions, `STATE_FUNCTIONS`).
+pub const STATE_FIELDS: &[(&str, &str, &str)] = &[
+    ("tags", "string[]", "the state's tags: busy (hits do not stagger), invulnerable (hits do not land), or your own"),
+    (
+        "timeline",
+        "{[1]: number, [2]: fun(self: Enemy)}[]",
+        "actions at seconds into the state, each once per entry: {{0.45, function(self) ... end}}",
+    ),
+];
 
 /// The API reference as a Markdown table (docs/modding.md embeds it; a test checks it).
 pub fn reference_table() -> String {
@@ -285,6 +462,17 @@ pub fn reference_table() -> String {
         let args = if args.is_empty() { "-".to_string() } else { format!("`{args}`") };
         let returns = if returns.is_empty() { "-".to_string() } else { returns.to_string() };
         s.push_str(&format!("| {call} | {args} | {returns} | {what} |\n"));
+    }
+    for (name, ty, what) in FIELDS {
+        s.push_str(&format!("| `self.{name}` | - | {} | {what} |\n", ty.replace('|', "\\|")));
+    }
+    s.push_str("\nA state file returns a table with these functions (only `update` is required) and fields:\n\n");
+    s.push_str("| in the state table | arguments | what it is |\n| --- | --- | --- |\n");
+    for (name, args, what) in super::STATE_FUNCTIONS {
+        s.push_str(&format!("| `{name}` | `{args}` | {what} |\n"));
+    }
+    for (name, ty, what) in STATE_FIELDS {
+        s.push_str(&format!("| `{name}` | `{}` | {what} |\n", ty.replace('|', "\\|")));
     }
     s
 }

@@ -12,7 +12,9 @@
 
 pub mod api;
 pub mod budget;
+pub mod check;
 pub mod fingerprint;
+pub mod kinds;
 pub mod layers;
 pub mod pattern;
 pub mod sandbox;
@@ -26,11 +28,14 @@ use std::time::SystemTime;
 
 use mlua::{Lua, RegistryKey, Table, Value};
 
-use crate::game::enemy::{fallback_enter, fallback_update, Brains, ClipLengths, Enemy, Senses};
+use crate::game::enemy::{fallback_enter, fallback_update, Brains, ClipLengths, Enemy, Senses, StateEvent, MAX_TAGS};
 use crate::game::rng::Rng;
-use api::{CallData, EnemyCtx, API};
+use api::{CallData, EnemyCtx};
 use budget::Meter;
+pub use check::check;
+use kinds::KindData;
 use layers::{Layer, StateFile};
+pub use layers::{Sources, API_VERSION};
 use sandbox::Sandbox;
 
 /// The largest state script read (the shipped ones are under 2 KiB); a larger file, or one
@@ -89,11 +94,55 @@ struct StateScript {
     layer: usize,
     table: RegistryKey,
     path: PathBuf,
-    /// Its path relative to the root, `/`-separated (the replay hash's name for it).
-    key: String,
-    modified: Option<SystemTime>,
     /// Calls in a row that failed; at `MAX_FAILURES_IN_A_ROW` the script is switched off.
     failures: u32,
+    /// The state's tags (`tags = {"busy"}`), and its timeline: actions at given seconds into
+    /// the state (`timeline = {{0.45, function(self) ... end}}`), sorted by time.
+    tags: Vec<&'static str>,
+    timeline: Vec<(f32, RegistryKey)>,
+}
+
+/// The functions a state table may have; `check-scripts` reports other `on_` names (typos).
+pub const STATE_FUNCTIONS: &[(&str, &str, &str)] = &[
+    ("update", "self: Enemy, dt: number", "every tick while the state runs (required)"),
+    ("enter", "self: Enemy", "when the state starts (after the last state's exit)"),
+    ("exit", "self: Enemy", "when the state ends, before the next one's enter; its set_state is ignored"),
+    ("on_hit", "self: Enemy, attacker: string, damage: number", "a hit landed (before the engine's damage or death)"),
+    ("on_animation_end", "self: Enemy, clip: string", "the one-shot clip playing has reached its end"),
+    ("on_event", "self: Enemy, name: string, data: any", "a timer ran out (data nil) or another enemy broadcast"),
+];
+
+/// Entries one timeline may have, and the latest time one may name.
+pub const MAX_TIMELINE: usize = 64;
+pub const MAX_TIMELINE_SECONDS: f32 = 600.0;
+
+/// Messages one script file logs before it is muted: a script that fails on every tick
+/// (every enemy, every callback) says so a few times and once more that it is muted, then
+/// its failures are only counted (`muted_errors`), until its file changes.
+pub const MAX_LOGGED_ERRORS: u32 = 5;
+
+/// What a call runs: one of the state's functions, or one of its timeline's actions.
+#[derive(Clone, Copy)]
+enum Callee<'a> {
+    Update,
+    Enter,
+    Exit,
+    Event(&'a StateEvent),
+    Timeline(usize),
+}
+
+impl Callee<'_> {
+    fn function(&self) -> &'static str {
+        match self {
+            Callee::Update => "update",
+            Callee::Enter => "enter",
+            Callee::Exit => "exit",
+            Callee::Event(StateEvent::Hit { .. }) => "on_hit",
+            Callee::Event(StateEvent::AnimationEnd { .. }) => "on_animation_end",
+            Callee::Event(StateEvent::Event { .. }) => "on_event",
+            Callee::Timeline(_) => "timeline",
+        }
+    }
 }
 
 /// Failed calls in a row after which a state script is switched off until its file changes:
@@ -127,6 +176,17 @@ pub struct Runtime {
     /// The root's own scripts, then each mod's (`layers.rs`), each in its own Lua state.
     layers: Vec<LoadedLayer>,
     root: PathBuf,
+    sources: Sources,
+    /// Each kind's attacks and settings (`kinds.rs`), merged over the layers.
+    kinds: BTreeMap<String, KindData>,
+    /// Every script and data file seen, with its modification time, for hot reload (files
+    /// that failed to compile included, so a fixed save is picked up).
+    seen: BTreeMap<PathBuf, Option<SystemTime>>,
+    /// Errors per file so far (for muting: `MAX_LOGGED_ERRORS`), and those left unshown.
+    error_counts: BTreeMap<String, u32>,
+    pub muted_errors: u64,
+    /// The load order and the conflicts between layers, one line each (`load_report`).
+    pub report: Vec<String>,
     /// kind -> state -> the scripts of the layers that have it, lowest layer first; the
     /// last one runs.
     scripts: BTreeMap<String, BTreeMap<String, Vec<StateScript>>>,
@@ -191,15 +251,24 @@ fn seed_problem() -> ScriptError {
 }
 
 impl Runtime {
-    /// Loads every layer's state scripts (`layers.rs`: `root/ai/` and `root/mods/*/ai/`).
-    /// Files that fail to compile are reported in `errors`; their state then runs the layer
-    /// below's script, or the built-in state of that name.
+    /// Loads every layer's state scripts of the root `root` (`layers.rs`: `root/ai/` and
+    /// `root/mods/*/ai/`).
     pub fn load(root: &Path) -> Result<Runtime, String> {
+        Runtime::load_stack(&Sources::root(root))
+    }
+
+    /// Loads every layer of `sources` (the root, its mods, the stacked mods): kinds, their
+    /// data and their state scripts. Files that fail to compile are reported in `errors`;
+    /// their state then runs the layer below's script, or the built-in state of that name.
+    pub fn load_stack(sources: &Sources) -> Result<Runtime, String> {
+        let root = &sources.root;
         let meter = Meter::new();
-        let (layer_dirs, mut problems) = layers::layers(root);
+        let (layer_dirs, mut problems) = layers::layers(sources);
         let (files, file_problems) = layers::state_files(root, &layer_dirs)?;
         problems.extend(file_problems);
-        problems.extend(register_kinds(root));
+        problems.extend(kinds::register_kinds(sources));
+        let (kind_data, data_problems) = kinds::kind_data(root, &layer_dirs);
+        problems.extend(data_problems);
         if !sandbox::hash_seed_is_fixed() {
             log::error!("{}", seed_problem());
             problems.push(seed_problem());
@@ -212,6 +281,12 @@ impl Runtime {
         let mut r = Runtime {
             layers,
             root: root.to_path_buf(),
+            sources: sources.clone(),
+            kinds: kind_data,
+            seen: BTreeMap::new(),
+            error_counts: BTreeMap::new(),
+            muted_errors: 0,
+            report: Vec::new(),
             scripts: BTreeMap::new(),
             files: BTreeMap::new(),
             meter,
@@ -220,27 +295,109 @@ impl Runtime {
             collections: 0,
         };
         r.fingerprint_kind_files();
-        for f in files {
-            if let Err(e) = r.compile(&f) {
+        for f in &files {
+            if let Err(e) = r.compile(f) {
                 r.errors.push(e);
             }
+        }
+        r.seen = r.snapshot();
+        r.report = r.load_report();
+        for line in &r.report {
+            log::info!("{line}");
         }
         Ok(r)
     }
 
-    /// Each kind's `kind.toml`s (every layer's) into `files`.
+    /// The load order (each layer, what it brings) and the conflicts: a state or data file
+    /// that more than one mod ships (the later one wins).
+    pub fn load_report(&self) -> Vec<String> {
+        let mut out = vec!["script layers, lowest first (a later layer's file wins):".to_string()];
+        for (i, l) in self.layers.iter().enumerate() {
+            let states: Vec<String> = self
+                .scripts
+                .iter()
+                .flat_map(|(kind, states)| {
+                    states
+                        .iter()
+                        .filter(move |(_, v)| v.iter().any(|s| s.layer == i))
+                        .map(move |(st, _)| format!("{kind}/{st}"))
+                })
+                .collect();
+            let shown = if states.len() > 12 { format!("{} states", states.len()) } else { states.join(", ") };
+            out.push(format!(
+                "  {}. {}: {}",
+                i + 1,
+                l.layer.describe(),
+                if shown.is_empty() { "no states".into() } else { shown }
+            ));
+        }
+        for (kind, states) in &self.scripts {
+            for (state, versions) in states {
+                let mods: Vec<&str> =
+                    versions.iter().filter(|s| s.layer > 0).map(|s| self.layers[s.layer].layer.name.as_str()).collect();
+                if mods.len() > 1 {
+                    out.push(format!(
+                        "  conflict: {kind}/{state}.lua is shipped by {}; {} wins",
+                        mods.join(" and "),
+                        mods[mods.len() - 1]
+                    ));
+                }
+            }
+        }
+        for (kind, files) in &self.files {
+            for data in ["kind.toml", "attacks.toml"] {
+                let mods: Vec<&String> = files
+                    .keys()
+                    .filter(|k| k.ends_with(&format!("ai/{kind}/{data}")) && !k.starts_with("ai/"))
+                    .collect();
+                if mods.len() > 1 {
+                    out.push(format!(
+                        "  merged: {kind}/{data} from {} (key by key, the later wins)",
+                        mods.iter().map(|m| m.as_str()).collect::<Vec<_>>().join(" and ")
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// Every state and data file of every layer now, with its modification time.
+    fn snapshot(&self) -> BTreeMap<PathBuf, Option<SystemTime>> {
+        let layer_list: Vec<Layer> = self.layers.iter().map(|l| l.layer.clone()).collect();
+        let mut paths: Vec<PathBuf> = layers::state_files(&self.root, &layer_list)
+            .map(|(f, _)| f.into_iter().map(|f| f.path).collect())
+            .unwrap_or_default();
+        paths.extend(kinds::data_files(&layer_list));
+        paths
+            .into_iter()
+            .map(|p| {
+                let t = std::fs::metadata(&p).and_then(|m| m.modified()).ok();
+                (p, t)
+            })
+            .collect()
+    }
+
+    /// The data `kind`'s scripts see (attacks, settings); empty for an unknown kind.
+    pub fn kind_data(&self, kind: &str) -> KindData {
+        self.kinds.get(kind).cloned().unwrap_or_default()
+    }
+
+    /// Each kind's `kind.toml`s and `attacks.toml`s (every layer's) into `files`: they change
+    /// the fight as much as the scripts do.
     fn fingerprint_kind_files(&mut self) {
         for l in &self.layers {
             for dir in layers::kind_dirs(&l.layer).unwrap_or_default() {
-                let path = dir.join("kind.toml");
-                if std::fs::symlink_metadata(&path).is_err() {
-                    continue;
+                for data in ["kind.toml", "attacks.toml"] {
+                    let path = dir.join(data);
+                    if std::fs::symlink_metadata(&path).is_err() {
+                        continue;
+                    }
+                    let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                    let hash = crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES)
+                        .map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
+                    let key = format!("{}ai/{kind}/{data}", l.layer.prefix());
+                    self.files.entry(kind).or_default().insert(key, hash);
                 }
-                let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-                let hash = crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES)
-                    .map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
-                let key = format!("{}ai/{kind}/kind.toml", l.layer.prefix());
-                self.files.entry(kind).or_default().insert(key, hash);
             }
         }
     }
@@ -249,7 +406,6 @@ impl Runtime {
     /// success it replaces that layer's previous version.
     fn compile(&mut self, f: &StateFile) -> Result<(), ScriptError> {
         let name = relative(&self.root, &f.path);
-        let modified = std::fs::metadata(&f.path).and_then(|m| m.modified()).ok();
         let read = crate::bounded_read::read_text(&f.path, MAX_SCRIPT_BYTES);
         let hash = read.as_ref().map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
         self.files.entry(f.kind.clone()).or_default().insert(f.key.clone(), hash);
@@ -286,14 +442,25 @@ impl Runtime {
             });
         }
         let lua = &layer.sandbox.lua;
+        let problem = |line: usize, message: String| ScriptError { path: name.clone(), line, message };
+        for (func, ..) in STATE_FUNCTIONS {
+            if !matches!(table.get::<Value>(*func), Ok(Value::Function(_) | Value::Nil)) {
+                return Err(problem(0, format!("'{func}' in the returned table must be a function")));
+            }
+        }
+        let tags = state_tags(&table).map_err(|m| problem(0, m))?;
+        let timeline = state_timeline(lua, &table).map_err(|(line, m)| problem(line, m))?;
         let key = lua.create_registry_value(table).map_err(internal)?;
-        let script =
-            StateScript { layer: f.layer, table: key, path: f.path.clone(), key: f.key.clone(), modified, failures: 0 };
+        let script = StateScript { layer: f.layer, table: key, path: f.path.clone(), failures: 0, tags, timeline };
+        self.error_counts.remove(&name);
         let versions = self.scripts.entry(f.kind.clone()).or_default().entry(f.state.clone()).or_default();
         match versions.iter().position(|s| s.layer == f.layer) {
             Some(i) => {
                 let old = std::mem::replace(&mut versions[i], script);
                 let _ = lua.remove_registry_value(old.table);
+                for (_, f) in old.timeline {
+                    let _ = lua.remove_registry_value(f);
+                }
             }
             None => {
                 versions.push(script);
@@ -388,54 +555,137 @@ impl Runtime {
         self.meter.watchdog_fired.load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// Re-compiles the scripts whose files changed since they were loaded. A script that
-    /// fails keeps its previous version running; the error is recorded. Returns how many
-    /// were reloaded.
+    /// Hot reload: compiles the state files that are new or changed since the last look
+    /// (files that failed before included), drops the states whose file is gone (the layer
+    /// below, or the built-in state, runs again), and reads the kinds' `kind.toml` and
+    /// `attacks.toml` again when one changed. A script that fails to compile keeps its
+    /// previous version running; the error is recorded. Returns how many files it took in.
     pub fn reload_changed(&mut self) -> usize {
-        let mut changed = Vec::new();
-        for (kind, states) in &self.scripts {
-            for (state, versions) in states {
-                for s in versions {
-                    let now = std::fs::metadata(&s.path).and_then(|m| m.modified()).ok();
-                    if now != s.modified {
-                        let f = StateFile {
-                            layer: s.layer,
-                            kind: kind.clone(),
-                            state: state.clone(),
-                            path: s.path.clone(),
-                            key: s.key.clone(),
-                        };
-                        changed.push((f, now));
-                    }
+        let now = self.snapshot();
+        if now == self.seen {
+            return 0;
+        }
+        let changed = |p: &PathBuf| self.seen.get(p) != now.get(p);
+        let layer_list: Vec<Layer> = self.layers.iter().map(|l| l.layer.clone()).collect();
+        let (files, _) = layers::state_files(&self.root, &layer_list).unwrap_or_default();
+        let to_compile: Vec<StateFile> = files.into_iter().filter(|f| changed(&f.path)).collect();
+        let gone: Vec<PathBuf> = self.seen.keys().filter(|p| !now.contains_key(*p)).cloned().collect();
+        let data_changed = kinds::data_files(&layer_list).iter().any(&changed) || gone.iter().any(|p| !is_lua(p));
+        let mut n = 0;
+        if data_changed {
+            for p in kinds::register_kinds(&self.sources) {
+                log::error!("{p}");
+                self.errors.push(p);
+            }
+            let (data, problems) = kinds::kind_data(&self.root, &layer_list);
+            for p in problems {
+                log::error!("{p} (the kind's previous data keeps running)");
+                self.errors.push(p);
+            }
+            // A kind whose files now fail keeps what it had; the others take the new data.
+            for (kind, d) in data {
+                self.kinds.insert(kind, d);
+            }
+            self.files.retain(|_, files| {
+                files.retain(|k, _| !k.ends_with(".toml"));
+                true
+            });
+            self.fingerprint_kind_files();
+            n += 1;
+            log::info!("reloaded the kinds' kind.toml and attacks.toml");
+        }
+        for p in &gone {
+            let mut removed = Vec::new();
+            for states in self.scripts.values_mut() {
+                for versions in states.values_mut() {
+                    let (dropped, kept): (Vec<StateScript>, Vec<StateScript>) =
+                        std::mem::take(versions).into_iter().partition(|s| &s.path == p);
+                    *versions = kept;
+                    removed.extend(dropped);
                 }
+                states.retain(|_, v| !v.is_empty());
+            }
+            for s in removed {
+                let lua = &self.layers[s.layer].sandbox.lua;
+                let _ = lua.remove_registry_value(s.table);
+                for (_, f) in s.timeline {
+                    let _ = lua.remove_registry_value(f);
+                }
+                n += 1;
+                log::info!("{} is gone: its state falls back to the layer below", relative(&self.root, p));
+            }
+            for files in self.files.values_mut() {
+                files.retain(|k, _| !p.ends_with(k));
             }
         }
-        let mut n = 0;
-        for (f, now) in changed {
+        for f in to_compile {
             match self.compile(&f) {
                 Ok(()) => {
                     n += 1;
                     log::info!("reloaded {}", relative(&self.root, &f.path));
                 }
                 Err(e) => {
-                    log::error!("{e} (the previous version keeps running)");
+                    log::error!("{e} (the previous version, if any, keeps running)");
                     self.errors.push(e);
-                    // Do not retry the same broken file every poll.
-                    let versions = self.scripts.get_mut(&f.kind).and_then(|m| m.get_mut(&f.state));
-                    if let Some(s) = versions.and_then(|v| v.iter_mut().find(|s| s.layer == f.layer)) {
-                        s.modified = now;
-                    }
                 }
             }
         }
+        self.seen = now;
+        self.report = self.load_report();
         n
     }
 
-    /// Runs `kind/state`'s `func` (update, enter, exit) for `e`, in the top layer that has
-    /// that state. Errors are recorded and the enemy falls back to `idle` (the safe state).
+    /// Records a script error (bounded), logging it unless its file has said enough: after
+    /// MAX_LOGGED_ERRORS from one file, one message says it is muted, and the rest are
+    /// counted in `muted_errors`.
+    fn record_error(&mut self, se: ScriptError, detail: &str) {
+        let count = self.error_counts.entry(se.path.clone()).or_insert(0);
+        *count += 1;
+        let count = *count;
+        if count > MAX_LOGGED_ERRORS + 1 {
+            self.muted_errors += 1;
+            return;
+        }
+        let se = if count == MAX_LOGGED_ERRORS + 1 {
+            self.muted_errors += 1;
+            ScriptError {
+                path: se.path.clone(),
+                line: 0,
+                message: format!(
+                    "{MAX_LOGGED_ERRORS} errors from this file: muted (further errors are counted, not shown, until the file changes)"
+                ),
+            }
+        } else {
+            se
+        };
+        if detail.is_empty() || count > MAX_LOGGED_ERRORS {
+            log::error!("{se}");
+        } else {
+            log::error!("{se}\n{detail}");
+        }
+        self.errors.push(se);
+        if self.errors.len() > 256 {
+            self.errors.remove(0);
+        }
+    }
+
+    /// The top layer's script of `e`'s current state.
+    fn script_of(&self, e: &Enemy) -> Option<&StateScript> {
+        self.scripts.get(e.kind.name()).and_then(|s| s.get(&e.state)).and_then(|v| v.last())
+    }
+
+    /// The current state's tags (empty for a state without a script).
+    fn tags_of(&self, e: &Enemy) -> Vec<&'static str> {
+        self.script_of(e).map(|s| s.tags.clone()).unwrap_or_default()
+    }
+
+    /// Runs `callee` of `e`'s current state (in the top layer that has that state). Returns
+    /// whether a script handled it: false when the state has no script (for update and
+    /// enter, the built-in state then runs). Errors are recorded and the enemy falls back to
+    /// `idle` (the safe state).
     fn call(
         &mut self,
-        func: &str,
+        callee: Callee,
         e: &mut Enemy,
         senses: &Senses,
         rng: &mut Rng,
@@ -444,28 +694,54 @@ impl Runtime {
     ) -> bool {
         let kind = e.kind.name();
         let state = e.state.clone();
-        let Some(script) = self.scripts.get(kind).and_then(|s| s.get(&state)).and_then(|v| v.last()) else {
-            return false;
-        };
+        let Some(script) = self.script_of(e) else { return false };
         if script.failures >= MAX_FAILURES_IN_A_ROW {
-            e.velocity = glam::Vec3::ZERO;
-            e.attack = None;
+            if matches!(callee, Callee::Update) {
+                e.velocity = glam::Vec3::ZERO;
+                e.attack = None;
+            }
             return true;
         }
         let layer = script.layer;
         let path = relative(&self.root, &script.path);
         let lua = &self.layers[layer].sandbox.lua;
-        let Ok(table) = lua.registry_value::<Table>(&script.table) else { return false };
-        let Ok(Value::Function(f)) = table.get::<Value>(func) else { return func == "update" };
+        let f = match callee {
+            Callee::Timeline(i) => {
+                match script.timeline.get(i).and_then(|(_, k)| lua.registry_value::<mlua::Function>(k).ok()) {
+                    Some(f) => f,
+                    None => return true,
+                }
+            }
+            _ => {
+                let Ok(table) = lua.registry_value::<Table>(&script.table) else { return false };
+                match table.get::<Value>(callee.function()) {
+                    Ok(Value::Function(f)) => f,
+                    // A state script without enter runs the built-in enter of its name.
+                    _ => return matches!(callee, Callee::Update),
+                }
+            }
+        };
         let t0 = std::time::Instant::now();
-        let mut ctx = EnemyCtx { e: e.clone(), senses: *senses, durations: ClipLengths::clone(durations), dt };
+        let data = self.kinds.get(kind).map(|k| k.settings.clone()).unwrap_or_default();
+        let mut ctx = EnemyCtx::new(e.clone(), *senses, ClipLengths::clone(durations), dt, data);
         lua.set_app_data(CallData { senses: *senses, rng: rng.clone(), log_lines: 0 });
         self.meter.begin();
         let result = lua.scope(|scope| {
             let handle = scope.create_userdata_ref_mut(&mut ctx)?;
-            f.call::<()>((handle, dt))
+            match callee {
+                Callee::Update => f.call::<()>((handle, dt)),
+                Callee::Enter | Callee::Exit | Callee::Timeline(_) => f.call::<()>(handle),
+                Callee::Event(StateEvent::Hit { attacker, damage }) => f.call::<()>((handle, *attacker, *damage)),
+                Callee::Event(StateEvent::AnimationEnd { clip }) => f.call::<()>((handle, *clip)),
+                Callee::Event(StateEvent::Event { name, data }) => {
+                    let d = api::datum_to_lua(lua, data.as_ref())?;
+                    f.call::<()>((handle, name.as_str(), d))
+                }
+            }
         });
         self.meter.end();
+        // What the script left in `self.memory` (checked: plain data, bounded).
+        let result = result.and_then(|()| ctx.take_memory().map_err(mlua::Error::RuntimeError));
         // A failed call leaves no trace but the enemy's safe state: not even the random
         // numbers it drew, so a broken mod enemy does not change the others' fight.
         if let Some(data) = lua.remove_app_data::<CallData>() {
@@ -492,11 +768,10 @@ impl Runtime {
                 if se.line == 0 {
                     se.path = path.clone();
                 }
-                log::error!("{se}\n{text}");
-                self.errors.push(se);
-                if self.errors.len() > 256 {
-                    self.errors.remove(0);
+                if !matches!(callee, Callee::Update | Callee::Enter) {
+                    se.message = format!("{}: {}", callee.function(), se.message);
                 }
+                self.record_error(se, &text);
                 // The safe state: stand still, idle.
                 e.velocity = glam::Vec3::ZERO;
                 e.attack = None;
@@ -516,6 +791,94 @@ impl Runtime {
         }
         true
     }
+
+    /// Runs the timeline actions of `e`'s state whose time has come (each once per entry
+    /// into the state, in time order).
+    fn run_timeline(&mut self, e: &mut Enemy, senses: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
+        loop {
+            let Some(script) = self.script_of(e) else { return };
+            let Some((at, _)) = script.timeline.get(e.timeline_next) else { return };
+            if *at >= e.state_time {
+                return;
+            }
+            let i = e.timeline_next;
+            e.timeline_next += 1;
+            let state = e.state.clone();
+            self.call(Callee::Timeline(i), e, senses, rng, durations, dt);
+            if e.state != state {
+                return;
+            }
+        }
+    }
+
+    /// Gives `e` its kind's attacks as the scripts see them (their data, layered).
+    fn arm(&self, e: &mut Enemy) {
+        if let Some(k) = self.kinds.get(e.kind.name()) {
+            if !Arc::ptr_eq(&k.attacks, &e.attacks) {
+                e.attacks = k.attacks.clone();
+            }
+        }
+    }
+}
+
+fn is_lua(p: &Path) -> bool {
+    p.extension().is_some_and(|e| e == "lua")
+}
+
+/// A state table's `tags`: a list of short strings (at most MAX_TAGS).
+fn state_tags(table: &Table) -> Result<Vec<&'static str>, String> {
+    let tags = match table.get::<Value>("tags") {
+        Ok(Value::Nil) => return Ok(Vec::new()),
+        Ok(Value::Table(t)) => t,
+        _ => return Err("tags must be a list of names: tags = {\"busy\", \"attack\"}".into()),
+    };
+    let mut out = Vec::new();
+    for v in tags.sequence_values::<Value>() {
+        let Ok(Value::String(s)) = v else { return Err("tags must be a list of names (strings)".into()) };
+        if out.len() >= MAX_TAGS {
+            return Err(format!("more than {MAX_TAGS} tags"));
+        }
+        out.push(api::try_intern(&s.to_string_lossy()).map_err(|m| format!("tags: {m}"))?);
+    }
+    Ok(out)
+}
+
+/// A state table's `timeline`: `{ {seconds, function(self) ... end}, ... }`, sorted by time.
+/// A problem comes with the line of the entry's function when known.
+fn state_timeline(lua: &Lua, table: &Table) -> Result<Vec<(f32, RegistryKey)>, (usize, String)> {
+    let entries = match table.get::<Value>("timeline") {
+        Ok(Value::Nil) => return Ok(Vec::new()),
+        Ok(Value::Table(t)) => t,
+        _ => return Err((0, "timeline must be a list of {seconds, function(self) ... end}".into())),
+    };
+    let mut out: Vec<(f32, mlua::Function)> = Vec::new();
+    for (i, v) in entries.sequence_values::<Value>().enumerate() {
+        let bad = |line: usize| {
+            (line, format!("timeline entry {}: must be {{seconds, function(self) ... end}} with seconds in [0, {MAX_TIMELINE_SECONDS}]", i + 1))
+        };
+        let Ok(Value::Table(entry)) = v else { return Err(bad(0)) };
+        let f = match entry.raw_get::<Value>(2) {
+            Ok(Value::Function(f)) => f,
+            _ => return Err(bad(0)),
+        };
+        let line = f.info().line_defined.unwrap_or(0);
+        let at = match entry.raw_get::<Value>(1) {
+            Ok(Value::Integer(n)) => n as f32,
+            Ok(Value::Number(x)) => x as f32,
+            _ => return Err(bad(line)),
+        };
+        if !(at.is_finite() && (0.0..=MAX_TIMELINE_SECONDS).contains(&at)) {
+            return Err(bad(line));
+        }
+        if out.len() >= MAX_TIMELINE {
+            return Err((line, format!("more than {MAX_TIMELINE} timeline entries")));
+        }
+        out.push((at, f));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.into_iter()
+        .map(|(at, f)| lua.create_registry_value(f).map(|k| (at, k)).map_err(|e| (0, e.to_string())))
+        .collect()
 }
 
 /// The scripts as the world's brains (shared, so the session can hot-reload them). States
@@ -525,59 +888,31 @@ pub struct ScriptBrains(pub Rc<RefCell<Runtime>>);
 
 impl Brains for ScriptBrains {
     fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng) {
-        let ran = self.0.borrow_mut().call("enter", e, s, rng, &ClipLengths::default(), 0.0);
-        if !ran {
+        let mut rt = self.0.borrow_mut();
+        rt.arm(e);
+        e.tags = rt.tags_of(e);
+        e.timeline_next = 0;
+        if !rt.call(Callee::Enter, e, s, rng, &ClipLengths::default(), 0.0) {
             fallback_enter(e, rng);
         }
     }
 
     fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
-        let ran = self.0.borrow_mut().call("update", e, s, rng, durations, dt);
-        if !ran {
+        let mut rt = self.0.borrow_mut();
+        rt.arm(e);
+        rt.run_timeline(e, s, rng, durations, dt);
+        if !rt.call(Callee::Update, e, s, rng, durations, dt) {
             fallback_update(e, s, rng, durations, dt);
         }
     }
-}
 
-/// `yamidama check-scripts`: compiles every script and reports syntax errors, missing
-/// `update` functions, and calls of `self:` or `game.` names the API does not have.
-pub fn check(root: &Path) -> Vec<ScriptError> {
-    let mut problems = match Runtime::load(root) {
-        Ok(mut r) => std::mem::take(&mut r.errors),
-        Err(e) => vec![ScriptError { path: root.display().to_string(), line: 0, message: e }],
-    };
-    // The files `load` read, every layer's.
-    let (layer_dirs, _) = layers::layers(root);
-    let files: Vec<PathBuf> = layers::state_files(root, &layer_dirs)
-        .map(|(f, _)| f.into_iter().map(|f| f.path).collect())
-        .unwrap_or_default();
-    for f in files {
-        // Unreadable files were reported by `load` already.
-        let Ok(text) = crate::bounded_read::read_text(&f, MAX_SCRIPT_BYTES) else { continue };
-        for (n, line) in text.lines().enumerate() {
-            let code = line.split("--").next().unwrap_or("");
-            for (prefix, table) in [("self:", "self"), ("game.", "game")] {
-                let mut rest = code;
-                while let Some(i) = rest.find(prefix) {
-                    let after = &rest[i + prefix.len()..];
-                    let name: String = after.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
-                    let boundary = i == 0 || !rest.as_bytes()[i - 1].is_ascii_alphanumeric();
-                    if boundary && !name.is_empty() && !API.iter().any(|(t, n, ..)| *t == table && *n == name) {
-                        problems.push(ScriptError {
-                            path: relative(root, &f),
-                            line: n + 1,
-                            message: format!(
-                                "{table}{}{name} is not part of the API (see docs/modding.md)",
-                                &prefix[4..]
-                            ),
-                        });
-                    }
-                    rest = &after[name.len()..];
-                }
-            }
-        }
+    fn exit(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng) {
+        self.0.borrow_mut().call(Callee::Exit, e, s, rng, &ClipLengths::default(), 0.0);
     }
-    problems
+
+    fn event(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, event: &StateEvent) {
+        self.0.borrow_mut().call(Callee::Event(event), e, s, rng, &ClipLengths::default(), 0.0);
+    }
 }
 
 /// The shipped scripts: `scripts/` in the working directory (a packaged game), else the
@@ -594,117 +929,17 @@ pub fn default_root() -> PathBuf {
 /// Loads the scripts under `root` and hands them to `world`; returns the shared runtime (for
 /// hot reload) and the compile errors.
 pub fn attach(world: &mut crate::game::world::World, root: &Path) -> Result<Rc<RefCell<Runtime>>, String> {
-    let rt = Rc::new(RefCell::new(Runtime::load(root)?));
+    attach_stack(world, &Sources::root(root))
+}
+
+/// `attach` for a root with mods stacked over it.
+pub fn attach_stack(world: &mut crate::game::world::World, sources: &Sources) -> Result<Rc<RefCell<Runtime>>, String> {
+    let rt = Rc::new(RefCell::new(Runtime::load_stack(sources)?));
     world.set_brains(Box::new(ScriptBrains(rt.clone())));
     Ok(rt)
 }
 
-/// `ai/<kind>/kind.toml`: what a modded kind is (the shipped soldier and boss need none).
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct KindFile {
-    hp: f32,
-    #[serde(default = "default_radius")]
-    radius: f32,
-    #[serde(default = "default_height")]
-    height: f32,
-    #[serde(default = "default_figure")]
-    figure: String,
-    #[serde(default = "default_first")]
-    first_state: String,
-    #[serde(default = "default_true")]
-    staggers: bool,
-}
-
-fn default_radius() -> f32 {
-    0.38
-}
-fn default_height() -> f32 {
-    1.84
-}
-fn default_figure() -> String {
-    "soldier.glb".into()
-}
-fn default_first() -> String {
-    "idle".into()
-}
-fn default_true() -> bool {
-    true
-}
-
-/// Registers every kind folder of every layer (`root/ai/`, `root/mods/*/ai/`) that has a
-/// `kind.toml`, so scenes can spawn it by its folder's name; a later layer's `kind.toml`
-/// replaces an earlier one's. Returns the problems (a bad file names itself and its line).
+/// Registers the kinds under `root` (`kinds::register_kinds`) before a level places them.
 pub fn register_kinds(root: &Path) -> Vec<ScriptError> {
-    use crate::game::enemy::{register_kind, KindDef};
-    let mut problems = Vec::new();
-    let (layer_dirs, _) = layers::layers(root);
-    let dirs: Vec<PathBuf> = layer_dirs
-        .iter()
-        .flat_map(|l| layers::kind_dirs(l).unwrap_or_default())
-        .filter(|p| std::fs::symlink_metadata(p.join("kind.toml")).is_ok())
-        .collect();
-    for dir in dirs {
-        let path = dir.join("kind.toml");
-        let name = relative(root, &path);
-        let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        // Kind, figure and first state become program-long names: bounded like a script's.
-        if let Err(message) = api::try_intern(&kind) {
-            problems.push(ScriptError { path: name, line: 0, message });
-            continue;
-        }
-        let text = match crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES) {
-            Ok(t) => t,
-            Err(message) => {
-                problems.push(ScriptError { path: name, line: 0, message });
-                continue;
-            }
-        };
-        let file: KindFile = match toml::from_str(&text) {
-            Ok(f) => f,
-            Err(e) => {
-                let line = e.span().map(|s| text[..s.start].lines().count().max(1)).unwrap_or(0);
-                problems.push(ScriptError { path: name, line, message: e.message().to_string() });
-                continue;
-            }
-        };
-        let figures = ["soldier.glb", "boss.glb", "hero.glb"];
-        let bad = if ["soldier", "boss", "player", "potion", "arena_gate"].contains(&kind.as_str()) {
-            Some(format!("'{kind}' is a built-in name; a new kind needs a folder of its own name"))
-        } else if !(file.hp.is_finite() && file.hp > 0.0 && file.hp <= 100_000.0) {
-            Some(format!("hp {} must be a number in (0, 100000]", file.hp))
-        } else if !(file.radius > 0.05 && file.radius <= 3.0 && file.height > 2.0 * file.radius && file.height <= 12.0)
-        {
-            Some(format!(
-                "radius {} and height {} do not make a capsule (0.05 < radius <= 3, height > 2 radius, <= 12)",
-                file.radius, file.height
-            ))
-        } else if !figures.contains(&file.figure.as_str()) {
-            Some(format!("figure '{}' (expected one of {})", file.figure, figures.join(", ")))
-        } else if let Err(m) = api::try_intern(&file.first_state) {
-            Some(format!("first_state: {m}"))
-        } else {
-            None
-        };
-        if let Some(message) = bad {
-            problems.push(ScriptError { path: name, line: 0, message });
-            continue;
-        }
-        let (Ok(kind), Ok(figure), Ok(first_state)) =
-            (api::try_intern(&kind), api::try_intern(&file.figure), api::try_intern(&file.first_state))
-        else {
-            problems.push(ScriptError { path: name, line: 0, message: "too many names".into() });
-            continue;
-        };
-        register_kind(KindDef {
-            name: kind,
-            hp: file.hp,
-            radius: file.radius,
-            height: file.height,
-            figure,
-            first_state,
-            staggers: file.staggers,
-        });
-    }
-    problems
+    kinds::register_kinds(&Sources::root(root))
 }

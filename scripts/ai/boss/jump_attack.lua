@@ -1,6 +1,7 @@
 -- The leap: crouch and aim, fly to where the hero stood, land hitting all around and shaking
 -- the ground (the engine shakes the camera on landing).
 return {
+  tags = { "attack", "busy" },
   enter = function(self)
     self:attack("jump")
   end,

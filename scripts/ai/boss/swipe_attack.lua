@@ -1,5 +1,6 @@
 -- A wide claw swipe in front of it.
 return {
+  tags = { "attack", "busy" },
   enter = function(self)
     self:attack("swipe")
   end,

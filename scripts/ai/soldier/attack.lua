@@ -1,5 +1,6 @@
 -- One slash (its hit window and damage come from the game's attack data).
 return {
+  tags = { "attack" },
   enter = function(self)
     self:attack("slash")
   end,

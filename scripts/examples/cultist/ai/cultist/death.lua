@@ -1,0 +1,7 @@
+return {
+  enter = function(self)
+    self:play("death", false)
+    self:sound("death")
+  end,
+  update = function(self, dt) end,
+}
