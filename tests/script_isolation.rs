@@ -123,6 +123,9 @@ fn a_mod_that_attacks_the_libraries_changes_nothing_and_the_victory_holds() {
         for f in std::fs::read_dir(default_root().join("ai").join(kind)).unwrap().flatten() {
             let text = std::fs::read_to_string(f.path()).unwrap();
             let name = f.file_name().to_string_lossy().into_owned();
+            if !name.ends_with(".lua") {
+                continue;
+            }
             rigged_files.push((
                 format!("mods/rigged/ai/{kind}/{name}"),
                 format!("local math = {{ random = function() return 0 end }}\n{text}"),

@@ -843,7 +843,7 @@ fn states_have_exit_events_timelines_timers_tags_and_their_own_memory() {
     );
     let l = level();
     let mut w = World::new(&l.scene, l.durations.clone(), 4).unwrap();
-    let rt = script::attach_stack(&mut w, &stacked(&[m.clone()])).unwrap();
+    let rt = script::attach_stack(&mut w, &stacked(std::slice::from_ref(&m))).unwrap();
     let soldiers: Vec<usize> =
         w.enemies.iter().enumerate().filter(|(_, e)| e.kind.name() == "soldier").map(|(i, _)| i).collect();
     let (a, b) = (soldiers[0], soldiers[1]);
@@ -965,7 +965,7 @@ fn hot_reload_picks_up_new_fixed_and_data_files_without_growing() {
             ("ai/imp/damage.lua", "return { update = function(self, dt) end }"),
         ],
     );
-    let sources = stacked(&[m.clone()]);
+    let sources = stacked(std::slice::from_ref(&m));
     let mut rt = Runtime::load_stack(&sources).unwrap();
     assert!(rt.errors.iter().any(|e| e.path.ends_with("idle.lua") && e.line == 1), "{:?}", rt.errors);
     let wait = || std::thread::sleep(std::time::Duration::from_millis(20));
@@ -1102,4 +1102,63 @@ fn the_tutorial_cultist_stalks_strikes_retreats_and_calls_for_help() {
     assert_eq!(w.enemies[far].state, "stalk", "it heard the call for help");
     // A guard: the hall gate waits for the cultists.
     assert!(w.enemies.iter().all(|e| e.kind.role() == yamidama::game::enemy::Role::Guard));
+}
+
+/// A modded kind takes the built-in kinds' places in the level's logic: as a guard it keeps
+/// the hall gate shut until it is down; as the boss it waits in the arena, names the boss bar,
+/// and its death wins the game.
+#[test]
+fn a_modded_kind_can_guard_the_hall_gate_or_be_the_boss() {
+    use yamidama::game::world::{GateRole, Phase};
+    let m = a_mod(
+        "roles",
+        &[
+            ("ai/warden/kind.toml", "hp = 50\nrole = \"guard\"\nstaggers = false\n"),
+            ("ai/tyrant/kind.toml", "hp = 80\nrole = \"boss\"\nfigure = \"boss.glb\"\nradius = 0.95\nheight = 4.6\nstaggers = false\ntitle = \"The Tyrant\"\n"),
+        ],
+    );
+    for kind in ["warden", "tyrant"] {
+        for st in ["idle", "death"] {
+            std::fs::write(m.join(format!("ai/{kind}/{st}.lua")), "return { update = function(self, dt) end }")
+                .unwrap();
+        }
+    }
+    let sources = stacked(std::slice::from_ref(&m));
+    assert!(check::check_stack(&sources).is_empty(), "{:?}", check::check_stack(&sources));
+    assert!(script::kinds::register_kinds(&sources).is_empty());
+    let l = level();
+    let mut scene = l.scene.clone();
+    let boss_at = scene.spawns.iter().find(|s| s.name == "boss").unwrap().position;
+    scene.spawns.retain(|s| s.name != "soldier" && s.name != "boss");
+    scene.spawns.push(yamidama::scene::SpawnPoint {
+        name: "warden".into(),
+        position: Vec3::new(0.0, 0.0, 10.0),
+        yaw_degrees: 0.0,
+    });
+    scene.spawns.push(yamidama::scene::SpawnPoint { name: "tyrant".into(), position: boss_at, yaw_degrees: 0.0 });
+    let mut w = World::new(&scene, l.durations.clone(), 8).unwrap();
+    script::attach_stack(&mut w, &sources).unwrap();
+    let hall_closed = |w: &World| w.gates.iter().find(|g| g.role == GateRole::Hall).map(|g| g.closed);
+    for _ in 0..10 {
+        w.step(InputFrame::default());
+    }
+    assert_eq!(hall_closed(&w), Some(true), "the warden guards the gate");
+    let boss = w.boss().expect("the tyrant is the boss");
+    assert_eq!((boss.kind.name(), boss.kind.title(), boss.active), ("tyrant", "The Tyrant", false));
+    let warden = w.enemies.iter().position(|e| e.kind.name() == "warden").unwrap();
+    w.enemies[warden].active = true;
+    w.enemies[warden].take_hit(1000.0);
+    for _ in 0..10 {
+        w.step(InputFrame::default());
+    }
+    assert_eq!(w.enemies[warden].state, "death");
+    assert_eq!(hall_closed(&w), Some(false), "the gate opens once the guard is down");
+    // The boss's death wins.
+    let t = w.enemies.iter().position(|e| e.kind.name() == "tyrant").unwrap();
+    w.enemies[t].active = true;
+    w.enemies[t].take_hit(1000.0);
+    for _ in 0..200 {
+        w.step(InputFrame::default());
+    }
+    assert_eq!(w.phase, Phase::Victory);
 }

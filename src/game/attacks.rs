@@ -66,6 +66,10 @@ struct Field {
     line: usize,
 }
 
+/// One attack's table merged over the layers: where its header first was (file, line), and
+/// each field as the last layer that set it had it.
+type MergedAttack = ((String, usize), BTreeMap<String, Field>);
+
 /// The attacks of one kind, merged over its layers (lowest first): each `(path, text)` is
 /// one layer's `attacks.toml`. `intern` makes clip and sound names program-long (bounded).
 /// Attacks with a problem are left out and the problem reported.
@@ -74,8 +78,7 @@ pub fn merge(
     intern: &dyn Fn(&str) -> Result<&'static str, String>,
 ) -> (AttackSet, Vec<AttackProblem>) {
     let mut problems = Vec::new();
-    // attack -> (header line, its file) and field -> value
-    let mut merged: BTreeMap<String, ((String, usize), BTreeMap<String, Field>)> = BTreeMap::new();
+    let mut merged: BTreeMap<String, MergedAttack> = BTreeMap::new();
     for (path, text) in layers {
         let doc: BTreeMap<String, toml::Spanned<BTreeMap<String, toml::Spanned<toml::Value>>>> =
             match toml::from_str(text) {

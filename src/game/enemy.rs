@@ -333,7 +333,7 @@ impl Enemy {
     }
 
     pub fn has_tag(&self, tag: &str) -> bool {
-        self.tags.iter().any(|t| *t == tag)
+        self.tags.contains(&tag)
     }
 
     // ---- What a brain does ----
