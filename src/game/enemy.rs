@@ -246,8 +246,11 @@ pub struct Enemy {
     /// The attacks its kind has (the scripts' layered data, or the shipped data).
     pub attacks: Arc<AttackSet>,
     pub cooldowns: BTreeMap<String, f32>,
-    /// The current state's tags (`busy`, `invulnerable`, `attack`, ...).
-    pub tags: Vec<&'static str>,
+    /// The current state's tags (`busy`, `invulnerable`, `attack`, ...), shared with its
+    /// script (an enemy is copied for every script call: this keeps that cheap).
+    pub tags: Arc<[&'static str]>,
+    /// Its kind's settings (`kind.toml` [settings]) as its scripts read them.
+    pub settings: Arc<BTreeMap<String, Datum>>,
     /// What its scripts keep for it (`self.memory`), across states and hot reloads.
     pub memory: BTreeMap<String, Datum>,
     /// Named timers (seconds left): each fires `on_event(name)` when it runs out.
@@ -290,7 +293,8 @@ impl Enemy {
             attack: None,
             attacks: super::attacks::shipped(kind.name()),
             cooldowns: BTreeMap::new(),
-            tags: Vec::new(),
+            tags: Arc::new([]),
+            settings: Arc::default(),
             memory: BTreeMap::new(),
             timers: Vec::new(),
             timeline_next: 0,
@@ -464,7 +468,7 @@ impl Enemy {
         self.state = next;
         self.state_time = 0.0;
         self.attack = None;
-        self.tags.clear();
+        self.tags = Arc::new([]);
         self.timeline_next = 0;
     }
 

@@ -4,7 +4,6 @@
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
 use glam::Vec3;
 use mlua::{UserData, UserDataFields, UserDataMethods, Value};
@@ -111,19 +110,12 @@ pub struct EnemyCtx {
     pub senses: Senses,
     pub durations: crate::game::enemy::ClipLengths,
     pub dt: f32,
-    pub settings: Arc<BTreeMap<String, Datum>>,
     memory: RefCell<Option<mlua::Table>>,
 }
 
 impl EnemyCtx {
-    pub fn new(
-        e: Enemy,
-        senses: Senses,
-        durations: crate::game::enemy::ClipLengths,
-        dt: f32,
-        settings: Arc<BTreeMap<String, Datum>>,
-    ) -> EnemyCtx {
-        EnemyCtx { e, senses, durations, dt, settings, memory: RefCell::new(None) }
+    pub fn new(e: Enemy, senses: Senses, durations: crate::game::enemy::ClipLengths, dt: f32) -> EnemyCtx {
+        EnemyCtx { e, senses, durations, dt, memory: RefCell::new(None) }
     }
 
     /// Copies `self.memory` back into the enemy, if the script touched it: string keys and
@@ -312,10 +304,10 @@ impl UserData for EnemyCtx {
             c.e.cancel_timer(&name);
             Ok(())
         });
-        m.add_method("setting", |lua, c, name: String| match c.settings.get(&name) {
+        m.add_method("setting", |lua, c, name: String| match c.e.settings.get(&name) {
             Some(d) => datum_to_lua(lua, Some(d)),
             None => {
-                let known: Vec<&str> = c.settings.keys().map(String::as_str).collect();
+                let known: Vec<&str> = c.e.settings.keys().map(String::as_str).collect();
                 Err(script_error(
                     lua,
                     format!(

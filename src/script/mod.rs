@@ -98,7 +98,7 @@ struct StateScript {
     failures: u32,
     /// The state's tags (`tags = {"busy"}`), and its timeline: actions at given seconds into
     /// the state (`timeline = {{0.45, function(self) ... end}}`), sorted by time.
-    tags: Vec<&'static str>,
+    tags: Arc<[&'static str]>,
     timeline: Vec<(f32, RegistryKey)>,
 }
 
@@ -451,7 +451,8 @@ impl Runtime {
         let tags = state_tags(&table).map_err(|m| problem(0, m))?;
         let timeline = state_timeline(lua, &table).map_err(|(line, m)| problem(line, m))?;
         let key = lua.create_registry_value(table).map_err(internal)?;
-        let script = StateScript { layer: f.layer, table: key, path: f.path.clone(), failures: 0, tags, timeline };
+        let script =
+            StateScript { layer: f.layer, table: key, path: f.path.clone(), failures: 0, tags: tags.into(), timeline };
         self.error_counts.remove(&name);
         let versions = self.scripts.entry(f.kind.clone()).or_default().entry(f.state.clone()).or_default();
         match versions.iter().position(|s| s.layer == f.layer) {
@@ -675,8 +676,8 @@ impl Runtime {
     }
 
     /// The current state's tags (empty for a state without a script).
-    fn tags_of(&self, e: &Enemy) -> Vec<&'static str> {
-        self.script_of(e).map(|s| s.tags.clone()).unwrap_or_default()
+    fn tags_of(&self, e: &Enemy) -> Arc<[&'static str]> {
+        self.script_of(e).map_or_else(|| Arc::new([]) as Arc<[&'static str]>, |s| s.tags.clone())
     }
 
     /// Runs `callee` of `e`'s current state (in the top layer that has that state). Returns
@@ -722,8 +723,7 @@ impl Runtime {
             }
         };
         let t0 = std::time::Instant::now();
-        let data = self.kinds.get(kind).map(|k| k.settings.clone()).unwrap_or_default();
-        let mut ctx = EnemyCtx::new(e.clone(), *senses, ClipLengths::clone(durations), dt, data);
+        let mut ctx = EnemyCtx::new(e.clone(), *senses, ClipLengths::clone(durations), dt);
         lua.set_app_data(CallData { senses: *senses, rng: rng.clone(), log_lines: 0 });
         self.meter.begin();
         let result = lua.scope(|scope| {
@@ -795,6 +795,9 @@ impl Runtime {
     /// Runs the timeline actions of `e`'s state whose time has come (each once per entry
     /// into the state, in time order).
     fn run_timeline(&mut self, e: &mut Enemy, senses: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
+        if self.script_of(e).is_none_or(|s| s.timeline.len() <= e.timeline_next) {
+            return;
+        }
         loop {
             let Some(script) = self.script_of(e) else { return };
             let Some((at, _)) = script.timeline.get(e.timeline_next) else { return };
@@ -811,11 +814,15 @@ impl Runtime {
         }
     }
 
-    /// Gives `e` its kind's attacks as the scripts see them (their data, layered).
+    /// Gives `e` its kind's attacks and settings as the scripts see them (their data,
+    /// layered; hot reload may have changed them).
     fn arm(&self, e: &mut Enemy) {
         if let Some(k) = self.kinds.get(e.kind.name()) {
             if !Arc::ptr_eq(&k.attacks, &e.attacks) {
                 e.attacks = k.attacks.clone();
+            }
+            if !Arc::ptr_eq(&k.settings, &e.settings) {
+                e.settings = k.settings.clone();
             }
         }
     }
