@@ -471,7 +471,9 @@ impl World {
             }
         }
         // Outcomes.
-        let boss_dead = self.boss().is_some_and(|b| !b.alive());
+        // Victory once every enemy of the boss's role is down (a level may have several).
+        let mut bosses = self.enemies.iter().filter(|e| e.kind.role() == Role::Boss).peekable();
+        let boss_dead = bosses.peek().is_some() && bosses.all(|b| !b.alive());
         if !self.over() && (!self.hero.alive() || boss_dead) {
             self.ending += dt;
             if self.ending >= OUTCOME_DELAY {
