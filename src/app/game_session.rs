@@ -96,7 +96,7 @@ pub struct GameSession {
     /// for changes; errors already shown.
     runtime: Option<std::rc::Rc<std::cell::RefCell<crate::script::Runtime>>>,
     reload_timer: f32,
-    shown_errors: usize,
+    shown_errors: u64,
     /// The gamepad's sticks (left: move, right: camera), dead zone applied.
     pad_sticks: (Vec2, Vec2),
     /// Metres the hero has walked since the last footstep.
@@ -467,11 +467,11 @@ impl GameSession {
             }
         }
         let rt = rt.borrow();
-        if rt.errors.len() > self.shown_errors {
+        if rt.errors_seen > self.shown_errors {
             if let Some(e) = rt.errors.last() {
                 self.warning = Some((format!("script error: {e}"), 0.0));
             }
-            self.shown_errors = rt.errors.len();
+            self.shown_errors = rt.errors_seen;
         }
     }
 

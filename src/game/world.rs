@@ -187,7 +187,8 @@ impl World {
         let mut rng = Rng::new(seed);
         let mut brains: Box<dyn Brains> = Box::new(BuiltIn);
         let senses = Senses { hero_feet: hero.feet, hero_alive: true, hero_rolling: false, hero_attacking: false };
-        for e in &mut enemies {
+        // The boss waits unseen until the fight (it enters its first state then).
+        for e in enemies.iter_mut().filter(|e| e.active) {
             brains.enter(e, &senses, &mut rng);
         }
         // The camera starts behind the hero (opposite its facing).

@@ -186,6 +186,11 @@ fn settings_of(kind: &str, files: &[KindFileText], problems: &mut Vec<ScriptErro
     out
 }
 
+/// Whether problem `p` is about a file of `kind`'s folder (`.../ai/<kind>/...`).
+pub fn is_about(p: &ScriptError, kind: &str) -> bool {
+    p.path.contains(&format!("ai/{kind}/"))
+}
+
 pub fn type_name(d: &Datum) -> &'static str {
     match d {
         Datum::Bool(_) => "boolean",

@@ -185,6 +185,11 @@ pub struct Runtime {
     /// Errors per file so far (for muting: `MAX_LOGGED_ERRORS`), and those left unshown.
     error_counts: BTreeMap<String, u32>,
     pub muted_errors: u64,
+    /// Errors recorded so far, all of them (`errors` keeps the last 256): the screen shows a
+    /// new error when this grows.
+    pub errors_seen: u64,
+    /// Every state and data file's kind and replay-hash key, by path (for hot reload).
+    keys: BTreeMap<PathBuf, (String, String)>,
     /// The load order and the conflicts between layers, one line each (`load_report`).
     pub report: Vec<String>,
     /// kind -> state -> the scripts of the layers that have it, lowest layer first; the
@@ -286,6 +291,8 @@ impl Runtime {
             seen: BTreeMap::new(),
             error_counts: BTreeMap::new(),
             muted_errors: 0,
+            errors_seen: 0,
+            keys: BTreeMap::new(),
             report: Vec::new(),
             scripts: BTreeMap::new(),
             files: BTreeMap::new(),
@@ -297,9 +304,10 @@ impl Runtime {
         r.fingerprint_kind_files();
         for f in &files {
             if let Err(e) = r.compile(f) {
-                r.errors.push(e);
+                r.push_error(e);
             }
         }
+        r.errors_seen = r.errors.len() as u64;
         r.seen = r.snapshot();
         r.report = r.load_report();
         for line in &r.report {
@@ -396,6 +404,7 @@ impl Runtime {
                     let hash = crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES)
                         .map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
                     let key = format!("{}ai/{kind}/{data}", l.layer.prefix());
+                    self.keys.insert(path.clone(), (kind.clone(), key.clone()));
                     self.files.entry(kind).or_default().insert(key, hash);
                 }
             }
@@ -409,6 +418,7 @@ impl Runtime {
         let read = crate::bounded_read::read_text(&f.path, MAX_SCRIPT_BYTES);
         let hash = read.as_ref().map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
         self.files.entry(f.kind.clone()).or_default().insert(f.key.clone(), hash);
+        self.keys.insert(f.path.clone(), (f.kind.clone(), f.key.clone()));
         let text = read.map_err(|message| ScriptError { path: name.clone(), line: 0, message })?;
         let internal = |e: mlua::Error| parse_error(&e.to_string(), &name);
         let layer = &mut self.layers[f.layer];
@@ -576,16 +586,21 @@ impl Runtime {
         if data_changed {
             for p in kinds::register_kinds(&self.sources) {
                 log::error!("{p}");
-                self.errors.push(p);
+                self.push_error(p);
             }
             let (data, problems) = kinds::kind_data(&self.root, &layer_list);
+            // A kind whose files now have a problem keeps what it had; the others take the
+            // new data.
+            let failing: Vec<String> =
+                data.keys().filter(|k| problems.iter().any(|p| kinds::is_about(p, k))).cloned().collect();
             for p in problems {
                 log::error!("{p} (the kind's previous data keeps running)");
-                self.errors.push(p);
+                self.push_error(p);
             }
-            // A kind whose files now fail keeps what it had; the others take the new data.
             for (kind, d) in data {
-                self.kinds.insert(kind, d);
+                if !failing.contains(&kind) || !self.kinds.contains_key(&kind) {
+                    self.kinds.insert(kind, d);
+                }
             }
             self.files.retain(|_, files| {
                 files.retain(|k, _| !k.ends_with(".toml"));
@@ -615,8 +630,10 @@ impl Runtime {
                 n += 1;
                 log::info!("{} is gone: its state falls back to the layer below", relative(&self.root, p));
             }
-            for files in self.files.values_mut() {
-                files.retain(|k, _| !p.ends_with(k));
+            if let Some((kind, key)) = self.keys.remove(p) {
+                if let Some(files) = self.files.get_mut(&kind) {
+                    files.remove(&key);
+                }
             }
         }
         for f in to_compile {
@@ -627,7 +644,7 @@ impl Runtime {
                 }
                 Err(e) => {
                     log::error!("{e} (the previous version, if any, keeps running)");
-                    self.errors.push(e);
+                    self.push_error(e);
                 }
             }
         }
@@ -664,7 +681,13 @@ impl Runtime {
         } else {
             log::error!("{se}\n{detail}");
         }
-        self.errors.push(se);
+        self.push_error(se);
+    }
+
+    /// Keeps `e` among the last 256 errors and counts it.
+    fn push_error(&mut self, e: ScriptError) {
+        self.errors.push(e);
+        self.errors_seen += 1;
         if self.errors.len() > 256 {
             self.errors.remove(0);
         }
@@ -785,7 +808,7 @@ impl Runtime {
                         ),
                     };
                     log::error!("{off}");
-                    self.errors.push(off);
+                    self.push_error(off);
                 }
             }
         }

@@ -205,14 +205,28 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
     g.set(
         "print",
         lua.create_function(|lua, msg: mlua::Variadic<Value>| {
-            let mut line = String::new();
+            // As Lua's print writes them: tab-separated, strings as they are.
+            let mut parts = Vec::new();
+            let mut len = 0;
             for v in msg.iter() {
-                if line.len() > LOG_LINE_BYTES {
+                if len > LOG_LINE_BYTES {
                     break;
                 }
-                line.push_str(&format!("{v:?} "));
+                let text = match v {
+                    Value::String(s) => {
+                        let b = s.as_bytes();
+                        String::from_utf8_lossy(&b[..b.len().min(LOG_LINE_BYTES + 1)]).into_owned()
+                    }
+                    Value::Nil => "nil".into(),
+                    Value::Boolean(b) => b.to_string(),
+                    Value::Integer(i) => i.to_string(),
+                    Value::Number(x) => x.to_string(),
+                    other => other.type_name().to_string(),
+                };
+                len += text.len() + 1;
+                parts.push(text);
             }
-            log_line(lua, line.trim_end());
+            log_line(lua, &parts.join("\t"));
             Ok(())
         })?,
     )?;
