@@ -72,6 +72,15 @@ pub fn check_stack(sources: &Sources) -> Vec<ScriptError> {
     for f in &files {
         states.entry(f.kind.clone()).or_default().insert(f.state.clone());
     }
+    // A kind folder with a kind.toml and no state files yet needs its states too.
+    for l in &layer_dirs {
+        for dir in layers::kind_dirs(l).unwrap_or_default() {
+            if dir.join("kind.toml").is_file() {
+                let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                states.entry(kind).or_default();
+            }
+        }
+    }
     for (kind, set) in states.iter_mut() {
         if let Some(k) = Kind::from_spawn(kind) {
             set.extend(built_in_states(k).iter().map(|s| s.to_string()));
