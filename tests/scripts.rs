@@ -817,19 +817,19 @@ fn states_have_exit_events_timelines_timers_tags_and_their_own_memory() {
                 "ai/soldier/idle.lua",
                 r#"return {
   tags = { "busy", "calm" },
-  timeline = { { 0.25, function(self) self.memory.ticks = (self.memory.ticks or 0) + 1 end } },
+  timeline = { { 0.25, function(self) self:memory().ticks = (self:memory().ticks or 0) + 1 end } },
   enter = function(self)
-    self.memory.entered = (self.memory.entered or 0) + 1
+    self:memory().entered = (self:memory().entered or 0) + 1
     self:start_timer("wake", 0.5)
     self:play("hit", false)
   end,
   update = function(self, dt) end,
-  exit = function(self) self.memory.exited = (self.memory.exited or 0) + 1 end,
+  exit = function(self) self:memory().exited = (self:memory().exited or 0) + 1 end,
   on_hit = function(self, attacker, damage)
-    self.memory.hit_by = attacker
-    self.memory.damage = damage
+    self:memory().hit_by = attacker
+    self:memory().damage = damage
   end,
-  on_animation_end = function(self, clip) self.memory.clip_done = clip end,
+  on_animation_end = function(self, clip) self:memory().clip_done = clip end,
   on_event = function(self, name, data)
     if name == "wake" then self:set_state("back") end
   end,
@@ -897,7 +897,7 @@ fn states_have_exit_events_timelines_timers_tags_and_their_own_memory() {
     assert!(rt.borrow().errors.is_empty(), "{:?}", rt.borrow().errors);
     // Memory holds plain data only: a table is refused with the key's name.
     let bad =
-        a_mod("badmem", &[("ai/soldier/idle.lua", "return { update = function(self, dt) self.memory.t = {} end }")]);
+        a_mod("badmem", &[("ai/soldier/idle.lua", "return { update = function(self, dt) self:memory().t = {} end }")]);
     let errors = {
         let l = level();
         let mut w = World::new(&l.scene, l.durations.clone(), 4).unwrap();
@@ -908,7 +908,7 @@ fn states_have_exit_events_timelines_timers_tags_and_their_own_memory() {
         let e = rt.borrow().errors.clone();
         e
     };
-    assert!(errors.iter().any(|e| e.message.contains("self.memory.t: a table")), "{errors:?}");
+    assert!(errors.iter().any(|e| e.message.contains("self:memory().t: a table")), "{errors:?}");
 }
 
 /// Mods stack over the shipped scripts: a state a mod does not ship runs the shipped Lua, a

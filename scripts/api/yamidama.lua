@@ -5,7 +5,6 @@
 game = {}
 
 ---@class Enemy
----@field memory table<string, number|string|boolean> this enemy's own table, kept across states and hot reloads: numbers, strings and booleans under string keys (64 keys, texts of 256 bytes)
 local Enemy = {}
 
 --- the current state's name
@@ -123,6 +122,10 @@ function Enemy:shake(amount) end
 ---@param name string
 ---@return boolean
 function Enemy:has_tag(name) end
+
+--- this enemy's own table, kept across states and hot reloads: numbers, strings and booleans under string keys (64 keys, texts of 256 bytes)
+---@return table
+function Enemy:memory() end
 
 --- start (or restart) a named timer: on_event(name) runs when it runs out (timers outlive states)
 ---@param name string

@@ -251,7 +251,7 @@ pub struct Enemy {
     pub tags: Arc<[&'static str]>,
     /// Its kind's settings (`kind.toml` [settings]) as its scripts read them.
     pub settings: Arc<BTreeMap<String, Datum>>,
-    /// What its scripts keep for it (`self.memory`), across states and hot reloads.
+    /// What its scripts keep for it (`self:memory()`), across states and hot reloads.
     pub memory: BTreeMap<String, Datum>,
     /// Named timers (seconds left): each fires `on_event(name)` when it runs out.
     pub timers: Vec<(String, f32)>,

@@ -6,7 +6,7 @@ use std::cell::RefCell;
 use std::collections::BTreeMap;
 
 use glam::Vec3;
-use mlua::{UserData, UserDataFields, UserDataMethods, Value};
+use mlua::{UserData, UserDataMethods, Value};
 
 use crate::game::enemy::{
     Datum, Enemy, EnemyEvent, Message, Senses, MAX_EVENTS, MAX_MEMORY_KEYS, MAX_NAME_BYTES, MAX_TEXT_BYTES,
@@ -62,6 +62,13 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
     ("self", "has_tag", "name: string", "boolean", "the current state has this tag (its table's tags list)"),
     (
         "self",
+        "memory",
+        "",
+        "table",
+        "this enemy's own table, kept across states and hot reloads: numbers, strings and booleans under string keys (64 keys, texts of 256 bytes)",
+    ),
+    (
+        "self",
         "start_timer",
         "name: string, seconds: number",
         "",
@@ -96,13 +103,6 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
     ("game", "log", "message: string", "", "write a line to the game's log"),
 ];
 
-/// Fields of the `self` handle (not calls): name, type, what it holds.
-pub const FIELDS: &[(&str, &str, &str)] = &[(
-    "memory",
-    "table<string, number|string|boolean>",
-    "this enemy's own table, kept across states and hot reloads: numbers, strings and booleans under string keys (64 keys, texts of 256 bytes)",
-)];
-
 /// One enemy during one script call: its state (copied in and back), what it senses, its
 /// kind's settings, and its memory as a Lua table once the script touches `self.memory`.
 pub struct EnemyCtx {
@@ -126,16 +126,16 @@ impl EnemyCtx {
         for pair in t.pairs::<Value, Value>() {
             let (k, v) = pair.map_err(|e| e.to_string())?;
             let Value::String(k) = k else {
-                return Err(format!("self.memory: keys must be strings, not {}", k.type_name()));
+                return Err(format!("self:memory(): keys must be strings, not {}", k.type_name()));
             };
             let k = k.to_string_lossy();
             if k.len() > MAX_NAME_BYTES {
-                return Err(format!("self.memory: a key of {} bytes (the most is {MAX_NAME_BYTES})", k.len()));
+                return Err(format!("self:memory(): a key of {} bytes (the most is {MAX_NAME_BYTES})", k.len()));
             }
-            let d = datum_from_lua(&v).map_err(|m| format!("self.memory.{k}: {m}"))?;
+            let d = datum_from_lua(&v).map_err(|m| format!("self:memory().{k}: {m}"))?;
             if let Some(d) = d {
                 if out.len() >= MAX_MEMORY_KEYS {
-                    return Err(format!("self.memory: more than {MAX_MEMORY_KEYS} keys"));
+                    return Err(format!("self:memory(): more than {MAX_MEMORY_KEYS} keys"));
                 }
                 out.insert(k, d);
             }
@@ -196,20 +196,6 @@ fn script_error(lua: &mlua::Lua, m: impl std::fmt::Display) -> mlua::Error {
 }
 
 impl UserData for EnemyCtx {
-    fn add_fields<F: UserDataFields<Self>>(f: &mut F) {
-        f.add_field_method_get("memory", |lua, c| {
-            if let Some(t) = c.memory.borrow().as_ref() {
-                return Ok(t.clone());
-            }
-            let t = lua.create_table()?;
-            for (k, v) in &c.e.memory {
-                t.raw_set(k.as_str(), datum_to_lua(lua, Some(v))?)?;
-            }
-            *c.memory.borrow_mut() = Some(t.clone());
-            Ok(t)
-        });
-    }
-
     fn add_methods<M: UserDataMethods<Self>>(m: &mut M) {
         m.add_method("state", |_, c, ()| Ok(c.e.state.clone()));
         m.add_method("state_time", |_, c, ()| Ok(c.e.state_time));
@@ -297,6 +283,19 @@ impl UserData for EnemyCtx {
         });
         m.add_method_mut("effect", |lua, c, _name: String| push_event(lua, c, EnemyEvent::Sparks));
         m.add_method("has_tag", |_, c, name: String| Ok(c.e.has_tag(&name)));
+        // A method, not a field: a userdata with fields gets a Lua-side __index that every
+        // other method call would pay for (and the budget would count).
+        m.add_method("memory", |lua, c, ()| {
+            if let Some(t) = c.memory.borrow().as_ref() {
+                return Ok(t.clone());
+            }
+            let t = lua.create_table()?;
+            for (k, v) in &c.e.memory {
+                t.raw_set(k.as_str(), datum_to_lua(lua, Some(v))?)?;
+            }
+            *c.memory.borrow_mut() = Some(t.clone());
+            Ok(t)
+        });
         m.add_method_mut("start_timer", |lua, c, (name, seconds): (String, f32)| {
             c.e.start_timer(&name, seconds).map_err(|m| script_error(lua, m))
         });
@@ -396,15 +395,13 @@ pub fn stubs() -> String {
          -- Generated from src/script/api.rs: `yamidama check-scripts --stubs > scripts/api/yamidama.lua`.\n\n\
          ---@class Enemy\n",
     );
-    for (name, ty, what) in FIELDS {
-        s.push_str(&format!("---@field {name} {ty} {what}\n"));
-    }
     s.push_str("local Enemy = {}\n\n");
     let lua_type = |t: &str| match t.trim() {
         "number" => "number",
         "string" => "string",
         "boolean" => "boolean",
         "integer" => "integer",
+        "table" => "table",
         _ => "any",
     };
     for (table, name, args, returns, what) in API {
@@ -454,9 +451,6 @@ pub fn reference_table() -> String {
         let args = if args.is_empty() { "-".to_string() } else { format!("`{args}`") };
         let returns = if returns.is_empty() { "-".to_string() } else { returns.to_string() };
         s.push_str(&format!("| {call} | {args} | {returns} | {what} |\n"));
-    }
-    for (name, ty, what) in FIELDS {
-        s.push_str(&format!("| `self.{name}` | - | {} | {what} |\n", ty.replace('|', "\\|")));
     }
     s.push_str("\nA state file returns a table with these functions (only `update` is required) and fields:\n\n");
     s.push_str("| in the state table | arguments | what it is |\n| --- | --- | --- |\n");

@@ -717,7 +717,6 @@ impl Runtime {
         dt: f32,
     ) -> bool {
         let kind = e.kind.name();
-        let state = e.state.clone();
         let Some(script) = self.script_of(e) else { return false };
         if script.failures >= MAX_FAILURES_IN_A_ROW {
             if matches!(callee, Callee::Update) {
@@ -727,7 +726,6 @@ impl Runtime {
             return true;
         }
         let layer = script.layer;
-        let path = relative(&self.root, &script.path);
         let lua = &self.layers[layer].sandbox.lua;
         let f = match callee {
             Callee::Timeline(i) => {
@@ -763,7 +761,7 @@ impl Runtime {
             }
         });
         self.meter.end();
-        // What the script left in `self.memory` (checked: plain data, bounded).
+        // What the script left in `self:memory()` (checked: plain data, bounded).
         let result = result.and_then(|()| ctx.take_memory().map_err(mlua::Error::RuntimeError));
         // A failed call leaves no trace but the enemy's safe state: not even the random
         // numbers it drew, so a broken mod enemy does not change the others' fight.
@@ -777,15 +775,20 @@ impl Runtime {
             self.call_us.clear();
         }
         self.call_us.push(t0.elapsed().as_secs_f32() * 1e6);
-        let failures = self.scripts.get_mut(kind).and_then(|s| s.get_mut(&state)).and_then(|v| v.last_mut()).map(|s| {
-            s.failures = if result.is_ok() { 0 } else { s.failures + 1 };
-            s.failures
-        });
+        // `e` is still the enemy as the call found it (its state with it).
+        let failures =
+            self.scripts.get_mut(kind).and_then(|s| s.get_mut(&e.state)).and_then(|v| v.last_mut()).map(|s| {
+                s.failures = if result.is_ok() { 0 } else { s.failures + 1 };
+                s.failures
+            });
         match result {
             Ok(()) => {
                 *e = ctx.e;
             }
             Err(err) => {
+                // The file's name only now: making it on every call cost more than the rest
+                // of the engine's side of a call.
+                let path = self.script_of(e).map(|s| relative(&self.root, &s.path)).unwrap_or_default();
                 let text = err.to_string();
                 let mut se = parse_error(&text, &path);
                 if se.line == 0 {

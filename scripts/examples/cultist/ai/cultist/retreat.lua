@@ -1,7 +1,7 @@
 -- Backs off for a second and a half, then comes again (a timer's event ends it).
 return {
   enter = function(self)
-    self.memory.strikes = 0
+    self:memory().strikes = 0
     self:play("walk", true)
     self:start_timer("regroup", 1.5)
   end,

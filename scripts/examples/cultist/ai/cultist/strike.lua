@@ -1,4 +1,4 @@
--- One lunge. `busy`: a hit does not interrupt it. self.memory counts the strikes; it is this
+-- One lunge. `busy`: a hit does not interrupt it. self:memory() counts the strikes; it is this
 -- cultist's own (a global here would be shared by every cultist).
 return {
   tags = { "attack", "busy" },
@@ -10,9 +10,10 @@ return {
   },
   update = function(self, dt)
     if self:attack_done() then
-      self.memory.strikes = (self.memory.strikes or 0) + 1
+      local memory = self:memory()
+      memory.strikes = (memory.strikes or 0) + 1
       self:set_cooldown("lunge", 0.8)
-      if self.memory.strikes >= self:setting("strikes_before_retreat") then
+      if memory.strikes >= self:setting("strikes_before_retreat") then
         self:set_state("retreat")
       else
         self:set_state("stalk")
