@@ -130,7 +130,7 @@ pub fn check_stack(sources: &Sources) -> Vec<ScriptError> {
                     report(format!(
                         "attack(\"{a}\"): {} has no attack '{a}' (its attacks.toml has: {})",
                         f.kind,
-                        known.join(", ")
+                        if known.is_empty() { "none".to_string() } else { known.join(", ") }
                     ));
                 }
             }
