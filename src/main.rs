@@ -153,6 +153,11 @@ struct ReplayOpts {
     /// Let the autopilot play first and write its input to FILE, with this seed.
     #[arg(long, value_name = "SEED")]
     record_autopilot: Option<u64>,
+    /// With --record-autopilot: instead of playing, walk to these points and stand at each
+    /// ("X,Z[,WAIT] ...": metres, and seconds to stand there), as the AI trials' replays are
+    /// recorded.
+    #[arg(long, value_name = "POINTS")]
+    route: Option<String>,
     /// The longest game the autopilot plays, in seconds.
     #[arg(long, default_value_t = 600.0)]
     max_seconds: f32,
@@ -505,6 +510,29 @@ fn run_check_scripts(opts: &CheckOpts) -> Result<()> {
     }
 }
 
+/// "X,Z[,WAIT] ..." as points on the floor and seconds to stand at each (at most 64).
+fn parse_route(text: &str) -> Result<Vec<(glam::Vec3, f32)>> {
+    let mut out = Vec::new();
+    for (i, p) in text.split_whitespace().enumerate() {
+        let xz: Vec<f32> = p.split(',').map(|v| v.trim().parse::<f32>()).collect::<Result<_, _>>().map_err(|_| {
+            anyhow::anyhow!("--route: point {} '{p}' is not X,Z (two numbers)", i + 1)
+        })?;
+        let ok = |v: f32| v.is_finite() && v.abs() < 1e4;
+        match xz[..] {
+            [x, z] if ok(x) && ok(z) => out.push((glam::Vec3::new(x, 0.0, z), 0.0)),
+            [x, z, w] if ok(x) && ok(z) && (0.0..=3600.0).contains(&w) => out.push((glam::Vec3::new(x, 0.0, z), w)),
+            _ => anyhow::bail!(
+                "--route: point {} '{p}' is not X,Z or X,Z,WAIT (metres within 10 km, seconds up to an hour)",
+                i + 1
+            ),
+        }
+    }
+    if out.is_empty() || out.len() > 64 {
+        anyhow::bail!("--route: 1 to 64 points, X,Z or X,Z,WAIT each, separated by spaces");
+    }
+    Ok(out)
+}
+
 fn run_replay(opts: &ReplayOpts) -> Result<()> {
     let longest = yamidama::game::input::MAX_REPLAY_TICKS as f32 / 60.0;
     if !(opts.max_seconds > 0.0 && opts.max_seconds <= longest) {
@@ -524,6 +552,7 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         record_autopilot: opts.record_autopilot.map(|s| (s, opts.max_seconds)),
         extra_soldiers: opts.extra_soldiers,
         scripts: if opts.builtin_ai { None } else { Some(script_sources(&opts.scripts)?) },
+        route: opts.route.as_deref().map(parse_route).transpose()?,
     };
     if let Some(at) = opts.screenshot_at {
         let settings = Settings::from_pairs(&opts.set)?;
@@ -539,7 +568,8 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         let playback = yamidama::game::input::Replay::load(&opts.file)?;
         let settings = Settings::from_pairs(&opts.set)?;
         let (width, height) = parse_size(&opts.size)?;
-        let level = opts.scene.clone().unwrap_or_else(yamidama::game::level::default_scene);
+        let level = yamidama::app::replay::scene_of(opts.scene.as_deref(), Some(&playback))
+            .unwrap_or_else(yamidama::game::level::default_scene);
         let scripts = args.scripts.clone();
         let mut args = window_replay(playback, settings, (width, height), level);
         if let Some(game) = args.game.as_mut() {

@@ -19,6 +19,34 @@ pub struct ReplayArgs {
     pub extra_soldiers: usize,
     /// The state scripts and the mods stacked over them (None: the built-in brains).
     pub scripts: Option<crate::script::Sources>,
+    /// With `record_autopilot`: walk these points and stand at each so many seconds,
+    /// instead of playing the game (the AI trials' recordings).
+    pub route: Option<Vec<(glam::Vec3, f32)>>,
+}
+
+/// The scene a replay plays on: `--scene` when given, else the one the replay names (in the
+/// game's scenes folder), else the fortress.
+pub fn scene_of(given: Option<&Path>, rec: Option<&Replay>) -> Option<PathBuf> {
+    given.map(Path::to_path_buf).or_else(|| {
+        let name = rec?.scene.as_ref()?;
+        Some(default_scene().parent().unwrap_or(Path::new(".")).join(name))
+    })
+}
+
+/// The name a recording gives `scene` (when it is one of the game's scenes, not the fortress).
+fn scene_name(scene: Option<&Path>) -> Option<String> {
+    let scene = scene?;
+    let name = scene.file_name()?.to_str()?.to_string();
+    let ours = default_scene().parent().map(|d| d.join(&name));
+    let same = ours.and_then(|o| std::fs::canonicalize(o).ok()) == std::fs::canonicalize(scene).ok();
+    if !same || !crate::game::input::scene_name_ok(&name) {
+        eprintln!(
+            "note: {} is not in the game's scenes folder: the recording does not name it (play it with --scene)",
+            scene.display()
+        );
+        return None;
+    }
+    (name != "fortress.toml").then_some(name)
 }
 
 /// Drives `w`'s enemies with the scripts under `root`, reporting compile errors.
@@ -88,17 +116,23 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
         // Problems are reported once, by attach_scripts.
         let _ = crate::script::kinds::register_kinds(sources);
     }
-    let level = with_extra_soldiers(load_level(args.scene.as_deref())?, args.extra_soldiers);
     if let Some((seed, seconds)) = args.record_autopilot {
+        let level = with_extra_soldiers(load_level(args.scene.as_deref())?, args.extra_soldiers);
         let mut w = World::new(&level.scene, level.durations.clone(), seed)?;
         let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
-        let mut pilot = Autopilot::new(true, true);
+        let mut pilot = match &args.route {
+            Some(route) => Autopilot::walking(route.clone()),
+            None => Autopilot::new(true, true),
+        };
         let (mut rec, out) = replay::record(&mut w, &mut pilot, seed, (seconds * 60.0) as u64);
         rec.scripts = scripts_now(runtime.as_ref().map(|r| r.borrow()).as_deref());
+        rec.scene = scene_name(args.scene.as_deref());
         std::fs::write(&args.file, rec.to_text()).with_context(|| format!("writing {}", args.file.display()))?;
         eprintln!("recorded the autopilot into {} ({out})", args.file.display());
     }
     let rec = Replay::load(&args.file)?;
+    let scene = scene_of(args.scene.as_deref(), Some(&rec));
+    let level = with_extra_soldiers(load_level(scene.as_deref())?, args.extra_soldiers);
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
     print_script_notes(&rec, &args.file, runtime.as_ref());
@@ -175,8 +209,8 @@ pub fn screenshot(
     if let Some(sources) = &args.scripts {
         let _ = crate::script::kinds::register_kinds(sources);
     }
-    let level = load_level(args.scene.as_deref())?;
     let rec = Replay::load(&args.file)?;
+    let level = load_level(scene_of(args.scene.as_deref(), Some(&rec)).as_deref())?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
     print_script_notes(&rec, &args.file, runtime.as_ref());

@@ -18,6 +18,7 @@ use super::combat::ActiveAttack;
 use super::hero::{facing, turn_towards, yaw_of};
 use super::physics::CharacterBody;
 use super::rng::Rng;
+use super::surroundings::Surroundings;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
@@ -184,16 +185,27 @@ pub const MAX_TAGS: usize = 8;
 pub enum StateEvent {
     Hit { attacker: &'static str, damage: f32 },
     AnimationEnd { clip: &'static str },
-    Event { name: String, data: Option<Datum> },
+    /// A timer ran out (`from` None) or another enemy sent it (`from` its id).
+    Event { name: String, data: Option<Datum>, from: Option<u32> },
 }
 
-/// An event an enemy sends to the others within `radius` metres (`game.broadcast`),
-/// delivered at the start of their next turn.
+/// Who a message is for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Recipients {
+    /// The other enemies within this many metres of the sender (`self:broadcast`).
+    Nearby(f32),
+    /// One enemy, by id (`self:send`).
+    One(u32),
+    /// Every other enemy of a kind (`self:send_kind`).
+    Kind(Kind),
+}
+
+/// An event an enemy sends to others, delivered at the start of their next turn.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Message {
     pub name: String,
     pub data: Option<Datum>,
-    pub radius: f32,
+    pub to: Recipients,
 }
 
 /// Cooldown names one enemy may have (the shipped scripts use five).
@@ -213,6 +225,22 @@ pub struct Senses {
     pub hero_alive: bool,
     pub hero_rolling: bool,
     pub hero_attacking: bool,
+    pub hero_hp: f32,
+    /// free, roll, attack, hit (staggered), drink or dead.
+    pub hero_state: &'static str,
+}
+
+impl Default for Senses {
+    fn default() -> Senses {
+        Senses {
+            hero_feet: Vec3::ZERO,
+            hero_alive: true,
+            hero_rolling: false,
+            hero_attacking: false,
+            hero_hp: super::hero::MAX_HP,
+            hero_state: "free",
+        }
+    }
 }
 
 /// Something an enemy did that the world passes on (sound, camera, effects).
@@ -225,6 +253,8 @@ pub enum EnemyEvent {
 
 #[derive(Clone, Debug)]
 pub struct Enemy {
+    /// Its id: its place in the level's spawn order from 1, or a spawned enemy's new number.
+    pub id: u32,
     pub kind: Kind,
     pub feet: Vec3,
     pub yaw: f32,
@@ -272,12 +302,33 @@ pub struct Enemy {
     pub lift: f32,
     /// The boss waits, unseen by its brain, until the fight starts.
     pub active: bool,
+    /// Taken out of the world (`despawn`): no brain, no body, not drawn. Asked for during
+    /// its turn, done after it.
+    pub despawned: bool,
+    pub despawn_requested: bool,
     pub events: Vec<EnemyEvent>,
+    /// The path it follows: the corners still ahead (`Surroundings::move_to`), the goal it
+    /// was searched for, its age in seconds, and why the last search fell short.
+    pub path: Vec<Vec3>,
+    pub path_goal: Vec3,
+    pub path_age: f32,
+    pub path_error: Option<super::nav::PathError>,
+    /// Whether it saw the hero, and the tick it looked (one look a tick).
+    pub sight: Option<(u64, bool)>,
+    /// Which way it circles (1 anticlockwise seen from above, -1 the other way).
+    pub circle_direction: f32,
+    /// Its kind's attack-token pool, the token it holds, and seconds held without attacking.
+    pub token_pool: Option<&'static str>,
+    pub token: Option<&'static str>,
+    pub token_idle: f32,
+    /// Microseconds its script calls took this tick (for the debug overlay).
+    pub script_us: f32,
 }
 
 impl Enemy {
-    pub fn new(kind: Kind, feet: Vec3, yaw: f32, body: CharacterBody) -> Enemy {
+    pub fn new(id: u32, kind: Kind, feet: Vec3, yaw: f32, body: CharacterBody) -> Enemy {
         Enemy {
+            id,
             kind,
             feet,
             yaw,
@@ -307,12 +358,24 @@ impl Enemy {
             leap: None,
             lift: 0.0,
             active: kind.role() != Role::Boss,
+            despawned: false,
+            despawn_requested: false,
             events: Vec::new(),
+            path: Vec::new(),
+            path_goal: Vec3::splat(f32::INFINITY),
+            path_age: 0.0,
+            path_error: None,
+            sight: None,
+            circle_direction: if id % 2 == 0 { 1.0 } else { -1.0 },
+            token_pool: super::tokens::shipped_pool(kind.name()),
+            token: None,
+            token_idle: 0.0,
+            script_us: 0.0,
         }
     }
 
     pub fn alive(&self) -> bool {
-        self.state != "death"
+        self.state != "death" && !self.despawned
     }
 
     // ---- What a brain reads ----
@@ -375,7 +438,9 @@ impl Enemy {
     }
 
     /// Starts the named attack of its kind (`attacks.rs`: clip, speed, hit box, damage).
-    pub fn start_attack(&mut self, name: &str) -> Result<(), String> {
+    /// An enemy of a token pool must hold a token (`Surroundings::take_token`): without one
+    /// the attack does not start (Ok(false)).
+    pub fn start_attack(&mut self, name: &str) -> Result<bool, String> {
         let Some(def) = self.attacks.get(name).copied() else {
             let known: Vec<&str> = self.attacks.keys().copied().collect();
             return Err(format!(
@@ -384,13 +449,22 @@ impl Enemy {
                 if known.is_empty() { "none".to_string() } else { known.join(", ") }
             ));
         };
+        if self.token_pool.is_some() && self.token.is_none() {
+            return Ok(false);
+        }
         self.clip = (def.clip, 0.0, false);
         self.clip_speed = def.speed;
         self.attack = Some(ActiveAttack::new(def));
         if let Some(s) = def.telegraph {
             self.events.push(EnemyEvent::Sound(s));
         }
-        Ok(())
+        self.token_idle = 0.0;
+        Ok(true)
+    }
+
+    /// Attacking now: an attack running, not yet done.
+    pub fn attacking(&self) -> bool {
+        self.attack.as_ref().is_some_and(|a| !a.done())
     }
 
     pub fn set_cooldown(&mut self, name: &str, seconds: f32) {
@@ -493,12 +567,18 @@ impl Enemy {
 
 /// What decides an enemy's behaviour: the built-in brains below, or the Lua state scripts
 /// (`script/`). The engine calls `update` every tick, `event` for what the state hears of,
-/// and on a transition `exit` (in the old state) then `enter` (in the new one).
+/// and on a transition `exit` (in the old state) then `enter` (in the new one). Each gets
+/// the world as enemies see it this tick (`Surroundings`: the hero, sight, paths, the
+/// others, the tokens).
 pub trait Brains {
-    fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng);
-    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32);
-    fn exit(&mut self, _e: &mut Enemy, _s: &Senses, _rng: &mut Rng) {}
-    fn event(&mut self, _e: &mut Enemy, _s: &Senses, _rng: &mut Rng, _event: &StateEvent) {}
+    fn enter(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng);
+    fn update(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durations: &ClipLengths, dt: f32);
+    fn exit(&mut self, _e: &mut Enemy, _w: &mut Surroundings, _rng: &mut Rng) {}
+    fn event(&mut self, _e: &mut Enemy, _w: &mut Surroundings, _rng: &mut Rng, _event: &StateEvent) {}
+    /// The attack-token pools' budgets these brains play with.
+    fn token_budgets(&self) -> BTreeMap<&'static str, u32> {
+        super::tokens::shipped()
+    }
 }
 
 /// The states the built-in behaviour has for `kind` (none for a modded kind).
@@ -514,16 +594,22 @@ pub fn built_in_states(kind: Kind) -> &'static [&'static str] {
 pub struct BuiltIn;
 
 impl Brains for BuiltIn {
-    fn enter(&mut self, e: &mut Enemy, _s: &Senses, rng: &mut Rng) {
-        fallback_enter(e, rng);
+    fn enter(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
+        fallback_enter(e, w, rng);
     }
-    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
-        fallback_update(e, s, rng, durations, dt);
+    fn update(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
+        fallback_update(e, w, rng, durations, dt);
+    }
+    fn event(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, event: &StateEvent) {
+        fallback_event(e, w, rng, event);
     }
 }
 
+/// The soldier's shout when it notices the hero: the others within this many metres come.
+pub const ALERT_RADIUS: f32 = 10.0;
+
 /// The built-in behaviour: each state's `enter`.
-pub fn fallback_enter(e: &mut Enemy, rng: &mut Rng) {
+pub fn fallback_enter(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
     match (e.kind, e.state.as_str()) {
         (_, "idle") => e.play("idle", true),
         (_, "move") => e.play("run", true),
@@ -538,6 +624,7 @@ pub fn fallback_enter(e: &mut Enemy, rng: &mut Rng) {
         }
         (Kind::Soldier, "attack_break") => {
             e.play("idle", true);
+            w.release_token(e);
             let pause = rng.range(0.5, 1.0);
             e.set_cooldown("break", pause);
         }
@@ -556,25 +643,40 @@ pub fn fallback_enter(e: &mut Enemy, rng: &mut Rng) {
     }
 }
 
+/// The built-in behaviour: what a state does with an event (the soldier's idle hears an
+/// alert).
+pub fn fallback_event(e: &mut Enemy, _w: &mut Surroundings, _rng: &mut Rng, event: &StateEvent) {
+    if let (Kind::Soldier, "idle", StateEvent::Event { name, .. }) = (e.kind, e.state.as_str(), event) {
+        if name == "alert" {
+            e.set_state("move");
+        }
+    }
+}
+
 /// The built-in behaviour: each state's `update`.
 // One arm per state, as a state script reads; guards in the patterns would hide the list.
 #[allow(clippy::collapsible_match)]
-pub fn fallback_update(e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32) {
+pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durations: &BTreeMap<String, f32>, dt: f32) {
+    let s = w.hero;
     let d = e.distance_to(s.hero_feet);
     let t = e.state_time;
     match (e.kind, e.state.as_str()) {
         (Kind::Soldier, "idle") => {
-            if s.hero_alive && d < 9.0 {
+            if s.hero_alive && d < 9.0 && w.sees_hero(e) {
+                e.outbox.push(Message { name: "alert".into(), data: None, to: Recipients::Nearby(ALERT_RADIUS) });
                 e.set_state("move");
             }
         }
         (Kind::Soldier, "move") => {
             if !s.hero_alive || e.distance_to(e.home) > 14.0 || d > 13.0 {
                 e.set_state("back");
+            } else if d < 3.5 && e.token.is_none() && !(e.cooldown_ready("slash") && w.take_token(e)) {
+                // Someone else's turn: wait at a distance, circling.
+                w.circle_hero(e, 2.8, 1.8, dt);
             } else if d < 1.9 && e.cooldown_ready("slash") {
                 e.set_state("attack");
             } else if d > 1.5 {
-                e.move_toward(s.hero_feet, 3.2, dt);
+                w.move_to(e, s.hero_feet, 3.2, 1.2, dt);
             } else {
                 e.turn_toward(s.hero_feet, 6.0, dt);
             }
@@ -594,7 +696,7 @@ pub fn fallback_update(e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTr
             }
         }
         (Kind::Soldier, "back") => {
-            if s.hero_alive && d < 6.0 {
+            if s.hero_alive && d < 6.0 && w.sees_hero(e) {
                 e.set_state("move");
             } else if e.distance_to(e.home) < 0.4 {
                 e.turn_toward(e.home + facing(e.home_yaw), 4.0, dt);
@@ -602,7 +704,8 @@ pub fn fallback_update(e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTr
                     e.set_state("idle");
                 }
             } else {
-                e.move_toward(e.home, 2.4, dt);
+                let home = e.home;
+                w.move_to(e, home, 2.4, 0.3, dt);
             }
         }
         (Kind::Soldier, "damage") => {
@@ -632,7 +735,7 @@ pub fn fallback_update(e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &BTr
             } else if t > 3.0 && e.cooldown_ready("scream") && rng.chance(0.004) {
                 e.set_state("scream");
             } else if d > 3.0 {
-                e.move_toward(s.hero_feet, if d > 10.0 { 4.6 } else { 3.0 }, dt);
+                w.move_to(e, s.hero_feet, if d > 10.0 { 4.6 } else { 3.0 }, 2.5, dt);
                 if d > 10.0 {
                     e.play("run", true);
                 } else {

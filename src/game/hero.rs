@@ -144,6 +144,18 @@ impl Hero {
         matches!(self.state, HeroState::Roll { .. })
     }
 
+    /// The state's name as enemies' scripts read it (`game.hero_state()`).
+    pub fn state_name(&self) -> &'static str {
+        match self.state {
+            HeroState::Free => "free",
+            HeroState::Roll { .. } => "roll",
+            HeroState::Attack { .. } => "attack",
+            HeroState::Hit { .. } => "hit",
+            HeroState::Drink { .. } => "drink",
+            HeroState::Dead { .. } => "dead",
+        }
+    }
+
     pub fn attacking(&self) -> bool {
         matches!(self.state, HeroState::Attack { .. })
     }

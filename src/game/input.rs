@@ -5,7 +5,7 @@
 //! `TICK MOVE_X MOVE_Y LOOK_X LOOK_Y BUTTONS`, holding until the next line:
 //! ```text
 //! yamidama-replay 1
-//! sim 2
+//! sim 3
 //! seed 42
 //! scripts boss 3f1c0a2b9d8e7f60
 //! scripts soldier 0a1b2c3d4e5f6789
@@ -32,7 +32,7 @@ use std::fmt::Write as _;
 use glam::Vec2;
 
 /// The version of the game's rules that replays are recorded against.
-pub const SIM_VERSION: u32 = 2;
+pub const SIM_VERSION: u32 = 3;
 
 /// What each version changed, for the message that refuses an older replay.
 pub const SIM_CHANGES: &[(u32, &str)] = &[
@@ -41,6 +41,11 @@ pub const SIM_CHANGES: &[(u32, &str)] = &[
         2,
         "an enemy's death and stagger now happen on the tick of the hit, before any script runs again, and hits \
          carry knockback",
+    ),
+    (
+        3,
+        "soldiers see only with line of sight, shout to each other, path around pillars, and take turns \
+         (attack tokens), circling while they wait",
     ),
 ];
 
@@ -94,6 +99,19 @@ pub struct Replay {
     pub end: u64,
     /// What drove the enemies when it was recorded.
     pub scripts: RecordedScripts,
+    /// The level it was played on: a scene file's name in the game's scenes folder (None:
+    /// the fortress).
+    pub scene: Option<String>,
+}
+
+/// Whether `name` may be a replay's `scene`: a plain `.toml` file name (no folders, so a
+/// replay cannot point the game anywhere but its own scenes).
+pub fn scene_name_ok(name: &str) -> bool {
+    name.len() <= 64
+        && name.ends_with(".toml")
+        && name.len() > 5
+        && name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-' || b == b'.')
+        && !name.starts_with('.')
 }
 
 /// What drove the enemies of a recorded game (a replay's `scripts` lines).
@@ -231,6 +249,9 @@ impl Replay {
 
     pub fn to_text(&self) -> String {
         let mut s = format!("yamidama-replay 1\nsim {SIM_VERSION}\nseed {}\n", self.seed);
+        if let Some(scene) = &self.scene {
+            let _ = writeln!(s, "scene {scene}");
+        }
         match &self.scripts {
             RecordedScripts::Unknown => {}
             RecordedScripts::Builtin => s.push_str("scripts builtin\n"),
@@ -294,6 +315,18 @@ impl Replay {
                 "seed" if f.len() == 2 => {
                     r.seed =
                         f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", excerpt(f[1]))))?
+                }
+                "scene" if f.len() == 2 => {
+                    if !scene_name_ok(f[1]) {
+                        return Err(err(
+                            n,
+                            format!(
+                                "scene '{}' must be a scene file's name in assets/scenes (letters, digits, _ - ., ending .toml)",
+                                excerpt(f[1])
+                            ),
+                        ));
+                    }
+                    r.scene = Some(f[1].to_string());
                 }
                 "scripts" if f.len() == 2 || f.len() == 3 => {
                     r.scripts = scripts_line(&r.scripts, &f[1..]).map_err(|m| err(n, m))?;

@@ -19,4 +19,6 @@ pub mod physics;
 pub mod present;
 pub mod replay;
 pub mod rng;
+pub mod surroundings;
+pub mod tokens;
 pub mod world;

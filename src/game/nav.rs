@@ -275,6 +275,12 @@ impl NavGrid {
             .flatten()
     }
 
+    /// Whether a body of the grid's radius can stand at `p` now (a standable cell there,
+    /// its floor within a step of `p`, no closed gate on it).
+    pub fn standable_at(&self, p: Vec3, gates_closed: &[bool]) -> bool {
+        self.cell_of(p).is_some_and(|c| self.open(c, gates_closed) && (self.floor[c] - p.y).abs() <= MAX_STEP + 0.3)
+    }
+
     /// Someone can stand in `c` now (its floor exists and no closed gate covers it).
     fn open(&self, c: usize, gates_closed: &[bool]) -> bool {
         let Some(&y) = self.floor.get(c) else { return false };

@@ -42,6 +42,8 @@ impl CharacterBody {
 
 pub struct Physics {
     world: PhysicsWorld,
+    /// The level's static triangles (world space), until navigation takes them.
+    level_mesh: Option<(Vec<Vec3>, Vec<[u32; 3]>)>,
     controller: KinematicCharacterController,
     gates: Vec<ColliderHandle>,
     triggers: Vec<(String, ColliderHandle)>,
@@ -89,6 +91,7 @@ impl Physics {
         }
         let mut world = PhysicsWorld::new();
         world.gravity = Vec3::ZERO;
+        let level_mesh = Some((vertices.clone(), indices.clone()));
         let level = ColliderBuilder::trimesh(vertices, indices).map_err(|e| PhysicsError::BadMesh(format!("{e:?}")))?;
         world.insert_collider(level.build(), None);
         let controller = KinematicCharacterController {
@@ -104,7 +107,17 @@ impl Physics {
             snap_to_ground: Some(CharacterLength::Absolute(0.3)),
             ..KinematicCharacterController::default()
         };
-        Ok(Physics { world, controller, gates: Vec::new(), triggers: Vec::new() })
+        Ok(Physics { world, level_mesh, controller, gates: Vec::new(), triggers: Vec::new() })
+    }
+
+    /// The level's static triangles, once (navigation builds from them).
+    pub fn take_level_mesh(&mut self) -> Option<(Vec<Vec3>, Vec<[u32; 3]>)> {
+        self.level_mesh.take()
+    }
+
+    /// Removes a character's body and colliders (a despawned enemy).
+    pub fn remove_character(&mut self, c: &CharacterBody) {
+        self.world.remove_body(c.body);
     }
 
     /// A gate's collider: a box, closed (solid) or open (disabled). Returns its index.

@@ -69,6 +69,12 @@ pub const ROUTE: [Vec3; 6] = [
 #[derive(Clone, Debug, Default)]
 pub struct Autopilot {
     waypoint: usize,
+    /// Where it goes (None: the fortress's `ROUTE`) and how long it stands at each point
+    /// (seconds), and whether it walks (never dashes).
+    route: Option<Vec<(Vec3, f32)>>,
+    walk: bool,
+    /// Ticks it has stood at the current point.
+    waited: u32,
     /// Fight the enemies on the way (off: only walk the route).
     pub fight: bool,
     /// Dodge-roll away from enemy swings.
@@ -79,6 +85,12 @@ pub struct Autopilot {
 impl Autopilot {
     pub fn new(fight: bool, dodge: bool) -> Autopilot {
         Autopilot { fight, dodge, ..Default::default() }
+    }
+
+    /// Walks `route` (points on the floor, each with the seconds it stands there) without
+    /// fighting or dodging, then stands.
+    pub fn walking(route: Vec<(Vec3, f32)>) -> Autopilot {
+        Autopilot { route: Some(route), walk: true, ..Default::default() }
     }
 
     pub fn next(&mut self, w: &World) -> InputFrame {
@@ -134,14 +146,22 @@ impl Autopilot {
                     buttons |= input::ATTACK;
                 }
             }
-        } else if self.waypoint < ROUTE.len() {
-            let goal = ROUTE[self.waypoint];
+        } else if let Some((goal, wait)) = match &self.route {
+            Some(r) => r.get(self.waypoint).copied(),
+            None => ROUTE.get(self.waypoint).map(|p| (*p, 0.0)),
+        } {
             let to = Vec3::new(goal.x - h.feet.x, 0.0, goal.z - h.feet.z);
-            if to.length() < 1.2 {
-                self.waypoint += 1;
+            let close = if self.walk { 0.25 } else { 1.2 };
+            if to.length() < close {
+                self.waited += 1;
+                if self.waited as f32 * input::TICK >= wait {
+                    self.waypoint += 1;
+                    self.waited = 0;
+                }
             }
-            dir = to.normalize_or_zero();
-            if h.stamina > 40.0 {
+            // Walking, it slows into the last metre so it stops on its mark.
+            dir = if self.walk { to.clamp_length_max(1.0) * 0.6 } else { to.normalize_or_zero() };
+            if h.stamina > 40.0 && !self.walk {
                 buttons |= input::DASH;
             }
         }

@@ -9,7 +9,14 @@ use std::ops::Range;
 use glam::{Mat4, Vec3};
 
 use super::camera::OrbitCamera;
-use super::enemy::{Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Role, Senses, StateEvent, MAX_INBOX};
+use std::sync::Arc;
+
+use super::enemy::{
+    Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Recipients, Role, Senses, StateEvent, MAX_INBOX,
+};
+use super::nav::{Navigation, PathBudget, GRID_RADII};
+use super::surroundings::{Neighbour, Surroundings, PATH_EXPANSIONS_PER_TICK};
+use super::tokens::{Tokens, IDLE_RELEASE};
 use super::hero::{facing, Hero, HeroState};
 use super::input::{self, InputFrame, TICK};
 use super::physics::{CharacterBody, Physics, PhysicsError};
@@ -101,6 +108,12 @@ pub struct World {
     pub durations: BTreeMap<String, ClipLengths>,
     /// What drives the enemies: the built-in brains, or state scripts.
     brains: Box<dyn Brains>,
+    /// The level's line of sight and paths (None when it could not be built: enemies then
+    /// see through walls and walk straight, as before it existed).
+    pub nav: Option<Arc<Navigation>>,
+    /// What enemies see of the world during their turns (kept between ticks: the attack
+    /// tokens and the search buffers).
+    pub surroundings: Surroundings,
 }
 
 /// The spawn names that are characters, in the order figures are placed and entities made
@@ -180,16 +193,24 @@ impl World {
         for s in &scene.spawns {
             let Some(kind) = enemy_kind(&s.name) else { continue };
             let (radius, height) = kind.capsule();
-            let body = physics.add_character(s.position, radius, height, enemies.len() as u32 + 1);
-            enemies.push(Enemy::new(kind, s.position, s.yaw_degrees.to_radians(), body));
+            let id = enemies.len() as u32 + 1;
+            let body = physics.add_character(s.position, radius, height, id);
+            enemies.push(Enemy::new(id, kind, s.position, s.yaw_degrees.to_radians(), body));
         }
         physics.step();
+        let nav = build_navigation(&mut physics, scene, &gates, &enemies, player.position);
         let mut rng = Rng::new(seed);
         let mut brains: Box<dyn Brains> = Box::new(BuiltIn);
-        let senses = Senses { hero_feet: hero.feet, hero_alive: true, hero_rolling: false, hero_attacking: false };
+        let mut surroundings = Surroundings {
+            nav: nav.clone(),
+            gates_closed: gates.iter().map(|g| g.closed).collect(),
+            tokens: Tokens::new(brains.token_budgets()),
+            ..Surroundings::default()
+        };
+        surroundings.hero.hero_feet = hero.feet;
         // The boss waits unseen until the fight (it enters its first state then).
         for e in enemies.iter_mut().filter(|e| e.active) {
-            brains.enter(e, &senses, &mut rng);
+            brains.enter(e, &mut surroundings, &mut rng);
         }
         // The camera starts behind the hero (opposite its facing).
         let camera = OrbitCamera::new(player.position, hero_yaw + std::f32::consts::PI, seed);
@@ -210,15 +231,18 @@ impl World {
             last_input: InputFrame::default(),
             durations,
             brains,
+            nav,
+            surroundings,
         })
     }
 
     /// Drives the enemies with `brains` from now on (state scripts); each enemy's current
     /// state is entered again under them.
     pub fn set_brains(&mut self, mut brains: Box<dyn Brains>) {
-        let senses = self.senses();
+        self.look_around();
+        self.surroundings.tokens.set_budgets(brains.token_budgets());
         for e in self.enemies.iter_mut().filter(|e| e.active) {
-            brains.enter(e, &senses, &mut self.rng);
+            brains.enter(e, &mut self.surroundings, &mut self.rng);
         }
         self.brains = brains;
     }
@@ -230,6 +254,39 @@ impl World {
             hero_alive: self.hero.alive(),
             hero_rolling: self.hero.rolling(),
             hero_attacking: self.hero.attacking(),
+            hero_hp: self.hero.hp,
+            hero_state: self.hero.state_name(),
+        }
+    }
+
+    /// Brings `surroundings` up to now: the hero, the gates, every active enemy as it stands,
+    /// a fresh path budget (the tokens carry over).
+    fn look_around(&mut self) {
+        let w = &mut self.surroundings;
+        w.hero = Senses {
+            hero_feet: self.hero.feet,
+            hero_alive: self.hero.alive(),
+            hero_rolling: self.hero.rolling(),
+            hero_attacking: self.hero.attacking(),
+            hero_hp: self.hero.hp,
+            hero_state: self.hero.state_name(),
+        };
+        w.tick = self.tick;
+        w.gates_closed.clear();
+        w.gates_closed.extend(self.gates.iter().map(|g| g.closed));
+        w.paths = PathBudget::new(PATH_EXPANSIONS_PER_TICK);
+        w.others.clear();
+        for e in self.enemies.iter().filter(|e| e.active && !e.despawned) {
+            w.others.push(Neighbour {
+                id: e.id,
+                kind: e.kind,
+                feet: e.feet,
+                state: Arc::from(e.state.as_str()),
+                tags: e.tags.clone(),
+                hp: e.hp,
+                alive: e.alive(),
+                token: e.token.is_some(),
+            });
         }
     }
 
@@ -264,20 +321,26 @@ impl World {
         // The enemies decide (the built-in brains or the state scripts), one after another
         // in spawn order: each hears its events, runs its state's update, then changes state
         // if it asked to (docs/modding.md, "The order of a tick").
-        let senses = self.senses();
+        self.look_around();
+        let w = &mut self.surroundings;
         for e in &mut self.enemies {
             e.velocity = Vec3::ZERO;
-            if !e.active {
+            e.script_us = 0.0;
+            if !e.active || e.despawned {
                 continue;
             }
             let durations = self.durations.get(e.kind.name()).cloned().unwrap_or_default();
             let heard = advance_clocks(e, &durations, dt);
             for ev in &heard {
-                self.brains.event(e, &senses, &mut self.rng, ev);
+                self.brains.event(e, w, &mut self.rng, ev);
             }
-            self.brains.update(e, &senses, &mut self.rng, &durations, dt);
-            transition(self.brains.as_mut(), &mut self.physics, e, &senses, &mut self.rng);
+            self.brains.update(e, w, &mut self.rng, &durations, dt);
+            transition(self.brains.as_mut(), &mut self.physics, e, w, &mut self.rng);
+            if e.despawn_requested && !e.despawned {
+                despawn(&mut self.physics, e, w);
+            }
         }
+        self.keep_tokens(dt);
         self.deliver_messages();
 
         self.move_characters(intent.velocity, dt);
@@ -285,11 +348,14 @@ impl World {
         // Hits land, each enemy hit hears of it (`on_hit`), and the engine's transitions
         // (death at 0 HP, a stagger's `damage`) happen now, before any script runs again.
         let hits = self.resolve_attacks();
-        let senses = self.senses();
+        if !hits.is_empty() {
+            self.look_around();
+        }
+        let w = &mut self.surroundings;
         for (i, damage) in hits {
             let e = &mut self.enemies[i];
-            self.brains.event(e, &senses, &mut self.rng, &StateEvent::Hit { attacker: "hero", damage });
-            transition(self.brains.as_mut(), &mut self.physics, e, &senses, &mut self.rng);
+            self.brains.event(e, w, &mut self.rng, &StateEvent::Hit { attacker: "hero", damage });
+            transition(self.brains.as_mut(), &mut self.physics, e, w, &mut self.rng);
         }
         self.update_world(dt);
         self.camera.update(dt, input.look, self.hero.feet, Some(&self.physics));
@@ -304,21 +370,45 @@ impl World {
         }
     }
 
-    /// Hands every message sent this tick (`game.broadcast`) to the other active enemies
-    /// within its radius of the sender, for their next turn; an inbox holds MAX_INBOX.
+    /// Hands every message sent this tick to the active enemies it is for (never back to its
+    /// sender), for their next turn; an inbox holds MAX_INBOX, and messages beyond are lost.
     fn deliver_messages(&mut self) {
         let mut sent = Vec::new();
-        for (i, e) in self.enemies.iter_mut().enumerate() {
+        for e in self.enemies.iter_mut() {
             for m in e.outbox.drain(..) {
-                sent.push((i, e.feet, m));
+                sent.push((e.id, e.feet, m));
             }
         }
         for (from, at, m) in sent {
-            for (j, e) in self.enemies.iter_mut().enumerate() {
-                if j != from && e.active && e.distance_to(at) <= m.radius && e.inbox.len() < MAX_INBOX {
-                    e.inbox.push(StateEvent::Event { name: m.name.clone(), data: m.data.clone() });
+            for e in self.enemies.iter_mut() {
+                let meant = match m.to {
+                    Recipients::Nearby(radius) => e.distance_to(at) <= radius,
+                    Recipients::One(id) => e.id == id,
+                    Recipients::Kind(kind) => e.kind == kind,
+                };
+                if meant && e.id != from && e.active && !e.despawned && e.inbox.len() < MAX_INBOX {
+                    e.inbox.push(StateEvent::Event { name: m.name.clone(), data: m.data.clone(), from: Some(from) });
                 }
             }
+        }
+    }
+
+    /// Attack tokens go back from holders that have not attacked for IDLE_RELEASE seconds,
+    /// are dead, or are gone; enemies' kinds may have left their pool (a hot reload).
+    fn keep_tokens(&mut self, dt: f32) {
+        let tokens = &mut self.surroundings.tokens;
+        for e in &mut self.enemies {
+            let Some(pool) = e.token else { continue };
+            e.token_idle = if e.attacking() { 0.0 } else { e.token_idle + dt };
+            if e.token_idle > IDLE_RELEASE || !e.alive() || !e.active || e.token_pool != Some(pool) {
+                tokens.give_back(pool, e.id);
+                e.token = None;
+            }
+        }
+        // A holder the world no longer has (a despawned or replaced enemy) frees its token.
+        let live: Vec<u32> = self.enemies.iter().filter(|e| e.token.is_some()).map(|e| e.id).collect();
+        for held in tokens.held.values_mut() {
+            held.retain(|id| live.contains(id));
         }
     }
 
@@ -345,6 +435,9 @@ impl World {
 
         for e in &mut self.enemies {
             if !e.active || !e.alive() {
+                continue;
+            }
+            if e.despawned {
                 continue;
             }
             let mut desired = e.velocity * dt;
@@ -459,16 +552,16 @@ impl World {
             }
         }
         // The arena.
-        let senses = self.senses();
         if self.phase == Phase::Exploring
             && self.physics.triggers_touching(&self.hero_body, self.hero.feet).contains(&"boss_arena")
         {
             self.phase = Phase::BossFight;
             self.events.push(GameEvent::BossFightStarted);
-            for e in self.enemies.iter_mut().filter(|e| e.kind.role() == Role::Boss) {
+            self.look_around();
+            for e in self.enemies.iter_mut().filter(|e| e.kind.role() == Role::Boss && !e.despawned) {
                 e.active = true;
                 e.state_time = 0.0;
-                self.brains.enter(e, &senses, &mut self.rng);
+                self.brains.enter(e, &mut self.surroundings, &mut self.rng);
             }
         }
         // Outcomes.
@@ -516,7 +609,7 @@ fn advance_clocks(e: &mut Enemy, durations: &ClipLengths, dt: f32) -> Vec<StateE
     }
     while let Some(i) = e.timers.iter().position(|t| t.1 <= 0.0) {
         let (name, _) = e.timers.remove(i);
-        heard.push(StateEvent::Event { name, data: None });
+        heard.push(StateEvent::Event { name, data: None, from: None });
     }
     heard.append(&mut e.inbox);
     if let Some(a) = &mut e.attack {
@@ -536,13 +629,68 @@ fn advance_clocks(e: &mut Enemy, durations: &ClipLengths, dt: f32) -> Vec<StateE
 
 /// `e`'s transition after its turn or a hit, if it has one (`Enemy::next_state`): `exit`
 /// in the old state, then the new state and its `enter`. A dead enemy leaves the physics.
-fn transition(brains: &mut dyn Brains, physics: &mut Physics, e: &mut Enemy, senses: &Senses, rng: &mut Rng) {
+fn transition(brains: &mut dyn Brains, physics: &mut Physics, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
     let Some(next) = e.next_state() else { return };
-    brains.exit(e, senses, rng);
+    brains.exit(e, w, rng);
     e.clear_requests();
     e.enter_state(next);
     if e.state == "death" {
         physics.disable_character(&e.body);
+        w.release_token(e);
     }
-    brains.enter(e, senses, rng);
+    brains.enter(e, w, rng);
+}
+
+/// Takes `e` out of the game: its body leaves the physics, its token goes back, and the
+/// world no longer runs, moves or draws it.
+fn despawn(physics: &mut Physics, e: &mut Enemy, w: &mut Surroundings) {
+    physics.remove_character(&e.body);
+    w.release_token(e);
+    e.despawned = true;
+    e.active = false;
+    e.velocity = Vec3::ZERO;
+    e.attack = None;
+    e.path.clear();
+    e.inbox.clear();
+    e.timers.clear();
+}
+
+/// The level's navigation, from the physics' static triangles, the gates' boxes and the
+/// spawn points; grids for the body sizes the level's kinds need. None (with a log line)
+/// when it cannot be built.
+fn build_navigation(
+    physics: &mut Physics,
+    scene: &Scene,
+    gates: &[Gate],
+    enemies: &[Enemy],
+    player: Vec3,
+) -> Option<Arc<Navigation>> {
+    let (vertices, triangles) = physics.take_level_mesh()?;
+    let boxes: Vec<(Vec3, Vec3)> = gates
+        .iter()
+        .filter_map(|g| draw_bounds(scene, &g.draws))
+        .map(|(lo, hi)| ((lo + hi) * 0.5, (hi - lo) * 0.5 + Vec3::new(0.0, 0.0, 0.1)))
+        .collect();
+    let mut seeds = vec![player];
+    seeds.extend(enemies.iter().map(|e| e.feet));
+    seeds.extend(scene.spawns.iter().map(|s| s.position));
+    let radii: Vec<f32> = GRID_RADII
+        .iter()
+        .copied()
+        .filter(|r| {
+            // The smallest grid always; a larger one only for a kind that needs it.
+            *r == GRID_RADII[0] || enemies.iter().any(|e| e.body.radius > GRID_RADII[0] + 1e-3)
+        })
+        .collect();
+    match Navigation::for_level(vertices, triangles, boxes, &seeds, &radii) {
+        Ok(n) => {
+            let cells: Vec<String> = n.grids.iter().map(|g| format!("{} m: {} cells", g.radius, g.standable)).collect();
+            log::info!("navigation: {} in {:.2} s", cells.join(", "), n.build_seconds);
+            Some(n)
+        }
+        Err(e) => {
+            log::error!("no navigation for this level ({e}): enemies walk straight and see through walls");
+            None
+        }
+    }
 }

@@ -9,9 +9,11 @@ use glam::Vec3;
 use mlua::{UserData, UserDataMethods, Value};
 
 use crate::game::enemy::{
-    Datum, Enemy, EnemyEvent, Message, Senses, MAX_EVENTS, MAX_MEMORY_KEYS, MAX_NAME_BYTES, MAX_TEXT_BYTES,
+    Datum, Enemy, EnemyEvent, Kind, Message, Recipients, Senses, MAX_EVENTS, MAX_MEMORY_KEYS, MAX_NAME_BYTES,
+    MAX_TEXT_BYTES,
 };
 use crate::game::rng::Rng;
+use crate::game::surroundings::Surroundings;
 
 /// (table, name, arguments, returns, what it does). Table: "self" or "game".
 pub const API: &[(&str, &str, &str, &str, &str)] = &[
@@ -36,7 +38,13 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
         "move towards the hero this tick at speed m/s, turning to face it",
     ),
     ("self", "move_away_from_hero", "speed: number", "", "move away from the hero this tick at speed m/s"),
-    ("self", "move_home", "speed: number", "", "move towards the spawn point this tick at speed m/s"),
+    (
+        "self",
+        "move_home",
+        "speed: number",
+        "string",
+        "walk back to the spawn point at speed m/s along a path: as move_to",
+    ),
     ("self", "turn_toward_hero", "rate: number", "", "turn towards the hero at rate rad/s this tick"),
     ("self", "face_home", "rate: number", "", "turn to the spawn's facing at rate rad/s this tick"),
     ("self", "play", "clip: string, loop: boolean", "", "play an animation clip (looping or once)"),
@@ -44,8 +52,8 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
         "self",
         "attack",
         "name: string",
-        "",
-        "start the named attack of the kind's attacks.toml (slash, swipe, jump): clip, speed, hit box, damage",
+        "boolean",
+        "start the named attack of the kind's attacks.toml (slash, swipe, jump): clip, speed, hit box, damage; a kind in a token pool takes a token first, and without one the attack does not start (false)",
     ),
     ("self", "attack_done", "", "boolean", "no attack is running (the last one finished)"),
     ("self", "set_cooldown", "name: string, seconds: number", "", "start a named cooldown"),
@@ -89,10 +97,107 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
         "",
         "send on_event(name, data) to the other enemies within radius m, on their next turn (data: nil, number, string, boolean)",
     ),
+    ("self", "id", "", "integer", "this enemy's id (spawn order from 1; others send to it by this)"),
+    (
+        "self",
+        "can_see_hero",
+        "",
+        "boolean",
+        "a clear line from its eyes to the hero through the level and closed gates (other enemies do not block it)",
+    ),
+    ("self", "can_see", "x: number, y: number, z: number", "boolean", "a clear line from its eyes to the point"),
+    (
+        "self",
+        "angle_to_hero",
+        "",
+        "number",
+        "radians between where it faces and the hero (0 straight ahead, pi behind)",
+    ),
+    (
+        "self",
+        "nearby",
+        "radius: number",
+        "table",
+        "the other live enemies within radius m (at most 50), nearest first, at most 16: {id, kind, distance, state, hp, tags, token, x, y, z} each",
+    ),
+    (
+        "self",
+        "move_to",
+        "x: number, y: number, z: number, speed: number",
+        "string",
+        "walk there at speed m/s along a path around walls and pillars: moving, arrived, unreachable (as near as it can) or waiting (paths are busy this tick)",
+    ),
+    (
+        "self",
+        "move_to_hero",
+        "speed: number, [stop: number]",
+        "string",
+        "chase the hero along a path, stopping stop m short (default 1.2): as move_to",
+    ),
+    (
+        "self",
+        "strafe",
+        "direction: number, speed: number",
+        "boolean",
+        "step sideways around the hero facing it (direction 1 anticlockwise, -1 clockwise); false when a wall is in the way",
+    ),
+    (
+        "self",
+        "circle_hero",
+        "radius: number, speed: number",
+        "boolean",
+        "circle the hero at radius m facing it, turning back at walls, keeping apart from other enemies",
+    ),
+    (
+        "self",
+        "keep_away",
+        "distance: number, speed: number",
+        "boolean",
+        "back away from the hero, facing it, until distance m; true once that far",
+    ),
+    (
+        "self",
+        "take_token",
+        "",
+        "boolean",
+        "take an attack token of its kind's pool (ai/tokens.toml) if one is free; true if it holds one (always, for a kind in no pool)",
+    ),
+    ("self", "has_token", "", "boolean", "it holds an attack token"),
+    (
+        "self",
+        "release_token",
+        "",
+        "",
+        "give its token back now (the engine does after 1.5 s without attacking, and at death)",
+    ),
+    (
+        "self",
+        "send",
+        "id: integer, name: string, data: any",
+        "",
+        "send on_event(name, data, from) to one enemy by id, on its next turn",
+    ),
+    (
+        "self",
+        "send_kind",
+        "kind: string, name: string, data: any",
+        "",
+        "send on_event(name, data, from) to every other enemy of a kind, on their next turn",
+    ),
+    ("self", "despawn", "", "", "take this enemy out of the game after its turn (no body, not drawn)"),
     ("game", "hero_alive", "", "boolean", "the hero is alive"),
     ("game", "hero_rolling", "", "boolean", "the hero is rolling"),
     ("game", "hero_attacking", "", "boolean", "the hero is swinging"),
     ("game", "hero_position", "", "number, number, number", "the hero's feet x, y, z in metres"),
+    ("game", "hero_state", "", "string", "what the hero does: free, roll, attack, hit (staggered), drink or dead"),
+    ("game", "hero_hp", "", "number", "the hero's hit points"),
+    (
+        "game",
+        "tokens",
+        "pool: string",
+        "integer, integer",
+        "an attack-token pool's tokens in use and its budget (0, 0 for an unknown pool)",
+    ),
     (
         "game",
         "random",
@@ -242,8 +347,7 @@ impl UserData for EnemyCtx {
         m.add_method_mut("move_home", |lua, c, speed: f32| {
             let s = finite(lua, "speed", speed)?;
             let (t, dt) = (c.e.home, c.dt);
-            c.e.move_toward(t, s, dt);
-            Ok(())
+            with_world(lua, |w| w.move_to(&mut c.e, t, s, 0.3, dt).name())
         });
         m.add_method_mut("turn_toward_hero", |lua, c, rate: f32| {
             let r = finite(lua, "rate", rate)?;
@@ -265,7 +369,89 @@ impl UserData for EnemyCtx {
             Ok(())
         });
         m.add_method_mut("attack", |lua, c, name: String| {
-            c.e.start_attack(&name).map_err(|m| mlua::Error::RuntimeError(format!("{}: {m}", here(lua))))
+            if !c.e.attacks.contains_key(name.as_str()) {
+                // The error names the kind's attacks.
+                return c.e.start_attack(&name).map_err(|m| script_error(lua, m));
+            }
+            with_world(lua, |w| w.take_token(&mut c.e))?;
+            c.e.start_attack(&name).map_err(|m| script_error(lua, m))
+        });
+        m.add_method("id", |_, c, ()| Ok(c.e.id));
+        m.add_method_mut("can_see_hero", |lua, c, ()| with_world(lua, |w| w.sees_hero(&mut c.e)));
+        m.add_method("can_see", |lua, c, (x, y, z): (f32, f32, f32)| {
+            let p = Vec3::new(finite(lua, "x", x)?, finite(lua, "y", y)?, finite(lua, "z", z)?);
+            with_world(lua, |w| w.sees_point(&c.e, p))
+        });
+        m.add_method("angle_to_hero", |_, c, ()| {
+            let d = c.e.direction_to(c.senses.hero_feet);
+            if d == Vec3::ZERO {
+                return Ok(0.0);
+            }
+            Ok(crate::game::hero::facing(c.e.yaw).dot(d).clamp(-1.0, 1.0).acos())
+        });
+        m.add_method("nearby", |lua, c, radius: f32| {
+            let r = finite(lua, "radius", radius)?;
+            let list = lua.create_table()?;
+            let found: Vec<(crate::game::surroundings::Neighbour, f32)> =
+                with_world(lua, |w| w.nearby(&c.e, r).into_iter().map(|(n, d)| (n.clone(), d)).collect())?;
+            for (i, (n, d)) in found.into_iter().enumerate() {
+                let t = lua.create_table()?;
+                t.raw_set("id", n.id)?;
+                t.raw_set("kind", n.kind.name())?;
+                t.raw_set("distance", d)?;
+                t.raw_set("state", &*n.state)?;
+                t.raw_set("hp", n.hp)?;
+                t.raw_set("token", n.token)?;
+                t.raw_set("tags", lua.create_sequence_from(n.tags.iter().copied())?)?;
+                t.raw_set("x", n.feet.x)?;
+                t.raw_set("y", n.feet.y)?;
+                t.raw_set("z", n.feet.z)?;
+                list.raw_set(i + 1, t)?;
+            }
+            Ok(list)
+        });
+        m.add_method_mut("move_to", |lua, c, (x, y, z, speed): (f32, f32, f32, f32)| {
+            let p = Vec3::new(finite(lua, "x", x)?, finite(lua, "y", y)?, finite(lua, "z", z)?);
+            let s = finite(lua, "speed", speed)?;
+            let dt = c.dt;
+            with_world(lua, |w| w.move_to(&mut c.e, p, s, 0.3, dt).name())
+        });
+        m.add_method_mut("move_to_hero", |lua, c, (speed, stop): (f32, Option<f32>)| {
+            let s = finite(lua, "speed", speed)?;
+            let stop = finite(lua, "stop", stop.unwrap_or(1.2))?.clamp(0.0, 50.0);
+            let (t, dt) = (c.senses.hero_feet, c.dt);
+            with_world(lua, |w| w.move_to(&mut c.e, t, s, stop, dt).name())
+        });
+        m.add_method_mut("strafe", |lua, c, (direction, speed): (f32, f32)| {
+            let (d, s) = (finite(lua, "direction", direction)?, finite(lua, "speed", speed)?);
+            let dt = c.dt;
+            with_world(lua, |w| w.strafe(&mut c.e, d, s, dt))
+        });
+        m.add_method_mut("circle_hero", |lua, c, (radius, speed): (f32, f32)| {
+            let (r, s) = (finite(lua, "radius", radius)?.clamp(0.0, 50.0), finite(lua, "speed", speed)?);
+            let dt = c.dt;
+            with_world(lua, |w| w.circle_hero(&mut c.e, r, s, dt))
+        });
+        m.add_method_mut("keep_away", |lua, c, (distance, speed): (f32, f32)| {
+            let (d, s) = (finite(lua, "distance", distance)?.clamp(0.0, 50.0), finite(lua, "speed", speed)?);
+            let dt = c.dt;
+            with_world(lua, |w| w.keep_away(&mut c.e, d, s, dt))
+        });
+        m.add_method_mut("take_token", |lua, c, ()| with_world(lua, |w| w.take_token(&mut c.e)));
+        m.add_method("has_token", |_, c, ()| Ok(c.e.token.is_some()));
+        m.add_method_mut("release_token", |lua, c, ()| with_world(lua, |w| w.release_token(&mut c.e)));
+        m.add_method_mut("send", |lua, c, (id, name, data): (u32, String, Value)| {
+            send(lua, c, Recipients::One(id), name, data)
+        });
+        m.add_method_mut("send_kind", |lua, c, (kind, name, data): (String, String, Value)| {
+            let Some(k) = Kind::from_spawn(&kind) else {
+                return Err(script_error(lua, format!("send_kind: no enemy kind '{kind}'")));
+            };
+            send(lua, c, Recipients::Kind(k), name, data)
+        });
+        m.add_method_mut("despawn", |_, c, ()| {
+            c.e.despawn_requested = true;
+            Ok(())
         });
         m.add_method_mut("set_cooldown", |lua, c, (name, seconds): (String, f32)| {
             let s = finite(lua, "seconds", seconds)?;
@@ -318,22 +504,36 @@ impl UserData for EnemyCtx {
             }
         });
         m.add_method_mut("broadcast", |lua, c, (name, data, radius): (String, Value, f32)| {
-            if name.is_empty() || name.len() > MAX_NAME_BYTES {
-                return Err(script_error(lua, format!("broadcast needs an event name of 1 to {MAX_NAME_BYTES} bytes")));
-            }
             let radius = finite(lua, "radius", radius)?.clamp(0.0, 1000.0);
-            let data = datum_from_lua(&data).map_err(|m| script_error(lua, format!("broadcast data: {m}")))?;
-            if c.e.outbox.len() >= MAX_EVENTS {
-                return Err(script_error(lua, format!("more than {MAX_EVENTS} broadcasts in one tick")));
-            }
-            c.e.outbox.push(Message { name, data, radius });
-            Ok(())
+            send(lua, c, Recipients::Nearby(radius), name, data)
         });
         m.add_method_mut("shake", |lua, c, amount: f32| {
             let a = finite(lua, "amount", amount)?;
             push_event(lua, c, EnemyEvent::Shake(a.clamp(0.0, 1.0)))
         });
     }
+}
+
+/// A message from a script (`broadcast`, `send`, `send_kind`): a short name and plain data,
+/// at most MAX_EVENTS per enemy and tick.
+fn send(lua: &mlua::Lua, c: &mut EnemyCtx, to: Recipients, name: String, data: Value) -> mlua::Result<()> {
+    if name.is_empty() || name.len() > MAX_NAME_BYTES {
+        return Err(script_error(lua, format!("a message needs an event name of 1 to {MAX_NAME_BYTES} bytes")));
+    }
+    let data = datum_from_lua(&data).map_err(|m| script_error(lua, format!("message data: {m}")))?;
+    if c.e.outbox.len() >= MAX_EVENTS {
+        return Err(script_error(lua, format!("more than {MAX_EVENTS} messages in one tick")));
+    }
+    c.e.outbox.push(Message { name, data, to });
+    Ok(())
+}
+
+/// Runs `f` on the world as enemies see it, which the engine lends each call.
+fn with_world<R>(lua: &mlua::Lua, f: impl FnOnce(&mut Surroundings) -> R) -> mlua::Result<R> {
+    let mut data = lua
+        .app_data_mut::<CallData>()
+        .ok_or_else(|| mlua::Error::RuntimeError("the world exists only while the game calls a script".into()))?;
+    Ok(f(&mut data.world))
 }
 
 /// An event from a script, at most MAX_EVENTS per enemy and tick (the world drains them).
@@ -380,6 +580,8 @@ pub struct CallData {
     pub rng: Rng,
     /// Log lines written in this call (they are capped).
     pub log_lines: u32,
+    /// The world as enemies see it (lent for the call: sight, paths, the others, tokens).
+    pub world: Surroundings,
 }
 
 pub fn hero_position(s: &Senses) -> (f32, f32, f32) {

@@ -28,6 +28,8 @@ pub const FIGURES: &[&str] = &["soldier.glb", "boss.glb", "hero.glb"];
 pub struct KindData {
     pub attacks: Arc<AttackSet>,
     pub settings: Arc<BTreeMap<String, Datum>>,
+    /// The attack-token pool it takes turns in (`token_pool` in its kind.toml).
+    pub token_pool: Option<&'static str>,
 }
 
 /// One file of one kind in one layer, as the report and errors name it.
@@ -73,8 +75,37 @@ pub fn data_files(layers: &[Layer]) -> Vec<PathBuf> {
                 }
             }
         }
+        let tokens = layer.dir.join("ai").join(TOKENS_FILE);
+        if std::fs::symlink_metadata(&tokens).is_ok() {
+            out.push(tokens);
+        }
     }
     out
+}
+
+/// A layer's attack-token pools (`ai/tokens.toml`, `game/tokens.rs`).
+pub const TOKENS_FILE: &str = "tokens.toml";
+
+/// The token pools of `layers`, merged key by key over the shipped ones, and the problems.
+pub fn token_pools(root: &Path, layers: &[Layer]) -> (BTreeMap<&'static str, u32>, Vec<ScriptError>) {
+    let mut pools = BTreeMap::new();
+    let mut problems = Vec::new();
+    for layer in layers {
+        let path = layer.dir.join("ai").join(TOKENS_FILE);
+        if std::fs::symlink_metadata(&path).is_err() {
+            continue;
+        }
+        let shown = relative(root, &path);
+        match crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES) {
+            Ok(text) => {
+                for (line, message) in crate::game::tokens::parse(&text, &mut pools, &api::try_intern) {
+                    problems.push(ScriptError { path: shown.clone(), line, message });
+                }
+            }
+            Err(message) => problems.push(ScriptError { path: shown, line: 0, message }),
+        }
+    }
+    (pools, problems)
 }
 
 /// The line in `text` where `key` is set (`key =` at a line's start), for messages.
@@ -216,9 +247,26 @@ pub fn kind_data(root: &Path, layers: &[Layer]) -> (BTreeMap<String, KindData>, 
         problems.extend(ps.into_iter().map(|p| ScriptError { path: p.path, line: p.line, message: p.message }));
         kinds.entry(kind.clone()).or_default().attacks = Arc::new(set);
     }
+    let (pools, pool_problems) = token_pools(root, layers);
+    problems.extend(pool_problems);
     for (kind, files) in &kind_files {
         let settings = settings_of(kind, files, &mut problems);
-        kinds.entry(kind.clone()).or_default().settings = Arc::new(settings);
+        let entry = kinds.entry(kind.clone()).or_default();
+        entry.settings = Arc::new(settings);
+        let mut quiet = Vec::new();
+        let Some(merged) = merge_kind_files(files, &mut quiet) else { continue };
+        let Some(v) = merged.table.get("token_pool") else { continue };
+        let (path, line) = merged.origin.get("token_pool").cloned().unwrap_or_default();
+        let known = || pools.keys().copied().collect::<Vec<_>>().join(", ");
+        match v.as_str() {
+            Some(name) if pools.contains_key(name) => entry.token_pool = api::try_intern(name).ok(),
+            Some(name) => problems.push(ScriptError {
+                path,
+                line,
+                message: format!("token_pool '{name}' is no pool of ai/tokens.toml (it has: {})", known()),
+            }),
+            None => problems.push(ScriptError { path, line, message: "token_pool must be a pool's name".into() }),
+        }
     }
     (kinds, problems)
 }
@@ -258,6 +306,10 @@ fn kind_file(table: &toml::Table) -> Result<KindFile, (String, String)> {
             "first_state" => f.first_state = Some(text()?),
             "role" => f.role = Some(text()?),
             "title" => f.title = Some(text()?),
+            // Read by `kind_data` (any kind may take turns).
+            "token_pool" => {
+                text()?;
+            }
             "staggers" => match v {
                 toml::Value::Boolean(b) => f.staggers = Some(*b),
                 other => return Err((k.clone(), format!("staggers must be true or false, not {}", other.type_str()))),
@@ -266,7 +318,7 @@ fn kind_file(table: &toml::Table) -> Result<KindFile, (String, String)> {
                 return Err((
                     k.clone(),
                     format!(
-                        "unknown key '{k}' (expected hp, radius, height, figure, first_state, staggers, role, title, [settings])"
+                        "unknown key '{k}' (expected hp, radius, height, figure, first_state, staggers, role, title, token_pool, [settings])"
                     ),
                 ))
             }
@@ -291,8 +343,11 @@ pub fn register_kinds(sources: &layers::Sources) -> Vec<ScriptError> {
             ScriptError { path, line, message }
         };
         if BUILT_IN.contains(&kind.as_str()) {
-            if let Some(k) = merged.table.keys().next() {
-                problems.push(fail(k, format!("'{k}': the built-in {kind}'s kind.toml may only hold [settings]")));
+            if let Some(k) = merged.table.keys().find(|k| *k != "token_pool") {
+                problems.push(fail(
+                    k,
+                    format!("'{k}': the built-in {kind}'s kind.toml may only hold token_pool and [settings]"),
+                ));
             }
             continue;
         }

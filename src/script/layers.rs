@@ -16,8 +16,9 @@ pub const MAX_MODS: usize = 16;
 
 /// The version of the script API this game offers (docs/modding.md, "Mods and their
 /// manifest"). 1: states with enter and update; 2: exit, events, timelines, tags, memory,
-/// attacks as data, kind settings. A mod written for a newer API is not loaded.
-pub const API_VERSION: u32 = 2;
+/// attacks as data, kind settings; 3: sight, paths and steering, attack tokens, messages to
+/// one enemy or a kind, spawning. A mod written for a newer API is not loaded.
+pub const API_VERSION: u32 = 3;
 
 /// What the game runs: a script root, and mods stacked over it in order.
 #[derive(Clone, Debug, PartialEq)]

@@ -28,7 +28,10 @@ use std::time::SystemTime;
 
 use mlua::{Lua, RegistryKey, Table, Value};
 
-use crate::game::enemy::{fallback_enter, fallback_update, Brains, ClipLengths, Enemy, Senses, StateEvent, MAX_TAGS};
+use crate::game::enemy::{
+    fallback_enter, fallback_event, fallback_update, Brains, ClipLengths, Enemy, Senses, StateEvent, MAX_TAGS,
+};
+use crate::game::surroundings::Surroundings;
 use crate::game::rng::Rng;
 use api::{CallData, EnemyCtx};
 use budget::Meter;
@@ -179,6 +182,8 @@ pub struct Runtime {
     sources: Sources,
     /// Each kind's attacks and settings (`kinds.rs`), merged over the layers.
     kinds: BTreeMap<String, KindData>,
+    /// The attack-token pools' budgets (`ai/tokens.toml` of every layer).
+    pub token_pools: BTreeMap<&'static str, u32>,
     /// Every script and data file seen, with its modification time, for hot reload (files
     /// that failed to compile included, so a fixed save is picked up).
     seen: BTreeMap<PathBuf, Option<SystemTime>>,
@@ -274,6 +279,7 @@ impl Runtime {
         problems.extend(kinds::register_kinds(sources));
         let (kind_data, data_problems) = kinds::kind_data(root, &layer_dirs);
         problems.extend(data_problems);
+        let (token_pools, _) = kinds::token_pools(root, &layer_dirs);
         if !sandbox::hash_seed_is_fixed() {
             log::error!("{}", seed_problem());
             problems.push(seed_problem());
@@ -288,6 +294,7 @@ impl Runtime {
             root: root.to_path_buf(),
             sources: sources.clone(),
             kinds: kind_data,
+            token_pools,
             seen: BTreeMap::new(),
             error_counts: BTreeMap::new(),
             muted_errors: 0,
@@ -408,6 +415,18 @@ impl Runtime {
                     self.files.entry(kind).or_default().insert(key, hash);
                 }
             }
+            // The token budgets change the fight of every kind that takes turns.
+            let path = l.layer.dir.join("ai").join(kinds::TOKENS_FILE);
+            if std::fs::symlink_metadata(&path).is_ok() {
+                let hash = crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES)
+                    .map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
+                let key = format!("{}ai/{}", l.layer.prefix(), kinds::TOKENS_FILE);
+                for (kind, data) in &self.kinds {
+                    if data.token_pool.is_some() {
+                        self.files.entry(kind.clone()).or_default().insert(key.clone(), hash);
+                    }
+                }
+            }
         }
     }
 
@@ -485,13 +504,12 @@ impl Runtime {
     /// with `seed`) in an environment of the root's own layer kept for snippets, for tests
     /// and tools: its results as `type:value` text, comma-separated.
     pub fn run_snippet(&mut self, code: &str, seed: u64) -> Result<String, ScriptError> {
-        let senses =
-            Senses { hero_feet: glam::Vec3::ZERO, hero_alive: true, hero_rolling: false, hero_attacking: false };
+        let senses = Senses::default();
         let layer = &mut self.layers[0];
         // Not a folder name, so no kind shares it.
         let env = layer.env("/snippet").map_err(|e| parse_error(&e.to_string(), "snippet.lua"))?;
         let lua = &layer.sandbox.lua;
-        lua.set_app_data(CallData { senses, rng: Rng::new(seed), log_lines: 0 });
+        lua.set_app_data(CallData { senses, rng: Rng::new(seed), log_lines: 0, world: Surroundings::default() });
         self.meter.begin();
         let r = lua.load(code).set_name("@snippet.lua").set_environment(env).eval::<mlua::MultiValue>();
         self.meter.end();
@@ -587,6 +605,10 @@ impl Runtime {
             for p in kinds::register_kinds(&self.sources) {
                 log::error!("{p}");
                 self.push_error(p);
+            }
+            let (pools, pool_problems) = kinds::token_pools(&self.root, &layer_list);
+            if pool_problems.is_empty() {
+                self.token_pools = pools;
             }
             let (data, problems) = kinds::kind_data(&self.root, &layer_list);
             // A kind whose files now have a problem keeps what it had; the others take the
@@ -711,7 +733,7 @@ impl Runtime {
         &mut self,
         callee: Callee,
         e: &mut Enemy,
-        senses: &Senses,
+        w: &mut Surroundings,
         rng: &mut Rng,
         durations: &ClipLengths,
         dt: f32,
@@ -744,8 +766,12 @@ impl Runtime {
             }
         };
         let t0 = std::time::Instant::now();
-        let mut ctx = EnemyCtx::new(e.clone(), *senses, ClipLengths::clone(durations), dt);
-        lua.set_app_data(CallData { senses: *senses, rng: rng.clone(), log_lines: 0 });
+        let senses = w.hero;
+        let mut ctx = EnemyCtx::new(e.clone(), senses, ClipLengths::clone(durations), dt);
+        // The world goes into the call (sight, paths, tokens) and comes back after it; the
+        // tokens as they were, should the call fail.
+        let tokens_before = w.tokens.clone();
+        lua.set_app_data(CallData { senses, rng: rng.clone(), log_lines: 0, world: std::mem::take(w) });
         self.meter.begin();
         let result = lua.scope(|scope| {
             let handle = scope.create_userdata_ref_mut(&mut ctx)?;
@@ -754,9 +780,9 @@ impl Runtime {
                 Callee::Enter | Callee::Exit | Callee::Timeline(_) => f.call::<()>(handle),
                 Callee::Event(StateEvent::Hit { attacker, damage }) => f.call::<()>((handle, *attacker, *damage)),
                 Callee::Event(StateEvent::AnimationEnd { clip }) => f.call::<()>((handle, *clip)),
-                Callee::Event(StateEvent::Event { name, data }) => {
+                Callee::Event(StateEvent::Event { name, data, from }) => {
                     let d = api::datum_to_lua(lua, data.as_ref())?;
-                    f.call::<()>((handle, name.as_str(), d))
+                    f.call::<()>((handle, name.as_str(), d, *from))
                 }
             }
         });
@@ -766,24 +792,31 @@ impl Runtime {
         // A failed call leaves no trace but the enemy's safe state: not even the random
         // numbers it drew, so a broken mod enemy does not change the others' fight.
         if let Some(data) = lua.remove_app_data::<CallData>() {
+            *w = data.world;
             if result.is_ok() {
                 *rng = data.rng;
+            } else {
+                w.tokens = tokens_before;
             }
         }
         self.collect_if_grown(layer);
         if self.call_us.len() >= 100_000 {
             self.call_us.clear();
         }
-        self.call_us.push(t0.elapsed().as_secs_f32() * 1e6);
+        let us = t0.elapsed().as_secs_f32() * 1e6;
+        self.call_us.push(us);
         // `e` is still the enemy as the call found it (its state with it).
         let failures =
             self.scripts.get_mut(kind).and_then(|s| s.get_mut(&e.state)).and_then(|v| v.last_mut()).map(|s| {
                 s.failures = if result.is_ok() { 0 } else { s.failures + 1 };
                 s.failures
             });
+        e.script_us += us;
         match result {
             Ok(()) => {
+                let spent = e.script_us;
                 *e = ctx.e;
+                e.script_us = spent;
             }
             Err(err) => {
                 // The file's name only now: making it on every call cost more than the rest
@@ -820,7 +853,7 @@ impl Runtime {
 
     /// Runs the timeline actions of `e`'s state whose time has come (each once per entry
     /// into the state, in time order).
-    fn run_timeline(&mut self, e: &mut Enemy, senses: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
+    fn run_timeline(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
         if self.script_of(e).is_none_or(|s| s.timeline.len() <= e.timeline_next) {
             return;
         }
@@ -833,7 +866,7 @@ impl Runtime {
             let i = e.timeline_next;
             e.timeline_next += 1;
             let state = e.state.clone();
-            self.call(Callee::Timeline(i), e, senses, rng, durations, dt);
+            self.call(Callee::Timeline(i), e, w, rng, durations, dt);
             if e.state != state {
                 return;
             }
@@ -850,6 +883,7 @@ impl Runtime {
             if !Arc::ptr_eq(&k.settings, &e.settings) {
                 e.settings = k.settings.clone();
             }
+            e.token_pool = k.token_pool;
         }
     }
 }
@@ -920,31 +954,41 @@ fn state_timeline(lua: &Lua, table: &Table) -> Result<Vec<(f32, RegistryKey)>, (
 pub struct ScriptBrains(pub Rc<RefCell<Runtime>>);
 
 impl Brains for ScriptBrains {
-    fn enter(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng) {
+    fn enter(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
         let mut rt = self.0.borrow_mut();
         rt.arm(e);
         e.tags = rt.tags_of(e);
         e.timeline_next = 0;
-        if !rt.call(Callee::Enter, e, s, rng, &ClipLengths::default(), 0.0) {
-            fallback_enter(e, rng);
+        if !rt.call(Callee::Enter, e, w, rng, &ClipLengths::default(), 0.0) {
+            fallback_enter(e, w, rng);
         }
     }
 
-    fn update(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
+    fn update(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durations: &ClipLengths, dt: f32) {
         let mut rt = self.0.borrow_mut();
         rt.arm(e);
-        rt.run_timeline(e, s, rng, durations, dt);
-        if !rt.call(Callee::Update, e, s, rng, durations, dt) {
-            fallback_update(e, s, rng, durations, dt);
+        rt.run_timeline(e, w, rng, durations, dt);
+        if !rt.call(Callee::Update, e, w, rng, durations, dt) {
+            fallback_update(e, w, rng, durations, dt);
         }
     }
 
-    fn exit(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng) {
-        self.0.borrow_mut().call(Callee::Exit, e, s, rng, &ClipLengths::default(), 0.0);
+    fn exit(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
+        self.0.borrow_mut().call(Callee::Exit, e, w, rng, &ClipLengths::default(), 0.0);
     }
 
-    fn event(&mut self, e: &mut Enemy, s: &Senses, rng: &mut Rng, event: &StateEvent) {
-        self.0.borrow_mut().call(Callee::Event(event), e, s, rng, &ClipLengths::default(), 0.0);
+    fn event(&mut self, e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, event: &StateEvent) {
+        let mut rt = self.0.borrow_mut();
+        // A state without a script hears as the built-in state of its name does.
+        if rt.script_of(e).is_none() {
+            fallback_event(e, w, rng, event);
+            return;
+        }
+        rt.call(Callee::Event(event), e, w, rng, &ClipLengths::default(), 0.0);
+    }
+
+    fn token_budgets(&self) -> BTreeMap<&'static str, u32> {
+        self.0.borrow().token_pools.clone()
     }
 }
 

@@ -196,6 +196,20 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
     game.set("hero_rolling", lua.create_function(senses(|s| s.hero_rolling))?)?;
     game.set("hero_attacking", lua.create_function(senses(|s| s.hero_attacking))?)?;
     game.set(
+        "hero_state",
+        lua.create_function(|lua, ()| Ok(lua.app_data_ref::<CallData>().map_or("free", |d| d.senses.hero_state)))?,
+    )?;
+    game.set(
+        "hero_hp",
+        lua.create_function(|lua, ()| Ok(lua.app_data_ref::<CallData>().map_or(0.0, |d| d.senses.hero_hp)))?,
+    )?;
+    game.set(
+        "tokens",
+        lua.create_function(|lua, pool: String| {
+            Ok(lua.app_data_ref::<CallData>().map_or((0, 0), |d| d.world.tokens.usage(&pool)))
+        })?,
+    )?;
+    game.set(
         "hero_position",
         lua.create_function(|lua, ()| {
             Ok(lua.app_data_ref::<CallData>().map(|d| api::hero_position(&d.senses)).unwrap_or((0.0, 0.0, 0.0)))

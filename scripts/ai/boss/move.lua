@@ -1,4 +1,4 @@
--- Stalk the hero; swipe when close, leap from mid range, roar now and then.
+-- Stalk the hero (around the pillars); swipe when close, leap from mid range, roar now and then.
 return {
   enter = function(self)
     self:play("walk", true)
@@ -16,10 +16,10 @@ return {
     elseif d > 3 then
       if d > 10 then
         self:play("run", true)
-        self:move_toward_hero(4.6)
+        self:move_to_hero(4.6, 2.5)
       else
         self:play("walk", true)
-        self:move_toward_hero(3.0)
+        self:move_to_hero(3.0, 2.5)
       end
     else
       self:turn_toward_hero(4)

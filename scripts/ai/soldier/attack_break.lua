@@ -1,7 +1,9 @@
--- The opening after a swing: the soldier catches its breath for half a second to a second.
+-- The opening after a swing: the soldier gives its turn to the next (its attack token) and
+-- catches its breath for half a second to a second.
 return {
   enter = function(self)
     self:play("idle", true)
+    self:release_token()
     self:set_cooldown("break", 0.5 + 0.5 * math.random())
   end,
   update = function(self, dt)

@@ -1,0 +1,332 @@
+//! What an enemy may ask of the world during its turn, beyond itself: the hero (`Senses`),
+//! line of sight and paths (`nav.rs`), the others as they stood when the tick began, the
+//! attack tokens, and the tick's budgets. The built-in brains and the state scripts ask the
+//! same questions through the same functions here, so they cannot drift apart.
+//!
+//! Steering (paths, circling, strafing, keeping away) sets the enemy's velocity for this
+//! tick; the world moves it afterwards with the character controller, which still stops it
+//! at walls and other bodies.
+
+use std::sync::Arc;
+
+use glam::Vec3;
+
+use super::enemy::{Enemy, Kind, Senses};
+use super::hero::{turn_towards, yaw_of};
+use super::nav::{Navigation, PathBudget, PathError, Scratch, MAX_EXPANSIONS_PER_SEARCH};
+use super::tokens::Tokens;
+
+/// Node expansions all path searches of one tick may make together (a search across the
+/// whole fortress costs about 2 000; a chase in the open costs none).
+pub const PATH_EXPANSIONS_PER_TICK: u32 = 8000;
+/// A path is searched again when its goal has moved this far since (metres) ...
+const REPLAN_DISTANCE: f32 = 1.0;
+/// ... or when it is this old (seconds) and the goal has moved at all.
+const REPLAN_SECONDS: f32 = 0.75;
+/// A corner counts as reached this close (metres).
+const CORNER_REACHED: f32 = 0.35;
+/// Enemies `nearby` lists at most.
+pub const MAX_NEARBY: usize = 16;
+/// How far `nearby` looks at most (metres).
+pub const MAX_NEARBY_RADIUS: f32 = 50.0;
+
+/// Another enemy as the one deciding sees it: where and what it was when the tick began.
+#[derive(Clone, Debug)]
+pub struct Neighbour {
+    pub id: u32,
+    pub kind: Kind,
+    pub feet: Vec3,
+    pub state: Arc<str>,
+    pub tags: Arc<[&'static str]>,
+    pub hp: f32,
+    pub alive: bool,
+    pub token: bool,
+}
+
+/// The world as the enemies see it this tick.
+pub struct Surroundings {
+    pub hero: Senses,
+    pub tick: u64,
+    /// The level's shape and grids (None: a level built without navigation, as some tests).
+    pub nav: Option<Arc<Navigation>>,
+    /// Per gate (the world's order): closed now.
+    pub gates_closed: Vec<bool>,
+    /// Every active enemy at the start of the tick.
+    pub others: Vec<Neighbour>,
+    pub tokens: Tokens,
+    pub paths: PathBudget,
+    pub scratch: Scratch,
+}
+
+impl Default for Surroundings {
+    fn default() -> Surroundings {
+        Surroundings {
+            hero: Senses::default(),
+            tick: 0,
+            nav: None,
+            gates_closed: Vec::new(),
+            others: Vec::new(),
+            tokens: Tokens::default(),
+            paths: PathBudget::new(PATH_EXPANSIONS_PER_TICK),
+            scratch: Scratch::default(),
+        }
+    }
+}
+
+/// How a move along a path went this tick.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MoveStatus {
+    /// On its way (along a path, or straight where there is nothing in between).
+    Moving,
+    /// Within the given distance of the goal.
+    Arrived,
+    /// No way to the goal: it goes as near as it can.
+    Unreachable,
+    /// The tick's path budget is spent: it keeps to its old path (or goes straight) and
+    /// searches again next tick.
+    Waiting,
+}
+
+impl MoveStatus {
+    pub fn name(self) -> &'static str {
+        match self {
+            MoveStatus::Moving => "moving",
+            MoveStatus::Arrived => "arrived",
+            MoveStatus::Unreachable => "unreachable",
+            MoveStatus::Waiting => "waiting",
+        }
+    }
+}
+
+/// An enemy's eyes: near the top of its capsule.
+fn eyes(e: &Enemy) -> Vec3 {
+    e.feet + Vec3::Y * (e.body.centre_offset() * 2.0 * 0.9)
+}
+
+impl Surroundings {
+    /// Whether `e` sees the hero: a clear line from its eyes to the hero's chest or head
+    /// through the level's collision and the closed gates (other characters do not hide
+    /// it). Asked once per enemy and tick; a second ask is free.
+    pub fn sees_hero(&self, e: &mut Enemy) -> bool {
+        if let Some((tick, seen)) = e.sight {
+            if tick == self.tick {
+                return seen;
+            }
+        }
+        let seen = match &self.nav {
+            Some(nav) => {
+                let from = eyes(e);
+                let chest = self.hero.hero_feet + Vec3::Y * 1.3;
+                let head = self.hero.hero_feet + Vec3::Y * 1.7;
+                nav.shape.clear_line(from, chest, &self.gates_closed)
+                    || nav.shape.clear_line(from, head, &self.gates_closed)
+            }
+            None => true,
+        };
+        e.sight = Some((self.tick, seen));
+        seen
+    }
+
+    /// Whether `e` could see the point `p` from its eyes.
+    pub fn sees_point(&self, e: &Enemy, p: Vec3) -> bool {
+        self.nav.as_ref().is_none_or(|nav| nav.shape.clear_line(eyes(e), p, &self.gates_closed))
+    }
+
+    /// The other live enemies within `radius` of `e`, nearest first (at most MAX_NEARBY).
+    pub fn nearby(&self, e: &Enemy, radius: f32) -> Vec<(&Neighbour, f32)> {
+        let r = radius.clamp(0.0, MAX_NEARBY_RADIUS);
+        let mut out: Vec<(&Neighbour, f32)> = self
+            .others
+            .iter()
+            .filter(|n| n.id != e.id && n.alive)
+            .map(|n| (n, e.distance_to(n.feet)))
+            .filter(|(_, d)| *d <= r)
+            .collect();
+        out.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.id.cmp(&b.0.id)));
+        out.truncate(MAX_NEARBY);
+        out
+    }
+
+    /// Steers `e` towards `goal` at `speed` along a path around what is in the way; `arrive`
+    /// is how near counts as there. Paths are searched again as the goal moves, within the
+    /// tick's budget.
+    pub fn move_to(&mut self, e: &mut Enemy, goal: Vec3, speed: f32, arrive: f32, dt: f32) -> MoveStatus {
+        if !(goal.is_finite() && speed.is_finite()) {
+            return MoveStatus::Unreachable;
+        }
+        if e.distance_to(goal) <= arrive.max(0.05) {
+            e.path.clear();
+            return MoveStatus::Arrived;
+        }
+        let mut status = MoveStatus::Moving;
+        let grid = self.nav.as_ref().and_then(|n| n.grid_for(e.body.radius).map(|_| n.clone()));
+        if let Some(nav) = grid {
+            let grid = nav.grid_for(e.body.radius).expect("checked above");
+            e.path_age += dt;
+            let moved = e.path_goal.distance(goal);
+            let stale = e.path.is_empty()
+                || moved > REPLAN_DISTANCE
+                || (e.path_age > REPLAN_SECONDS && moved > 0.05)
+                || e.path_error == Some(PathError::Budget);
+            if stale {
+                let found = grid.find_path(
+                    e.feet,
+                    goal,
+                    &self.gates_closed,
+                    MAX_EXPANSIONS_PER_SEARCH,
+                    &mut self.paths,
+                    &mut self.scratch,
+                );
+                match found {
+                    Ok(p) => {
+                        e.path = p.points;
+                        e.path_error = None;
+                    }
+                    Err((PathError::Budget, _)) => {
+                        e.path_error = Some(PathError::Budget);
+                        status = MoveStatus::Waiting;
+                    }
+                    Err((PathError::OffGrid, _)) => {
+                        // Off the grid (pushed onto a ledge, or a goal off the floor):
+                        // straight at it, and the controller does what it can.
+                        e.path = vec![goal];
+                        e.path_error = Some(PathError::OffGrid);
+                    }
+                    Err((err, partial)) => {
+                        e.path = partial.points;
+                        e.path_error = Some(err);
+                    }
+                }
+                if status != MoveStatus::Waiting {
+                    e.path_goal = goal;
+                    e.path_age = 0.0;
+                }
+            }
+            if matches!(e.path_error, Some(PathError::Unreachable | PathError::TooFar)) {
+                status = MoveStatus::Unreachable;
+            }
+        } else {
+            e.path = vec![goal];
+        }
+        // The corners reached drop off the front.
+        while e.path.len() > 1 && e.distance_to(e.path[0]) < CORNER_REACHED {
+            e.path.remove(0);
+        }
+        let target = e.path.first().copied().unwrap_or(goal);
+        if e.path.len() == 1 && e.distance_to(target) < CORNER_REACHED && status == MoveStatus::Unreachable {
+            // As near as it gets.
+            e.velocity = Vec3::ZERO;
+            return status;
+        }
+        e.move_toward(target, speed, dt);
+        status
+    }
+
+    /// Whether a body of `e`'s size can stand at `p` (on the grid; true without one).
+    pub fn standable(&self, e: &Enemy, p: Vec3) -> bool {
+        match self.nav.as_ref().and_then(|n| n.grid_for(e.body.radius)) {
+            Some(g) => g.standable_at(p, &self.gates_closed),
+            None => true,
+        }
+    }
+
+    /// Moves `e` sideways around the hero (`direction` > 0 anticlockwise seen from above)
+    /// at `speed`, facing the hero. Returns false when the way is blocked (a wall or the
+    /// grid's edge a step ahead): then it stands.
+    pub fn strafe(&mut self, e: &mut Enemy, direction: f32, speed: f32, dt: f32) -> bool {
+        let to_hero = e.direction_to(self.hero.hero_feet);
+        let side = Vec3::new(-to_hero.z, 0.0, to_hero.x) * direction.signum();
+        self.steer(e, side, speed, dt)
+    }
+
+    /// Circles the hero at `radius` at `speed`, facing it: sideways, drifting in or out to
+    /// the radius, and around the other way when a wall is in the way. Keeps a little apart
+    /// from other enemies.
+    pub fn circle_hero(&mut self, e: &mut Enemy, radius: f32, speed: f32, dt: f32) -> bool {
+        let to_hero = e.direction_to(self.hero.hero_feet);
+        if to_hero == Vec3::ZERO {
+            return false;
+        }
+        let d = e.distance_to(self.hero.hero_feet);
+        let side = Vec3::new(-to_hero.z, 0.0, to_hero.x) * e.circle_direction;
+        let radial = to_hero * ((d - radius.max(0.0)) * 0.8).clamp(-1.0, 1.0);
+        let mut apart = Vec3::ZERO;
+        for n in self.others.iter().filter(|n| n.id != e.id && n.alive) {
+            let off = e.feet - n.feet;
+            let dist = (off.x * off.x + off.z * off.z).sqrt();
+            if dist > 1e-3 && dist < 1.6 {
+                apart += Vec3::new(off.x, 0.0, off.z) / dist * (1.6 - dist);
+            }
+        }
+        let want = (side + radial + apart).normalize_or_zero();
+        if self.steer(e, want, speed, dt) {
+            return true;
+        }
+        // Blocked: the other way round.
+        e.circle_direction = -e.circle_direction;
+        let side = -side;
+        self.steer(e, (side + radial + apart).normalize_or_zero(), speed, dt)
+    }
+
+    /// Backs `e` away from the hero to at least `distance`, facing it, around walls. Returns
+    /// true once it is that far.
+    pub fn keep_away(&mut self, e: &mut Enemy, distance: f32, speed: f32, dt: f32) -> bool {
+        let d = e.distance_to(self.hero.hero_feet);
+        if d >= distance {
+            e.turn_toward(self.hero.hero_feet, 6.0, dt);
+            return true;
+        }
+        let away = -e.direction_to(self.hero.hero_feet);
+        let away = if away == Vec3::ZERO { super::hero::facing(e.yaw + std::f32::consts::PI) } else { away };
+        for turn in [0.0f32, 0.6, -0.6, 1.2, -1.2, 1.8, -1.8] {
+            let (s, c) = turn.sin_cos();
+            let dir = Vec3::new(away.x * c + away.z * s, 0.0, -away.x * s + away.z * c);
+            if self.steer(e, dir, speed, dt) {
+                return false;
+            }
+        }
+        false
+    }
+
+    /// Moves along `dir` (horizontal, unit or zero) at `speed` if a body can stand a step
+    /// ahead, turning to face the hero. Returns whether it moved.
+    fn steer(&mut self, e: &mut Enemy, dir: Vec3, speed: f32, dt: f32) -> bool {
+        if dir == Vec3::ZERO || !speed.is_finite() {
+            return false;
+        }
+        let ahead = e.feet + dir * (e.body.radius + 0.5);
+        if !self.standable(e, ahead) {
+            e.velocity = Vec3::ZERO;
+            return false;
+        }
+        e.velocity = dir * speed.clamp(0.0, 20.0);
+        let face = e.direction_to(self.hero.hero_feet);
+        if face != Vec3::ZERO {
+            e.yaw = turn_towards(e.yaw, yaw_of(face), 8.0 * dt);
+        }
+        e.path.clear();
+        true
+    }
+
+    /// Gives `e` a token of its kind's pool if one is free (or it holds one already); a kind
+    /// in no pool always may.
+    pub fn take_token(&mut self, e: &mut Enemy) -> bool {
+        let Some(pool) = e.token_pool else { return true };
+        if e.token.is_some() {
+            return true;
+        }
+        if self.tokens.take(pool, e.id) {
+            e.token = Some(pool);
+            e.token_idle = 0.0;
+            true
+        } else {
+            false
+        }
+    }
+
+    pub fn release_token(&mut self, e: &mut Enemy) {
+        if let Some(pool) = e.token.take() {
+            self.tokens.give_back(pool, e.id);
+        }
+    }
+}

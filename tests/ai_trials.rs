@@ -1,0 +1,178 @@
+//! The AI trials: committed replays on small scenes (assets/scenes/trial_*.toml) that show
+//! what the shipped soldiers do with sight, paths and tokens, each checked tick by tick, and
+//! each beside a control (a mod that takes the feature away) showing the check can fail.
+//!
+//! - trial_pillar: a soldier hidden behind a pillar hears its comrade's shout and goes round
+//!   the pillar to the hero (a straight chase stays stuck behind it).
+//! - trial_wall: a soldier 6 m from the hero with the keep's wall between them does not notice
+//!   it, and does once the hero steps through the door (one that needs no sight would).
+//! - trial_turns: six soldiers around the hero, never more than the melee budget swinging at
+//!   once, the others circling (with a budget of six, more swing at once).
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use yamidama::app::replay::scene_of;
+use yamidama::game::input::Replay;
+use yamidama::game::level::Level;
+use yamidama::game::world::World;
+use yamidama::script::{self, default_root, Sources};
+
+fn replay(name: &str) -> Replay {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/replays").join(name);
+    Replay::load(&p).unwrap()
+}
+
+/// A mod folder (with a mod.toml) holding `files` (path under the mod, text).
+fn a_mod(tag: &str, files: &[(&str, &str)]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("yamidama-trial-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("mod.toml"), format!("name = \"{tag}\"\nversion = \"1\"\napi_version = 3\n")).unwrap();
+    for (rel, text) in files {
+        let p = dir.join(rel);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    }
+    dir
+}
+
+/// Plays `rec` on its scene with the shipped scripts and `mods` stacked over them, calling
+/// `each` after every tick; no script may fail.
+fn play(rec: &Replay, mods: Vec<PathBuf>, mut each: impl FnMut(&World)) {
+    let sources = Sources { root: default_root(), mods };
+    let level = Level::load(&scene_of(None, Some(rec)).expect("a trial names its scene")).unwrap();
+    let mut w = World::new(&level.scene, level.durations.clone(), rec.seed).unwrap();
+    assert!(w.nav.is_some(), "the trial's level has navigation");
+    let rt = script::attach_stack(&mut w, &sources).unwrap();
+    while w.tick < rec.end {
+        w.step(rec.input_at(w.tick));
+        each(&w);
+        w.events.clear();
+    }
+    let errors = rt.borrow().errors.clone();
+    assert!(errors.is_empty(), "{errors:?}");
+}
+
+/// The closest the first soldier came to the hero over the trial, and the first tick it
+/// was within `reach`.
+fn closest_approach(rec: &Replay, mods: Vec<PathBuf>, reach: f32) -> (f32, Option<u64>, bool) {
+    let mut closest = f32::INFINITY;
+    let mut first = None;
+    let mut went_round = false;
+    play(rec, mods, |w| {
+        let e = &w.enemies[0];
+        let d = e.distance_to(w.hero.feet);
+        closest = closest.min(d);
+        if d < reach && first.is_none() {
+            first = Some(w.tick);
+        }
+        // A path with a corner on the way: it is going round something.
+        went_round |= e.path.len() >= 2;
+    });
+    (closest, first, went_round)
+}
+
+#[test]
+fn a_soldier_goes_round_the_pillar_to_the_hero() {
+    let rec = replay("trial_pillar.replay");
+    let level = Level::load(&scene_of(None, Some(&rec)).unwrap()).unwrap();
+    let w = World::new(&level.scene, level.durations.clone(), rec.seed).unwrap();
+    // The premise: the pillar stands between them, for sight and for walking.
+    let nav = w.nav.as_ref().unwrap();
+    let (a, hero) = (w.enemies[0].feet, w.hero.feet);
+    assert!(!nav.shape.clear_line(a + Vec3::Y * 1.6, hero + Vec3::Y * 1.4, &[true]));
+    assert!(!nav.grid_for(0.38).unwrap().walkable_line(a, hero, &[true]));
+
+    let (closest, reached, went_round) = closest_approach(&rec, Vec::new(), 2.0);
+    assert!(went_round, "it followed a path with corners");
+    let reached = reached.unwrap_or_else(|| panic!("it never came within 2 m (closest {closest:.2} m)"));
+    assert!(reached < 6 * 60, "it took {:.1} s to reach the hero", reached as f32 / 60.0);
+
+    // The control: chasing in a straight line, it stays behind the pillar.
+    let straight = a_mod(
+        "straight-chase",
+        &[(
+            "ai/soldier/move.lua",
+            "return { enter = function(self) self:play('run', true) end,\n\
+             update = function(self, dt) if self:distance_to_hero() > 1.5 then self:move_toward_hero(3.2) end end }",
+        )],
+    );
+    let (closest, reached, _) = closest_approach(&rec, vec![straight], 2.0);
+    assert!(reached.is_none(), "a straight chase reached the hero too (closest {closest:.2} m): the trial shows nothing");
+}
+
+#[test]
+fn a_soldier_does_not_see_through_the_wall_but_sees_through_the_door() {
+    let rec = replay("trial_wall.replay");
+    let noticed = |mods: Vec<PathBuf>| {
+        let mut first = None;
+        let mut hidden_until = 0;
+        play(&rec, mods, |w| {
+            let e = &w.enemies[0];
+            // The hero is in the hall (behind the facade) until it steps out of the door.
+            if w.hero.feet.z < -1.0 {
+                hidden_until = w.tick;
+                assert!(e.distance_to(w.hero.feet) < 9.0, "the hero is within the soldier's 9 m");
+            }
+            if e.state != "idle" && first.is_none() {
+                first = Some(w.tick);
+            }
+        });
+        (first, hidden_until)
+    };
+    let (first, hidden_until) = noticed(Vec::new());
+    assert!(hidden_until > 5 * 60, "the hero stood behind the wall for {hidden_until} ticks");
+    let first = first.expect("it noticed the hero once it came through the door");
+    assert!(first > hidden_until, "it noticed at tick {first}, through the wall (the hero was hidden until {hidden_until})");
+    assert!(first < hidden_until + 2 * 60, "it took {} ticks after the hero showed itself", first - hidden_until);
+
+    // The control: a guard that only measures distance notices at once.
+    let blind = a_mod(
+        "no-sight",
+        &[(
+            "ai/soldier/idle.lua",
+            "return { update = function(self, dt) if self:distance_to_hero() < 9 then self:set_state('move') end end }",
+        )],
+    );
+    let (first, hidden_until) = noticed(vec![blind]);
+    assert!(first.is_some_and(|f| f < hidden_until), "without sight it should notice through the wall");
+}
+
+/// Per tick of the turns trial: how many soldiers had an attack running, and how many were
+/// circling near the hero (within 4 m, moving, not attacking).
+fn turns(mods: Vec<PathBuf>) -> (Vec<usize>, usize) {
+    let rec = replay("trial_turns.replay");
+    let mut attackers = Vec::new();
+    let mut circling_ticks = 0;
+    play(&rec, mods, |w| {
+        if !w.hero.alive() {
+            return;
+        }
+        let swinging = w.enemies.iter().filter(|e| e.alive() && e.attacking()).count();
+        let circling = w
+            .enemies
+            .iter()
+            .filter(|e| e.alive() && !e.attacking() && e.distance_to(w.hero.feet) < 4.0 && e.velocity.length() > 0.5)
+            .count();
+        if swinging == 2 && circling > 0 {
+            circling_ticks += 1;
+        }
+        attackers.push(swinging);
+    });
+    (attackers, circling_ticks)
+}
+
+#[test]
+fn soldiers_take_turns_within_the_token_budget_and_circle_while_they_wait() {
+    let (attackers, circling) = turns(Vec::new());
+    let most = attackers.iter().copied().max().unwrap_or(0);
+    assert_eq!(most, 2, "the melee budget is 2: at most two swing at once, and two do");
+    assert!(attackers.len() > 5 * 60, "the hero lived {} ticks", attackers.len());
+    assert!(circling > 30, "others circled while two swung ({circling} ticks)");
+
+    // The control: with a budget of six they crowd in.
+    let crowd = a_mod("crowd", &[("ai/tokens.toml", "melee = 6\n")]);
+    let (attackers, _) = turns(vec![crowd]);
+    assert!(attackers.iter().any(|n| *n > 2), "with six tokens more than two should swing at once");
+}
