@@ -168,7 +168,8 @@ struct ReplayOpts {
     /// simulation; the step's median and worst time are printed either way).
     #[arg(long, default_value_t = 0)]
     extra_soldiers: usize,
-    /// What --screenshot-at draws over the game: hud, title, pause, settings or none.
+    /// What --screenshot-at draws over the game: hud, debug (the HUD and the enemies' debug
+    /// overlay, F3 in the game), title, pause, settings or none.
     #[arg(long, default_value = "hud")]
     overlay: String,
     /// Where --screenshot-at writes.

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use yamidama::app::replay::scene_of;
 use yamidama::game::input::Replay;
-use yamidama::game::level::Level;
+use yamidama::game::level::{default_scene, Level};
 use yamidama::game::world::World;
 use yamidama::script::{self, default_root, Sources};
 
@@ -41,7 +41,7 @@ fn a_mod(tag: &str, files: &[(&str, &str)]) -> PathBuf {
 /// `each` after every tick; no script may fail.
 fn play(rec: &Replay, mods: Vec<PathBuf>, mut each: impl FnMut(&World)) {
     let sources = Sources { root: default_root(), mods };
-    let level = Level::load(&scene_of(None, Some(rec)).expect("a trial names its scene")).unwrap();
+    let level = Level::load(&scene_of(None, Some(rec)).unwrap_or_else(default_scene)).unwrap();
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed).unwrap();
     assert!(w.nav.is_some(), "the trial's level has navigation");
     let rt = script::attach_stack(&mut w, &sources).unwrap();
@@ -175,4 +175,38 @@ fn soldiers_take_turns_within_the_token_budget_and_circle_while_they_wait() {
     let crowd = a_mod("crowd", &[("ai/tokens.toml", "melee = 6\n")]);
     let (attackers, _) = turns(vec![crowd]);
     assert!(attackers.iter().any(|n| *n > 2), "with six tokens more than two should swing at once");
+}
+
+#[test]
+fn reinforcements_spawn_within_their_slots_and_the_dead_are_carried_off() {
+    // The example mod: the boss's roars spawn soldiers (4 slots), the dead despawn after 6 s.
+    let rec = replay("victory.replay");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/examples/reinforcements");
+    let (mut most, mut spawned_ids, mut carried_off) = (0, Vec::new(), 0);
+    let mut gate_shut_in_fight = false;
+    play(&rec, vec![example], |w| {
+        let live: Vec<_> = w.enemies.iter().filter(|e| e.spawn_slot.is_some() && !e.despawned).collect();
+        most = most.max(live.len());
+        for e in &live {
+            if !spawned_ids.contains(&e.id) {
+                spawned_ids.push(e.id);
+                assert!(e.feet.is_finite() && w.nav.as_ref().unwrap().grid_for(0.38).unwrap().standable_at(e.feet, &[]));
+            }
+        }
+        carried_off = w.enemies.iter().filter(|e| e.spawn_slot.is_some() && e.despawned).count().max(carried_off);
+        // Reinforcements are not the hall's guards: the hall gate stays open behind the hero.
+        if w.phase == yamidama::game::world::Phase::BossFight {
+            gate_shut_in_fight |= w.gates.iter().any(|g| g.role == yamidama::game::world::GateRole::Hall && g.closed);
+        }
+        // No spawned enemy shares an id with another in the game.
+        let mut ids: Vec<u32> = w.enemies.iter().filter(|e| !e.despawned).map(|e| e.id).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), w.enemies.iter().filter(|e| !e.despawned).count());
+    });
+    assert!(spawned_ids.len() >= 2, "the boss's entrance spawns two soldiers ({spawned_ids:?})");
+    assert!(most <= 4, "at most the four slots at once ({most})");
+    assert!(!gate_shut_in_fight, "spawned guards shut the hall gate");
+    // The autopilot kills what comes at it: the dead are carried off, freeing their slots.
+    assert!(carried_off >= 1 || spawned_ids.len() <= 4, "slots were reused without despawning");
 }

@@ -19,6 +19,9 @@ fn level() -> Level {
 fn mod_dir(name: &str, edits: &[(&str, &str)]) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("yamidama-scripts-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
+    // The root's own data beside the kinds' folders (the attack-token pools).
+    std::fs::create_dir_all(dir.join("ai")).unwrap();
+    std::fs::copy(default_root().join("ai/tokens.toml"), dir.join("ai/tokens.toml")).unwrap();
     for kind in ["soldier", "boss"] {
         let from = default_root().join("ai").join(kind);
         let to = dir.join("ai").join(kind);

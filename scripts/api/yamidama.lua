@@ -71,8 +71,9 @@ function Enemy:move_toward_hero(speed) end
 ---@param speed number
 function Enemy:move_away_from_hero(speed) end
 
---- move towards the spawn point this tick at speed m/s
+--- walk back to the spawn point at speed m/s along a path: as move_to
 ---@param speed number
+---@return string
 function Enemy:move_home(speed) end
 
 --- turn towards the hero at rate rad/s this tick
@@ -88,8 +89,9 @@ function Enemy:face_home(rate) end
 ---@param loop boolean
 function Enemy:play(clip, loop) end
 
---- start the named attack of the kind's attacks.toml (slash, swipe, jump): clip, speed, hit box, damage
+--- start the named attack of the kind's attacks.toml (slash, swipe, jump): clip, speed, hit box, damage; a kind in a token pool takes a token first, and without one the attack does not start (false)
 ---@param name string
+---@return boolean
 function Enemy:attack(name) end
 
 --- no attack is running (the last one finished)
@@ -147,6 +149,88 @@ function Enemy:setting(name) end
 ---@param radius number
 function Enemy:broadcast(name, data, radius) end
 
+--- this enemy's id (spawn order from 1; others send to it by this)
+---@return integer
+function Enemy:id() end
+
+--- a clear line from its eyes to the hero through the level and closed gates (other enemies do not block it)
+---@return boolean
+function Enemy:can_see_hero() end
+
+--- a clear line from its eyes to the point
+---@param x number
+---@param y number
+---@param z number
+---@return boolean
+function Enemy:can_see(x, y, z) end
+
+--- radians between where it faces and the hero (0 straight ahead, pi behind)
+---@return number
+function Enemy:angle_to_hero() end
+
+--- the other live enemies within radius m (at most 50), nearest first, at most 16: {id, kind, distance, state, hp, tags, token, x, y, z} each
+---@param radius number
+---@return table
+function Enemy:nearby(radius) end
+
+--- walk there at speed m/s along a path around walls and pillars: moving, arrived, unreachable (as near as it can) or waiting (paths are busy this tick)
+---@param x number
+---@param y number
+---@param z number
+---@param speed number
+---@return string
+function Enemy:move_to(x, y, z, speed) end
+
+--- chase the hero along a path, stopping stop m short (default 1.2): as move_to
+---@param speed? number
+---@param stop? number
+---@return string
+function Enemy:move_to_hero(speed, stop) end
+
+--- step sideways around the hero facing it (direction 1 anticlockwise, -1 clockwise); false when a wall is in the way
+---@param direction number
+---@param speed number
+---@return boolean
+function Enemy:strafe(direction, speed) end
+
+--- circle the hero at radius m facing it, turning back at walls, keeping apart from other enemies
+---@param radius number
+---@param speed number
+---@return boolean
+function Enemy:circle_hero(radius, speed) end
+
+--- back away from the hero, facing it, until distance m; true once that far
+---@param distance number
+---@param speed number
+---@return boolean
+function Enemy:keep_away(distance, speed) end
+
+--- take an attack token of its kind's pool (ai/tokens.toml) if one is free; true if it holds one (always, for a kind in no pool)
+---@return boolean
+function Enemy:take_token() end
+
+--- it holds an attack token
+---@return boolean
+function Enemy:has_token() end
+
+--- give its token back now (the engine does after 1.5 s without attacking, and at death)
+function Enemy:release_token() end
+
+--- send on_event(name, data, from) to one enemy by id, on its next turn
+---@param id integer
+---@param name string
+---@param data any
+function Enemy:send(id, name, data) end
+
+--- send on_event(name, data, from) to every other enemy of a kind, on their next turn
+---@param kind string
+---@param name string
+---@param data any
+function Enemy:send_kind(kind, name, data) end
+
+--- take this enemy out of the game after its turn (no body, not drawn)
+function Enemy:despawn() end
+
 --- the hero is alive
 ---@return boolean
 function game.hero_alive() end
@@ -164,6 +248,30 @@ function game.hero_attacking() end
 ---@return number
 ---@return number
 function game.hero_position() end
+
+--- spawn an enemy of a kind there after this tick: its id; or nil and why not (its kind.toml's spawn_slots bound how many are in the game at once, 4 spawns a tick, the point must be floor)
+---@param kind? string
+---@param x? number
+---@param y? number
+---@param z? number
+---@param yaw? number
+---@return integer
+---@return string
+function game.spawn(kind, x, y, z, yaw) end
+
+--- what the hero does: free, roll, attack, hit (staggered), drink or dead
+---@return string
+function game.hero_state() end
+
+--- the hero's hit points
+---@return number
+function game.hero_hp() end
+
+--- an attack-token pool's tokens in use and its budget (0, 0 for an unknown pool)
+---@param pool string
+---@return integer
+---@return integer
+function game.tokens(pool) end
 
 --- the seeded generator, as math.random (which it replaces)
 ---@param m? integer

@@ -21,6 +21,9 @@ use crate::render::frame_data::Camera;
 use crate::render::Renderer;
 use crate::ui::Canvas;
 
+/// The key that shows and hides the enemies' debug overlay (winit's name).
+pub const DEBUG_OVERLAY_KEY: &str = "F3";
+
 /// Seconds the outcome banner stays before the game goes back to the title.
 const RESTART_AFTER: f32 = 5.0;
 const FADE_OUT: f32 = 0.45;
@@ -101,6 +104,8 @@ pub struct GameSession {
     pad_sticks: (Vec2, Vec2),
     /// Metres the hero has walked since the last footstep.
     stride: f32,
+    /// The enemies' debug overlay (F3): kind, state, paths, hit shapes, tokens, script cost.
+    debug_overlay: bool,
     last_feet: glam::Vec3,
 }
 
@@ -117,14 +122,19 @@ impl GameSession {
         scripts: Option<crate::script::Sources>,
     ) -> Result<GameSession> {
         eprintln!("loading {} ...", scene.display());
+        let mut spares = std::collections::BTreeMap::new();
         if let Some(sources) = &scripts {
-            // Kinds the scripts add must exist before the level places their figures.
-            for p in crate::script::kinds::register_kinds(sources) {
+            // Kinds the scripts add must exist before the level places their figures, and
+            // the kinds scripts may spawn get hidden figures kept ready.
+            let (problems, slots) = crate::script::kinds::register_kinds_and_slots(sources);
+            for p in problems {
                 eprintln!("script error: {p}");
             }
+            spares = slots;
         }
         let t0 = std::time::Instant::now();
-        let level = Level::load(scene).with_context(|| format!("loading the level {}", scene.display()))?;
+        let level = Level::load_with_spares(scene, &spares)
+            .with_context(|| format!("loading the level {}", scene.display()))?;
         let seed = playback.as_ref().map_or(seed, |r| r.seed);
         let mut world = World::new(&level.scene, level.durations.clone(), seed)?;
         let runtime = match &scripts {
@@ -202,6 +212,7 @@ impl GameSession {
             shown_errors: 0,
             pad_sticks: (Vec2::ZERO, Vec2::ZERO),
             stride: 0.0,
+            debug_overlay: false,
             last_feet,
         })
     }
@@ -343,6 +354,9 @@ impl GameSession {
     ) -> Vec<Request> {
         let dt = elapsed.clamp(0.0, 0.25) as f32;
         let key = self.pressed.first().cloned();
+        if self.pressed.iter().any(|p| p == DEBUG_OVERLAY_KEY) {
+            self.debug_overlay = !self.debug_overlay;
+        }
         // Menus.
         if self.fade.is_none() || matches!(self.fade, Some(Fade::In(_))) {
             if let Some(mut menu) = self.menu.take() {
@@ -516,6 +530,12 @@ impl GameSession {
             Some(m) => m.draw(&self.config, c, self.warning.as_ref().map(|(w, _)| w.as_str())),
             None => {
                 self.hud.draw(&self.world, c);
+                if self.debug_overlay {
+                    let last = self.runtime.as_ref().and_then(|r| r.borrow().errors.last().map(|e| e.to_string()));
+                    let cam = self.camera();
+                    let view_proj = cam.projection(c.width / c.height.max(1.0)) * cam.view();
+                    crate::game::debug_view::draw(&crate::game::debug_view::DebugFrame::of(&self.world, last), view_proj, c);
+                }
                 // Script errors and reloads show over the game, for the modder at work.
                 if let Some((w, _)) = &self.warning {
                     let s = c.scale;

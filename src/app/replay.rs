@@ -206,11 +206,11 @@ pub fn screenshot(
     use crate::game::present::Presenter;
     use crate::render::frame_data::View;
     use crate::render::{OutputKind, Renderer, RendererOptions};
-    if let Some(sources) = &args.scripts {
-        let _ = crate::script::kinds::register_kinds(sources);
-    }
+    let spares = args.scripts.as_ref().map(|s| crate::script::kinds::register_kinds_and_slots(s).1).unwrap_or_default();
     let rec = Replay::load(&args.file)?;
-    let level = load_level(scene_of(args.scene.as_deref(), Some(&rec)).as_deref())?;
+    let path = scene_of(args.scene.as_deref(), Some(&rec)).unwrap_or_else(default_scene);
+    let level =
+        Level::load_with_spares(&path, &spares).with_context(|| format!("loading the level {}", path.display()))?;
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
     print_script_notes(&rec, &args.file, runtime.as_ref());
@@ -223,8 +223,8 @@ pub fn screenshot(
         "title" => Some(crate::game::menu::Menu::new(crate::game::menu::Screen::Title)),
         "pause" => Some(crate::game::menu::Menu::new(crate::game::menu::Screen::Paused)),
         "settings" => Some(crate::game::menu::Menu::new(crate::game::menu::Screen::Settings { from_title: true })),
-        "hud" | "none" => None,
-        other => anyhow::bail!("--overlay {other}: expected hud, title, pause, settings or none"),
+        "hud" | "debug" | "none" => None,
+        other => anyhow::bail!("--overlay {other}: expected hud, debug, title, pause, settings or none"),
     };
     let ctx = super::create_context(device, Vec::new(), false)?;
     let mut r = Renderer::new(
@@ -249,6 +249,12 @@ pub fn screenshot(
         match &menu {
             Some(m) => m.draw(&crate::game::config::Config::default(), &mut c, None),
             None => hud.draw(w, &mut c),
+        }
+        if overlay == "debug" {
+            let last = runtime.as_ref().and_then(|r| r.borrow().errors.last().map(|e| e.to_string()));
+            let cam = Presenter::camera_of(w);
+            let view_proj = cam.projection(size.0 as f32 / size.1 as f32) * cam.view();
+            crate::game::debug_view::draw(&crate::game::debug_view::DebugFrame::of(w, last), view_proj, &mut c);
         }
         let quads = c.quads;
         r.set_overlay(quads);

@@ -54,6 +54,59 @@ pub struct DebugFrame {
     pub last_error: Option<String>,
 }
 
+impl DebugFrame {
+    /// What the overlay shows of `world` now; `last_error` is the newest script error.
+    pub fn of(world: &super::world::World, last_error: Option<String>) -> DebugFrame {
+        let w = &world.surroundings;
+        let enemies = world
+            .enemies
+            .iter()
+            .filter(|e| e.active && !e.despawned)
+            .map(|e| EnemyDebug {
+                id: e.id,
+                kind: e.kind.name().to_string(),
+                state: e.state.clone(),
+                tags: e.tags.iter().map(|t| t.to_string()).collect(),
+                state_time: e.state_time,
+                hp: e.hp,
+                max_hp: e.kind.max_hp(),
+                alive: e.alive(),
+                feet: e.feet + Vec3::Y * e.lift,
+                radius: e.body.radius,
+                height: e.body.centre_offset() * 2.0,
+                yaw: e.yaw,
+                attack: e
+                    .attack
+                    .as_ref()
+                    .filter(|a| !a.done())
+                    .map(|a| (a.hit_centre(e.feet, super::hero::facing(e.yaw)), a.def.radius, a.live())),
+                path: e.path.clone(),
+                token: e.token.map(str::to_string),
+                sees_hero: e.sight.filter(|(tick, _)| *tick == w.tick).map(|(_, seen)| seen),
+                script_us: e.script_us,
+            })
+            .collect();
+        let tokens = w
+            .tokens
+            .budgets
+            .keys()
+            .map(|pool| {
+                let (used, budget) = w.tokens.usage(pool);
+                (pool.to_string(), used, budget)
+            })
+            .collect();
+        DebugFrame {
+            enemies,
+            tokens,
+            path_searches: w.paths.searches,
+            path_expansions: w.paths.spent,
+            path_budget: super::surroundings::PATH_EXPANSIONS_PER_TICK,
+            scripts_us: world.enemies.iter().map(|e| e.script_us).sum(),
+            last_error,
+        }
+    }
+}
+
 /// Draws `frame` over the scene seen through `view_proj` (world to clip space, as the
 /// renderer's camera: Vulkan clip space, y down, depth 0..1 or reversed).
 ///

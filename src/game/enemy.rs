@@ -79,6 +79,11 @@ pub fn register_kind(def: KindDef) -> Result<Kind, String> {
     Ok(Kind::Custom(kinds.len() as u16 - 1))
 }
 
+/// Enemies of one kind scripts may have spawned at once (`spawn_slots` in its kind.toml),
+/// and of all kinds together: the level keeps a hidden figure ready for each.
+pub const MAX_SPAWN_SLOTS: u32 = 16;
+pub const MAX_SPAWNED: u32 = 64;
+
 impl Kind {
     /// The kind a scene's spawn name means, if any.
     pub fn from_spawn(name: &str) -> Option<Kind> {
@@ -323,6 +328,8 @@ pub struct Enemy {
     pub token_idle: f32,
     /// Microseconds its script calls took this tick (for the debug overlay).
     pub script_us: f32,
+    /// Spawned by a script: which of its kind's spawn slots (and figures) it has.
+    pub spawn_slot: Option<u32>,
 }
 
 impl Enemy {
@@ -371,6 +378,7 @@ impl Enemy {
             token: None,
             token_idle: 0.0,
             script_us: 0.0,
+            spawn_slot: None,
         }
     }
 
@@ -578,6 +586,11 @@ pub trait Brains {
     /// The attack-token pools' budgets these brains play with.
     fn token_budgets(&self) -> BTreeMap<&'static str, u32> {
         super::tokens::shipped()
+    }
+    /// How many enemies of each kind may have been spawned at once (the built-in brains
+    /// spawn none).
+    fn spawn_slots(&self) -> BTreeMap<String, u32> {
+        BTreeMap::new()
     }
 }
 

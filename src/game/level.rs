@@ -10,11 +10,18 @@ use glam::{Mat4, Quat, Vec3};
 use super::world::enemy_kind;
 use crate::scene::Scene;
 
+/// Where a spare figure waits (it is hidden too; this only keeps it out of every light's
+/// and shadow's way should a frame draw it before it is hidden).
+pub const SPARE_PLACE: Vec3 = Vec3::new(0.0, -500.0, 0.0);
+
 pub struct Level {
     /// The level and its figures: what the renderer draws.
     pub scene: Scene,
     /// Per entity (0 the hero, then the enemies in spawn order): its model in `scene.models`.
     pub figures: Vec<usize>,
+    /// Hidden figures kept for enemies scripts spawn: per kind, one model per spawn slot
+    /// (`spawn_slots` in its kind.toml).
+    pub spares: BTreeMap<String, Vec<usize>>,
     pub durations: BTreeMap<String, super::enemy::ClipLengths>,
 }
 
@@ -45,6 +52,12 @@ impl Level {
     /// Loads `path` (a scene file with a `player` spawn) and places the figures; the figures'
     /// models are found in `../models/` next to the scene file.
     pub fn load(path: &Path) -> Result<Level> {
+        Level::load_with_spares(path, &BTreeMap::new())
+    }
+
+    /// `load`, with `spares[kind]` hidden figures of each kind for enemies scripts spawn
+    /// (`script::kinds::register_kinds_and_slots`).
+    pub fn load_with_spares(path: &Path, spares: &BTreeMap<String, u32>) -> Result<Level> {
         let mut scene = crate::scene::file::load(path)?;
         let models = path.parent().unwrap_or(Path::new(".")).join("../models");
         let mut loaded: BTreeMap<&str, Scene> = BTreeMap::new();
@@ -74,6 +87,26 @@ impl Level {
             scene.place(file, &loaded[file], placement);
             figures.push(scene.models.len() - 1);
         }
-        Ok(Level { scene, figures, durations })
+        // Figures for spawning, out of sight until an enemy takes one.
+        let mut kept = BTreeMap::new();
+        for (kind, &slots) in spares {
+            let Some(k) = super::enemy::Kind::from_spawn(kind) else { continue };
+            let file = k.figure();
+            if !loaded.contains_key(file) {
+                let p = models.join(file);
+                let model = crate::assets::gltf_scene::load(&p).with_context(|| format!("loading {}", p.display()))?;
+                loaded.insert(file, model);
+            }
+            let clips: BTreeMap<String, f32> =
+                loaded[file].rigs.iter().flat_map(|r| r.clips.iter()).map(|c| (c.name.clone(), c.duration)).collect();
+            durations.insert(kind.clone(), std::sync::Arc::new(clips));
+            let mut models_of_kind = Vec::new();
+            for _ in 0..slots {
+                scene.place(file, &loaded[file], Mat4::from_translation(SPARE_PLACE));
+                models_of_kind.push(scene.models.len() - 1);
+            }
+            kept.insert(kind.clone(), models_of_kind);
+        }
+        Ok(Level { scene, figures, spares: kept, durations })
     }
 }

@@ -10,6 +10,9 @@ use crate::assets::animation::{NodePose, Pose};
 use crate::render::frame_data::Camera;
 use crate::render::Renderer;
 
+/// The game camera's vertical field of view.
+const FOV_DEGREES: f32 = 60.0;
+
 /// Seconds a figure takes to cross-fade from one clip to the next.
 const BLEND: f32 = 0.15;
 
@@ -71,13 +74,27 @@ fn mix<T: Copy>(a: Option<T>, b: Option<T>, f: impl Fn(T, T) -> T) -> Option<T> 
 }
 
 pub struct Presenter {
+    /// Per scene model: its figure's animation, who it shows (an enemy's id, 0 the hero),
+    /// and whether it is hidden (a spare figure, or a despawned enemy's).
     anims: Vec<FigureAnim>,
+    owner: Vec<Option<u32>>,
+    hidden: Vec<bool>,
     fov: f32,
 }
 
 impl Presenter {
     pub fn new(level: &Level) -> Presenter {
-        Presenter { anims: vec![FigureAnim::default(); level.figures.len()], fov: 60.0 }
+        let n = level.scene.models.len();
+        Presenter { anims: vec![FigureAnim::default(); n], owner: vec![None; n], hidden: vec![false; n], fov: FOV_DEGREES }
+    }
+
+    /// The model showing enemy `i` of the world's list: its level figure, or the spare
+    /// figure of its spawn slot.
+    fn figure_of(level: &Level, i: usize, e: &super::enemy::Enemy) -> Option<usize> {
+        match e.spawn_slot {
+            Some(slot) => level.spares.get(e.kind.name()).and_then(|v| v.get(slot as usize)).copied(),
+            None => level.figures.get(i + 1).copied(),
+        }
     }
 
     /// The camera for this frame.
@@ -85,21 +102,57 @@ impl Presenter {
         Camera::looking_at(world.camera.eye, world.camera.target, self.fov)
     }
 
+    /// The camera a presenter shows `world` through (its field of view is the game's).
+    pub fn camera_of(world: &World) -> Camera {
+        Camera::looking_at(world.camera.eye, world.camera.target, FOV_DEGREES)
+    }
+
     /// Poses, places and shows everything for one frame `dt` seconds after the last.
     pub fn apply(&mut self, level: &Level, world: &World, renderer: &mut Renderer, dt: f32) {
         let scene = &level.scene;
         let mut poses: Vec<Pose> = vec![Pose::new(); scene.rigs.len()];
-        for (k, model) in level.figures.iter().enumerate() {
-            let m = &scene.models[*model];
-            let (feet, yaw, lift, clip, kind) = if k == 0 {
-                let (c, t, l) = world.hero.clip();
-                (world.hero.feet, world.hero.yaw, 0.0, (c, t, l), "hero")
-            } else {
-                let Some(e) = world.enemies.get(k - 1) else { continue };
-                (e.feet, e.yaw, e.lift, e.clip, e.kind.name())
-            };
+        // Who each figure shows this frame: the hero, every enemy still in the game.
+        let mut shown: Vec<(usize, u32, Vec3, f32, f32, (&'static str, f32, bool), &'static str)> = Vec::new();
+        if let Some(&m) = level.figures.first() {
+            let (c, t, l) = world.hero.clip();
+            shown.push((m, 0, world.hero.feet, world.hero.yaw, 0.0, (c, t, l), "hero"));
+        }
+        for (i, e) in world.enemies.iter().enumerate() {
+            if e.despawned {
+                continue;
+            }
+            if let Some(m) = Self::figure_of(level, i, e) {
+                shown.push((m, e.id, e.feet, e.yaw, e.lift, e.clip, e.kind.name()));
+            }
+        }
+        let mut visible = vec![false; scene.models.len()];
+        for &(m, ..) in &shown {
+            if let Some(v) = visible.get_mut(m) {
+                *v = true;
+            }
+        }
+        // Figures of no one (spares, the despawned) are hidden; a figure taken again shows.
+        let figures = level.figures.iter().chain(level.spares.values().flatten());
+        for &m in figures {
+            let hide = !visible.get(m).copied().unwrap_or(false);
+            if hide || self.hidden.get(m).copied().unwrap_or(false) {
+                for d in scene.models[m].draws.clone() {
+                    renderer.set_draw_transform(d, (!hide).then(|| scene.draws[d].transform));
+                }
+            }
+            if let Some(h) = self.hidden.get_mut(m) {
+                *h = hide;
+            }
+        }
+        for (model, id, feet, yaw, lift, clip, kind) in shown {
+            let m = &scene.models[model];
             let placement = Mat4::from_rotation_translation(Quat::from_rotation_y(yaw), feet + Vec3::Y * lift);
-            let anim = &mut self.anims[k];
+            if self.owner[model] != Some(id) {
+                // A spare figure taken by a new enemy starts its animation afresh.
+                self.owner[model] = Some(id);
+                self.anims[model] = FigureAnim::default();
+            }
+            let anim = &mut self.anims[model];
             anim.follow(clip.0, clip.1, clip.2, dt);
             let durations = world.durations.get(kind);
             let sample = |rig: &crate::scene::anim::Rig, name: &str, t: f32, looping: bool| {

@@ -7,6 +7,7 @@
 //! tick; the world moves it afterwards with the character controller, which still stops it
 //! at walls and other bodies.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use glam::Vec3;
@@ -56,6 +57,23 @@ pub struct Surroundings {
     pub tokens: Tokens,
     pub paths: PathBudget,
     pub scratch: Scratch,
+    /// Enemies scripts asked to spawn this tick (the world makes them after the turns),
+    /// each kind's spawn slots still free, and the id the next spawned enemy gets.
+    pub spawns: Vec<SpawnRequest>,
+    pub spawn_room: BTreeMap<String, u32>,
+    pub next_id: u32,
+}
+
+/// Spawns one tick may ask for, all enemies together.
+pub const MAX_SPAWNS_PER_TICK: usize = 4;
+
+/// An enemy to make after this tick's turns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpawnRequest {
+    pub id: u32,
+    pub kind: Kind,
+    pub at: Vec3,
+    pub yaw: f32,
 }
 
 impl Default for Surroundings {
@@ -69,6 +87,9 @@ impl Default for Surroundings {
             tokens: Tokens::default(),
             paths: PathBudget::new(PATH_EXPANSIONS_PER_TICK),
             scratch: Scratch::default(),
+            spawns: Vec::new(),
+            spawn_room: BTreeMap::new(),
+            next_id: 1,
         }
     }
 }
@@ -306,6 +327,59 @@ impl Surroundings {
         }
         e.path.clear();
         true
+    }
+
+    /// Asks for an enemy of `kind` standing at `at` facing `yaw`, made after this tick's
+    /// turns: Ok(Ok(id)). Refused for now, Ok(Err(why)): no free spawn slot, a point no body
+    /// of that kind can stand on, or past MAX_SPAWNS_PER_TICK. A mistake, Err(why): an
+    /// unknown kind or a point that is not finite.
+    pub fn request_spawn(&mut self, kind_name: &str, at: Vec3, yaw: f32) -> Result<Result<u32, String>, String> {
+        let Some(kind) = Kind::from_spawn(kind_name) else { return Err(format!("no enemy kind '{kind_name}'")) };
+        if !(at.is_finite() && yaw.is_finite()) {
+            return Err("the point and the facing must be finite numbers".into());
+        }
+        Ok(self.try_spawn(kind, at, yaw))
+    }
+
+    fn try_spawn(&mut self, kind: Kind, at: Vec3, yaw: f32) -> Result<u32, String> {
+        let room = self.spawn_room.get(kind.name()).copied();
+        match room {
+            None => {
+                return Err(format!(
+                    "{} has no spawn slots (spawn_slots in its kind.toml says how many may be spawned at once)",
+                    kind.name()
+                ))
+            }
+            Some(0) => {
+                return Err(format!(
+                    "all of {}'s spawn slots are in use (spawned enemies keep theirs until despawned, dead or not)",
+                    kind.name()
+                ))
+            }
+            Some(_) => {}
+        }
+        if self.spawns.len() >= MAX_SPAWNS_PER_TICK {
+            return Err(format!("more than {MAX_SPAWNS_PER_TICK} spawns in one tick"));
+        }
+        let (radius, _) = kind.capsule();
+        if let Some(grid) = self.nav.as_ref().and_then(|n| n.grid_for(radius)) {
+            if !grid.standable_at(at, &self.gates_closed) {
+                return Err(format!(
+                    "({:.2}, {:.2}, {:.2}) is no floor a {} can stand on",
+                    at.x,
+                    at.y,
+                    at.z,
+                    kind.name()
+                ));
+            }
+        }
+        if let Some(r) = self.spawn_room.get_mut(kind.name()) {
+            *r -= 1;
+        }
+        let id = self.next_id;
+        self.next_id = self.next_id.saturating_add(1);
+        self.spawns.push(SpawnRequest { id, kind, at, yaw });
+        Ok(id)
     }
 
     /// Gives `e` a token of its kind's pool if one is free (or it holds one already); a kind

@@ -51,6 +51,17 @@ impl Tokens {
         }
     }
 
+    /// Puts `id`'s holding back to `holding` (a failed script call's changes undone: a call
+    /// only ever takes or gives back its own enemy's token).
+    pub fn restore(&mut self, id: u32, holding: Option<&'static str>) {
+        for held in self.held.values_mut() {
+            held.retain(|x| *x != id);
+        }
+        if let Some(pool) = holding {
+            self.held.entry(pool).or_default().push(id);
+        }
+    }
+
     /// Tokens of `pool` in use, and its budget.
     pub fn usage(&self, pool: &str) -> (u32, u32) {
         let used = self.held.get(pool).map_or(0, |h| h.len() as u32);

@@ -114,6 +114,8 @@ pub struct World {
     /// What enemies see of the world during their turns (kept between ticks: the attack
     /// tokens and the search buffers).
     pub surroundings: Surroundings,
+    /// How many enemies of each kind scripts may have spawned at once (the brains say).
+    spawn_slots: BTreeMap<String, u32>,
 }
 
 /// The spawn names that are characters, in the order figures are placed and entities made
@@ -208,6 +210,7 @@ impl World {
             ..Surroundings::default()
         };
         surroundings.hero.hero_feet = hero.feet;
+        surroundings.next_id = enemies.len() as u32 + 1;
         // The boss waits unseen until the fight (it enters its first state then).
         for e in enemies.iter_mut().filter(|e| e.active) {
             brains.enter(e, &mut surroundings, &mut rng);
@@ -233,6 +236,7 @@ impl World {
             brains,
             nav,
             surroundings,
+            spawn_slots: BTreeMap::new(),
         })
     }
 
@@ -241,6 +245,7 @@ impl World {
     pub fn set_brains(&mut self, mut brains: Box<dyn Brains>) {
         self.look_around();
         self.surroundings.tokens.set_budgets(brains.token_budgets());
+        self.spawn_slots = brains.spawn_slots();
         for e in self.enemies.iter_mut().filter(|e| e.active) {
             brains.enter(e, &mut self.surroundings, &mut self.rng);
         }
@@ -260,7 +265,7 @@ impl World {
     }
 
     /// Brings `surroundings` up to now: the hero, the gates, every active enemy as it stands,
-    /// a fresh path budget (the tokens carry over).
+    /// the spawn slots free (the tokens and the tick's path budget carry over).
     fn look_around(&mut self) {
         let w = &mut self.surroundings;
         w.hero = Senses {
@@ -274,7 +279,12 @@ impl World {
         w.tick = self.tick;
         w.gates_closed.clear();
         w.gates_closed.extend(self.gates.iter().map(|g| g.closed));
-        w.paths = PathBudget::new(PATH_EXPANSIONS_PER_TICK);
+        w.spawn_room.clone_from(&self.spawn_slots);
+        for e in self.enemies.iter().filter(|e| e.spawn_slot.is_some() && !e.despawned) {
+            if let Some(room) = w.spawn_room.get_mut(e.kind.name()) {
+                *room = room.saturating_sub(1);
+            }
+        }
         w.others.clear();
         for e in self.enemies.iter().filter(|e| e.active && !e.despawned) {
             w.others.push(Neighbour {
@@ -322,6 +332,7 @@ impl World {
         // in spawn order: each hears its events, runs its state's update, then changes state
         // if it asked to (docs/modding.md, "The order of a tick").
         self.look_around();
+        self.surroundings.paths = PathBudget::new(PATH_EXPANSIONS_PER_TICK);
         let w = &mut self.surroundings;
         for e in &mut self.enemies {
             e.velocity = Vec3::ZERO;
@@ -340,6 +351,7 @@ impl World {
                 despawn(&mut self.physics, e, w);
             }
         }
+        self.make_spawned();
         self.keep_tokens(dt);
         self.deliver_messages();
 
@@ -389,6 +401,36 @@ impl World {
                 if meant && e.id != from && e.active && !e.despawned && e.inbox.len() < MAX_INBOX {
                     e.inbox.push(StateEvent::Event { name: m.name.clone(), data: m.data.clone(), from: Some(from) });
                 }
+            }
+        }
+    }
+
+    /// Makes the enemies scripts asked to spawn this tick: each takes its kind's lowest free
+    /// spawn slot (and the figure kept for it) and the place of a despawned spawned enemy
+    /// in the list when there is one (so the list stays bounded), then enters its first
+    /// state; it takes its first turn next tick.
+    fn make_spawned(&mut self) {
+        let requests = std::mem::take(&mut self.surroundings.spawns);
+        for r in requests {
+            let limit = self.spawn_slots.get(r.kind.name()).copied().unwrap_or(0);
+            let used: Vec<u32> = self
+                .enemies
+                .iter()
+                .filter(|e| e.kind == r.kind && !e.despawned)
+                .filter_map(|e| e.spawn_slot)
+                .collect();
+            let Some(slot) = (0..limit).find(|s| !used.contains(s)) else { continue };
+            let index = self.enemies.iter().position(|e| e.despawned && e.spawn_slot.is_some());
+            let i = index.unwrap_or(self.enemies.len());
+            let (radius, height) = r.kind.capsule();
+            let body = self.physics.add_character(r.at, radius, height, i as u32 + 1);
+            let mut e = Enemy::new(r.id, r.kind, r.at, r.yaw, body);
+            e.spawn_slot = Some(slot);
+            e.active = true;
+            self.brains.enter(&mut e, &mut self.surroundings, &mut self.rng);
+            match index {
+                Some(i) => self.enemies[i] = e,
+                None => self.enemies.push(e),
             }
         }
     }
@@ -518,7 +560,12 @@ impl World {
     fn update_world(&mut self, dt: f32) {
         // The hall gate opens once every guard (the soldiers, and modded kinds of that role)
         // is down.
-        let soldiers_down = self.enemies.iter().filter(|e| e.kind.role() == Role::Guard).all(|e| !e.alive());
+        // Spawned guards do not count: reinforcements in the arena do not shut the hall.
+        let soldiers_down = self
+            .enemies
+            .iter()
+            .filter(|e| e.kind.role() == Role::Guard && e.spawn_slot.is_none())
+            .all(|e| !e.alive());
         let fight = self.phase == Phase::BossFight;
         for gate in self.gates.iter_mut() {
             let want_closed = match gate.role {

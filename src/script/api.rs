@@ -189,6 +189,13 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
     ("game", "hero_rolling", "", "boolean", "the hero is rolling"),
     ("game", "hero_attacking", "", "boolean", "the hero is swinging"),
     ("game", "hero_position", "", "number, number, number", "the hero's feet x, y, z in metres"),
+    (
+        "game",
+        "spawn",
+        "kind: string, x: number, y: number, z: number, [yaw: number]",
+        "integer, string",
+        "spawn an enemy of a kind there after this tick: its id; or nil and why not (its kind.toml's spawn_slots bound how many are in the game at once, 4 spawns a tick, the point must be floor)",
+    ),
     ("game", "hero_state", "", "string", "what the hero does: free, roll, attack, hit (staggered), drink or dead"),
     ("game", "hero_hp", "", "number", "the hero's hit points"),
     (

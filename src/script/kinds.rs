@@ -310,6 +310,8 @@ fn kind_file(table: &toml::Table) -> Result<KindFile, (String, String)> {
             "token_pool" => {
                 text()?;
             }
+            // Read by `register_kinds` for every kind.
+            "spawn_slots" => {}
             "staggers" => match v {
                 toml::Value::Boolean(b) => f.staggers = Some(*b),
                 other => return Err((k.clone(), format!("staggers must be true or false, not {}", other.type_str()))),
@@ -318,7 +320,7 @@ fn kind_file(table: &toml::Table) -> Result<KindFile, (String, String)> {
                 return Err((
                     k.clone(),
                     format!(
-                        "unknown key '{k}' (expected hp, radius, height, figure, first_state, staggers, role, title, token_pool, [settings])"
+                        "unknown key '{k}' (expected hp, radius, height, figure, first_state, staggers, role, title, token_pool, spawn_slots, [settings])"
                     ),
                 ))
             }
@@ -332,8 +334,63 @@ fn kind_file(table: &toml::Table) -> Result<KindFile, (String, String)> {
 /// reload) replaces the definition. Returns the problems, each naming its file and line.
 pub fn register_kinds(sources: &layers::Sources) -> Vec<ScriptError> {
     let (layer_dirs, _) = layers::layers(sources);
+    let mut slots = BTreeMap::new();
+    register_each(sources, &layer_dirs, &mut slots)
+}
+
+/// `register_kinds`, and each kind's spawn slots (`spawn_slots` in its kind.toml, merged
+/// over the layers): how many enemies of it scripts may have spawned at once.
+pub fn register_kinds_and_slots(sources: &layers::Sources) -> (Vec<ScriptError>, BTreeMap<String, u32>) {
+    let (layer_dirs, _) = layers::layers(sources);
+    let mut slots = BTreeMap::new();
+    let problems = register_each(sources, &layer_dirs, &mut slots);
+    (problems, slots)
+}
+
+/// A kind's `spawn_slots` (0 to MAX_SPAWN_SLOTS; the kinds together at most MAX_SPAWNED).
+fn read_spawn_slots(
+    kind: &str,
+    merged: &MergedKindFile,
+    at: &dyn Fn(&str) -> (String, usize),
+    slots: &mut BTreeMap<String, u32>,
+    problems: &mut Vec<ScriptError>,
+) {
+    use crate::game::enemy::{MAX_SPAWNED, MAX_SPAWN_SLOTS};
+    let Some(v) = merged.table.get("spawn_slots") else { return };
+    let (path, line) = at("spawn_slots");
+    let n = match v {
+        toml::Value::Integer(n) if (0..=MAX_SPAWN_SLOTS as i64).contains(n) => *n as u32,
+        other => {
+            problems.push(ScriptError {
+                path,
+                line,
+                message: format!("spawn_slots must be an integer in 0..={MAX_SPAWN_SLOTS}, not {other}"),
+            });
+            return;
+        }
+    };
+    let total: u32 = slots.values().sum();
+    if total + n > MAX_SPAWNED {
+        problems.push(ScriptError {
+            path,
+            line,
+            message: format!("spawn_slots: the kinds together may have at most {MAX_SPAWNED} spawn slots"),
+        });
+        return;
+    }
+    if n > 0 {
+        slots.insert(kind.to_string(), n);
+    }
+}
+
+/// `register_kinds` for each kind folder; spawn slots go into `slots`.
+fn register_each(
+    sources: &layers::Sources,
+    layer_dirs: &[Layer],
+    slots: &mut BTreeMap<String, u32>,
+) -> Vec<ScriptError> {
     let mut problems = Vec::new();
-    let files = read_kind_files(&sources.root, &layer_dirs, "kind.toml", &mut problems);
+    let files = read_kind_files(&sources.root, layer_dirs, "kind.toml", &mut problems);
     for (kind, files) in files {
         let Some(merged) = merge_kind_files(&files, &mut problems) else { continue };
         let last = files.last().map(|f| f.shown.clone()).unwrap_or_default();
@@ -343,12 +400,13 @@ pub fn register_kinds(sources: &layers::Sources) -> Vec<ScriptError> {
             ScriptError { path, line, message }
         };
         if BUILT_IN.contains(&kind.as_str()) {
-            if let Some(k) = merged.table.keys().find(|k| *k != "token_pool") {
+            if let Some(k) = merged.table.keys().find(|k| *k != "token_pool" && *k != "spawn_slots") {
                 problems.push(fail(
                     k,
-                    format!("'{k}': the built-in {kind}'s kind.toml may only hold token_pool and [settings]"),
+                    format!("'{k}': the built-in {kind}'s kind.toml may only hold token_pool, spawn_slots and [settings]"),
                 ));
             }
+            read_spawn_slots(&kind, &merged, &at, slots, &mut problems);
             continue;
         }
         if RESERVED.contains(&kind.as_str()) {
@@ -425,7 +483,9 @@ pub fn register_kinds(sources: &layers::Sources) -> Vec<ScriptError> {
         };
         if let Err(message) = register_kind(def) {
             problems.push(fail("hp", message));
+            continue;
         }
+        read_spawn_slots(&kind, &merged, &at, slots, &mut problems);
     }
     problems
 }

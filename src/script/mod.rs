@@ -184,6 +184,9 @@ pub struct Runtime {
     kinds: BTreeMap<String, KindData>,
     /// The attack-token pools' budgets (`ai/tokens.toml` of every layer).
     pub token_pools: BTreeMap<&'static str, u32>,
+    /// Each kind's spawn slots, as loaded (a hot reload does not change them: the level's
+    /// spare figures were made for these).
+    pub spawn_slots: BTreeMap<String, u32>,
     /// Every script and data file seen, with its modification time, for hot reload (files
     /// that failed to compile included, so a fixed save is picked up).
     seen: BTreeMap<PathBuf, Option<SystemTime>>,
@@ -276,7 +279,8 @@ impl Runtime {
         let (layer_dirs, mut problems) = layers::layers(sources);
         let (files, file_problems) = layers::state_files(root, &layer_dirs)?;
         problems.extend(file_problems);
-        problems.extend(kinds::register_kinds(sources));
+        let (kind_problems, spawn_slots) = kinds::register_kinds_and_slots(sources);
+        problems.extend(kind_problems);
         let (kind_data, data_problems) = kinds::kind_data(root, &layer_dirs);
         problems.extend(data_problems);
         let (token_pools, _) = kinds::token_pools(root, &layer_dirs);
@@ -295,6 +299,7 @@ impl Runtime {
             sources: sources.clone(),
             kinds: kind_data,
             token_pools,
+            spawn_slots,
             seen: BTreeMap::new(),
             error_counts: BTreeMap::new(),
             muted_errors: 0,
@@ -768,9 +773,9 @@ impl Runtime {
         let t0 = std::time::Instant::now();
         let senses = w.hero;
         let mut ctx = EnemyCtx::new(e.clone(), senses, ClipLengths::clone(durations), dt);
-        // The world goes into the call (sight, paths, tokens) and comes back after it; the
-        // tokens as they were, should the call fail.
-        let tokens_before = w.tokens.clone();
+        // The world goes into the call (sight, paths, tokens, spawns) and comes back after
+        // it; should the call fail, without what the call did to it.
+        let spawns_before = (w.spawns.len(), w.next_id);
         lua.set_app_data(CallData { senses, rng: rng.clone(), log_lines: 0, world: std::mem::take(w) });
         self.meter.begin();
         let result = lua.scope(|scope| {
@@ -796,7 +801,11 @@ impl Runtime {
             if result.is_ok() {
                 *rng = data.rng;
             } else {
-                w.tokens = tokens_before;
+                w.tokens.restore(e.id, e.token);
+                for r in w.spawns.drain(spawns_before.0..) {
+                    *w.spawn_room.entry(r.kind.name().to_string()).or_default() += 1;
+                }
+                w.next_id = spawns_before.1;
             }
         }
         self.collect_if_grown(layer);
@@ -989,6 +998,10 @@ impl Brains for ScriptBrains {
 
     fn token_budgets(&self) -> BTreeMap<&'static str, u32> {
         self.0.borrow().token_pools.clone()
+    }
+
+    fn spawn_slots(&self) -> BTreeMap<String, u32> {
+        self.0.borrow().spawn_slots.clone()
     }
 }
 

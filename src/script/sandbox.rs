@@ -210,6 +210,19 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
         })?,
     )?;
     game.set(
+        "spawn",
+        lua.create_function(|lua, (kind, x, y, z, yaw): (String, f32, f32, f32, Option<f32>)| {
+            let mut data = lua.app_data_mut::<CallData>().ok_or_else(|| {
+                mlua::Error::RuntimeError("enemies are spawned only while the game calls a script".into())
+            })?;
+            match data.world.request_spawn(&kind, glam::Vec3::new(x, y, z), yaw.unwrap_or(0.0)) {
+                Ok(Ok(id)) => Ok((Some(id), None)),
+                Ok(Err(why)) => Ok((None, Some(why))),
+                Err(m) => Err(mlua::Error::RuntimeError(format!("{}: game.spawn: {m}", api::here(lua)))),
+            }
+        })?,
+    )?;
+    game.set(
         "hero_position",
         lua.create_function(|lua, ()| {
             Ok(lua.app_data_ref::<CallData>().map(|d| api::hero_position(&d.senses)).unwrap_or((0.0, 0.0, 0.0)))
