@@ -158,6 +158,9 @@ struct ReplayOpts {
     /// recorded.
     #[arg(long, value_name = "POINTS")]
     route: Option<String>,
+    /// Simulate on past the outcome to the replay's last tick (for the AI's cost at scale).
+    #[arg(long)]
+    to_end: bool,
     /// The longest game the autopilot plays, in seconds.
     #[arg(long, default_value_t = 600.0)]
     max_seconds: f32,
@@ -554,6 +557,7 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         extra_soldiers: opts.extra_soldiers,
         scripts: if opts.builtin_ai { None } else { Some(script_sources(&opts.scripts)?) },
         route: opts.route.as_deref().map(parse_route).transpose()?,
+        to_end: opts.to_end,
     };
     if let Some(at) = opts.screenshot_at {
         let settings = Settings::from_pairs(&opts.set)?;

@@ -157,6 +157,10 @@ function Enemy:id() end
 ---@return boolean
 function Enemy:can_see_hero() end
 
+--- seconds since it last saw the hero, looking now (0 when it sees it, math.huge when it never has)
+---@return number
+function Enemy:unseen_for() end
+
 --- a clear line from its eyes to the point
 ---@param x number
 ---@param y number

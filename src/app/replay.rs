@@ -22,6 +22,9 @@ pub struct ReplayArgs {
     /// With `record_autopilot`: walk these points and stand at each so many seconds,
     /// instead of playing the game (the AI trials' recordings).
     pub route: Option<Vec<(glam::Vec3, f32)>>,
+    /// Simulate on past the outcome to the replay's last tick (the AI's cost at scale goes
+    /// on after the hero falls: the enemies walk home).
+    pub to_end: bool,
 }
 
 /// The scene a replay plays on: `--scene` when given, else the one the replay names (in the
@@ -139,9 +142,11 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
     let started = std::time::Instant::now();
     let mut last_report = 0;
     let mut steps = Vec::new();
+    let mut ai = AiCost::default();
     let mut t_step = std::time::Instant::now();
-    let out = replay::play(&mut w, &rec, |w| {
+    let each_tick = |w: &World| {
         steps.push(t_step.elapsed().as_secs_f64() * 1e3);
+        ai.add(w);
         let s = w.tick / 600;
         if s > last_report {
             last_report = s;
@@ -154,7 +159,8 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
             );
         }
         t_step = std::time::Instant::now();
-    });
+    };
+    let out = if args.to_end { play_to_end(&mut w, &rec, each_tick) } else { replay::play(&mut w, &rec, each_tick) };
     steps.sort_by(f64::total_cmp);
     if !steps.is_empty() {
         let at = |q: f64| steps[((steps.len() - 1) as f64 * q) as usize];
@@ -182,6 +188,7 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
             );
         }
     }
+    ai.report();
     eprintln!(
         "simulated {} ticks in {:.2} s ({:.0} ticks/s)",
         w.tick,
@@ -189,6 +196,66 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
         w.tick as f64 / started.elapsed().as_secs_f64().max(1e-9)
     );
     Ok(out)
+}
+
+/// `replay::play` that goes on past the outcome, to the replay's last tick.
+fn play_to_end(w: &mut World, rec: &Replay, mut each_tick: impl FnMut(&World)) -> Outcome {
+    let mut outcome = None;
+    while w.tick < rec.end {
+        w.step(rec.input_at(w.tick));
+        each_tick(w);
+        w.events.clear();
+        if w.over() && outcome.is_none() {
+            outcome = Some(replay::outcome(w));
+        }
+    }
+    outcome.unwrap_or_else(|| replay::outcome(w))
+}
+
+/// The enemies' thinking per tick: sight, paths and steering, and their scripts (which
+/// include the sight and steering they ask for), as medians over the ticks.
+#[derive(Default)]
+struct AiCost {
+    sight_us: Vec<f32>,
+    steering_us: Vec<f32>,
+    scripts_us: Vec<f32>,
+    rays: u64,
+    searches: u64,
+    expansions: u64,
+    ticks: u64,
+}
+
+impl AiCost {
+    fn add(&mut self, w: &World) {
+        let s = &w.surroundings;
+        self.sight_us.push(s.cost.sight_us);
+        self.steering_us.push(s.cost.steering_us);
+        self.scripts_us.push(w.enemies.iter().map(|e| e.script_us).sum());
+        self.rays += s.cost.rays as u64;
+        self.searches += s.paths.searches as u64;
+        self.expansions += s.paths.spent as u64;
+        self.ticks += 1;
+    }
+
+    fn report(&mut self) {
+        if self.ticks == 0 {
+            return;
+        }
+        let median = |v: &mut Vec<f32>| {
+            v.sort_by(f32::total_cmp);
+            v[v.len() / 2] / 1000.0
+        };
+        let (sight, steering, scripts) =
+            (median(&mut self.sight_us), median(&mut self.steering_us), median(&mut self.scripts_us));
+        let n = self.ticks as f64;
+        eprintln!(
+            "enemy AI per tick (medians): sight {sight:.3} ms ({:.0} rays), paths and steering {steering:.3} ms \
+             ({:.1} searches, {:.0} expansions), scripts {scripts:.3} ms (they include the sight and paths they ask for)",
+            self.rays as f64 / n,
+            self.searches as f64 / n,
+            self.expansions as f64 / n,
+        );
+    }
 }
 
 /// Plays `replay` headless up to `seconds` and renders that moment to a PNG (`size`): the

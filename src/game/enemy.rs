@@ -318,8 +318,10 @@ pub struct Enemy {
     pub path_goal: Vec3,
     pub path_age: f32,
     pub path_error: Option<super::nav::PathError>,
-    /// Whether it saw the hero, and the tick it looked (one look a tick).
+    /// Whether it saw the hero, and the tick it looked (one look a tick); the tick it last
+    /// saw it.
     pub sight: Option<(u64, bool)>,
+    pub saw_hero: Option<u64>,
     /// Which way it circles (1 anticlockwise seen from above, -1 the other way).
     pub circle_direction: f32,
     /// Its kind's attack-token pool, the token it holds, and seconds held without attacking.
@@ -373,6 +375,7 @@ impl Enemy {
             path_age: 0.0,
             path_error: None,
             sight: None,
+            saw_hero: None,
             circle_direction: if id % 2 == 0 { 1.0 } else { -1.0 },
             token_pool: super::tokens::shipped_pool(kind.name()),
             token: None,
@@ -620,6 +623,8 @@ impl Brains for BuiltIn {
 
 /// The soldier's shout when it notices the hero: the others within this many metres come.
 pub const ALERT_RADIUS: f32 = 10.0;
+/// Seconds a chasing soldier goes on without seeing the hero before it gives up.
+pub const LOST_AFTER: f32 = 5.0;
 
 /// The built-in behaviour: each state's `enter`.
 pub fn fallback_enter(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
@@ -661,6 +666,8 @@ pub fn fallback_enter(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
 pub fn fallback_event(e: &mut Enemy, _w: &mut Surroundings, _rng: &mut Rng, event: &StateEvent) {
     if let (Kind::Soldier, "idle", StateEvent::Event { name, .. }) = (e.kind, e.state.as_str(), event) {
         if name == "alert" {
+            // Pass the shout on.
+            e.outbox.push(Message { name: "alert".into(), data: None, to: Recipients::Nearby(ALERT_RADIUS) });
             e.set_state("move");
         }
     }
@@ -681,7 +688,12 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
             }
         }
         (Kind::Soldier, "move") => {
-            if !s.hero_alive || e.distance_to(e.home) > 14.0 || d > 13.0 {
+            let unseen = w.unseen_for(e);
+            if !s.hero_alive
+                || e.distance_to(e.home) > 14.0
+                || d > 13.0
+                || (unseen > LOST_AFTER && e.state_time > LOST_AFTER)
+            {
                 e.set_state("back");
             } else if d < 3.5 && e.token.is_none() && !(e.cooldown_ready("slash") && w.take_token(e)) {
                 // Someone else's turn: wait at a distance, circling.

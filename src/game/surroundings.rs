@@ -62,6 +62,22 @@ pub struct Surroundings {
     pub spawns: Vec<SpawnRequest>,
     pub spawn_room: BTreeMap<String, u32>,
     pub next_id: u32,
+    /// What sight and steering cost this tick (for `yamidama replay`'s figures and the
+    /// overlay): rays cast, and microseconds in sight and in paths and steering.
+    pub cost: Cost,
+}
+
+/// This tick's sensing and steering, counted and timed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Cost {
+    pub rays: u32,
+    pub sight_us: f32,
+    pub steering_us: f32,
+}
+
+/// Microseconds since `t0`, added to `into`.
+fn charge(into: &mut f32, t0: std::time::Instant) {
+    *into += t0.elapsed().as_secs_f32() * 1e6;
 }
 
 /// Spawns one tick may ask for, all enemies together.
@@ -90,6 +106,7 @@ impl Default for Surroundings {
             spawns: Vec::new(),
             spawn_room: BTreeMap::new(),
             next_id: 1,
+            cost: Cost::default(),
         }
     }
 }
@@ -128,12 +145,14 @@ impl Surroundings {
     /// Whether `e` sees the hero: a clear line from its eyes to the hero's chest or head
     /// through the level's collision and the closed gates (other characters do not hide
     /// it). Asked once per enemy and tick; a second ask is free.
-    pub fn sees_hero(&self, e: &mut Enemy) -> bool {
+    pub fn sees_hero(&mut self, e: &mut Enemy) -> bool {
         if let Some((tick, seen)) = e.sight {
             if tick == self.tick {
                 return seen;
             }
         }
+        let t0 = std::time::Instant::now();
+        self.cost.rays += 2;
         let seen = match &self.nav {
             Some(nav) => {
                 let from = eyes(e);
@@ -145,12 +164,27 @@ impl Surroundings {
             None => true,
         };
         e.sight = Some((self.tick, seen));
+        if seen {
+            e.saw_hero = Some(self.tick);
+        }
+        charge(&mut self.cost.sight_us, t0);
         seen
     }
 
+    /// Seconds since `e` last saw the hero, looking now (0 when it sees it; infinite when it
+    /// never has).
+    pub fn unseen_for(&mut self, e: &mut Enemy) -> f32 {
+        self.sees_hero(e);
+        e.saw_hero.map_or(f32::INFINITY, |t| self.tick.saturating_sub(t) as f32 * super::input::TICK)
+    }
+
     /// Whether `e` could see the point `p` from its eyes.
-    pub fn sees_point(&self, e: &Enemy, p: Vec3) -> bool {
-        self.nav.as_ref().is_none_or(|nav| nav.shape.clear_line(eyes(e), p, &self.gates_closed))
+    pub fn sees_point(&mut self, e: &Enemy, p: Vec3) -> bool {
+        let t0 = std::time::Instant::now();
+        self.cost.rays += 1;
+        let seen = self.nav.as_ref().is_none_or(|nav| nav.shape.clear_line(eyes(e), p, &self.gates_closed));
+        charge(&mut self.cost.sight_us, t0);
+        seen
     }
 
     /// The other live enemies within `radius` of `e`, nearest first (at most MAX_NEARBY).
@@ -172,6 +206,13 @@ impl Surroundings {
     /// is how near counts as there. Paths are searched again as the goal moves, within the
     /// tick's budget.
     pub fn move_to(&mut self, e: &mut Enemy, goal: Vec3, speed: f32, arrive: f32, dt: f32) -> MoveStatus {
+        let t0 = std::time::Instant::now();
+        let status = self.move_along_path(e, goal, speed, arrive, dt);
+        charge(&mut self.cost.steering_us, t0);
+        status
+    }
+
+    fn move_along_path(&mut self, e: &mut Enemy, goal: Vec3, speed: f32, arrive: f32, dt: f32) -> MoveStatus {
         if !(goal.is_finite() && speed.is_finite()) {
             return MoveStatus::Unreachable;
         }
@@ -315,8 +356,11 @@ impl Surroundings {
         if dir == Vec3::ZERO || !speed.is_finite() {
             return false;
         }
+        let t0 = std::time::Instant::now();
         let ahead = e.feet + dir * (e.body.radius + 0.5);
-        if !self.standable(e, ahead) {
+        let free = self.standable(e, ahead);
+        charge(&mut self.cost.steering_us, t0);
+        if !free {
             e.velocity = Vec3::ZERO;
             return false;
         }

@@ -333,6 +333,9 @@ impl World {
         // if it asked to (docs/modding.md, "The order of a tick").
         self.look_around();
         self.surroundings.paths = PathBudget::new(PATH_EXPANSIONS_PER_TICK);
+        self.surroundings.cost = Default::default();
+        // A hot reload may have changed the pools' budgets (a map of a pool or two).
+        self.surroundings.tokens.set_budgets(self.brains.token_budgets());
         let w = &mut self.surroundings;
         for e in &mut self.enemies {
             e.velocity = Vec3::ZERO;

@@ -105,6 +105,13 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
         "boolean",
         "a clear line from its eyes to the hero through the level and closed gates (other enemies do not block it)",
     ),
+    (
+        "self",
+        "unseen_for",
+        "",
+        "number",
+        "seconds since it last saw the hero, looking now (0 when it sees it, math.huge when it never has)",
+    ),
     ("self", "can_see", "x: number, y: number, z: number", "boolean", "a clear line from its eyes to the point"),
     (
         "self",
@@ -323,7 +330,8 @@ impl UserData for EnemyCtx {
         });
         m.add_method("distance_to_home", |_, c, ()| Ok(c.e.distance_to(c.e.home)));
         m.add_method("animation_done", |_, c, ()| Ok(c.e.animation_done(&c.durations)));
-        m.add_method("cooldown_ready", |_, c, name: String| Ok(c.e.cooldown_ready(&name)));
+        // Borrowed names (no copy): these run every tick.
+        m.add_method("cooldown_ready", |_, c, name: mlua::LuaString| Ok(c.e.cooldown_ready(&name.to_str()?)));
         m.add_method("attack_done", |_, c, ()| Ok(c.e.attack.as_ref().is_none_or(|a| a.done())));
         m.add_method_mut("set_state", |lua, c, name: String| {
             if name.is_empty() {
@@ -385,7 +393,8 @@ impl UserData for EnemyCtx {
         });
         m.add_method("id", |_, c, ()| Ok(c.e.id));
         m.add_method_mut("can_see_hero", |lua, c, ()| with_world(lua, |w| w.sees_hero(&mut c.e)));
-        m.add_method("can_see", |lua, c, (x, y, z): (f32, f32, f32)| {
+        m.add_method_mut("unseen_for", |lua, c, ()| with_world(lua, |w| w.unseen_for(&mut c.e)));
+        m.add_method_mut("can_see", |lua, c, (x, y, z): (f32, f32, f32)| {
             let p = Vec3::new(finite(lua, "x", x)?, finite(lua, "y", y)?, finite(lua, "z", z)?);
             with_world(lua, |w| w.sees_point(&c.e, p))
         });
@@ -475,7 +484,7 @@ impl UserData for EnemyCtx {
             push_event(lua, c, EnemyEvent::Sound(name))
         });
         m.add_method_mut("effect", |lua, c, _name: String| push_event(lua, c, EnemyEvent::Sparks));
-        m.add_method("has_tag", |_, c, name: String| Ok(c.e.has_tag(&name)));
+        m.add_method("has_tag", |_, c, name: mlua::LuaString| Ok(c.e.has_tag(&name.to_str()?)));
         // A method, not a field: a userdata with fields gets a Lua-side __index that every
         // other method call would pay for (and the budget would count).
         m.add_method("memory", |lua, c, ()| {
@@ -489,8 +498,8 @@ impl UserData for EnemyCtx {
             *c.memory.borrow_mut() = Some(t.clone());
             Ok(t)
         });
-        m.add_method_mut("start_timer", |lua, c, (name, seconds): (String, f32)| {
-            c.e.start_timer(&name, seconds).map_err(|m| script_error(lua, m))
+        m.add_method_mut("start_timer", |lua, c, (name, seconds): (mlua::LuaString, f32)| {
+            c.e.start_timer(&name.to_str()?, seconds).map_err(|m| script_error(lua, m))
         });
         m.add_method_mut("cancel_timer", |_, c, name: String| {
             c.e.cancel_timer(&name);
