@@ -122,7 +122,9 @@ docs-images: build
 	$$bin replay assets/replays/victory.replay --screenshot-at 44 --size 960x540 --out docs/images/game-boss.png && \
 	$$bin replay assets/replays/victory.replay --screenshot-at 73 --size 960x540 --out docs/images/game-victory.png && \
 	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay title --size 960x540 --out docs/images/game-title.png && \
-	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay settings --size 960x540 --out docs/images/game-settings.png
+	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay settings --size 960x540 --out docs/images/game-settings.png && \
+	$$bin replay assets/replays/trial_turns.replay --screenshot-at 5 --overlay debug --size 1280x720 --out docs/images/debug-overlay-turns.png && \
+	$$bin replay assets/replays/trial_pillar.replay --screenshot-at 0.45 --overlay debug --size 1280x720 --out docs/images/debug-overlay-pillar.png
 
 # The soak (docs/perf.md): the game in a window under Xvfb for MINUTES (default 60), replays
 # on a loop through the menus and resizes, memory sampled; out/soak/soak.{tsv,png,md}.

@@ -210,3 +210,69 @@ fn reinforcements_spawn_within_their_slots_and_the_dead_are_carried_off() {
     // The autopilot kills what comes at it: the dead are carried off, freeing their slots.
     assert!(carried_off >= 1 || spawned_ids.len() <= 4, "slots were reused without despawning");
 }
+
+/// Runs the turns trial's scene for `ticks` with a mod whose soldier `move.lua` is `text`;
+/// returns the script errors and the world (which must have survived).
+fn hostile(tag: &str, files: &[(&str, &str)], ticks: u64) -> (Vec<script::ScriptError>, World) {
+    let m = a_mod(tag, files);
+    let sources = Sources { root: default_root(), mods: vec![m] };
+    let (_, slots) = script::kinds::register_kinds_and_slots(&sources);
+    let rec = replay("trial_turns.replay");
+    let level = Level::load_with_spares(&scene_of(None, Some(&rec)).unwrap(), &slots).unwrap();
+    let mut w = World::new(&level.scene, level.durations.clone(), 5).unwrap();
+    let rt = script::attach_stack(&mut w, &sources).unwrap();
+    let budget = rt.borrow().token_pools.get("melee").copied().unwrap_or(0) as usize;
+    for _ in 0..ticks {
+        w.step(rec.input_at(w.tick));
+        w.events.clear();
+        assert!(w.enemies.iter().all(|e| e.feet.is_finite() && e.hp.is_finite()));
+        assert!(w.enemies.iter().filter(|e| e.attacking()).count() <= budget.max(2));
+        assert!(w.enemies.len() <= 6 + slots.values().sum::<u32>() as usize, "the enemy list is bounded");
+    }
+    let errors = rt.borrow().errors.clone();
+    (errors, w)
+}
+
+#[test]
+fn the_new_calls_refuse_what_they_cannot_do_and_name_the_line() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("spawn_nan", "game.spawn('soldier', 0/0, 0, 0)", "finite"),
+        ("spawn_kind", "game.spawn('dragon', 0, 0, 16)", "no enemy kind 'dragon'"),
+        ("nearby_inf", "self:nearby(math.huge)", "finite"),
+        ("move_nan", "self:move_to(0/0, 0, 0, 3)", "finite"),
+        ("send_table", "self:send(1, 'x', {})", "message data"),
+        ("send_kind", "self:send_kind('nope', 'x')", "no enemy kind 'nope'"),
+        ("flood", "for i = 1, 100 do self:broadcast('x', nil, 5) end", "more than 32 messages"),
+        ("circle_inf", "self:circle_hero(2, math.huge)", "finite"),
+        ("see_nan", "self:can_see(0/0, 1, 1)", "finite"),
+    ];
+    for (tag, call, expect) in cases {
+        let text = format!("return {{ update = function(self, dt)\n  {call}\nend }}");
+        let (errors, _) = hostile(tag, &[("ai/soldier/move.lua", &text)], 90);
+        let e = errors.iter().find(|e| e.message.contains(expect)).unwrap_or_else(|| panic!("{tag}: {errors:?}"));
+        assert!(e.path.ends_with("ai/soldier/move.lua") && e.line == 2, "{tag}: {e}");
+    }
+}
+
+#[test]
+fn spawning_and_tokens_stay_bounded_under_a_storm_of_calls() {
+    // Every soldier asks for 50 spawns and grabs and drops tokens a thousand times a tick.
+    let storm = "return { update = function(self, dt)\n\
+                 local x, y, z = self:position()\n\
+                 for i = 1, 50 do local id, why = game.spawn('soldier', x, y, z + 1) end\n\
+                 for i = 1, 1000 do self:take_token() self:release_token() end\n\
+                 self:take_token()\n\
+                 self:nearby(50)\n\
+                 self:move_to_hero(3)\n\
+                 end }";
+    let (errors, w) = hostile(
+        "storm",
+        &[("ai/soldier/kind.toml", "token_pool = \"melee\"\nspawn_slots = 3\n"), ("ai/soldier/move.lua", storm)],
+        120,
+    );
+    assert!(errors.is_empty(), "{errors:?}");
+    let spawned = w.enemies.iter().filter(|e| e.spawn_slot.is_some() && !e.despawned).count();
+    assert_eq!(spawned, 3, "the three slots fill, and no more");
+    let (used, budget) = w.surroundings.tokens.usage("melee");
+    assert!(used <= budget && budget == 2, "{used} of {budget} tokens held");
+}

@@ -119,10 +119,24 @@ pub fn draw(frame: &DebugFrame, view_proj: Mat4, c: &mut Canvas<'_>) {
     for e in &frame.enemies {
         shapes(c, view_proj, e, keep_for_panel + LABEL_RESERVE);
     }
-    for e in &frame.enemies {
-        label(c, view_proj, e, keep_for_panel);
+    // Labels nearest the bottom of the screen (usually nearest the camera) first: they keep
+    // their place, and labels that would cover one move up above it.
+    let mut order: Vec<(f32, &EnemyDebug)> = frame
+        .enemies
+        .iter()
+        .map(|e| (project(view_proj, e.feet + Vec3::new(0.0, e.height + 0.35, 0.0), c).map_or(f32::MIN, |p| p.y), e))
+        .collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut placed = Vec::new();
+    for (_, e) in order {
+        label(c, view_proj, e, keep_for_panel, &mut placed);
     }
     panel(c, &panel_lines);
+}
+
+/// Whether two rectangles (x, y, w, h) overlap.
+fn overlaps(a: [f32; 4], b: [f32; 4]) -> bool {
+    a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3]
 }
 
 /// Clip-space w at or below which a point counts as behind the camera. The camera's near plane
@@ -403,7 +417,7 @@ fn text_cost(lines: &[Line]) -> usize {
 /// The label above an enemy's head: its lines centred on a translucent dark backing, the
 /// block's bottom just above the head. Skipped when the head is off screen, or when drawing it
 /// would leave fewer than `keep` quads (the panel's) free.
-fn label(c: &mut Canvas<'_>, view_proj: Mat4, e: &EnemyDebug, keep: usize) {
+fn label(c: &mut Canvas<'_>, view_proj: Mat4, e: &EnemyDebug, keep: usize, placed: &mut Vec<[f32; 4]>) {
     let Some(anchor) = project(view_proj, e.feet + Vec3::new(0.0, e.height + 0.35, 0.0), c) else { return };
     if anchor.x < 0.0 || anchor.x > c.width || anchor.y < 0.0 || anchor.y > c.height {
         return;
@@ -428,7 +442,26 @@ fn label(c: &mut Canvas<'_>, view_proj: Mat4, e: &EnemyDebug, keep: usize) {
     let h = lines.len() as f32 * line_h + 2.0 * pad;
     // Kept whole on screen: a head near an edge pushes its label inwards.
     let cx = anchor.x.clamp(w * 0.5, (c.width - w * 0.5).max(w * 0.5));
-    let top = (anchor.y - h).max(0.0);
+    let mut top = (anchor.y - h).max(0.0);
+    // Up above any label already there (a few tries; a crowd may still overlap at the top).
+    for _ in 0..8 {
+        let Some(hit) = placed.iter().find(|r| overlaps(**r, [cx - w * 0.5, top, w, h])) else { break };
+        top = hit[1] - h - 2.0 * s;
+    }
+    if top < 0.0 {
+        return;
+    }
+    if top + h < anchor.y - 2.0 * s {
+        // Moved up: a dotted lead down to the head it belongs to.
+        let (from, to) = (top + h, anchor.y);
+        let step = (4.0 * s).max((to - from) / 40.0).max(1.0);
+        let mut y = from;
+        while y < to && room(c) > text_cost(&lines) + keep {
+            c.rect(cx - 0.5 * s, y, s.max(1.0), (1.5 * s).max(1.0), [0.6, 0.6, 0.6, 0.7]);
+            y += step;
+        }
+    }
+    placed.push([cx - w * 0.5, top, w, h]);
     c.rect(cx - w * 0.5, top, w, h, backing());
     for (i, (line, lw)) in lines.iter().zip(widths).enumerate() {
         let y = top + pad + i as f32 * line_h;
