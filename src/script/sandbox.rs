@@ -286,7 +286,11 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
 /// unwind).
 fn install_hook(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
     let m = meter.clone();
-    lua.set_hook(HookTriggers::new().every_nth_instruction(HOOK_EVERY).on_calls(), move |lua, d| {
+    // A global hook (mlua keeps its callback at hand) rather than a thread hook, which mlua
+    // looks up in the registry by thread on every event: this hook runs on every call,
+    // the API's included, and the lookup was most of a script call's cost. There is one
+    // thread (no coroutine library), so the two cover the same code.
+    lua.set_global_hook(HookTriggers::new().every_nth_instruction(HOOK_EVERY).on_calls(), move |lua, d| {
         // Where the script is: this function, or (inside a C function such as pcall) its caller.
         let at = || {
             let src = d.source().short_src.map(|s| s.to_string()).unwrap_or_default();
