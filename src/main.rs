@@ -518,9 +518,11 @@ fn run_check_scripts(opts: &CheckOpts) -> Result<()> {
 fn parse_route(text: &str) -> Result<Vec<(glam::Vec3, f32)>> {
     let mut out = Vec::new();
     for (i, p) in text.split_whitespace().enumerate() {
-        let xz: Vec<f32> = p.split(',').map(|v| v.trim().parse::<f32>()).collect::<Result<_, _>>().map_err(|_| {
-            anyhow::anyhow!("--route: point {} '{p}' is not X,Z (two numbers)", i + 1)
-        })?;
+        let xz: Vec<f32> = p
+            .split(',')
+            .map(|v| v.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| anyhow::anyhow!("--route: point {} '{p}' is not X,Z (two numbers)", i + 1))?;
         let ok = |v: f32| v.is_finite() && v.abs() < 1e4;
         match xz[..] {
             [x, z] if ok(x) && ok(z) => out.push((glam::Vec3::new(x, 0.0, z), 0.0)),

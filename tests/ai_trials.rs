@@ -99,7 +99,10 @@ fn a_soldier_goes_round_the_pillar_to_the_hero() {
         )],
     );
     let (closest, reached, _) = closest_approach(&rec, vec![straight], 2.0);
-    assert!(reached.is_none(), "a straight chase reached the hero too (closest {closest:.2} m): the trial shows nothing");
+    assert!(
+        reached.is_none(),
+        "a straight chase reached the hero too (closest {closest:.2} m): the trial shows nothing"
+    );
 }
 
 #[test]
@@ -124,7 +127,10 @@ fn a_soldier_does_not_see_through_the_wall_but_sees_through_the_door() {
     let (first, hidden_until) = noticed(Vec::new());
     assert!(hidden_until > 5 * 60, "the hero stood behind the wall for {hidden_until} ticks");
     let first = first.expect("it noticed the hero once it came through the door");
-    assert!(first > hidden_until, "it noticed at tick {first}, through the wall (the hero was hidden until {hidden_until})");
+    assert!(
+        first > hidden_until,
+        "it noticed at tick {first}, through the wall (the hero was hidden until {hidden_until})"
+    );
     assert!(first < hidden_until + 2 * 60, "it took {} ticks after the hero showed itself", first - hidden_until);
 
     // The control: a guard that only measures distance notices at once.
@@ -190,7 +196,9 @@ fn reinforcements_spawn_within_their_slots_and_the_dead_are_carried_off() {
         for e in &live {
             if !spawned_ids.contains(&e.id) {
                 spawned_ids.push(e.id);
-                assert!(e.feet.is_finite() && w.nav.as_ref().unwrap().grid_for(0.38).unwrap().standable_at(e.feet, &[]));
+                assert!(
+                    e.feet.is_finite() && w.nav.as_ref().unwrap().grid_for(0.38).unwrap().standable_at(e.feet, &[])
+                );
             }
         }
         carried_off = w.enemies.iter().filter(|e| e.spawn_slot.is_some() && e.despawned).count().max(carried_off);

@@ -534,7 +534,11 @@ impl GameSession {
                     let last = self.runtime.as_ref().and_then(|r| r.borrow().errors.last().map(|e| e.to_string()));
                     let cam = self.camera();
                     let view_proj = cam.projection(c.width / c.height.max(1.0)) * cam.view();
-                    crate::game::debug_view::draw(&crate::game::debug_view::DebugFrame::of(&self.world, last), view_proj, c);
+                    crate::game::debug_view::draw(
+                        &crate::game::debug_view::DebugFrame::of(&self.world, last),
+                        view_proj,
+                        c,
+                    );
                 }
                 // Script errors and reloads show over the game, for the modder at work.
                 if let Some((w, _)) = &self.warning {

@@ -188,10 +188,19 @@ pub const MAX_TAGS: usize = 8;
 /// `on_event` in a script).
 #[derive(Clone, Debug, PartialEq)]
 pub enum StateEvent {
-    Hit { attacker: &'static str, damage: f32 },
-    AnimationEnd { clip: &'static str },
+    Hit {
+        attacker: &'static str,
+        damage: f32,
+    },
+    AnimationEnd {
+        clip: &'static str,
+    },
     /// A timer ran out (`from` None) or another enemy sent it (`from` its id).
-    Event { name: String, data: Option<Datum>, from: Option<u32> },
+    Event {
+        name: String,
+        data: Option<Datum>,
+        from: Option<u32>,
+    },
 }
 
 /// Who a message is for.
@@ -376,7 +385,7 @@ impl Enemy {
             path_error: None,
             sight: None,
             saw_hero: None,
-            circle_direction: if id % 2 == 0 { 1.0 } else { -1.0 },
+            circle_direction: if id.is_multiple_of(2) { 1.0 } else { -1.0 },
             token_pool: super::tokens::shipped_pool(kind.name()),
             token: None,
             token_idle: 0.0,

@@ -342,7 +342,8 @@ impl NavGrid {
         let d = Vec2::new(b.x - a.x, b.z - a.z);
         let step = (d.x.signum() as i64, d.y.signum() as i64);
         let local = Vec2::new(a.x - self.origin.x, a.z - self.origin.y) / CELL;
-        let next_boundary = |pos: f32, cell: i64, dir: i64| if dir > 0 { (cell + 1) as f32 - pos } else { pos - cell as f32 };
+        let next_boundary =
+            |pos: f32, cell: i64, dir: i64| if dir > 0 { (cell + 1) as f32 - pos } else { pos - cell as f32 };
         let dn = d / CELL;
         let mut t_max = Vec2::new(
             if step.0 != 0 { next_boundary(local.x, cell.0, step.0) / dn.x.abs() } else { f32::INFINITY },
@@ -403,7 +404,9 @@ impl NavGrid {
         let goal = self.snap(to, gates_closed).ok_or((PathError::OffGrid, Path::default()))?;
         let goal_point = Vec3::new(to.x, self.floor[goal], to.z);
         // Straight there: no search (most of a chase in the open).
-        if self.walkable_line(self.centre(start), goal_point, gates_closed) && self.walkable_line(from, goal_point, gates_closed) {
+        if self.walkable_line(self.centre(start), goal_point, gates_closed)
+            && self.walkable_line(from, goal_point, gates_closed)
+        {
             return Ok(Path { points: vec![goal_point], complete: true, expansions: 0 });
         }
         if budget.left == 0 {
@@ -551,6 +554,9 @@ pub struct Navigation {
     pub build_seconds: f64,
 }
 
+/// A level's navigation built this run, by the hash of what it was built from.
+type Built = (u64, Arc<Navigation>);
+
 /// Radii the grids are built for: a kind uses the smallest that fits it (the largest when
 /// none does).
 pub const GRID_RADII: [f32; 2] = [0.4, 1.0];
@@ -585,7 +591,7 @@ impl Navigation {
             radii.iter().fold(content_hash(&bytes), |h, r| fnv1a(h, &r.to_bits().to_le_bytes()))
         };
         // A new game, or a test's tenth world, on the same level reuses the build.
-        static BUILT: OnceLock<Mutex<Vec<(u64, Arc<Navigation>)>>> = OnceLock::new();
+        static BUILT: OnceLock<Mutex<Vec<Built>>> = OnceLock::new();
         let built = BUILT.get_or_init(|| Mutex::new(Vec::new()));
         if let Some((_, n)) = built.lock().unwrap_or_else(|p| p.into_inner()).iter().find(|(k, _)| *k == key) {
             return Ok(n.clone());

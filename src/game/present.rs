@@ -73,6 +73,10 @@ fn mix<T: Copy>(a: Option<T>, b: Option<T>, f: impl Fn(T, T) -> T) -> Option<T> 
     }
 }
 
+/// A figure shown this frame: its model, whose it is (an enemy's id, 0 the hero), feet,
+/// facing, lift, clip (name, time, looping) and kind.
+type Shown = (usize, u32, Vec3, f32, f32, (&'static str, f32, bool), &'static str);
+
 pub struct Presenter {
     /// Per scene model: its figure's animation, who it shows (an enemy's id, 0 the hero),
     /// and whether it is hidden (a spare figure, or a despawned enemy's).
@@ -85,7 +89,12 @@ pub struct Presenter {
 impl Presenter {
     pub fn new(level: &Level) -> Presenter {
         let n = level.scene.models.len();
-        Presenter { anims: vec![FigureAnim::default(); n], owner: vec![None; n], hidden: vec![false; n], fov: FOV_DEGREES }
+        Presenter {
+            anims: vec![FigureAnim::default(); n],
+            owner: vec![None; n],
+            hidden: vec![false; n],
+            fov: FOV_DEGREES,
+        }
     }
 
     /// The model showing enemy `i` of the world's list: its level figure, or the spare
@@ -112,7 +121,7 @@ impl Presenter {
         let scene = &level.scene;
         let mut poses: Vec<Pose> = vec![Pose::new(); scene.rigs.len()];
         // Who each figure shows this frame: the hero, every enemy still in the game.
-        let mut shown: Vec<(usize, u32, Vec3, f32, f32, (&'static str, f32, bool), &'static str)> = Vec::new();
+        let mut shown: Vec<Shown> = Vec::new();
         if let Some(&m) = level.figures.first() {
             let (c, t, l) = world.hero.clip();
             shown.push((m, 0, world.hero.feet, world.hero.yaw, 0.0, (c, t, l), "hero"));

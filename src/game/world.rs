@@ -14,13 +14,13 @@ use std::sync::Arc;
 use super::enemy::{
     Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Recipients, Role, Senses, StateEvent, MAX_INBOX,
 };
-use super::nav::{Navigation, PathBudget, GRID_RADII};
-use super::surroundings::{Neighbour, Surroundings, PATH_EXPANSIONS_PER_TICK};
-use super::tokens::{Tokens, IDLE_RELEASE};
 use super::hero::{facing, Hero, HeroState};
 use super::input::{self, InputFrame, TICK};
+use super::nav::{Navigation, PathBudget, GRID_RADII};
 use super::physics::{CharacterBody, Physics, PhysicsError};
 use super::rng::Rng;
+use super::surroundings::{Neighbour, Surroundings, PATH_EXPANSIONS_PER_TICK};
+use super::tokens::{Tokens, IDLE_RELEASE};
 use crate::scene::Scene;
 
 const GRAVITY: f32 = 20.0;
@@ -416,12 +416,8 @@ impl World {
         let requests = std::mem::take(&mut self.surroundings.spawns);
         for r in requests {
             let limit = self.spawn_slots.get(r.kind.name()).copied().unwrap_or(0);
-            let used: Vec<u32> = self
-                .enemies
-                .iter()
-                .filter(|e| e.kind == r.kind && !e.despawned)
-                .filter_map(|e| e.spawn_slot)
-                .collect();
+            let used: Vec<u32> =
+                self.enemies.iter().filter(|e| e.kind == r.kind && !e.despawned).filter_map(|e| e.spawn_slot).collect();
             let Some(slot) = (0..limit).find(|s| !used.contains(s)) else { continue };
             let index = self.enemies.iter().position(|e| e.despawned && e.spawn_slot.is_some());
             let i = index.unwrap_or(self.enemies.len());
@@ -564,11 +560,8 @@ impl World {
         // The hall gate opens once every guard (the soldiers, and modded kinds of that role)
         // is down.
         // Spawned guards do not count: reinforcements in the arena do not shut the hall.
-        let soldiers_down = self
-            .enemies
-            .iter()
-            .filter(|e| e.kind.role() == Role::Guard && e.spawn_slot.is_none())
-            .all(|e| !e.alive());
+        let soldiers_down =
+            self.enemies.iter().filter(|e| e.kind.role() == Role::Guard && e.spawn_slot.is_none()).all(|e| !e.alive());
         let fight = self.phase == Phase::BossFight;
         for gate in self.gates.iter_mut() {
             let want_closed = match gate.role {

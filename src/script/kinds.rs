@@ -403,7 +403,9 @@ fn register_each(
             if let Some(k) = merged.table.keys().find(|k| *k != "token_pool" && *k != "spawn_slots") {
                 problems.push(fail(
                     k,
-                    format!("'{k}': the built-in {kind}'s kind.toml may only hold token_pool, spawn_slots and [settings]"),
+                    format!(
+                        "'{k}': the built-in {kind}'s kind.toml may only hold token_pool, spawn_slots and [settings]"
+                    ),
                 ));
             }
             read_spawn_slots(&kind, &merged, &at, slots, &mut problems);

@@ -31,8 +31,8 @@ use mlua::{Lua, RegistryKey, Table, Value};
 use crate::game::enemy::{
     fallback_enter, fallback_event, fallback_update, Brains, ClipLengths, Enemy, Senses, StateEvent, MAX_TAGS,
 };
-use crate::game::surroundings::Surroundings;
 use crate::game::rng::Rng;
+use crate::game::surroundings::Surroundings;
 use api::{CallData, EnemyCtx};
 use budget::Meter;
 pub use check::check;
