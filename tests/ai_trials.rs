@@ -253,6 +253,9 @@ fn the_new_calls_refuse_what_they_cannot_do_and_name_the_line() {
         ("flood", "for i = 1, 100 do self:broadcast('x', nil, 5) end", "more than 32 messages"),
         ("circle_inf", "self:circle_hero(2, math.huge)", "finite"),
         ("see_nan", "self:can_see(0/0, 1, 1)", "finite"),
+        // Asking the world is charged to the call's budget: a loop of rays or paths ends.
+        ("ray_loop", "for i = 1, 1000000 do self:can_see(0, 1, 16) end", "budget"),
+        ("path_loop", "for i = 1, 1000000 do self:move_to(i % 7, 0, 16, 3) end", "budget"),
     ];
     for (tag, call, expect) in cases {
         let text = format!("return {{ update = function(self, dt)\n  {call}\nend }}");
@@ -283,4 +286,39 @@ fn spawning_and_tokens_stay_bounded_under_a_storm_of_calls() {
     assert_eq!(spawned, 3, "the three slots fill, and no more");
     let (used, budget) = w.surroundings.tokens.usage("melee");
     assert!(used <= budget && budget == 2, "{used} of {budget} tokens held");
+}
+
+#[test]
+fn a_token_given_back_mid_swing_stays_until_the_swing_ends() {
+    // Every soldier swings and at once gives its token back: were the token free at once,
+    // all six would swing together.
+    let cheat = "return { enter = function(self) self:attack('slash') self:release_token() end,\n\
+                 update = function(self, dt) if self:attack_done() then self:set_state('move') end end }";
+    let (errors, _) = hostile("cheat", &[("ai/soldier/attack.lua", cheat)], 600);
+    assert!(errors.is_empty(), "{errors:?}");
+}
+
+#[test]
+fn a_loop_of_rays_is_charged_to_the_call_and_ends() {
+    let m = a_mod(
+        "rays",
+        &[(
+            "ai/soldier/move.lua",
+            "return { update = function(self, dt)\n  for i = 1, 1000000 do self:can_see(0, 1, 16) end\nend }",
+        )],
+    );
+    let sources = Sources { root: default_root(), mods: vec![m] };
+    let rec = replay("trial_turns.replay");
+    let level = Level::load(&scene_of(None, Some(&rec)).unwrap()).unwrap();
+    let mut w = World::new(&level.scene, level.durations.clone(), 5).unwrap();
+    let rt = script::attach_stack(&mut w, &sources).unwrap();
+    let mut most = 0;
+    for _ in 0..60 {
+        w.step(rec.input_at(w.tick));
+        most = most.max(w.surroundings.cost.rays);
+    }
+    // Six soldiers, each call out of budget after CALL_BUDGET / 200 rays (plus its looks).
+    let per_call = script::CALL_BUDGET as u32 / 200 + 2;
+    assert!(most > 0 && most <= 6 * per_call + 12, "{most} rays in one tick");
+    assert!(rt.borrow().errors.iter().any(|e| e.message.contains("budget exceeded")));
 }

@@ -186,7 +186,7 @@ function Enemy:nearby(radius) end
 function Enemy:move_to(x, y, z, speed) end
 
 --- chase the hero along a path, stopping stop m short (default 1.2): as move_to
----@param speed? number
+---@param speed number
 ---@param stop? number
 ---@return string
 function Enemy:move_to_hero(speed, stop) end
@@ -253,11 +253,11 @@ function game.hero_attacking() end
 ---@return number
 function game.hero_position() end
 
---- spawn an enemy of a kind there after this tick: its id; or nil and why not (its kind.toml's spawn_slots bound how many are in the game at once, 4 spawns a tick, the point must be floor)
----@param kind? string
----@param x? number
----@param y? number
----@param z? number
+--- spawn an enemy of a kind there (yaw in radians, as self:facing) after this tick: its id; or nil and why not (its kind.toml's spawn_slots bound how many are in the game at once, 4 spawns a tick, the point must be floor)
+---@param kind string
+---@param x number
+---@param y number
+---@param z number
 ---@param yaw? number
 ---@return integer
 ---@return string
@@ -293,6 +293,6 @@ function game.log(message) end
 ---@field exit? fun(self: Enemy) when the state ends, before the next one's enter; its set_state is ignored
 ---@field on_hit? fun(self: Enemy, attacker: string, damage: number) a hit landed (before the engine's damage or death)
 ---@field on_animation_end? fun(self: Enemy, clip: string) the one-shot clip playing has reached its end
----@field on_event? fun(self: Enemy, name: string, data: any) a timer ran out (data nil) or another enemy broadcast
+---@field on_event? fun(self: Enemy, name: string, data: any, from: integer) a timer ran out (data and from nil) or another enemy sent a message (from: its id)
 ---@field tags? string[] the state's tags: busy (hits do not stagger), invulnerable (hits do not land), or your own
 ---@field timeline? {[1]: number, [2]: fun(self: Enemy)}[] actions at seconds into the state, each once per entry: {{0.45, function(self) ... end}}

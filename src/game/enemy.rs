@@ -327,6 +327,8 @@ pub struct Enemy {
     pub path_goal: Vec3,
     pub path_age: f32,
     pub path_error: Option<super::nav::PathError>,
+    /// The tick it last searched for a path (one search an enemy a tick).
+    pub searched: Option<u64>,
     /// Whether it saw the hero, and the tick it looked (one look a tick); the tick it last
     /// saw it.
     pub sight: Option<(u64, bool)>,
@@ -383,6 +385,7 @@ impl Enemy {
             path_goal: Vec3::splat(f32::INFINITY),
             path_age: 0.0,
             path_error: None,
+            searched: None,
             sight: None,
             saw_hero: None,
             circle_direction: if id.is_multiple_of(2) { 1.0 } else { -1.0 },

@@ -38,12 +38,14 @@ pub const MAX_STEP: f32 = 0.45;
 const CLEARANCE: f32 = 1.8;
 /// A floor steeper than this is a wall (the controller climbs 50 degrees).
 const MAX_SLOPE_COS: f32 = 0.64;
-/// Cells one grid may hold (the fortress's reachable floor is about 12 000).
+/// Cells one grid may hold (the fortress's reachable floor is about 9 600).
 pub const MAX_CELLS: usize = 1 << 20;
 /// Node expansions one search may make; a longer search gives up (`PathError::TooFar`).
 pub const MAX_EXPANSIONS_PER_SEARCH: u32 = 6000;
-/// Corners one path keeps (a longer one is cut: the enemy searches again when it gets there).
+/// Corners one path keeps (a longer one is cut: the enemy searches again at its last corner).
 pub const MAX_PATH_POINTS: usize = 64;
+/// Cells ahead of a corner the smoothing tries to reach in a straight line.
+const SMOOTH_AHEAD: usize = 32;
 /// How far from a point the nearest standable cell is looked for (metres).
 const SNAP_RADIUS: f32 = 2.0;
 
@@ -412,7 +414,8 @@ impl NavGrid {
         if budget.left == 0 {
             return Err((PathError::Budget, Path::default()));
         }
-        let cap = max_expansions.min(MAX_EXPANSIONS_PER_SEARCH).min(budget.left);
+        let own_cap = max_expansions.min(MAX_EXPANSIONS_PER_SEARCH);
+        let cap = own_cap.min(budget.left);
         let (reached, expansions, exhausted) = self.astar(start, goal, gates_closed, cap, scratch);
         budget.left -= expansions.min(budget.left);
         budget.spent += expansions;
@@ -438,6 +441,9 @@ impl NavGrid {
             Ok(path)
         } else if exhausted {
             Err((PathError::Unreachable, path))
+        } else if cap < own_cap {
+            // Cut short by what the tick had left, not by its own bound: ask again next tick.
+            Err((PathError::Budget, path))
         } else {
             Err((PathError::TooFar, path))
         }
@@ -529,7 +535,8 @@ impl NavGrid {
         let mut at = from;
         let mut i = 0;
         while i + 1 < points.len() && out.len() < MAX_PATH_POINTS {
-            let mut j = points.len() - 1;
+            // Looking at most SMOOTH_AHEAD cells ahead bounds the line walks a path costs.
+            let mut j = (points.len() - 1).min(i + SMOOTH_AHEAD);
             while j > i + 1 && !self.walkable_line(at, points[j], gates_closed) {
                 j -= 1;
             }
@@ -679,10 +686,14 @@ mod tests {
         let (e, partial) = grid.find_path(a, beyond, &[true], 10_000, &mut budget, &mut s).unwrap_err();
         assert_eq!(e, PathError::Unreachable);
         assert!(partial.points.last().is_some_and(|q| q.z < 5.5));
-        // Budgets: a search stops at its cap, and a spent tick searches no more.
+        // Bounds: a search stops at its own cap (too far), or at what the tick has left (ask
+        // again next tick), and a spent tick searches no more.
+        let mut plenty = PathBudget::new(100_000);
+        let (e, _) = grid.find_path(a, beyond, &[false], 20, &mut plenty, &mut s).unwrap_err();
+        assert_eq!((e, plenty.spent), (PathError::TooFar, 20));
         let mut small = PathBudget::new(20);
         let (e, _) = grid.find_path(a, beyond, &[false], 10_000, &mut small, &mut s).unwrap_err();
-        assert_eq!((e, small.left, small.spent), (PathError::TooFar, 0, 20));
+        assert_eq!((e, small.left, small.spent), (PathError::Budget, 0, 20));
         let (e, _) = grid.find_path(a, beyond, &[false], 10_000, &mut small, &mut s).unwrap_err();
         assert_eq!(e, PathError::Budget);
     }

@@ -152,14 +152,16 @@ impl Surroundings {
             }
         }
         let t0 = std::time::Instant::now();
-        self.cost.rays += 2;
+        self.cost.rays += 1;
         let seen = match &self.nav {
             Some(nav) => {
                 let from = eyes(e);
                 let chest = self.hero.hero_feet + Vec3::Y * 1.3;
                 let head = self.hero.hero_feet + Vec3::Y * 1.7;
-                nav.shape.clear_line(from, chest, &self.gates_closed)
-                    || nav.shape.clear_line(from, head, &self.gates_closed)
+                nav.shape.clear_line(from, chest, &self.gates_closed) || {
+                    self.cost.rays += 1;
+                    nav.shape.clear_line(from, head, &self.gates_closed)
+                }
             }
             None => true,
         };
@@ -226,11 +228,23 @@ impl Surroundings {
             let grid = nav.grid_for(e.body.radius).expect("checked above");
             e.path_age += dt;
             let moved = e.path_goal.distance(goal);
+            // At the last corner of a path that does not end at the goal (cut at
+            // MAX_PATH_POINTS, or as near as a search got).
+            let at_end = e.path.len() == 1
+                && e.distance_to(e.path[0]) < CORNER_REACHED
+                && e.path[0].distance(goal) > arrive.max(CORNER_REACHED);
+            let fell_short = matches!(e.path_error, Some(PathError::Unreachable | PathError::TooFar));
             let stale = e.path.is_empty()
                 || moved > REPLAN_DISTANCE
-                || (e.path_age > REPLAN_SECONDS && moved > 0.05)
+                || (e.path_age > REPLAN_SECONDS && (moved > 0.05 || fell_short || at_end))
                 || e.path_error == Some(PathError::Budget);
-            if stale {
+            // One search an enemy a tick: a script asking for many goals cannot take the
+            // tick's whole budget from the others.
+            let searched_now = e.searched == Some(self.tick);
+            if stale && searched_now {
+                status = MoveStatus::Waiting;
+            } else if stale {
+                e.searched = Some(self.tick);
                 let found = grid.find_path(
                     e.feet,
                     goal,
@@ -244,7 +258,10 @@ impl Surroundings {
                         e.path = p.points;
                         e.path_error = None;
                     }
-                    Err((PathError::Budget, _)) => {
+                    Err((PathError::Budget, partial)) => {
+                        if e.path.is_empty() && !partial.points.is_empty() {
+                            e.path = partial.points;
+                        }
                         e.path_error = Some(PathError::Budget);
                         status = MoveStatus::Waiting;
                     }
@@ -296,6 +313,9 @@ impl Surroundings {
     /// at `speed`, facing the hero. Returns false when the way is blocked (a wall or the
     /// grid's edge a step ahead): then it stands.
     pub fn strafe(&mut self, e: &mut Enemy, direction: f32, speed: f32, dt: f32) -> bool {
+        if direction == 0.0 {
+            return false;
+        }
         let to_hero = e.direction_to(self.hero.hero_feet);
         let side = Vec3::new(-to_hero.z, 0.0, to_hero.x) * direction.signum();
         self.steer(e, side, speed, dt)
@@ -442,7 +462,13 @@ impl Surroundings {
         }
     }
 
+    /// Gives `e`'s token back; while its attack runs the token stays until the attack ends
+    /// (`World::keep_tokens`), so giving it back mid-swing cannot let another attacker in.
     pub fn release_token(&mut self, e: &mut Enemy) {
+        if e.attacking() {
+            e.token_idle = super::tokens::IDLE_RELEASE + 1.0;
+            return;
+        }
         if let Some(pool) = e.token.take() {
             self.tokens.give_back(pool, e.id);
         }

@@ -243,9 +243,9 @@ impl World {
     /// Drives the enemies with `brains` from now on (state scripts); each enemy's current
     /// state is entered again under them.
     pub fn set_brains(&mut self, mut brains: Box<dyn Brains>) {
+        self.spawn_slots = brains.spawn_slots();
         self.look_around();
         self.surroundings.tokens.set_budgets(brains.token_budgets());
-        self.spawn_slots = brains.spawn_slots();
         for e in self.enemies.iter_mut().filter(|e| e.active) {
             brains.enter(e, &mut self.surroundings, &mut self.rng);
         }
@@ -280,8 +280,11 @@ impl World {
         w.gates_closed.clear();
         w.gates_closed.extend(self.gates.iter().map(|g| g.closed));
         w.spawn_room.clone_from(&self.spawn_slots);
-        for e in self.enemies.iter().filter(|e| e.spawn_slot.is_some() && !e.despawned) {
-            if let Some(room) = w.spawn_room.get_mut(e.kind.name()) {
+        // Slots taken: by spawned enemies in the game, and by spawns asked for and not made
+        // yet (those asked for outside the turns, made after the next ones).
+        let taken = self.enemies.iter().filter(|e| e.spawn_slot.is_some() && !e.despawned).map(|e| e.kind);
+        for kind in taken.chain(w.spawns.iter().map(|r| r.kind)) {
+            if let Some(room) = w.spawn_room.get_mut(kind.name()) {
                 *room = room.saturating_sub(1);
             }
         }
@@ -418,7 +421,11 @@ impl World {
             let limit = self.spawn_slots.get(r.kind.name()).copied().unwrap_or(0);
             let used: Vec<u32> =
                 self.enemies.iter().filter(|e| e.kind == r.kind && !e.despawned).filter_map(|e| e.spawn_slot).collect();
-            let Some(slot) = (0..limit).find(|s| !used.contains(s)) else { continue };
+            let Some(slot) = (0..limit).find(|s| !used.contains(s)) else {
+                // `request_spawn` counts the slots: a bug if this happens.
+                log::error!("spawn {} of {} refused after it was granted: no slot free", r.id, r.kind.name());
+                continue;
+            };
             let index = self.enemies.iter().position(|e| e.despawned && e.spawn_slot.is_some());
             let i = index.unwrap_or(self.enemies.len());
             let (radius, height) = r.kind.capsule();
@@ -440,8 +447,11 @@ impl World {
         let tokens = &mut self.surroundings.tokens;
         for e in &mut self.enemies {
             let Some(pool) = e.token else { continue };
-            e.token_idle = if e.attacking() { 0.0 } else { e.token_idle + dt };
-            if e.token_idle > IDLE_RELEASE || !e.alive() || !e.active || e.token_pool != Some(pool) {
+            let attacking = e.attacking();
+            // A release asked for mid-swing (`release_token`) waits for the swing's end.
+            e.token_idle = if attacking && e.token_idle <= IDLE_RELEASE { 0.0 } else { e.token_idle + dt };
+            let idle = !attacking && (e.token_idle > IDLE_RELEASE || e.token_pool != Some(pool));
+            if idle || !e.alive() || !e.active {
                 tokens.give_back(pool, e.id);
                 e.token = None;
             }

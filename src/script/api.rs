@@ -201,7 +201,7 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
         "spawn",
         "kind: string, x: number, y: number, z: number, [yaw: number]",
         "integer, string",
-        "spawn an enemy of a kind there after this tick: its id; or nil and why not (its kind.toml's spawn_slots bound how many are in the game at once, 4 spawns a tick, the point must be floor)",
+        "spawn an enemy of a kind there (yaw in radians, as self:facing) after this tick: its id; or nil and why not (its kind.toml's spawn_slots bound how many are in the game at once, 4 spawns a tick, the point must be floor)",
     ),
     ("game", "hero_state", "", "string", "what the hero does: free, roll, attack, hit (staggered), drink or dead"),
     ("game", "hero_hp", "", "number", "the hero's hit points"),
@@ -362,7 +362,7 @@ impl UserData for EnemyCtx {
         m.add_method_mut("move_home", |lua, c, speed: f32| {
             let s = finite(lua, "speed", speed)?;
             let (t, dt) = (c.e.home, c.dt);
-            with_world(lua, |w| w.move_to(&mut c.e, t, s, 0.3, dt).name())
+            with_world(lua, STEER_UNITS, |w| w.move_to(&mut c.e, t, s, 0.3, dt).name())
         });
         m.add_method_mut("turn_toward_hero", |lua, c, rate: f32| {
             let r = finite(lua, "rate", rate)?;
@@ -388,15 +388,15 @@ impl UserData for EnemyCtx {
                 // The error names the kind's attacks.
                 return c.e.start_attack(&name).map_err(|m| script_error(lua, m));
             }
-            with_world(lua, |w| w.take_token(&mut c.e))?;
+            with_world(lua, TOKEN_UNITS, |w| w.take_token(&mut c.e))?;
             c.e.start_attack(&name).map_err(|m| script_error(lua, m))
         });
         m.add_method("id", |_, c, ()| Ok(c.e.id));
-        m.add_method_mut("can_see_hero", |lua, c, ()| with_world(lua, |w| w.sees_hero(&mut c.e)));
-        m.add_method_mut("unseen_for", |lua, c, ()| with_world(lua, |w| w.unseen_for(&mut c.e)));
+        m.add_method_mut("can_see_hero", |lua, c, ()| with_world(lua, RAY_UNITS, |w| w.sees_hero(&mut c.e)));
+        m.add_method_mut("unseen_for", |lua, c, ()| with_world(lua, RAY_UNITS, |w| w.unseen_for(&mut c.e)));
         m.add_method_mut("can_see", |lua, c, (x, y, z): (f32, f32, f32)| {
             let p = Vec3::new(finite(lua, "x", x)?, finite(lua, "y", y)?, finite(lua, "z", z)?);
-            with_world(lua, |w| w.sees_point(&c.e, p))
+            with_world(lua, RAY_UNITS, |w| w.sees_point(&c.e, p))
         });
         m.add_method("angle_to_hero", |_, c, ()| {
             let d = c.e.direction_to(c.senses.hero_feet);
@@ -409,7 +409,8 @@ impl UserData for EnemyCtx {
             let r = finite(lua, "radius", radius)?;
             let list = lua.create_table()?;
             let found: Vec<(crate::game::surroundings::Neighbour, f32)> =
-                with_world(lua, |w| w.nearby(&c.e, r).into_iter().map(|(n, d)| (n.clone(), d)).collect())?;
+                with_world(lua, LIST_UNITS, |w| w.nearby(&c.e, r).into_iter().map(|(n, d)| (n.clone(), d)).collect())?;
+            with_world(lua, LIST_ENTRY_UNITS * found.len() as u64, |_| ())?;
             for (i, (n, d)) in found.into_iter().enumerate() {
                 let t = lua.create_table()?;
                 t.raw_set("id", n.id)?;
@@ -430,32 +431,32 @@ impl UserData for EnemyCtx {
             let p = Vec3::new(finite(lua, "x", x)?, finite(lua, "y", y)?, finite(lua, "z", z)?);
             let s = finite(lua, "speed", speed)?;
             let dt = c.dt;
-            with_world(lua, |w| w.move_to(&mut c.e, p, s, 0.3, dt).name())
+            with_world(lua, STEER_UNITS, |w| w.move_to(&mut c.e, p, s, 0.3, dt).name())
         });
         m.add_method_mut("move_to_hero", |lua, c, (speed, stop): (f32, Option<f32>)| {
             let s = finite(lua, "speed", speed)?;
             let stop = finite(lua, "stop", stop.unwrap_or(1.2))?.clamp(0.0, 50.0);
             let (t, dt) = (c.senses.hero_feet, c.dt);
-            with_world(lua, |w| w.move_to(&mut c.e, t, s, stop, dt).name())
+            with_world(lua, STEER_UNITS, |w| w.move_to(&mut c.e, t, s, stop, dt).name())
         });
         m.add_method_mut("strafe", |lua, c, (direction, speed): (f32, f32)| {
             let (d, s) = (finite(lua, "direction", direction)?, finite(lua, "speed", speed)?);
             let dt = c.dt;
-            with_world(lua, |w| w.strafe(&mut c.e, d, s, dt))
+            with_world(lua, STEER_UNITS, |w| w.strafe(&mut c.e, d, s, dt))
         });
         m.add_method_mut("circle_hero", |lua, c, (radius, speed): (f32, f32)| {
             let (r, s) = (finite(lua, "radius", radius)?.clamp(0.0, 50.0), finite(lua, "speed", speed)?);
             let dt = c.dt;
-            with_world(lua, |w| w.circle_hero(&mut c.e, r, s, dt))
+            with_world(lua, STEER_UNITS, |w| w.circle_hero(&mut c.e, r, s, dt))
         });
         m.add_method_mut("keep_away", |lua, c, (distance, speed): (f32, f32)| {
             let (d, s) = (finite(lua, "distance", distance)?.clamp(0.0, 50.0), finite(lua, "speed", speed)?);
             let dt = c.dt;
-            with_world(lua, |w| w.keep_away(&mut c.e, d, s, dt))
+            with_world(lua, STEER_UNITS, |w| w.keep_away(&mut c.e, d, s, dt))
         });
-        m.add_method_mut("take_token", |lua, c, ()| with_world(lua, |w| w.take_token(&mut c.e)));
+        m.add_method_mut("take_token", |lua, c, ()| with_world(lua, TOKEN_UNITS, |w| w.take_token(&mut c.e)));
         m.add_method("has_token", |_, c, ()| Ok(c.e.token.is_some()));
-        m.add_method_mut("release_token", |lua, c, ()| with_world(lua, |w| w.release_token(&mut c.e)));
+        m.add_method_mut("release_token", |lua, c, ()| with_world(lua, TOKEN_UNITS, |w| w.release_token(&mut c.e)));
         m.add_method_mut("send", |lua, c, (id, name, data): (u32, String, Value)| {
             send(lua, c, Recipients::One(id), name, data)
         });
@@ -544,12 +545,31 @@ fn send(lua: &mlua::Lua, c: &mut EnemyCtx, to: Recipients, name: String, data: V
     Ok(())
 }
 
-/// Runs `f` on the world as enemies see it, which the engine lends each call.
-fn with_world<R>(lua: &mlua::Lua, f: impl FnOnce(&mut Surroundings) -> R) -> mlua::Result<R> {
+/// What asking the world costs a call's budget (units; an instruction is one): about what
+/// the work takes next to the VM's instructions, so a loop of rays or searches runs out of
+/// budget as soon as a loop of arithmetic would take as long.
+const RAY_UNITS: u64 = 200;
+const STEER_UNITS: u64 = 100;
+const LIST_UNITS: u64 = 50;
+const LIST_ENTRY_UNITS: u64 = 20;
+const TOKEN_UNITS: u64 = 20;
+
+/// Runs `f` on the world as enemies see it, which the engine lends each call, after charging
+/// `units` to the call's budget; the path search `f` makes is charged too, by its expansions.
+fn with_world<R>(lua: &mlua::Lua, units: u64, f: impl FnOnce(&mut Surroundings) -> R) -> mlua::Result<R> {
     let mut data = lua
         .app_data_mut::<CallData>()
         .ok_or_else(|| mlua::Error::RuntimeError("the world exists only while the game calls a script".into()))?;
-    Ok(f(&mut data.world))
+    data.meter.charge(lua, units)?;
+    let spent = data.world.paths.spent;
+    let r = f(&mut data.world);
+    let searched = data.world.paths.spent.saturating_sub(spent) as u64;
+    if searched > 0 {
+        // After the fact (the search is bounded by itself): a call that searched a lot has
+        // that much less left.
+        let _ = data.meter.charge(lua, searched.min(data.meter.left()));
+    }
+    Ok(r)
 }
 
 /// An event from a script, at most MAX_EVENTS per enemy and tick (the world drains them).
@@ -598,6 +618,9 @@ pub struct CallData {
     pub log_lines: u32,
     /// The world as enemies see it (lent for the call: sight, paths, the others, tokens).
     pub world: Surroundings,
+    /// The call's budget: the calls that ask the world for work (rays, paths, lists) are
+    /// charged to it, so a loop of them is bounded like any other loop.
+    pub meter: std::sync::Arc<super::budget::Meter>,
 }
 
 pub fn hero_position(s: &Senses) -> (f32, f32, f32) {
@@ -625,10 +648,14 @@ pub fn stubs() -> String {
     for (table, name, args, returns, what) in API {
         s.push_str(&format!("--- {what}\n"));
         let mut params = Vec::new();
+        // A parameter is optional from the `[` before it to its `]`.
+        let mut depth = 0usize;
         for a in args.split(',').map(str::trim).filter(|a| !a.is_empty()) {
+            depth += a.matches('[').count();
+            let optional = depth > 0;
+            depth = depth.saturating_sub(a.matches(']').count());
             let a = a.trim_matches(|c| c == '[' || c == ']');
             if let Some((n, t)) = a.split_once(':') {
-                let optional = args.contains('[');
                 s.push_str(&format!("---@param {}{} {}\n", n.trim(), if optional { "?" } else { "" }, lua_type(t)));
                 params.push(n.trim().to_string());
             }

@@ -88,7 +88,9 @@ pub const TOKENS_FILE: &str = "tokens.toml";
 
 /// The token pools of `layers`, merged key by key over the shipped ones, and the problems.
 pub fn token_pools(root: &Path, layers: &[Layer]) -> (BTreeMap<&'static str, u32>, Vec<ScriptError>) {
-    let mut pools = BTreeMap::new();
+    // A root without its own tokens.toml (a test's copy, a whole replacement root) still
+    // has the shipped pools its kinds may name.
+    let mut pools = crate::game::tokens::shipped();
     let mut problems = Vec::new();
     for layer in layers {
         let path = layer.dir.join("ai").join(TOKENS_FILE);

@@ -112,7 +112,11 @@ pub const STATE_FUNCTIONS: &[(&str, &str, &str)] = &[
     ("exit", "self: Enemy", "when the state ends, before the next one's enter; its set_state is ignored"),
     ("on_hit", "self: Enemy, attacker: string, damage: number", "a hit landed (before the engine's damage or death)"),
     ("on_animation_end", "self: Enemy, clip: string", "the one-shot clip playing has reached its end"),
-    ("on_event", "self: Enemy, name: string, data: any", "a timer ran out (data nil) or another enemy broadcast"),
+    (
+        "on_event",
+        "self: Enemy, name: string, data: any, from: integer",
+        "a timer ran out (data and from nil) or another enemy sent a message (from: its id)",
+    ),
 ];
 
 /// Entries one timeline may have, and the latest time one may name.
@@ -514,7 +518,13 @@ impl Runtime {
         // Not a folder name, so no kind shares it.
         let env = layer.env("/snippet").map_err(|e| parse_error(&e.to_string(), "snippet.lua"))?;
         let lua = &layer.sandbox.lua;
-        lua.set_app_data(CallData { senses, rng: Rng::new(seed), log_lines: 0, world: Surroundings::default() });
+        lua.set_app_data(CallData {
+            senses,
+            rng: Rng::new(seed),
+            log_lines: 0,
+            world: Surroundings::default(),
+            meter: self.meter.clone(),
+        });
         self.meter.begin();
         let r = lua.load(code).set_name("@snippet.lua").set_environment(env).eval::<mlua::MultiValue>();
         self.meter.end();
@@ -776,7 +786,14 @@ impl Runtime {
         // The world goes into the call (sight, paths, tokens, spawns) and comes back after
         // it; should the call fail, without what the call did to it.
         let spawns_before = (w.spawns.len(), w.next_id);
-        lua.set_app_data(CallData { senses, rng: rng.clone(), log_lines: 0, world: std::mem::take(w) });
+        let paths_before = w.paths;
+        lua.set_app_data(CallData {
+            senses,
+            rng: rng.clone(),
+            log_lines: 0,
+            world: std::mem::take(w),
+            meter: self.meter.clone(),
+        });
         self.meter.begin();
         let result = lua.scope(|scope| {
             let handle = scope.create_userdata_ref_mut(&mut ctx)?;
@@ -806,6 +823,7 @@ impl Runtime {
                     *w.spawn_room.entry(r.kind.name().to_string()).or_default() += 1;
                 }
                 w.next_id = spawns_before.1;
+                w.paths = paths_before;
             }
         }
         self.collect_if_grown(layer);

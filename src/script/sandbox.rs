@@ -215,6 +215,7 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
             let mut data = lua.app_data_mut::<CallData>().ok_or_else(|| {
                 mlua::Error::RuntimeError("enemies are spawned only while the game calls a script".into())
             })?;
+            data.meter.charge(lua, budget::LIB_CALL_UNITS)?;
             match data.world.request_spawn(&kind, glam::Vec3::new(x, y, z), yaw.unwrap_or(0.0)) {
                 Ok(Ok(id)) => Ok((Some(id), None)),
                 Ok(Err(why)) => Ok((None, Some(why))),
