@@ -72,17 +72,21 @@ impl Level {
                 entities.push((k.name(), s.position, s.yaw_degrees));
             }
         }
-        for (kind, at, yaw) in entities {
-            let file = figure_file(kind);
+        // Loads `file` once, and records `kind`'s clip lengths (two kinds may share a figure).
+        let mut figure_for = |kind: &str, file: &'static str, loaded: &mut BTreeMap<&str, Scene>| -> Result<()> {
             if !loaded.contains_key(file) {
                 let p = models.join(file);
                 let model = crate::assets::gltf_scene::load(&p).with_context(|| format!("loading {}", p.display()))?;
                 loaded.insert(file, model);
             }
-            // Clip lengths by kind (two kinds may share a figure).
             let clips: BTreeMap<String, f32> =
                 loaded[file].rigs.iter().flat_map(|r| r.clips.iter()).map(|c| (c.name.clone(), c.duration)).collect();
             durations.insert(kind.to_string(), std::sync::Arc::new(clips));
+            Ok(())
+        };
+        for (kind, at, yaw) in entities {
+            let file = figure_file(kind);
+            figure_for(kind, file, &mut loaded)?;
             let placement = Mat4::from_rotation_translation(Quat::from_rotation_y(yaw.to_radians()), at);
             scene.place(file, &loaded[file], placement);
             figures.push(scene.models.len() - 1);
@@ -92,14 +96,7 @@ impl Level {
         for (kind, &slots) in spares {
             let Some(k) = super::enemy::Kind::from_spawn(kind) else { continue };
             let file = k.figure();
-            if !loaded.contains_key(file) {
-                let p = models.join(file);
-                let model = crate::assets::gltf_scene::load(&p).with_context(|| format!("loading {}", p.display()))?;
-                loaded.insert(file, model);
-            }
-            let clips: BTreeMap<String, f32> =
-                loaded[file].rigs.iter().flat_map(|r| r.clips.iter()).map(|c| (c.name.clone(), c.duration)).collect();
-            durations.insert(kind.clone(), std::sync::Arc::new(clips));
+            figure_for(kind, file, &mut loaded)?;
             let mut models_of_kind = Vec::new();
             for _ in 0..slots {
                 scene.place(file, &loaded[file], Mat4::from_translation(SPARE_PLACE));

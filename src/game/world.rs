@@ -53,6 +53,14 @@ pub struct Gate {
     pub lift: f32,
 }
 
+impl Gate {
+    /// Whether the gate stands in the way now (sight, paths): as its collider does, solid as
+    /// soon as it starts to fall and until it has risen halfway.
+    pub fn blocks(&self) -> bool {
+        self.closed || self.raised < 0.5
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Potion {
     pub position: Vec3,
@@ -205,7 +213,7 @@ impl World {
         let mut brains: Box<dyn Brains> = Box::new(BuiltIn);
         let mut surroundings = Surroundings {
             nav: nav.clone(),
-            gates_closed: gates.iter().map(|g| g.closed).collect(),
+            gates_closed: gates.iter().map(Gate::blocks).collect(),
             tokens: Tokens::new(brains.token_budgets()),
             ..Surroundings::default()
         };
@@ -267,18 +275,12 @@ impl World {
     /// Brings `surroundings` up to now: the hero, the gates, every active enemy as it stands,
     /// the spawn slots free (the tokens and the tick's path budget carry over).
     fn look_around(&mut self) {
+        let hero = self.senses();
         let w = &mut self.surroundings;
-        w.hero = Senses {
-            hero_feet: self.hero.feet,
-            hero_alive: self.hero.alive(),
-            hero_rolling: self.hero.rolling(),
-            hero_attacking: self.hero.attacking(),
-            hero_hp: self.hero.hp,
-            hero_state: self.hero.state_name(),
-        };
+        w.hero = hero;
         w.tick = self.tick;
         w.gates_closed.clear();
-        w.gates_closed.extend(self.gates.iter().map(|g| g.closed));
+        w.gates_closed.extend(self.gates.iter().map(Gate::blocks));
         w.spawn_room.clone_from(&self.spawn_slots);
         // Slots taken: by spawned enemies in the game, and by spawns asked for and not made
         // yet (those asked for outside the turns, made after the next ones).
