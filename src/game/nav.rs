@@ -98,17 +98,6 @@ pub enum PathError {
     Budget,
 }
 
-impl PathError {
-    pub fn name(self) -> &'static str {
-        match self {
-            PathError::OffGrid => "off_grid",
-            PathError::Unreachable => "unreachable",
-            PathError::TooFar => "too_far",
-            PathError::Budget => "budget",
-        }
-    }
-}
-
 /// A path: the corners from the start's cell to the goal (the goal itself last when it was
 /// reached), each a point on the floor.
 #[derive(Clone, Debug, Default, PartialEq)]
