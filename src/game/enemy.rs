@@ -602,6 +602,10 @@ pub trait Brains {
     fn token_budgets(&self) -> BTreeMap<&'static str, u32> {
         super::tokens::shipped()
     }
+    /// Brings `tokens` to these brains' budgets (every tick: a hot reload may change them).
+    fn follow_token_budgets(&self, tokens: &mut super::tokens::Tokens) {
+        tokens.follow_budgets(&super::tokens::shipped());
+    }
     /// How many enemies of each kind may have been spawned at once (the built-in brains
     /// spawn none).
     fn spawn_slots(&self) -> BTreeMap<String, u32> {

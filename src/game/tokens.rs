@@ -73,6 +73,14 @@ impl Tokens {
     pub fn set_budgets(&mut self, budgets: BTreeMap<&'static str, u32>) {
         self.budgets = budgets;
     }
+
+    /// `set_budgets` when `budgets` differ from the ones in force (no copy when they do not:
+    /// the world asks every tick).
+    pub fn follow_budgets(&mut self, budgets: &BTreeMap<&'static str, u32>) {
+        if self.budgets != *budgets {
+            self.budgets.clone_from(budgets);
+        }
+    }
 }
 
 /// A problem in a tokens.toml: the line and what is wrong.
@@ -131,13 +139,18 @@ pub fn shipped_pool(kind: &str) -> Option<&'static str> {
     crate::script::api::try_intern(name).ok()
 }
 
-/// The shipped pools.
+/// The shipped pools (parsed once: the built-in brains ask every tick).
 pub fn shipped() -> BTreeMap<&'static str, u32> {
-    let mut pools = BTreeMap::new();
-    let intern = |s: &str| crate::script::api::try_intern(s);
-    let problems = parse(SHIPPED, &mut pools, &intern);
-    debug_assert!(problems.is_empty(), "scripts/ai/tokens.toml: {problems:?}");
-    pools
+    static POOLS: std::sync::OnceLock<BTreeMap<&'static str, u32>> = std::sync::OnceLock::new();
+    POOLS
+        .get_or_init(|| {
+            let mut pools = BTreeMap::new();
+            let intern = |s: &str| crate::script::api::try_intern(s);
+            let problems = parse(SHIPPED, &mut pools, &intern);
+            debug_assert!(problems.is_empty(), "scripts/ai/tokens.toml: {problems:?}");
+            pools
+        })
+        .clone()
 }
 
 #[cfg(test)]

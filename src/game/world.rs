@@ -290,13 +290,20 @@ impl World {
                 *room = room.saturating_sub(1);
             }
         }
-        w.others.clear();
+        // Last tick's list lends its state names where they have not changed (no copy of
+        // each enemy's state name every tick).
+        let before = std::mem::take(&mut w.others);
         for e in self.enemies.iter().filter(|e| e.active && !e.despawned) {
+            // The list keeps its order from tick to tick: the same place, the same enemy.
+            let state = match before.get(w.others.len()) {
+                Some(n) if n.id == e.id && *n.state == *e.state => n.state.clone(),
+                _ => Arc::from(e.state.as_str()),
+            };
             w.others.push(Neighbour {
                 id: e.id,
                 kind: e.kind,
                 feet: e.feet,
-                state: Arc::from(e.state.as_str()),
+                state,
                 tags: e.tags.clone(),
                 hp: e.hp,
                 alive: e.alive(),
@@ -340,7 +347,7 @@ impl World {
         self.surroundings.paths = PathBudget::new(PATH_EXPANSIONS_PER_TICK);
         self.surroundings.cost = Default::default();
         // A hot reload may have changed the pools' budgets (a map of a pool or two).
-        self.surroundings.tokens.set_budgets(self.brains.token_budgets());
+        self.brains.follow_token_budgets(&mut self.surroundings.tokens);
         let w = &mut self.surroundings;
         for e in &mut self.enemies {
             e.velocity = Vec3::ZERO;

@@ -1018,6 +1018,10 @@ impl Brains for ScriptBrains {
         self.0.borrow().token_pools.clone()
     }
 
+    fn follow_token_budgets(&self, tokens: &mut crate::game::tokens::Tokens) {
+        tokens.follow_budgets(&self.0.borrow().token_pools);
+    }
+
     fn spawn_slots(&self) -> BTreeMap<String, u32> {
         self.0.borrow().spawn_slots.clone()
     }
