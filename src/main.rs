@@ -158,6 +158,14 @@ struct ReplayOpts {
     /// recorded.
     #[arg(long, value_name = "POINTS")]
     route: Option<String>,
+    /// With --record-autopilot: how the autopilot plays: skilled (parries, blocks, rolls,
+    /// locks on), fighter (rolls, never blocks), reckless (never rolls nor blocks), turtle
+    /// (only holds the shield up).
+    #[arg(long, default_value = "skilled", value_parser = ["skilled", "fighter", "reckless", "turtle"])]
+    pilot: String,
+    /// With --record-autopilot: start at the boss arena's checkpoint (the replay says so).
+    #[arg(long)]
+    from_checkpoint: bool,
     /// Simulate on past the outcome to the replay's last tick (for the AI's cost at scale).
     #[arg(long)]
     to_end: bool,
@@ -560,6 +568,8 @@ fn run_replay(opts: &ReplayOpts) -> Result<()> {
         scripts: if opts.builtin_ai { None } else { Some(script_sources(&opts.scripts)?) },
         route: opts.route.as_deref().map(parse_route).transpose()?,
         to_end: opts.to_end,
+        pilot: opts.pilot.clone(),
+        from_checkpoint: opts.from_checkpoint,
     };
     if let Some(at) = opts.screenshot_at {
         let settings = Settings::from_pairs(&opts.set)?;

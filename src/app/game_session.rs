@@ -150,6 +150,9 @@ impl GameSession {
             }
             None => None,
         };
+        if let Some(rec) = &playback {
+            crate::game::replay::prepare(&mut world, rec).map_err(|m| anyhow::anyhow!("the replay: {m}"))?;
+        }
         let recorded_now = crate::app::replay::scripts_now(runtime.as_ref().map(|r| r.borrow()).as_deref());
         if let Some(rec) = &playback {
             let rt = runtime.as_ref().map(|r| r.borrow());
@@ -306,6 +309,11 @@ impl GameSession {
         if let Ok(mut w) = World::new(&self.level.scene, self.level.durations.clone(), seed) {
             if let Some(rt) = &self.runtime {
                 w.set_brains(Box::new(crate::script::ScriptBrains(rt.clone())));
+            }
+            if let Some(rec) = &self.playback {
+                if let Err(m) = crate::game::replay::prepare(&mut w, rec) {
+                    log::error!("the replay cannot start: {m}");
+                }
             }
             self.world = w;
             self.presenter = Presenter::new(&self.level);
@@ -529,11 +537,11 @@ impl GameSession {
         match &self.menu {
             Some(m) => m.draw(&self.config, c, self.warning.as_ref().map(|(w, _)| w.as_str())),
             None => {
-                self.hud.draw(&self.world, c);
+                let cam = self.camera();
+                let view_proj = cam.projection(c.width / c.height.max(1.0)) * cam.view();
+                self.hud.draw(&self.world, view_proj, c);
                 if self.debug_overlay {
                     let last = self.runtime.as_ref().and_then(|r| r.borrow().errors.last().map(|e| e.to_string()));
-                    let cam = self.camera();
-                    let view_proj = cam.projection(c.width / c.height.max(1.0)) * cam.view();
                     crate::game::debug_view::draw(
                         &crate::game::debug_view::DebugFrame::of(&self.world, last),
                         view_proj,

@@ -25,6 +25,10 @@ pub struct ReplayArgs {
     /// Simulate on past the outcome to the replay's last tick (the AI's cost at scale goes
     /// on after the hero falls: the enemies walk home).
     pub to_end: bool,
+    /// With `record_autopilot`: skilled, fighter, reckless or turtle (`Autopilot::by_name`).
+    pub pilot: String,
+    /// With `record_autopilot`: start at the boss arena's checkpoint.
+    pub from_checkpoint: bool,
 }
 
 /// The scene a replay plays on: `--scene` when given, else the one the replay names (in the
@@ -125,9 +129,13 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
         let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
         let mut pilot = match &args.route {
             Some(route) => Autopilot::walking(route.clone()),
-            None => Autopilot::new(true, true),
+            None => Autopilot::by_name(&args.pilot).ok_or_else(|| anyhow::anyhow!("no autopilot '{}'", args.pilot))?,
         };
+        if args.from_checkpoint {
+            w.start_at_checkpoint().map_err(|m| anyhow::anyhow!("--from-checkpoint: {m}"))?;
+        }
         let (mut rec, out) = replay::record(&mut w, &mut pilot, seed, (seconds * 60.0) as u64);
+        rec.at_checkpoint = args.from_checkpoint;
         rec.scripts = scripts_now(runtime.as_ref().map(|r| r.borrow()).as_deref());
         rec.scene = scene_name(args.scene.as_deref());
         std::fs::write(&args.file, rec.to_text()).with_context(|| format!("writing {}", args.file.display()))?;
@@ -139,6 +147,7 @@ pub fn run_headless(args: &ReplayArgs) -> Result<Outcome> {
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
     print_script_notes(&rec, &args.file, runtime.as_ref());
+    replay::prepare(&mut w, &rec).map_err(|m| anyhow::anyhow!("{}: {m}", args.file.display()))?;
     let started = std::time::Instant::now();
     let mut last_report = 0;
     let mut steps = Vec::new();
@@ -281,6 +290,7 @@ pub fn screenshot(
     let mut w = World::new(&level.scene, level.durations.clone(), rec.seed)?;
     let runtime = attach_scripts(&mut w, args.scripts.as_ref())?;
     print_script_notes(&rec, &args.file, runtime.as_ref());
+    replay::prepare(&mut w, &rec).map_err(|m| anyhow::anyhow!("{}: {m}", args.file.display()))?;
     let mut scene = level.scene.clone();
     settings.apply_to_scene(&mut scene);
     let mut settings = settings.clone();
@@ -313,14 +323,14 @@ pub fn screenshot(
     let draw_overlay = |w: &World, r: &mut Renderer, hud: &crate::game::hud::Hud| {
         let Some(atlas) = r.overlay_atlas() else { return };
         let mut c = crate::ui::Canvas::new(atlas, size.0 as f32, size.1 as f32, size.1 as f32 / 720.0);
+        let cam = Presenter::camera_of(w);
+        let view_proj = cam.projection(size.0 as f32 / size.1 as f32) * cam.view();
         match &menu {
             Some(m) => m.draw(&crate::game::config::Config::default(), &mut c, None),
-            None => hud.draw(w, &mut c),
+            None => hud.draw(w, view_proj, &mut c),
         }
         if overlay == "debug" {
             let last = runtime.as_ref().and_then(|r| r.borrow().errors.last().map(|e| e.to_string()));
-            let cam = Presenter::camera_of(w);
-            let view_proj = cam.projection(size.0 as f32 / size.1 as f32) * cam.view();
             crate::game::debug_view::draw(&crate::game::debug_view::DebugFrame::of(w, last), view_proj, &mut c);
         }
         let quads = c.quads;

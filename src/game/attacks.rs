@@ -12,8 +12,9 @@
 //! damage = 15
 //! ```
 //! and optionally `speed` (1), `shape` ("front" or "around"), `reach` (1.1), `height` (1.1),
-//! `radius` (0.8), `lunge` (1.2), `knockback` (0), `stagger` (true), `telegraph` (a sound
-//! at the start), `sound` (a sound when the window opens).
+//! `radius` (0.8), `lunge` (1.2), `knockback` (0), `stagger` (true), `unblockable` (false:
+//! the shield stops it; true: only a roll avoids it, and it cannot be parried), `telegraph`
+//! (a sound at the start), `sound` (a sound when the window opens).
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, OnceLock};
@@ -41,6 +42,7 @@ const FIELDS: &[&str] = &[
     "lunge",
     "knockback",
     "stagger",
+    "unblockable",
     "telegraph",
     "sound",
 ];
@@ -224,6 +226,9 @@ fn build<'a>(
         around,
         knockback: number("knockback", Some(0.0), 0.0, 30.0)?,
         stagger: flag("stagger", true)?,
+        unblockable: flag("unblockable", false)?,
+        // Poise is the hero's: its blows wear enemies down (the hero itself has none).
+        poise: 0.0,
         telegraph: sound("telegraph")?,
         sound: sound("sound")?,
     })
@@ -233,6 +238,7 @@ fn build<'a>(
 const SHIPPED: &[(&str, &str)] = &[
     ("soldier", include_str!("../../scripts/ai/soldier/attacks.toml")),
     ("boss", include_str!("../../scripts/ai/boss/attacks.toml")),
+    ("sentinel", include_str!("../../scripts/ai/sentinel/attacks.toml")),
 ];
 
 /// The attacks the shipped files give `kind` (empty for a kind that ships none).

@@ -30,6 +30,11 @@ pub struct AttackDef {
     pub knockback: f32,
     /// A hit interrupts what its target was doing (the hero's hit reaction).
     pub stagger: bool,
+    /// Only a roll avoids it: the shield does not stop it and it cannot be parried (the
+    /// boss's heavy attacks).
+    pub unblockable: bool,
+    /// How much it wears down its target's poise (an enemy reels when its poise runs out).
+    pub poise: f32,
     /// A sound when the attack starts (the wind-up's warning), and one when its window opens.
     pub telegraph: Option<&'static str>,
     pub sound: Option<&'static str>,
@@ -51,17 +56,41 @@ const fn attack(name: &'static str, clip: &'static str, duration: f32, window: (
         around: false,
         knockback: 0.0,
         stagger: true,
+        unblockable: false,
+        poise: damage,
         telegraph: None,
         sound: None,
     }
 }
 
-/// The hero's three-step combo: overhead, horizontal, heavy.
+/// The hero's three-step combo: overhead, horizontal, heavy. The light swings wear a
+/// soldier's poise down (two of them make it reel); the heavy one breaks it and shoves.
 pub const HERO_COMBO: [AttackDef; 3] = [
-    AttackDef { stamina: 12.0, ..attack("combo1", "attack1", 0.55, (0.16, 0.32), 20.0) },
-    AttackDef { stamina: 12.0, ..attack("combo2", "attack2", 0.55, (0.14, 0.30), 20.0) },
-    AttackDef { stamina: 18.0, lunge: 2.4, radius: 0.95, ..attack("combo3", "attack3", 0.75, (0.34, 0.50), 38.0) },
+    AttackDef { stamina: 16.0, knockback: 1.2, ..attack("combo1", "attack1", 0.55, (0.16, 0.32), 20.0) },
+    AttackDef { stamina: 16.0, knockback: 1.2, ..attack("combo2", "attack2", 0.55, (0.14, 0.30), 20.0) },
+    AttackDef {
+        stamina: 24.0,
+        lunge: 2.4,
+        radius: 0.95,
+        knockback: 4.0,
+        poise: 57.0,
+        ..attack("combo3", "attack3", 0.75, (0.34, 0.50), 38.0)
+    },
 ];
+
+/// Ticks of hit-stop a blow of `damage` gives attacker and target (a heavy blow's weight).
+pub fn hitstop_ticks(damage: f32) -> u32 {
+    if damage >= 30.0 {
+        6
+    } else if damage > 0.0 {
+        3
+    } else {
+        0
+    }
+}
+
+/// Hit-stop of a parry: the moment the blade is turned.
+pub const PARRY_HITSTOP: u32 = 8;
 
 /// A running attack: its definition, its time, and whom it has hit (once each).
 #[derive(Clone, Debug, PartialEq)]

@@ -184,7 +184,7 @@ fn clip_to_pixel(q: Vec4, c: &Canvas<'_>) -> Option<Vec2> {
 
 /// A world point in pixels, or None when it is behind the camera, beyond the guard band, or
 /// not finite.
-fn project(view_proj: Mat4, p: Vec3, c: &Canvas<'_>) -> Option<Vec2> {
+pub(crate) fn project(view_proj: Mat4, p: Vec3, c: &Canvas<'_>) -> Option<Vec2> {
     let q = to_clip(view_proj, p)?;
     let inside = q.w > MIN_W && q.x.abs() <= GUARD * q.w && q.y.abs() <= GUARD * q.w;
     inside.then(|| clip_to_pixel(q, c)).flatten()
@@ -223,10 +223,10 @@ fn segment(view_proj: Mat4, a: Vec3, b: Vec3, c: &Canvas<'_>) -> Option<(Vec2, V
 
 /// How a line is dotted: a square of `size` every `step` (logical pixels), in `colour`.
 #[derive(Clone, Copy, Debug)]
-struct Dots {
-    step: f32,
-    size: f32,
-    colour: [f32; 4],
+pub(crate) struct Dots {
+    pub step: f32,
+    pub size: f32,
+    pub colour: [f32; 4],
 }
 
 /// A small square centred on `p`.
@@ -237,7 +237,7 @@ fn square(c: &mut Canvas<'_>, p: Vec2, size: f32, colour: [f32; 4]) {
 /// Dots along the polyline through `points` (world space), evenly spaced on screen across its
 /// segments. A line with any point not finite is not drawn at all, nor one that could eat into
 /// the `keep` quads kept for what comes after.
-fn polyline(c: &mut Canvas<'_>, view_proj: Mat4, points: &[Vec3], style: Dots, keep: usize) {
+pub(crate) fn polyline(c: &mut Canvas<'_>, view_proj: Mat4, points: &[Vec3], style: Dots, keep: usize) {
     if points.iter().any(|p| !p.is_finite()) || room(c) < keep + MAX_DOTS {
         return;
     }
@@ -262,7 +262,7 @@ fn polyline(c: &mut Canvas<'_>, view_proj: Mat4, points: &[Vec3], style: Dots, k
 }
 
 /// A closed circle of `radius` around `centre` in the plane spanned by unit vectors u and v.
-fn ring(centre: Vec3, u: Vec3, v: Vec3, radius: f32) -> Vec<Vec3> {
+pub(crate) fn ring(centre: Vec3, u: Vec3, v: Vec3, radius: f32) -> Vec<Vec3> {
     (0..=RING_POINTS)
         .map(|i| {
             let a = i as f32 / RING_POINTS as f32 * std::f32::consts::TAU;

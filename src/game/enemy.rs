@@ -23,6 +23,8 @@ use super::surroundings::Surroundings;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
     Soldier,
+    /// The mini-boss: the arena's way opens when it falls (the original's `FirstWinEnemy`).
+    Sentinel,
     Boss,
     /// A kind a mod adds: a folder of state scripts with a `kind.toml` (script/kinds.rs); an
     /// index into the registry below.
@@ -30,10 +32,12 @@ pub enum Kind {
 }
 
 /// What a kind is to the level: a guard counts for the hall gate (it opens once every guard
-/// is down), the boss waits in the arena and its death wins the game.
+/// is down), a gatekeeper for the arena's gate (it opens once every gatekeeper is down, and
+/// the HUD gives it a bar), the boss waits in the arena and its death wins the game.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Role {
     Guard,
+    Gatekeeper,
     Boss,
     None,
 }
@@ -52,6 +56,8 @@ pub struct KindDef {
     pub staggers: bool,
     pub role: Role,
     pub title: &'static str,
+    /// How much of the hero's blows it takes before it reels (0: every hit staggers it).
+    pub poise: f32,
 }
 
 /// Kinds the mods may register in one run (names are reused: a kind registered again, as
@@ -89,6 +95,7 @@ impl Kind {
     pub fn from_spawn(name: &str) -> Option<Kind> {
         match name {
             "soldier" => Some(Kind::Soldier),
+            "sentinel" => Some(Kind::Sentinel),
             "boss" => Some(Kind::Boss),
             _ => {
                 let kinds = custom_kinds().read().unwrap_or_else(|p| p.into_inner());
@@ -106,6 +113,7 @@ impl Kind {
     pub fn name(self) -> &'static str {
         match self {
             Kind::Soldier => "soldier",
+            Kind::Sentinel => "sentinel",
             Kind::Boss => "boss",
             Kind::Custom(_) => self.def().map_or("?", |d| d.name),
         }
@@ -113,7 +121,8 @@ impl Kind {
     pub fn max_hp(self) -> f32 {
         match self {
             Kind::Soldier => 60.0,
-            Kind::Boss => 420.0,
+            Kind::Sentinel => 540.0,
+            Kind::Boss => 1050.0,
             Kind::Custom(_) => self.def().map_or(1.0, |d| d.hp),
         }
     }
@@ -121,13 +130,14 @@ impl Kind {
     pub fn capsule(self) -> (f32, f32) {
         match self {
             Kind::Soldier => (0.38, 1.84),
+            Kind::Sentinel => (0.55, 2.45),
             Kind::Boss => (0.95, 4.6),
             Kind::Custom(_) => self.def().map_or((0.38, 1.84), |d| (d.radius, d.height)),
         }
     }
     pub fn first_state(self) -> &'static str {
         match self {
-            Kind::Soldier => "idle",
+            Kind::Soldier | Kind::Sentinel => "idle",
             Kind::Boss => "start",
             Kind::Custom(_) => self.def().map_or("idle", |d| d.first_state),
         }
@@ -136,6 +146,7 @@ impl Kind {
     pub fn figure(self) -> &'static str {
         match self {
             Kind::Soldier => "soldier.glb",
+            Kind::Sentinel => "sentinel.glb",
             Kind::Boss => "boss.glb",
             Kind::Custom(_) => self.def().map_or("soldier.glb", |d| d.figure),
         }
@@ -143,14 +154,25 @@ impl Kind {
     /// A hit interrupts it (the `damage` state).
     pub fn staggers(self) -> bool {
         match self {
-            Kind::Soldier => true,
+            Kind::Soldier | Kind::Sentinel => true,
             Kind::Boss => false,
             Kind::Custom(_) => self.def().is_some_and(|d| d.staggers),
+        }
+    }
+    /// How much of the hero's blows (their `poise`) it takes before a hit staggers it; it
+    /// comes back once it has not been hit for POISE_DELAY.
+    pub fn poise(self) -> f32 {
+        match self {
+            Kind::Soldier => 30.0,
+            Kind::Sentinel => 90.0,
+            Kind::Boss => 0.0,
+            Kind::Custom(_) => self.def().map_or(0.0, |d| d.poise),
         }
     }
     pub fn role(self) -> Role {
         match self {
             Kind::Soldier => Role::Guard,
+            Kind::Sentinel => Role::Gatekeeper,
             Kind::Boss => Role::Boss,
             Kind::Custom(_) => self.def().map_or(Role::None, |d| d.role),
         }
@@ -159,11 +181,17 @@ impl Kind {
     pub fn title(self) -> &'static str {
         match self {
             Kind::Boss => super::world::BOSS_NAME,
+            Kind::Sentinel => SENTINEL_NAME,
             Kind::Custom(_) => self.def().map_or("?", |d| d.title),
             Kind::Soldier => "Soldier",
         }
     }
 }
+
+/// The mini-boss's name on its banner.
+pub const SENTINEL_NAME: &str = "Ietsuna, the Oathbound Sentinel";
+/// Seconds without a hit before an enemy's poise comes back (all at once).
+pub const POISE_DELAY: f32 = 2.0;
 
 /// A value a script keeps in an enemy's memory or sends with an event: plain data only, so it
 /// crosses Lua states (each mod has its own) and replays the same everywhere.
@@ -343,6 +371,13 @@ pub struct Enemy {
     pub script_us: f32,
     /// Spawned by a script: which of its kind's spawn slots (and figures) it has.
     pub spawn_slot: Option<u32>,
+    /// Poise left (a hit that takes it to 0 staggers), and seconds since it was last hit.
+    pub poise: f32,
+    pub since_hit: f32,
+    /// Ticks of hit-stop left: its clocks stand still and it takes no turn.
+    pub hitstop: u32,
+    /// A knockback's velocity (m/s, horizontal), decaying over KNOCKBACK_TIME.
+    pub push: Vec3,
 }
 
 impl Enemy {
@@ -394,7 +429,19 @@ impl Enemy {
             token_idle: 0.0,
             script_us: 0.0,
             spawn_slot: None,
+            poise: kind.poise(),
+            since_hit: 10.0,
+            hitstop: 0,
+            push: Vec3::ZERO,
         }
+    }
+
+    /// This tick's share of its knockback (m/s), which then decays.
+    pub fn take_push(&mut self, dt: f32) -> Vec3 {
+        let now = self.push;
+        let fade = (1.0 - dt / super::hero::KNOCKBACK_TIME).max(0.0);
+        self.push = if now.length_squared() * fade * fade < 1e-4 { Vec3::ZERO } else { now * fade };
+        now
     }
 
     pub fn alive(&self) -> bool {
@@ -570,21 +617,49 @@ impl Enemy {
     }
 
     /// Takes a hit; returns whether it landed (not dead, not waiting, not `invulnerable`).
-    /// HP at 0 sends it to `death`; otherwise a kind that staggers goes to `damage` unless
-    /// its state is `busy`.
+    /// HP at 0 sends it to `death`; otherwise a kind that staggers goes to `damage` when the
+    /// blow's `poise` wears its poise out (then its poise is whole again), unless its state
+    /// is `busy`.
     pub fn take_hit(&mut self, damage: f32) -> bool {
+        self.take_blow(damage, f32::INFINITY)
+    }
+
+    /// `take_hit` for a blow that wears `poise` off it.
+    pub fn take_blow(&mut self, damage: f32, poise: f32) -> bool {
         if !self.alive() || !self.active || !damage.is_finite() || self.has_tag("invulnerable") {
             return false;
         }
         self.hp = (self.hp - damage.max(0.0)).max(0.0);
+        self.since_hit = 0.0;
         self.events.push(EnemyEvent::Sparks);
         self.events.push(EnemyEvent::Sound("hit"));
         if self.hp <= 0.0 {
             self.forced = Some("death".into());
         } else if self.kind.staggers() && !self.has_tag("busy") {
-            self.forced = Some("damage".into());
+            self.poise -= if poise.is_nan() { 0.0 } else { poise.max(0.0) };
+            if self.poise <= 0.0 {
+                self.poise = self.kind.poise();
+                self.forced = Some("damage".into());
+            }
         }
         true
+    }
+
+    /// Its blow was parried: it reels (`state`: the kind's `stagger` state, or `damage`),
+    /// whatever it was doing, unless it is dead or its state is `unstoppable`.
+    pub fn parried(&mut self, state: &str) {
+        if self.alive() && !self.has_tag("unstoppable") {
+            self.forced = Some(state.to_string());
+            self.poise = self.kind.poise();
+        }
+    }
+
+    /// Poise comes back after POISE_DELAY without a hit.
+    pub fn recover_poise(&mut self, dt: f32) {
+        self.since_hit += dt;
+        if self.since_hit >= POISE_DELAY {
+            self.poise = self.kind.poise();
+        }
     }
 }
 
@@ -611,13 +686,18 @@ pub trait Brains {
     fn spawn_slots(&self) -> BTreeMap<String, u32> {
         BTreeMap::new()
     }
+    /// Whether `kind` has a state named `state` (where a parry sends an attacker).
+    fn has_state(&self, kind: Kind, state: &str) -> bool {
+        built_in_states(kind).contains(&state)
+    }
 }
 
 /// The states the built-in behaviour has for `kind` (none for a modded kind).
 pub fn built_in_states(kind: Kind) -> &'static [&'static str] {
     match kind {
         Kind::Soldier => &["idle", "move", "attack", "attack_break", "back", "damage", "death"],
-        Kind::Boss => &["start", "idle", "move", "swipe_attack", "jump_attack", "scream", "death"],
+        Kind::Sentinel => &["idle", "move", "sweep", "cleave", "thrust", "recover", "damage", "stagger", "death"],
+        Kind::Boss => &["start", "idle", "move", "swipe_attack", "jump_attack", "slam_attack", "scream", "death"],
         Kind::Custom(_) => &[],
     }
 }
@@ -646,12 +726,25 @@ pub const LOST_AFTER: f32 = 5.0;
 pub fn fallback_enter(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
     match (e.kind, e.state.as_str()) {
         (_, "idle") => e.play("idle", true),
+        (Kind::Sentinel, "move") => e.play("walk", true),
         (_, "move") => e.play("run", true),
         (_, "back") => e.play("walk", true),
         (_, "damage") => e.play("hit", false),
         (_, "death") => {
             e.play("death", false);
             e.events.push(EnemyEvent::Sound(if e.kind == Kind::Boss { "boss_roar" } else { "death" }));
+        }
+        (Kind::Sentinel, "stagger") => e.play("stagger", false),
+        (Kind::Sentinel, "recover") => e.play("idle", true),
+        (Kind::Sentinel, "sweep") => {
+            e.tags = Arc::new(["attack"]);
+            let _ = e.start_attack("sweep");
+        }
+        (Kind::Sentinel, "cleave") | (Kind::Sentinel, "thrust") => {
+            // Its heavy blows have armour: hits do not stop them (a parry does).
+            e.tags = Arc::new(["attack", "busy"]);
+            let name = if e.state == "cleave" { "cleave" } else { "thrust" };
+            let _ = e.start_attack(name);
         }
         (Kind::Soldier, "attack") => {
             let _ = e.start_attack("slash");
@@ -663,15 +756,25 @@ pub fn fallback_enter(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
             e.set_cooldown("break", pause);
         }
         (Kind::Boss, "start") | (Kind::Boss, "scream") => {
+            if e.state == "scream" && boss_enrages(e) {
+                // Half its health gone: the second phase, from this roar on.
+                e.memory.insert("phase".into(), Datum::Int(2));
+            }
             e.play("scream", false);
             e.events.push(EnemyEvent::Sound("boss_roar"));
             e.events.push(EnemyEvent::Shake(0.35));
         }
         (Kind::Boss, "swipe_attack") => {
-            let _ = e.start_attack("swipe");
+            e.tags = Arc::new(["attack", "busy"]);
+            let _ = e.start_attack(if boss_enraged(e) { "swipe_fast" } else { "swipe" });
         }
         (Kind::Boss, "jump_attack") => {
+            e.tags = Arc::new(["attack", "busy"]);
             let _ = e.start_attack("jump");
+        }
+        (Kind::Boss, "slam_attack") => {
+            e.tags = Arc::new(["attack", "busy"]);
+            let _ = e.start_attack("slam");
         }
         _ => {}
     }
@@ -754,6 +857,57 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
                 e.set_state("move");
             }
         }
+        (Kind::Sentinel, "idle") => {
+            if s.hero_alive && d < 12.0 && w.sees_hero(e) {
+                e.events.push(EnemyEvent::Sound("sentinel_roar"));
+                e.events.push(EnemyEvent::Shake(0.2));
+                e.set_state("move");
+            }
+        }
+        (Kind::Sentinel, "move") => {
+            if !s.hero_alive {
+                e.play("idle", true);
+                e.turn_toward(e.home + facing(e.home_yaw), 3.0, dt);
+            } else if d < 2.6 && e.cooldown_ready("sweep") {
+                e.set_state("sweep");
+            } else if d < 3.0 && e.cooldown_ready("cleave") {
+                e.set_state("cleave");
+            } else if d > 4.5 && d < 9.0 && e.cooldown_ready("thrust") && rng.chance(0.03) {
+                e.set_state("thrust");
+            } else if d > 2.2 {
+                let run = d > 7.0;
+                e.play(if run { "run" } else { "walk" }, true);
+                w.move_to(e, s.hero_feet, if run { 3.6 } else { 2.4 }, 1.8, dt);
+            } else {
+                e.play("walk", true);
+                e.turn_toward(s.hero_feet, 4.0, dt);
+            }
+        }
+        (Kind::Sentinel, "sweep") | (Kind::Sentinel, "cleave") | (Kind::Sentinel, "thrust") => {
+            let (aim, cooldown) = match e.state.as_str() {
+                "sweep" => (0.35, 2.2),
+                "cleave" => (0.55, 5.0),
+                _ => (0.4, 6.0),
+            };
+            if t < aim {
+                e.turn_toward(s.hero_feet, 5.0, dt);
+            }
+            if e.attack.as_ref().is_none_or(|a| a.done()) {
+                let name = e.state.clone();
+                e.set_cooldown(&name, cooldown);
+                e.set_state("recover");
+            }
+        }
+        (Kind::Sentinel, "recover") => {
+            if t > 0.5 {
+                e.set_state("move");
+            }
+        }
+        (Kind::Sentinel, "damage") | (Kind::Sentinel, "stagger") => {
+            if e.animation_done(durations) {
+                e.set_state("move");
+            }
+        }
         (Kind::Boss, "start") => {
             e.turn_toward(s.hero_feet, 2.0, dt);
             if e.animation_done(durations) {
@@ -767,8 +921,15 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
             }
         }
         (Kind::Boss, "move") => {
+            let rage = boss_enraged(e);
             if !s.hero_alive {
                 e.set_state("idle");
+            } else if boss_enrages(e) {
+                e.set_state("scream");
+            } else if let Some(next) = boss_punishes(e, s, d) {
+                e.set_state(next);
+            } else if rage && d < 5.0 && e.cooldown_ready("slam") {
+                e.set_state("slam_attack");
             } else if d < 3.8 && e.cooldown_ready("swipe") {
                 e.set_state("swipe_attack");
             } else if (6.0..16.0).contains(&d) && e.cooldown_ready("jump") && rng.chance(0.02) {
@@ -776,7 +937,14 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
             } else if t > 3.0 && e.cooldown_ready("scream") && rng.chance(0.004) {
                 e.set_state("scream");
             } else if d > 3.0 {
-                w.move_to(e, s.hero_feet, if d > 10.0 { 4.6 } else { 3.0 }, 2.5, dt);
+                // Faster in its second phase.
+                let speed = match (d > 10.0, rage) {
+                    (true, false) => 4.6,
+                    (true, true) => 5.5,
+                    (false, false) => 3.0,
+                    (false, true) => 3.6,
+                };
+                w.move_to(e, s.hero_feet, speed, 2.5, dt);
                 if d > 10.0 {
                     e.play("run", true);
                 } else {
@@ -791,7 +959,7 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
                 e.turn_toward(s.hero_feet, 3.0, dt);
             }
             if e.attack.as_ref().is_none_or(|a| a.done()) {
-                e.set_cooldown("swipe", 1.4);
+                e.set_cooldown("swipe", if boss_enraged(e) { 1.0 } else { 1.4 });
                 e.set_state("idle");
             }
         }
@@ -803,7 +971,13 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
                 e.leap_to(s.hero_feet, 0.93, 2.6);
             }
             if e.attack.as_ref().is_none_or(|a| a.done()) {
-                e.set_cooldown("jump", 7.0);
+                e.set_cooldown("jump", if boss_enraged(e) { 5.0 } else { 7.0 });
+                e.set_state("idle");
+            }
+        }
+        (Kind::Boss, "slam_attack") => {
+            if e.attack.as_ref().is_none_or(|a| a.done()) {
+                e.set_cooldown("slam", 6.0);
                 e.set_state("idle");
             }
         }
@@ -815,4 +989,30 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
         }
         _ => {}
     }
+}
+
+/// The boss is in its second phase (it roared at half health).
+pub fn boss_enraged(e: &Enemy) -> bool {
+    e.memory.get("phase") == Some(&Datum::Int(2))
+}
+
+/// The boss has fallen to half its health and not yet roared into its second phase.
+fn boss_enrages(e: &Enemy) -> bool {
+    !boss_enraged(e) && e.hp <= e.kind.max_hp() * 0.5
+}
+
+/// The boss reads the hero: a potion drunk in reach is answered by a swipe (close) or a
+/// leap; a roll close by by a swipe whose blow comes after the roll's safe moment.
+fn boss_punishes(e: &mut Enemy, s: Senses, d: f32) -> Option<&'static str> {
+    if !s.hero_alive || !e.cooldown_ready("punish") {
+        return None;
+    }
+    let next = match s.hero_state {
+        "drink" if d < 4.0 => "swipe_attack",
+        "drink" if d < 16.0 => "jump_attack",
+        "roll" if d < 6.0 && e.cooldown_ready("swipe") => "swipe_attack",
+        _ => return None,
+    };
+    e.set_cooldown("punish", 3.0);
+    Some(next)
 }

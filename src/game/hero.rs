@@ -1,6 +1,10 @@
 //! The hero: moves relative to the camera and turns smoothly, dashes (draining stamina),
-//! rolls (invulnerable for part of it), attacks in a three-step combo, drinks potions, is
-//! hit, dies. Pure logic on the fixed tick; `world.rs` moves its capsule.
+//! rolls (invulnerable for part of it), attacks in a three-step combo, raises its shield
+//! (a block that costs stamina and lets some damage through, and a parry in the first
+//! moment of raising it), drinks potions, is hit, dies. Every action but walking costs
+//! stamina, and none starts at zero. Locked on an enemy it faces it and strafes. Pure logic
+//! on the fixed tick; `world.rs` moves its capsule and decides what a blow does
+//! (`receive`).
 
 use glam::{Vec2, Vec3};
 
@@ -12,13 +16,31 @@ pub const MAX_STAMINA: f32 = 100.0;
 pub const RUN_SPEED: f32 = 4.2;
 pub const DASH_SPEED: f32 = 7.5;
 /// Stamina per second while dashing.
-pub const DASH_DRAIN: f32 = 22.0;
-pub const ROLL_COST: f32 = 22.0;
+pub const DASH_DRAIN: f32 = 26.0;
+pub const ROLL_COST: f32 = 28.0;
 pub const ROLL_TIME: f32 = 0.8;
 pub const ROLL_SPEED: f32 = 6.5;
-/// Seconds of the roll during which nothing hurts the hero.
-pub const ROLL_INVULNERABLE: (f32, f32) = (0.04, 0.5);
+/// Seconds of the roll during which nothing hurts the hero: a third of a second, so a roll
+/// is timed, not mashed.
+pub const ROLL_INVULNERABLE: (f32, f32) = (0.06, 0.4);
 pub const STAMINA_REGEN: f32 = 35.0;
+/// Behind a raised shield stamina comes back at this fraction of the rate.
+pub const BLOCK_REGEN: f32 = 0.3;
+/// Walking speed behind the shield (m/s).
+pub const BLOCK_WALK: f32 = 1.8;
+/// Stamina a blocked blow costs per point of its damage, and the share of its damage that
+/// still gets through (chip damage).
+pub const BLOCK_STAMINA_PER_DAMAGE: f32 = 2.2;
+pub const BLOCK_CHIP: f32 = 0.15;
+/// Blows from within this angle of the hero's facing (either side) meet the shield.
+pub const BLOCK_ARC_COS: f32 = 0.34;
+/// The first seconds of raising the shield are a parry: the blow is turned, costs nothing,
+/// and staggers the attacker. It re-arms only after the shield has been down this long (no
+/// parry by tapping).
+pub const PARRY_WINDOW: f32 = 0.2;
+pub const PARRY_REARM: f32 = 0.5;
+/// Seconds the hero reels when a blocked blow costs more stamina than it has.
+pub const GUARD_BREAK_TIME: f32 = 1.0;
 /// Seconds after spending stamina before it regenerates.
 pub const STAMINA_DELAY: f32 = 0.6;
 pub const HIT_TIME: f32 = 0.4;
@@ -34,7 +56,10 @@ pub enum HeroState {
     Free,
     Roll { t: f32, dir: Vec3 },
     Attack { step: usize, attack: ActiveAttack, queued: bool },
-    Hit { t: f32 },
+    /// The shield raised `t` seconds ago (a parry while `parry` and `t < PARRY_WINDOW`).
+    Block { t: f32, parry: bool },
+    /// Reeling from a hit (`length` seconds: a guard break lasts longer).
+    Hit { t: f32, length: f32 },
     Drink { t: f32 },
     Dead { t: f32 },
 }
@@ -61,6 +86,37 @@ pub struct Hero {
     pub last_ground: Vec3,
     /// A knockback's velocity (m/s, horizontal), decaying to nothing in KNOCKBACK_TIME.
     pub push: Vec3,
+    /// Ticks of hit-stop left: the hero's clocks stand still (a blow's weight). Presses made
+    /// meanwhile wait in `buffered`.
+    pub hitstop: u32,
+    pub buffered: u16,
+    /// Seconds since the shield was last lowered (a parry needs PARRY_REARM).
+    pub since_block: f32,
+}
+
+/// A blow coming at the hero: from where, how hard, and what it can be met with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Blow {
+    pub from: Vec3,
+    pub damage: f32,
+    pub stagger: bool,
+    pub push: Vec3,
+    /// Only a roll avoids it (the boss's heavy attacks).
+    pub unblockable: bool,
+}
+
+/// What a blow did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Received {
+    /// Nothing: rolling through it, just hit, or dead.
+    Missed,
+    Hit,
+    /// Met by the shield: chip damage and stamina.
+    Blocked,
+    /// Turned in the parry window: no damage; the attacker reels.
+    Parried,
+    /// The shield could not pay for it: the hero reels, open.
+    GuardBroken,
 }
 
 /// Seconds a knockback takes to die away.
@@ -133,6 +189,9 @@ impl Hero {
             vertical: 0.0,
             last_ground: feet,
             push: Vec3::ZERO,
+            hitstop: 0,
+            buffered: 0,
+            since_block: 10.0,
         }
     }
 
@@ -151,6 +210,7 @@ impl Hero {
             HeroState::Roll { .. } => "roll",
             HeroState::Attack { .. } => "attack",
             HeroState::Hit { .. } => "hit",
+            HeroState::Block { .. } => "block",
             HeroState::Drink { .. } => "drink",
             HeroState::Dead { .. } => "dead",
         }
@@ -179,6 +239,49 @@ impl Hero {
         self.take_blow(damage, true, Vec3::ZERO)
     }
 
+    pub fn blocking(&self) -> bool {
+        matches!(self.state, HeroState::Block { .. })
+    }
+
+    /// Meets `blow`: rolled through, parried or blocked when the shield is up and faces it
+    /// (a parry in the window, else a block that costs stamina and lets chip damage
+    /// through, or breaks the guard when stamina cannot pay), else a hit.
+    pub fn receive(&mut self, blow: Blow) -> Received {
+        if self.invulnerable() || !blow.damage.is_finite() || !blow.from.is_finite() {
+            return Received::Missed;
+        }
+        let to = Vec3::new(blow.from.x - self.feet.x, 0.0, blow.from.z - self.feet.z).normalize_or_zero();
+        let faces = to == Vec3::ZERO || to.dot(facing(self.yaw)) >= BLOCK_ARC_COS;
+        let HeroState::Block { t, parry } = self.state else {
+            return if self.take_blow(blow.damage, blow.stagger, blow.push) { Received::Hit } else { Received::Missed };
+        };
+        if blow.unblockable || !faces {
+            return if self.take_blow(blow.damage, blow.stagger, blow.push) { Received::Hit } else { Received::Missed };
+        }
+        let damage = blow.damage.max(0.0);
+        if parry && t < PARRY_WINDOW {
+            return Received::Parried;
+        }
+        let cost = damage * BLOCK_STAMINA_PER_DAMAGE;
+        let push = if blow.push.is_finite() { blow.push * 0.5 } else { Vec3::ZERO };
+        self.push = Vec3::new(push.x, 0.0, push.z);
+        self.hp = (self.hp - damage * BLOCK_CHIP).max(0.0);
+        self.since_spent = 0.0;
+        if self.hp <= 0.0 {
+            self.state = HeroState::Dead { t: 0.0 };
+            return Received::Hit;
+        }
+        if cost > self.stamina {
+            self.stamina = 0.0;
+            self.since_block = 0.0;
+            self.grace = 0.3;
+            self.state = HeroState::Hit { t: 0.0, length: GUARD_BREAK_TIME };
+            return Received::GuardBroken;
+        }
+        self.stamina -= cost;
+        Received::Blocked
+    }
+
     /// Takes a hit of `damage` that interrupts the hero (`stagger`: its hit reaction) or not,
     /// and pushes it at `push` m/s (a knockback); returns whether it landed.
     pub fn take_blow(&mut self, damage: f32, stagger: bool, push: Vec3) -> bool {
@@ -190,7 +293,10 @@ impl Hero {
         if self.hp <= 0.0 {
             self.state = HeroState::Dead { t: 0.0 };
         } else if stagger {
-            self.state = HeroState::Hit { t: 0.0 };
+            if self.blocking() {
+                self.since_block = 0.0;
+            }
+            self.state = HeroState::Hit { t: 0.0, length: HIT_TIME };
         }
         if push.is_finite() {
             self.push = Vec3::new(push.x, 0.0, push.z);
@@ -206,22 +312,41 @@ impl Hero {
         now
     }
 
-    /// One tick of the hero's logic for `input` (with `pressed` edges), the camera's yaw.
-    pub fn update(&mut self, dt: f32, input: &InputFrame, pressed: u8, camera_yaw: f32) -> HeroIntent {
+    /// One tick of the hero's logic for `input` (with `pressed` edges), the camera's yaw,
+    /// and where the enemy it is locked on stands (it faces it, and strafes round it).
+    pub fn update(
+        &mut self,
+        dt: f32,
+        input: &InputFrame,
+        pressed: u16,
+        camera_yaw: f32,
+        lock: Option<Vec3>,
+    ) -> HeroIntent {
         let mut out = HeroIntent::default();
+        if self.hitstop > 0 {
+            // A blow's weight: the hero's clocks stand still; presses wait for the end.
+            self.hitstop -= 1;
+            self.buffered |= pressed;
+            self.speed = 0.0;
+            return out;
+        }
+        let pressed = pressed | std::mem::take(&mut self.buffered);
         self.grace = (self.grace - dt).max(0.0);
         self.since_spent += dt;
         let (dir, strength) = world_direction(input.movement, camera_yaw);
+        let towards_lock = lock.map(|p| Vec3::new(p.x - self.feet.x, 0.0, p.z - self.feet.z).normalize_or_zero());
+        let towards_lock = towards_lock.filter(|d| *d != Vec3::ZERO);
         let mut velocity = Vec3::ZERO;
         self.dashing = false;
+        let blocking_before = self.blocking();
         let state = std::mem::replace(&mut self.state, HeroState::Free);
         self.state = match state {
             HeroState::Dead { t } => HeroState::Dead { t: t + dt },
-            HeroState::Hit { t } => {
-                if t + dt >= HIT_TIME {
+            HeroState::Hit { t, length } => {
+                if t + dt >= length {
                     HeroState::Free
                 } else {
-                    HeroState::Hit { t: t + dt }
+                    HeroState::Hit { t: t + dt, length }
                 }
             }
             HeroState::Drink { t } => {
@@ -244,11 +369,29 @@ impl Hero {
                     HeroState::Roll { t, dir: roll_dir }
                 }
             }
+            HeroState::Block { t, parry } => {
+                if !input.held(input::BLOCK) {
+                    HeroState::Free
+                } else if pressed & input::ROLL != 0 && self.stamina > 0.0 {
+                    self.start_roll(dir, &mut out)
+                } else {
+                    velocity = dir * strength * BLOCK_WALK;
+                    let face = towards_lock.or((strength > 0.0).then_some(dir));
+                    if let Some(f) = face {
+                        self.yaw = turn_towards(self.yaw, yaw_of(f), TURN_RATE * 0.6 * dt);
+                    }
+                    HeroState::Block { t: t + dt, parry }
+                }
+            }
             HeroState::Attack { step, mut attack, mut queued } => {
                 attack.t += dt;
-                // Early in a swing the hero can still aim it.
-                if strength > 0.0 && attack.t < attack.def.window.0 {
-                    self.yaw = turn_towards(self.yaw, yaw_of(dir), 6.0 * dt);
+                // Early in a swing the hero can still aim it (at the enemy it is locked on).
+                if attack.t < attack.def.window.0 {
+                    if let Some(f) = towards_lock {
+                        self.yaw = turn_towards(self.yaw, yaw_of(f), 10.0 * dt);
+                    } else if strength > 0.0 {
+                        self.yaw = turn_towards(self.yaw, yaw_of(dir), 6.0 * dt);
+                    }
                 }
                 if attack.t < attack.def.window.1 {
                     velocity = facing(self.yaw) * attack.def.lunge;
@@ -259,6 +402,8 @@ impl Hero {
                 let recovering = attack.t > attack.def.window.1;
                 if recovering && pressed & input::ROLL != 0 && self.stamina > 0.0 {
                     self.start_roll(dir, &mut out)
+                } else if recovering && input.held(input::BLOCK) && !queued && self.stamina > 0.0 {
+                    self.raise_shield()
                 } else if attack.done() {
                     if queued && step + 1 < HERO_COMBO.len() && self.stamina > 0.0 {
                         let next = HERO_COMBO[step + 1];
@@ -279,10 +424,14 @@ impl Hero {
                     let first = HERO_COMBO[0];
                     self.spend(first.stamina);
                     out.sounds.push("swing");
-                    if strength > 0.0 {
+                    if let Some(f) = towards_lock {
+                        self.yaw = yaw_of(f);
+                    } else if strength > 0.0 {
                         self.yaw = yaw_of(dir);
                     }
                     HeroState::Attack { step: 0, attack: ActiveAttack::new(first), queued: false }
+                } else if input.held(input::BLOCK) && self.stamina > 0.0 {
+                    self.raise_shield()
                 } else if pressed & input::POTION != 0 && self.potions > 0 && self.hp < MAX_HP {
                     self.potions -= 1;
                     out.sounds.push("potion");
@@ -296,18 +445,33 @@ impl Hero {
                             self.spend(DASH_DRAIN * dt);
                         }
                         velocity = dir * speed;
-                        self.yaw = turn_towards(self.yaw, yaw_of(dir), TURN_RATE * dt);
+                        // Locked on, it keeps facing the enemy and strafes (a dash breaks off).
+                        let face = if dash { dir } else { towards_lock.unwrap_or(dir) };
+                        self.yaw = turn_towards(self.yaw, yaw_of(face), TURN_RATE * dt);
+                    } else if let Some(f) = towards_lock {
+                        self.yaw = turn_towards(self.yaw, yaw_of(f), TURN_RATE * 0.5 * dt);
                     }
                     HeroState::Free
                 }
             }
         };
+        if blocking_before && !self.blocking() {
+            self.since_block = 0.0;
+        } else if !self.blocking() {
+            self.since_block += dt;
+        }
         if self.since_spent >= STAMINA_DELAY {
-            self.stamina = (self.stamina + STAMINA_REGEN * dt).min(MAX_STAMINA);
+            let rate = if self.blocking() { STAMINA_REGEN * BLOCK_REGEN } else { STAMINA_REGEN };
+            self.stamina = (self.stamina + rate * dt).min(MAX_STAMINA);
         }
         self.speed = Vec2::new(velocity.x, velocity.z).length();
         out.velocity = velocity;
         out
+    }
+
+    /// The shield goes up: a parry for its first moment if it has been down long enough.
+    fn raise_shield(&mut self) -> HeroState {
+        HeroState::Block { t: 0.0, parry: self.since_block >= PARRY_REARM }
     }
 
     fn start_roll(&mut self, dir: Vec3, out: &mut HeroIntent) -> HeroState {
@@ -327,7 +491,9 @@ impl Hero {
             HeroState::Drink { t } => ("idle", *t, true),
             HeroState::Roll { t, .. } => ("roll", *t, false),
             HeroState::Attack { attack, .. } => (attack.def.clip, attack.t, false),
-            HeroState::Hit { t } => ("hit", *t, false),
+            HeroState::Hit { t, .. } => ("hit", *t, false),
+            // The hero's figure has no guard pose: the shield up reads as its idle stance.
+            HeroState::Block { t, .. } => ("idle", *t, true),
             HeroState::Dead { t } => ("death", *t, false),
         }
     }
@@ -338,7 +504,7 @@ mod tests {
     use super::*;
     use crate::game::input::{ATTACK, DASH, ROLL};
 
-    fn press(b: u8) -> InputFrame {
+    fn press(b: u16) -> InputFrame {
         InputFrame { buttons: b, ..Default::default() }
     }
 
@@ -365,14 +531,14 @@ mod tests {
         let mut h = Hero::new(Vec3::ZERO, 0.0);
         let dash = InputFrame { movement: Vec2::new(0.0, 1.0), buttons: DASH, ..Default::default() };
         for _ in 0..60 {
-            h.update(1.0 / 60.0, &dash, 0, 0.0);
+            h.update(1.0 / 60.0, &dash, 0, 0.0, None);
         }
         assert!((h.stamina - (MAX_STAMINA - DASH_DRAIN)).abs() < 0.5, "{}", h.stamina);
         assert!(h.speed > RUN_SPEED);
-        h.update(1.0 / 60.0, &press(ROLL), ROLL, 0.0);
+        h.update(1.0 / 60.0, &press(ROLL), ROLL, 0.0, None);
         assert!(h.rolling());
         for _ in 0..120 {
-            h.update(1.0 / 60.0, &InputFrame::default(), 0, 0.0);
+            h.update(1.0 / 60.0, &InputFrame::default(), 0, 0.0, None);
         }
         assert!(!h.rolling() && h.stamina > 60.0, "{}", h.stamina);
     }
@@ -381,12 +547,12 @@ mod tests {
     fn combo_chains_only_when_pressed_again_and_hits_wait_for_their_window() {
         let mut h = Hero::new(Vec3::ZERO, 0.0);
         let dt = 1.0 / 60.0;
-        h.update(dt, &press(ATTACK), ATTACK, 0.0);
+        h.update(dt, &press(ATTACK), ATTACK, 0.0, None);
         let mut steps = vec![];
         for k in 0..200 {
             // Press again every 15 ticks through the three swings (1.85 s), then stop.
             let p = if k % 15 == 0 && k < 100 { ATTACK } else { 0 };
-            h.update(dt, &press(p), p, 0.0);
+            h.update(dt, &press(p), p, 0.0, None);
             if let HeroState::Attack { step, .. } = &h.state {
                 if steps.last() != Some(step) {
                     steps.push(*step);
@@ -397,9 +563,9 @@ mod tests {
         assert_eq!(h.state, HeroState::Free);
         // Without a second press the combo stops after the first swing.
         let mut h = Hero::new(Vec3::ZERO, 0.0);
-        h.update(dt, &press(ATTACK), ATTACK, 0.0);
+        h.update(dt, &press(ATTACK), ATTACK, 0.0, None);
         for _ in 0..60 {
-            h.update(dt, &InputFrame::default(), 0, 0.0);
+            h.update(dt, &InputFrame::default(), 0, 0.0, None);
         }
         assert_eq!(h.state, HeroState::Free);
     }
@@ -407,13 +573,13 @@ mod tests {
     #[test]
     fn rolling_is_invulnerable_only_in_its_window() {
         let mut h = Hero::new(Vec3::ZERO, 0.0);
-        h.update(1.0 / 60.0, &press(ROLL), ROLL, 0.0);
+        h.update(1.0 / 60.0, &press(ROLL), ROLL, 0.0, None);
         for _ in 0..6 {
-            h.update(1.0 / 60.0, &InputFrame::default(), 0, 0.0);
+            h.update(1.0 / 60.0, &InputFrame::default(), 0, 0.0, None);
         }
         assert!(!h.take_hit(30.0) && h.hp == MAX_HP);
         for _ in 0..34 {
-            h.update(1.0 / 60.0, &InputFrame::default(), 0, 0.0);
+            h.update(1.0 / 60.0, &InputFrame::default(), 0, 0.0, None);
         }
         assert!(h.take_hit(30.0) && h.hp == 70.0);
         assert!(!h.take_hit(30.0), "grace after a hit");

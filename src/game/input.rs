@@ -49,13 +49,30 @@ pub const SIM_CHANGES: &[(u32, &str)] = &[
     ),
 ];
 
-pub const ROLL: u8 = 1;
-pub const DASH: u8 = 2;
-pub const ATTACK: u8 = 4;
-pub const POTION: u8 = 8;
-pub const PAUSE: u8 = 16;
-pub const CONFIRM: u8 = 32;
-const LETTERS: [(u8, char); 6] = [(ROLL, 'R'), (DASH, 'D'), (ATTACK, 'A'), (POTION, 'H'), (PAUSE, 'P'), (CONFIRM, 'C')];
+pub const ROLL: u16 = 1;
+pub const DASH: u16 = 2;
+pub const ATTACK: u16 = 4;
+pub const POTION: u16 = 8;
+pub const PAUSE: u16 = 16;
+pub const CONFIRM: u16 = 32;
+/// The shield, held.
+pub const BLOCK: u16 = 64;
+/// Lock on to the nearest enemy in view (pressed again: let go).
+pub const LOCK: u16 = 128;
+/// Locked on: to the next enemy in view.
+pub const SWITCH: u16 = 256;
+const ALL_BUTTONS: u16 = 511;
+const LETTERS: [(u16, char); 9] = [
+    (ROLL, 'R'),
+    (DASH, 'D'),
+    (ATTACK, 'A'),
+    (POTION, 'H'),
+    (PAUSE, 'P'),
+    (CONFIRM, 'C'),
+    (BLOCK, 'B'),
+    (LOCK, 'L'),
+    (SWITCH, 'T'),
+];
 
 /// One tick's input. `movement` and `look` are in [-1, 1] per axis (look: radians per
 /// tick's worth of stick, scaled by the camera); buttons are held flags.
@@ -65,11 +82,11 @@ pub struct InputFrame {
     pub movement: Vec2,
     /// x: turn right, y: look up.
     pub look: Vec2,
-    pub buttons: u8,
+    pub buttons: u16,
 }
 
 impl InputFrame {
-    pub fn held(&self, b: u8) -> bool {
+    pub fn held(&self, b: u16) -> bool {
         self.buttons & b != 0
     }
 
@@ -80,13 +97,13 @@ impl InputFrame {
         InputFrame {
             movement: Vec2::new(c(self.movement.x), c(self.movement.y)),
             look: Vec2::new(c(self.look.x), c(self.look.y)),
-            buttons: self.buttons & 63,
+            buttons: self.buttons & ALL_BUTTONS,
         }
     }
 }
 
 /// Buttons pressed this tick that were not held on the last one.
-pub fn pressed(now: &InputFrame, before: &InputFrame) -> u8 {
+pub fn pressed(now: &InputFrame, before: &InputFrame) -> u16 {
     now.buttons & !before.buttons
 }
 
@@ -102,6 +119,8 @@ pub struct Replay {
     /// The level it was played on: a scene file's name in the game's scenes folder (None:
     /// the fortress).
     pub scene: Option<String>,
+    /// It begins at the boss arena's checkpoint (`start checkpoint`), not the level's start.
+    pub at_checkpoint: bool,
 }
 
 /// Whether `name` may be a replay's `scene`: a plain `.toml` file name (no folders, so a
@@ -252,6 +271,9 @@ impl Replay {
         if let Some(scene) = &self.scene {
             let _ = writeln!(s, "scene {scene}");
         }
+        if self.at_checkpoint {
+            s.push_str("start checkpoint\n");
+        }
         match &self.scripts {
             RecordedScripts::Unknown => {}
             RecordedScripts::Builtin => s.push_str("scripts builtin\n"),
@@ -316,6 +338,12 @@ impl Replay {
                     r.seed =
                         f[1].parse().map_err(|_| err(n, format!("seed '{}' is not a whole number", excerpt(f[1]))))?
                 }
+                "start" if f.len() == 2 => {
+                    if f[1] != "checkpoint" {
+                        return Err(err(n, format!("start '{}': the only start is 'checkpoint'", excerpt(f[1]))));
+                    }
+                    r.at_checkpoint = true;
+                }
                 "scene" if f.len() == 2 => {
                     if !scene_name_ok(f[1]) {
                         return Err(err(
@@ -350,7 +378,7 @@ impl Replay {
                         let (b, _) = LETTERS
                             .iter()
                             .find(|(_, l)| *l == c)
-                            .ok_or_else(|| err(n, format!("unknown button '{c}' (known: R D A H P C)")))?;
+                            .ok_or_else(|| err(n, format!("unknown button '{c}' (known: R D A H P C B L T)")))?;
                         buttons |= b;
                     }
                     let input = InputFrame {

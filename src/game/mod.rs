@@ -7,6 +7,7 @@ pub mod attacks;
 pub mod camera;
 pub mod combat;
 pub mod config;
+pub mod crowd;
 pub mod debug_view;
 pub mod enemy;
 pub mod hero;

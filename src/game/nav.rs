@@ -272,6 +272,35 @@ impl NavGrid {
         self.cell_of(p).is_some_and(|c| self.open(c, gates_closed) && (self.floor[c] - p.y).abs() <= MAX_STEP + 0.3)
     }
 
+    /// The floor of the standable cell nearest `p` (gates taken as open), if one is near.
+    pub fn floor_near(&self, p: Vec3) -> Option<Vec3> {
+        self.snap(p, &[]).map(|c| self.centre(c))
+    }
+
+    /// The cell (column, row) over `p`, when `p` is over the grid (the crowd's walking).
+    pub fn cell_at(&self, p: Vec3) -> Option<(i64, i64)> {
+        self.cell_xz(p)
+    }
+
+    /// The centre (x, z) of cell (column, row).
+    pub fn cell_centre(&self, x: i64, z: i64) -> Vec2 {
+        Vec2::new(self.origin.x + (x as f32 + 0.5) * CELL, self.origin.y + (z as f32 + 0.5) * CELL)
+    }
+
+    /// The floor a body of the grid's radius stands on in cell (column, row); None where none
+    /// stands (no floor, outside the grid) and, given `gates_closed`, where a closed gate is.
+    pub fn floor_of(&self, x: i64, z: i64, gates_closed: Option<&[bool]>) -> Option<f32> {
+        if x < 0 || z < 0 || x >= self.width as i64 || z >= self.depth as i64 {
+            return None;
+        }
+        let c = z as usize * self.width as usize + x as usize;
+        let y = *self.floor.get(c)?;
+        match gates_closed {
+            Some(g) if !self.open(c, g) => None,
+            _ => (!y.is_nan()).then_some(y),
+        }
+    }
+
     /// Someone can stand in `c` now (its floor exists and no closed gate covers it).
     fn open(&self, c: usize, gates_closed: &[bool]) -> bool {
         let Some(&y) = self.floor.get(c) else { return false };

@@ -1,19 +1,27 @@
 //! The game's physics on `rapier3d`: static colliders from the level's collision-tagged
-//! draws, gates that open and close, sensor volumes (triggers, hurt boxes), and a kinematic
-//! character controller for the hero and the enemies. Nothing is dynamic: a scene without
-//! characters steps nothing but its (empty) broad phase.
+//! draws, gates that open and close, trigger volumes, and a kinematic character controller
+//! for the hero (and for an enemy off the navigation grid). The characters' bodies are not
+//! rapier colliders: they live in `crowd.rs` (one table of upright capsules), which keeps
+//! them apart, answers the hurt-box queries, and walks the enemies over the navigation grid
+//! (`move_on_grid`), so a hundred enemies cost no broad phase and no shape casts. Nothing is
+//! dynamic: rapier steps only the gates' and triggers' broad phase.
 
 use std::ops::Range;
 
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec2, Vec3};
 use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
 use rapier3d::parry::query::ShapeCastOptions;
 use rapier3d::prelude::*;
 
+use super::crowd::{self, Crowd};
+use super::nav::NavGrid;
 use crate::scene::Scene;
 
-/// User data of sensors: hurt boxes carry their entity's index, triggers this bit plus theirs.
+/// User data of trigger sensors: this bit plus the trigger's index.
 const TRIGGER_BIT: u128 = 1 << 64;
+/// A body on the grid this near over its floor after a move stands on it (as the
+/// controller's snap to the ground).
+const SNAP: f32 = 0.3;
 
 #[derive(Debug, thiserror::Error)]
 pub enum PhysicsError {
@@ -23,12 +31,11 @@ pub enum PhysicsError {
     BadMesh(String),
 }
 
-/// A character's capsule in the world: its body, its solid capsule and its hurt box.
+/// A character's capsule in the world (its slot in the crowd's table): its solid body, and
+/// its hurt box (the body grown by `crowd::HURT_MARGIN`).
 #[derive(Clone, Copy, Debug)]
 pub struct CharacterBody {
-    body: RigidBodyHandle,
-    solid: ColliderHandle,
-    hurt: ColliderHandle,
+    slot: u32,
     pub radius: f32,
     pub half_height: f32,
 }
@@ -47,6 +54,8 @@ pub struct Physics {
     controller: KinematicCharacterController,
     gates: Vec<ColliderHandle>,
     triggers: Vec<(String, ColliderHandle)>,
+    /// Every character's body.
+    crowd: Crowd,
 }
 
 /// Where a character ended up after a move.
@@ -107,7 +116,7 @@ impl Physics {
             snap_to_ground: Some(CharacterLength::Absolute(0.3)),
             ..KinematicCharacterController::default()
         };
-        Ok(Physics { world, level_mesh, controller, gates: Vec::new(), triggers: Vec::new() })
+        Ok(Physics { world, level_mesh, controller, gates: Vec::new(), triggers: Vec::new(), crowd: Crowd::default() })
     }
 
     /// The level's static triangles, once (navigation builds from them).
@@ -115,9 +124,9 @@ impl Physics {
         self.level_mesh.take()
     }
 
-    /// Removes a character's body and colliders (a despawned enemy).
+    /// Removes a character's body (a despawned enemy).
     pub fn remove_character(&mut self, c: &CharacterBody) {
-        self.world.remove_body(c.body);
+        self.crowd.remove(c.slot);
     }
 
     /// A gate's collider: a box, closed (solid) or open (disabled). Returns its index.
@@ -146,35 +155,28 @@ impl Physics {
         self.triggers.push((name.to_string(), h));
     }
 
-    /// A character standing at `feet`: a kinematic body with a solid capsule and a slightly
-    /// larger hurt-box sensor tagged with `entity`.
+    /// A character standing at `feet`, its entity `entity` (what its hurt box answers): a
+    /// capsule `height` tall in the crowd's table.
     pub fn add_character(&mut self, feet: Vec3, radius: f32, height: f32, entity: u32) -> CharacterBody {
         let half_height = (height * 0.5 - radius).max(0.05);
-        let centre = feet + Vec3::Y * (half_height + radius);
-        let body = self.world.insert_body(RigidBodyBuilder::kinematic_position_based().translation(centre).build());
-        let solid = self.world.insert_collider(ColliderBuilder::capsule_y(half_height, radius).build(), Some(body));
-        let hurt = self.world.insert_collider(
-            ColliderBuilder::capsule_y(half_height + 0.05, radius + 0.1).sensor(true).user_data(entity as u128).build(),
-            Some(body),
-        );
-        CharacterBody { body, solid, hurt, radius, half_height }
+        let slot = self.crowd.add(feet, radius, half_height, entity);
+        CharacterBody { slot, radius, half_height }
     }
 
     /// A dead character: it no longer blocks anyone nor can be hit.
     pub fn disable_character(&mut self, c: &CharacterBody) {
-        for h in [c.solid, c.hurt] {
-            if let Some(col) = self.world.colliders.get_mut(h) {
-                col.set_enabled(false);
-            }
-        }
+        self.crowd.set_enabled(c.slot, false);
     }
 
     /// Moves `c` from `feet` by `desired` (metres) against the level, gates and the other
-    /// characters, sliding along walls and stepping up stairs. Shape casts, so no speed
-    /// tunnels through a wall.
-    pub fn move_character(&self, c: &CharacterBody, feet: Vec3, desired: Vec3, dt: f32) -> Moved {
+    /// characters, sliding along walls and stepping up stairs: kept off the other bodies
+    /// (`Crowd::keep_apart`), then rapier's character controller against the level and the
+    /// gates. Shape casts, so no speed tunnels through a wall.
+    pub fn move_character(&mut self, c: &CharacterBody, feet: Vec3, desired: Vec3, dt: f32) -> Moved {
         let desired = if desired.is_finite() { desired } else { Vec3::ZERO };
-        let filter = QueryFilter::default().exclude_sensors().exclude_rigid_body(c.body);
+        let to = self.crowd.keep_apart(c.slot, feet, Vec2::new(feet.x + desired.x, feet.z + desired.z));
+        let desired = Vec3::new(to.x - feet.x, desired.y, to.y - feet.z);
+        let filter = QueryFilter::default().exclude_sensors();
         let queries = self.world.query_pipeline_with_filter(filter);
         let shape = Capsule::new_y(c.half_height, c.radius);
         let pose = Pose::from_translation(feet + Vec3::Y * c.centre_offset());
@@ -183,36 +185,47 @@ impl Physics {
         Moved { feet: feet + t, grounded: m.grounded }
     }
 
-    /// Where `c` will stand after the next `step`.
-    pub fn place_character(&mut self, c: &CharacterBody, feet: Vec3) {
-        if let Some(b) = self.world.bodies.get_mut(c.body) {
-            b.set_next_kinematic_translation(feet + Vec3::Y * c.centre_offset());
-        }
+    /// Moves `c` from `feet` by `desired` (metres) over the navigation grid for its size
+    /// (`crowd::walk`: sliding along walls, ledges and closed gates, up steps the grid
+    /// climbs), kept off the other bodies; its feet on the grid's floor, or falling towards
+    /// it by `desired.y`. None when `feet` is off the grid (then `move_character`).
+    pub fn move_on_grid(
+        &mut self,
+        c: &CharacterBody,
+        feet: Vec3,
+        desired: Vec3,
+        grid: &NavGrid,
+        gates_closed: &[bool],
+    ) -> Option<Moved> {
+        let desired = if desired.is_finite() { desired } else { Vec3::ZERO };
+        let to = self.crowd.keep_apart(c.slot, feet, Vec2::new(feet.x + desired.x, feet.z + desired.z));
+        let at = crowd::walk(grid, gates_closed, feet, to)?;
+        let fall = feet.y + desired.y.min(0.0);
+        Some(if fall <= at.y + SNAP {
+            Moved { feet: at, grounded: true }
+        } else {
+            Moved { feet: Vec3::new(at.x, fall, at.z), grounded: false }
+        })
     }
 
-    /// Applies the characters' new places (bodies, colliders, broad phase).
+    /// Where `c` stands now (for the others' moves and the hurt boxes).
+    pub fn place_character(&mut self, c: &CharacterBody, feet: Vec3) {
+        self.crowd.place(c.slot, feet);
+    }
+
+    /// Applies the gates' changes (rapier's broad phase; the characters are placed already).
     pub fn step(&mut self) {
         self.world.step();
     }
 
     /// Entities whose hurt boxes a ball at `centre` touches, `attacker`'s own excluded.
     pub fn hurt_boxes_in_ball(&self, centre: Vec3, radius: f32, attacker: &CharacterBody) -> Vec<u32> {
-        let filter = QueryFilter::default().exclude_solids().exclude_rigid_body(attacker.body);
-        let ball = Ball::new(radius);
-        let mut hit: Vec<u32> = self
-            .world
-            .intersect_shape(Pose::from_translation(centre), &ball, filter)
-            .filter(|(_, col)| col.user_data & TRIGGER_BIT == 0)
-            .map(|(_, col)| col.user_data as u32)
-            .collect();
-        hit.sort_unstable();
-        hit.dedup();
-        hit
+        self.crowd.hurt_in_ball(centre, radius, attacker.slot)
     }
 
     /// The triggers `c`'s capsule is inside (by name).
     pub fn triggers_touching(&self, c: &CharacterBody, feet: Vec3) -> Vec<&str> {
-        let filter = QueryFilter::default().exclude_solids().exclude_rigid_body(c.body);
+        let filter = QueryFilter::default().exclude_solids();
         let shape = Capsule::new_y(c.half_height, c.radius);
         let pose = Pose::from_translation(feet + Vec3::Y * c.centre_offset());
         let mut names: Vec<&str> = self
@@ -244,5 +257,27 @@ impl Physics {
             filter,
         );
         hit.map_or(1.0, |(_, h)| h.time_of_impact.clamp(0.0, 1.0))
+    }
+}
+
+/// What the game's flow asks of the physics (the checkpoint: a body brought back, where the
+/// arena's trigger and gate are).
+impl Physics {
+    /// A disabled character's body back (a boss whole again at a restart).
+    pub fn enable_character(&mut self, c: &CharacterBody) {
+        self.crowd.set_enabled(c.slot, true);
+    }
+
+    /// The named trigger's box: centre and half extents.
+    pub fn trigger_box(&self, name: &str) -> Option<(Vec3, Vec3)> {
+        let (_, h) = self.triggers.iter().find(|(n, _)| n == name)?;
+        let c = self.world.colliders.get(*h)?;
+        let half = c.shape().as_cuboid()?.half_extents;
+        Some((c.translation(), Vec3::new(half.x, half.y, half.z)))
+    }
+
+    /// Gate `gate`'s box centre.
+    pub fn gate_centre(&self, gate: usize) -> Vec3 {
+        self.gates.get(gate).and_then(|h| self.world.colliders.get(*h)).map_or(Vec3::ZERO, |c| c.translation())
     }
 }

@@ -14,7 +14,8 @@ use std::sync::Arc;
 use super::enemy::{
     Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Recipients, Role, Senses, StateEvent, MAX_INBOX,
 };
-use super::hero::{facing, Hero, HeroState};
+use super::combat::{hitstop_ticks, PARRY_HITSTOP};
+use super::hero::{facing, Blow, Hero, HeroState, Received};
 use super::input::{self, InputFrame, TICK};
 use super::nav::{Navigation, PathBudget, GRID_RADII};
 use super::physics::{CharacterBody, Physics, PhysicsError};
@@ -32,12 +33,38 @@ const GATE_TIME: f32 = 1.6;
 /// Seconds after death (the hero's or the boss's) before the outcome is final.
 const OUTCOME_DELAY: f32 = 2.5;
 pub const BOSS_NAME: &str = "Yamidama, the Gate Warden";
+/// Lock-on: the farthest enemy it takes (in view, in sight), and the distance it lets go.
+pub const LOCK_RANGE: f32 = 15.0;
+pub const LOCK_BREAK: f32 = 20.0;
+/// How hard the look stick must be pushed, locked on, to switch to the next enemy that way.
+const SWITCH_FLICK: f32 = 0.7;
+
+/// Where a death in the boss fight starts the fight again: inside the arena's gate, with the
+/// potions the hero had when it first came through.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Checkpoint {
+    pub feet: Vec3,
+    pub yaw: f32,
+    pub potions: u32,
+}
+
+/// A dangerous blow winding up, as the game shows it: a ring on the floor where it will land
+/// (a leap's landing, a stamp's shock wave, an unblockable swipe), and how far the wind-up
+/// has come (0 to 1: it lands at 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Telegraph {
+    pub centre: Vec3,
+    pub radius: f32,
+    pub progress: f32,
+    pub unblockable: bool,
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GateRole {
     /// Between the first hall and the corridor: opens when the hall's soldiers are down.
     Hall,
-    /// The arena's door: open, it drops behind the hero when the fight starts.
+    /// The arena's door: shut while a gatekeeper (the sentinel) stands, then open; it drops
+    /// behind the hero when the fight starts.
     Arena,
 }
 
@@ -84,6 +111,18 @@ pub enum GameEvent {
     GateMoved(GateRole),
     PotionTaken,
     HeroHit,
+    /// The shield met a blow (where), turned it in the parry window, or gave way.
+    Blocked(Vec3),
+    Parried(Vec3),
+    GuardBroken,
+    /// A gatekeeper (by id) noticed the hero: its name and bar come up.
+    GatekeeperEngaged(u32),
+    /// The hero fell in the boss fight (the fight starts again from the checkpoint), and
+    /// the fight started again.
+    HeroFell,
+    RestartedAtCheckpoint,
+    /// Locked on an enemy (by id), or let go.
+    Locked(Option<u32>),
     Outcome(Phase),
 }
 
@@ -124,6 +163,16 @@ pub struct World {
     pub surroundings: Surroundings,
     /// How many enemies of each kind scripts may have spawned at once (the brains say).
     spawn_slots: BTreeMap<String, u32>,
+    /// The enemy the hero is locked on (by id), and the look stick's last sideways push (a
+    /// flick switches targets).
+    pub lock: Option<u32>,
+    last_look_x: f32,
+    /// Set when the boss fight first starts; a death in the fight goes back to it.
+    pub checkpoint: Option<Checkpoint>,
+    /// Deaths in the boss fight (each restarted it).
+    pub deaths: u32,
+    /// Gatekeepers that have noticed the hero (their bars show).
+    pub engaged: Vec<u32>,
 }
 
 /// The spawn names that are characters, in the order figures are placed and entities made
@@ -207,6 +256,14 @@ impl World {
             let body = physics.add_character(s.position, radius, height, id);
             enemies.push(Enemy::new(id, kind, s.position, s.yaw_degrees.to_radians(), body));
         }
+        // The arena's way stays shut while a gatekeeper stands.
+        if enemies.iter().any(|e| e.kind.role() == Role::Gatekeeper) {
+            for g in gates.iter_mut().filter(|g| g.role == GateRole::Arena) {
+                g.closed = true;
+                g.raised = 0.0;
+                physics.set_gate_closed(g.collider, true);
+            }
+        }
         physics.step();
         let nav = build_navigation(&mut physics, scene, &gates, &enemies, player.position);
         let mut rng = Rng::new(seed);
@@ -245,6 +302,11 @@ impl World {
             nav,
             surroundings,
             spawn_slots: BTreeMap::new(),
+            lock: None,
+            last_look_x: 0.0,
+            checkpoint: None,
+            deaths: 0,
+            engaged: Vec::new(),
         })
     }
 
@@ -334,8 +396,10 @@ impl World {
         self.last_input = input;
         self.tick += 1;
 
-        // The hero decides.
-        let intent = self.hero.update(dt, &input, pressed, self.camera.yaw);
+        // The lock-on follows the buttons and the look stick's flicks, then the hero decides.
+        self.follow_lock(&input, pressed);
+        let lock_at = self.locked().map(|e| e.feet);
+        let intent = self.hero.update(dt, &input, pressed, self.camera.yaw, lock_at);
         for s in intent.sounds {
             self.events.push(GameEvent::Sound { name: s, at: self.hero.feet });
         }
@@ -355,6 +419,12 @@ impl World {
             if !e.active || e.despawned {
                 continue;
             }
+            if e.hitstop > 0 {
+                // A blow's weight: its clocks stand still and it takes no turn.
+                e.hitstop -= 1;
+                continue;
+            }
+            e.recover_poise(dt);
             let durations = self.durations.get(e.kind.name()).cloned().unwrap_or_default();
             let heard = advance_clocks(e, &durations, dt);
             for ev in &heard {
@@ -365,6 +435,19 @@ impl World {
             if e.despawn_requested && !e.despawned {
                 despawn(&mut self.physics, e, w);
             }
+            // A knockback adds to whatever it asked for.
+            if e.push != Vec3::ZERO {
+                let push = e.take_push(dt);
+                e.velocity += push;
+            }
+            if e.kind.role() == Role::Gatekeeper
+                && e.alive()
+                && e.state != e.kind.first_state()
+                && !self.engaged.contains(&e.id)
+            {
+                self.engaged.push(e.id);
+                self.events.push(GameEvent::GatekeeperEngaged(e.id));
+            }
         }
         self.make_spawned();
         self.keep_tokens(dt);
@@ -374,8 +457,8 @@ impl World {
         self.physics.step();
         // Hits land, each enemy hit hears of it (`on_hit`), and the engine's transitions
         // (death at 0 HP, a stagger's `damage`) happen now, before any script runs again.
-        let hits = self.resolve_attacks();
-        if !hits.is_empty() {
+        let (hits, parried) = self.resolve_attacks();
+        if !hits.is_empty() || !parried.is_empty() {
             self.look_around();
         }
         let w = &mut self.surroundings;
@@ -384,8 +467,12 @@ impl World {
             self.brains.event(e, w, &mut self.rng, &StateEvent::Hit { attacker: "hero", damage });
             transition(self.brains.as_mut(), &mut self.physics, e, w, &mut self.rng);
         }
+        for i in parried {
+            transition(self.brains.as_mut(), &mut self.physics, &mut self.enemies[i], w, &mut self.rng);
+        }
         self.update_world(dt);
-        self.camera.update(dt, input.look, self.hero.feet, Some(&self.physics));
+        let focus = self.locked().map(|e| e.feet + Vec3::Y * e.body.centre_offset());
+        self.camera.update_framing(dt, input.look, self.hero.feet, focus, Some(&self.physics));
         for e in &mut self.enemies {
             for ev in e.events.drain(..) {
                 match ev {
@@ -493,6 +580,10 @@ impl World {
         }
         self.physics.place_character(&self.hero_body, self.hero.feet);
 
+        // The enemies walk on the navigation grid for their size, kept apart from each other
+        // and the hero (crowd.rs); the character controller only where there is no grid or
+        // an enemy is off it (docs/perf.md, "The crowd's movement").
+        let gates_closed: Vec<bool> = self.gates.iter().map(Gate::blocks).collect();
         for e in &mut self.enemies {
             if !e.active || !e.alive() {
                 continue;
@@ -503,8 +594,8 @@ impl World {
             let mut desired = e.velocity * dt;
             e.lift = 0.0;
             if let (Some((from, to, flight, height)), Some(a)) = (e.leap, &e.attack) {
-                // The leap: straight over the ground (the controller still stops it at walls),
-                // with a parabolic lift drawn on top.
+                // The leap: straight over the ground (walls still stop it), with a parabolic
+                // lift drawn on top.
                 let start = a.def.window.0 - flight;
                 let s = ((a.t - start) / flight).clamp(0.0, 1.0);
                 let goal = from + (to - from) * s;
@@ -524,7 +615,9 @@ impl World {
             }
             e.vertical = if e.grounded { 0.0 } else { (e.vertical - GRAVITY * dt).max(-30.0) };
             desired.y += e.vertical * dt;
-            let moved = self.physics.move_character(&e.body, e.feet, desired, dt);
+            let grid = self.nav.as_deref().and_then(|n| n.grid_for(e.body.radius));
+            let on_grid = grid.and_then(|g| self.physics.move_on_grid(&e.body, e.feet, desired, g, &gates_closed));
+            let moved = on_grid.unwrap_or_else(|| self.physics.move_character(&e.body, e.feet, desired, dt));
             e.grounded = moved.grounded;
             if moved.feet.is_finite() && moved.feet.y > FALL_LIMIT {
                 e.feet = moved.feet;
@@ -536,10 +629,14 @@ impl World {
         }
     }
 
-    /// Live hit boxes against hurt boxes: each swing hits each target once. Returns the
-    /// enemies the hero's swing hit (index, damage), for their `on_hit` and transitions.
-    fn resolve_attacks(&mut self) -> Vec<(usize, f32)> {
+    /// Live hit boxes against hurt boxes: each swing hits each target once. The hero's blows
+    /// wear poise and shove; enemies' blows meet the hero's shield or not (`Hero::receive`);
+    /// a landed blow stops both for a moment (hit-stop). Returns the enemies the hero's swing
+    /// hit (index, damage), for their `on_hit` and transitions, and those whose blow was
+    /// parried (they reel).
+    fn resolve_attacks(&mut self) -> (Vec<(usize, f32)>, Vec<usize>) {
         let mut landed = Vec::new();
+        let mut parried = Vec::new();
         if let HeroState::Attack { attack, .. } = &mut self.hero.state {
             if attack.live() {
                 let centre = attack.hit_centre(self.hero.feet, facing(self.hero.yaw));
@@ -549,30 +646,187 @@ impl World {
                     }
                     attack.hit.push(id);
                     let i = id as usize - 1;
-                    if self.enemies.get_mut(i).is_some_and(|e| e.take_hit(attack.def.damage)) {
+                    let Some(e) = self.enemies.get_mut(i) else { continue };
+                    if e.take_blow(attack.def.damage, attack.def.poise) {
                         landed.push((i, attack.def.damage));
+                        // A heavy body moves less (the soldier's girth is the measure).
+                        let away = e.direction_to(self.hero.feet) * -1.0;
+                        let heft = (e.body.radius / 0.38).max(1.0);
+                        e.push = away * attack.def.knockback / (heft * heft);
+                        let stop = hitstop_ticks(attack.def.damage);
+                        e.hitstop = e.hitstop.max(stop);
+                        self.hero.hitstop = self.hero.hitstop.max(stop);
+                        if stop > 3 {
+                            self.events.push(GameEvent::Sound { name: "impact", at: e.feet });
+                        }
                     }
                 }
             }
         }
-        for e in &mut self.enemies {
+        for (i, e) in self.enemies.iter_mut().enumerate() {
             let alive = e.alive();
             let Some(a) = &mut e.attack else { continue };
             if !a.live() || !alive || a.hit.contains(&0) {
                 continue;
             }
             let centre = a.hit_centre(e.feet, facing(e.yaw));
-            if self.physics.hurt_boxes_in_ball(centre, a.def.radius, &e.body).contains(&0) {
-                a.hit.push(0);
-                let away = Vec3::new(self.hero.feet.x - e.feet.x, 0.0, self.hero.feet.z - e.feet.z).normalize_or_zero();
-                if self.hero.take_blow(a.def.damage, a.def.stagger, away * a.def.knockback) {
+            if !self.physics.hurt_boxes_in_ball(centre, a.def.radius, &e.body).contains(&0) {
+                continue;
+            }
+            a.hit.push(0);
+            let away = Vec3::new(self.hero.feet.x - e.feet.x, 0.0, self.hero.feet.z - e.feet.z).normalize_or_zero();
+            let blow = Blow {
+                from: e.feet,
+                damage: a.def.damage,
+                stagger: a.def.stagger,
+                push: away * a.def.knockback,
+                unblockable: a.def.unblockable,
+            };
+            let shield = self.hero.feet + facing(self.hero.yaw) * 0.45 + Vec3::Y * 1.2;
+            let stop = match self.hero.receive(blow) {
+                Received::Missed => 0,
+                Received::Hit => {
                     self.events.push(GameEvent::HeroHit);
                     self.events.push(GameEvent::Sound { name: "hit", at: self.hero.feet });
                     self.events.push(GameEvent::Sparks(self.hero.feet + Vec3::Y * 1.2));
+                    if a.def.damage >= 30.0 {
+                        self.events.push(GameEvent::Sound { name: "impact", at: self.hero.feet });
+                    }
+                    hitstop_ticks(a.def.damage)
+                }
+                Received::Blocked => {
+                    self.events.push(GameEvent::Blocked(shield));
+                    self.events.push(GameEvent::Sound { name: "block", at: shield });
+                    self.events.push(GameEvent::Sparks(shield));
+                    3
+                }
+                Received::GuardBroken => {
+                    self.events.push(GameEvent::GuardBroken);
+                    self.events.push(GameEvent::Sound { name: "guard_break", at: shield });
+                    self.events.push(GameEvent::Sparks(shield));
+                    6
+                }
+                Received::Parried => {
+                    self.events.push(GameEvent::Parried(shield));
+                    self.events.push(GameEvent::Sound { name: "parry", at: shield });
+                    self.events.push(GameEvent::Sparks(shield));
+                    self.events.push(GameEvent::Sparks(shield + Vec3::Y * 0.2));
+                    let reel = if self.brains.has_state(e.kind, "stagger") { "stagger" } else { "damage" };
+                    if self.brains.has_state(e.kind, reel) {
+                        e.parried(reel);
+                        parried.push(i);
+                    }
+                    PARRY_HITSTOP
+                }
+            };
+            e.hitstop = e.hitstop.max(stop);
+            self.hero.hitstop = self.hero.hitstop.max(stop);
+        }
+        (landed, parried)
+    }
+
+    /// The enemy the hero is locked on, while it is a target.
+    pub fn locked(&self) -> Option<&Enemy> {
+        let id = self.lock?;
+        self.enemies.iter().find(|e| e.id == id && e.alive() && e.active)
+    }
+
+    /// Enemies the hero can lock on: awake, alive, within LOCK_RANGE, in front of the camera
+    /// (or close), and in sight. With each, its distance and its bearing from the camera's
+    /// forward (radians, positive to the right).
+    fn lock_candidates(&self) -> Vec<(u32, f32, f32)> {
+        let (forward, right) = super::hero::camera_basis(self.camera.yaw);
+        let eye = self.hero.feet + Vec3::Y * 1.5;
+        self.enemies
+            .iter()
+            .filter(|e| e.alive() && e.active && !e.despawned)
+            .filter_map(|e| {
+                let d = e.feet - self.hero.feet;
+                let flat = Vec3::new(d.x, 0.0, d.z);
+                let dist = flat.length();
+                let dir = flat.normalize_or_zero();
+                let in_view = dir.dot(forward) > 0.1 || dist < 4.0;
+                let chest = e.feet + Vec3::Y * e.body.centre_offset();
+                let seen = self.nav.as_ref().is_none_or(|n| n.shape.clear_line(eye, chest, &self.surroundings.gates_closed));
+                (dist <= LOCK_RANGE && in_view && seen).then(|| (e.id, dist, dir.dot(right).atan2(dir.dot(forward))))
+            })
+            .collect()
+    }
+
+    /// LOCK takes the nearest enemy in view (or lets go); SWITCH, or a flick of the look
+    /// stick, moves to the next one to the right (a flick left: to the left). A target that
+    /// dies, goes or gets too far is let go.
+    fn follow_lock(&mut self, input: &InputFrame, pressed: u16) {
+        if self.lock.is_some() {
+            let keep = self.locked().is_some_and(|e| e.distance_to(self.hero.feet) <= LOCK_BREAK);
+            if !keep || pressed & input::LOCK != 0 {
+                self.lock = None;
+                self.events.push(GameEvent::Locked(None));
+                return;
+            }
+            let before = self.last_look_x;
+            let flick = if input.look.x > SWITCH_FLICK && before <= SWITCH_FLICK {
+                1.0
+            } else if input.look.x < -SWITCH_FLICK && before >= -SWITCH_FLICK {
+                -1.0
+            } else if pressed & input::SWITCH != 0 {
+                1.0
+            } else {
+                0.0
+            };
+            self.last_look_x = input.look.x;
+            if flick != 0.0 {
+                let candidates = self.lock_candidates();
+                let now = candidates.iter().find(|c| Some(c.0) == self.lock).map_or(0.0, |c| c.2);
+                // The nearest bearing past the current one that way, else wrap round.
+                let ahead = |c: &&(u32, f32, f32)| (c.2 - now) * flick;
+                let next = candidates
+                    .iter()
+                    .filter(|c| Some(c.0) != self.lock && ahead(c) > 0.0)
+                    .min_by(|a, b| ahead(a).total_cmp(&ahead(b)))
+                    .or_else(|| {
+                        candidates
+                            .iter()
+                            .filter(|c| Some(c.0) != self.lock)
+                            .min_by(|a, b| ahead(a).total_cmp(&ahead(b)))
+                    });
+                if let Some(n) = next {
+                    self.lock = Some(n.0);
+                    self.events.push(GameEvent::Locked(self.lock));
                 }
             }
+        } else if pressed & input::LOCK != 0 {
+            // The nearest, weighted towards the middle of the view.
+            let best = self
+                .lock_candidates()
+                .into_iter()
+                .min_by(|a, b| (a.1 * (1.0 + a.2.abs())).total_cmp(&(b.1 * (1.0 + b.2.abs()))));
+            self.lock = best.map(|c| c.0);
+            self.last_look_x = input.look.x;
+            self.events.push(GameEvent::Locked(self.lock));
         }
-        landed
+    }
+
+    /// The dangerous blows winding up now (what the HUD marks on the floor).
+    pub fn telegraphs(&self) -> Vec<Telegraph> {
+        let mut out = Vec::new();
+        for e in self.enemies.iter().filter(|e| e.alive() && e.active && !e.despawned) {
+            let Some(a) = &e.attack else { continue };
+            if a.t >= a.def.window.0 || !(a.def.around || a.def.unblockable) {
+                continue;
+            }
+            let centre = match e.leap {
+                Some((_, to, _, _)) => to,
+                None => Vec3::new(e.feet.x, e.feet.y, e.feet.z) + if a.def.around { Vec3::ZERO } else { facing(e.yaw) * a.def.reach },
+            };
+            out.push(Telegraph {
+                centre,
+                radius: a.def.radius,
+                progress: (a.t / a.def.window.0.max(1e-3)).clamp(0.0, 1.0),
+                unblockable: a.def.unblockable,
+            });
+        }
+        out
     }
 
     fn update_world(&mut self, dt: f32) {
@@ -582,10 +836,16 @@ impl World {
         let soldiers_down =
             self.enemies.iter().filter(|e| e.kind.role() == Role::Guard && e.spawn_slot.is_none()).all(|e| !e.alive());
         let fight = self.phase == Phase::BossFight;
+        // The arena's way opens once every gatekeeper is down (a level without one: open).
+        let keepers_down = self
+            .enemies
+            .iter()
+            .filter(|e| e.kind.role() == Role::Gatekeeper && e.spawn_slot.is_none())
+            .all(|e| !e.alive());
         for gate in self.gates.iter_mut() {
             let want_closed = match gate.role {
                 GateRole::Hall => !soldiers_down,
-                GateRole::Arena => fight,
+                GateRole::Arena => fight || !keepers_down,
             };
             if want_closed != gate.closed {
                 gate.closed = want_closed;
@@ -617,14 +877,22 @@ impl World {
         if self.phase == Phase::Exploring
             && self.physics.triggers_touching(&self.hero_body, self.hero.feet).contains(&"boss_arena")
         {
-            self.phase = Phase::BossFight;
-            self.events.push(GameEvent::BossFightStarted);
-            self.look_around();
-            for e in self.enemies.iter_mut().filter(|e| e.kind.role() == Role::Boss && !e.despawned) {
-                e.active = true;
-                e.state_time = 0.0;
-                self.brains.enter(e, &mut self.surroundings, &mut self.rng);
+            if self.checkpoint.is_none() {
+                self.checkpoint =
+                    Some(Checkpoint { feet: self.hero.feet, yaw: self.hero.yaw, potions: self.hero.potions });
             }
+            self.start_boss_fight();
+        }
+        // A death in the boss fight starts the fight again from the checkpoint.
+        if self.phase == Phase::BossFight && !self.hero.alive() && self.checkpoint.is_some() {
+            if self.ending == 0.0 {
+                self.events.push(GameEvent::HeroFell);
+            }
+            self.ending += dt;
+            if self.ending >= OUTCOME_DELAY {
+                self.restart_at_checkpoint();
+            }
+            return;
         }
         // Outcomes.
         // Victory once every enemy of the boss's role is down (a level may have several).
@@ -638,6 +906,87 @@ impl World {
                 self.events.push(GameEvent::Outcome(self.phase));
             }
         }
+    }
+
+    /// The boss fight begins (again): the bosses wake and enter their first state.
+    fn start_boss_fight(&mut self) {
+        self.phase = Phase::BossFight;
+        self.events.push(GameEvent::BossFightStarted);
+        self.look_around();
+        for e in self.enemies.iter_mut().filter(|e| e.kind.role() == Role::Boss && !e.despawned) {
+            e.active = true;
+            e.state_time = 0.0;
+            self.brains.enter(e, &mut self.surroundings, &mut self.rng);
+        }
+    }
+
+    /// After a death in the boss fight: the hero stands at the checkpoint whole, with the
+    /// potions it had there; the bosses are as they were before the fight (whole, at home,
+    /// asleep), enemies spawned since are gone; then the fight starts again.
+    fn restart_at_checkpoint(&mut self) {
+        let Some(c) = self.checkpoint else { return };
+        self.deaths += 1;
+        self.ending = 0.0;
+        let mut hero = Hero::new(c.feet, c.yaw);
+        hero.potions = c.potions;
+        self.hero = hero;
+        self.physics.place_character(&self.hero_body, c.feet);
+        self.lock = None;
+        for e in &mut self.enemies {
+            if e.spawn_slot.is_some() && !e.despawned {
+                despawn(&mut self.physics, e, &mut self.surroundings);
+            } else if e.kind.role() == Role::Boss && !e.despawned {
+                self.surroundings.release_token(e);
+                let fresh = Enemy::new(e.id, e.kind, e.home, e.home_yaw, e.body);
+                *e = fresh;
+                e.grounded = true;
+                self.physics.enable_character(&e.body);
+                self.physics.place_character(&e.body, e.feet);
+            }
+        }
+        self.camera = OrbitCamera::new(c.feet, c.yaw + std::f32::consts::PI, self.tick);
+        self.events.push(GameEvent::RestartedAtCheckpoint);
+        self.start_boss_fight();
+    }
+
+    /// Starts the game at the arena's checkpoint (a replay that begins there): the hall's
+    /// guards and the gatekeepers are gone, the gates open, the potions before the arena in
+    /// the hero's bag, the hero just inside the arena's gate.
+    pub fn start_at_checkpoint(&mut self) -> Result<(), String> {
+        let gate = self.gates.iter().find(|g| g.role == GateRole::Arena).ok_or("this level has no arena gate")?;
+        let Some(arena) = self.physics.trigger_box("boss_arena") else {
+            return Err("this level has no boss_arena trigger".into());
+        };
+        let gate_at = self.physics.gate_centre(gate.collider);
+        // Just inside the arena's trigger, at the point of it nearest the gate.
+        let (lo, hi) = (arena.0 - arena.1, arena.0 + arena.1);
+        let edge = Vec3::new(gate_at.x.clamp(lo.x, hi.x), lo.y, gate_at.z.clamp(lo.z, hi.z));
+        let inward = Vec3::new(arena.0.x - edge.x, 0.0, arena.0.z - edge.z).normalize_or_zero();
+        let floor = self.nav.as_ref().and_then(|n| n.grids.first()).and_then(|g| g.floor_near(edge + inward * 0.6));
+        let feet = floor.ok_or("no floor inside the arena's gate for the checkpoint")?;
+        for e in &mut self.enemies {
+            if matches!(e.kind.role(), Role::Guard | Role::Gatekeeper) && !e.despawned {
+                despawn(&mut self.physics, e, &mut self.surroundings);
+            }
+        }
+        let potions = self.potions.iter().filter(|p| !p.taken).count() as u32;
+        for p in &mut self.potions {
+            p.taken = true;
+        }
+        let yaw = super::hero::yaw_of(inward);
+        self.hero = Hero::new(feet, yaw);
+        self.hero.potions = potions;
+        self.physics.place_character(&self.hero_body, feet);
+        for g in &mut self.gates {
+            if g.role == GateRole::Hall || g.role == GateRole::Arena {
+                g.closed = false;
+                g.raised = 1.0;
+                self.physics.set_gate_closed(g.collider, false);
+            }
+        }
+        self.camera = OrbitCamera::new(feet, yaw + std::f32::consts::PI, self.tick);
+        self.checkpoint = Some(Checkpoint { feet, yaw, potions });
+        Ok(())
     }
 
     /// Where gate `g`'s draws are this tick: its placement raised by how open it is.

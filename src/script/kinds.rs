@@ -17,11 +17,11 @@ use super::{api, relative, ScriptError, MAX_KIND_FILE_BYTES};
 pub const MAX_SETTINGS: usize = 64;
 
 /// The built-in kinds: their `kind.toml` may hold only `[settings]`.
-pub const BUILT_IN: &[&str] = &["soldier", "boss"];
+pub const BUILT_IN: &[&str] = &["soldier", "sentinel", "boss"];
 /// Spawn names that are not enemies, so no kind may take them.
-const RESERVED: &[&str] = &["soldier", "boss", "player", "potion", "arena_gate"];
+const RESERVED: &[&str] = &["soldier", "sentinel", "boss", "player", "potion", "arena_gate"];
 /// The figures a kind may be drawn with.
-pub const FIGURES: &[&str] = &["soldier.glb", "boss.glb", "hero.glb"];
+pub const FIGURES: &[&str] = &["soldier.glb", "sentinel.glb", "boss.glb", "hero.glb"];
 
 /// A kind's data for its scripts: its attacks and its settings.
 #[derive(Clone, Debug, Default)]
@@ -284,6 +284,7 @@ struct KindFile {
     staggers: Option<bool>,
     role: Option<String>,
     title: Option<String>,
+    poise: Option<f32>,
 }
 
 /// The merged table as a `KindFile`: every key known and of its type, or the first key
@@ -308,6 +309,7 @@ fn kind_file(table: &toml::Table) -> Result<KindFile, (String, String)> {
             "first_state" => f.first_state = Some(text()?),
             "role" => f.role = Some(text()?),
             "title" => f.title = Some(text()?),
+            "poise" => f.poise = Some(number()?),
             // Read by `kind_data` (any kind may take turns).
             "token_pool" => {
                 text()?;
@@ -322,7 +324,7 @@ fn kind_file(table: &toml::Table) -> Result<KindFile, (String, String)> {
                 return Err((
                     k.clone(),
                     format!(
-                        "unknown key '{k}' (expected hp, radius, height, figure, first_state, staggers, role, title, token_pool, spawn_slots, [settings])"
+                        "unknown key '{k}' (expected hp, radius, height, figure, first_state, staggers, poise, role, title, token_pool, spawn_slots, [settings])"
                     ),
                 ))
             }
@@ -440,12 +442,16 @@ fn register_each(
         let role = match file.role.as_deref() {
             None | Some("none") => Ok(Role::None),
             Some("guard") => Ok(Role::Guard),
+            Some("gatekeeper") => Ok(Role::Gatekeeper),
             Some("boss") => Ok(Role::Boss),
-            Some(other) => Err(format!("role '{other}' (expected \"none\", \"guard\" or \"boss\")")),
+            Some(other) => Err(format!("role '{other}' (expected \"none\", \"guard\", \"gatekeeper\" or \"boss\")")),
         };
         let title = file.title.unwrap_or_else(|| kind.clone());
+        let poise = file.poise.unwrap_or(0.0);
         let bad = if !(hp.is_finite() && hp > 0.0 && hp <= 100_000.0) {
             Some(("hp", format!("hp {hp} must be a number in (0, 100000]")))
+        } else if !(poise.is_finite() && (0.0..=100_000.0).contains(&poise)) {
+            Some(("poise", format!("poise {poise} must be a number in [0, 100000]")))
         } else if !(radius > 0.05 && radius <= 3.0 && height > 2.0 * radius && height <= 12.0) {
             Some((
                 "radius",
@@ -484,6 +490,7 @@ fn register_each(
             staggers: file.staggers.unwrap_or(true),
             role: role.unwrap_or(Role::None),
             title,
+            poise,
         };
         if let Err(message) = register_kind(def) {
             problems.push(fail("hp", message));

@@ -29,7 +29,7 @@ use std::time::SystemTime;
 use mlua::{Lua, RegistryKey, Table, Value};
 
 use crate::game::enemy::{
-    fallback_enter, fallback_event, fallback_update, Brains, ClipLengths, Enemy, Senses, StateEvent, MAX_TAGS,
+    fallback_enter, fallback_event, fallback_update, Brains, ClipLengths, Enemy, Kind, Senses, StateEvent, MAX_TAGS,
 };
 use crate::game::rng::Rng;
 use crate::game::surroundings::Surroundings;
@@ -1024,6 +1024,14 @@ impl Brains for ScriptBrains {
 
     fn spawn_slots(&self) -> BTreeMap<String, u32> {
         self.0.borrow().spawn_slots.clone()
+    }
+
+    /// A state its scripts have, or the built-in behaviour has (a state without a script
+    /// runs the built-in one).
+    fn has_state(&self, kind: Kind, state: &str) -> bool {
+        let rt = self.0.borrow();
+        rt.scripts.get(kind.name()).is_some_and(|s| s.contains_key(state))
+            || crate::game::enemy::built_in_states(kind).contains(&state)
     }
 }
 

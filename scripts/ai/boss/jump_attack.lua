@@ -1,5 +1,6 @@
 -- The leap: crouch and aim, fly to where the hero stood, land hitting all around and shaking
--- the ground (the engine shakes the camera on landing).
+-- the ground (the engine shakes the camera on landing, and marks the landing spot while it
+-- flies). More often in the second phase.
 return {
   tags = { "attack", "busy" },
   enter = function(self)
@@ -13,7 +14,7 @@ return {
       self:leap_to_hero(0.93, 2.6)
     end
     if self:attack_done() then
-      self:set_cooldown("jump", 7)
+      self:set_cooldown("jump", self:memory().phase == 2 and 5 or 7)
       self:set_state("idle")
     end
   end,

@@ -1,0 +1,554 @@
+//! The characters' bodies outside the physics engine: every character (the hero and each
+//! enemy) is an upright capsule in one table, and what a hundred of them need each tick is
+//! answered here in a few microseconds instead of by a hundred character controllers and a
+//! broad phase of a hundred moving colliders (docs/perf.md, "The crowd's movement"):
+//!
+//! - **Walking on the navigation grid** (`walk`): an enemy moves over the level's grid
+//!   (`nav.rs`, built for its radius) instead of shape-casting against the level. The grid's
+//!   standable cells are those whose centre a body of the grid's radius clears, so a body may
+//!   stand anywhere between the centres of cells it can walk between (a side, or a whole
+//!   square of four), and only on the centre line next to a cell it cannot enter (a wall, a
+//!   ledge, a closed gate): it slides along such lines, climbs what the grid climbs (steps of
+//!   at most `MAX_STEP`), and its floor is the height between the cells' floors.
+//! - **Keeping apart** (`Crowd::keep_apart`): a move is pushed out of the other bodies near
+//!   where it ends (found through a uniform spatial hash), so a crowd pressing on one point
+//!   forms rings around it instead of a stack; bodies already overlapping (a spawn on top
+//!   of another) come apart at `PUSH_OUT` a tick. The hero's move is kept off the enemies
+//!   the same way before its character controller resolves it against the level.
+//! - **Hurt boxes** (`Crowd::hurt_in_ball`): a ball against each capsule grown by the hurt
+//!   box's margin.
+//!
+//! Everything is ordered (the table's order, the hash built by counting sort): no hash map
+//! iteration, no clocks.
+
+use glam::{Vec2, Vec3};
+
+use super::nav::{NavGrid, CELL, MAX_STEP};
+
+/// A hurt box is the body grown by this much around (and half of it above and below).
+pub const HURT_MARGIN: f32 = 0.1;
+/// How far apart two overlapping bodies come a tick at most (metres).
+pub const PUSH_OUT: f32 = 0.03;
+/// The longest step one walk takes at a time (metres; under half a cell, so a step never
+/// skips a cell).
+const SUBSTEP: f32 = 0.2;
+/// The farthest one walk goes (metres): longer moves are cut there.
+const MAX_WALK: f32 = 3.2;
+/// A body whose feet are farther than this from its cell's floor is off the grid (another
+/// floor over the same cell, or in the air).
+const OFF_FLOOR: f32 = MAX_STEP + 0.3;
+/// The spatial hash's cell (metres).
+const HASH_CELL: f32 = 1.0;
+/// A body more than this far from where it was hashed makes the hash be built again.
+const MAX_DRIFT: f32 = 0.5;
+
+/// One character's body: feet, capsule, entity (0 the hero, then the enemies).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Member {
+    pub feet: Vec3,
+    pub radius: f32,
+    pub half_height: f32,
+    pub entity: u32,
+    /// It blocks others and can be hit (not once dead).
+    pub enabled: bool,
+    /// Its slot is taken (false: removed, free for the next one).
+    pub live: bool,
+}
+
+impl Member {
+    fn height(&self) -> f32 {
+        2.0 * (self.half_height + self.radius)
+    }
+
+    fn xz(&self) -> Vec2 {
+        Vec2::new(self.feet.x, self.feet.z)
+    }
+}
+
+/// Every character's body, and a spatial hash over them.
+#[derive(Default)]
+pub struct Crowd {
+    members: Vec<Member>,
+    hash: Hash,
+    /// The largest radius in the table (how far the hash is searched).
+    max_radius: f32,
+    /// Reused by each query.
+    near: Vec<u32>,
+}
+
+/// A uniform grid of HASH_CELL cells hashed into buckets, each bucket the members whose feet
+/// were in one of its cells when it was built (a counting sort: members in table order).
+#[derive(Default)]
+struct Hash {
+    /// Bucket b holds `entries[start[b]..start[b + 1]]`.
+    start: Vec<u32>,
+    entries: Vec<u32>,
+    /// Where each member was when the hash was built.
+    at: Vec<Vec2>,
+    /// How far any member has gone from there since (searches reach this much farther).
+    drift: f32,
+    valid: bool,
+}
+
+fn hash_cell(p: Vec2) -> (i32, i32) {
+    ((p.x / HASH_CELL).floor() as i32, (p.y / HASH_CELL).floor() as i32)
+}
+
+fn bucket(x: i32, z: i32, mask: usize) -> usize {
+    ((x as u32).wrapping_mul(0x9E37_79B1) ^ (z as u32).wrapping_mul(0x85EB_CA77)) as usize & mask
+}
+
+impl Crowd {
+    /// A body at `feet`; returns its slot (the lowest free one).
+    pub fn add(&mut self, feet: Vec3, radius: f32, half_height: f32, entity: u32) -> u32 {
+        let feet = if feet.is_finite() { feet } else { Vec3::ZERO };
+        let m = Member { feet, radius, half_height, entity, enabled: true, live: true };
+        self.hash.valid = false;
+        self.max_radius = self.max_radius.max(radius);
+        match self.members.iter().position(|m| !m.live) {
+            Some(i) => {
+                self.members[i] = m;
+                i as u32
+            }
+            None => {
+                self.members.push(m);
+                self.members.len() as u32 - 1
+            }
+        }
+    }
+
+    pub fn remove(&mut self, slot: u32) {
+        if let Some(m) = self.members.get_mut(slot as usize) {
+            m.live = false;
+            m.enabled = false;
+            self.hash.valid = false;
+        }
+    }
+
+    pub fn set_enabled(&mut self, slot: u32, enabled: bool) {
+        if let Some(m) = self.members.get_mut(slot as usize).filter(|m| m.live) {
+            m.enabled = enabled;
+        }
+    }
+
+    pub fn member(&self, slot: u32) -> Option<&Member> {
+        self.members.get(slot as usize).filter(|m| m.live)
+    }
+
+    /// Where `slot`'s body stands now.
+    pub fn place(&mut self, slot: u32, feet: Vec3) {
+        let Some(m) = self.members.get_mut(slot as usize) else { return };
+        if !feet.is_finite() {
+            return;
+        }
+        m.feet = feet;
+        if let Some(at) = self.hash.at.get(slot as usize) {
+            self.hash.drift = self.hash.drift.max(at.distance(Vec2::new(feet.x, feet.z)));
+            if self.hash.drift > MAX_DRIFT {
+                self.hash.valid = false;
+            }
+        }
+    }
+
+    fn build_hash(&mut self) {
+        let h = &mut self.hash;
+        let buckets = (self.members.len() * 2).next_power_of_two().max(64);
+        let mask = buckets - 1;
+        h.start.clear();
+        h.start.resize(buckets + 1, 0);
+        h.at.clear();
+        h.at.extend(self.members.iter().map(Member::xz));
+        let key = |m: &Member| {
+            let (x, z) = hash_cell(m.xz());
+            bucket(x, z, mask)
+        };
+        for m in self.members.iter().filter(|m| m.live) {
+            h.start[key(m) + 1] += 1;
+        }
+        for b in 0..buckets {
+            h.start[b + 1] += h.start[b];
+        }
+        h.entries.clear();
+        h.entries.resize(h.start[buckets] as usize, 0);
+        let mut fill: Vec<u32> = h.start[..buckets].to_vec();
+        for (i, m) in self.members.iter().enumerate().filter(|(_, m)| m.live) {
+            let b = key(m);
+            h.entries[fill[b] as usize] = i as u32;
+            fill[b] += 1;
+        }
+        h.drift = 0.0;
+        h.valid = true;
+    }
+
+    /// The live members whose feet may be within `radius` of `p` (a superset, in table
+    /// order), into `self.near`.
+    fn gather(&mut self, p: Vec2, radius: f32) {
+        if !self.hash.valid {
+            self.build_hash();
+        }
+        self.near.clear();
+        let h = &self.hash;
+        let mask = h.start.len() - 2;
+        let r = radius + h.drift;
+        let (x0, z0) = hash_cell(p - Vec2::splat(r));
+        let (x1, z1) = hash_cell(p + Vec2::splat(r));
+        // A huge radius (never asked for) would visit every bucket many times over.
+        if (x1 - x0 + 1) as usize * (z1 - z0 + 1) as usize > mask + 1 {
+            self.near.extend((0..self.members.len() as u32).filter(|i| self.members[*i as usize].live));
+            return;
+        }
+        for z in z0..=z1 {
+            for x in x0..=x1 {
+                let b = bucket(x, z, mask);
+                self.near.extend_from_slice(&h.entries[h.start[b] as usize..h.start[b + 1] as usize]);
+            }
+        }
+        // Two cells may share a bucket.
+        self.near.sort_unstable();
+        self.near.dedup();
+    }
+
+    /// Where `slot`'s body may go instead of `to` (x, z) from `from`, out of the others'
+    /// bodies (those it overlaps in height): pushed out to touching, or, from an overlap it
+    /// already had, no deeper and PUSH_OUT farther out.
+    pub fn keep_apart(&mut self, slot: u32, from: Vec3, to: Vec2) -> Vec2 {
+        let Some(me) = self.member(slot).copied() else { return to };
+        if !me.enabled || !to.is_finite() {
+            return to;
+        }
+        let (f, mut t) = (Vec2::new(from.x, from.z), to);
+        self.gather(t, me.radius + self.max_radius + f.distance(t) + PUSH_OUT);
+        for _pass in 0..3 {
+            let mut pushed = false;
+            for &j in &self.near {
+                let o = &self.members[j as usize];
+                if j == slot || !o.enabled || o.feet.y >= from.y + me.height() || from.y >= o.feet.y + o.height() {
+                    continue;
+                }
+                let q = o.xz();
+                let reach = me.radius + o.radius;
+                let v = t - q;
+                let d2 = v.length_squared();
+                if d2 >= reach * reach {
+                    continue;
+                }
+                let before = f.distance(q);
+                let need = reach.min(before + PUSH_OUT);
+                let d = d2.sqrt();
+                if d >= need {
+                    continue;
+                }
+                let n = if d > 1e-5 {
+                    v / d
+                } else if before > 1e-5 {
+                    (f - q) / before
+                } else {
+                    // Exactly on top of each other: apart along a direction of its own.
+                    Vec2::from_angle(slot as f32 * 2.399_963)
+                };
+                t = q + n * need;
+                pushed = true;
+            }
+            if !pushed {
+                break;
+            }
+        }
+        t
+    }
+
+    /// The entities whose hurt boxes (bodies grown by HURT_MARGIN) a ball at `centre`
+    /// touches, `except`'s own left out; sorted.
+    pub fn hurt_in_ball(&self, centre: Vec3, radius: f32, except: u32) -> Vec<u32> {
+        let mut hit: Vec<u32> = self
+            .members
+            .iter()
+            .enumerate()
+            .filter(|(i, m)| *i as u32 != except && m.live && m.enabled)
+            .filter(|(_, m)| {
+                let half = m.half_height + HURT_MARGIN * 0.5;
+                let mid = m.feet.y + m.half_height + m.radius;
+                let y = centre.y.clamp(mid - half, mid + half);
+                let reach = radius + m.radius + HURT_MARGIN;
+                centre.distance_squared(Vec3::new(m.feet.x, y, m.feet.z)) <= reach * reach
+            })
+            .map(|(_, m)| m.entity)
+            .collect();
+        hit.sort_unstable();
+        hit.dedup();
+        hit
+    }
+}
+
+/// Where a body on `grid` standing at `from` gets to walking towards `to` (x, z), its feet
+/// on the floor there: in steps of at most SUBSTEP, each into a cell it may enter (open, no
+/// closed gate, within a step of its floor; a diagonal only with both sides open) and then
+/// onto the part of its cell a body may stand on, sliding along what it may not enter.
+/// None when `from` is off the grid (outside it, over no floor, or not near the floor).
+pub fn walk(grid: &NavGrid, gates_closed: &[bool], from: Vec3, to: Vec2) -> Option<Vec3> {
+    let (mut cx, mut cz) = grid.cell_at(from)?;
+    // Its own cell's floor ignores gates: one that closed on it lets it out.
+    let mut floor = grid.floor_of(cx, cz, None)?;
+    if (floor - from.y).abs() > OFF_FLOOR || !to.is_finite() {
+        return None;
+    }
+    let mut p = Vec2::new(from.x, from.z);
+    let mut way = to - p;
+    let len = way.length();
+    if len > MAX_WALK {
+        way *= MAX_WALK / len;
+    }
+    let n = ((len.min(MAX_WALK) / SUBSTEP).ceil() as usize).max(1);
+    let step = way / n as f32;
+    let mut y = floor;
+    for _ in 0..n {
+        let raw = p + step;
+        if let Some((rx, rz)) = grid.cell_at(Vec3::new(raw.x, from.y, raw.y)) {
+            if (rx, rz) != (cx, cz) {
+                if let Some(f) = enter(grid, gates_closed, (cx, cz), floor, (rx, rz)) {
+                    (cx, cz, floor) = (rx, rz, f);
+                }
+            }
+        }
+        (p, y) = settle(grid, gates_closed, (cx, cz), floor, raw);
+    }
+    Some(Vec3::new(p.x, y, p.y))
+}
+
+/// The floor of cell (x, z) when a body on `floor` may step onto it now.
+fn step_to(grid: &NavGrid, gates_closed: &[bool], floor: f32, x: i64, z: i64) -> Option<f32> {
+    grid.floor_of(x, z, Some(gates_closed)).filter(|f| (f - floor).abs() <= MAX_STEP)
+}
+
+/// The floor of neighbour `b` when a body in `a` (on `floor`) may go into it.
+fn enter(grid: &NavGrid, gates_closed: &[bool], a: (i64, i64), floor: f32, b: (i64, i64)) -> Option<f32> {
+    let (dx, dz) = (b.0 - a.0, b.1 - a.1);
+    if dx.abs() > 1 || dz.abs() > 1 {
+        return None;
+    }
+    let fb = step_to(grid, gates_closed, floor, b.0, b.1)?;
+    if dx != 0 && dz != 0 {
+        let fx = step_to(grid, gates_closed, floor, a.0 + dx, a.1)?;
+        let fz = step_to(grid, gates_closed, floor, a.0, a.1 + dz)?;
+        if (fb - fx).abs() > MAX_STEP || (fb - fz).abs() > MAX_STEP {
+            return None;
+        }
+    }
+    Some(fb)
+}
+
+/// `raw` (x, z) moved onto the part of cell `c` (on `floor`) a body may stand on, in the
+/// quarter of the cell towards `raw`, and the floor's height there. Towards a neighbour it
+/// may enter it may go to the cell's edge, towards one it may not only to the centre line;
+/// towards a corner whose diagonal cell it may not enter, no farther than half a cell
+/// (|a| + |b| <= 1/2: a body there clears the corner the diagonal's centre was too near).
+/// The height is bilinear between the four cells' floors (a stair is a ramp).
+fn settle(grid: &NavGrid, gates_closed: &[bool], c: (i64, i64), floor: f32, raw: Vec2) -> (Vec2, f32) {
+    let centre = grid.cell_centre(c.0, c.1);
+    let u = (raw - centre) / CELL;
+    let (sx, sz) = (if u.x >= 0.0 { 1 } else { -1 }, if u.y >= 0.0 { 1 } else { -1 });
+    let fx = step_to(grid, gates_closed, floor, c.0 + sx, c.1);
+    let fz = step_to(grid, gates_closed, floor, c.0, c.1 + sz);
+    let mut a = if fx.is_some() { u.x.abs().min(0.5) } else { 0.0 };
+    let mut b = if fz.is_some() { u.y.abs().min(0.5) } else { 0.0 };
+    let (hx, hz) = (fx.unwrap_or(floor), fz.unwrap_or(floor));
+    let diagonal = match (fx, fz) {
+        (Some(x), Some(z)) => step_to(grid, gates_closed, floor, c.0 + sx, c.1 + sz)
+            .filter(|d| (d - x).abs() <= MAX_STEP && (d - z).abs() <= MAX_STEP),
+        _ => None,
+    };
+    let hd = diagonal.unwrap_or_else(|| {
+        if a + b > 0.5 {
+            // The nearest point of the segment a + b = 1/2.
+            a = ((a - b + 0.5) * 0.5).clamp(0.0, 0.5);
+            b = 0.5 - a;
+        }
+        hx + hz - floor
+    });
+    let h = floor * (1.0 - a) * (1.0 - b) + hx * a * (1.0 - b) + hz * (1.0 - a) * b + hd * a * b;
+    (centre + Vec2::new(sx as f32 * a, sz as f32 * b) * CELL, h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::nav::LevelShape;
+
+    /// Boxes' triangles, for a LevelShape.
+    fn boxes(list: &[(Vec3, Vec3)], gates: Vec<(Vec3, Vec3)>) -> LevelShape {
+        let mut v = Vec::new();
+        let mut t = Vec::new();
+        for (lo, hi) in list {
+            let b = v.len() as u32;
+            for k in 0..8 {
+                v.push(Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                ));
+            }
+            for f in [
+                [0, 2, 1],
+                [1, 2, 3],
+                [4, 5, 6],
+                [5, 7, 6],
+                [0, 1, 4],
+                [1, 5, 4],
+                [2, 6, 3],
+                [3, 6, 7],
+                [0, 4, 2],
+                [2, 4, 6],
+                [1, 3, 5],
+                [3, 7, 5],
+            ] {
+                t.push([b + f[0], b + f[1], b + f[2]]);
+            }
+        }
+        LevelShape::new(v, t, gates).unwrap()
+    }
+
+    /// A 20 x 20 m floor; a pillar (1.2 m square) at the origin; a wall across z = 6 with a
+    /// gap (a gate's place) at x in [6, 8]; three 0.25 m steps (0.5 m treads) up to a 0.75 m
+    /// platform at x in [-9, -6], z in [-9, -3] (the steps on its +x side); a 0.6 m bench at
+    /// x in [2, 4], z in [-8, -6].
+    fn room() -> LevelShape {
+        let mut list = vec![
+            (Vec3::new(-10.0, -0.5, -10.0), Vec3::new(10.0, 0.0, 10.0)),
+            (Vec3::new(-0.6, 0.0, -0.6), Vec3::new(0.6, 4.0, 0.6)),
+            (Vec3::new(-10.0, 0.0, 5.5), Vec3::new(6.0, 4.0, 6.5)),
+            (Vec3::new(8.0, 0.0, 5.5), Vec3::new(10.0, 4.0, 6.5)),
+            (Vec3::new(-9.0, 0.0, -9.0), Vec3::new(-6.0, 0.75, -3.0)),
+            (Vec3::new(2.0, 0.0, -8.0), Vec3::new(4.0, 0.6, -6.0)),
+        ];
+        for k in 0..3 {
+            let x = -6.0 + 0.5 * (3 - k) as f32;
+            list.push((Vec3::new(-6.0, 0.0, -9.0), Vec3::new(x, 0.25 * (k + 1) as f32, -3.0)));
+        }
+        boxes(&list, vec![(Vec3::new(7.0, 1.5, 6.0), Vec3::new(1.0, 1.5, 0.5))])
+    }
+
+    fn grid(shape: &LevelShape) -> NavGrid {
+        NavGrid::build(shape, &[Vec3::new(-5.0, 0.0, 0.0)], 0.4)
+    }
+
+    /// Walks from `from` towards `to` at 4 m/s for `ticks`, returning every place.
+    fn stroll(g: &NavGrid, gates: &[bool], from: Vec3, to: Vec3, ticks: usize) -> Vec<Vec3> {
+        let mut p = from;
+        let mut out = Vec::new();
+        for _ in 0..ticks {
+            let d = Vec2::new(to.x - p.x, to.z - p.z);
+            let step = d.clamp_length_max(4.0 / 60.0);
+            p = walk(g, gates, p, Vec2::new(p.x, p.z) + step).expect("on the grid");
+            out.push(p);
+        }
+        out
+    }
+
+    /// How far `p` (x, z) is from the box's footprint.
+    fn clearance(p: Vec3, lo: Vec2, hi: Vec2) -> f32 {
+        let q = Vec2::new(p.x, p.z).clamp(lo, hi);
+        q.distance(Vec2::new(p.x, p.z))
+    }
+
+    #[test]
+    fn a_walk_slides_round_the_pillar_and_along_walls_never_into_them() {
+        let shape = room();
+        let g = grid(&shape);
+        // Straight at the pillar, a little to one side: it slides round and gets past.
+        let path = stroll(&g, &[false], Vec3::new(0.3, 0.0, -5.0), Vec3::new(0.3, 0.0, 4.0), 400);
+        for p in &path {
+            assert!(clearance(*p, Vec2::splat(-0.6), Vec2::splat(0.6)) >= 0.38, "{p} is in the pillar");
+            assert!(p.z < 5.5 - 0.38, "{p} is in the wall");
+            assert!(p.y.abs() < 1e-4, "{p}: the floor is flat here");
+        }
+        assert!(path.last().unwrap().z > 3.5, "it got round: {}", path.last().unwrap());
+        // Into the wall at a slant: it slides along it, at least the body's radius off it.
+        let path = stroll(&g, &[false], Vec3::new(-4.0, 0.0, 3.0), Vec3::new(0.0, 0.0, 9.0), 300);
+        assert!(path.iter().all(|p| p.z <= 5.5 - 0.38), "{:?}", path.iter().map(|p| p.z).fold(0.0, f32::max));
+        assert!(path.last().unwrap().x > -1.0, "it slid along the wall: {}", path.last().unwrap());
+    }
+
+    #[test]
+    fn a_walk_climbs_steps_not_benches_and_keeps_out_of_closed_gates() {
+        let shape = room();
+        let g = grid(&shape);
+        // Up the steps onto the platform: the feet follow the floor.
+        let path = stroll(&g, &[false], Vec3::new(-3.0, 0.0, -6.0), Vec3::new(-8.0, 0.75, -6.0), 200);
+        let end = *path.last().unwrap();
+        assert!(end.x < -7.5 && (end.y - 0.75).abs() < 0.02, "on the platform: {end}");
+        assert!(path.windows(2).all(|w| (w[1].y - w[0].y).abs() < 0.2), "no jump in the feet's height");
+        // Onto the bench: no (0.6 m is more than a step); it stops at its edge.
+        let path = stroll(&g, &[false], Vec3::new(3.0, 0.0, -3.0), Vec3::new(3.0, 0.0, -7.0), 200);
+        assert!(path.iter().all(|p| p.z > -6.0 + 0.38 && p.y.abs() < 1e-4), "{}", path.last().unwrap());
+        // Through the gap: only while its gate is open.
+        let (a, b) = (Vec3::new(7.0, 0.0, 3.0), Vec3::new(7.0, 0.0, 9.0));
+        assert!(stroll(&g, &[false], a, b, 200).last().unwrap().z > 8.5);
+        let shut = stroll(&g, &[true], a, b, 200);
+        assert!(shut.iter().all(|p| p.z < 5.5 - 0.38), "{}", shut.last().unwrap());
+        // Off the grid: outside it, or far over its floor.
+        assert!(walk(&g, &[false], Vec3::new(50.0, 0.0, 0.0), Vec2::ZERO).is_none());
+        assert!(walk(&g, &[false], Vec3::new(-5.0, 3.0, 0.0), Vec2::ZERO).is_none());
+        assert!(walk(&g, &[false], Vec3::NAN, Vec2::ZERO).is_none());
+        assert!(walk(&g, &[false], Vec3::new(-5.0, 0.0, 0.0), Vec2::NAN).is_none());
+    }
+
+    #[test]
+    fn a_crowd_pressing_on_one_body_rings_it_and_overlaps_nothing() {
+        let mut crowd = Crowd::default();
+        let hero = crowd.add(Vec3::ZERO, 0.35, 0.55, 0);
+        let mut at: Vec<Vec3> = (0..40)
+            .map(|i| Vec3::new(-6.0 + (i % 8) as f32 * 1.6, 0.0, -6.0 - (i / 8) as f32 * 1.6))
+            .collect();
+        let slots: Vec<u32> = at.iter().enumerate().map(|(i, p)| crowd.add(*p, 0.38, 0.54, i as u32 + 1)).collect();
+        for _ in 0..600 {
+            for (s, p) in slots.iter().zip(at.iter_mut()) {
+                let to = Vec2::new(p.x, p.z) + (-Vec2::new(p.x, p.z)).clamp_length_max(3.2 / 60.0);
+                let t = crowd.keep_apart(*s, *p, to);
+                *p = Vec3::new(t.x, 0.0, t.y);
+                crowd.place(*s, *p);
+            }
+        }
+        let hero_at = crowd.member(hero).unwrap().feet;
+        assert_eq!(hero_at, Vec3::ZERO, "nobody pushed the hero");
+        let mut worst: f32 = 0.0;
+        for (i, p) in at.iter().enumerate() {
+            worst = worst.max(0.73 - p.distance(hero_at));
+            for q in &at[i + 1..] {
+                worst = worst.max(0.76 - p.distance(*q));
+            }
+        }
+        assert!(worst < 0.02, "bodies overlap by {worst} m");
+        // A ring: the nearest are all around it, touching it.
+        let touching: Vec<&Vec3> = at.iter().filter(|p| p.length() < 0.75).collect();
+        assert!(touching.len() >= 5, "{} touch the hero", touching.len());
+        // Apart when they start on top of each other, and at most PUSH_OUT a tick.
+        let mut c = Crowd::default();
+        let (a, b) = (c.add(Vec3::ZERO, 0.4, 0.5, 1), c.add(Vec3::new(0.1, 0.0, 0.0), 0.4, 0.5, 2));
+        let t = c.keep_apart(a, Vec3::ZERO, Vec2::ZERO);
+        assert!((t.distance(Vec2::new(0.1, 0.0)) - (0.1 + PUSH_OUT)).abs() < 1e-5, "{t}");
+        // Not at different heights (one over the other's head).
+        c.place(b, Vec3::new(0.1, 3.0, 0.0));
+        assert_eq!(c.keep_apart(a, Vec3::ZERO, Vec2::ZERO), Vec2::ZERO);
+    }
+
+    #[test]
+    fn hurt_boxes_are_the_bodies_grown_and_leave_out_the_attacker_and_the_dead() {
+        let mut c = Crowd::default();
+        let a = c.add(Vec3::ZERO, 0.35, 0.55, 0);
+        let b = c.add(Vec3::new(2.0, 0.0, 0.0), 0.38, 0.54, 7);
+        let _far = c.add(Vec3::new(9.0, 0.0, 0.0), 0.38, 0.54, 8);
+        // Reach: ball radius + body radius + the margin, to the capsule's axis.
+        let at = |x: f32| c.hurt_in_ball(Vec3::new(x, 1.0, 0.0), 0.5, a);
+        assert_eq!(at(2.0 - 0.5 - 0.38 - HURT_MARGIN + 0.01), vec![7]);
+        assert!(at(2.0 - 0.5 - 0.38 - HURT_MARGIN - 0.01).is_empty());
+        assert_eq!(c.hurt_in_ball(Vec3::new(1.0, 1.0, 0.0), 1.2, b), vec![0], "its own left out");
+        // Over its head: the hurt capsule's axis ends half the margin over the body's.
+        let axis_top = 2.0 * 0.54 + 0.38 + HURT_MARGIN * 0.5;
+        let over = 0.5 + 0.38 + HURT_MARGIN;
+        assert_eq!(c.hurt_in_ball(Vec3::new(2.0, axis_top + over - 0.01, 0.0), 0.5, a), vec![7]);
+        assert!(c.hurt_in_ball(Vec3::new(2.0, axis_top + over + 0.01, 0.0), 0.5, a).is_empty());
+        c.set_enabled(b, false);
+        assert!(at(2.0).is_empty(), "the dead are not hit");
+        c.remove(b);
+        assert_eq!(c.add(Vec3::ZERO, 0.3, 0.5, 9), b, "a free slot is reused");
+    }
+}
