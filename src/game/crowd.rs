@@ -547,7 +547,7 @@ mod tests {
         assert_eq!(c.hurt_in_ball(Vec3::new(2.0, axis_top + over - 0.01, 0.0), 0.5, a), vec![7]);
         assert!(c.hurt_in_ball(Vec3::new(2.0, axis_top + over + 0.01, 0.0), 0.5, a).is_empty());
         c.set_enabled(b, false);
-        assert!(at(2.0).is_empty(), "the dead are not hit");
+        assert!(c.hurt_in_ball(Vec3::new(2.0, 1.0, 0.0), 0.5, a).is_empty(), "the dead are not hit");
         c.remove(b);
         assert_eq!(c.add(Vec3::ZERO, 0.3, 0.5, 9), b, "a free slot is reused");
     }

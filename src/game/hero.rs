@@ -585,4 +585,61 @@ mod tests {
         assert!(!h.take_hit(30.0), "grace after a hit");
         assert!(!h.take_hit(f32::NAN));
     }
+
+    fn blow(from: Vec3, damage: f32, unblockable: bool) -> Blow {
+        Blow { from, damage, stagger: true, push: Vec3::ZERO, unblockable }
+    }
+
+    fn raised(parry: bool) -> Hero {
+        let mut h = Hero::new(Vec3::ZERO, 0.0);
+        h.state = HeroState::Block { t: if parry { 0.05 } else { 1.0 }, parry };
+        h
+    }
+
+    #[test]
+    fn the_shield_meets_blows_from_the_front_only_and_never_the_unblockable() {
+        // The hero faces +Z: a blow from +Z meets the shield, from -Z (behind) it lands.
+        let ahead = Vec3::new(0.0, 0.0, 2.0);
+        let mut h = raised(false);
+        assert_eq!(h.receive(blow(ahead, 20.0, false)), Received::Blocked);
+        assert!((h.hp - (MAX_HP - 20.0 * BLOCK_CHIP)).abs() < 1e-4);
+        assert!((h.stamina - (MAX_STAMINA - 20.0 * BLOCK_STAMINA_PER_DAMAGE)).abs() < 1e-4);
+        assert!(h.blocking(), "a block does not interrupt the guard");
+        let mut h = raised(false);
+        assert_eq!(h.receive(blow(-ahead, 20.0, false)), Received::Hit, "from behind");
+        let mut h = raised(false);
+        assert_eq!(h.receive(blow(ahead, 20.0, true)), Received::Hit, "unblockable");
+        assert_eq!(h.hp, MAX_HP - 20.0);
+        let mut h = raised(true);
+        assert_eq!(h.receive(blow(ahead, 20.0, true)), Received::Hit, "an unblockable blow cannot be parried");
+        let mut h = raised(true);
+        assert_eq!(h.receive(blow(ahead, 20.0, false)), Received::Parried);
+        assert_eq!((h.hp, h.stamina), (MAX_HP, MAX_STAMINA), "a parry costs nothing");
+        // A blow the stamina cannot pay for breaks the guard: the hero reels, open.
+        let mut h = raised(false);
+        h.stamina = 10.0;
+        assert_eq!(h.receive(blow(ahead, 20.0, false)), Received::GuardBroken);
+        assert!(matches!(h.state, HeroState::Hit { length, .. } if length == GUARD_BREAK_TIME) && h.stamina == 0.0);
+        let mut h = raised(false);
+        assert_eq!(h.receive(blow(ahead, f32::NAN, false)), Received::Missed);
+        assert_eq!(h.receive(blow(Vec3::NAN, 5.0, false)), Received::Missed);
+    }
+
+    #[test]
+    fn no_action_starts_at_zero_stamina_and_the_parry_rearms_only_after_a_pause() {
+        let dt = 1.0 / 60.0;
+        for b in [ROLL, input::ATTACK, input::BLOCK] {
+            let mut h = Hero::new(Vec3::ZERO, 0.0);
+            h.stamina = 0.0;
+            h.since_spent = 0.0;
+            h.update(dt, &press(b), b, 0.0, None);
+            assert_eq!(h.state, HeroState::Free, "button {b} at zero stamina");
+        }
+        let mut h = Hero::new(Vec3::ZERO, 0.0);
+        h.update(dt, &press(input::BLOCK), input::BLOCK, 0.0, None);
+        assert!(matches!(h.state, HeroState::Block { parry: true, .. }));
+        h.update(dt, &InputFrame::default(), 0, 0.0, None);
+        h.update(dt, &press(input::BLOCK), input::BLOCK, 0.0, None);
+        assert!(matches!(h.state, HeroState::Block { parry: false, .. }), "tapped again at once: no parry");
+    }
 }

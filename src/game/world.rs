@@ -374,6 +374,13 @@ impl World {
         }
     }
 
+    /// Puts the hero (and its body) at `feet`.
+    pub fn place_hero(&mut self, feet: Vec3) {
+        self.hero.feet = feet;
+        self.hero.last_ground = feet;
+        self.physics.place_character(&self.hero_body, feet);
+    }
+
     /// The level's boss: the first enemy whose kind has the boss's role.
     pub fn boss(&self) -> Option<&Enemy> {
         self.enemies.iter().find(|e| e.kind.role() == Role::Boss)
