@@ -18,10 +18,11 @@ fn world(l: &Level, seed: u64) -> World {
     World::new(&l.scene, l.durations.clone(), seed).expect("a world")
 }
 
-/// A level without some spawns (the route test walks an empty fortress).
+/// A level without some spawns (the route test walks an empty fortress). The sentinel goes
+/// with the soldiers: it shuts the arena's way while it stands.
 fn without(l: &Level, name: &str) -> World {
     let mut scene = l.scene.clone();
-    scene.spawns.retain(|s| s.name != name);
+    scene.spawns.retain(|s| s.name != name && !(name == "soldier" && s.name == "sentinel"));
     World::new(&scene, l.durations.clone(), 1).unwrap()
 }
 
@@ -129,8 +130,8 @@ fn a_roll_dodges_a_hit_that_lands_without_it() {
 fn a_scripted_fight_kills_the_boss_and_wins() {
     let l = level();
     let mut w = world(&l, 11);
-    let mut pilot = Autopilot::new(true, true);
-    let (rec, out) = replay::record(&mut w, &mut pilot, 11, 60 * 60 * 6);
+    let mut pilot = Autopilot::skilled();
+    let (rec, out) = replay::record(&mut w, &mut pilot, 11, 60 * 60 * 7);
     assert_eq!(out.result, "victory", "{out} (hero at {:?}, boss hp {:?})", w.hero.feet, w.boss().map(|b| b.hp));
     assert!(w.enemies.iter().all(|e| !e.alive()));
     // The recording replays to the same game, to the tick.
@@ -153,7 +154,7 @@ fn the_same_seed_and_inputs_give_the_same_game() {
                 InputFrame {
                     movement: Vec2::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)),
                     look: Vec2::new(rng.range(-1.0, 1.0), 0.0),
-                    buttons: (rng.next_u64() % 8) as u8,
+                    buttons: (rng.next_u64() % 512) as u16,
                 }
             } else {
                 InputFrame { movement: Vec2::new(0.0, 1.0), ..Default::default() }
@@ -195,7 +196,7 @@ fn hostile_input_and_long_frames_keep_everything_finite() {
     let mut w = world(&l, 8);
     for k in 0..600 {
         let v = [f32::NAN, f32::INFINITY, -1e30, 1e30][k % 4];
-        w.step(InputFrame { movement: Vec2::new(v, -v), look: Vec2::new(v, v), buttons: 255 });
+        w.step(InputFrame { movement: Vec2::new(v, -v), look: Vec2::new(v, v), buttons: u16::MAX });
         assert!(w.hero.feet.is_finite() && w.camera.eye.is_finite() && w.hero.hp.is_finite());
     }
     assert!(!matches!(w.hero.state, HeroState::Dead { .. }) || w.hero.hp == 0.0);

@@ -26,7 +26,7 @@ fn root_with(name: &str, files: &[(&str, &str)]) -> PathBuf {
     // The root's own data beside the kinds' folders (the attack-token pools).
     std::fs::create_dir_all(dir.join("ai")).unwrap();
     std::fs::copy(default_root().join("ai/tokens.toml"), dir.join("ai/tokens.toml")).unwrap();
-    for kind in ["soldier", "boss"] {
+    for kind in ["soldier", "sentinel", "boss"] {
         let to = dir.join("ai").join(kind);
         std::fs::create_dir_all(&to).unwrap();
         for f in std::fs::read_dir(default_root().join("ai").join(kind)).unwrap().flatten() {
@@ -122,7 +122,7 @@ fn a_mod_that_attacks_the_libraries_changes_nothing_and_the_victory_holds() {
     // local: every soldier and boss state of a mod) does change the fight, so the test above
     // could fail.
     let mut rigged_files = Vec::new();
-    for kind in ["soldier", "boss"] {
+    for kind in ["soldier", "sentinel", "boss"] {
         for f in std::fs::read_dir(default_root().join("ai").join(kind)).unwrap().flatten() {
             let text = std::fs::read_to_string(f.path()).unwrap();
             let name = f.file_name().to_string_lossy().into_owned();
@@ -277,7 +277,7 @@ fn a_replay_names_its_scripts_and_says_when_it_is_played_with_others() {
     let notes = script_notes(&rec, "victory.replay", Some(&rt));
     assert!(notes.is_empty(), "re-record the header of assets/replays/victory.replay: {notes:?}");
     let RecordedScripts::Kinds(kinds) = &rec.scripts else { panic!("no scripts lines: {:?}", rec.scripts) };
-    assert_eq!(kinds.keys().collect::<Vec<_>>(), ["boss", "soldier"]);
+    assert_eq!(kinds.keys().collect::<Vec<_>>(), ["boss", "sentinel", "soldier"]);
     // A mod changes its kind's hash only, and the note names the kind and the files.
     let root = root_with("hash", &[("mods/tweak/ai/soldier/death.lua", &shipped("ai/soldier/death.lua"))]);
     let modded = Runtime::load(&root).unwrap();

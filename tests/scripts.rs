@@ -22,7 +22,7 @@ fn mod_dir(name: &str, edits: &[(&str, &str)]) -> PathBuf {
     // The root's own data beside the kinds' folders (the attack-token pools).
     std::fs::create_dir_all(dir.join("ai")).unwrap();
     std::fs::copy(default_root().join("ai/tokens.toml"), dir.join("ai/tokens.toml")).unwrap();
-    for kind in ["soldier", "boss"] {
+    for kind in ["soldier", "sentinel", "boss"] {
         let from = default_root().join("ai").join(kind);
         let to = dir.join("ai").join(kind);
         std::fs::create_dir_all(&to).unwrap();
@@ -1058,7 +1058,7 @@ fn the_tutorial_cultist_stalks_strikes_retreats_and_calls_for_help() {
     assert!(script::kinds::register_kinds(&sources).is_empty());
     let l = level();
     let mut scene = l.scene.clone();
-    scene.spawns.retain(|s| s.name != "soldier" && s.name != "boss");
+    scene.spawns.retain(|s| s.name != "soldier" && s.name != "boss" && s.name != "sentinel");
     let hero = scene.spawns.iter().find(|s| s.name == "player").unwrap().position;
     for dx in [-1.5, 1.5, 30.0] {
         scene.spawns.push(yamidama::scene::SpawnPoint {

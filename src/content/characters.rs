@@ -372,7 +372,7 @@ struct Key {
 }
 
 /// The guard: left foot forward, the hips turned a little to the sword's side, the greatsword
-/// before the belly with its point at the height of a man's face.
+/// before the belly, its point up and forward over a man's head.
 const GUARD: Key = Key {
     t: 0.0,
     ease: Ease::Smooth,
@@ -385,8 +385,8 @@ const GUARD: Key = Key {
     shin: [0.28, 0.3],
     spread: 0.07,
     hilt: Vec3::new(-0.03, 1.1, 0.3),
-    blade: Vec3::new(0.05, 0.4, 0.92),
-    edge: Vec3::new(0.0, -0.92, 0.4),
+    blade: Vec3::new(0.12, 0.6, 0.79),
+    edge: Vec3::new(0.0, -0.79, 0.6),
     elbow: Vec3::new(1.0, -0.3, -0.6),
     release: 0.0,
 };
@@ -649,7 +649,7 @@ const THRUST: &[Key] = &[
         thigh: [-0.42, 0.35],
         shin: [0.6, 0.5],
         spread: 0.1,
-        hilt: Vec3::new(-0.02, 1.1, 0.12),
+        hilt: Vec3::new(-0.02, 1.1, 0.08),
         blade: Vec3::new(0.39, 0.08, 0.92),
         edge: Vec3::new(0.0, -1.0, 0.0),
         ..GUARD
@@ -1163,8 +1163,8 @@ fn dress(w: &mut GltfWriter, fig: Figure) -> Dress {
     let eyes = if fig == Figure::Boss { w.material(&eyes) } else { usize::MAX };
     // The sentinel's eye slit: a dimmer, cold glow.
     let mut visor = MaterialDesc::plain("visor", [0.02, 0.03, 0.05], 0.0, 0.5);
-    visor.emissive = [0.45, 0.75, 1.0];
-    visor.emissive_strength = 2.5;
+    visor.emissive = [0.3, 0.62, 1.0];
+    visor.emissive_strength = 1.8;
     let visor = if fig == Figure::Sentinel { w.material(&visor) } else { usize::MAX };
     let mut textured = |set: textures::TextureSet, tint: [f32; 3]| {
         let albedo = w.png_texture(&format!("{} {}_albedo", fig.name(), set.name), &png_bytes(&set.albedo));
@@ -1368,7 +1368,7 @@ mod tests {
                 let p = (c.pose)(t, c.length);
                 assert!(p.rot.iter().all(|q| q.is_finite() && q.is_normalized()), "{} at {t}", c.name);
                 // The stagger and the death let go with the left hand.
-                let letting_go = matches!(c.name, "stagger" | "death") && t > 0.05 && t < c.length - 0.05;
+                let letting_go = (c.name == "stagger" && t > 0.0 && t < 0.9) || (c.name == "death" && t > 0.0);
                 if !letting_go {
                     let (e, a) = grip_error(&p);
                     assert!(e < 0.01 && a < 0.01, "{} at {t}: the left fist is {e} m and {a} rad off the grip", c.name);
@@ -1395,7 +1395,10 @@ mod tests {
     /// wind-up: the game's attack windows are timed on these clips.
     #[test]
     fn the_sentinels_strikes_land_in_their_windows() {
-        for (name, wind, strike, least) in [("sweep", 0.45, 0.65, 8.0), ("cleave", 0.75, 0.95, 8.0), ("thrust", 0.55, 0.8, 3.5)] {
+        // (clip, strike start and end, least mean speed of the point in the strike and least
+        // ratio to the wind-up's: a thrust's point travels less than a swing's).
+        let attacks = [("sweep", 0.45, 0.65, 8.0, 3.0), ("cleave", 0.75, 0.95, 8.0, 3.0), ("thrust", 0.55, 0.8, 4.0, 2.5)];
+        for (name, wind, strike, least, ratio) in attacks {
             let c = clip(name);
             let dt = 1.0 / 120.0;
             let speeds: Vec<(f32, f32)> = (0..(c.length / dt) as usize)
@@ -1413,7 +1416,7 @@ mod tests {
                 v.iter().sum::<f32>() / v.len() as f32
             };
             let (windup, blow) = (mean(0.0, wind), mean(wind, strike));
-            assert!(blow > 3.0 * windup, "{name}: the strike ({blow} m/s) is not much faster than the wind-up ({windup})");
+            assert!(blow > ratio * windup, "{name}: the strike ({blow} m/s) is not much faster than the wind-up ({windup})");
             assert!(blow > least, "{name}: the strike's point moves at {blow} m/s");
         }
         // The cleave: the point high over the head at the end of the raise, in the ground after.

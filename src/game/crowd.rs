@@ -218,11 +218,14 @@ impl Crowd {
         }
         let (f, mut t) = (Vec2::new(from.x, from.z), to);
         self.gather(t, me.radius + self.max_radius + f.distance(t) + PUSH_OUT);
-        for _pass in 0..3 {
+        let blocks = |o: &Member, j: u32| {
+            j != slot && o.enabled && o.feet.y < from.y + me.height() && from.y < o.feet.y + o.height()
+        };
+        for _pass in 0..4 {
             let mut pushed = false;
             for &j in &self.near {
                 let o = &self.members[j as usize];
-                if j == slot || !o.enabled || o.feet.y >= from.y + me.height() || from.y >= o.feet.y + o.height() {
+                if !blocks(o, j) {
                     continue;
                 }
                 let q = o.xz();
@@ -250,10 +253,25 @@ impl Crowd {
                 pushed = true;
             }
             if !pushed {
-                break;
+                return t;
             }
         }
-        t
+        // Pushed out of one into another, still: the move goes only as far as it gets without
+        // going deeper into anyone (staying put always does).
+        let deeper = |t: Vec2| {
+            self.near.iter().any(|&j| {
+                let o = &self.members[j as usize];
+                let reach = me.radius + o.radius;
+                blocks(o, j) && t.distance(o.xz()) < reach.min(f.distance(o.xz())) - 1e-4
+            })
+        };
+        for k in [1.0, 0.5, 0.25] {
+            let try_t = f + (t - f) * k;
+            if !deeper(try_t) {
+                return try_t;
+            }
+        }
+        f
     }
 
     /// The entities whose hurt boxes (bodies grown by HURT_MARGIN) a ball at `centre`
@@ -453,14 +471,17 @@ mod tests {
     fn a_walk_slides_round_the_pillar_and_along_walls_never_into_them() {
         let shape = room();
         let g = grid(&shape);
-        // Straight at the pillar, a little to one side: it slides round and gets past.
-        let path = stroll(&g, &[false], Vec3::new(0.3, 0.0, -5.0), Vec3::new(0.3, 0.0, 4.0), 400);
+        // At a slant past the pillar's face: it slides along the face and gets past.
+        let path = stroll(&g, &[false], Vec3::new(0.3, 0.0, -5.0), Vec3::new(2.0, 0.0, 4.0), 400);
         for p in &path {
             assert!(clearance(*p, Vec2::splat(-0.6), Vec2::splat(0.6)) >= 0.38, "{p} is in the pillar");
             assert!(p.z < 5.5 - 0.38, "{p} is in the wall");
             assert!(p.y.abs() < 1e-4, "{p}: the floor is flat here");
         }
         assert!(path.last().unwrap().z > 3.5, "it got round: {}", path.last().unwrap());
+        // Head on at the face it stops there, as against a wall.
+        let path = stroll(&g, &[false], Vec3::new(0.25, 0.0, -5.0), Vec3::new(0.25, 0.0, 4.0), 400);
+        assert!((path.last().unwrap().z + 1.0).abs() < 0.5, "{}", path.last().unwrap());
         // Into the wall at a slant: it slides along it, at least the body's radius off it.
         let path = stroll(&g, &[false], Vec3::new(-4.0, 0.0, 3.0), Vec3::new(0.0, 0.0, 9.0), 300);
         assert!(path.iter().all(|p| p.z <= 5.5 - 0.38), "{:?}", path.iter().map(|p| p.z).fold(0.0, f32::max));
@@ -495,8 +516,10 @@ mod tests {
     fn a_crowd_pressing_on_one_body_rings_it_and_overlaps_nothing() {
         let mut crowd = Crowd::default();
         let hero = crowd.add(Vec3::ZERO, 0.35, 0.55, 0);
-        let mut at: Vec<Vec3> = (0..40)
-            .map(|i| Vec3::new(-6.0 + (i % 8) as f32 * 1.6, 0.0, -6.0 - (i / 8) as f32 * 1.6))
+        // Forty-one on a square around it (none on it), all walking at it.
+        let mut at: Vec<Vec3> = (0..49)
+            .filter(|i| !(16..=32).contains(i) || ![3, 4, 5].contains(&(i % 7)))
+            .map(|i| Vec3::new(-6.0 + (i % 7) as f32 * 2.0, 0.0, -6.0 + (i / 7) as f32 * 2.0))
             .collect();
         let slots: Vec<u32> = at.iter().enumerate().map(|(i, p)| crowd.add(*p, 0.38, 0.54, i as u32 + 1)).collect();
         for _ in 0..600 {
@@ -517,9 +540,12 @@ mod tests {
             }
         }
         assert!(worst < 0.02, "bodies overlap by {worst} m");
-        // A ring: the nearest are all around it, touching it.
-        let touching: Vec<&Vec3> = at.iter().filter(|p| p.length() < 0.75).collect();
-        assert!(touching.len() >= 5, "{} touch the hero", touching.len());
+        // A ring: the nearest touch it all around (no gap of half a turn), the others behind.
+        let mut around: Vec<f32> = at.iter().filter(|p| p.length() < 0.75).map(|p| p.z.atan2(p.x)).collect();
+        around.sort_by(f32::total_cmp);
+        assert!(around.len() >= 4, "{} touch the hero", around.len());
+        let gaps = around.windows(2).map(|w| w[1] - w[0]).chain([around[0] + std::f32::consts::TAU - around[around.len() - 1]]);
+        assert!(gaps.fold(0.0, f32::max) < 2.0, "{around:?}");
         // Apart when they start on top of each other, and at most PUSH_OUT a tick.
         let mut c = Crowd::default();
         let (a, b) = (c.add(Vec3::ZERO, 0.4, 0.5, 1), c.add(Vec3::new(0.1, 0.0, 0.0), 0.4, 0.5, 2));

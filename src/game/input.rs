@@ -32,7 +32,7 @@ use std::fmt::Write as _;
 use glam::Vec2;
 
 /// The version of the game's rules that replays are recorded against.
-pub const SIM_VERSION: u32 = 3;
+pub const SIM_VERSION: u32 = 4;
 
 /// What each version changed, for the message that refuses an older replay.
 pub const SIM_CHANGES: &[(u32, &str)] = &[
@@ -46,6 +46,12 @@ pub const SIM_CHANGES: &[(u32, &str)] = &[
         3,
         "soldiers see only with line of sight, shout to each other, path around pillars, and take turns \
          (attack tokens), circling while they wait",
+    ),
+    (
+        4,
+        "the shield (block, parry), stamina that gates every action, poise, hit-stop and knockback; the sentinel \
+         guards the arena's way; the boss reads the hero and has a second phase; lock-on; a death in the boss \
+         fight starts it again at the checkpoint",
     ),
 ];
 
@@ -576,10 +582,10 @@ mod tests {
 
     #[test]
     fn sanitized_input_is_finite_and_bounded() {
-        let i = InputFrame { movement: Vec2::new(f32::NAN, 5.0), look: Vec2::new(f32::INFINITY, -3.0), buttons: 255 };
+        let i = InputFrame { movement: Vec2::new(f32::NAN, 5.0), look: Vec2::new(f32::INFINITY, -3.0), buttons: u16::MAX };
         let s = i.sanitized();
         assert_eq!(s.movement, Vec2::new(0.0, 1.0));
         assert_eq!(s.look, Vec2::new(0.0, -1.0));
-        assert_eq!(s.buttons, 63);
+        assert_eq!(s.buttons, 511, "only the buttons there are");
     }
 }
