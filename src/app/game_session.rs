@@ -29,19 +29,6 @@ const RESTART_AFTER: f32 = 5.0;
 const FADE_OUT: f32 = 0.45;
 const FADE_IN: f32 = 0.7;
 
-/// The gamepad button of an action, by the names the window gives gamepad buttons: A roll
-/// (and confirm), B dash, R1 attack, Y potion, Start pause.
-fn pad_button(action: &str) -> Option<&'static str> {
-    match action {
-        "roll" => Some("PadSouth"),
-        "dash" => Some("PadEast"),
-        "attack" => Some("PadRightTrigger"),
-        "potion" => Some("PadNorth"),
-        "pause" => Some("PadStart"),
-        _ => None,
-    }
-}
-
 /// What the session asks the window to do.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Request {
@@ -122,6 +109,20 @@ impl GameSession {
         scripts: Option<crate::script::Sources>,
     ) -> Result<GameSession> {
         eprintln!("loading {} ...", scene.display());
+        let (config, warning) = match &config_path {
+            Some(p) => Config::load(p),
+            None => (Config::default(), None),
+        };
+        // A difficulty other than normal is a script layer under the mods (a replay plays
+        // with the scripts it names, whatever the settings say).
+        let scripts = scripts.map(|mut s| {
+            if playback.is_none() {
+                if let Some(layer) = crate::game::save::difficulty_layer(&s.root, &config.difficulty) {
+                    s.mods.insert(0, layer);
+                }
+            }
+            s
+        });
         let mut spares = std::collections::BTreeMap::new();
         if let Some(sources) = &scripts {
             // Kinds the scripts add must exist before the level places their figures, and
@@ -161,10 +162,6 @@ impl GameSession {
             }
         }
         eprintln!("  level ready in {:.1} s", t0.elapsed().as_secs_f64());
-        let (config, warning) = match &config_path {
-            Some(p) => Config::load(p),
-            None => (Config::default(), None),
-        };
         if let Some(w) = &warning {
             eprintln!("warning: {w}");
         }
@@ -220,6 +217,23 @@ impl GameSession {
         })
     }
 
+    /// A victory's time goes into the save file (beside the settings; never the settings
+    /// file itself) when it beats the best at this difficulty.
+    fn keep_best_time(&mut self) {
+        let Some(dir) = self.config_path.as_ref().and_then(|p| p.parent()) else { return };
+        let path = dir.join(crate::game::save::FILE_NAME);
+        let (mut save, problem) = crate::game::save::Save::load(&path);
+        if let Some(p) = problem {
+            log::warn!("{p}");
+        }
+        let seconds = crate::game::replay::outcome(&self.world).seconds;
+        if save.record(&self.config.difficulty, seconds) {
+            if let Err(e) = save.store(&path) {
+                log::warn!("{}: the best time could not be saved: {e}", path.display());
+            }
+        }
+    }
+
     /// With a replay: at its end go back to the title instead of asking to quit, and play it
     /// from its start again on Start; the pause menu works as in play (`yamidama soak`).
     pub fn set_loop_playback(&mut self, on: bool) {
@@ -258,21 +272,31 @@ impl GameSession {
         self.held.clear();
     }
 
-    /// The action's key is held, or its gamepad button (fixed: the original's layout).
+    /// The action's key is held, or its gamepad button (both rebindable in the settings).
     fn bound(&self, action: &str) -> bool {
-        self.held.contains(self.config.key_of(action)) || pad_button(action).is_some_and(|b| self.held.contains(b))
+        let pad = self.config.pad_of(action);
+        self.held.contains(self.config.key_of(action)) || (!pad.is_empty() && self.held.contains(pad))
     }
 
     fn was_pressed(&self, action: &str) -> bool {
-        let k = self.config.key_of(action);
-        self.pressed.iter().any(|p| p == k || Some(p.as_str()) == pad_button(action))
+        let (k, pad) = (self.config.key_of(action), self.config.pad_of(action));
+        self.pressed.iter().any(|p| p == k || (!pad.is_empty() && p == pad))
     }
 
     /// The bindings as the game's input for this frame.
     fn play_input(&self, mouse_attack: bool) -> InputFrame {
         let axis = |p: &str, n: &str| (self.bound(p) as i32 - self.bound(n) as i32) as f32;
         let mut buttons = 0;
-        for (action, b) in [("roll", gi::ROLL), ("dash", gi::DASH), ("attack", gi::ATTACK), ("potion", gi::POTION)] {
+        let actions = [
+            ("roll", gi::ROLL),
+            ("dash", gi::DASH),
+            ("attack", gi::ATTACK),
+            ("potion", gi::POTION),
+            ("block", gi::BLOCK),
+            ("lock_on", gi::LOCK),
+            ("switch_target", gi::SWITCH),
+        ];
+        for (action, b) in actions {
             if self.bound(action) {
                 buttons |= b;
             }
@@ -425,6 +449,10 @@ impl GameSession {
             }
         }
         if self.world.over() && playing {
+            if self.over_for == 0.0 && self.world.phase == crate::game::world::Phase::Victory && self.playback.is_none()
+            {
+                self.keep_best_time();
+            }
             self.over_for += dt;
             if self.over_for > RESTART_AFTER && self.playback.is_none() && self.fade.is_none() {
                 self.fade = Some(Fade::Out(0.0, AfterFade::ToTitle));

@@ -328,7 +328,8 @@ fn hold(p: &mut Pose, hilt: Vec3, sword: Quat, pole: Vec3, release: f32) {
         p.rot[hand] = (q_up * q_fore).inverse() * sword;
     }
     if release > 0.0 {
-        let free = [Quat::from_rotation_z(1.0) * Quat::from_rotation_x(-0.4), Quat::from_rotation_x(-0.6), Quat::IDENTITY];
+        let free =
+            [Quat::from_rotation_z(1.0) * Quat::from_rotation_x(-0.4), Quat::from_rotation_x(-0.6), Quat::IDENTITY];
         for (j, f) in [UPPER_ARM_L, FOREARM_L, HAND_L].into_iter().zip(free) {
             p.rot[j] = p.rot[j].slerp(f, release);
         }
@@ -1346,8 +1347,9 @@ mod tests {
                 }
                 let r = |v: f32| (v * 100.0).round() / 100.0;
                 let knees = [SHIN_L, SHIN_R].map(|j| r(w[j].0.y * s));
-                let feet = [(SHIN_L, 1.0f32), (SHIN_R, -1.0)]
-                    .map(|(j, side)| r((w[j].0 + w[j].1 * (Vec3::new(0.1 * side, 0.0, 0.05) - Vec3::from(BONES[j].2))).y * s));
+                let feet = [(SHIN_L, 1.0f32), (SHIN_R, -1.0)].map(|(j, side)| {
+                    r((w[j].0 + w[j].1 * (Vec3::new(0.1 * side, 0.0, 0.05) - Vec3::from(BONES[j].2))).y * s)
+                });
                 let fist = (w[HAND_R].0 + w[HAND_R].1 * FIST) * s;
                 eprintln!(
                     "{} {t:.2}: grip {e:.3} {a:.2} point {:.2?} fist {:.2?} head {:.2?} knees {knees:?} feet {feet:?}",
@@ -1379,7 +1381,9 @@ mod tests {
 
     #[test]
     fn the_sentinels_loops_join_and_its_attacks_start_and_end_in_guard() {
-        let same = |a: &Pose, b: &Pose| a.rot.iter().zip(&b.rot).all(|(x, y)| x.abs_diff_eq(*y, 1e-4) || x.abs_diff_eq(-*y, 1e-4));
+        let same = |a: &Pose, b: &Pose| {
+            a.rot.iter().zip(&b.rot).all(|(x, y)| x.abs_diff_eq(*y, 1e-4) || x.abs_diff_eq(-*y, 1e-4))
+        };
         for c in SENTINEL_CLIPS.iter().filter(|c| c.name != "death") {
             let (a, b) = ((c.pose)(0.0, c.length), (c.pose)(c.length, c.length));
             assert!(same(&a, &b) && a.hips.abs_diff_eq(b.hips, 1e-4), "{}: the end is not the start", c.name);
@@ -1397,7 +1401,8 @@ mod tests {
     fn the_sentinels_strikes_land_in_their_windows() {
         // (clip, strike start and end, least mean speed of the point in the strike and least
         // ratio to the wind-up's: a thrust's point travels less than a swing's).
-        let attacks = [("sweep", 0.45, 0.65, 8.0, 3.0), ("cleave", 0.75, 0.95, 8.0, 3.0), ("thrust", 0.55, 0.8, 4.0, 2.5)];
+        let attacks =
+            [("sweep", 0.45, 0.65, 8.0, 3.0), ("cleave", 0.75, 0.95, 8.0, 3.0), ("thrust", 0.55, 0.8, 4.0, 2.5)];
         for (name, wind, strike, least, ratio) in attacks {
             let c = clip(name);
             let dt = 1.0 / 120.0;
@@ -1416,7 +1421,10 @@ mod tests {
                 v.iter().sum::<f32>() / v.len() as f32
             };
             let (windup, blow) = (mean(0.0, wind), mean(wind, strike));
-            assert!(blow > ratio * windup, "{name}: the strike ({blow} m/s) is not much faster than the wind-up ({windup})");
+            assert!(
+                blow > ratio * windup,
+                "{name}: the strike ({blow} m/s) is not much faster than the wind-up ({windup})"
+            );
             assert!(blow > least, "{name}: the strike's point moves at {blow} m/s");
         }
         // The cleave: the point high over the head at the end of the raise, in the ground after.

@@ -175,6 +175,160 @@ fn death() -> Vec<f32> {
     normalise(s, 0.5)
 }
 
+/// Decaying sines: (frequency, amplitude, decay rate per second) each, from `at` seconds.
+fn partials(s: &mut [f32], at: f32, modes: &[(f32, f32, f32)]) {
+    let first = (at * RATE as f32) as usize;
+    for (i, x) in s.iter_mut().enumerate().skip(first) {
+        let tt = t(i - first);
+        for (f, a, rate) in modes {
+            *x += (TAU * f * tt).sin() * a * (-tt * rate).exp();
+        }
+    }
+}
+
+/// A feedback comb filter in place (`delay` seconds, `feedback` < 1): resonances at multiples
+/// of 1 / delay, the hollow ring of a voice inside a helmet.
+fn comb(s: &mut [f32], delay: f32, feedback: f32) {
+    let d = (delay * RATE as f32).round() as usize;
+    for i in d..s.len() {
+        s[i] += feedback * s[i - d];
+    }
+}
+
+/// A shield taking a blow: a dull knock of wood (a low thump and the boards' resonance) with
+/// the short tick of its iron rim.
+fn block() -> Vec<f32> {
+    let mut s = noise_burst(0.25, 81, |i| decay(i, 38.0));
+    bandpass(&mut s, |_| 340.0, 2.5);
+    let mut body = noise_burst(0.25, 83, |i| decay(i, 60.0) * 0.6);
+    lowpass(&mut body, |_| 700.0);
+    for (i, (x, b)) in s.iter_mut().zip(body).enumerate() {
+        let f = 70.0 + 45.0 * decay(i, 30.0);
+        *x = *x * 2.0 + b + (TAU * f * t(i)).sin() * decay(i, 24.0) * 0.9;
+    }
+    partials(&mut s, 0.002, &[(1870.0, 0.09, 45.0), (2650.0, 0.07, 55.0), (3420.0, 0.05, 65.0)]);
+    normalise(s, 0.8)
+}
+
+/// Steel on steel, a parry: a bright strike and a long, beating ring of high inharmonic
+/// partials (hit.wav is a low thud; block.wav wood).
+fn parry() -> Vec<f32> {
+    let mut s = noise_burst(0.6, 87, |i| decay(i, 160.0) * 0.2);
+    let mut prev = 0.0;
+    for x in s.iter_mut() {
+        // A first difference: the transient's energy goes high.
+        let v = *x;
+        *x = v - prev;
+        prev = v;
+    }
+    partials(
+        &mut s,
+        0.0,
+        &[
+            (1480.0, 0.35, 5.0),
+            (1486.0, 0.3, 5.5),
+            (2212.0, 0.3, 6.5),
+            (3371.0, 0.25, 8.0),
+            (4650.0, 0.18, 11.0),
+            (5930.0, 0.12, 15.0),
+        ],
+    );
+    // The ring fades out before the end.
+    let n = s.len() as f32;
+    for (i, x) in s.iter_mut().enumerate() {
+        *x *= (1.0 - i as f32 / n).min(0.1) * 10.0;
+    }
+    normalise(s, 0.75)
+}
+
+/// A heavy blow landing: a click, then a low, punchy thump falling in pitch, saturated.
+fn impact() -> Vec<f32> {
+    let mut click = noise_burst(0.3, 89, |i| decay(i, 140.0));
+    lowpass(&mut click, |_| 2500.0);
+    let mut rumble = noise_burst(0.3, 91, |i| decay(i, 18.0));
+    lowpass(&mut rumble, |_| 260.0);
+    let mut s = buffer(0.3);
+    let mut phase = 0.0f32;
+    for (i, x) in s.iter_mut().enumerate() {
+        let f = 42.0 + 120.0 * decay(i, 25.0);
+        phase = (phase + f / RATE as f32).fract();
+        let thump = (TAU * phase).sin() * decay(i, 11.0) * (t(i) / 0.003).min(1.0);
+        *x = (thump * 1.4 + rumble[i] * 1.6).tanh() + click[i] * 0.5;
+    }
+    let n = s.len() as f32;
+    for (i, x) in s.iter_mut().enumerate() {
+        *x *= (1.0 - i as f32 / n).min(0.1) * 10.0;
+    }
+    normalise(s, 0.9)
+}
+
+/// A guard broken, the shield knocked aside: a splintering crack, then its clatter, knocks of
+/// wood and iron dying away.
+fn guard_break() -> Vec<f32> {
+    let mut n = Noise(93);
+    let mut crack = noise_burst(0.5, 95, |i| decay(i, 45.0));
+    bandpass(&mut crack, |i| 2600.0 - 1400.0 * (t(i) / 0.1).min(1.0), 1.4);
+    let mut s = buffer(0.5);
+    // Splinters: sparse clicks through the first tenth of a second.
+    for i in 0..(0.12 * RATE as f32) as usize {
+        if n.next() > 0.93 {
+            s[i] += n.next() * 1.5 * decay(i, 20.0);
+        }
+    }
+    for (x, c) in s.iter_mut().zip(&crack) {
+        *x += c * 2.5;
+    }
+    for (i, x) in s.iter_mut().enumerate() {
+        *x += (TAU * (60.0 + 60.0 * decay(i, 30.0)) * t(i)).sin() * decay(i, 20.0) * 0.8;
+    }
+    // The clatter: each knock a short resonant burst, the wood's low, the rim's high.
+    for (k, (at, gain)) in [(0.13f32, 0.55f32), (0.21, 0.4), (0.27, 0.3), (0.35, 0.22), (0.42, 0.14)].iter().enumerate()
+    {
+        let mut knock = noise_burst(0.08, 97 + k as u64, |i| decay(i, 70.0));
+        bandpass(&mut knock, |_| if k % 2 == 0 { 420.0 } else { 620.0 }, 3.0);
+        let first = (at * RATE as f32) as usize;
+        for (j, x) in knock.iter().enumerate() {
+            if let Some(y) = s.get_mut(first + j) {
+                *y += x * gain * 5.0;
+            }
+        }
+        partials(&mut s, *at, &[(2300.0 + 170.0 * k as f32, gain * 0.12, 40.0), (3540.0, gain * 0.06, 55.0)]);
+    }
+    let len = s.len() as f32;
+    for (i, x) in s.iter_mut().enumerate() {
+        *x *= (1.0 - i as f32 / len).min(0.1) * 10.0;
+    }
+    normalise(s, 0.85)
+}
+
+/// The sentinel's shout: a deep voice (lower than the boss's) through its helmet: a comb of
+/// hollow, metallic resonances over two formants.
+fn sentinel_roar() -> Vec<f32> {
+    let len = 1.2;
+    let mut s = buffer(len);
+    let mut n = Noise(99);
+    let mut phase = 0.0f32;
+    for (i, x) in s.iter_mut().enumerate() {
+        let env = (t(i) / 0.12).min(1.0) * ((len - t(i)) / 0.4).clamp(0.0, 1.0);
+        let f = 58.0 + 4.0 * (TAU * 4.5 * t(i)).sin() + 6.0 * (t(i) / len) - 10.0 * (t(i) / len).powi(3);
+        phase = (phase + f / RATE as f32).fract();
+        *x = ((2.0 * phase - 1.0) * 0.8 + n.next() * 0.25) * env;
+    }
+    let mut low = s.clone();
+    bandpass(&mut low, |_| 320.0, 1.5);
+    bandpass(&mut s, |i| 600.0 + 50.0 * (TAU * 1.1 * t(i)).sin(), 2.0);
+    for (x, l) in s.iter_mut().zip(low) {
+        *x = *x * 0.5 + l;
+    }
+    comb(&mut s, 0.0029, 0.55);
+    comb(&mut s, 0.0041, 0.35);
+    let end = s.len() as f32;
+    for (i, x) in s.iter_mut().enumerate() {
+        *x *= ((1.0 - i as f32 / end) * 20.0).min(1.0);
+    }
+    normalise(s, 0.9)
+}
+
 /// A frequency moved to the nearest whole number of cycles per `loop_s` seconds.
 fn fit(f: f32, loop_s: f32) -> f32 {
     (f * loop_s).round() / loop_s
@@ -263,7 +417,7 @@ type Synth = (&'static str, fn() -> Vec<f32>);
 
 /// Every sound as (name, WAV bytes), names as `audio::SOUNDS` lists them.
 pub fn all() -> Vec<(&'static str, Vec<u8>)> {
-    let make: [Synth; 14] = [
+    let make: [Synth; 19] = [
         ("footstep", footstep),
         ("swing", || swing(0.32, 500.0, 2200.0, 17)),
         ("boss_swing", || swing(0.55, 160.0, 800.0, 19)),
@@ -275,6 +429,11 @@ pub fn all() -> Vec<(&'static str, Vec<u8>)> {
         ("boss_roar", boss_roar),
         ("land", land),
         ("death", death),
+        ("block", block),
+        ("parry", parry),
+        ("impact", impact),
+        ("guard_break", guard_break),
+        ("sentinel_roar", sentinel_roar),
         ("music_title", music_title),
         ("music_explore", music_explore),
         ("music_boss", music_boss),
@@ -295,11 +454,83 @@ mod tests {
             let peak = s.samples.iter().fold(0.0f32, |m, x| m.max(x.abs()));
             assert!(peak > 0.3 && peak <= 1.0, "{name}: peak {peak}");
         }
+        // Nothing clips: 16-bit samples stay off full scale.
+        for (name, bytes) in &all {
+            let s = wav::decode(bytes, name).unwrap().samples;
+            assert!(s.iter().all(|x| x.abs() < 0.99), "{name} clips");
+        }
         // Music loops join without a click: the last and first samples are close.
         for name in ["music_title", "music_explore"] {
             let (_, bytes) = all.iter().find(|(n, _)| n == &name).unwrap();
             let s = wav::decode(bytes, name).unwrap().samples;
             assert!((s[0] - s[s.len() - 1]).abs() < 0.05, "{name}: {} vs {}", s[0], s[s.len() - 1]);
+        }
+    }
+
+    /// Roughly how high a sound sits: the RMS of its first difference over its own RMS
+    /// (2 sin(pi f / rate) for a sine of frequency f).
+    fn brightness(s: &[f32]) -> f32 {
+        let e: f32 = s.iter().map(|x| x * x).sum();
+        let d: f32 = s.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+        (d / e).sqrt()
+    }
+
+    #[test]
+    fn the_combat_sounds_are_their_lengths_and_sound_apart() {
+        let all = all();
+        let get = |name: &str| {
+            let (_, bytes) = all.iter().find(|(n, _)| *n == name).unwrap();
+            wav::decode(bytes, name).unwrap().samples
+        };
+        for (name, seconds) in
+            [("block", 0.25), ("parry", 0.6), ("impact", 0.3), ("guard_break", 0.5), ("sentinel_roar", 1.2)]
+        {
+            let s = get(name);
+            let len = s.len() as f32 / RATE as f32;
+            assert!((len - seconds).abs() < 0.02, "{name}: {len} s");
+            // Loud enough near the start (an effect answers its blow at once), silent at the end.
+            let head = s[..(0.05 * RATE as f32) as usize].iter().fold(0.0f32, |m, x| m.max(x.abs()));
+            assert!(head > 0.2 || name == "sentinel_roar", "{name}: {head} in the first 50 ms");
+            assert!(s[s.len() - 1].abs() < 0.02, "{name} ends on {}", s[s.len() - 1]);
+        }
+        let b = |n: &str| brightness(&get(n));
+        // The parry rings high above the block's knock and the hit's thud; the impact sits below
+        // the hit; the sentinel's shout below the boss's roar.
+        assert!(
+            b("parry") > 2.0 * b("block") && b("parry") > 2.0 * b("hit"),
+            "parry {} block {} hit {}",
+            b("parry"),
+            b("block"),
+            b("hit")
+        );
+        assert!(b("impact") < 0.7 * b("hit"), "impact {} hit {}", b("impact"), b("hit"));
+        assert!(
+            b("sentinel_roar") < b("boss_roar"),
+            "sentinel_roar {} boss_roar {}",
+            b("sentinel_roar"),
+            b("boss_roar")
+        );
+        assert!(b("guard_break") > b("block"), "guard_break {} block {}", b("guard_break"), b("block"));
+    }
+}
+#[cfg(test)]
+mod scratch {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn print_sounds() {
+        for (name, bytes) in all() {
+            let s = wav::decode(&bytes, name).unwrap().samples;
+            let e: f32 = s.iter().map(|x| x * x).sum();
+            let d: f32 = s.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+            let rms = (e / s.len() as f32).sqrt();
+            let peak = s.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+            let late: f32 = s.iter().skip((0.2 * RATE as f32) as usize).map(|x| x * x).sum::<f32>() / e;
+            eprintln!(
+                "{name:14} len {:.2} peak {peak:.2} rms {rms:.3} bright {:.3} late {late:.3}",
+                s.len() as f32 / RATE as f32,
+                (d / e).sqrt()
+            );
         }
     }
 }

@@ -1,20 +1,26 @@
 //! The player's settings file (`settings.toml` in the user's config directory): resolution,
-//! fullscreen, vsync, quality preset, volumes and key bindings. A missing file means the
-//! defaults; a corrupt or older one gives a warning and the defaults, and is kept aside as
-//! `settings.toml.bad` (never overwritten silently).
+//! fullscreen, vsync, quality preset, volumes, difficulty, key and gamepad bindings. A
+//! missing file means the defaults; a version 1 file (before the shield and the lock-on) is
+//! migrated: its choices kept, the new actions bound to their default keys where those are
+//! free; a corrupt or unknown one gives a warning and the defaults, and is kept aside as
+//! `settings.toml.bad` (never overwritten silently). Best times live in a file of their own
+//! (`save.rs`), so losing this one never loses them.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-pub const CONFIG_VERSION: u32 = 1;
+pub const CONFIG_VERSION: u32 = 2;
+/// The difficulty presets: each but `normal` is a script layer (scripts/difficulty/NAME)
+/// stacked over the shipped scripts.
+pub const DIFFICULTIES: [&str; 3] = ["easy", "normal", "hard"];
 pub const QUALITIES: [&str; 4] = ["low", "medium", "high", "ultra"];
 pub const RESOLUTIONS: [(u32, u32); 5] = [(1280, 720), (1600, 900), (1920, 1080), (2560, 1440), (3840, 2160)];
 
 /// The actions keys are bound to, in the settings menu's order, with their default keys
 /// (winit's key names).
-pub const ACTIONS: [(&str, &str); 13] = [
+pub const ACTIONS: [(&str, &str); 16] = [
     ("move_forward", "KeyW"),
     ("move_back", "KeyS"),
     ("move_left", "KeyA"),
@@ -27,8 +33,29 @@ pub const ACTIONS: [(&str, &str); 13] = [
     ("dash", "KeyK"),
     ("attack", "KeyL"),
     ("potion", "KeyE"),
+    ("block", "KeyI"),
+    ("lock_on", "KeyQ"),
+    ("switch_target", "KeyR"),
     ("pause", "Escape"),
 ];
+
+/// The actions a gamepad button does, with their default buttons (the window's names:
+/// `Pad` and gilrs's button name). A stick moves and turns the camera; locked on, a flick
+/// of the right stick switches targets too.
+pub const PAD_ACTIONS: [(&str, &str); 8] = [
+    ("roll", "PadSouth"),
+    ("dash", "PadEast"),
+    ("attack", "PadRightTrigger"),
+    ("potion", "PadNorth"),
+    ("block", "PadLeftTrigger"),
+    ("lock_on", "PadRightThumb"),
+    ("switch_target", "PadDPadRight"),
+    ("pause", "PadStart"),
+];
+
+/// Keys a migrated file's new actions may take when their default key is already bound to
+/// something else, in order.
+const SPARE_KEYS: [&str; 6] = ["KeyU", "KeyO", "KeyY", "KeyH", "KeyN", "KeyM"];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,8 +70,12 @@ pub struct Config {
     pub master_volume: f32,
     pub music_volume: f32,
     pub effects_volume: f32,
+    /// `easy`, `normal` or `hard` (DIFFICULTIES).
+    pub difficulty: String,
     /// Action -> key name.
     pub bindings: BTreeMap<String, String>,
+    /// Action -> gamepad button name.
+    pub pad_bindings: BTreeMap<String, String>,
 }
 
 impl Default for Config {
@@ -59,7 +90,9 @@ impl Default for Config {
             master_volume: 0.8,
             music_volume: 0.6,
             effects_volume: 0.9,
+            difficulty: "normal".into(),
             bindings: ACTIONS.iter().map(|(a, k)| (a.to_string(), k.to_string())).collect(),
+            pad_bindings: PAD_ACTIONS.iter().map(|(a, k)| (a.to_string(), k.to_string())).collect(),
         }
     }
 }
@@ -100,12 +133,25 @@ impl Config {
                 return Err(format!("{name}_volume {v} is not in [0, 1]"));
             }
         }
+        if !DIFFICULTIES.contains(&self.difficulty.as_str()) {
+            return Err(format!("difficulty '{}' (expected one of {})", self.difficulty, DIFFICULTIES.join(", ")));
+        }
         for (action, key) in &self.bindings {
             if !ACTIONS.iter().any(|(a, _)| a == action) {
                 return Err(format!("unknown action '{action}' in bindings"));
             }
-            if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric()) {
+            if key.is_empty() || key.len() > 32 || !key.chars().all(|c| c.is_ascii_alphanumeric()) {
                 return Err(format!("binding {action} = '{key}' is not a key name"));
+            }
+        }
+        for (action, button) in &self.pad_bindings {
+            if !PAD_ACTIONS.iter().any(|(a, _)| a == action) {
+                return Err(format!("unknown action '{action}' in pad_bindings"));
+            }
+            let ok =
+                button.starts_with("Pad") && button.len() <= 32 && button.chars().all(|c| c.is_ascii_alphanumeric());
+            if !ok {
+                return Err(format!("pad binding {action} = '{button}' is not a gamepad button name"));
             }
         }
         Ok(())
@@ -121,6 +167,10 @@ impl Config {
             Ok(t) => t,
             Err(e) => return (Config::default(), Some(format!("{}: {e}; using defaults", path.display()))),
         };
+        let (text, migrated) = match migrate(&text) {
+            Some(t) => (t, true),
+            None => (text, false),
+        };
         let parsed = toml::from_str::<Config>(&text).map_err(|e| {
             let line = e.span().map(|s| text[..s.start].lines().count().max(1));
             match line {
@@ -135,6 +185,20 @@ impl Config {
                     // Actions the file does not bind keep their default keys.
                     for (a, k) in ACTIONS {
                         c.bindings.entry(a.to_string()).or_insert_with(|| k.to_string());
+                    }
+                    for (a, k) in PAD_ACTIONS {
+                        c.pad_bindings.entry(a.to_string()).or_insert_with(|| k.to_string());
+                    }
+                    if migrated {
+                        // The older file stays beside the new one.
+                        let old = path.with_extension("toml.v1");
+                        let kept = std::fs::copy(path, &old).is_ok() && c.save(path).is_ok();
+                        let note = if kept {
+                            format!("{}: migrated from version 1 (the old file is {})", path.display(), old.display())
+                        } else {
+                            format!("{}: read as version 1; could not write it back as version 2", path.display())
+                        };
+                        log::info!("{note}");
                     }
                     return (c, None);
                 }
@@ -173,6 +237,11 @@ impl Config {
         std::fs::rename(&tmp, path)
     }
 
+    /// The gamepad button bound to `action` ("" when none).
+    pub fn pad_of(&self, action: &str) -> &str {
+        self.pad_bindings.get(action).map(String::as_str).unwrap_or("")
+    }
+
     pub fn key_of(&self, action: &str) -> &str {
         self.bindings.get(action).map(String::as_str).unwrap_or("")
     }
@@ -181,6 +250,31 @@ impl Config {
     pub fn actions_of<'a>(&'a self, key: &'a str) -> impl Iterator<Item = &'a str> + 'a {
         self.bindings.iter().filter(move |(_, k)| k.as_str() == key).map(|(a, _)| a.as_str())
     }
+}
+
+/// A version 1 file as version 2: its own choices kept, `normal` difficulty, and the actions
+/// added since (block, lock on, switch target) on their default keys, or on a spare key when
+/// the file bound that key to something else. None for anything but a version 1 file.
+fn migrate(text: &str) -> Option<String> {
+    let mut table: toml::Table = toml::from_str(text).ok()?;
+    if table.get("version")?.as_integer()? != 1 {
+        return None;
+    }
+    table.insert("version".into(), toml::Value::Integer(CONFIG_VERSION as i64));
+    table.entry("difficulty").or_insert_with(|| toml::Value::String("normal".into()));
+    let bindings = table.entry("bindings").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let toml::Value::Table(b) = bindings else { return None };
+    for (action, key) in ACTIONS.iter().filter(|(a, _)| ["block", "lock_on", "switch_target"].contains(a)) {
+        if b.contains_key(*action) {
+            continue;
+        }
+        let taken = |k: &str| b.values().any(|v| v.as_str() == Some(k));
+        let free = std::iter::once(*key).chain(SPARE_KEYS).find(|k| !taken(k));
+        if let Some(k) = free {
+            b.insert(action.to_string(), toml::Value::String(k.to_string()));
+        }
+    }
+    toml::to_string(&table).ok()
 }
 
 fn keep_aside(path: &Path) -> Option<PathBuf> {
@@ -244,5 +338,41 @@ mod tests {
         let kept: Vec<_> = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok()).collect();
         assert_eq!(kept.len(), 4);
         assert!(std::fs::read_to_string(d.join("settings.toml.bad")).unwrap().contains("not toml"));
+    }
+
+    #[test]
+    fn a_version_1_file_migrates_keeping_its_choices_and_binding_the_new_actions_where_free() {
+        let d = dir("migrate");
+        let p = d.join("settings.toml");
+        // The player had put the potion on I (block's default) and attack on F.
+        let v1 = "version = 1\nwidth = 1600\nheight = 900\nfullscreen = true\nvsync = false\nquality = \"low\"\nmaster_volume = 0.5\nmusic_volume = 0.2\neffects_volume = 0.7\n[bindings]\npotion = \"KeyI\"\nattack = \"KeyF\"\n";
+        std::fs::write(&p, v1).unwrap();
+        let (c, warning) = Config::load(&p);
+        assert_eq!(warning, None, "a migration is not a problem");
+        assert_eq!(
+            (c.width, c.height, c.fullscreen, c.quality.as_str(), c.music_volume),
+            (1600, 900, true, "low", 0.2)
+        );
+        assert_eq!((c.key_of("potion"), c.key_of("attack")), ("KeyI", "KeyF"));
+        assert_eq!(c.key_of("block"), "KeyU", "block's default key was the potion's: a spare one");
+        assert_eq!((c.key_of("lock_on"), c.key_of("switch_target")), ("KeyQ", "KeyR"));
+        assert_eq!((c.pad_of("block"), c.difficulty.as_str()), ("PadLeftTrigger", "normal"));
+        // Written back as version 2, the old file kept beside it.
+        assert!(std::fs::read_to_string(&p).unwrap().contains("version = 2"));
+        assert_eq!(std::fs::read_to_string(d.join("settings.toml.v1")).unwrap(), v1);
+        assert_eq!(Config::load(&p), (c, None));
+    }
+
+    #[test]
+    fn bad_difficulties_and_pad_bindings_are_named() {
+        let d = dir("pad");
+        let p = d.join("settings.toml");
+        let mut c = Config::default();
+        c.pad_bindings.insert("block".into(), "KeyZ".into());
+        c.save(&p).unwrap();
+        assert!(Config::load(&p).1.unwrap().contains("pad binding block = 'KeyZ'"));
+        let c = Config { difficulty: "nightmare".into(), ..Default::default() };
+        c.save(&p).unwrap();
+        assert!(Config::load(&p).1.unwrap().contains("difficulty 'nightmare'"));
     }
 }

@@ -544,7 +544,10 @@ mod tests {
         let mut around: Vec<f32> = at.iter().filter(|p| p.length() < 0.75).map(|p| p.z.atan2(p.x)).collect();
         around.sort_by(f32::total_cmp);
         assert!(around.len() >= 4, "{} touch the hero", around.len());
-        let gaps = around.windows(2).map(|w| w[1] - w[0]).chain([around[0] + std::f32::consts::TAU - around[around.len() - 1]]);
+        let gaps = around
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .chain([around[0] + std::f32::consts::TAU - around[around.len() - 1]]);
         assert!(gaps.fold(0.0, f32::max) < 2.0, "{around:?}");
         // Apart when they start on top of each other, and at most PUSH_OUT a tick.
         let mut c = Crowd::default();

@@ -54,14 +54,31 @@ pub const TURN_RATE: f32 = 14.0;
 #[derive(Clone, Debug, PartialEq)]
 pub enum HeroState {
     Free,
-    Roll { t: f32, dir: Vec3 },
-    Attack { step: usize, attack: ActiveAttack, queued: bool },
+    Roll {
+        t: f32,
+        dir: Vec3,
+    },
+    Attack {
+        step: usize,
+        attack: ActiveAttack,
+        queued: bool,
+    },
     /// The shield raised `t` seconds ago (a parry while `parry` and `t < PARRY_WINDOW`).
-    Block { t: f32, parry: bool },
+    Block {
+        t: f32,
+        parry: bool,
+    },
     /// Reeling from a hit (`length` seconds: a guard break lasts longer).
-    Hit { t: f32, length: f32 },
-    Drink { t: f32 },
-    Dead { t: f32 },
+    Hit {
+        t: f32,
+        length: f32,
+    },
+    Drink {
+        t: f32,
+    },
+    Dead {
+        t: f32,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -582,7 +582,8 @@ mod tests {
 
     #[test]
     fn sanitized_input_is_finite_and_bounded() {
-        let i = InputFrame { movement: Vec2::new(f32::NAN, 5.0), look: Vec2::new(f32::INFINITY, -3.0), buttons: u16::MAX };
+        let i =
+            InputFrame { movement: Vec2::new(f32::NAN, 5.0), look: Vec2::new(f32::INFINITY, -3.0), buttons: u16::MAX };
         let s = i.sanitized();
         assert_eq!(s.movement, Vec2::new(0.0, 1.0));
         assert_eq!(s.look, Vec2::new(0.0, -1.0));

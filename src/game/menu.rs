@@ -2,7 +2,7 @@
 //! through them, and how they are drawn on the overlay. The session (app/game_session.rs)
 //! acts on what they return.
 
-use super::config::{Config, ACTIONS, QUALITIES, RESOLUTIONS};
+use super::config::{Config, ACTIONS, DIFFICULTIES, PAD_ACTIONS, QUALITIES, RESOLUTIONS};
 use crate::ui::canvas::srgb;
 use crate::ui::{Align, Canvas, FontFace, Sprite};
 
@@ -50,8 +50,9 @@ pub struct Menu {
 
 const TITLE_ITEMS: [&str; 3] = ["Start", "Settings", "Quit"];
 const PAUSE_ITEMS: [&str; 3] = ["Resume", "Settings", "Back to title"];
-/// Settings rows before the bindings: quality, resolution, fullscreen, vsync, three volumes.
-const SETTING_ROWS: usize = 7;
+/// Settings rows before the bindings: quality, resolution, fullscreen, vsync, three volumes,
+/// difficulty.
+const SETTING_ROWS: usize = 8;
 
 fn step<T: PartialEq + Copy>(list: &[T], now: T, by: i32) -> T {
     let i = list.iter().position(|x| *x == now).unwrap_or(0) as i32;
@@ -75,8 +76,14 @@ impl Menu {
     pub fn update(&mut self, input: MenuInput, key: Option<&str>, config: &mut Config) -> Option<MenuAction> {
         if let Screen::Rebind { action, from_title } = self.screen {
             if let Some(k) = key {
-                if k != "Escape" {
-                    config.bindings.insert(ACTIONS[action].0.to_string(), k.to_string());
+                let name = ACTIONS[action].0;
+                if k.starts_with("Pad") {
+                    // A gamepad button rebinds the action's button (if it has one on a pad).
+                    if PAD_ACTIONS.iter().any(|(a, _)| *a == name) {
+                        config.pad_bindings.insert(name.to_string(), k.to_string());
+                    }
+                } else if k != "Escape" {
+                    config.bindings.insert(name.to_string(), k.to_string());
                 }
                 self.screen = Screen::Settings { from_title };
                 return (k != "Escape").then_some(MenuAction::Changed);
@@ -155,7 +162,9 @@ impl Menu {
                     3 => config.vsync = !config.vsync,
                     4 => vol(&mut config.master_volume),
                     5 => vol(&mut config.music_volume),
-                    _ => vol(&mut config.effects_volume),
+                    6 => vol(&mut config.effects_volume),
+                    // The next new game plays it (a difficulty is a script layer).
+                    _ => config.difficulty = step(&DIFFICULTIES, config.difficulty.as_str(), by).to_string(),
                 }
                 Some(MenuAction::Changed)
             }
@@ -183,11 +192,13 @@ impl Menu {
                     format!("Master volume: {}", pct(config.master_volume)),
                     format!("Music volume: {}", pct(config.music_volume)),
                     format!("Effects volume: {}", pct(config.effects_volume)),
+                    format!("Difficulty: {} (next game)", config.difficulty),
                 ];
                 for (i, (a, _)) in ACTIONS.iter().enumerate() {
                     let key = match self.screen {
-                        Screen::Rebind { action, .. } if action == i => "press a key...".to_string(),
-                        _ => config.key_of(a).to_string(),
+                        Screen::Rebind { action, .. } if action == i => "press a key or button...".to_string(),
+                        _ if config.pad_of(a).is_empty() => config.key_of(a).to_string(),
+                        _ => format!("{} / {}", config.key_of(a), config.pad_of(a)),
                     };
                     rows.push(format!("{}: {key}", a.replace('_', " ")));
                 }

@@ -20,6 +20,7 @@ pub mod physics;
 pub mod present;
 pub mod replay;
 pub mod rng;
+pub mod save;
 pub mod surroundings;
 pub mod tokens;
 pub mod world;

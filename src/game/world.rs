@@ -11,10 +11,10 @@ use glam::{Mat4, Vec3};
 use super::camera::OrbitCamera;
 use std::sync::Arc;
 
+use super::combat::{hitstop_ticks, PARRY_HITSTOP};
 use super::enemy::{
     Brains, BuiltIn, ClipLengths, Enemy, EnemyEvent, Kind, Recipients, Role, Senses, StateEvent, MAX_INBOX,
 };
-use super::combat::{hitstop_ticks, PARRY_HITSTOP};
 use super::hero::{facing, Blow, Hero, HeroState, Received};
 use super::input::{self, InputFrame, TICK};
 use super::nav::{Navigation, PathBudget, GRID_RADII};
@@ -105,7 +105,10 @@ pub enum Phase {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum GameEvent {
-    Sound { name: &'static str, at: Vec3 },
+    Sound {
+        name: &'static str,
+        at: Vec3,
+    },
     Sparks(Vec3),
     BossFightStarted,
     GateMoved(GateRole),
@@ -754,7 +757,8 @@ impl World {
                 let dir = flat.normalize_or_zero();
                 let in_view = dir.dot(forward) > 0.1 || dist < 4.0;
                 let chest = e.feet + Vec3::Y * e.body.centre_offset();
-                let seen = self.nav.as_ref().is_none_or(|n| n.shape.clear_line(eye, chest, &self.surroundings.gates_closed));
+                let seen =
+                    self.nav.as_ref().is_none_or(|n| n.shape.clear_line(eye, chest, &self.surroundings.gates_closed));
                 (dist <= LOCK_RANGE && in_view && seen).then(|| (e.id, dist, dir.dot(right).atan2(dir.dot(forward))))
             })
             .collect()
@@ -824,7 +828,10 @@ impl World {
             }
             let centre = match e.leap {
                 Some((_, to, _, _)) => to,
-                None => Vec3::new(e.feet.x, e.feet.y, e.feet.z) + if a.def.around { Vec3::ZERO } else { facing(e.yaw) * a.def.reach },
+                None => {
+                    Vec3::new(e.feet.x, e.feet.y, e.feet.z)
+                        + if a.def.around { Vec3::ZERO } else { facing(e.yaw) * a.def.reach }
+                }
             };
             out.push(Telegraph {
                 centre,
