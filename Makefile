@@ -119,8 +119,10 @@ docs-images: build
 		--out docs/images/moonlit-floor.png && \
 	$$bin render --scene assets/scenes/fortress.toml --size 640x360 --set camera=0,2,12,0,2.5,-5 --out docs/images/bloom.png && \
 	$$bin replay assets/replays/victory.replay --screenshot-at 20 --size 960x540 --out docs/images/game-hall.png && \
-	$$bin replay assets/replays/victory.replay --screenshot-at 44 --size 960x540 --out docs/images/game-boss.png && \
-	$$bin replay assets/replays/victory.replay --screenshot-at 73 --size 960x540 --out docs/images/game-victory.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 130 --size 960x540 --out docs/images/game-boss.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 207 --size 960x540 --out docs/images/game-victory.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 62 --out docs/images/mini-boss.png && \
+	$$bin replay assets/replays/victory.replay --screenshot-at 112 --out docs/images/lock-on.png && \
 	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay title --size 960x540 --out docs/images/game-title.png && \
 	$$bin replay assets/replays/victory.replay --screenshot-at 1 --overlay settings --size 960x540 --out docs/images/game-settings.png && \
 	$$bin replay assets/replays/trial_turns.replay --screenshot-at 5 --overlay debug --size 1280x720 --out docs/images/debug-overlay-turns.png && \

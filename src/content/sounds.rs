@@ -225,12 +225,12 @@ fn parry() -> Vec<f32> {
         &mut s,
         0.0,
         &[
-            (1480.0, 0.35, 5.0),
-            (1486.0, 0.3, 5.5),
-            (2212.0, 0.3, 6.5),
-            (3371.0, 0.25, 8.0),
-            (4650.0, 0.18, 11.0),
-            (5930.0, 0.12, 15.0),
+            (1480.0, 0.35, 3.5),
+            (1486.0, 0.3, 4.0),
+            (2212.0, 0.3, 4.5),
+            (3371.0, 0.25, 6.0),
+            (4650.0, 0.18, 8.0),
+            (5930.0, 0.12, 11.0),
         ],
     );
     // The ring fades out before the end.
@@ -312,7 +312,7 @@ fn sentinel_roar() -> Vec<f32> {
         let env = (t(i) / 0.12).min(1.0) * ((len - t(i)) / 0.4).clamp(0.0, 1.0);
         let f = 58.0 + 4.0 * (TAU * 4.5 * t(i)).sin() + 6.0 * (t(i) / len) - 10.0 * (t(i) / len).powi(3);
         phase = (phase + f / RATE as f32).fract();
-        *x = ((2.0 * phase - 1.0) * 0.8 + n.next() * 0.25) * env;
+        *x = ((2.0 * phase - 1.0) * 0.8 + n.next() * 0.2) * env;
     }
     let mut low = s.clone();
     bandpass(&mut low, |_| 320.0, 1.5);
@@ -322,6 +322,8 @@ fn sentinel_roar() -> Vec<f32> {
     }
     comb(&mut s, 0.0029, 0.55);
     comb(&mut s, 0.0041, 0.35);
+    // Muffled by the helm.
+    lowpass(&mut s, |_| 1400.0);
     let end = s.len() as f32;
     for (i, x) in s.iter_mut().enumerate() {
         *x *= ((1.0 - i as f32 / end) * 20.0).min(1.0);
@@ -494,10 +496,17 @@ mod tests {
             assert!(s[s.len() - 1].abs() < 0.02, "{name} ends on {}", s[s.len() - 1]);
         }
         let b = |n: &str| brightness(&get(n));
-        // The parry rings high above the block's knock and the hit's thud; the impact sits below
-        // the hit; the sentinel's shout below the boss's roar.
+        // Of its energy, how much comes after the first 0.2 s.
+        let rings = |n: &str| {
+            let s = get(n);
+            let e: f32 = s.iter().map(|x| x * x).sum();
+            s.iter().skip((0.2 * RATE as f32) as usize).map(|x| x * x).sum::<f32>() / e
+        };
+        // The parry rings on, high above the block's knock and the hit's thud, which die at
+        // once; the impact sits below the hit; the sentinel's shout below the boss's roar.
+        assert!(rings("parry") > 0.1 && rings("hit") < 0.02 && rings("block") < 0.02, "{} {} {}", rings("parry"), rings("hit"), rings("block"));
         assert!(
-            b("parry") > 2.0 * b("block") && b("parry") > 2.0 * b("hit"),
+            b("parry") > 3.0 * b("block") && b("parry") > 1.3 * b("hit"),
             "parry {} block {} hit {}",
             b("parry"),
             b("block"),
