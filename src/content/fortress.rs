@@ -1,8 +1,8 @@
 //! The fortress, the game's level, made in code: a courtyard under the night sky, the keep's
-//! first hall with two arcades of pillars (the soldiers' hall), a gate, a torch-lit corridor,
-//! a stair up, and an octagonal boss arena open to the sky. Walls, floors, pillars and stairs
-//! are nodes tagged `"collision": true` in their extras; 64 torches and braziers carry
-//! `KHR_lights_punctual` point lights.
+//! first hall with two arcades of pillars (the soldiers' hall), a gate, a torch-lit corridor
+//! (the sentinel's), a stair up, and an octagonal boss arena open to the sky. Walls, floors,
+//! pillars and stairs are nodes tagged `"collision": true` in their extras; 64 torches and
+//! braziers carry `KHR_lights_punctual` point lights.
 //!
 //! Axes: +Y up, the player starts in the courtyard at +Z and goes towards -Z. Metres.
 
@@ -352,10 +352,13 @@ pub fn build(texture_size: u32) -> (Vec<u8>, FortressLayout) {
             ("soldier", Vec3::new(0.0, 0.0, -15.0), 0.0),
             ("soldier", Vec3::new(-3.0, 0.0, -22.0), 0.0),
             ("soldier", Vec3::new(3.0, 0.0, -22.0), 0.0),
+            // The mini-boss holds the corridor, six metres short of the stairs, facing the gate.
+            ("sentinel", Vec3::new(0.0, 0.0, -46.0), 0.0),
             ("boss", Vec3::new(0.0, 3.0, -84.0), 0.0),
             ("potion", Vec3::new(-13.0, 0.0, 29.0), 0.0),
             ("potion", Vec3::new(8.5, 0.0, -30.5), 0.0),
-            ("potion", Vec3::new(0.0, 0.0, -45.0), 0.0),
+            // Just inside the gate, by the corridor's left wall: taken before the sentinel.
+            ("potion", Vec3::new(-1.4, 0.0, -36.0), 0.0),
             // The arena's door: a second gate, raised, drops here when the fight starts.
             ("arena_gate", Vec3::new(0.0, 3.0, -60.0), 0.0),
         ],

@@ -1,7 +1,8 @@
 //! The game's own content, made by code with no artist and no downloads: the fortress, the
-//! hero, the soldier and the boss (skinned, with clips), props, and their procedural stone,
-//! wood, metal and cloth textures, and the sounds and music (`sounds.rs`). `yamidama bake` writes it to `assets/`; the output is
-//! deterministic (a test rebuilds it and compares bytes).
+//! hero, the soldier, the sentinel and the boss (skinned, with clips), props, and their
+//! procedural stone, wood, metal and cloth textures, and the sounds and music (`sounds.rs`).
+//! `yamidama bake` writes it to `assets/`; the output is deterministic (a test rebuilds it and
+//! compares bytes).
 
 pub mod characters;
 pub mod fortress;

@@ -259,7 +259,7 @@ fn impact() -> Vec<f32> {
     for (i, x) in s.iter_mut().enumerate() {
         *x *= (1.0 - i as f32 / n).min(0.1) * 10.0;
     }
-    normalise(s, 0.9)
+    normalise(s, 0.8)
 }
 
 /// A guard broken, the shield knocked aside: a splintering crack, then its clatter, knocks of
@@ -276,7 +276,7 @@ fn guard_break() -> Vec<f32> {
         }
     }
     for (x, c) in s.iter_mut().zip(&crack) {
-        *x += c * 2.5;
+        *x += c * 2.0;
     }
     for (i, x) in s.iter_mut().enumerate() {
         *x += (TAU * (60.0 + 60.0 * decay(i, 30.0)) * t(i)).sin() * decay(i, 20.0) * 0.8;
@@ -504,7 +504,13 @@ mod tests {
         };
         // The parry rings on, high above the block's knock and the hit's thud, which die at
         // once; the impact sits below the hit; the sentinel's shout below the boss's roar.
-        assert!(rings("parry") > 0.1 && rings("hit") < 0.02 && rings("block") < 0.02, "{} {} {}", rings("parry"), rings("hit"), rings("block"));
+        assert!(
+            rings("parry") > 0.1 && rings("hit") < 0.02 && rings("block") < 0.02,
+            "{} {} {}",
+            rings("parry"),
+            rings("hit"),
+            rings("block")
+        );
         assert!(
             b("parry") > 3.0 * b("block") && b("parry") > 1.3 * b("hit"),
             "parry {} block {} hit {}",
@@ -520,26 +526,5 @@ mod tests {
             b("boss_roar")
         );
         assert!(b("guard_break") > b("block"), "guard_break {} block {}", b("guard_break"), b("block"));
-    }
-}
-#[cfg(test)]
-mod scratch {
-    use super::*;
-    #[test]
-    #[ignore]
-    fn print_sounds() {
-        for (name, bytes) in all() {
-            let s = wav::decode(&bytes, name).unwrap().samples;
-            let e: f32 = s.iter().map(|x| x * x).sum();
-            let d: f32 = s.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
-            let rms = (e / s.len() as f32).sqrt();
-            let peak = s.iter().fold(0.0f32, |m, x| m.max(x.abs()));
-            let late: f32 = s.iter().skip((0.2 * RATE as f32) as usize).map(|x| x * x).sum::<f32>() / e;
-            eprintln!(
-                "{name:14} len {:.2} peak {peak:.2} rms {rms:.3} bright {:.3} late {late:.3}",
-                s.len() as f32 / RATE as f32,
-                (d / e).sqrt()
-            );
-        }
     }
 }

@@ -72,8 +72,22 @@ pub struct Crowd {
     hash: Hash,
     /// The largest radius in the table (how far the hash is searched).
     max_radius: f32,
-    /// Reused by each query.
-    near: Vec<u32>,
+    /// The bodies near the one moving (`gather`), reused by each query.
+    close: Vec<(Vec2, f32, f32)>,
+}
+
+/// Adds `o` (slot `j`) to `close` when it may block `me` (slot `slot`, feet `f` at height `y`)
+/// within `radius` (plus the two radii's excess over `me`'s and the largest) of `p`.
+#[allow(clippy::too_many_arguments)] // the inner loop of `gather`, inlined
+#[inline]
+fn touching(close: &mut Vec<(Vec2, f32, f32)>, me: &Member, slot: u32, f: Vec2, y: f32, o: &Member, j: u32, p: Vec2, radius: f32) {
+    if j == slot || !o.enabled || o.feet.y >= y + me.height() || y >= o.feet.y + o.height() {
+        return;
+    }
+    let q = o.xz();
+    if q.distance_squared(p) <= radius * radius {
+        close.push((q, me.radius + o.radius, f.distance(q)));
+    }
 }
 
 /// A uniform grid of HASH_CELL cells hashed into buckets, each bucket the members whose feet
@@ -180,32 +194,45 @@ impl Crowd {
         h.valid = true;
     }
 
-    /// The live members whose feet may be within `radius` of `p` (a superset, in table
-    /// order), into `self.near`.
-    fn gather(&mut self, p: Vec2, radius: f32) {
+    /// The bodies `slot`'s (at `from`'s height) may touch within `radius` of `p`, into
+    /// `self.close`: each's place (x, z), the distance at which two touch, and how far it is
+    /// from `from` now. In table order within each hash bucket, the buckets in a fixed order.
+    fn gather(&mut self, slot: u32, from: Vec3, p: Vec2, radius: f32) {
         if !self.hash.valid {
             self.build_hash();
         }
-        self.near.clear();
+        self.close.clear();
+        let me = self.members[slot as usize];
+        let f = Vec2::new(from.x, from.z);
         let h = &self.hash;
         let mask = h.start.len() - 2;
         let r = radius + h.drift;
         let (x0, z0) = hash_cell(p - Vec2::splat(r));
         let (x1, z1) = hash_cell(p + Vec2::splat(r));
-        // A huge radius (never asked for) would visit every bucket many times over.
-        if (x1 - x0 + 1) as usize * (z1 - z0 + 1) as usize > mask + 1 {
-            self.near.extend((0..self.members.len() as u32).filter(|i| self.members[*i as usize].live));
-            return;
-        }
+        let mut seen = [usize::MAX; 49];
+        let mut n = 0;
         for z in z0..=z1 {
             for x in x0..=x1 {
                 let b = bucket(x, z, mask);
-                self.near.extend_from_slice(&h.entries[h.start[b] as usize..h.start[b + 1] as usize]);
+                // Two cells may share a bucket; a huge radius (never asked for) looks at all.
+                if n < seen.len() && seen[..n].contains(&b) {
+                    continue;
+                }
+                if n < seen.len() {
+                    seen[n] = b;
+                    n += 1;
+                } else {
+                    self.close.clear();
+                    for (j, o) in self.members.iter().enumerate() {
+                        touching(&mut self.close, &me, slot, f, from.y, o, j as u32, p, radius);
+                    }
+                    return;
+                }
+                for &j in &h.entries[h.start[b] as usize..h.start[b + 1] as usize] {
+                    touching(&mut self.close, &me, slot, f, from.y, &self.members[j as usize], j, p, radius);
+                }
             }
         }
-        // Two cells may share a bucket.
-        self.near.sort_unstable();
-        self.near.dedup();
     }
 
     /// Where `slot`'s body may go instead of `to` (x, z) from `from`, out of the others'
@@ -217,25 +244,16 @@ impl Crowd {
             return to;
         }
         let (f, mut t) = (Vec2::new(from.x, from.z), to);
-        self.gather(t, me.radius + self.max_radius + f.distance(t) + PUSH_OUT);
-        let blocks = |o: &Member, j: u32| {
-            j != slot && o.enabled && o.feet.y < from.y + me.height() && from.y < o.feet.y + o.height()
-        };
+        // Every body the passes below may push it into: within a step of the way.
+        self.gather(slot, from, t, me.radius + self.max_radius + f.distance(t) + PUSH_OUT);
         for _pass in 0..4 {
             let mut pushed = false;
-            for &j in &self.near {
-                let o = &self.members[j as usize];
-                if !blocks(o, j) {
-                    continue;
-                }
-                let q = o.xz();
-                let reach = me.radius + o.radius;
+            for &(q, reach, before) in &self.close {
                 let v = t - q;
                 let d2 = v.length_squared();
                 if d2 >= reach * reach {
                     continue;
                 }
-                let before = f.distance(q);
                 let need = reach.min(before + PUSH_OUT);
                 let d = d2.sqrt();
                 if d >= need {
@@ -258,20 +276,26 @@ impl Crowd {
         }
         // Pushed out of one into another, still: the move goes only as far as it gets without
         // going deeper into anyone (staying put always does).
-        let deeper = |t: Vec2| {
-            self.near.iter().any(|&j| {
-                let o = &self.members[j as usize];
-                let reach = me.radius + o.radius;
-                blocks(o, j) && t.distance(o.xz()) < reach.min(f.distance(o.xz())) - 1e-4
-            })
-        };
         for k in [1.0, 0.5, 0.25] {
-            let try_t = f + (t - f) * k;
-            if !deeper(try_t) {
-                return try_t;
+            let part = f + (t - f) * k;
+            if !self.deeper_close(part) {
+                return part;
             }
         }
         f
+    }
+
+    /// Whether `slot`'s body at `t` (x, z), come from `from`, is deeper in another body than
+    /// it was at `from` (and overlaps it): a move the walls changed after `keep_apart`.
+    pub fn deeper(&mut self, slot: u32, from: Vec3, t: Vec2) -> bool {
+        let Some(me) = self.member(slot).copied() else { return false };
+        self.gather(slot, from, t, me.radius + self.max_radius);
+        self.deeper_close(t)
+    }
+
+    /// `deeper` among the bodies `gather` found.
+    fn deeper_close(&self, t: Vec2) -> bool {
+        self.close.iter().any(|&(q, reach, before)| t.distance(q) < reach.min(before) - 1e-4)
     }
 
     /// The entities whose hurt boxes (bodies grown by HURT_MARGIN) a ball at `centre`

@@ -199,7 +199,21 @@ impl Physics {
     ) -> Option<Moved> {
         let desired = if desired.is_finite() { desired } else { Vec3::ZERO };
         let to = self.crowd.keep_apart(c.slot, feet, Vec2::new(feet.x + desired.x, feet.z + desired.z));
-        let at = crowd::walk(grid, gates_closed, feet, to)?;
+        let mut at = crowd::walk(grid, gates_closed, feet, to)?;
+        let xz = |p: Vec3| Vec2::new(p.x, p.z);
+        if xz(at).distance(to) > 1e-4 && self.crowd.deeper(c.slot, feet, xz(at)) {
+            // A wall turned the move (it slid) into another body: half of it, a quarter, or
+            // none.
+            let from = xz(feet);
+            at = crowd::walk(grid, gates_closed, feet, from)?;
+            for k in [0.5, 0.25] {
+                let part = crowd::walk(grid, gates_closed, feet, from + (to - from) * k)?;
+                if !self.crowd.deeper(c.slot, feet, xz(part)) {
+                    at = part;
+                    break;
+                }
+            }
+        }
         let fall = feet.y + desired.y.min(0.0);
         Some(if fall <= at.y + SNAP {
             Moved { feet: at, grounded: true }
