@@ -80,7 +80,17 @@ pub struct Crowd {
 /// within `radius` (plus the two radii's excess over `me`'s and the largest) of `p`.
 #[allow(clippy::too_many_arguments)] // the inner loop of `gather`, inlined
 #[inline]
-fn touching(close: &mut Vec<(Vec2, f32, f32)>, me: &Member, slot: u32, f: Vec2, y: f32, o: &Member, j: u32, p: Vec2, radius: f32) {
+fn touching(
+    close: &mut Vec<(Vec2, f32, f32)>,
+    me: &Member,
+    slot: u32,
+    f: Vec2,
+    y: f32,
+    o: &Member,
+    j: u32,
+    p: Vec2,
+    radius: f32,
+) {
     if j == slot || !o.enabled || o.feet.y >= y + me.height() || y >= o.feet.y + o.height() {
         return;
     }
