@@ -54,6 +54,25 @@ fn play(rec: &Replay, mods: Vec<PathBuf>, mut each: impl FnMut(&World)) {
     assert!(errors.is_empty(), "{errors:?}");
 }
 
+/// The fortress from the arena's checkpoint with `mods`, the skilled autopilot playing, for
+/// at most `ticks` (or the outcome); `each` after every tick.
+fn play_live(mods: Vec<PathBuf>, ticks: u64, mut each: impl FnMut(&World)) {
+    let sources = Sources { root: default_root(), mods };
+    let level = Level::load(&default_scene()).unwrap();
+    let mut w = World::new(&level.scene, level.durations.clone(), 7).unwrap();
+    let rt = script::attach_stack(&mut w, &sources).unwrap();
+    w.start_at_checkpoint().unwrap();
+    let mut pilot = yamidama::game::replay::Autopilot::skilled();
+    while w.tick < ticks && !w.over() {
+        let i = pilot.next(&w);
+        w.step(i);
+        each(&w);
+        w.events.clear();
+    }
+    let errors = rt.borrow().errors.clone();
+    assert!(errors.is_empty(), "{errors:?}");
+}
+
 /// The closest the first soldier came to the hero over the trial, and the first tick it
 /// was within `reach`.
 fn closest_approach(rec: &Replay, mods: Vec<PathBuf>, reach: f32) -> (f32, Option<u64>, bool) {
@@ -186,11 +205,12 @@ fn soldiers_take_turns_within_the_token_budget_and_circle_while_they_wait() {
 #[test]
 fn reinforcements_spawn_within_their_slots_and_the_dead_are_carried_off() {
     // The example mod: the boss's roars spawn soldiers (4 slots), the dead despawn after 6 s.
-    let rec = replay("victory.replay");
+    // Played live from the checkpoint by the skilled autopilot (a recording of the shipped
+    // game would not fit a game with more soldiers in it).
     let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/examples/reinforcements");
     let (mut most, mut spawned_ids, mut carried_off) = (0, Vec::new(), 0);
     let mut gate_shut_in_fight = false;
-    play(&rec, vec![example], |w| {
+    play_live(vec![example], 60 * 120, |w| {
         let live: Vec<_> = w.enemies.iter().filter(|e| e.spawn_slot.is_some() && !e.despawned).collect();
         most = most.max(live.len());
         for e in &live {

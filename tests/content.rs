@@ -48,7 +48,7 @@ fn baked_models_load_with_their_clips() {
         }
     }
     let expect: &[(&str, &[&str])] = &[
-        ("hero", &["idle", "walk", "run", "roll", "attack1", "attack2", "attack3", "hit", "death"]),
+        ("hero", &["idle", "walk", "run", "roll", "attack1", "attack2", "attack3", "hit", "block", "death"]),
         ("soldier", &["idle", "walk", "run", "attack", "hit", "death"]),
         ("boss", &["idle", "walk", "jump_attack", "swipe_attack", "scream", "hit", "death"]),
         ("sentinel", &["idle", "walk", "run", "sweep", "cleave", "thrust", "hit", "stagger", "death"]),
@@ -61,6 +61,10 @@ fn baked_models_load_with_their_clips() {
             assert!(c.duration > 0.2 && !c.channels.is_empty(), "{name}/{clip}");
         }
     }
+    // The hero's block loops for as long as the shield is held up.
+    let hero = yamidama::assets::gltf_scene::load_clips(&assets().join("models/hero.glb")).unwrap();
+    let block = hero.iter().find(|c| c.name == "block").unwrap();
+    assert!((block.duration - 1.0).abs() < 1e-4, "the hero's block is {} s", block.duration);
 }
 
 /// The figure's height and half its widest reach across (X) and depth (Z) in its rest pose.

@@ -184,6 +184,39 @@ fn hit(t: f32, len: f32) -> Pose {
     p
 }
 
+/// The hero's guard while the shield is up: crouched and leaning in, the left foot forward
+/// and the body turned a little to lead with the shield, which the left forearm holds across
+/// the chest, its face to the front and its rim at the eyes; the sword is drawn back at the
+/// right side, its point up and forward, ready. It breathes (the chest, the shield with it,
+/// and the hips), and the loop joins.
+fn block(t: f32, len: f32) -> Pose {
+    let s = (t / len * TAU).sin();
+    let mut p = Pose::rest();
+    // The front knee bent over its foot, the back leg stretched onto the ball of its foot.
+    p.x(THIGH_L, -0.5).x(SHIN_L, 0.5).x(THIGH_R, 0.54).x(SHIN_R, 0.04);
+    p.y(SPINE, -0.2).x(SPINE, 0.14 + 0.015 * s).x(CHEST, 0.08 + 0.03 * s);
+    // The head comes up and round to look over the rim.
+    p.y(HEAD, 0.18).x(HEAD, -0.2 - 0.03 * s);
+    // The sword arm drawn back, elbow bent; the shield arm solved onto the shield's place.
+    p.x(UPPER_ARM_R, 0.7).z(UPPER_ARM_R, -0.3).x(FOREARM_R, -2.0).x(HAND_R, 0.2).y(HAND_R, -0.3);
+    raise_shield(&mut p, Vec3::new(-0.06, 1.53 + 0.008 * s, 0.3), Vec3::new(1.0, -0.3, 0.3), Vec3::new(0.2, 0.25, 1.0));
+    p.hips = Vec3::new(0.0, -0.05 + 0.004 * s, 0.0);
+    p
+}
+
+/// Puts the hero's left wrist at `wrist` (in the chest's frame, rest-skeleton coordinates),
+/// the elbow bent out towards `pole`, and turns the forearm about its length so the shield
+/// on its outer side (the forearm's +X) faces `face` as nearly as it can.
+fn raise_shield(p: &mut Pose, wrist: Vec3, pole: Vec3, face: Vec3) {
+    let (up, fore) = reach(Vec3::from(BONES[UPPER_ARM_L].2), wrist, pole);
+    let arm = up * fore;
+    let along = arm * Vec3::NEG_Y;
+    let (out, want) = (arm * Vec3::X, (face - along * face.dot(along)).normalize());
+    let twist = Quat::from_axis_angle(along, out.cross(want).dot(along).atan2(out.dot(want)));
+    p.rot[UPPER_ARM_L] = up;
+    p.rot[FOREARM_L] = (up.inverse() * twist * arm).normalize();
+}
+
 fn death(t: f32, len: f32) -> Pose {
     let u = t / len;
     let fall = smooth(u / 0.7);
@@ -242,6 +275,7 @@ const HERO_CLIPS: &[ClipDef] = &[
     ClipDef { name: "attack2", length: 0.55, pose: attack2 },
     ClipDef { name: "attack3", length: 0.75, pose: attack3 },
     ClipDef { name: "hit", length: 0.4, pose: hit },
+    ClipDef { name: "block", length: 1.0, pose: block },
     ClipDef { name: "death", length: 1.4, pose: death },
 ];
 
@@ -1053,9 +1087,12 @@ fn parts(fig: Figure, scale: f32, girth: f32, d: &Dress) -> Vec<(usize, Primitiv
     out
 }
 
+/// Adds a rigid part: (joint, material, what to append to its primitive).
+type AddPart<'a> = dyn FnMut(usize, usize, &dyn Fn(&mut PrimitiveData)) + 'a;
+
 /// The sentinel's own pieces: a great helm with a glowing eye slit, a gorget, layered
 /// pauldrons, knee cops, a dark tabard over the plate, a belt, and the greatsword.
-fn sentinel_parts(part: &mut dyn FnMut(usize, usize, &dyn Fn(&mut PrimitiveData)), s: f32, g: f32, d: &Dress) {
+fn sentinel_parts(part: &mut AddPart, s: f32, g: f32, d: &Dress) {
     let q = Quat::IDENTITY;
     let tile = 0.4 * s;
     // The great helm: a drum with a low dome, a brow band, a flat face plate with the eye slit
@@ -1332,32 +1369,68 @@ mod tests {
         (fist(HAND_L).distance(want), w[HAND_L].1.angle_between(w[HAND_R].1))
     }
 
+    /// The hero's shield (on the left forearm, as `parts` makes it): its centre, and the way
+    /// its face looks.
+    fn shield(p: &Pose) -> (Vec3, Vec3) {
+        let (at, turn) = world(p)[FOREARM_L];
+        let mid = (Vec3::from(BONES[HAND_L].2) - Vec3::from(BONES[FOREARM_L].2)) * 0.5;
+        (at + turn * (mid + Vec3::X * 0.09), turn * Vec3::X)
+    }
+
+    /// The block: the shield up before the chest and the face and looking ahead, the body
+    /// crouched and leaning in, the sword drawn back behind the shield with its point up, the
+    /// feet on the ground; it breathes, and its loop joins.
     #[test]
-    #[ignore]
-    fn print_the_sentinel() {
-        for c in SENTINEL_CLIPS {
-            for k in 0..=(c.length * 20.0) as usize {
-                let t = k as f32 / 20.0;
-                let p = (c.pose)(t, c.length);
-                let (e, a) = grip_error(&p);
-                let w = world(&p);
-                let s = Figure::Sentinel.build().0;
-                if std::env::var("CLIP").is_ok_and(|n| n != c.name) {
-                    continue;
-                }
-                let r = |v: f32| (v * 100.0).round() / 100.0;
-                let knees = [SHIN_L, SHIN_R].map(|j| r(w[j].0.y * s));
-                let feet = [(SHIN_L, 1.0f32), (SHIN_R, -1.0)].map(|(j, side)| {
-                    r((w[j].0 + w[j].1 * (Vec3::new(0.1 * side, 0.0, 0.05) - Vec3::from(BONES[j].2))).y * s)
-                });
-                let fist = (w[HAND_R].0 + w[HAND_R].1 * FIST) * s;
-                eprintln!(
-                    "{} {t:.2}: grip {e:.3} {a:.2} point {:.2?} fist {:.2?} head {:.2?} knees {knees:?} feet {feet:?}",
-                    c.name,
-                    point(&p),
-                    fist,
-                    w[HEAD].0 * s
-                );
+    fn the_heros_block_holds_the_shield_up_and_loops() {
+        let c = HERO_CLIPS.iter().find(|c| c.name == "block").unwrap();
+        assert_eq!(c.length, 1.0);
+        let (first, last) = ((c.pose)(0.0, c.length), (c.pose)(c.length, c.length));
+        let same = first.rot.iter().zip(&last.rot).all(|(x, y)| x.abs_diff_eq(*y, 1e-4) || x.abs_diff_eq(-*y, 1e-4));
+        assert!(same && first.hips.abs_diff_eq(last.hips, 1e-4), "the block's loop does not join");
+        let mut breath: f32 = 0.0;
+        for k in 0..=30 {
+            let t = k as f32 / 30.0 * c.length;
+            let p = (c.pose)(t, c.length);
+            assert!(p.rot.iter().all(|q| q.is_finite() && q.is_normalized()), "at {t}");
+            let w = world(&p);
+            let (centre, face) = shield(&p);
+            breath = breath.max(centre.distance(shield(&first).0));
+            // The head sphere's centre: 1.68 m up in the rest pose.
+            let head = w[HEAD].0 + w[HEAD].1 * Vec3::new(0.0, 0.12, 0.0);
+            assert!(head.y < 1.66 && head.z > 0.04, "at {t}: not crouched and leaning in, the head at {head}");
+            assert!(
+                centre.z > head.z + 0.25 && centre.x.abs() < 0.1 && centre.y > w[CHEST].0.y + 0.05,
+                "at {t}: the shield at {centre} is not before the chest"
+            );
+            assert!(centre.y + 0.27 > head.y, "at {t}: the shield's rim at {} is below the face", centre.y + 0.27);
+            assert!(face.z > 0.95, "at {t}: the shield faces {face}");
+            let fist = w[HAND_R].0 + w[HAND_R].1 * FIST;
+            let blade = w[HAND_R].1 * Vec3::Z;
+            assert!(fist.z < centre.z - 0.3 && fist.x < -0.2, "at {t}: the sword hand at {fist}");
+            assert!(blade.y > 0.5 && blade.z > 0.2, "at {t}: the blade points {blade}");
+            for (j, side) in [(SHIN_L, 1.0f32), (SHIN_R, -1.0)] {
+                let lowest = [(-0.06f32, -0.07f32), (0.06, -0.07), (-0.06, 0.17), (0.06, 0.17)]
+                    .map(|(x, z)| (w[j].0 + w[j].1 * (Vec3::new(0.1 * side + x, 0.0, z) - Vec3::from(BONES[j].2))).y)
+                    .into_iter()
+                    .fold(f32::INFINITY, f32::min);
+                assert!(lowest.abs() < 0.015, "at {t}: a foot's sole is at {lowest} m");
+            }
+        }
+        assert!(breath > 0.004 && breath < 0.03, "the shield moves {breath} m as the hero breathes");
+    }
+
+    /// The sentinel's own shapes (the point, the helm, the tabard) wind counter-clockwise seen
+    /// from the side their normals face, as glTF's front faces do.
+    #[test]
+    fn the_sentinels_parts_wind_outwards() {
+        let d = Dress { cloth: 0, metal: 1, wood: usize::MAX, leather: 2, skin: usize::MAX, glow: 3 };
+        let (scale, girth) = Figure::Sentinel.build();
+        for (joint, p, _) in parts(Figure::Sentinel, scale, girth, &d) {
+            for t in p.indices.chunks(3) {
+                let v = |i: u32| Vec3::from(p.positions[i as usize]);
+                let n: Vec3 = t.iter().map(|i| Vec3::from(p.normals[*i as usize])).sum();
+                let face = (v(t[1]) - v(t[0])).cross(v(t[2]) - v(t[0]));
+                assert!(face.length() > 1e-9 && face.dot(n) > 0.0, "joint {joint}: triangle {t:?}");
             }
         }
     }

@@ -270,9 +270,9 @@ fn guard_break() -> Vec<f32> {
     bandpass(&mut crack, |i| 2600.0 - 1400.0 * (t(i) / 0.1).min(1.0), 1.4);
     let mut s = buffer(0.5);
     // Splinters: sparse clicks through the first tenth of a second.
-    for i in 0..(0.12 * RATE as f32) as usize {
+    for (i, x) in s.iter_mut().enumerate().take((0.12 * RATE as f32) as usize) {
         if n.next() > 0.93 {
-            s[i] += n.next() * 1.5 * decay(i, 20.0);
+            *x += n.next() * 1.5 * decay(i, 20.0);
         }
     }
     for (x, c) in s.iter_mut().zip(&crack) {

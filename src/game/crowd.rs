@@ -23,7 +23,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::nav::{NavGrid, CELL, MAX_STEP};
+use super::nav::{LevelShape, NavGrid, CELL, MAX_STEP};
 
 /// A hurt box is the body grown by this much around (and half of it above and below).
 pub const HURT_MARGIN: f32 = 0.1;
@@ -36,11 +36,11 @@ const SUBSTEP: f32 = 0.2;
 const MAX_WALK: f32 = 3.2;
 /// A body whose feet are farther than this from its cell's floor is off the grid (another
 /// floor over the same cell, or in the air).
-const OFF_FLOOR: f32 = MAX_STEP + 0.3;
+pub const OFF_FLOOR: f32 = MAX_STEP + 0.3;
 /// The spatial hash's cell (metres).
 const HASH_CELL: f32 = 1.0;
 /// A body more than this far from where it was hashed makes the hash be built again.
-const MAX_DRIFT: f32 = 0.5;
+const MAX_DRIFT: f32 = 0.25;
 
 /// One character's body: feet, capsule, entity (0 the hero, then the enemies).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,11 +100,16 @@ fn touching(
     }
 }
 
-/// A uniform grid of HASH_CELL cells hashed into buckets, each bucket the members whose feet
-/// were in one of its cells when it was built (a counting sort: members in table order).
+/// A uniform grid over the bodies' extent (HASH_CELL cells, coarser when they are spread
+/// very far), each cell the members whose feet were in it when it was built: a counting sort
+/// by cell, so a row of cells is one run of members (in table order within a cell).
 #[derive(Default)]
 struct Hash {
-    /// Bucket b holds `entries[start[b]..start[b + 1]]`.
+    cell: f32,
+    /// The grid's first cell (x, z) and its size in cells.
+    corner: (i32, i32),
+    size: (i32, i32),
+    /// Cell c holds `entries[start[c]..start[c + 1]]`.
     start: Vec<u32>,
     entries: Vec<u32>,
     /// Where each member was when the hash was built.
@@ -114,12 +119,14 @@ struct Hash {
     valid: bool,
 }
 
-fn hash_cell(p: Vec2) -> (i32, i32) {
-    ((p.x / HASH_CELL).floor() as i32, (p.y / HASH_CELL).floor() as i32)
-}
+/// Cells a hash holds at most (the bodies spread farther get coarser cells).
+const MAX_HASH_CELLS: f32 = 65536.0;
 
-fn bucket(x: i32, z: i32, mask: usize) -> usize {
-    ((x as u32).wrapping_mul(0x9E37_79B1) ^ (z as u32).wrapping_mul(0x85EB_CA77)) as usize & mask
+impl Hash {
+    fn cell_of(&self, p: Vec2) -> (i32, i32) {
+        let c = ((p.x / self.cell).floor() as i32, (p.y / self.cell).floor() as i32);
+        ((c.0 - self.corner.0).clamp(0, self.size.0 - 1), (c.1 - self.corner.1).clamp(0, self.size.1 - 1))
+    }
 }
 
 impl Crowd {
@@ -176,29 +183,38 @@ impl Crowd {
 
     fn build_hash(&mut self) {
         let h = &mut self.hash;
-        let buckets = (self.members.len() * 2).next_power_of_two().max(64);
-        let mask = buckets - 1;
+        let live = || self.members.iter().filter(|m| m.live);
+        let (lo, hi) = live().fold((Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)), |(lo, hi), m| {
+            (lo.min(m.xz()), hi.max(m.xz()))
+        });
+        let (lo, hi) = if lo.x <= hi.x { (lo, hi) } else { (Vec2::ZERO, Vec2::ZERO) };
+        let area = ((hi.x - lo.x) / HASH_CELL + 1.0) * ((hi.y - lo.y) / HASH_CELL + 1.0);
+        h.cell = HASH_CELL * (area / MAX_HASH_CELLS).sqrt().max(1.0);
+        h.corner = ((lo.x / h.cell).floor() as i32, (lo.y / h.cell).floor() as i32);
+        h.size = ((hi.x / h.cell).floor() as i32 - h.corner.0 + 1, (hi.y / h.cell).floor() as i32 - h.corner.1 + 1);
+        let cells = h.size.0 as usize * h.size.1 as usize;
         h.start.clear();
-        h.start.resize(buckets + 1, 0);
+        h.start.resize(cells + 1, 0);
         h.at.clear();
         h.at.extend(self.members.iter().map(Member::xz));
-        let key = |m: &Member| {
-            let (x, z) = hash_cell(m.xz());
-            bucket(x, z, mask)
+        let index = |h: &Hash, m: &Member| {
+            let (x, z) = h.cell_of(m.xz());
+            z as usize * h.size.0 as usize + x as usize
         };
-        for m in self.members.iter().filter(|m| m.live) {
-            h.start[key(m) + 1] += 1;
+        for m in live() {
+            let c = index(h, m);
+            h.start[c + 1] += 1;
         }
-        for b in 0..buckets {
-            h.start[b + 1] += h.start[b];
+        for c in 0..cells {
+            h.start[c + 1] += h.start[c];
         }
         h.entries.clear();
-        h.entries.resize(h.start[buckets] as usize, 0);
-        let mut fill: Vec<u32> = h.start[..buckets].to_vec();
+        h.entries.resize(h.start[cells] as usize, 0);
+        let mut fill: Vec<u32> = h.start[..cells].to_vec();
         for (i, m) in self.members.iter().enumerate().filter(|(_, m)| m.live) {
-            let b = key(m);
-            h.entries[fill[b] as usize] = i as u32;
-            fill[b] += 1;
+            let c = index(h, m);
+            h.entries[fill[c] as usize] = i as u32;
+            fill[c] += 1;
         }
         h.drift = 0.0;
         h.valid = true;
@@ -206,7 +222,7 @@ impl Crowd {
 
     /// The bodies `slot`'s (at `from`'s height) may touch within `radius` of `p`, into
     /// `self.close`: each's place (x, z), the distance at which two touch, and how far it is
-    /// from `from` now. In table order within each hash bucket, the buckets in a fixed order.
+    /// from `from` now. In the hash's order (rows, then cells, then the table's).
     fn gather(&mut self, slot: u32, from: Vec3, p: Vec2, radius: f32) {
         if !self.hash.valid {
             self.build_hash();
@@ -215,32 +231,15 @@ impl Crowd {
         let me = self.members[slot as usize];
         let f = Vec2::new(from.x, from.z);
         let h = &self.hash;
-        let mask = h.start.len() - 2;
         let r = radius + h.drift;
-        let (x0, z0) = hash_cell(p - Vec2::splat(r));
-        let (x1, z1) = hash_cell(p + Vec2::splat(r));
-        let mut seen = [usize::MAX; 49];
-        let mut n = 0;
-        for z in z0..=z1 {
-            for x in x0..=x1 {
-                let b = bucket(x, z, mask);
-                // Two cells may share a bucket; a huge radius (never asked for) looks at all.
-                if n < seen.len() && seen[..n].contains(&b) {
-                    continue;
-                }
-                if n < seen.len() {
-                    seen[n] = b;
-                    n += 1;
-                } else {
-                    self.close.clear();
-                    for (j, o) in self.members.iter().enumerate() {
-                        touching(&mut self.close, &me, slot, f, from.y, o, j as u32, p, radius);
-                    }
-                    return;
-                }
-                for &j in &h.entries[h.start[b] as usize..h.start[b + 1] as usize] {
-                    touching(&mut self.close, &me, slot, f, from.y, &self.members[j as usize], j, p, radius);
-                }
+        // Bodies beyond the grid's edge were hashed into its edge cells: clamping finds them.
+        let (x0, z0) = h.cell_of(p - Vec2::splat(r));
+        let (x1, z1) = h.cell_of(p + Vec2::splat(r));
+        let w = h.size.0 as usize;
+        for z in z0 as usize..=z1 as usize {
+            let run = h.start[z * w + x0 as usize] as usize..h.start[z * w + x1 as usize + 1] as usize;
+            for &j in &h.entries[run] {
+                touching(&mut self.close, &me, slot, f, from.y, &self.members[j as usize], j, p, radius);
             }
         }
     }
@@ -305,7 +304,7 @@ impl Crowd {
 
     /// `deeper` among the bodies `gather` found.
     fn deeper_close(&self, t: Vec2) -> bool {
-        self.close.iter().any(|&(q, reach, before)| t.distance(q) < reach.min(before) - 1e-4)
+        self.close.iter().any(|&(q, reach, before)| t.distance(q) < reach.min(before) - 1e-6)
     }
 
     /// The entities whose hurt boxes (bodies grown by HURT_MARGIN) a ball at `centre`
@@ -331,12 +330,84 @@ impl Crowd {
     }
 }
 
-/// Where a body on `grid` standing at `from` gets to walking towards `to` (x, z), its feet
-/// on the floor there: in steps of at most SUBSTEP, each into a cell it may enter (open, no
+/// What a walk stands on: the navigation grid for the body's size, the level's shape, the
+/// gates now, and the grid's footing (`Footing`).
+pub struct Ground<'a> {
+    pub grid: &'a NavGrid,
+    pub shape: &'a LevelShape,
+    pub gates_closed: &'a [bool],
+    pub footing: &'a mut Footing,
+}
+
+/// Per cell of a grid, the height a body standing at the cell's centre stands at: its
+/// floor, or the top of anything lower than a step its feet's disc overlaps there (a
+/// pillar's plinth, a stair's next tread), as the character controller would step up onto
+/// it. The grid's clearance starts a step over the floor, so without it a body would stand
+/// in such things to the shins. Found when first stood on (17 rays down), then kept.
+#[derive(Default)]
+pub struct Footing {
+    size: (u32, u32),
+    radius: f32,
+    /// NaN: not found yet.
+    height: Vec<f32>,
+}
+
+impl Footing {
+    /// For `grid` (nothing found yet).
+    pub fn new(grid: &NavGrid) -> Footing {
+        let mut f = Footing::default();
+        f.reset(grid);
+        f
+    }
+
+    fn reset(&mut self, grid: &NavGrid) {
+        let (w, d) = grid.size();
+        (self.size, self.radius) = ((w, d), grid.radius);
+        self.height = vec![f32::NAN; w as usize * d as usize];
+    }
+
+    /// Whether it is for `grid`.
+    pub fn is_for(&self, grid: &NavGrid) -> bool {
+        self.size == grid.size() && self.radius == grid.radius
+    }
+
+    /// The footing of cell (x, z) (whose floor is `floor`) on `grid`.
+    fn at(&mut self, grid: &NavGrid, shape: &LevelShape, x: i64, z: i64, floor: f32) -> f32 {
+        if !self.is_for(grid) {
+            self.reset(grid);
+        }
+        let i = z as usize * self.size.0 as usize + x as usize;
+        let Some(&known) = self.height.get(i) else { return floor };
+        if !known.is_nan() {
+            return known;
+        }
+        let c = grid.cell_centre(x, z);
+        let top = floor + MAX_STEP + 0.02;
+        let mut y = floor;
+        for k in 0..17 {
+            // The centre, and eight points on each of two rings (half the radius, nine tenths).
+            let ring = if k > 8 { 0.9 } else { 0.45 };
+            let p = if k == 0 {
+                c
+            } else {
+                c + Vec2::from_angle(k as f32 * std::f32::consts::FRAC_PI_4) * grid.radius * ring
+            };
+            if let Some(h) = shape.surface_below(Vec3::new(p.x, top, p.y), MAX_STEP + 0.1) {
+                y = y.max(h.min(floor + MAX_STEP));
+            }
+        }
+        self.height[i] = y;
+        y
+    }
+}
+
+/// Where a body standing at `from` on `ground` gets to walking towards `to` (x, z), its feet
+/// on the footing there: in steps of at most SUBSTEP, each into a cell it may enter (open, no
 /// closed gate, within a step of its floor; a diagonal only with both sides open) and then
 /// onto the part of its cell a body may stand on, sliding along what it may not enter.
 /// None when `from` is off the grid (outside it, over no floor, or not near the floor).
-pub fn walk(grid: &NavGrid, gates_closed: &[bool], from: Vec3, to: Vec2) -> Option<Vec3> {
+pub fn walk(ground: &mut Ground, from: Vec3, to: Vec2) -> Option<Vec3> {
+    let grid = ground.grid;
     let (mut cx, mut cz) = grid.cell_at(from)?;
     // Its own cell's floor ignores gates: one that closed on it lets it out.
     let mut floor = grid.floor_of(cx, cz, None)?;
@@ -351,19 +422,44 @@ pub fn walk(grid: &NavGrid, gates_closed: &[bool], from: Vec3, to: Vec2) -> Opti
     }
     let n = ((len.min(MAX_WALK) / SUBSTEP).ceil() as usize).max(1);
     let step = way / n as f32;
-    let mut y = floor;
     for _ in 0..n {
         let raw = p + step;
         if let Some((rx, rz)) = grid.cell_at(Vec3::new(raw.x, from.y, raw.y)) {
             if (rx, rz) != (cx, cz) {
-                if let Some(f) = enter(grid, gates_closed, (cx, cz), floor, (rx, rz)) {
+                if let Some(f) = enter(grid, ground.gates_closed, (cx, cz), floor, (rx, rz)) {
                     (cx, cz, floor) = (rx, rz, f);
                 }
             }
         }
-        (p, y) = settle(grid, gates_closed, (cx, cz), floor, raw);
+        p = settle(grid, ground.gates_closed, (cx, cz), floor, raw);
     }
-    Some(Vec3::new(p.x, y, p.y))
+    Some(Vec3::new(p.x, stand(ground, (cx, cz), floor, p), p.y))
+}
+
+/// How far `nearest_standable` looks (metres).
+const BACK_REACH: f32 = 4.0;
+
+/// The centre of the cell nearest `p` (within BACK_REACH, gates taken as open) whose floor a
+/// body at `p`'s height stands on, on its floor: where a body off the grid goes back to.
+pub fn nearest_standable(grid: &NavGrid, p: Vec3) -> Option<Vec3> {
+    if !p.is_finite() {
+        return None;
+    }
+    let reach = (BACK_REACH / CELL).ceil() as i64;
+    let centre = grid.cell_centre(0, 0);
+    let (cx, cz) = (((p.x - centre.x) / CELL).round() as i64, ((p.z - centre.y) / CELL).round() as i64);
+    let mut best: Option<(f32, Vec3)> = None;
+    for z in cz - reach..=cz + reach {
+        for x in cx - reach..=cx + reach {
+            let Some(floor) = grid.floor_of(x, z, None).filter(|f| (f - p.y).abs() <= OFF_FLOOR) else { continue };
+            let c = grid.cell_centre(x, z);
+            let d = c.distance_squared(Vec2::new(p.x, p.z));
+            if d <= BACK_REACH * BACK_REACH && best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, Vec3::new(c.x, floor, c.y)));
+            }
+        }
+    }
+    best.map(|(_, c)| c)
 }
 
 /// The floor of cell (x, z) when a body on `floor` may step onto it now.
@@ -388,36 +484,56 @@ fn enter(grid: &NavGrid, gates_closed: &[bool], a: (i64, i64), floor: f32, b: (i
     Some(fb)
 }
 
-/// `raw` (x, z) moved onto the part of cell `c` (on `floor`) a body may stand on, in the
-/// quarter of the cell towards `raw`, and the floor's height there. Towards a neighbour it
-/// may enter it may go to the cell's edge, towards one it may not only to the centre line;
-/// towards a corner whose diagonal cell it may not enter, no farther than half a cell
-/// (|a| + |b| <= 1/2: a body there clears the corner the diagonal's centre was too near).
-/// The height is bilinear between the four cells' floors (a stair is a ramp).
-fn settle(grid: &NavGrid, gates_closed: &[bool], c: (i64, i64), floor: f32, raw: Vec2) -> (Vec2, f32) {
-    let centre = grid.cell_centre(c.0, c.1);
-    let u = (raw - centre) / CELL;
+/// The quarter of cell `c` (on `floor`) towards `p`: its signs, and the floors of the
+/// neighbours that way a body may step onto (along x, along z, and the diagonal, which
+/// needs both sides and to be within a step of them).
+type Quarter = ((i64, i64), Option<f32>, Option<f32>, Option<f32>);
+
+fn quarter(grid: &NavGrid, gates_closed: &[bool], c: (i64, i64), floor: f32, u: Vec2) -> Quarter {
     let (sx, sz) = (if u.x >= 0.0 { 1 } else { -1 }, if u.y >= 0.0 { 1 } else { -1 });
     let fx = step_to(grid, gates_closed, floor, c.0 + sx, c.1);
     let fz = step_to(grid, gates_closed, floor, c.0, c.1 + sz);
-    let mut a = if fx.is_some() { u.x.abs().min(0.5) } else { 0.0 };
-    let mut b = if fz.is_some() { u.y.abs().min(0.5) } else { 0.0 };
-    let (hx, hz) = (fx.unwrap_or(floor), fz.unwrap_or(floor));
     let diagonal = match (fx, fz) {
         (Some(x), Some(z)) => step_to(grid, gates_closed, floor, c.0 + sx, c.1 + sz)
             .filter(|d| (d - x).abs() <= MAX_STEP && (d - z).abs() <= MAX_STEP),
         _ => None,
     };
-    let hd = diagonal.unwrap_or_else(|| {
-        if a + b > 0.5 {
-            // The nearest point of the segment a + b = 1/2.
-            a = ((a - b + 0.5) * 0.5).clamp(0.0, 0.5);
-            b = 0.5 - a;
-        }
-        hx + hz - floor
-    });
-    let h = floor * (1.0 - a) * (1.0 - b) + hx * a * (1.0 - b) + hz * (1.0 - a) * b + hd * a * b;
-    (centre + Vec2::new(sx as f32 * a, sz as f32 * b) * CELL, h)
+    ((sx, sz), fx, fz, diagonal)
+}
+
+/// `raw` (x, z) moved onto the part of cell `c` (on `floor`) a body may stand on, in the
+/// quarter of the cell towards `raw`. Towards a neighbour it may enter it may go to the
+/// cell's edge, towards one it may not only to the centre line; towards a corner whose
+/// diagonal cell it may not enter, no farther than half a cell (|a| + |b| <= 1/2, in cells: a
+/// body there clears the corner the diagonal's centre was too near).
+fn settle(grid: &NavGrid, gates_closed: &[bool], c: (i64, i64), floor: f32, raw: Vec2) -> Vec2 {
+    let centre = grid.cell_centre(c.0, c.1);
+    let u = (raw - centre) / CELL;
+    let ((sx, sz), fx, fz, diagonal) = quarter(grid, gates_closed, c, floor, u);
+    let mut a = if fx.is_some() { u.x.abs().min(0.5) } else { 0.0 };
+    let mut b = if fz.is_some() { u.y.abs().min(0.5) } else { 0.0 };
+    if diagonal.is_none() && a + b > 0.5 {
+        // The nearest point of the segment a + b = 1/2.
+        a = ((a - b + 0.5) * 0.5).clamp(0.0, 0.5);
+        b = 0.5 - a;
+    }
+    centre + Vec2::new(sx as f32 * a, sz as f32 * b) * CELL
+}
+
+/// The height a body at `p` in cell `c` (on `floor`) stands at: bilinear between the
+/// footings of the cell and its neighbours towards `p` (a stair is a ramp; a missing
+/// diagonal is the plane through the other three).
+fn stand(ground: &mut Ground, c: (i64, i64), floor: f32, p: Vec2) -> f32 {
+    let grid = ground.grid;
+    let u = (p - grid.cell_centre(c.0, c.1)) / CELL;
+    let ((sx, sz), fx, fz, diagonal) = quarter(grid, ground.gates_closed, c, floor, u);
+    let (a, b) = (u.x.abs().min(0.5), u.y.abs().min(0.5));
+    let mut at = |x: i64, z: i64, f: Option<f32>| f.map(|f| ground.footing.at(grid, ground.shape, x, z, f));
+    let h0 = at(c.0, c.1, Some(floor)).unwrap_or(floor);
+    let hx = at(c.0 + sx, c.1, fx).unwrap_or(h0);
+    let hz = at(c.0, c.1 + sz, fz).unwrap_or(h0);
+    let hd = at(c.0 + sx, c.1 + sz, diagonal).unwrap_or(hx + hz - h0);
+    h0 * (1.0 - a) * (1.0 - b) + hx * a * (1.0 - b) + hz * (1.0 - a) * b + hd * a * b
 }
 
 #[cfg(test)]
@@ -461,7 +577,8 @@ mod tests {
     /// A 20 x 20 m floor; a pillar (1.2 m square) at the origin; a wall across z = 6 with a
     /// gap (a gate's place) at x in [6, 8]; three 0.25 m steps (0.5 m treads) up to a 0.75 m
     /// platform at x in [-9, -6], z in [-9, -3] (the steps on its +x side); a 0.6 m bench at
-    /// x in [2, 4], z in [-8, -6].
+    /// x in [2, 4], z in [-8, -6]; a kerb 0.3 m high and 0.15 m wide at x in [4.3, 4.45], z in
+    /// [-2, 2] (between the cells' centres: the grid does not see it).
     fn room() -> LevelShape {
         let mut list = vec![
             (Vec3::new(-10.0, -0.5, -10.0), Vec3::new(10.0, 0.0, 10.0)),
@@ -470,6 +587,7 @@ mod tests {
             (Vec3::new(8.0, 0.0, 5.5), Vec3::new(10.0, 4.0, 6.5)),
             (Vec3::new(-9.0, 0.0, -9.0), Vec3::new(-6.0, 0.75, -3.0)),
             (Vec3::new(2.0, 0.0, -8.0), Vec3::new(4.0, 0.6, -6.0)),
+            (Vec3::new(4.3, 0.0, -2.0), Vec3::new(4.45, 0.3, 2.0)),
         ];
         for k in 0..3 {
             let x = -6.0 + 0.5 * (3 - k) as f32;
@@ -483,13 +601,15 @@ mod tests {
     }
 
     /// Walks from `from` towards `to` at 4 m/s for `ticks`, returning every place.
-    fn stroll(g: &NavGrid, gates: &[bool], from: Vec3, to: Vec3, ticks: usize) -> Vec<Vec3> {
+    fn stroll(g: &NavGrid, shape: &LevelShape, gates: &[bool], from: Vec3, to: Vec3, ticks: usize) -> Vec<Vec3> {
+        let mut footing = Footing::new(g);
+        let mut ground = Ground { grid: g, shape, gates_closed: gates, footing: &mut footing };
         let mut p = from;
         let mut out = Vec::new();
         for _ in 0..ticks {
             let d = Vec2::new(to.x - p.x, to.z - p.z);
             let step = d.clamp_length_max(4.0 / 60.0);
-            p = walk(g, gates, p, Vec2::new(p.x, p.z) + step).expect("on the grid");
+            p = walk(&mut ground, p, Vec2::new(p.x, p.z) + step).expect("on the grid");
             out.push(p);
         }
         out
@@ -506,7 +626,7 @@ mod tests {
         let shape = room();
         let g = grid(&shape);
         // At a slant past the pillar's face: it slides along the face and gets past.
-        let path = stroll(&g, &[false], Vec3::new(0.3, 0.0, -5.0), Vec3::new(2.0, 0.0, 4.0), 400);
+        let path = stroll(&g, &shape, &[false], Vec3::new(0.3, 0.0, -5.0), Vec3::new(2.0, 0.0, 4.0), 400);
         for p in &path {
             assert!(clearance(*p, Vec2::splat(-0.6), Vec2::splat(0.6)) >= 0.38, "{p} is in the pillar");
             assert!(p.z < 5.5 - 0.38, "{p} is in the wall");
@@ -514,10 +634,10 @@ mod tests {
         }
         assert!(path.last().unwrap().z > 3.5, "it got round: {}", path.last().unwrap());
         // Head on at the face it stops there, as against a wall.
-        let path = stroll(&g, &[false], Vec3::new(0.25, 0.0, -5.0), Vec3::new(0.25, 0.0, 4.0), 400);
+        let path = stroll(&g, &shape, &[false], Vec3::new(0.25, 0.0, -5.0), Vec3::new(0.25, 0.0, 4.0), 400);
         assert!((path.last().unwrap().z + 1.0).abs() < 0.5, "{}", path.last().unwrap());
         // Into the wall at a slant: it slides along it, at least the body's radius off it.
-        let path = stroll(&g, &[false], Vec3::new(-4.0, 0.0, 3.0), Vec3::new(0.0, 0.0, 9.0), 300);
+        let path = stroll(&g, &shape, &[false], Vec3::new(-4.0, 0.0, 3.0), Vec3::new(0.0, 0.0, 9.0), 300);
         assert!(path.iter().all(|p| p.z <= 5.5 - 0.38), "{:?}", path.iter().map(|p| p.z).fold(0.0, f32::max));
         assert!(path.last().unwrap().x > -1.0, "it slid along the wall: {}", path.last().unwrap());
     }
@@ -527,23 +647,42 @@ mod tests {
         let shape = room();
         let g = grid(&shape);
         // Up the steps onto the platform: the feet follow the floor.
-        let path = stroll(&g, &[false], Vec3::new(-3.0, 0.0, -6.0), Vec3::new(-8.0, 0.75, -6.0), 200);
+        let path = stroll(&g, &shape, &[false], Vec3::new(-3.0, 0.0, -6.0), Vec3::new(-8.0, 0.75, -6.0), 200);
         let end = *path.last().unwrap();
         assert!(end.x < -7.5 && (end.y - 0.75).abs() < 0.02, "on the platform: {end}");
         assert!(path.windows(2).all(|w| (w[1].y - w[0].y).abs() < 0.2), "no jump in the feet's height");
+        // Over the kerb: the feet step up onto it while the body's disc is over it.
+        let path = stroll(&g, &shape, &[false], Vec3::new(2.5, 0.0, 0.0), Vec3::new(6.5, 0.0, 0.0), 100);
+        assert!((path.last().unwrap().x - 6.5).abs() < 1e-3, "{}", path.last().unwrap());
+        for p in &path {
+            // The capsule's round bottom over the kerb's edge (x from it) is this high.
+            let d = (4.3 - p.x).max(p.x - 4.45).max(0.0);
+            if d < 0.38 {
+                let bottom = p.y + 0.38 - (0.38f32 * 0.38 - d * d).sqrt();
+                assert!(bottom > 0.3 - 0.05, "{p}: {:.3} m in the kerb", 0.3 - bottom);
+            }
+            assert!(p.y <= 0.3 + 1e-4 && (p.x > 3.7 && p.x < 5.3 || p.y < 1e-4), "{p}");
+        }
         // Onto the bench: no (0.6 m is more than a step); it stops at its edge.
-        let path = stroll(&g, &[false], Vec3::new(3.0, 0.0, -3.0), Vec3::new(3.0, 0.0, -7.0), 200);
+        let path = stroll(&g, &shape, &[false], Vec3::new(3.0, 0.0, -3.0), Vec3::new(3.0, 0.0, -7.0), 200);
         assert!(path.iter().all(|p| p.z > -6.0 + 0.38 && p.y.abs() < 1e-4), "{}", path.last().unwrap());
         // Through the gap: only while its gate is open.
         let (a, b) = (Vec3::new(7.0, 0.0, 3.0), Vec3::new(7.0, 0.0, 9.0));
-        assert!(stroll(&g, &[false], a, b, 200).last().unwrap().z > 8.5);
-        let shut = stroll(&g, &[true], a, b, 200);
+        assert!(stroll(&g, &shape, &[false], a, b, 200).last().unwrap().z > 8.5);
+        let shut = stroll(&g, &shape, &[true], a, b, 200);
         assert!(shut.iter().all(|p| p.z < 5.5 - 0.38), "{}", shut.last().unwrap());
+        // Inside the pillar (a spawn there): the nearest cell it can stand in is beside it.
+        let out = nearest_standable(&g, Vec3::new(0.2, 0.0, 0.1)).expect("a cell near");
+        assert!(clearance(out, Vec2::splat(-0.6), Vec2::splat(0.6)) >= 0.4 && out.y == 0.0, "{out}");
+        assert!(out.x.abs().max(out.z.abs()) < 1.3, "{out}: the nearest");
+        assert!(nearest_standable(&g, Vec3::new(0.2, 3.0, 0.1)).is_none(), "not from high over the floor");
         // Off the grid: outside it, or far over its floor.
-        assert!(walk(&g, &[false], Vec3::new(50.0, 0.0, 0.0), Vec2::ZERO).is_none());
-        assert!(walk(&g, &[false], Vec3::new(-5.0, 3.0, 0.0), Vec2::ZERO).is_none());
-        assert!(walk(&g, &[false], Vec3::NAN, Vec2::ZERO).is_none());
-        assert!(walk(&g, &[false], Vec3::new(-5.0, 0.0, 0.0), Vec2::NAN).is_none());
+        let mut footing = Footing::new(&g);
+        let mut ground = Ground { grid: &g, shape: &shape, gates_closed: &[false], footing: &mut footing };
+        assert!(walk(&mut ground, Vec3::new(50.0, 0.0, 0.0), Vec2::ZERO).is_none());
+        assert!(walk(&mut ground, Vec3::new(-5.0, 3.0, 0.0), Vec2::ZERO).is_none());
+        assert!(walk(&mut ground, Vec3::NAN, Vec2::ZERO).is_none());
+        assert!(walk(&mut ground, Vec3::new(-5.0, 0.0, 0.0), Vec2::NAN).is_none());
     }
 
     #[test]

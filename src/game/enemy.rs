@@ -756,10 +756,6 @@ pub fn fallback_enter(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng) {
             e.set_cooldown("break", pause);
         }
         (Kind::Boss, "start") | (Kind::Boss, "scream") => {
-            if e.state == "scream" && boss_enrages(e) {
-                // Half its health gone: the second phase, from this roar on.
-                e.memory.insert("phase".into(), Datum::Int(2));
-            }
             e.play("scream", false);
             e.events.push(EnemyEvent::Sound("boss_roar"));
             e.events.push(EnemyEvent::Shake(0.35));
@@ -925,6 +921,8 @@ pub fn fallback_update(e: &mut Enemy, w: &mut Surroundings, rng: &mut Rng, durat
             if !s.hero_alive {
                 e.set_state("idle");
             } else if boss_enrages(e) {
+                // Half its health gone: the second phase, from this roar on.
+                e.memory.insert("phase".into(), Datum::Int(2));
                 e.set_state("scream");
             } else if let Some(next) = boss_punishes(e, s, d) {
                 e.set_state(next);

@@ -509,8 +509,7 @@ impl Hero {
             HeroState::Roll { t, .. } => ("roll", *t, false),
             HeroState::Attack { attack, .. } => (attack.def.clip, attack.t, false),
             HeroState::Hit { t, .. } => ("hit", *t, false),
-            // The hero's figure has no guard pose: the shield up reads as its idle stance.
-            HeroState::Block { t, .. } => ("idle", *t, true),
+            HeroState::Block { t, .. } => ("block", *t, true),
             HeroState::Dead { t } => ("death", *t, false),
         }
     }

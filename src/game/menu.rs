@@ -236,7 +236,7 @@ impl Menu {
             c.shadowed(FontFace::Sans, size, x, y, Align::Centre, if chosen { gold } else { pale }, text);
         }
         let help = match self.screen {
-            Screen::Settings { .. } => "up/down choose, left/right change, Enter rebinds a key, Esc back",
+            Screen::Settings { .. } => "up/down choose, left/right change, Enter rebinds a key or button, Esc back",
             Screen::Rebind { .. } => "press the new key (Esc keeps the old one)",
             _ => "up/down choose, Enter confirm",
         };

@@ -63,6 +63,13 @@ impl LevelShape {
         Ok(LevelShape { mesh, gates })
     }
 
+    /// The height of the first surface of the level straight below `from`, within `max`
+    /// metres (the crowd's footing: a plinth a body half stands on).
+    pub fn surface_below(&self, from: Vec3, max: f32) -> Option<f32> {
+        let ray = Ray::new(from, Vec3::NEG_Y);
+        self.mesh.cast_local_ray(&ray, max, true).map(|t| from.y - t)
+    }
+
     /// Whether the straight line from `from` to `to` meets no wall, floor or closed gate.
     /// Characters never block sight (a soldier sees past another).
     pub fn clear_line(&self, from: Vec3, to: Vec3, gates_closed: &[bool]) -> bool {
@@ -275,6 +282,11 @@ impl NavGrid {
     /// The floor of the standable cell nearest `p` (gates taken as open), if one is near.
     pub fn floor_near(&self, p: Vec3) -> Option<Vec3> {
         self.snap(p, &[]).map(|c| self.centre(c))
+    }
+
+    /// The grid's size in cells (columns, rows).
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.depth)
     }
 
     /// The cell (column, row) over `p`, when `p` is over the grid (the crowd's walking).

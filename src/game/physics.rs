@@ -13,8 +13,8 @@ use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterCo
 use rapier3d::parry::query::ShapeCastOptions;
 use rapier3d::prelude::*;
 
-use super::crowd::{self, Crowd};
-use super::nav::NavGrid;
+use super::crowd::{self, Crowd, Footing, Ground};
+use super::nav::Navigation;
 use crate::scene::Scene;
 
 /// User data of trigger sensors: this bit plus the trigger's index.
@@ -22,6 +22,8 @@ const TRIGGER_BIT: u128 = 1 << 64;
 /// A body on the grid this near over its floor after a move stands on it (as the
 /// controller's snap to the ground).
 const SNAP: f32 = 0.3;
+/// How far a body off the navigation grid but beside it moves back onto it a tick (metres).
+const BACK_ONTO_GRID: f32 = 0.05;
 
 #[derive(Debug, thiserror::Error)]
 pub enum PhysicsError {
@@ -56,6 +58,8 @@ pub struct Physics {
     triggers: Vec<(String, ColliderHandle)>,
     /// Every character's body.
     crowd: Crowd,
+    /// What enemies stand on, per navigation grid (found as they walk).
+    footings: Vec<Footing>,
 }
 
 /// Where a character ended up after a move.
@@ -116,7 +120,15 @@ impl Physics {
             snap_to_ground: Some(CharacterLength::Absolute(0.3)),
             ..KinematicCharacterController::default()
         };
-        Ok(Physics { world, level_mesh, controller, gates: Vec::new(), triggers: Vec::new(), crowd: Crowd::default() })
+        Ok(Physics {
+            world,
+            level_mesh,
+            controller,
+            gates: Vec::new(),
+            triggers: Vec::new(),
+            crowd: Crowd::default(),
+            footings: Vec::new(),
+        })
     }
 
     /// The level's static triangles, once (navigation builds from them).
@@ -185,29 +197,46 @@ impl Physics {
         Moved { feet: feet + t, grounded: m.grounded }
     }
 
-    /// Moves `c` from `feet` by `desired` (metres) over the navigation grid for its size
+    /// Moves `c` from `feet` by `desired` (metres) over `nav`'s grid for its size
     /// (`crowd::walk`: sliding along walls, ledges and closed gates, up steps the grid
-    /// climbs), kept off the other bodies; its feet on the grid's floor, or falling towards
+    /// climbs), kept off the other bodies; its feet on the ground there, or falling towards
     /// it by `desired.y`. None when `feet` is off the grid (then `move_character`).
     pub fn move_on_grid(
         &mut self,
         c: &CharacterBody,
         feet: Vec3,
         desired: Vec3,
-        grid: &NavGrid,
+        nav: &Navigation,
         gates_closed: &[bool],
     ) -> Option<Moved> {
+        let grid = nav.grid_for(c.radius)?;
         let desired = if desired.is_finite() { desired } else { Vec3::ZERO };
         let to = self.crowd.keep_apart(c.slot, feet, Vec2::new(feet.x + desired.x, feet.z + desired.z));
-        let mut at = crowd::walk(grid, gates_closed, feet, to)?;
+        let k = match self.footings.iter().position(|f| f.is_for(grid)) {
+            Some(k) => k,
+            None => {
+                self.footings.push(Footing::new(grid));
+                self.footings.len() - 1
+            }
+        };
+        let mut ground = Ground { grid, shape: &nav.shape, gates_closed, footing: &mut self.footings[k] };
+        let Some(mut at) = crowd::walk(&mut ground, feet, to) else {
+            // Off the grid but beside it (a spawn in a wall, a corner a body was pushed into):
+            // straight back to the nearest cell one can stand in (through the wall it is in).
+            // Else (in the air, or nothing near) the controller's.
+            let cell = crowd::nearest_standable(grid, feet)?;
+            let step = Vec2::new(cell.x - feet.x, cell.z - feet.z).clamp_length_max(BACK_ONTO_GRID);
+            let to = self.crowd.keep_apart(c.slot, feet, Vec2::new(feet.x + step.x, feet.z + step.y));
+            return Some(Moved { feet: Vec3::new(to.x, cell.y, to.y), grounded: true });
+        };
         let xz = |p: Vec3| Vec2::new(p.x, p.z);
-        if xz(at).distance(to) > 1e-4 && self.crowd.deeper(c.slot, feet, xz(at)) {
+        if xz(at).distance(to) > 1e-5 && self.crowd.deeper(c.slot, feet, xz(at)) {
             // A wall turned the move (it slid) into another body: half of it, a quarter, or
             // none.
             let from = xz(feet);
-            at = crowd::walk(grid, gates_closed, feet, from)?;
+            at = crowd::walk(&mut ground, feet, from)?;
             for k in [0.5, 0.25] {
-                let part = crowd::walk(grid, gates_closed, feet, from + (to - from) * k)?;
+                let part = crowd::walk(&mut ground, feet, from + (to - from) * k)?;
                 if !self.crowd.deeper(c.slot, feet, xz(part)) {
                     at = part;
                     break;

@@ -40,7 +40,7 @@ impl Save {
                     format!("version {} (this build reads {SAVE_VERSION})", s.version)
                 }
                 Ok(s) => match s.best_seconds.iter().find(|(d, t)| {
-                    !crate::game::config::DIFFICULTIES.contains(&d.as_str()) || !(t.is_finite() && **t > 0.0)
+                    !(crate::game::config::DIFFICULTIES.contains(&d.as_str()) && t.is_finite() && **t > 0.0)
                 }) {
                     Some((d, t)) => format!("best time {t} for '{d}' is not a time of a known difficulty"),
                     None => return (s, None),

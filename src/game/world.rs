@@ -625,8 +625,8 @@ impl World {
             }
             e.vertical = if e.grounded { 0.0 } else { (e.vertical - GRAVITY * dt).max(-30.0) };
             desired.y += e.vertical * dt;
-            let grid = self.nav.as_deref().and_then(|n| n.grid_for(e.body.radius));
-            let on_grid = grid.and_then(|g| self.physics.move_on_grid(&e.body, e.feet, desired, g, &gates_closed));
+            let nav = self.nav.as_deref();
+            let on_grid = nav.and_then(|n| self.physics.move_on_grid(&e.body, e.feet, desired, n, &gates_closed));
             let moved = on_grid.unwrap_or_else(|| self.physics.move_character(&e.body, e.feet, desired, dt));
             e.grounded = moved.grounded;
             if moved.feet.is_finite() && moved.feet.y > FALL_LIMIT {

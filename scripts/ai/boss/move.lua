@@ -31,6 +31,9 @@ return {
     local rage = self:memory().phase == 2
     local answer = nil
     if game.hero_alive() and not rage and self:hp() <= self:max_hp() * 0.5 then
+      -- The second phase begins with this roar (kept in memory, so a mod's own scream
+      -- works as the roar too).
+      self:memory().phase = 2
       self:set_state("scream")
       return
     end

@@ -1,10 +1,7 @@
--- A roar that shakes the hall (and gives the hero a moment). The first roar at half health
--- begins the second phase.
+-- A roar that shakes the hall (and gives the hero a moment); at half health, move.lua sends
+-- the boss here to roar into its second phase.
 return {
   enter = function(self)
-    if self:memory().phase ~= 2 and self:hp() <= self:max_hp() * 0.5 then
-      self:memory().phase = 2
-    end
     self:play("scream", false)
     self:sound("boss_roar")
     self:shake(0.35)
