@@ -71,11 +71,17 @@ pub struct Config {
     pub music_volume: f32,
     pub effects_volume: f32,
     /// `easy`, `normal` or `hard` (DIFFICULTIES).
+    #[serde(default = "normal")]
     pub difficulty: String,
     /// Action -> key name.
     pub bindings: BTreeMap<String, String>,
-    /// Action -> gamepad button name.
+    /// Action -> gamepad button name (a file without them: the defaults, filled in on load).
+    #[serde(default)]
     pub pad_bindings: BTreeMap<String, String>,
+}
+
+fn normal() -> String {
+    "normal".into()
 }
 
 impl Default for Config {
@@ -219,6 +225,7 @@ impl Config {
     pub fn load_quiet(path: &Path) -> (Config, bool) {
         match crate::bounded_read::read_text(path, MAX_SETTINGS_BYTES)
             .ok()
+            .map(|t| migrate(&t).unwrap_or(t))
             .and_then(|t| toml::from_str::<Config>(&t).ok())
         {
             Some(c) if c.validate().is_ok() => (c, true),
