@@ -4,8 +4,8 @@
 //! same questions through the same functions here, so they cannot drift apart.
 //!
 //! Steering (paths, circling, strafing, keeping away) sets the enemy's velocity for this
-//! tick; the world moves it afterwards with the character controller, which still stops it
-//! at walls and other bodies.
+//! tick; the world moves it afterwards over the navigation grid (`crowd.rs`), which still
+//! stops it at walls, closed gates and other bodies.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
