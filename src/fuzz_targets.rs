@@ -110,7 +110,7 @@ const SCENE_MODEL: &str = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"no
 "bufferViews":[{"buffer":0,"byteLength":36}],
 "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]}"#;
 
-/// A scene file (`scene::file::load`). Its `[[model]]`s may name `tri.gltf` (above) or
+/// A scene file (`assets::scene_file::load`). Its `[[model]]`s may name `tri.gltf` (above) or
 /// `self.toml` (the scene itself, not a glTF: refused); a file naming anything outside the
 /// scratch folder is skipped, so the fuzzer reads no file of the machine's.
 pub fn scene(data: &[u8]) {
@@ -120,7 +120,7 @@ pub fn scene(data: &[u8]) {
     }
     scratch_file("tri.gltf", SCENE_MODEL.as_bytes());
     let path = scratch_file("self.toml", data);
-    if let Ok(scene) = crate::scene::file::load(&path) {
+    if let Ok(scene) = crate::assets::scene_file::load(&path) {
         check_scene(&scene, "scene");
         for m in &scene.models {
             assert!(m.placement.is_finite(), "scene: placement of {} is not finite", m.file);

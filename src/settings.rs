@@ -1,7 +1,12 @@
-//! `--set key=value` knobs. Every key is listed here with its meaning; an unknown key or a
-//! value of the wrong kind is an error that lists what is accepted.
+//! `--set key=value` knobs. Every knob is one row of `knobs()`: its key, the values it takes,
+//! what it does and how it is set; parsing and `yamidama render --help` both read that table.
+//! An unknown key or a value of the wrong kind is an error that lists what is accepted.
+
+use std::sync::OnceLock;
 
 use anyhow::{bail, Context as _, Result};
+
+pub use crate::vk::swapchain::PresentMode;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -137,17 +142,6 @@ impl ShadowFilter {
             ShadowFilter::Pcf5 => "pcf5",
         }
     }
-
-    /// The shader's SHADOW_FILTER_* value.
-    pub fn shader_value(self) -> u32 {
-        use crate::render::shared_constants as sc;
-        match self {
-            ShadowFilter::Vsm => sc::SHADOW_FILTER_VSM,
-            ShadowFilter::Hard => sc::SHADOW_FILTER_HARD,
-            ShadowFilter::Pcf2 => sc::SHADOW_FILTER_PCF2,
-            ShadowFilter::Pcf5 => sc::SHADOW_FILTER_PCF5,
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -182,13 +176,6 @@ pub enum Diffuse {
     Lambert,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PresentMode {
-    Fifo,
-    Mailbox,
-    Immediate,
-}
-
 impl Default for Settings {
     fn default() -> Self {
         Settings {
@@ -202,7 +189,8 @@ impl Default for Settings {
             culling: Culling::Tiled,
             lights: None,
             overlay: false,
-            tile: crate::render::shared_constants::TILE_SIZE,
+            // The renderer's TILE_SIZE (render/uniforms.rs checks that they agree).
+            tile: 16,
             position: PositionMode::Reconstructed,
             shading: true,
             tonemap: Tonemap::Aces,
@@ -231,52 +219,332 @@ pub const QUALITY_PRESETS: &[(&str, &[&str])] = &[
     ("ultra", &["shadow_filter=hard", "shadow_size=4096", "bloom_levels=6", "fxaa=high"]),
 ];
 
-/// (key, what it takes, what it does): printed by `--help` and in error messages.
-pub const KEYS: &[(&str, &str, &str)] = &[
-    ("exposure", "number > 0", "multiplier on scene radiance before tonemapping (default 1)"),
-    ("sun_intensity", "number >= 0", "sun illuminance multiplier (default 2)"),
-    ("present", "fifo|mailbox|immediate", "window present mode (default fifo: vsync)"),
-    ("validation", "on|off|auto", "Vulkan validation layer (auto: on in debug builds)"),
-    ("anim", "clip name", "clip the scene's animated models play (default: each one's first)"),
-    ("anim_time", "seconds >= 0", "animation time (default: 1/60 s per frame headless, real time in a window)"),
-    (
-        "culling",
-        "tiled|planes|none",
-        "light culling: per-tile lists (default; planes: without the box test) or none, the brute-force reference",
-    ),
-    ("diffuse", "burley|lambert", "diffuse BRDF term: Burley, renormalised (default) or Lambert"),
-    ("position", "reconstructed|stored", "world position: from depth (default) or an RGBA32F G-buffer target"),
-    ("tonemap", "aces|neutral", "tonemapping curve: ACES fitted (default) or Khronos PBR Neutral"),
-    ("fxaa", "low|medium|high", "FXAA quality preset, for scenes with the fxaa effect (default medium)"),
-    ("effects", "a,b,c (or empty)", "the scene's optional effects for this run (sky, ...); empty turns all off"),
-    ("shadow_size", "512..=4096", "shadow map edge in texels (default 2048)"),
-    ("shadow_filter", "vsm|hard|pcf2|pcf5", "sun shadows: variance shadow map (default), hard test, 2x2 or 5x5 PCF"),
-    ("shadow_moments", "32|16", "bits per VSM moment: RG32F (default) or RG16F"),
-    ("shadow_blur", "0..=16", "VSM moments blur radius in texels (default 4; 0 = no blur)"),
-    (
-        "shadow_min_variance",
-        "number >= 0",
-        "VSM minimum variance, normalised depth squared (default 1e-6; 16-bit moments raise it to their rounding's floor)",
-    ),
-    ("shadow_bleed", "0..1", "VSM light-bleeding reduction (default 0.3)"),
-    ("shadow_distance", "metres > 0", "how far from the camera the sun's shadow map reaches (default 40)"),
-    ("bloom", "number >= 0", "bloom intensity, for scenes with the bloom effect (default 0.8)"),
-    ("bloom_threshold", "number >= 0", "radiance where bloom's bright pass starts (default 1)"),
-    ("bloom_knee", "number >= 0", "half-width of the bright pass's soft knee (default 0.5)"),
-    ("bloom_levels", "1..=8", "levels of bloom's half-size chain (default 6)"),
-    ("ibl", "prefiltered|mip", "image-based lighting: GGX-prefiltered with a BRDF table (default) or plain sky mips"),
-    ("sky_size", "32..=2048", "sky cube face edge in texels (default 256)"),
-    (
-        "quality",
-        "low|medium|high|ultra",
-        "a preset of the knobs below, chosen on the bench's measured fronts (docs/bench)",
-    ),
-    ("draw_culling", "on|off", "skip draws outside the view and casters outside the sun's map (default on)"),
-    ("shading", "on|off", "point-light shading; off times light culling alone (measurement mode)"),
-    ("tile", "8|16|32", "light-culling tile edge in pixels (default 16)"),
-    ("lights", "integer 0..=65536", "point lights: the scene's, trimmed or extended (placed deterministically) to N"),
-    ("camera", "x,y,z,tx,ty,tz", "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)"),
-];
+/// One `--set` knob: its key, what its value may be and what it does (a row of `--help`,
+/// printed with the errors too), and how a value is checked and set. `knobs()` lists every
+/// one; parsing and the help are both read from it.
+pub struct Knob {
+    pub key: &'static str,
+    pub takes: String,
+    pub does: &'static str,
+    set: Box<Setter>,
+}
+
+/// Checks a knob's value and sets it.
+type Setter = dyn Fn(&mut Settings, &str) -> Result<()> + Send + Sync;
+
+/// Where a number knob's values start.
+#[derive(Clone, Copy)]
+enum Bound {
+    /// Greater than zero.
+    Positive,
+    /// Zero or more.
+    NonNegative,
+}
+
+impl Knob {
+    /// A knob whose value is one of `words`; `a|b` names a word and its aliases (only the first
+    /// is shown).
+    fn choice<T: Copy + Send + Sync + 'static>(
+        key: &'static str,
+        words: Vec<(&'static str, T)>,
+        does: &'static str,
+        set: fn(&mut Settings, T),
+    ) -> Knob {
+        Knob::choice_with(key, words, does, move |s, v| {
+            set(s, v);
+            Ok(())
+        })
+    }
+
+    /// As `choice`, with a setter that may fail.
+    fn choice_with<T: Copy + Send + Sync + 'static>(
+        key: &'static str,
+        words: Vec<(&'static str, T)>,
+        does: &'static str,
+        set: impl Fn(&mut Settings, T) -> Result<()> + Send + Sync + 'static,
+    ) -> Knob {
+        let shown: Vec<&str> = words.iter().map(|(w, _)| w.split('|').next().unwrap_or(w)).collect();
+        let takes = shown.join("|");
+        let expected = match shown.split_last() {
+            Some((last, [])) => last.to_string(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => String::new(),
+        };
+        let parse = move |s: &mut Settings, value: &str| {
+            let Some((_, v)) = words.iter().find(|(w, _)| w.split('|').any(|alias| alias == value)) else {
+                bail!("--set {key}={value}: expected {expected}");
+            };
+            set(s, *v)
+        };
+        Knob { key, takes, does, set: Box::new(parse) }
+    }
+
+    /// A finite number, `unit > 0` or `unit >= 0`.
+    fn number(key: &'static str, unit: &str, bound: Bound, does: &'static str, set: fn(&mut Settings, f32)) -> Knob {
+        let takes = match bound {
+            Bound::Positive => format!("{unit} > 0"),
+            Bound::NonNegative => format!("{unit} >= 0"),
+        };
+        let parse = move |s: &mut Settings, value: &str| {
+            let v = number(key, value)?;
+            match bound {
+                Bound::Positive if v <= 0.0 => bail!("--set {key}={value}: must be greater than 0"),
+                Bound::NonNegative if v < 0.0 => bail!("--set {key}={value}: must not be negative"),
+                _ => {}
+            }
+            set(s, v);
+            Ok(())
+        };
+        Knob { key, takes, does, set: Box::new(parse) }
+    }
+
+    /// A whole number in `range` (`unit` follows it in the error).
+    fn whole<T>(
+        key: &'static str,
+        range: std::ops::RangeInclusive<T>,
+        unit: &'static str,
+        does: &'static str,
+        set: fn(&mut Settings, T),
+    ) -> Knob
+    where
+        T: std::str::FromStr<Err = std::num::ParseIntError>
+            + PartialOrd
+            + Default
+            + Copy
+            + std::fmt::Display
+            + Send
+            + Sync
+            + 'static,
+    {
+        let (lo, hi) = (*range.start(), *range.end());
+        let parse = move |s: &mut Settings, value: &str| {
+            let n: T = value.parse().with_context(|| format!("--set {key}={value}: expected a whole number"))?;
+            if !range.contains(&n) {
+                if lo == T::default() {
+                    bail!("--set {key}={value}: at most {hi}{unit}");
+                }
+                bail!("--set {key}={value}: expected {lo} to {hi}{unit}");
+            }
+            set(s, n);
+            Ok(())
+        };
+        Knob { key, takes: format!("{lo}..={hi}"), does, set: Box::new(parse) }
+    }
+
+    /// Any other value: `takes` as shown, and its own check.
+    fn other(
+        key: &'static str,
+        takes: &str,
+        does: &'static str,
+        set: impl Fn(&mut Settings, &str) -> Result<()> + Send + Sync + 'static,
+    ) -> Knob {
+        Knob { key, takes: takes.to_string(), does, set: Box::new(set) }
+    }
+}
+
+const ON_OFF: [(&str, bool); 2] = [("on", true), ("off", false)];
+
+/// Every `--set` knob, in `--help`'s order.
+pub fn knobs() -> &'static [Knob] {
+    static KNOBS: OnceLock<Vec<Knob>> = OnceLock::new();
+    KNOBS.get_or_init(|| {
+        use Bound::{NonNegative, Positive};
+        vec![
+            Knob::number("exposure", "number", Positive, "multiplier on scene radiance before tonemapping (default 1)", |s, v| {
+                s.exposure = v
+            }),
+            Knob::number("sun_intensity", "number", NonNegative, "sun illuminance multiplier (default 2)", |s, v| {
+                s.sun_intensity = v
+            }),
+            Knob::choice(
+                "present",
+                vec![("fifo", PresentMode::Fifo), ("mailbox", PresentMode::Mailbox), ("immediate", PresentMode::Immediate)],
+                "window present mode (default fifo: vsync)",
+                |s, v| s.present = v,
+            ),
+            Knob::choice(
+                "validation",
+                vec![("on|true|1", Some(true)), ("off|false|0", Some(false)), ("auto", None)],
+                "Vulkan validation layer (auto: on in debug builds)",
+                |s, v| s.validation = v,
+            ),
+            Knob::other("anim", "clip name", "clip the scene's animated models play (default: each one's first)", |s, v| {
+                s.anim = Some(v.to_string());
+                Ok(())
+            }),
+            Knob::number(
+                "anim_time",
+                "seconds",
+                NonNegative,
+                "animation time (default: 1/60 s per frame headless, real time in a window)",
+                |s, v| s.anim_time = Some(v),
+            ),
+            Knob::choice(
+                "culling",
+                vec![("tiled", Culling::Tiled), ("planes", Culling::Planes), ("none", Culling::None)],
+                "light culling: per-tile lists (default; planes: without the box test) or none, the brute-force reference",
+                |s, v| s.culling = v,
+            ),
+            Knob::choice(
+                "diffuse",
+                vec![("burley", Diffuse::Burley), ("lambert", Diffuse::Lambert)],
+                "diffuse BRDF term: Burley, renormalised (default) or Lambert",
+                |s, v| s.diffuse = v,
+            ),
+            Knob::choice(
+                "position",
+                vec![("reconstructed", PositionMode::Reconstructed), ("stored", PositionMode::Stored)],
+                "world position: from depth (default) or an RGBA32F G-buffer target",
+                |s, v| s.position = v,
+            ),
+            Knob::choice(
+                "tonemap",
+                vec![("aces", Tonemap::Aces), ("neutral", Tonemap::Neutral)],
+                "tonemapping curve: ACES fitted (default) or Khronos PBR Neutral",
+                |s, v| s.tonemap = v,
+            ),
+            Knob::choice(
+                "fxaa",
+                vec![("low", 0), ("medium", 1), ("high", 2)],
+                "FXAA quality preset, for scenes with the fxaa effect (default medium)",
+                |s, v| s.fxaa = v,
+            ),
+            Knob::other(
+                "effects",
+                "a,b,c (or empty)",
+                "the scene's optional effects for this run (sky, ...); empty turns all off",
+                |s, value| {
+                    let mut set = crate::scene::Effects::new();
+                    for name in value.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+                        let e = crate::scene::Effect::parse(name).with_context(|| {
+                            let known: Vec<_> = crate::scene::Effect::ALL.iter().map(|e| e.name()).collect();
+                            format!("--set effects={value}: unknown effect '{name}' (known: {})", known.join(", "))
+                        })?;
+                        set.insert(e);
+                    }
+                    s.effects = Some(set);
+                    Ok(())
+                },
+            ),
+            Knob::whole("shadow_size", 512..=4096u32, " texels", "shadow map edge in texels (default 2048)", |s, n| {
+                s.shadow.size = n
+            }),
+            Knob::choice(
+                "shadow_filter",
+                ShadowFilter::ALL.iter().map(|f| (f.name(), *f)).collect(),
+                "sun shadows: variance shadow map (default), hard test, 2x2 or 5x5 PCF",
+                |s, v| s.shadow.filter = v,
+            ),
+            Knob::choice(
+                "shadow_moments",
+                vec![("32", 32), ("16", 16)],
+                "bits per VSM moment: RG32F (default) or RG16F",
+                |s, v| s.shadow.moment_bits = v,
+            ),
+            Knob::whole("shadow_blur", 0..=16u32, " texels", "VSM moments blur radius in texels (default 4; 0 = no blur)", |s, n| {
+                s.shadow.blur_radius = n
+            }),
+            Knob::number(
+                "shadow_min_variance",
+                "number",
+                NonNegative,
+                "VSM minimum variance, normalised depth squared (default 1e-6; 16-bit moments raise it to their rounding's floor)",
+                |s, v| s.shadow.min_variance = v,
+            ),
+            Knob::other("shadow_bleed", "0..1", "VSM light-bleeding reduction (default 0.3)", |s, value| {
+                let v = number("shadow_bleed", value)?;
+                if !(0.0..1.0).contains(&v) {
+                    bail!("--set shadow_bleed={value}: expected a number in [0, 1)");
+                }
+                s.shadow.bleed_reduction = v;
+                Ok(())
+            }),
+            Knob::number(
+                "shadow_distance",
+                "metres",
+                Positive,
+                "how far from the camera the sun's shadow map reaches (default 40)",
+                |s, v| s.shadow.distance = v,
+            ),
+            Knob::number("bloom", "number", NonNegative, "bloom intensity, for scenes with the bloom effect (default 0.8)", |s, v| {
+                s.bloom.intensity = v
+            }),
+            Knob::number("bloom_threshold", "number", NonNegative, "radiance where bloom's bright pass starts (default 1)", |s, v| {
+                s.bloom.threshold = v
+            }),
+            Knob::number("bloom_knee", "number", NonNegative, "half-width of the bright pass's soft knee (default 0.5)", |s, v| {
+                s.bloom.knee = v
+            }),
+            Knob::whole("bloom_levels", 1..=8u32, "", "levels of bloom's half-size chain (default 6)", |s, n| s.bloom.levels = n),
+            Knob::choice(
+                "ibl",
+                vec![("prefiltered", IblMode::Prefiltered), ("mip", IblMode::Mip)],
+                "image-based lighting: GGX-prefiltered with a BRDF table (default) or plain sky mips",
+                |s, v| s.ibl = v,
+            ),
+            Knob::other("sky_size", "32..=2048", "sky cube face edge in texels (default 256)", |s, value| {
+                let n: u32 = value.parse().with_context(|| format!("--set sky_size={value}: expected a whole number"))?;
+                if !(32..=2048).contains(&n) || !n.is_power_of_two() {
+                    bail!("--set sky_size={value}: expected a power of two from 32 to 2048");
+                }
+                s.sky_size = n;
+                Ok(())
+            }),
+            Knob::choice_with(
+                "quality",
+                QUALITY_PRESETS.to_vec(),
+                "a preset of the knobs below, chosen on the bench's measured fronts (docs/bench)",
+                |s, pairs| pairs.iter().try_for_each(|pair| s.apply(pair)),
+            ),
+            Knob::choice(
+                "draw_culling",
+                ON_OFF.to_vec(),
+                "skip draws outside the view and casters outside the sun's map (default on)",
+                |s, v| s.draw_culling = v,
+            ),
+            Knob::choice(
+                "shading",
+                ON_OFF.to_vec(),
+                "point-light shading; off times light culling alone (measurement mode)",
+                |s, v| s.shading = v,
+            ),
+            Knob::choice("tile", vec![("8", 8), ("16", 16), ("32", 32)], "light-culling tile edge in pixels (default 16)", |s, v| {
+                s.tile = v
+            }),
+            Knob {
+                takes: "integer 0..=65536".into(),
+                ..Knob::whole(
+                    "lights",
+                    0..=65536usize,
+                    "",
+                    "point lights: the scene's, trimmed or extended (placed deterministically) to N",
+                    |s, n| s.lights = Some(n),
+                )
+            },
+            Knob::other(
+                "camera",
+                "x,y,z,tx,ty,tz",
+                "start the camera at (x,y,z) looking at (tx,ty,tz) (default: the scene's)",
+                |s, value| {
+                    let v: Vec<f32> = value
+                        .split(',')
+                        .map(|x| x.trim().parse::<f32>())
+                        .collect::<std::result::Result<_, _>>()
+                        .ok()
+                        .filter(|v: &Vec<f32>| v.len() == 6 && v.iter().all(|x| x.is_finite()))
+                        .with_context(|| {
+                            format!("--set camera={value}: expected six finite numbers x,y,z,tx,ty,tz")
+                        })?;
+                    if (v[0] - v[3]).abs() + (v[1] - v[4]).abs() + (v[2] - v[5]).abs() < 1e-6 {
+                        bail!("--set camera={value}: the eye and the target must differ");
+                    }
+                    s.camera = Some(([v[0], v[1], v[2]], [v[3], v[4], v[5]]));
+                    Ok(())
+                },
+            ),
+        ]
+    })
+}
 
 impl Settings {
     /// Puts the `camera` and `effects` overrides (if any) in place of the scene's.
@@ -291,10 +559,11 @@ impl Settings {
     }
 }
 
+/// The knobs' table, as `yamidama render --help` ends.
 pub fn help_text() -> String {
     let mut s = String::from("Knobs for --set key=value:\n");
-    for (k, v, d) in KEYS {
-        s.push_str(&format!("  {k:<14} {v:<24} {d}\n"));
+    for k in knobs() {
+        s.push_str(&format!("  {:<14} {:<24} {}\n", k.key, k.takes, k.does));
     }
     s
 }
@@ -308,236 +577,17 @@ fn number(key: &str, value: &str) -> Result<f32> {
 }
 
 impl Settings {
+    /// Sets one knob from `key=value`; an unknown key or a bad value is an error naming what
+    /// is accepted.
     pub fn apply(&mut self, pair: &str) -> Result<()> {
         let Some((key, value)) = pair.split_once('=') else {
             bail!("--set {pair}: expected key=value\n{}", help_text());
         };
         let (key, value) = (key.trim(), value.trim());
-        match key {
-            "exposure" => {
-                self.exposure = number(key, value)?;
-                if self.exposure <= 0.0 {
-                    bail!("--set exposure={value}: must be greater than 0");
-                }
-            }
-            "sun_intensity" => {
-                self.sun_intensity = number(key, value)?;
-                if self.sun_intensity < 0.0 {
-                    bail!("--set sun_intensity={value}: must not be negative");
-                }
-            }
-            "present" => {
-                self.present = match value {
-                    "fifo" => PresentMode::Fifo,
-                    "mailbox" => PresentMode::Mailbox,
-                    "immediate" => PresentMode::Immediate,
-                    _ => bail!("--set present={value}: expected fifo, mailbox or immediate"),
-                }
-            }
-            "validation" => {
-                self.validation = match value {
-                    "on" | "true" | "1" => Some(true),
-                    "off" | "false" | "0" => Some(false),
-                    "auto" => None,
-                    _ => bail!("--set validation={value}: expected on, off or auto"),
-                }
-            }
-            "anim" => self.anim = Some(value.to_string()),
-            "culling" => {
-                self.culling = match value {
-                    "tiled" => Culling::Tiled,
-                    "planes" => Culling::Planes,
-                    "none" => Culling::None,
-                    _ => bail!("--set culling={value}: expected tiled, planes or none"),
-                }
-            }
-            "position" => {
-                self.position = match value {
-                    "reconstructed" => PositionMode::Reconstructed,
-                    "stored" => PositionMode::Stored,
-                    _ => bail!("--set position={value}: expected reconstructed or stored"),
-                }
-            }
-            "tonemap" => {
-                self.tonemap = match value {
-                    "aces" => Tonemap::Aces,
-                    "neutral" => Tonemap::Neutral,
-                    _ => bail!("--set tonemap={value}: expected aces or neutral"),
-                }
-            }
-            "fxaa" => {
-                self.fxaa = match value {
-                    "low" => 0,
-                    "medium" => 1,
-                    "high" => 2,
-                    _ => bail!("--set fxaa={value}: expected low, medium or high"),
-                }
-            }
-            "effects" => {
-                let mut set = crate::scene::Effects::new();
-                for name in value.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-                    let e = crate::scene::Effect::parse(name).with_context(|| {
-                        let known: Vec<_> = crate::scene::Effect::ALL.iter().map(|e| e.name()).collect();
-                        format!("--set effects={value}: unknown effect '{name}' (known: {})", known.join(", "))
-                    })?;
-                    set.insert(e);
-                }
-                self.effects = Some(set);
-            }
-            "shadow_size" => {
-                let n: u32 =
-                    value.parse().with_context(|| format!("--set shadow_size={value}: expected a whole number"))?;
-                if !(512..=4096).contains(&n) {
-                    bail!("--set shadow_size={value}: expected 512 to 4096 texels");
-                }
-                self.shadow.size = n;
-            }
-            "shadow_filter" => {
-                self.shadow.filter = ShadowFilter::ALL
-                    .iter()
-                    .copied()
-                    .find(|f| f.name() == value)
-                    .with_context(|| format!("--set shadow_filter={value}: expected vsm, hard, pcf2 or pcf5"))?;
-            }
-            "shadow_moments" => {
-                self.shadow.moment_bits = match value {
-                    "32" => 32,
-                    "16" => 16,
-                    _ => bail!("--set shadow_moments={value}: expected 32 or 16"),
-                }
-            }
-            "shadow_blur" => {
-                let n: u32 =
-                    value.parse().with_context(|| format!("--set shadow_blur={value}: expected a whole number"))?;
-                if n > 16 {
-                    bail!("--set shadow_blur={value}: at most 16 texels");
-                }
-                self.shadow.blur_radius = n;
-            }
-            "shadow_min_variance" => {
-                let v = number(key, value)?;
-                if v < 0.0 {
-                    bail!("--set shadow_min_variance={value}: must not be negative");
-                }
-                self.shadow.min_variance = v;
-            }
-            "shadow_bleed" => {
-                let v = number(key, value)?;
-                if !(0.0..1.0).contains(&v) {
-                    bail!("--set shadow_bleed={value}: expected a number in [0, 1)");
-                }
-                self.shadow.bleed_reduction = v;
-            }
-            "shadow_distance" => {
-                let v = number(key, value)?;
-                if v <= 0.0 {
-                    bail!("--set shadow_distance={value}: must be greater than 0");
-                }
-                self.shadow.distance = v;
-            }
-            "bloom" | "bloom_threshold" | "bloom_knee" => {
-                let v = number(key, value)?;
-                if v < 0.0 {
-                    bail!("--set {key}={value}: must not be negative");
-                }
-                match key {
-                    "bloom" => self.bloom.intensity = v,
-                    "bloom_threshold" => self.bloom.threshold = v,
-                    _ => self.bloom.knee = v,
-                }
-            }
-            "bloom_levels" => {
-                let n: u32 =
-                    value.parse().with_context(|| format!("--set bloom_levels={value}: expected a whole number"))?;
-                if !(1..=8).contains(&n) {
-                    bail!("--set bloom_levels={value}: expected 1 to 8");
-                }
-                self.bloom.levels = n;
-            }
-            "ibl" => {
-                self.ibl = match value {
-                    "prefiltered" => IblMode::Prefiltered,
-                    "mip" => IblMode::Mip,
-                    _ => bail!("--set ibl={value}: expected prefiltered or mip"),
-                }
-            }
-            "sky_size" => {
-                let n: u32 =
-                    value.parse().with_context(|| format!("--set sky_size={value}: expected a whole number"))?;
-                if !(32..=2048).contains(&n) || !n.is_power_of_two() {
-                    bail!("--set sky_size={value}: expected a power of two from 32 to 2048");
-                }
-                self.sky_size = n;
-            }
-            "diffuse" => {
-                self.diffuse = match value {
-                    "burley" => Diffuse::Burley,
-                    "lambert" => Diffuse::Lambert,
-                    _ => bail!("--set diffuse={value}: expected burley or lambert"),
-                }
-            }
-            "quality" => {
-                let preset = QUALITY_PRESETS
-                    .iter()
-                    .find(|(name, _)| *name == value)
-                    .with_context(|| format!("--set quality={value}: expected low, medium, high or ultra"))?;
-                for pair in preset.1 {
-                    self.apply(pair)?;
-                }
-            }
-            "draw_culling" => {
-                self.draw_culling = match value {
-                    "on" => true,
-                    "off" => false,
-                    _ => bail!("--set draw_culling={value}: expected on or off"),
-                }
-            }
-            "shading" => {
-                self.shading = match value {
-                    "on" => true,
-                    "off" => false,
-                    _ => bail!("--set shading={value}: expected on or off"),
-                }
-            }
-            "tile" => {
-                self.tile = match value {
-                    "8" => 8,
-                    "16" => 16,
-                    "32" => 32,
-                    _ => bail!("--set tile={value}: expected 8, 16 or 32"),
-                }
-            }
-            "lights" => {
-                let n: usize =
-                    value.parse().with_context(|| format!("--set lights={value}: expected a whole number"))?;
-                if n > 65536 {
-                    bail!("--set lights={value}: at most 65536");
-                }
-                self.lights = Some(n);
-            }
-            "anim_time" => {
-                let v = number(key, value)?;
-                if v < 0.0 {
-                    bail!("--set anim_time={value}: must not be negative");
-                }
-                self.anim_time = Some(v);
-            }
-            "camera" => {
-                let v: Vec<f32> = value
-                    .split(',')
-                    .map(|x| x.trim().parse::<f32>())
-                    .collect::<std::result::Result<_, _>>()
-                    .ok()
-                    .filter(|v: &Vec<f32>| v.len() == 6 && v.iter().all(|x| x.is_finite()))
-                    .with_context(|| format!("--set camera={value}: expected six finite numbers x,y,z,tx,ty,tz"))?;
-                if (v[0] - v[3]).abs() + (v[1] - v[4]).abs() + (v[2] - v[5]).abs() < 1e-6 {
-                    bail!("--set camera={value}: the eye and the target must differ");
-                }
-                self.camera = Some(([v[0], v[1], v[2]], [v[3], v[4], v[5]]));
-            }
-            _ => bail!("--set {key}: unknown key\n{}", help_text()),
-        }
-        Ok(())
+        let Some(knob) = knobs().iter().find(|k| k.key == key) else {
+            bail!("--set {key}: unknown key\n{}", help_text());
+        };
+        (knob.set)(self, value)
     }
 
     pub fn from_pairs<S: AsRef<str>>(pairs: &[S]) -> Result<Settings> {
@@ -569,6 +619,29 @@ mod tests {
         assert!(Settings::from_pairs(&["exposure=-1"]).is_err());
         assert!(Settings::from_pairs(&["exposure=nan"]).is_err());
         assert!(Settings::from_pairs(&["exposure"]).is_err());
+    }
+
+    #[test]
+    fn every_word_parses_and_the_defaults_the_help_states_are_the_defaults() {
+        let defaults = Settings::default();
+        let with = |key: &str, value: &str| Settings::from_pairs(&[format!("{key}={value}")]);
+        for k in knobs() {
+            if k.takes.contains('|') {
+                for word in k.takes.split('|') {
+                    assert!(with(k.key, word).is_ok(), "{}={word}", k.key);
+                }
+            }
+            // "(default V": V is what the knob is without a --set.
+            if let Some(rest) = k.does.split("(default ").nth(1) {
+                let v = rest.split([')', ';', ':']).next().unwrap_or_default().trim();
+                assert_eq!(with(k.key, v).unwrap(), defaults, "{}: the help says the default is {v}", k.key);
+            }
+            // "(default)" after one of its words' descriptions: the first word.
+            if k.does.contains("(default)") || k.does.contains("(default;") {
+                let first = k.takes.split('|').next().unwrap_or_default();
+                assert_eq!(with(k.key, first).unwrap(), defaults, "{}: the default is {first}", k.key);
+            }
+        }
     }
 
     #[test]

@@ -9,7 +9,6 @@ use serde_json::json;
 use yamidama::app::headless::render;
 use yamidama::content::gltf_writer::{AnimChannel, AnimValues, GltfWriter, MaterialDesc, PrimitiveData};
 use yamidama::content::shapes::add_aabb;
-use yamidama::render::graph::ResourceId;
 
 const SIZE: u32 = 64;
 
@@ -60,7 +59,7 @@ fn centroids(path: &std::path::Path, t: f32) -> (f32, f32, yamidama::render::sta
     args.scene = Some(path.to_str().unwrap().to_string());
     args.settings.camera = Some(([0.0, 0.0, 8.0], [0.0, 0.0, 0.0]));
     args.settings.anim_time = Some(t);
-    let out = render(&args, &[ResourceId::Depth]).expect("render");
+    let out = render(&args, &["depth"]).expect("render");
     assert_no_validation_messages(&out.stats, &out.validation_messages);
     let depth = &out.targets[0].1;
     let mut sums = [(0.0f32, 0u32); 2];
@@ -83,7 +82,7 @@ fn px_per_m(path: &std::path::Path) -> f32 {
     args.scene = Some(path.to_str().unwrap().to_string());
     args.settings.camera = Some(([0.0, 0.0, 8.0], [0.0, 0.0, 0.0]));
     args.settings.anim_time = Some(0.0);
-    let out = render(&args, &[ResourceId::Depth]).expect("render");
+    let out = render(&args, &["depth"]).expect("render");
     let depth = &out.targets[0].1;
     (0..SIZE / 2)
         .map(|y| {

@@ -292,12 +292,10 @@ fn animation_clips_load_and_hit_their_keyframes() {
                 let k = ch.times.len() / 2;
                 let at_key = ch.sample(ch.times[k]);
                 let w = at_key.len();
-                let stride =
-                    if ch.interpolation == yamidama::assets::animation::Interpolation::CubicSpline { 3 * w } else { w };
+                let stride = if ch.interpolation == yamidama::anim::Interpolation::CubicSpline { 3 * w } else { w };
                 let offset = if stride == w { 0 } else { w };
                 let stored = &ch.values[k * stride + offset..][..w];
-                let tolerance =
-                    if matches!(ch.path, yamidama::assets::animation::Path::Rotation) { 1e-4 } else { 1e-5 };
+                let tolerance = if matches!(ch.path, yamidama::anim::Path::Rotation) { 1e-4 } else { 1e-5 };
                 for (a, b) in at_key.iter().zip(stored) {
                     // Rotations come back normalised; stored ones are unit up to rounding.
                     assert!(

@@ -87,7 +87,7 @@ fn the_split_sum_table_matches_a_quadrature_of_the_brdf() {
 }
 
 /// A cube level as (size, texels in face order).
-fn level(env: &Environment, map: EnvMap, lvl: u32) -> (usize, Vec<[f64; 3]>) {
+fn level(env: &mut Environment, map: EnvMap, lvl: u32) -> (usize, Vec<[f64; 3]>) {
     let size = ((env.size_of(map).0 >> lvl).max(1)) as usize;
     let bytes = env.read_level(map, lvl).expect("read back");
     let texels = bytes
@@ -125,18 +125,18 @@ fn environment_maps_match_brute_force_sums_over_the_sky() {
     let ctx = create_context(&common::validated(), Vec::new(), false).expect("a Vulkan device");
     let cache = PipelineCache::load(&ctx.gpu).expect("pipeline cache");
     let moon = DVec3::new(-0.35, 0.55, 0.75).normalize();
-    let env = Environment::new(&ctx.gpu, &cache, moon.as_vec3(), 64, true, true).expect("environment");
+    let mut env = Environment::new(&ctx.gpu, &cache, moon.as_vec3(), 64, true, true).expect("environment");
     let (sky_size, sky_levels) = env.size_of(EnvMap::Sky);
     assert_eq!((sky_size, sky_levels), (64, 7));
 
     // The sky: finite, brightest towards the moon, each level the mean of the one above.
-    let (s0, sky0) = level(&env, EnvMap::Sky, 0);
+    let (s0, sky0) = level(&mut env, EnvMap::Sky, 0);
     assert!(sky0.iter().flatten().all(|x| x.is_finite() && *x >= 0.0));
     let brightest = (0..sky0.len()).max_by(|a, b| luminance(sky0[*a]).total_cmp(&luminance(sky0[*b]))).unwrap();
     let (f, y, x) = (brightest / (s0 * s0), brightest / s0 % s0, brightest % s0);
     let (dir, _) = texel_direction(f, x, y, s0);
     assert!(dir.dot(moon) > 0.99, "the brightest texel looks along {dir}, the moon is at {moon}");
-    let (s1, sky1) = level(&env, EnvMap::Sky, 1);
+    let (s1, sky1) = level(&mut env, EnvMap::Sky, 1);
     for face in 0..6 {
         for (y, x) in [(0, 0), (5, 9), (s1 - 1, s1 - 1), (13, 2)] {
             let t = |f: usize, yy: usize, xx: usize| sky0[f * s0 * s0 + yy * s0 + xx];
@@ -161,8 +161,8 @@ fn environment_maps_match_brute_force_sums_over_the_sky() {
 
     // Irradiance (E / pi) against the exact cosine-weighted sum over the level it was made from.
     let low = sky_levels - 5;
-    let (sl, sky_low) = level(&env, EnvMap::Irradiance, 0);
-    let (ss, source) = level(&env, EnvMap::Sky, low);
+    let (sl, sky_low) = level(&mut env, EnvMap::Irradiance, 0);
+    let (ss, source) = level(&mut env, EnvMap::Sky, low);
     let mut worst_irr = 0.0f64;
     for face in 0..6 {
         for (y, x) in [(3, 3), (16, 16), (28, 7), (0, 31)] {
@@ -194,7 +194,7 @@ fn environment_maps_match_brute_force_sums_over_the_sky() {
     for lvl in 1..PREFILTERED_LEVELS {
         let roughness = lvl as f64 / (PREFILTERED_LEVELS - 1) as f64;
         let a = roughness * roughness;
-        let (sp, pre) = level(&env, EnvMap::Prefiltered, lvl);
+        let (sp, pre) = level(&mut env, EnvMap::Prefiltered, lvl);
         for face in [0, 2, 4, 5] {
             for (fy, fx) in [(0.5, 0.5), (0.2, 0.7), (0.9, 0.1)] {
                 let (x, y) = (((fx * sp as f64) as usize).min(sp - 1), ((fy * sp as f64) as usize).min(sp - 1));

@@ -7,7 +7,6 @@ mod common;
 use common::{assert_no_validation_messages, f16_to_f32, small_render};
 use glam::Vec3;
 use yamidama::app::headless::{render, render_scene, RenderArgs};
-use yamidama::render::graph::ResourceId;
 use yamidama::render::stats::Stats;
 use yamidama::scene::{PointLight, Scene};
 use yamidama::settings::Culling;
@@ -24,8 +23,8 @@ fn frame(scene: Option<&Scene>, culling: Culling, configure: impl Fn(&mut Render
     args.settings.culling = culling;
     configure(&mut args);
     let out = match scene {
-        Some(s) => render_scene(s, &args, &[ResourceId::Hdr]),
-        None => render(&args, &[ResourceId::Hdr]),
+        Some(s) => render_scene(s, &args, &["hdr"]),
+        None => render(&args, &["hdr"]),
     }
     .expect("render");
     assert_no_validation_messages(&out.stats, &out.validation_messages);

@@ -72,6 +72,7 @@ fn emitters_out_of_view_spawn_nothing_and_their_fire_dies_out() {
                 output: OutputKind::Offscreen,
                 view: View::Lit,
                 settings: Default::default(),
+                overlay: None,
             },
         )
         .expect("renderer");

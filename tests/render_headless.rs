@@ -6,7 +6,6 @@ mod common;
 use common::{assert_no_validation_messages, f16_to_f32, small_render};
 use yamidama::app::headless::{render, render_scene};
 use yamidama::render::frame_data::View;
-use yamidama::render::graph::ResourceId;
 
 fn f32s(bytes: &[u8]) -> Vec<f32> {
     bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
@@ -16,7 +15,7 @@ fn f32s(bytes: &[u8]) -> Vec<f32> {
 fn demo_frame_is_plausible_and_validation_clean() {
     let (w, h) = (96u32, 64u32);
     let args = small_render(w, h);
-    let targets = [ResourceId::Depth, ResourceId::GbufferNormal, ResourceId::GbufferAlbedo, ResourceId::Hdr];
+    let targets = ["depth", "gbuffer.normal", "gbuffer.albedo", "hdr"];
     let out = render(&args, &targets).expect("render");
     assert_no_validation_messages(&out.stats, &out.validation_messages);
 
@@ -27,7 +26,7 @@ fn demo_frame_is_plausible_and_validation_clean() {
     assert!(px.iter().all(|p| p[3] == 255), "output must be opaque");
 
     let get = |id| &out.targets.iter().find(|(t, _)| *t == id).expect("target read").1;
-    let depth = f32s(get(ResourceId::Depth));
+    let depth = f32s(get("depth"));
     assert_eq!(depth.len(), (w * h) as usize);
     // The camera looks slightly down at a floor under an open sky: the top row is sky (far
     // plane, depth exactly 0 with reversed Z), the bottom row is floor (0 < depth <= 1).
@@ -38,14 +37,13 @@ fn demo_frame_is_plausible_and_validation_clean() {
 
     // Floor normals (bottom row) decode to +Y; the octahedral encoding of +Y is (0, 1)
     // in the xy of the map... (for n.z >= 0 the encoding is n.xy / |n|_1).
-    let normals: Vec<u16> =
-        get(ResourceId::GbufferNormal).chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]])).collect();
+    let normals: Vec<u16> = get("gbuffer.normal").chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]])).collect();
     let centre_bottom = ((h - 1) * w + w / 2) as usize;
     let (nx, ny) = (f16_to_f32(normals[2 * centre_bottom]), f16_to_f32(normals[2 * centre_bottom + 1]));
     assert!(nx.abs() < 0.01 && (ny - 1.0).abs() < 0.01, "floor normal encodes as ({nx}, {ny})");
 
     // Albedo of the floor is the stone colour, written as sRGB: about (0.20, 0.19, 0.18) linear.
-    let albedo = get(ResourceId::GbufferAlbedo);
+    let albedo = get("gbuffer.albedo");
     let a = &albedo[4 * centre_bottom..4 * centre_bottom + 4];
     let lin = |b: u8| {
         let c = b as f32 / 255.0;
@@ -58,8 +56,7 @@ fn demo_frame_is_plausible_and_validation_clean() {
     assert!((lin(a[0]) - 0.20).abs() < 0.02 && (lin(a[2]) - 0.18).abs() < 0.02, "floor albedo {a:?}");
 
     // No NaN or Inf anywhere in the HDR target.
-    let hdr: Vec<f32> =
-        get(ResourceId::Hdr).chunks_exact(2).map(|c| f16_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect();
+    let hdr: Vec<f32> = get("hdr").chunks_exact(2).map(|c| f16_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect();
     assert!(hdr.iter().all(|v| v.is_finite()), "HDR target holds NaN/Inf");
 
     // Every pass has a GPU time, measured over the frames.
@@ -139,6 +136,7 @@ fn resizing_mid_flight_releases_old_targets_safely() {
                 output: OutputKind::Offscreen,
                 view: View::Lit,
                 settings: Default::default(),
+                overlay: None,
             },
         )
         .expect("renderer");
@@ -332,7 +330,7 @@ fn alpha_modes_cut_and_dither_coverage() {
             floor_scene(Material { alpha_mode, alpha, ..Material::dielectric(glam::Vec3::ONE, 0.5) }, Vec::new(), 1.0);
         let mut args = small_render(32, 32);
         args.frames = 1;
-        let out = render_scene(&scene, &args, &[ResourceId::Depth]).expect("render");
+        let out = render_scene(&scene, &args, &["depth"]).expect("render");
         assert_no_validation_messages(&out.stats, &out.validation_messages);
         let depth = f32s(&out.targets[0].1);
         depth.iter().filter(|d| **d > 0.0).count() as f32 / depth.len() as f32

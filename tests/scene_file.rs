@@ -8,7 +8,7 @@ use common::assets_ref;
 use std::path::PathBuf;
 
 use yamidama::app::headless::render_scene;
-use yamidama::scene::file;
+use yamidama::assets::scene_file as file;
 
 fn write_scene(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("yamidama-scenes-{}", std::process::id()));

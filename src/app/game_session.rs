@@ -59,6 +59,8 @@ enum AfterFade {
 
 pub struct GameSession {
     pub level: Level,
+    /// The UI atlas the HUD and menus are laid out against (the renderer has its texture).
+    atlas: crate::ui::Atlas,
     pub world: World,
     presenter: Presenter,
     hud: Hud,
@@ -187,6 +189,7 @@ impl GameSession {
         }
         let last_feet = world.hero.feet;
         Ok(GameSession {
+            atlas: crate::ui::Atlas::build(),
             level,
             world,
             presenter,
@@ -488,16 +491,14 @@ impl GameSession {
         self.poll_scripts(dt);
         if let Some(r) = renderer {
             let sim_dt = ticks as f32 * TICK;
-            self.presenter.apply(&self.level, &self.world, r, sim_dt);
-            let quads = r.overlay_atlas().map(|atlas| {
+            let mut frame = self.presenter.apply(&self.level, &self.world, sim_dt);
+            frame.overlay = r.has_overlay().then(|| {
                 let e = r.extent();
-                let mut c = Canvas::new(atlas, e.width as f32, e.height as f32, scale_factor);
+                let mut c = Canvas::new(&self.atlas, e.width as f32, e.height as f32, scale_factor);
                 self.draw_overlay(&mut c);
                 c.quads
             });
-            if let Some(q) = quads {
-                r.set_overlay(q);
-            }
+            r.apply(frame);
         }
         self.world.events.clear();
         self.pressed.clear();

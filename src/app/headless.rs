@@ -1,14 +1,13 @@
-//! `yamidama render`: frames without a window, the last one written to PNG.
+//! Rendering without a window (`yamidama render`, the tests): frames of a scene offscreen, the
+//! last one read back (and written to PNG), and the stats.
 
 use std::path::PathBuf;
 
 use anyhow::{Context as _, Result};
 
-use super::{create_context, write_stats, DeviceOptions};
+use super::{create_context, offscreen_renderer, write_stats, DeviceOptions};
 use crate::render::frame_data::{Camera, View};
-use crate::render::graph::ResourceId;
 use crate::render::stats::Stats;
-use crate::render::{OutputKind, Renderer, RendererOptions};
 use crate::scene::Scene;
 use crate::settings::Settings;
 
@@ -48,12 +47,12 @@ pub struct RenderOutput {
     pub stats: Stats,
     pub validation_messages: Vec<String>,
     /// Contents of the targets asked for in `read_targets`, as `Graph::copy_to_host` packs them.
-    pub targets: Vec<(ResourceId, Vec<u8>)>,
+    pub targets: Vec<(&'static str, Vec<u8>)>,
 }
 
 /// Renders `args.frames` frames of the scene `args.scene` names and returns the last image and
 /// the stats. Reads back the targets in `read_targets` after the last frame (tests, debugging).
-pub fn render(args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOutput> {
+pub fn render(args: &RenderArgs, read_targets: &[&'static str]) -> Result<RenderOutput> {
     let t0 = std::time::Instant::now();
     let mut scene = Scene::load(args.scene.as_deref())?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -67,24 +66,13 @@ pub fn render(args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOu
 }
 
 /// As `render`, for a scene already in memory (`args.scene` is ignored).
-pub fn render_scene(scene: &Scene, args: &RenderArgs, read_targets: &[ResourceId]) -> Result<RenderOutput> {
+pub fn render_scene(scene: &Scene, args: &RenderArgs, read_targets: &[&'static str]) -> Result<RenderOutput> {
     let ctx = create_context(&args.device, Vec::new(), false)?;
     let validation = ctx.instance.validation_enabled;
     let counters = ctx.counters.clone();
     let (image, mut stats, targets) = {
         let t_setup = std::time::Instant::now();
-        let mut renderer = Renderer::new(
-            &ctx.gpu,
-            scene,
-            RendererOptions {
-                width: args.width,
-                height: args.height,
-                output: OutputKind::Offscreen,
-                view: args.view,
-                settings: args.settings.clone(),
-            },
-        )
-        .context("creating the renderer")?;
+        let mut renderer = offscreen_renderer(&ctx.gpu, scene, (args.width, args.height), args.view, &args.settings)?;
         let setup_ms = t_setup.elapsed().as_secs_f64() * 1e3;
         let camera = Camera::looking_at(scene.camera.position, scene.camera.target, scene.camera.fov_y_degrees);
         let frames = args.frames.max(1);
@@ -98,7 +86,7 @@ pub fn render_scene(scene: &Scene, args: &RenderArgs, read_targets: &[ResourceId
         let image = renderer.read_output()?;
         let mut targets = Vec::new();
         for id in read_targets {
-            targets.push((*id, renderer.read_target(*id)?));
+            targets.push((*id, renderer.read_target(id)?));
         }
         let mut stats = renderer.stats();
         stats.renderer_setup_ms = Some(setup_ms);

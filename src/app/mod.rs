@@ -1,7 +1,9 @@
-//! The application edge: headless rendering, the window, and what both share. Errors here
-//! are `anyhow` with context; nothing in this module touches raw Vulkan beyond the surface.
+//! The application edge: the subcommands (`cli/`), headless rendering, the window, the
+//! bench, replays and the soak, and what they share. Errors here are `anyhow` with context;
+//! nothing here touches `ash` (the window's surface is `vk::surface`).
 
 pub mod bench;
+pub mod cli;
 pub mod game_session;
 pub mod headless;
 pub mod plot;
@@ -14,7 +16,12 @@ use std::sync::Arc;
 
 use anyhow::{Context as _, Result};
 
+use crate::frame_input::OverlayImage;
+use crate::render::frame_data::View;
 use crate::render::stats::Stats;
+use crate::render::{OutputKind, Renderer, RendererOptions};
+use crate::scene::Scene;
+use crate::settings::Settings;
 use crate::vk::instance::ValidationCounters;
 use crate::vk::{Gpu, GpuChoice, Instance, InstanceOptions};
 
@@ -25,6 +32,18 @@ pub struct DeviceOptions {
     pub validation: bool,
     /// Tests set this: a missing validation layer is an error, not a warning.
     pub require_validation: bool,
+}
+
+impl DeviceOptions {
+    /// The device `--gpu` names (None: the best one), validated as `settings` say; a missing
+    /// layer is an error when `YAMIDAMA_REQUIRE_VALIDATION` is set (the tests).
+    pub fn new(gpu: Option<&str>, settings: &Settings) -> DeviceOptions {
+        DeviceOptions {
+            gpu: gpu.map(GpuChoice::parse).unwrap_or_default(),
+            validation: settings.validation_enabled(),
+            require_validation: std::env::var_os("YAMIDAMA_REQUIRE_VALIDATION").is_some(),
+        }
+    }
 }
 
 /// The instance, the chosen device, and the validation counters that outlive both.
@@ -71,6 +90,27 @@ pub fn list_gpus() -> Result<String> {
     }
     out.push_str("* = chosen by default; pick another with --gpu INDEX or --gpu NAME\n");
     Ok(out)
+}
+
+/// A renderer drawing `scene` into an offscreen target of `size` (rendering headless, the
+/// bench, replay screenshots).
+pub fn offscreen_renderer(
+    gpu: &Arc<Gpu>,
+    scene: &Scene,
+    size: (u32, u32),
+    view: View,
+    settings: &Settings,
+) -> Result<Renderer> {
+    let options = RendererOptions {
+        width: size.0,
+        height: size.1,
+        output: OutputKind::Offscreen,
+        view,
+        settings: settings.clone(),
+        // The game's HUD and menus (replay screenshots) need the UI atlas on the GPU.
+        overlay: settings.overlay.then(|| OverlayImage::of(&crate::ui::Atlas::build())),
+    };
+    Renderer::new(gpu, scene, options).context("creating the renderer")
 }
 
 pub fn write_stats(path: &Path, stats: &Stats) -> Result<()> {

@@ -1,4 +1,5 @@
-//! `yamidama replay FILE`: plays a recorded game back and prints its outcome line.
+//! Replays without a window (`yamidama replay FILE`): a recorded game played back on the
+//! simulation alone and its outcome, the autopilot's recording, and a screenshot of a moment.
 
 use std::path::{Path, PathBuf};
 
@@ -281,7 +282,7 @@ pub fn screenshot(
 ) -> Result<()> {
     use crate::game::present::Presenter;
     use crate::render::frame_data::View;
-    use crate::render::{OutputKind, Renderer, RendererOptions};
+    use crate::render::Renderer;
     let spares = args.scripts.as_ref().map(|s| crate::script::kinds::register_kinds_and_slots(s).1).unwrap_or_default();
     let rec = Replay::load(&args.file)?;
     let path = scene_of(args.scene.as_deref(), Some(&rec)).unwrap_or_else(default_scene);
@@ -304,25 +305,17 @@ pub fn screenshot(
         other => anyhow::bail!("--overlay {other}: expected hud, debug, title, pause, settings or none"),
     };
     let ctx = super::create_context(device, Vec::new(), false)?;
-    let mut r = Renderer::new(
-        &ctx.gpu,
-        &scene,
-        RendererOptions {
-            width: size.0,
-            height: size.1,
-            output: OutputKind::Offscreen,
-            view: View::Lit,
-            settings: settings.clone(),
-        },
-    )
-    .context("creating the renderer")?;
+    let mut r = super::offscreen_renderer(&ctx.gpu, &scene, size, View::Lit, &settings)?;
     let mut presenter = Presenter::new(&level);
     // Past the replay's end the world goes on with no input (the outcome's banner, say).
     let target = ((seconds * 60.0) as u64).min(rec.end + 60 * 30);
     let settle = 20;
+    let atlas = crate::ui::Atlas::build();
     let draw_overlay = |w: &World, r: &mut Renderer, hud: &crate::game::hud::Hud| {
-        let Some(atlas) = r.overlay_atlas() else { return };
-        let mut c = crate::ui::Canvas::new(atlas, size.0 as f32, size.1 as f32, size.1 as f32 / 720.0);
+        if !r.has_overlay() {
+            return;
+        }
+        let mut c = crate::ui::Canvas::new(&atlas, size.0 as f32, size.1 as f32, size.1 as f32 / 720.0);
         let cam = Presenter::camera_of(w);
         let view_proj = cam.projection(size.0 as f32 / size.1 as f32) * cam.view();
         match &menu {
@@ -333,8 +326,7 @@ pub fn screenshot(
             let last = runtime.as_ref().and_then(|r| r.borrow().errors.last().map(|e| e.to_string()));
             crate::game::debug_view::draw(&crate::game::debug_view::DebugFrame::of(w, last), view_proj, &mut c);
         }
-        let quads = c.quads;
-        r.set_overlay(quads);
+        r.apply(crate::frame_input::FrameInput { overlay: Some(c.quads), ..Default::default() });
     };
     while w.tick < target {
         let before = w.events.len();
@@ -342,13 +334,13 @@ pub fn screenshot(
         w.step(input);
         hud.update(&w, &w.events[before..], crate::game::input::TICK);
         if w.tick + settle >= target {
-            presenter.apply(&level, &w, &mut r, crate::game::input::TICK);
+            r.apply(presenter.apply(&level, &w, crate::game::input::TICK));
             draw_overlay(&w, &mut r, &hud);
             r.render_offscreen(&presenter.camera(&w))?;
         }
         w.events.clear();
     }
-    presenter.apply(&level, &w, &mut r, crate::game::input::TICK);
+    r.apply(presenter.apply(&level, &w, crate::game::input::TICK));
     draw_overlay(&w, &mut r, &hud);
     r.render_offscreen(&presenter.camera(&w))?;
     let img = r.read_output()?;

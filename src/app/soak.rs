@@ -164,6 +164,15 @@ impl SoakDriver {
         }
     }
 
+    /// On the title or the pause menu: Settings (the second row) when this menu has not had its
+    /// settings visit yet (`visited`), else the first row (Start, Resume). Returns whether the
+    /// visit is now done.
+    fn settings_or_first_row(&mut self, selected: usize, visited: bool) -> bool {
+        self.select(selected, if visited { 0 } else { 1 });
+        self.press("Enter");
+        !visited
+    }
+
     /// The next keys or window actions, from what is on screen.
     fn plan_next(&mut self, state: &WindowState, now: Instant) {
         if state.menu.is_some() {
@@ -172,14 +181,8 @@ impl SoakDriver {
         match state.menu {
             Some((Screen::Title, selected)) => {
                 self.settings_done = false;
+                self.title_settings_done = self.settings_or_first_row(selected, self.title_settings_done);
                 if !self.title_settings_done {
-                    self.select(selected, 1);
-                    self.press("Enter");
-                    self.title_settings_done = true;
-                } else {
-                    self.select(selected, 0);
-                    self.press("Enter");
-                    self.title_settings_done = false;
                     // Start fades to black before play: let it.
                     self.wait_until = now + Duration::from_secs(3);
                 }
@@ -219,15 +222,7 @@ impl SoakDriver {
             Some((Screen::Rebind { .. }, _)) => self.press("Escape"),
             Some((Screen::Paused, selected)) => {
                 self.settings_done = false;
-                if !self.pause_settings_done {
-                    self.select(selected, 1);
-                    self.press("Enter");
-                    self.pause_settings_done = true;
-                } else {
-                    self.select(selected, 0);
-                    self.press("Enter");
-                    self.pause_settings_done = false;
-                }
+                self.pause_settings_done = self.settings_or_first_row(selected, self.pause_settings_done);
             }
             None if state.outcome.is_none() => {
                 let frames = state.frames_presented;

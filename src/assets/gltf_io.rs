@@ -18,7 +18,7 @@
 //!   draw together: [`MAX_DRAWN_VERTICES`], and their indices (triangles) together:
 //!   [`MAX_DRAWN_INDICES`]; joints over all skins: [`MAX_JOINTS`]. A scene file placing
 //!   models holds all its placements together to the same draw, vertex, index and joint
-//!   budgets (`scene::file`).
+//!   budgets (`scene_file.rs`).
 
 use std::collections::HashMap;
 use std::fs::File;

@@ -15,7 +15,7 @@
 //!   primitives without POSITION, are dropped. Each is reported (`normalize` returns the
 //!   notes, which the loader logs as warnings);
 //! - KHR_mesh_quantization (read by `accessor.rs`), KHR_texture_transform (read by
-//!   `gltf_texture_ext.rs`) and EXT_mesh_gpu_instancing (read by `gltf_scene.rs`) are taken
+//!   `gltf_texture_ext.rs`) and EXT_mesh_gpu_instancing (read by `gltf_scene/`) are taken
 //!   off `extensionsRequired`.
 //!
 //! Buffers are not read by the parser's own import (it would follow any path a URI names):
@@ -24,7 +24,7 @@
 use serde_json::{json, Value};
 
 /// Extensions read by this program's own code (`accessor.rs` dequantizes,
-/// `gltf_texture_ext.rs` reads texture transforms, `gltf_scene.rs` instances), which the
+/// `gltf_texture_ext.rs` reads texture transforms, `gltf_scene/nodes.rs` instances), which the
 /// parser would refuse when required.
 const OWN_EXTENSIONS: &[&str] = &["KHR_mesh_quantization", "KHR_texture_transform", "EXT_mesh_gpu_instancing"];
 

@@ -4,9 +4,9 @@
 //!   reads it, behind a feature, on three of the five only);
 //! - EXT_texture_webp's `source` on textures (the parser only tolerates the extension).
 //!
-//! Their values are checked by `gltf_checks.rs`; this reader still refuses, with the JSON path,
-//! anything it could not turn into a finite transform or an image index, so that no NaN
-//! reaches the GPU whatever the checks let through.
+//! Their values are checked by `gltf_checks/extensions.rs`; this reader still refuses, with
+//! the JSON path, anything it could not turn into a finite transform or an image index, so
+//! that no NaN reaches the GPU whatever the checks let through.
 
 use std::collections::HashMap;
 

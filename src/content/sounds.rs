@@ -140,17 +140,30 @@ fn gate() -> Vec<f32> {
     normalise(s, 0.7)
 }
 
-fn boss_roar() -> Vec<f32> {
-    let len = 1.9;
+/// A raw voice of `len` seconds: a sawtooth at `pitch(t)` Hz (its phase carried from sample to
+/// sample) with noise (seeded `seed`, at `breath`) mixed in, under `envelope(t)`.
+fn voice(len: f32, seed: u64, breath: f32, envelope: impl Fn(f32) -> f32, pitch: impl Fn(f32) -> f32) -> Vec<f32> {
     let mut s = buffer(len);
-    let mut n = Noise(53);
+    let mut n = Noise(seed);
     let mut phase = 0.0f32;
     for (i, x) in s.iter_mut().enumerate() {
-        let env = (t(i) * 5.0).min(1.0) * ((len - t(i)) * 2.0).clamp(0.0, 1.0);
-        let f = 72.0 + 9.0 * (TAU * 5.5 * t(i)).sin() + 25.0 * (t(i) / len);
+        let env = envelope(t(i));
+        let f = pitch(t(i));
         phase = (phase + f / RATE as f32).fract();
-        *x = ((2.0 * phase - 1.0) * 0.8 + n.next() * 0.35) * env;
+        *x = ((2.0 * phase - 1.0) * 0.8 + n.next() * breath) * env;
     }
+    s
+}
+
+fn boss_roar() -> Vec<f32> {
+    let len = 1.9;
+    let mut s = voice(
+        len,
+        53,
+        0.35,
+        |t| (t * 5.0).min(1.0) * ((len - t) * 2.0).clamp(0.0, 1.0),
+        |t| 72.0 + 9.0 * (TAU * 5.5 * t).sin() + 25.0 * (t / len),
+    );
     bandpass(&mut s, |i| 420.0 + 160.0 * (TAU * 1.3 * t(i)).sin(), 1.2);
     normalise(s, 0.9)
 }
@@ -305,15 +318,13 @@ fn guard_break() -> Vec<f32> {
 /// hollow, metallic resonances over two formants.
 fn sentinel_roar() -> Vec<f32> {
     let len = 1.2;
-    let mut s = buffer(len);
-    let mut n = Noise(99);
-    let mut phase = 0.0f32;
-    for (i, x) in s.iter_mut().enumerate() {
-        let env = (t(i) / 0.12).min(1.0) * ((len - t(i)) / 0.4).clamp(0.0, 1.0);
-        let f = 58.0 + 4.0 * (TAU * 4.5 * t(i)).sin() + 6.0 * (t(i) / len) - 10.0 * (t(i) / len).powi(3);
-        phase = (phase + f / RATE as f32).fract();
-        *x = ((2.0 * phase - 1.0) * 0.8 + n.next() * 0.2) * env;
-    }
+    let mut s = voice(
+        len,
+        99,
+        0.2,
+        |t| (t / 0.12).min(1.0) * ((len - t) / 0.4).clamp(0.0, 1.0),
+        |t| 58.0 + 4.0 * (TAU * 4.5 * t).sin() + 6.0 * (t / len) - 10.0 * (t / len).powi(3),
+    );
     let mut low = s.clone();
     bandpass(&mut low, |_| 320.0, 1.5);
     bandpass(&mut s, |i| 600.0 + 50.0 * (TAU * 1.1 * t(i)).sin(), 2.0);

@@ -250,7 +250,7 @@ pub fn shipped(kind: &str) -> Arc<AttackSet> {
             .map(|(kind, text)| {
                 let path = format!("scripts/ai/{kind}/attacks.toml");
                 let (set, problems) = merge(&[(path, text.to_string())], &crate::script::api::try_intern);
-                // The shipped files are tested (`shipped_attacks_are_valid`): a problem is a bug.
+                // The shipped files are tested (`shipped_attacks_are_valid_and_keep_their_numbers`): a problem is a bug.
                 debug_assert!(problems.is_empty(), "{problems:?}");
                 (*kind, Arc::new(set))
             })

@@ -235,13 +235,7 @@ impl Config {
 
     /// Writes the settings (to a temporary file first, so a crash never leaves half a file).
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)?;
-        }
-        let text = toml::to_string(self).map_err(std::io::Error::other)?;
-        let tmp = path.with_extension("toml.tmp");
-        std::fs::write(&tmp, format!("# YAMIDAMA settings (written by the game's settings menu)\n{text}"))?;
-        std::fs::rename(&tmp, path)
+        super::save::write_toml(path, "YAMIDAMA settings (written by the game's settings menu)", self)
     }
 
     /// The gamepad button bound to `action` ("" when none).

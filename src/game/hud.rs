@@ -126,38 +126,16 @@ impl Hud {
         );
         if world.phase == Phase::BossFight {
             if let Some(b) = world.boss().filter(|b| b.alive()) {
-                let bw = c.width * 0.6;
-                let bx = (c.width - bw) * 0.5;
-                let by = c.height - 60.0 * s;
-                c.shadowed(
-                    FontFace::SerifBold,
-                    22.0 * s,
-                    bx,
-                    by - 30.0 * s,
-                    Align::Left,
-                    srgb(0.92, 0.88, 0.8, 1.0),
-                    b.kind.title(),
-                );
-                let max = b.kind.max_hp();
-                c.bar(bx, by, bw, 10.0 * s, b.hp / max, self.boss_trail / max, srgb(0.6, 0.05, 0.05, 1.0));
+                let title = srgb(0.92, 0.88, 0.8, 1.0);
+                let style = FoeBar { share: 0.6, title_px: 22.0, rise: 30.0, height: 10.0, title };
+                style.draw(c, b, self.boss_trail, srgb(0.6, 0.05, 0.05, 1.0));
             }
         }
         if world.phase == Phase::Exploring {
             if let Some(k) = gatekeeper(world) {
-                let bw = c.width * 0.5;
-                let bx = (c.width - bw) * 0.5;
-                let by = c.height - 60.0 * s;
-                c.shadowed(
-                    FontFace::SerifBold,
-                    20.0 * s,
-                    bx,
-                    by - 28.0 * s,
-                    Align::Left,
-                    srgb(0.92, 0.85, 0.72, 1.0),
-                    k.kind.title(),
-                );
-                let max = k.kind.max_hp();
-                c.bar(bx, by, bw, 9.0 * s, k.hp / max, self.keeper_trail / max, srgb(0.62, 0.32, 0.06, 1.0));
+                let title = srgb(0.92, 0.85, 0.72, 1.0);
+                let style = FoeBar { share: 0.5, title_px: 20.0, rise: 28.0, height: 9.0, title };
+                style.draw(c, k, self.keeper_trail, srgb(0.62, 0.32, 0.06, 1.0));
             }
         }
         if let Some((text, t, color)) = &self.banner {
@@ -172,6 +150,38 @@ impl Hud {
             col[3] *= a;
             c.shadowed(FontFace::SerifBold, size, c.width * 0.5, cy - size * 0.55, Align::Centre, col, text);
         }
+    }
+}
+
+/// How a foe's name and HP bar look at the bottom of the screen (the boss's, a gatekeeper's):
+/// the bar's share of the screen's width, the name's size and how far over the bar it sits,
+/// the bar's height (logical pixels), and the name's colour.
+struct FoeBar {
+    share: f32,
+    title_px: f32,
+    rise: f32,
+    height: f32,
+    title: [f32; 4],
+}
+
+impl FoeBar {
+    /// `e`'s name and its HP bar in `fill`, with the trail of recent loss at `trail`.
+    fn draw(&self, c: &mut Canvas<'_>, e: &Enemy, trail: f32, fill: [f32; 4]) {
+        let s = c.scale;
+        let bw = c.width * self.share;
+        let bx = (c.width - bw) * 0.5;
+        let by = c.height - 60.0 * s;
+        c.shadowed(
+            FontFace::SerifBold,
+            self.title_px * s,
+            bx,
+            by - self.rise * s,
+            Align::Left,
+            self.title,
+            e.kind.title(),
+        );
+        let max = e.kind.max_hp();
+        c.bar(bx, by, bw, self.height * s, e.hp / max, trail / max, fill);
     }
 }
 

@@ -58,7 +58,7 @@ impl Level {
     /// `load`, with `spares[kind]` hidden figures of each kind for enemies scripts spawn
     /// (`script::kinds::register_kinds_and_slots`).
     pub fn load_with_spares(path: &Path, spares: &BTreeMap<String, u32>) -> Result<Level> {
-        let mut scene = crate::scene::file::load(path)?;
+        let mut scene = crate::assets::scene_file::load(path)?;
         let models = path.parent().unwrap_or(Path::new(".")).join("../models");
         let mut loaded: BTreeMap<&str, Scene> = BTreeMap::new();
         let mut durations = BTreeMap::new();

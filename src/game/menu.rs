@@ -64,6 +64,20 @@ impl Menu {
         Menu { screen, selected: 0 }
     }
 
+    /// The title's or the pause menu's row chosen: the first (`first`), Settings (it opens
+    /// them, remembering which menu it came from), or the last (`last`).
+    fn choose(&mut self, first: MenuAction, last: MenuAction, from_title: bool) -> Option<MenuAction> {
+        match self.selected {
+            0 => Some(first),
+            1 => {
+                self.screen = Screen::Settings { from_title };
+                self.selected = 0;
+                None
+            }
+            _ => Some(last),
+        }
+    }
+
     fn rows(&self) -> usize {
         match self.screen {
             Screen::Title => TITLE_ITEMS.len(),
@@ -100,15 +114,7 @@ impl Menu {
         match self.screen {
             Screen::Title => {
                 if input.confirm {
-                    return match self.selected {
-                        0 => Some(MenuAction::Start),
-                        1 => {
-                            self.screen = Screen::Settings { from_title: true };
-                            self.selected = 0;
-                            None
-                        }
-                        _ => Some(MenuAction::Quit),
-                    };
+                    return self.choose(MenuAction::Start, MenuAction::Quit, true);
                 }
                 None
             }
@@ -117,15 +123,7 @@ impl Menu {
                     return Some(MenuAction::Resume);
                 }
                 if input.confirm {
-                    return match self.selected {
-                        0 => Some(MenuAction::Resume),
-                        1 => {
-                            self.screen = Screen::Settings { from_title: false };
-                            self.selected = 0;
-                            None
-                        }
-                        _ => Some(MenuAction::ToTitle),
-                    };
+                    return self.choose(MenuAction::Resume, MenuAction::ToTitle, false);
                 }
                 None
             }

@@ -1,4 +1,4 @@
-//! The game: a deterministic simulation on a fixed 60 Hz tick (`world.rs`) fed by device-
+//! The game: a deterministic simulation on a fixed 60 Hz tick (`world/`) fed by device-
 //! independent input (`input.rs`), with physics (`physics.rs`), the hero, the enemies, the
 //! camera, and what presents it (`present.rs`: figures' poses, gates, the HUD's numbers).
 //! Nothing here touches Vulkan: the renderer is driven through its public calls.

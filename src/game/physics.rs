@@ -1,7 +1,7 @@
 //! The game's physics on `rapier3d`: static colliders from the level's collision-tagged
 //! draws, gates that open and close, trigger volumes, and a kinematic character controller
 //! for the hero (and for an enemy off the navigation grid). The characters' bodies are not
-//! rapier colliders: they live in `crowd.rs` (one table of upright capsules), which keeps
+//! rapier colliders: they live in `crowd/` (one table of upright capsules), which keeps
 //! them apart, answers the hurt-box queries, and walks the enemies over the navigation grid
 //! (`move_on_grid`), so a hundred enemies cost no broad phase and no shape casts. Nothing is
 //! dynamic: rapier steps only the gates' and triggers' broad phase.

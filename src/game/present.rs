@@ -1,14 +1,13 @@
 //! From the world to what is drawn: each figure's placement and blended pose, gates where
-//! they have risen to, picked-up potions hidden, sparks. It calls the renderer's public
-//! methods only (no Vulkan here).
+//! they have risen to, picked-up potions hidden, sparks, as a plain `FrameInput` the app hands
+//! the renderer (the game does not know the renderer).
 
 use glam::{Mat4, Quat, Vec3};
 
 use super::level::Level;
 use super::world::{GameEvent, World};
-use crate::assets::animation::{NodePose, Pose};
-use crate::render::frame_data::Camera;
-use crate::render::Renderer;
+use crate::anim::{NodePose, Pose};
+use crate::frame_input::{Camera, FrameInput};
 
 /// The game camera's vertical field of view.
 const FOV_DEGREES: f32 = 60.0;
@@ -116,9 +115,11 @@ impl Presenter {
         Camera::looking_at(world.camera.eye, world.camera.target, FOV_DEGREES)
     }
 
-    /// Poses, places and shows everything for one frame `dt` seconds after the last.
-    pub fn apply(&mut self, level: &Level, world: &World, renderer: &mut Renderer, dt: f32) {
+    /// Poses, places and shows everything for one frame `dt` seconds after the last; the
+    /// overlay's quads are the caller's to add.
+    pub fn apply(&mut self, level: &Level, world: &World, dt: f32) -> FrameInput {
         let scene = &level.scene;
+        let mut out = FrameInput::default();
         let mut poses: Vec<Pose> = vec![Pose::new(); scene.rigs.len()];
         // Who each figure shows this frame: the hero, every enemy still in the game.
         let mut shown: Vec<Shown> = Vec::new();
@@ -146,7 +147,7 @@ impl Presenter {
             let hide = !visible.get(m).copied().unwrap_or(false);
             if hide || self.hidden.get(m).copied().unwrap_or(false) {
                 for d in scene.models[m].draws.clone() {
-                    renderer.set_draw_transform(d, (!hide).then(|| scene.draws[d].transform));
+                    out.draw_transforms.push((d, (!hide).then(|| scene.draws[d].transform)));
                 }
             }
             if let Some(h) = self.hidden.get_mut(m) {
@@ -164,14 +165,14 @@ impl Presenter {
             let anim = &mut self.anims[model];
             anim.follow(clip.0, clip.1, clip.2, dt);
             let durations = world.durations.get(kind);
-            let sample = |rig: &crate::scene::anim::Rig, name: &str, t: f32, looping: bool| {
+            let sample = |rig: &crate::anim::Rig, name: &str, t: f32, looping: bool| {
                 let len = durations.and_then(|d| d.get(name)).copied().unwrap_or(1.0);
                 // One-shot clips hold their last pose instead of looping back.
                 let t = if looping { t } else { t.min(len * 0.999) };
                 rig.pose_at(Some(name), t)
             };
             for r in m.rigs.clone() {
-                renderer.set_rig_placement(r, placement);
+                out.rig_placements.push((r, placement));
                 let rig = &scene.rigs[r];
                 let now = sample(rig, &anim.clip, anim.time, anim.looping);
                 poses[r] = match &anim.previous {
@@ -180,23 +181,24 @@ impl Presenter {
                 };
             }
         }
-        renderer.set_poses(poses);
+        out.poses = Some(poses);
         for (g, gate) in world.gates.iter().enumerate() {
             let offset = world.gate_offset(g);
             for d in gate.draws.clone() {
-                renderer.set_draw_transform(d, Some(offset * scene.draws[d].transform));
+                out.draw_transforms.push((d, Some(offset * scene.draws[d].transform)));
             }
         }
         for p in world.potions.iter().filter(|p| p.taken) {
             for d in p.draws.clone().into_iter().flatten() {
-                renderer.set_draw_transform(d, None);
+                out.draw_transforms.push((d, None));
             }
         }
         for e in &world.events {
             if let GameEvent::Sparks(at) = e {
-                renderer.spawn_sparks(*at, 24);
+                out.sparks.push((*at, 24));
             }
         }
+        out
     }
 }
 

@@ -1,10 +1,10 @@
 //! What an enemy may ask of the world during its turn, beyond itself: the hero (`Senses`),
-//! line of sight and paths (`nav.rs`), the others as they stood when the tick began, the
+//! line of sight and paths (`nav/`), the others as they stood when the tick began, the
 //! attack tokens, and the tick's budgets. The built-in brains and the state scripts ask the
 //! same questions through the same functions here, so they cannot drift apart.
 //!
 //! Steering (paths, circling, strafing, keeping away) sets the enemy's velocity for this
-//! tick; the world moves it afterwards over the navigation grid (`crowd.rs`), which still
+//! tick; the world moves it afterwards over the navigation grid (`crowd/`), which still
 //! stops it at walls, closed gates and other bodies.
 
 use std::collections::BTreeMap;

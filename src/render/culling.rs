@@ -63,6 +63,55 @@ pub fn visible_draws(draws: &[GpuDraw], planes: &[Vec4]) -> Vec<bool> {
         .collect()
 }
 
+/// Which draws the camera (`view_proj`) and the sun's map (`shadow_view_proj`, with shadows)
+/// hold this frame, after animation moved them; `hidden` draws (a potion picked up) are in
+/// neither. With `enabled` off every draw is kept (for measuring).
+pub fn cull(
+    draws: &[GpuDraw],
+    enabled: bool,
+    view_proj: Mat4,
+    shadow_view_proj: Option<Mat4>,
+    hidden: &[bool],
+) -> (Vec<bool>, Vec<bool>) {
+    let (mut visible, mut shadow) = if enabled {
+        let casters = shadow_view_proj.map(|vp| visible_draws(draws, &clip_planes(vp, true)));
+        (visible_draws(draws, &clip_planes(view_proj, false)), casters.unwrap_or_default())
+    } else {
+        (vec![true; draws.len()], vec![true; draws.len()])
+    };
+    for (i, h) in hidden.iter().enumerate() {
+        if *h {
+            for list in [&mut visible, &mut shadow] {
+                if let Some(v) = list.get_mut(i) {
+                    *v = false;
+                }
+            }
+        }
+    }
+    (visible, shadow)
+}
+
+/// World-space bounds of every draw (mesh vertices through the draw's transform), with 2 m
+/// of room for animated figures, which move away from their rest pose.
+pub fn scene_bounds(scene: &crate::scene::Scene) -> (Vec3, Vec3) {
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for d in &scene.draws {
+        let Some(bounds) = scene.meshes.get(d.mesh).and_then(|m| m.bounds()) else { continue };
+        let (wlo, whi) = world_bounds(d.transform, bounds);
+        if wlo.is_finite() && whi.is_finite() {
+            let pad = if d.anim.is_some() { 2.0 } else { 0.0 };
+            lo = lo.min(wlo - pad);
+            hi = hi.max(whi + pad);
+        }
+    }
+    if lo.is_finite() && hi.is_finite() {
+        (lo, hi)
+    } else {
+        (Vec3::ZERO, Vec3::ZERO)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,9 +1,9 @@
 //! Per-frame data shared with GLSL (`shaders_glsl/include/frame.glsl`) and the debug views.
 
 use ash::vk;
-use glam::{Mat4, Vec3};
 
 use super::shared_constants as sc;
+pub use crate::frame_input::Camera;
 use crate::vk::descriptors::BindingDesc;
 
 /// std140 layout of `FrameUniforms` in frame.glsl; only vec4/mat4 members, so `repr(C)`
@@ -182,72 +182,22 @@ impl View {
     }
 }
 
-/// A perspective camera with reversed, infinite Z (near plane at depth 1, infinity at 0).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Camera {
-    pub position: Vec3,
-    /// Radians around +Y; 0 looks down -Z.
-    pub yaw: f32,
-    /// Radians up from the horizon, clamped short of straight up/down.
-    pub pitch: f32,
-    pub fov_y: f32,
-    pub near: f32,
+/// The renderer's frame, as the graph's passes see it.
+pub struct MainFrame;
+
+impl crate::render::graph::Frame for MainFrame {
+    type Data<'a> = FrameData<'a>;
 }
 
-impl Camera {
-    pub fn looking_at(position: Vec3, target: Vec3, fov_y_degrees: f32) -> Camera {
-        let d = (target - position).normalize_or(Vec3::NEG_Z);
-        Camera {
-            position,
-            yaw: (-d.x).atan2(-d.z),
-            pitch: d.y.clamp(-1.0, 1.0).asin(),
-            fov_y: fov_y_degrees.to_radians(),
-            // 5 cm, or less for a camera framing something small up close (glTF models come
-            // in any unit), so the near plane never cuts what it looks at.
-            near: ((target - position).length() * 0.01).clamp(1e-5, 0.05),
-        }
-    }
-
-    pub fn forward(&self) -> Vec3 {
-        Vec3::new(-self.yaw.sin() * self.pitch.cos(), self.pitch.sin(), -self.yaw.cos() * self.pitch.cos())
-    }
-
-    pub fn right(&self) -> Vec3 {
-        self.forward().cross(Vec3::Y).normalize_or(Vec3::X)
-    }
-
-    pub fn view(&self) -> Mat4 {
-        glam::camera::rh::view::look_to_mat4(self.position, self.forward(), Vec3::Y)
-    }
-
-    /// Vulkan clip space: Y points down, depth in [0, 1]; reversed so precision is spent far away.
-    pub fn projection(&self, aspect: f32) -> Mat4 {
-        glam::camera::rh::proj::vulkan::perspective_infinite_reverse(self.fov_y, aspect.max(1e-6), self.near)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::Vec4;
-
-    #[test]
-    fn reversed_z_maps_near_to_one_and_far_towards_zero() {
-        let c = Camera::looking_at(Vec3::ZERO, Vec3::NEG_Z, 60.0);
-        let vp = c.projection(1.5) * c.view();
-        let near = vp * Vec4::new(0.0, 0.0, -c.near, 1.0);
-        assert!((near.z / near.w - 1.0).abs() < 1e-5);
-        let far = vp * Vec4::new(0.0, 0.0, -1e6, 1.0);
-        assert!(far.z / far.w > 0.0 && far.z / far.w < 1e-6);
-        // Y down in Vulkan clip space: a point above the axis has negative y.
-        let up = vp * Vec4::new(0.0, 1.0, -5.0, 1.0);
-        assert!(up.y < 0.0);
-    }
-
-    #[test]
-    fn looking_at_points_the_camera_at_the_target() {
-        let c = Camera::looking_at(Vec3::new(1.0, 2.0, 3.0), Vec3::new(-2.0, 0.0, -1.0), 60.0);
-        let want = (Vec3::new(-2.0, 0.0, -1.0) - Vec3::new(1.0, 2.0, 3.0)).normalize();
-        assert!((c.forward() - want).length() < 1e-5);
-    }
+/// What changes from frame to frame besides the uniforms: the scene's draws and what culling
+/// kept of them, and how many particles and overlay quads this frame's buffers hold.
+pub struct FrameData<'a> {
+    pub scene: &'a super::scene_gpu::SceneGpu,
+    /// Live particles in this frame's particle buffer (set 0 `particles`).
+    pub particles: u32,
+    /// Quads in this frame's overlay buffer (set 0 `overlay_quads`).
+    pub overlay_quads: u32,
+    /// Per scene draw: inside the camera's frustum, and inside the sun's map (culling.rs).
+    pub visible: &'a [bool],
+    pub shadow_visible: &'a [bool],
 }

@@ -8,12 +8,27 @@ use ash::vk;
 
 use std::collections::HashMap;
 
-use super::passes::gbuffer::MATERIAL_BINDINGS;
 use super::shared_constants::{DRAW_FLAG_UV_TRANSFORM, MATERIAL_TEXTURES};
 use crate::scene::{SamplerDesc, Scene, TextureRef, Vertex, Wrap};
-use crate::vk::descriptors::{write_set, Descriptor, DescriptorPool, DescriptorSetLayout};
+use crate::vk::descriptors::{write_set, BindingDesc, Descriptor, DescriptorPool, DescriptorSetLayout};
 use crate::vk::resources::{Buffer, BufferDesc, Image, Sampler};
 use crate::vk::{Gpu, VkError, VkResult};
+
+const FS: vk::ShaderStageFlags = vk::ShaderStageFlags::FRAGMENT;
+const TEXTURE: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+
+/// Set 2 (per material) of gbuffer.frag: one set per distinct combination of material
+/// textures (with their transforms) is made from this table; the G-buffer pass's layout names
+/// the same table (identically defined layouts are compatible).
+pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
+    BindingDesc::new(0, TEXTURE, FS, "base_color_tex"),
+    BindingDesc::new(1, TEXTURE, FS, "metallic_roughness_tex"),
+    BindingDesc::new(2, TEXTURE, FS, "emissive_tex"),
+    BindingDesc::new(3, TEXTURE, FS, "normal_tex"),
+    BindingDesc::new(4, TEXTURE, FS, "occlusion_tex"),
+    // The textures' KHR_texture_transform (`MaterialUvTransforms`).
+    BindingDesc::new(5, vk::DescriptorType::UNIFORM_BUFFER, FS, "uv_transforms"),
+];
 
 /// Push constants of one G-buffer draw (`Draw` in include/draw.glsl): 128 bytes, std430,
 /// the most every Vulkan device guarantees.
@@ -186,7 +201,7 @@ impl SceneGpu {
         check_against_device(scene, gpu.limits.max_image_dimension2_d)?;
         let mut vertices: Vec<Vertex> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
-        let mut skin_vertices: Vec<crate::scene::anim::SkinVertex> = Vec::new();
+        let mut skin_vertices: Vec<crate::anim::SkinVertex> = Vec::new();
         let mut ranges = Vec::new();
         // Per mesh: its byte offset in the skin buffer, if skinned.
         let mut skin_offsets = Vec::new();
@@ -298,7 +313,7 @@ impl SceneGpu {
 
         let mesh_bounds: Vec<Option<(glam::Vec3, glam::Vec3)>> = scene.meshes.iter().map(|m| m.bounds()).collect();
         let mut triangle_count = 0;
-        let joint_bases = super::animation::joint_bases(scene);
+        let joint_bases = crate::anim::joint_bases(scene);
         let mut morph_draws = Vec::new();
         let mut morph_weight_count = 0;
         let draws: Vec<GpuDraw> = scene

@@ -8,7 +8,8 @@ use serde::Serialize;
 use super::frame_data::View;
 use crate::vk::{GpuInfo, ValidationCounts};
 
-pub const SCHEMA_VERSION: u32 = 1;
+/// 2: `frame_graph` added.
+pub const SCHEMA_VERSION: u32 = 2;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct PassStat {
@@ -70,6 +71,9 @@ pub struct Stats {
     /// Creating the renderer: uploading the scene (textures with their mips, geometry) and
     /// creating the pipelines (from the pipeline cache when warm), in milliseconds.
     pub renderer_setup_ms: Option<f64>,
+    /// The planned frame: passes in order with what each reads and writes and the barriers
+    /// before it, and the targets that exist (docs/stats.md).
+    pub frame_graph: super::graph::describe::FrameDescription,
 }
 
 /// What the lighting pass counted in a frame (set 0 binding 5).
@@ -118,6 +122,47 @@ impl Stats {
     pub fn set_validation(&mut self, enabled: bool, counts: ValidationCounts) {
         self.validation = ValidationStats { enabled, errors: counts.errors, warnings: counts.warnings };
     }
+}
+
+/// Timing samples kept per pass: medians are over the most recent frames, and a window left
+/// open for hours does not grow without bound.
+const MAX_TIMING_SAMPLES: usize = 4096;
+
+/// GPU time per pass and CPU time per frame, one sample a frame since the last reset.
+#[derive(Default)]
+pub struct Timings {
+    pub gpu: BTreeMap<&'static str, Vec<f64>>,
+    pub cpu: Vec<f64>,
+}
+
+impl Timings {
+    pub fn record_gpu(&mut self, times: Vec<(&'static str, f64)>) {
+        for (name, ms) in times {
+            keep_recent(self.gpu.entry(name).or_default(), ms);
+        }
+    }
+
+    pub fn record_cpu(&mut self, ms: f64) {
+        keep_recent(&mut self.cpu, ms);
+    }
+
+    /// Each pass's median, in frame order.
+    pub fn passes(&self, names: &[&'static str]) -> Vec<PassStat> {
+        names
+            .iter()
+            .map(|name| {
+                let samples = self.gpu.get(name).map(Vec::as_slice).unwrap_or(&[]);
+                PassStat { name: name.to_string(), gpu_ms: median(samples), samples: samples.len() }
+            })
+            .collect()
+    }
+}
+
+fn keep_recent(samples: &mut Vec<f64>, value: f64) {
+    if samples.len() >= MAX_TIMING_SAMPLES {
+        samples.drain(..MAX_TIMING_SAMPLES / 2);
+    }
+    samples.push(value);
 }
 
 pub fn median(values: &[f64]) -> Option<f64> {

@@ -74,23 +74,8 @@ pub fn demo() -> Scene {
         });
     }
 
-    Scene {
-        name: "demo".into(),
-        meshes,
-        draws,
-        images: Vec::new(),
-        sun: Sun { direction: Vec3::new(-0.7, 0.45, 0.3).normalize(), color: Vec3::new(0.85, 0.9, 1.0), ambient: 1.0 },
-        camera: CameraStart {
-            position: Vec3::new(0.0, 2.6, 8.5),
-            target: Vec3::new(0.0, 0.8, -1.5),
-            fov_y_degrees: 60.0,
-        },
-        effects: [Effect::Sky].into_iter().collect(),
-        lights: Vec::new(),
-        spawns: Vec::new(),
-        collision_draws: Vec::new(),
-        triggers: Vec::new(),
-        models: Vec::new(),
-        rigs: Vec::new(),
-    }
+    let sun = Sun { direction: Vec3::new(-0.7, 0.45, 0.3).normalize(), color: Vec3::new(0.85, 0.9, 1.0), ambient: 1.0 };
+    let camera =
+        CameraStart { position: Vec3::new(0.0, 2.6, 8.5), target: Vec3::new(0.0, 0.8, -1.5), fov_y_degrees: 60.0 };
+    Scene { meshes, draws, ..Scene::empty("demo".into(), sun, camera, [Effect::Sky].into_iter().collect()) }
 }

@@ -1,15 +1,19 @@
-//! What a scene is to the renderer: meshes, draws with materials, a sun, a starting camera,
-//! and the effects it asks for. Scene files and glTF arrive later; the built-in demo is here.
+//! What a scene is to the renderer: meshes, draws with materials, images, a sun, a starting
+//! camera, lights, spawns and triggers, animated rigs, and the effects it asks for; the
+//! built-in demo scene and meshes made in code. Nothing here reads a file: loading scenes
+//! (`Scene::load`, scene files, glTF) is `assets`' work, which builds these types, so the
+//! dependency goes one way (`assets` -> `scene` -> `anim`).
 
-pub mod anim;
 pub mod demo;
-pub mod file;
 pub mod meshgen;
+pub mod placing;
 pub mod tangents;
 
 use std::collections::BTreeSet;
 
 use glam::{Mat4, Vec3};
+
+use crate::anim::{Animated, DrawAnim, Rig, SkinVertex};
 
 /// Effects a scene can ask for. The renderer creates passes and targets only for those the
 /// scene lists; the passes every frame needs (G-buffer, lighting, tonemap) are not effects.
@@ -76,7 +80,7 @@ pub struct Mesh {
     pub vertices: Vec<Vertex>,
     pub indices: Vec<u32>,
     /// Joints and weights per vertex for skinned meshes; empty for the others.
-    pub skin: Vec<anim::SkinVertex>,
+    pub skin: Vec<SkinVertex>,
     /// Morph targets: per target, a displacement per vertex.
     pub morph_targets: Vec<MorphTarget>,
 }
@@ -311,7 +315,7 @@ pub struct Draw {
     pub transform: Mat4,
     pub material: Material,
     /// For draws that move with a rig: which, from which node, with which skin.
-    pub anim: Option<anim::DrawAnim>,
+    pub anim: Option<DrawAnim>,
     /// Weights of the mesh's morph targets when no animation sets them (glTF node or mesh
     /// `weights`, zeros otherwise); empty for meshes without targets.
     pub morph_weights: Vec<f32>,
@@ -351,7 +355,7 @@ pub struct Scene {
     /// Named trigger volumes (scene files' `[[trigger]]`).
     pub triggers: Vec<Trigger>,
     /// Animated models (node hierarchies with skins and clips) the draws' `anim` point into.
-    pub rigs: Vec<anim::Rig>,
+    pub rigs: Vec<Rig>,
     /// Each model a scene file placed (or the game added), in order: which draws and rigs are
     /// its, so the game can move a gate or hide a picked-up potion.
     pub models: Vec<PlacedModel>,
@@ -406,45 +410,33 @@ pub struct SpawnPoint {
 }
 
 impl Scene {
-    /// Adds every draw, rig and light of `model` (a loaded glTF), placed by `placement`, and
-    /// records the placement in `models`. `file` names it there; a file placed before (by
-    /// name) shares the earlier placement's meshes and images.
-    pub fn place(&mut self, file: &str, model: &Scene, placement: Mat4) -> &PlacedModel {
-        let (draws, rigs) = (self.draws.len(), self.rigs.len());
-        let earlier = self.models.iter().find(|m| m.file == file).map(|m| (m.mesh_base, m.image_base));
-        let (mesh_base, image_base) = file::append(self, model, placement, earlier);
-        self.models.push(PlacedModel {
-            file: file.to_string(),
-            placement,
-            draws: draws..self.draws.len(),
-            rigs: rigs..self.rigs.len(),
-            mesh_base,
-            image_base,
-        });
-        self.models.last().expect("just pushed")
+    /// A scene with nothing in it but its name, sun, camera and effects: where the built-in
+    /// scene and the loaders start.
+    pub fn empty(name: String, sun: Sun, camera: CameraStart, effects: Effects) -> Scene {
+        Scene {
+            name,
+            meshes: Vec::new(),
+            draws: Vec::new(),
+            images: Vec::new(),
+            sun,
+            camera,
+            effects,
+            lights: Vec::new(),
+            spawns: Vec::new(),
+            collision_draws: Vec::new(),
+            triggers: Vec::new(),
+            rigs: Vec::new(),
+            models: Vec::new(),
+        }
+    }
+}
+
+impl Animated for Scene {
+    fn rigs(&self) -> &[Rig] {
+        &self.rigs
     }
 
-    /// Looks a scene up by what `--scene` gives: a built-in name (`demo`), a scene file
-    /// (`.toml`, see `file.rs`), or a `.gltf`/`.glb` file shown framed by a camera with default
-    /// lights and sky.
-    pub fn load(name: Option<&str>) -> anyhow::Result<Scene> {
-        match name {
-            None | Some("demo") => Ok(demo::demo()),
-            Some(other) => {
-                let path = std::path::Path::new(other);
-                let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-                if let Err(e) = std::fs::metadata(path) {
-                    anyhow::bail!("cannot read scene '{other}': {e} (built-in scenes: demo)");
-                }
-                match ext.as_deref() {
-                    Some("gltf" | "glb") => Ok(crate::assets::gltf_scene::load(path)?),
-                    Some("toml") => Ok(file::load(path)?),
-                    _ => anyhow::bail!(
-                        "cannot load scene '{other}': expected a scene file (.toml), a .gltf or .glb \
-                         file, or the built-in scene 'demo'"
-                    ),
-                }
-            }
-        }
+    fn animated_draws(&self) -> Vec<(usize, DrawAnim)> {
+        self.draws.iter().enumerate().filter_map(|(i, d)| d.anim.map(|a| (i, a))).collect()
     }
 }

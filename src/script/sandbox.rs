@@ -64,7 +64,7 @@ end
 "#;
 
 /// A Lua state of the sandbox: the game's globals, the memory cap, the charged library, the
-/// budget hook (see `budget.rs`) and the environment maker.
+/// budget hook (see `budget/`) and the environment maker.
 pub struct Sandbox {
     pub lua: Lua,
     /// The counting allocator in front of mlua's; given back before the state closes.
@@ -104,7 +104,7 @@ impl Sandbox {
         let target = env.clone();
         let load = self.lua.create_function(move |lua, (chunk, name): (Value, Option<String>)| {
             let Value::String(text) = &chunk else {
-                return Err(mlua::Error::RuntimeError(format!("{}: load accepts source text only", api::here(lua))));
+                return Err(api::script_error(lua, "load accepts source text only"));
             };
             budget::charge_source(lua, &m, &text.as_bytes())?;
             raw_load.call::<mlua::MultiValue>((chunk, name, "t", target.clone()))
@@ -175,7 +175,7 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
             mlua::Error::RuntimeError("random numbers exist only while the game calls a script".into())
         })?;
         let u = data.rng.unit() as f64;
-        budget::random_value(u, m, n).map_err(|e| mlua::Error::RuntimeError(format!("{}: {e}", api::here(lua))))
+        budget::random_value(u, m, n).map_err(|e| api::script_error(lua, e))
     })?;
     let math: Table = g.get("math")?;
     math.set("random", random.clone())?;
@@ -219,7 +219,7 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
             match data.world.request_spawn(&kind, glam::Vec3::new(x, y, z), yaw.unwrap_or(0.0)) {
                 Ok(Ok(id)) => Ok((Some(id), None)),
                 Ok(Err(why)) => Ok((None, Some(why))),
-                Err(m) => Err(mlua::Error::RuntimeError(format!("{}: game.spawn: {m}", api::here(lua)))),
+                Err(m) => Err(api::script_error(lua, format!("game.spawn: {m}"))),
             }
         })?,
     )?;
@@ -309,10 +309,10 @@ fn install_hook(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
         }
         m.check(&at, if count { HOOK_EVERY as u64 } else { 0 })?;
         if !count && lua.inspect_stack(MAX_CALL_DEPTH, |_| ()).is_some() {
-            return Err(mlua::Error::RuntimeError(format!(
-                "{}: call depth over {MAX_CALL_DEPTH} levels (runaway recursion?)",
-                api::here(lua)
-            )));
+            return Err(api::script_error(
+                lua,
+                format!("call depth over {MAX_CALL_DEPTH} levels (runaway recursion?)"),
+            ));
         }
         Ok(VmState::Continue)
     })

@@ -13,6 +13,11 @@ pub enum Access {
     /// Sampled (or texelFetch'ed) in a fragment shader.
     SampledFragment,
     SampledCompute,
+    /// Sampled in a compute shader while another level of the same image is written
+    /// (environment maps: the chain shares the GENERAL layout).
+    SampledGeneralCompute,
+    /// Sampled later by fragment and compute shaders alike (a one-off frame's results).
+    SampledAnyShader,
     StorageWriteCompute,
     TransferSrc,
     TransferDst,
@@ -53,6 +58,10 @@ impl Access {
             ),
             Access::SampledFragment => (S::FRAGMENT_SHADER, A::SHADER_READ, L::SHADER_READ_ONLY_OPTIMAL, false),
             Access::SampledCompute => (S::COMPUTE_SHADER, A::SHADER_READ, L::SHADER_READ_ONLY_OPTIMAL, false),
+            Access::SampledGeneralCompute => (S::COMPUTE_SHADER, A::SHADER_READ, L::GENERAL, false),
+            Access::SampledAnyShader => {
+                (S::FRAGMENT_SHADER | S::COMPUTE_SHADER, A::SHADER_READ, L::SHADER_READ_ONLY_OPTIMAL, false)
+            }
             Access::StorageWriteCompute => (S::COMPUTE_SHADER, A::SHADER_WRITE, L::GENERAL, true),
             Access::TransferSrc => (S::TRANSFER, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL, false),
             Access::TransferDst => (S::TRANSFER, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL, true),
@@ -68,7 +77,10 @@ impl Access {
         match self {
             Access::ColorAttachmentWrite => U::COLOR_ATTACHMENT,
             Access::DepthAttachmentWrite => U::DEPTH_STENCIL_ATTACHMENT,
-            Access::SampledFragment | Access::SampledCompute => U::SAMPLED,
+            Access::SampledFragment
+            | Access::SampledCompute
+            | Access::SampledGeneralCompute
+            | Access::SampledAnyShader => U::SAMPLED,
             Access::StorageWriteCompute => U::STORAGE,
             Access::TransferSrc => U::TRANSFER_SRC,
             Access::TransferDst => U::TRANSFER_DST,
@@ -193,22 +205,46 @@ impl BarrierBatch {
         let dst_stage = if n.stage.is_empty() { vk::PipelineStageFlags::BOTTOM_OF_PIPE } else { n.stage };
         self.src |= src_stage;
         self.dst |= dst_stage;
+        // A second use of an image in one batch (a level read while another is written)
+        // joins the first use's barrier: barriers in one command are not ordered with each
+        // other, so a second barrier would not wait for the first one's layout transition.
+        let merged = match target {
+            Target::Image(image, _) => self.images.iter_mut().find(|b| b.image == image && b.new_layout == n.layout),
+            Target::Buffer(_) => None,
+        };
+        if let Some(b) = merged {
+            b.src_access_mask |= src_access;
+            b.dst_access_mask |= n.access;
+        } else {
+            self.push(target, src_access, n.access, old_layout, n.layout);
+        }
+        Self::update(state, &n, dst_stage, layout_change);
+    }
+
+    fn push(
+        &mut self,
+        target: Target,
+        src_access: vk::AccessFlags,
+        dst_access: vk::AccessFlags,
+        old_layout: vk::ImageLayout,
+        new_layout: vk::ImageLayout,
+    ) {
         match target {
             Target::Image(image, aspect) => self.images.push(
                 vk::ImageMemoryBarrier::default()
                     .src_access_mask(src_access)
-                    .dst_access_mask(n.access)
+                    .dst_access_mask(dst_access)
                     .old_layout(old_layout)
-                    .new_layout(n.layout)
+                    .new_layout(new_layout)
                     .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
                     .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
                     .image(image)
-                    .subresource_range(super::resources::full_range(aspect)),
+                    .subresource_range(full_range(aspect)),
             ),
             Target::Buffer(buffer) => self.buffers.push(
                 vk::BufferMemoryBarrier::default()
                     .src_access_mask(src_access)
-                    .dst_access_mask(n.access)
+                    .dst_access_mask(dst_access)
                     .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
                     .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
                     .buffer(buffer)
@@ -216,7 +252,10 @@ impl BarrierBatch {
                     .size(vk::WHOLE_SIZE),
             ),
         }
+    }
 
+    /// The resource's state after the access.
+    fn update(state: &mut ResourceState, n: &AccessInfo, dst_stage: vk::PipelineStageFlags, layout_change: bool) {
         if n.write {
             *state = ResourceState {
                 layout: n.layout,
@@ -240,6 +279,15 @@ impl BarrierBatch {
         }
     }
 
+    /// (old layout, new layout) of each image barrier, and the batch's stages: what a frame
+    /// description shows.
+    pub fn summary(
+        &self,
+    ) -> (Vec<(vk::ImageLayout, vk::ImageLayout)>, usize, vk::PipelineStageFlags, vk::PipelineStageFlags) {
+        let layouts = self.images.iter().map(|b| (b.old_layout, b.new_layout)).collect();
+        (layouts, self.buffers.len(), self.src, self.dst)
+    }
+
     pub fn is_empty(&self) -> bool {
         self.images.is_empty() && self.buffers.is_empty()
     }
@@ -248,19 +296,34 @@ impl BarrierBatch {
         if self.is_empty() {
             return;
         }
-        // SAFETY: cmd is recording, outside a render pass; the barriers name live resources.
-        unsafe {
-            device.cmd_pipeline_barrier(
-                cmd,
-                self.src,
-                self.dst,
-                vk::DependencyFlags::empty(),
-                &[],
-                &self.buffers,
-                &self.images,
-            )
-        };
+        pipeline_barrier(device, cmd, self.src, self.dst, &[], &self.buffers, &self.images);
     }
+}
+
+/// Every mip level and layer of an image.
+pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: vk::REMAINING_MIP_LEVELS,
+        base_array_layer: 0,
+        layer_count: vk::REMAINING_ARRAY_LAYERS,
+    }
+}
+
+/// The one `vkCmdPipelineBarrier` call: the frame graph's batches, and work that walks a mip
+/// chain or copies outside any graph (texture uploads, buffer uploads) with hand-made barriers.
+pub fn pipeline_barrier(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    src: vk::PipelineStageFlags,
+    dst: vk::PipelineStageFlags,
+    memory: &[vk::MemoryBarrier<'_>],
+    buffers: &[vk::BufferMemoryBarrier<'_>],
+    images: &[vk::ImageMemoryBarrier<'_>],
+) {
+    // SAFETY: cmd is recording, outside a render pass; the barriers name live resources.
+    unsafe { device.cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), memory, buffers, images) };
 }
 
 #[cfg(test)]
@@ -299,6 +362,18 @@ mod tests {
         b.transition(image(), &mut s, Access::SampledFragment, false);
         assert_eq!(b.images.len(), 1);
         assert_eq!(b.src, vk::PipelineStageFlags::COMPUTE_SHADER);
+    }
+
+    #[test]
+    fn two_uses_of_one_image_in_a_batch_share_one_barrier() {
+        let mut s = ResourceState::undefined();
+        let mut b = BarrierBatch::default();
+        b.transition(image(), &mut s, Access::SampledGeneralCompute, false);
+        b.transition(image(), &mut s, Access::StorageWriteCompute, false);
+        assert_eq!(b.images.len(), 1, "the write must not be a second, unordered barrier");
+        assert_eq!(b.images[0].old_layout, vk::ImageLayout::UNDEFINED);
+        assert_eq!(b.images[0].new_layout, vk::ImageLayout::GENERAL);
+        assert!(b.images[0].dst_access_mask.contains(vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE));
     }
 
     #[test]

@@ -59,7 +59,7 @@ pub struct InstanceOptions {
     pub validation: bool,
     /// Fail instead of warning when validation was asked for but the layer is not installed.
     pub require_validation: bool,
-    /// Instance extensions a window surface needs (from `ash_window`).
+    /// Instance extensions a window surface needs (`Surface::required_extensions`).
     pub surface_extensions: Vec<&'static CStr>,
 }
 

@@ -13,6 +13,7 @@ pub mod pipeline;
 pub mod reflect;
 pub mod render_pass;
 pub mod resources;
+pub mod surface;
 pub mod swapchain;
 pub mod timestamps;
 

@@ -36,6 +36,45 @@ impl Drop for TempModule<'_> {
     }
 }
 
+/// A pipeline's interface written by hand: its shaders, set layouts and push constants. The
+/// frame graph makes the Vulkan layout from this, and the test `shader_layouts` checks it
+/// against the SPIR-V of `shaders`.
+#[derive(Debug, PartialEq)]
+pub struct PipelineLayoutDesc {
+    pub name: &'static str,
+    pub shaders: &'static [&'static str],
+    /// Set layouts by set number (0 = per frame, 1 = per pass, 2 = per draw; one-off frames
+    /// have no per-frame set).
+    pub sets: &'static [&'static [super::descriptors::BindingDesc]],
+    /// (stages, size in bytes); offsets are 0.
+    pub push_constants: Option<(vk::ShaderStageFlags, u32)>,
+}
+
+impl PipelineLayoutDesc {
+    /// Creates the set layouts after set 0 when `frame_layout` (set 0, shared) is given, else
+    /// every set's, and the pipeline layout.
+    pub fn create(
+        &self,
+        gpu: &Arc<Gpu>,
+        frame_layout: Option<&DescriptorSetLayout>,
+    ) -> VkResult<(Vec<DescriptorSetLayout>, PipelineLayout)> {
+        let skip = usize::from(frame_layout.is_some());
+        let mut own = Vec::new();
+        for (i, set) in self.sets.iter().enumerate().skip(skip) {
+            own.push(DescriptorSetLayout::new(gpu, set, &format!("{} set {i}", self.name))?);
+        }
+        let mut refs: Vec<&DescriptorSetLayout> = frame_layout.into_iter().collect();
+        refs.extend(own.iter());
+        let ranges: Vec<_> = self
+            .push_constants
+            .iter()
+            .map(|(stages, size)| vk::PushConstantRange { stage_flags: *stages, offset: 0, size: *size })
+            .collect();
+        let layout = PipelineLayout::new(gpu, &refs, &ranges, &format!("{} layout", self.name))?;
+        Ok((own, layout))
+    }
+}
+
 pub struct PipelineLayout {
     gpu: Arc<Gpu>,
     pub raw: vk::PipelineLayout,

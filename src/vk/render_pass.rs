@@ -11,10 +11,10 @@ use super::error::{VkResult, VkResultExt};
 
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct RenderPassDesc {
-    pub colors: Vec<vk::Format>,
-    pub depth: Option<vk::Format>,
-    /// CLEAR, LOAD, or DONT_CARE when the pass overwrites every pixel.
-    pub load: vk::AttachmentLoadOp,
+    /// Each colour attachment's format and load op: CLEAR, LOAD, or DONT_CARE when the pass
+    /// overwrites every pixel.
+    pub colors: Vec<(vk::Format, vk::AttachmentLoadOp)>,
+    pub depth: Option<(vk::Format, vk::AttachmentLoadOp)>,
 }
 
 pub struct RenderPass {
@@ -25,15 +25,14 @@ pub struct RenderPass {
 
 impl RenderPass {
     pub fn new(gpu: &Arc<Gpu>, desc: RenderPassDesc, name: &str) -> VkResult<RenderPass> {
-        let load = desc.load;
         let mut attachments = Vec::new();
         let mut color_refs = Vec::new();
-        for (i, f) in desc.colors.iter().enumerate() {
+        for (i, (f, load)) in desc.colors.iter().enumerate() {
             attachments.push(
                 vk::AttachmentDescription::default()
                     .format(*f)
                     .samples(vk::SampleCountFlags::TYPE_1)
-                    .load_op(load)
+                    .load_op(*load)
                     .store_op(vk::AttachmentStoreOp::STORE)
                     .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
                     .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
@@ -45,7 +44,7 @@ impl RenderPass {
                 layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
             });
         }
-        let depth_ref = desc.depth.map(|f| {
+        let depth_ref = desc.depth.map(|(f, load)| {
             attachments.push(
                 vk::AttachmentDescription::default()
                     .format(f)

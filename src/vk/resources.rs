@@ -7,6 +7,7 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 pub use gpu_allocator::MemoryLocation;
 
+use super::barrier::{mip_barrier, pipeline_barrier};
 use super::device::{Garbage, Gpu};
 use super::error::{VkError, VkResult, VkResultExt};
 
@@ -126,18 +127,16 @@ impl Buffer {
                 .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
                 .dst_access_mask(vk::AccessFlags::MEMORY_READ)];
             // SAFETY: both buffers are live and large enough; one_shot waits for completion.
-            unsafe {
-                gpu.raw.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &region);
-                gpu.raw.cmd_pipeline_barrier(
-                    cmd,
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::PipelineStageFlags::ALL_COMMANDS,
-                    vk::DependencyFlags::empty(),
-                    &barrier,
-                    &[],
-                    &[],
-                )
-            };
+            unsafe { gpu.raw.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &region) };
+            pipeline_barrier(
+                &gpu.raw,
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::ALL_COMMANDS,
+                &barrier,
+                &[],
+                &[],
+            );
         })?;
         Ok(buffer)
     }
@@ -291,16 +290,7 @@ impl Image {
     }
 }
 
-/// Every mip level and layer of an image.
-pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange {
-        aspect_mask: aspect,
-        base_mip_level: 0,
-        level_count: vk::REMAINING_MIP_LEVELS,
-        base_array_layer: 0,
-        layer_count: vk::REMAINING_ARRAY_LAYERS,
-    }
-}
+pub use super::barrier::full_range;
 
 /// A 2D view of a whole image, every mip level (also used for swapchain images).
 pub fn create_view(
@@ -360,7 +350,6 @@ impl Image {
         staging.write_bytes(rgba8)?;
         let d = &gpu.raw;
         gpu.one_shot(&format!("upload {name}"), |cmd| {
-            use super::barrier::mip_barrier;
             use vk::AccessFlags as A;
             use vk::ImageLayout as L;
             use vk::PipelineStageFlags as S;
@@ -376,7 +365,7 @@ impl Image {
             // SAFETY: the image and staging buffer live until one_shot has waited.
             unsafe {
                 let b = [all(L::UNDEFINED, L::TRANSFER_DST_OPTIMAL, A::empty(), A::TRANSFER_WRITE)];
-                d.cmd_pipeline_barrier(cmd, S::TOP_OF_PIPE, S::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &b);
+                pipeline_barrier(d, cmd, S::TOP_OF_PIPE, S::TRANSFER, &[], &[], &b);
                 let region = [vk::BufferImageCopy {
                     image_subresource: layers(0),
                     image_extent: vk::Extent3D { width, height, depth: 1 },
@@ -391,7 +380,7 @@ impl Image {
                         A::TRANSFER_WRITE,
                         A::TRANSFER_READ,
                     )];
-                    d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &b);
+                    pipeline_barrier(d, cmd, S::TRANSFER, S::TRANSFER, &[], &[], &b);
                     let ((sw, sh), (dw, dh)) = (size(level - 1), size(level));
                     let blit = [vk::ImageBlit {
                         src_subresource: layers(level - 1),
@@ -429,7 +418,7 @@ impl Image {
                     A::TRANSFER_WRITE,
                     A::SHADER_READ,
                 ));
-                d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::ALL_COMMANDS, vk::DependencyFlags::empty(), &[], &[], &b);
+                pipeline_barrier(d, cmd, S::TRANSFER, S::ALL_COMMANDS, &[], &[], &b);
             }
         })?;
         Ok(image)
@@ -480,6 +469,19 @@ impl Sampler {
     /// Bilinear filtering of the top level with clamped edges (filtered targets: VSM moments).
     pub fn linear_clamp(gpu: &Arc<Gpu>, name: &str) -> VkResult<Sampler> {
         Sampler::clamped(gpu, vk::Filter::LINEAR, name)
+    }
+
+    /// Linear within and between levels, clamped, every level (mip chains: the environment).
+    pub fn trilinear_clamp(gpu: &Arc<Gpu>, name: &str) -> VkResult<Sampler> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::LINEAR)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(vk::LOD_CLAMP_NONE);
+        Sampler::new(gpu, &info, name)
     }
 
     fn clamped(gpu: &Arc<Gpu>, filter: vk::Filter, name: &str) -> VkResult<Sampler> {

@@ -7,9 +7,12 @@ use ash::{khr, vk};
 
 use super::device::Gpu;
 use super::error::{VkError, VkResult, VkResultExt};
+use super::surface::Surface;
 
 pub struct Swapchain {
     gpu: Arc<Gpu>,
+    /// The surface outlives every swapchain made from it.
+    _surface: Arc<Surface>,
     loader: khr::swapchain::Device,
     pub raw: vk::SwapchainKHR,
     pub images: Vec<vk::Image>,
@@ -21,6 +24,27 @@ pub struct Swapchain {
     pub present_mode: vk::PresentModeKHR,
 }
 
+/// How presented images reach the screen (`--set present=...`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PresentMode {
+    /// Vsync: every image is shown, in order (the one mode every surface supports).
+    Fifo,
+    /// Vsync without waiting: a new image replaces the one queued.
+    Mailbox,
+    /// No vsync: an image is shown at once (it may tear).
+    Immediate,
+}
+
+impl PresentMode {
+    fn raw(self) -> vk::PresentModeKHR {
+        match self {
+            PresentMode::Fifo => vk::PresentModeKHR::FIFO,
+            PresentMode::Mailbox => vk::PresentModeKHR::MAILBOX,
+            PresentMode::Immediate => vk::PresentModeKHR::IMMEDIATE,
+        }
+    }
+}
+
 pub enum Acquired {
     /// The image index, and whether the swapchain no longer matches the surface exactly
     /// (the image is still usable; recreate after presenting it).
@@ -30,38 +54,22 @@ pub enum Acquired {
 }
 
 impl Swapchain {
-    /// Creates (or re-creates, when `old` is given) a swapchain of about `size` pixels.
-    /// Returns None while the surface has zero area (minimised window).
+    /// Creates (or re-creates, when `old` is given) a swapchain of about `size` pixels, in
+    /// `present_mode` where the surface offers it (else FIFO). Returns None while the surface
+    /// has zero area (minimised window).
     pub fn new(
         gpu: &Arc<Gpu>,
-        surface_loader: &khr::surface::Instance,
-        surface: vk::SurfaceKHR,
+        surface: &Arc<Surface>,
         size: (u32, u32),
-        present_mode: vk::PresentModeKHR,
+        present_mode: PresentMode,
         old: Option<&Swapchain>,
     ) -> VkResult<Option<Swapchain>> {
         let loader = gpu
             .swapchain_ext
             .clone()
             .ok_or_else(|| VkError::Unsupported("the device was created without VK_KHR_swapchain".into()))?;
-        let pd = gpu.physical;
-        // SAFETY: valid physical device and surface.
-        let (caps, formats, modes, supported) = unsafe {
-            (
-                surface_loader.get_physical_device_surface_capabilities(pd, surface).vk("querying the surface")?,
-                surface_loader.get_physical_device_surface_formats(pd, surface).vk("querying surface formats")?,
-                surface_loader.get_physical_device_surface_present_modes(pd, surface).vk("querying present modes")?,
-                surface_loader
-                    .get_physical_device_surface_support(pd, gpu.queue_family, surface)
-                    .vk("querying present support")?,
-            )
-        };
-        if !supported {
-            return Err(VkError::Unsupported(format!(
-                "{} cannot present to this window from its graphics queue",
-                gpu.info.name
-            )));
-        }
+        let support = surface.support(gpu)?;
+        let (caps, formats, modes) = (support.capabilities, support.formats, support.present_modes);
         let extent = if caps.current_extent.width != u32::MAX {
             caps.current_extent
         } else {
@@ -81,7 +89,8 @@ impl Swapchain {
             .or_else(|| formats.first())
             .copied()
             .ok_or_else(|| VkError::Unsupported("the surface offers no formats".into()))?;
-        let present_mode = if modes.contains(&present_mode) { present_mode } else { vk::PresentModeKHR::FIFO };
+        let present_mode =
+            if modes.contains(&present_mode.raw()) { present_mode.raw() } else { vk::PresentModeKHR::FIFO };
         let mut image_count = caps.min_image_count + 1;
         if caps.max_image_count > 0 {
             image_count = image_count.min(caps.max_image_count);
@@ -96,7 +105,7 @@ impl Swapchain {
         .find(|c| caps.supported_composite_alpha.contains(*c))
         .ok_or_else(|| VkError::Unsupported("the surface supports no composite alpha mode".into()))?;
         let info = vk::SwapchainCreateInfoKHR::default()
-            .surface(surface)
+            .surface(surface.raw)
             .min_image_count(image_count)
             .image_format(format.format)
             .image_color_space(format.color_space)
@@ -115,6 +124,7 @@ impl Swapchain {
         // Built up in place so that an error half-way is cleaned up by Drop.
         let mut sc = Swapchain {
             gpu: gpu.clone(),
+            _surface: surface.clone(),
             loader,
             raw,
             images: Vec::new(),
@@ -135,19 +145,6 @@ impl Swapchain {
             sc.render_finished.push(s);
         }
         Ok(Some(sc))
-    }
-
-    /// The surface's current size; (0, 0) while the window is minimised on most platforms.
-    /// Asked before recreating, so a minimised window keeps its old swapchain.
-    pub fn surface_has_area(
-        gpu: &Gpu,
-        surface_loader: &khr::surface::Instance,
-        surface: vk::SurfaceKHR,
-    ) -> VkResult<bool> {
-        // SAFETY: valid physical device and surface.
-        let caps = unsafe { surface_loader.get_physical_device_surface_capabilities(gpu.physical, surface) }
-            .vk("querying the surface")?;
-        Ok(caps.current_extent.width != 0 && caps.current_extent.height != 0)
     }
 
     pub fn acquire(&self, signal: vk::Semaphore) -> VkResult<Acquired> {
@@ -182,7 +179,7 @@ impl Drop for Swapchain {
         // That only happens on resize and exit, where a stall is acceptable. The presentation
         // engine may still wait on `render_finished` after the device is idle; the window keeps
         // a replaced swapchain alive for a few more presents before dropping it (see
-        // app/window.rs) since VK_EXT_swapchain_maintenance1 is not required.
+        // app/window/output.rs) since VK_EXT_swapchain_maintenance1 is not required.
         // SAFETY: the device is idle, so nothing uses these objects.
         unsafe {
             let _ = self.gpu.raw.device_wait_idle();

@@ -10,7 +10,7 @@
 //! is not refused here. Every accessor is read at most a few times (once per kind of use,
 //! uses deduplicated), so the cost is linear in the data, which `gltf_io.rs` budgets.
 
-use super::{array, as_uint, element_layout, format, item, shape, uint, view_of};
+use super::json::{array, as_uint, element_layout, format, item, shape, uint, view_of};
 use serde_json::Value;
 use std::collections::{HashMap, HashSet};
 

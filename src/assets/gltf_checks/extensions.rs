@@ -3,11 +3,11 @@
 //! The policy (docs/robustness.md): an error in anything the loader reads — the core and the
 //! extensions of `IMPLEMENTED` — refuses the file; an extension the loader does not implement
 //! is ignored with a warning naming it (`unimplemented`), unless the file requires it, which
-//! refuses it (`gltf_scene.rs`). Misplaced or undeclared extension objects are refused for
+//! refuses it (`gltf_scene/parse.rs`). Misplaced or undeclared extension objects are refused for
 //! every extension the official validator knows, implemented or not: they are structure, not
 //! the extension's contents.
 
-use super::{array, as_uint, item, uint};
+use super::json::{array, as_uint, item, uint};
 use serde_json::Value;
 use std::collections::HashSet;
 

@@ -2,7 +2,7 @@
 //! parser does not check (it checks types, and refuses negative indices and unknown enums
 //! itself), and floats beyond single precision, which glTF's floats are.
 
-use super::array;
+use super::json::array;
 use serde_json::Value;
 
 /// A number's allowed range: (lowest, exclusive?), (highest, exclusive?).

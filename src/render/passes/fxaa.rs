@@ -2,18 +2,14 @@
 //! the manner of FXAA 3.11's quality path, on luma of the tonemapped image (the LDR target)
 //! into the output. Presets trade edge-search length for time (`--set fxaa=low|medium|high`).
 
-use std::sync::Arc;
-
 use ash::vk;
 
-use super::tonemap::{is_srgb, FullscreenDesc, TonemapPass};
-use super::PipelineLayoutDesc;
-use crate::render::frame_data::FRAME_BINDINGS;
-use crate::render::graph::ResourceId;
-use crate::vk::barrier::Access;
-use crate::vk::descriptors::{BindingDesc, DescriptorSetLayout};
-use crate::vk::pipeline::PipelineCache;
-use crate::vk::{Gpu, VkResult};
+use super::fullscreen::FullscreenDraw;
+use super::is_srgb;
+use crate::render::frame_data::{MainFrame, FRAME_BINDINGS};
+use crate::render::graph::{FramePlan, Load, PassDecl, TargetId};
+use crate::vk::descriptors::BindingDesc;
+use crate::vk::pipeline::PipelineLayoutDesc;
 
 pub const NAME: &str = "fxaa";
 
@@ -27,22 +23,11 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     push_constants: Some((vk::ShaderStageFlags::FRAGMENT, 8)),
 };
 
-/// Creates the pass; `preset` 0 (low), 1 (medium) or 2 (high).
-pub fn new(
-    gpu: &Arc<Gpu>,
-    cache: &PipelineCache,
-    frame_layout: &DescriptorSetLayout,
-    output: vk::Format,
-    preset: u32,
-) -> VkResult<TonemapPass> {
-    let desc = FullscreenDesc {
-        name: NAME,
-        layout: &LAYOUT,
-        accesses: vec![(ResourceId::Ldr, Access::SampledFragment), (ResourceId::Output, Access::ColorAttachmentWrite)],
-        input: ResourceId::Ldr,
-        second_input: None,
-        target: ResourceId::Output,
-        linear_filter: true,
-    };
-    TonemapPass::fullscreen(gpu, cache, frame_layout, output, desc, vec![u32::from(is_srgb(output)), preset])
+/// Declares the pass from the LDR image into the output; `preset` 0 (low), 1 (medium) or 2
+/// (high).
+pub fn add(plan: &mut FramePlan<'_, MainFrame>, ldr: TargetId, output: TargetId, preset: u32) {
+    let decl = PassDecl::raster(NAME, &LAYOUT).color(output, Load::Overwrite).sample_linear("ldr_in", ldr);
+    // 1 when the output is sRGB: FXAA works in gamma space and must hand back linear values.
+    let push = [u32::from(is_srgb(plan.desc(output).format)), preset];
+    plan.add(decl, move |setup| Ok(Box::new(FullscreenDraw::new(setup, &LAYOUT, &push)?)));
 }

@@ -1,38 +1,17 @@
 //! G-buffer pass (raster): draws every mesh once, writing depth and surface attributes.
 
-use std::sync::Arc;
-
 use ash::vk;
 
-use super::PipelineLayoutDesc;
-use crate::render::frame_data::FRAME_BINDINGS;
-use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
-use crate::render::scene_gpu::DrawPush;
-use crate::scene::anim::SkinVertex;
+use crate::anim::SkinVertex;
+use crate::render::features::Features;
+use crate::render::frame_data::{MainFrame, FRAME_BINDINGS};
+use crate::render::graph::{FramePlan, Load, PassDecl, PassRecord, PassSetup, RecordContext, TargetDesc, TargetId};
+use crate::render::scene_gpu::{DrawPush, MATERIAL_BINDINGS};
 use crate::scene::Vertex;
-use crate::vk::barrier::Access;
-use crate::vk::descriptors::{BindingDesc, DescriptorSetLayout};
-use crate::vk::pipeline::{GraphicsDesc, Pipeline, PipelineCache, PipelineLayout};
-use crate::vk::render_pass::{Framebuffer, RenderPass, RenderPassDesc};
-use crate::vk::{Gpu, VkResult};
+use crate::vk::pipeline::{GraphicsDesc, Pipeline, PipelineLayoutDesc};
+use crate::vk::VkResult;
 
 pub const NAME: &str = "gbuffer";
-
-/// Set 2 (per material) of gbuffer.frag. `SceneGpu` makes one set per distinct combination
-/// of material textures (with their transforms) from this same table (identically defined
-/// layouts are compatible).
-const FS: vk::ShaderStageFlags = vk::ShaderStageFlags::FRAGMENT;
-const TEXTURE: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
-
-pub const MATERIAL_BINDINGS: &[BindingDesc] = &[
-    BindingDesc::new(0, TEXTURE, FS, "base_color_tex"),
-    BindingDesc::new(1, TEXTURE, FS, "metallic_roughness_tex"),
-    BindingDesc::new(2, TEXTURE, FS, "emissive_tex"),
-    BindingDesc::new(3, TEXTURE, FS, "normal_tex"),
-    BindingDesc::new(4, TEXTURE, FS, "occlusion_tex"),
-    // The textures' KHR_texture_transform (`MaterialUvTransforms` in scene_gpu.rs).
-    BindingDesc::new(5, vk::DescriptorType::UNIFORM_BUFFER, FS, "uv_transforms"),
-];
 
 pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     name: NAME,
@@ -46,7 +25,8 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
         "deferred/gbuffer_position.frag",
         "deferred/gbuffer_skinned_position.vert",
     ],
-    // Set 1 (per pass) is empty: the G-buffer pass reads no targets.
+    // Set 1 (per pass) is empty: the G-buffer pass reads no targets. Set 2 is the draw's
+    // material (`SceneGpu` makes the sets).
     sets: &[FRAME_BINDINGS, &[], MATERIAL_BINDINGS],
     push_constants: Some((
         vk::ShaderStageFlags::from_raw(vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw()),
@@ -54,67 +34,59 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     )),
 };
 
-/// Colour attachments in shader output order (the position target last, when stored), then
-/// depth.
-const COLORS: [ResourceId; 5] = [
-    ResourceId::GbufferAlbedo,
-    ResourceId::GbufferNormal,
-    ResourceId::GbufferMaterial,
-    ResourceId::GbufferEmission,
-    ResourceId::GbufferPosition,
-];
+/// The G-buffer's targets, for the passes that read them.
+#[derive(Clone, Copy, Debug)]
+pub struct Gbuffer {
+    /// D32_SFLOAT, reversed Z.
+    pub depth: TargetId,
+    pub albedo: TargetId,
+    pub normal: TargetId,
+    pub material: TargetId,
+    /// Emitted radiance (RGBA16F): emissive materials, and unlit ones' colour.
+    pub emission: TargetId,
+    /// World position (RGBA32F), only with `position=stored`: the original engine's layout,
+    /// kept so the bench can compare it with reconstruction from depth.
+    pub position: Option<TargetId>,
+}
 
-const ACCESSES: &[(ResourceId, Access)] = &[
-    (ResourceId::GbufferAlbedo, Access::ColorAttachmentWrite),
-    (ResourceId::GbufferNormal, Access::ColorAttachmentWrite),
-    (ResourceId::GbufferMaterial, Access::ColorAttachmentWrite),
-    (ResourceId::GbufferEmission, Access::ColorAttachmentWrite),
-    (ResourceId::Depth, Access::DepthAttachmentWrite),
-];
+/// Declares the G-buffer's targets and the pass that clears and fills them.
+pub fn add(plan: &mut FramePlan<'_, MainFrame>, features: &Features) -> Gbuffer {
+    let g = Gbuffer {
+        depth: plan.target(TargetDesc::screen("depth", vk::Format::D32_SFLOAT)),
+        albedo: plan.target(TargetDesc::screen("gbuffer.albedo", vk::Format::R8G8B8A8_SRGB)),
+        normal: plan.target(TargetDesc::screen("gbuffer.normal", vk::Format::R16G16_SFLOAT)),
+        material: plan.target(TargetDesc::screen("gbuffer.material", vk::Format::R8G8B8A8_UNORM)),
+        emission: plan.target(TargetDesc::screen("gbuffer.emission", vk::Format::R16G16B16A16_SFLOAT)),
+        position: features
+            .stored_position
+            .then(|| plan.target(TargetDesc::screen("gbuffer.position", vk::Format::R32G32B32A32_SFLOAT))),
+    };
+    let clear = Load::Clear([0.0; 4]);
+    // Colour attachments in the fragment shader's output order (the position last).
+    let mut decl = PassDecl::raster(NAME, &LAYOUT)
+        .color(g.albedo, clear)
+        .color(g.normal, clear)
+        .color(g.material, clear)
+        .color(g.emission, clear);
+    if let Some(p) = g.position {
+        decl = decl.color(p, clear);
+    }
+    // Reversed Z: clear to the far plane, 0.
+    decl = decl.depth(g.depth, Load::ClearDepth(0.0));
+    let (skinned, stored) = (features.skinned, features.stored_position);
+    plan.add(decl, move |setup| Ok(Box::new(GbufferPass::new(setup, skinned, stored)?)));
+    g
+}
 
-const ACCESSES_STORED_POSITION: &[(ResourceId, Access)] = &[
-    (ResourceId::GbufferAlbedo, Access::ColorAttachmentWrite),
-    (ResourceId::GbufferNormal, Access::ColorAttachmentWrite),
-    (ResourceId::GbufferMaterial, Access::ColorAttachmentWrite),
-    (ResourceId::GbufferEmission, Access::ColorAttachmentWrite),
-    (ResourceId::GbufferPosition, Access::ColorAttachmentWrite),
-    (ResourceId::Depth, Access::DepthAttachmentWrite),
-];
-
-pub struct GbufferPass {
-    gpu: Arc<Gpu>,
-    render_pass: RenderPass,
-    /// Sets 1 and 2's layouts, kept while the pipeline layout made with them lives.
-    _set_layouts: Vec<DescriptorSetLayout>,
-    layout: PipelineLayout,
+struct GbufferPass {
     /// Indexed by [skinned][double-sided]: back faces culled unless double-sided. The skinned
     /// pair exists only for scenes with skinned meshes.
     pipelines: [[Option<Pipeline>; 2]; 2],
-    framebuffer: Option<Framebuffer>,
-    /// position=stored: a fifth colour target holds the world position.
-    store_position: bool,
 }
 
 impl GbufferPass {
-    pub fn new(
-        gpu: &Arc<Gpu>,
-        cache: &PipelineCache,
-        frame_layout: &DescriptorSetLayout,
-        skinned: bool,
-        store_position: bool,
-    ) -> VkResult<Self> {
-        let out = vk::Format::UNDEFINED; // G-buffer formats do not depend on the output
-        let colors = &COLORS[..if store_position { 5 } else { 4 }];
-        let render_pass = RenderPass::new(
-            gpu,
-            RenderPassDesc {
-                colors: colors.iter().map(|c| c.format(out)).collect(),
-                depth: Some(ResourceId::Depth.format(out)),
-                load: vk::AttachmentLoadOp::CLEAR,
-            },
-            "gbuffer render pass",
-        )?;
-        let (set_layouts, layout) = LAYOUT.create(gpu, frame_layout)?;
+    fn new(setup: &PassSetup<'_>, skinned: bool, store_position: bool) -> VkResult<Self> {
+        let layout = setup.layout.expect("the G-buffer pass has a layout");
         let bindings = vertex_bindings();
         // Locations as in gbuffer_vertex.glsl: position, normal, uv, colour, tangent; then
         // joints and weights from the skin buffer.
@@ -144,9 +116,9 @@ impl GbufferPass {
             fragment: LAYOUT.shaders[if store_position { 4 } else { 1 }],
             vertex_bindings: &bindings[..if skinned { 2 } else { 1 }],
             vertex_attributes: &attributes[..if skinned { 7 } else { 5 }],
-            layout: &layout,
-            render_pass: render_pass.raw,
-            color_attachments: colors.len() as u32,
+            layout,
+            render_pass: setup.render_pass,
+            color_attachments: setup.color_attachments,
             // Reversed Z: nearer is larger.
             depth_test: Some(vk::CompareOp::GREATER),
             depth_write: true,
@@ -159,6 +131,7 @@ impl GbufferPass {
                 continue;
             }
             let kind = if skin { " (skinned)" } else { "" };
+            let cache = setup.cache;
             pipelines[skin as usize][0] =
                 Some(cache.graphics(&desc(vk::CullModeFlags::BACK, skin), &format!("gbuffer pipeline{kind}"))?);
             pipelines[skin as usize][1] =
@@ -167,77 +140,16 @@ impl GbufferPass {
                     &format!("gbuffer pipeline{kind} (double-sided)"),
                 )?);
         }
-        Ok(GbufferPass {
-            gpu: gpu.clone(),
-            render_pass,
-            _set_layouts: set_layouts,
-            layout,
-            pipelines,
-            framebuffer: None,
-            store_position,
-        })
+        Ok(GbufferPass { pipelines })
     }
 }
 
-impl Pass for GbufferPass {
-    fn name(&self) -> &'static str {
-        NAME
-    }
-
-    fn accesses(&self) -> &'static [(ResourceId, Access)] {
-        if self.store_position {
-            ACCESSES_STORED_POSITION
-        } else {
-            ACCESSES
-        }
-    }
-
-    fn discards(&self, _id: ResourceId) -> bool {
-        true // every target is cleared
-    }
-
-    fn bind_targets(&mut self, targets: &Targets, _outputs: &[vk::ImageView]) -> VkResult<()> {
-        let colors = &COLORS[..if self.store_position { 5 } else { 4 }];
-        let mut views: Vec<_> = colors.iter().map(|c| targets.view(*c)).collect();
-        views.push(targets.view(ResourceId::Depth));
-        self.framebuffer =
-            Some(Framebuffer::new(&self.gpu, &self.render_pass, &views, targets.extent, "gbuffer framebuffer")?);
-        Ok(())
-    }
-
-    fn record(&mut self, ctx: &RecordContext<'_>) {
-        let Some(fb) = &self.framebuffer else { return };
-        let d = &ctx.gpu.raw;
-        let extent = fb.extent;
-        let mut clear = vec![vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } }; 4];
-        if self.store_position {
-            clear.push(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } });
-        }
-        // Reversed Z: clear to the far plane, 0.
-        clear.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
-        let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(self.render_pass.raw)
-            .framebuffer(fb.raw)
-            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
-            .clear_values(&clear);
-        let scene = ctx.scene;
-        // SAFETY: recording outside a render pass; every bound object is alive for the frame.
-        unsafe {
-            d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
-            set_viewport(d, ctx.cmd, extent);
-            d.cmd_bind_descriptor_sets(
-                ctx.cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                self.layout.raw,
-                0,
-                &[ctx.frame_set],
-                &[],
-            );
-            draw_scene(d, ctx.cmd, scene, &self.layout, true, ctx.visible, |skinned, double_sided| {
-                self.pipelines[skinned as usize][double_sided as usize].as_ref().map(|p| p.raw)
-            });
-            d.cmd_end_render_pass(ctx.cmd);
-        }
+impl PassRecord<MainFrame> for GbufferPass {
+    fn record(&mut self, ctx: &RecordContext<'_, '_, MainFrame>) {
+        let f = ctx.frame;
+        draw_scene(&ctx.gpu.raw, ctx.cmd, f.scene, ctx.layout, true, f.visible, |skinned, double_sided| {
+            self.pipelines[skinned as usize][double_sided as usize].as_ref().map(|p| p.raw)
+        });
     }
 }
 
@@ -249,7 +161,7 @@ pub(crate) fn draw_scene(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
     scene: &crate::render::scene_gpu::SceneGpu,
-    layout: &PipelineLayout,
+    layout: vk::PipelineLayout,
     materials: bool,
     visible: &[bool],
     pipeline: impl Fn(bool, bool) -> Option<vk::Pipeline>,
@@ -283,16 +195,9 @@ pub(crate) fn draw_scene(
                 _ => draw.vertex_offset,
             };
             if materials {
-                d.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    layout.raw,
-                    2,
-                    &[draw.material_set],
-                    &[],
-                );
+                d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 2, &[draw.material_set], &[]);
             }
-            d.cmd_push_constants(cmd, layout.raw, push_stages, 0, draw.push.as_bytes());
+            d.cmd_push_constants(cmd, layout, push_stages, 0, draw.push.as_bytes());
             d.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, vertex_offset, 0);
         }
     }
@@ -313,22 +218,4 @@ pub(crate) fn vertex_bindings() -> [vk::VertexInputBindingDescription; 2] {
             input_rate: vk::VertexInputRate::VERTEX,
         },
     ]
-}
-
-/// Full-target viewport and scissor (both dynamic in every raster pipeline).
-pub(crate) fn set_viewport(d: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
-    let viewport = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent.width as f32,
-        height: extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
-    let scissor = [vk::Rect2D { offset: vk::Offset2D::default(), extent }];
-    // SAFETY: cmd is recording.
-    unsafe {
-        d.cmd_set_viewport(cmd, 0, &viewport);
-        d.cmd_set_scissor(cmd, 0, &scissor);
-    }
 }

@@ -3,21 +3,18 @@
 //! survivors, the sun and ambient, into the HDR target; `culling=none` shades every light at
 //! every pixel (the reference). Statistics go to set 0 binding 5.
 
-use std::sync::Arc;
-
 use ash::vk;
 
-use super::screen_compute::ScreenCompute;
-use super::PipelineLayoutDesc;
+use super::compute::ComputeDispatch;
+use super::gbuffer::Gbuffer;
+use super::shadow_map::ShadowMap;
 use crate::render::environment::EnvironmentViews;
-use crate::render::frame_data::FRAME_BINDINGS;
-use crate::render::graph::{Pass, RecordContext, ResourceId, Targets};
-use crate::settings::ShadowFilter;
-use crate::vk::barrier::Access;
-use crate::vk::descriptors::{BindingDesc, Descriptor, DescriptorSetLayout};
-use crate::vk::pipeline::PipelineCache;
-use crate::vk::resources::Sampler;
-use crate::vk::{Gpu, VkResult};
+use crate::render::features::Features;
+use crate::render::frame_data::{MainFrame, FRAME_BINDINGS};
+use crate::render::graph::{Bind, ExternalImage, Filter, FramePlan, PassDecl, TargetDesc, TargetId};
+use crate::vk::descriptors::BindingDesc;
+use crate::vk::pipeline::PipelineLayoutDesc;
+use crate::vk::VkError;
 
 pub const NAME: &str = "lighting";
 
@@ -51,122 +48,51 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     push_constants: None,
 };
 
-pub struct LightingPass {
-    compute: ScreenCompute,
-    store_position: bool,
-    /// The shadow filter, when the scene has shadows.
-    shadows: Option<ShadowFilter>,
-    accesses: Vec<(ResourceId, Access)>,
-    /// Bilinear sampler for the VSM moments.
-    linear: Sampler,
-    env: EnvironmentViews,
-}
-
-impl LightingPass {
-    /// `tile`: the culling tile's edge in pixels (8, 16 or 32), the shader's workgroup.
-    /// `store_position`: read world positions from their G-buffer target (position=stored)
-    /// instead of reconstructing them from depth.
-    pub fn new(
-        gpu: &Arc<Gpu>,
-        cache: &PipelineCache,
-        frame_layout: &DescriptorSetLayout,
-        tile: u32,
-        store_position: bool,
-        shadows: Option<ShadowFilter>,
-        env: &EnvironmentViews,
-    ) -> VkResult<Self> {
-        let limits = &gpu.limits;
+/// Declares the HDR target (linear radiance, RGBA16F) and the pass that lights the G-buffer
+/// into it; returns the HDR target.
+pub fn add(
+    plan: &mut FramePlan<'_, MainFrame>,
+    features: &Features,
+    g: &Gbuffer,
+    shadow: Option<&ShadowMap>,
+    env: &EnvironmentViews,
+) -> TargetId {
+    let hdr = plan.target(TargetDesc::screen("hdr", vk::Format::R16G16B16A16_SFLOAT));
+    let external = |view| ExternalImage { view, sampler: env.sampler };
+    // VSM's moments are filtered; depth maps are compared texel by texel.
+    let shadow_map = match shadow {
+        Some(m) if m.moments.is_some() => Bind::Sampled(m.sampled(), Filter::Linear),
+        Some(m) => Bind::Sampled(m.depth, Filter::Nearest),
+        None => Bind::Sampled(g.depth, Filter::Nearest),
+    };
+    let decl = PassDecl::compute(NAME, &LAYOUT)
+        .sample("g_depth", g.depth)
+        .sample("g_albedo", g.albedo)
+        .sample("g_normal", g.normal)
+        .sample("g_material", g.material)
+        .sample("g_emission", g.emission)
+        .sample("g_position", g.position.unwrap_or(g.depth))
+        .bind("shadow_map", shadow_map)
+        // Every pixel is written (here or by the sky pass).
+        .storage("hdr_out", hdr)
+        .external("sky_cube", external(env.sky))
+        .external("prefiltered_cube", external(env.prefiltered))
+        .external("irradiance_cube", external(env.irradiance))
+        .external("brdf_lut", external(env.brdf_lut));
+    let tile = features.tile;
+    plan.add(decl, move |setup| {
+        let limits = &setup.gpu.limits;
         if limits.max_compute_work_group_invocations < tile * tile {
-            return Err(crate::vk::VkError::Unsupported(format!(
+            return Err(VkError::Unsupported(format!(
                 "the lighting pass needs {} invocations per workgroup; this device allows {}",
                 tile * tile,
                 limits.max_compute_work_group_invocations
             )));
         }
         if limits.max_compute_work_group_size[0] < tile || limits.max_compute_work_group_size[1] < tile {
-            return Err(crate::vk::VkError::Unsupported(format!(
-                "workgroups of {tile}x{tile} are too large for this device"
-            )));
+            return Err(VkError::Unsupported(format!("workgroups of {tile}x{tile} are too large for this device")));
         }
-        let compute = ScreenCompute::specialized(gpu, cache, frame_layout, &LAYOUT, &[(0, tile), (1, tile)])?;
-        let mut accesses = vec![
-            (ResourceId::Depth, Access::SampledCompute),
-            (ResourceId::GbufferAlbedo, Access::SampledCompute),
-            (ResourceId::GbufferNormal, Access::SampledCompute),
-            (ResourceId::GbufferMaterial, Access::SampledCompute),
-            (ResourceId::GbufferEmission, Access::SampledCompute),
-        ];
-        if store_position {
-            accesses.push((ResourceId::GbufferPosition, Access::SampledCompute));
-        }
-        if let Some(filter) = shadows {
-            accesses.push((shadow_target(filter), Access::SampledCompute));
-        }
-        accesses.push((ResourceId::Hdr, Access::StorageWriteCompute));
-        let linear = Sampler::linear_clamp(gpu, "lighting sampler (linear)")?;
-        Ok(LightingPass { compute: compute.with_group(tile), store_position, shadows, accesses, linear, env: *env })
-    }
-}
-
-impl Pass for LightingPass {
-    fn name(&self) -> &'static str {
-        NAME
-    }
-
-    fn accesses(&self) -> &[(ResourceId, Access)] {
-        &self.accesses
-    }
-
-    fn discards(&self, id: ResourceId) -> bool {
-        id == ResourceId::Hdr // every pixel is written (here or by the sky pass)
-    }
-
-    fn bind_targets(&mut self, targets: &Targets, _outputs: &[vk::ImageView]) -> VkResult<()> {
-        let s = self.compute.sampler.raw;
-        self.compute.bind(
-            &[
-                (0, Descriptor::SampledImage(targets.view(ResourceId::Depth), s)),
-                (1, Descriptor::SampledImage(targets.view(ResourceId::GbufferAlbedo), s)),
-                (2, Descriptor::SampledImage(targets.view(ResourceId::GbufferNormal), s)),
-                (3, Descriptor::SampledImage(targets.view(ResourceId::GbufferMaterial), s)),
-                (4, Descriptor::StorageImage(targets.view(ResourceId::Hdr))),
-                (5, Descriptor::SampledImage(targets.view(ResourceId::GbufferEmission), s)),
-                (
-                    6,
-                    Descriptor::SampledImage(
-                        targets.view(if self.store_position { ResourceId::GbufferPosition } else { ResourceId::Depth }),
-                        s,
-                    ),
-                ),
-                (
-                    7,
-                    match self.shadows {
-                        Some(filter) => Descriptor::SampledImage(
-                            targets.view(shadow_target(filter)),
-                            if filter == ShadowFilter::Vsm { self.linear.raw } else { s },
-                        ),
-                        None => Descriptor::SampledImage(targets.view(ResourceId::Depth), s),
-                    },
-                ),
-                (8, Descriptor::SampledImage(self.env.sky, self.env.sampler)),
-                (9, Descriptor::SampledImage(self.env.prefiltered, self.env.sampler)),
-                (10, Descriptor::SampledImage(self.env.irradiance, self.env.sampler)),
-                (11, Descriptor::SampledImage(self.env.brdf_lut, self.env.sampler)),
-            ],
-            targets.extent,
-        )
-    }
-
-    fn record(&mut self, ctx: &RecordContext<'_>) {
-        self.compute.dispatch(ctx.cmd, ctx.frame_set);
-    }
-}
-
-/// What the lighting pass reads for a shadow filter: VSM's blurred moments, or the depth map.
-pub fn shadow_target(filter: ShadowFilter) -> ResourceId {
-    if filter == ShadowFilter::Vsm {
-        ResourceId::ShadowMoments
-    } else {
-        ResourceId::ShadowDepth
-    }
+        Ok(Box::new(ComputeDispatch::new(setup, &LAYOUT, 0, &[(0, tile), (1, tile)])?.with_group(tile)))
+    });
+    hdr
 }

@@ -1,0 +1,207 @@
+//! What the bench measures: its scenes and their viewpoints, each knob's settings as `--set`
+//! pairs, and the reference's settings.
+
+use std::path::Path;
+
+use anyhow::Result;
+
+use crate::scene::{Effect, Scene};
+use crate::settings::{Settings, QUALITY_PRESETS};
+
+/// Point lights in the bench's many-lights scene.
+const STRESS_LIGHTS: usize = 1024;
+
+/// One setting of one knob: the `--set` pairs that make it.
+#[derive(Clone, Debug)]
+pub(super) struct Variant {
+    pub knob: &'static str,
+    pub setting: String,
+    pub pairs: Vec<String>,
+}
+
+fn variant(knob: &'static str, setting: impl Into<String>, pairs: &[&str]) -> Variant {
+    Variant { knob, setting: setting.into(), pairs: pairs.iter().map(|s| s.to_string()).collect() }
+}
+
+/// A scene of the bench: what it loads, its viewpoints (eye, target) and the knobs it varies.
+pub(super) struct BenchScene {
+    pub name: String,
+    pub file: Option<String>,
+    /// Effects in place of the scene's own (the demo has only the sky).
+    pub effects: Option<&'static str>,
+    pub views: Vec<([f32; 3], [f32; 3])>,
+    pub knobs: Vec<&'static str>,
+    /// `--set` pairs of every run of this scene (its reference included), before the knob's own.
+    pub base: Vec<String>,
+}
+
+/// Every knob the bench knows, in the order of its tables.
+const ALL_KNOBS: &[&str] = &[
+    "lights",
+    "lights (brute force)",
+    "tile",
+    "culling",
+    "position",
+    "shadow_size",
+    "shadow_moments",
+    "shadow_blur",
+    "shadow_filter",
+    "fxaa",
+    "bloom_levels",
+    "ibl",
+    "diffuse",
+    "quality",
+];
+
+/// The settings of `knob` the bench measures (a few of them with `quick`).
+pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
+    let pick = |all: &[&'static str], few: &[&'static str]| -> Vec<&'static str> {
+        if quick {
+            few.to_vec()
+        } else {
+            all.to_vec()
+        }
+    };
+    // The knob set to each of `values` alone.
+    let each = |values: Vec<&'static str>| -> Vec<Variant> {
+        values.into_iter().map(|v| variant(knob, v, &[&format!("{knob}={v}")])).collect()
+    };
+    match knob {
+        "lights" | "lights (brute force)" => {
+            let brute = knob != "lights";
+            let few: &[&'static str] = if brute { &["64", "4096"] } else { &["64", "256"] };
+            let culling = if brute { "culling=none" } else { "culling=tiled" };
+            pick(&["64", "256", "1024", "4096"], few)
+                .into_iter()
+                .map(|n| variant(knob, n, &[&format!("lights={n}"), culling]))
+                .collect()
+        }
+        "tile" => each(pick(&["8", "16", "32"], &["8", "16"])),
+        "culling" => each(pick(&["tiled", "planes", "none"], &["tiled", "none"])),
+        "position" => each(vec!["reconstructed", "stored"]),
+        "shadow_size" => each(pick(&["512", "1024", "2048", "4096"], &["512", "2048"])),
+        "shadow_moments" => each(vec!["32", "16"]),
+        "shadow_blur" => each(pick(&["0", "2", "4", "8"], &["0", "4"])),
+        "shadow_filter" => each(pick(&["vsm", "hard", "pcf2", "pcf5"], &["vsm", "pcf2"])),
+        "fxaa" => {
+            let mut v = vec![variant("fxaa", "off", &["-fxaa"])];
+            for p in pick(&["low", "medium", "high"], &["medium"]) {
+                v.push(variant("fxaa", p, &["+fxaa", &format!("fxaa={p}")]));
+            }
+            v
+        }
+        "bloom_levels" => each(pick(&["3", "6", "8"], &["3", "6"])),
+        "ibl" => each(vec!["prefiltered", "mip"]),
+        "diffuse" => each(vec!["burley", "lambert"]),
+        "quality" => each(QUALITY_PRESETS.iter().map(|(q, _)| *q).collect()),
+        _ => Vec::new(),
+    }
+}
+
+/// The scenes of a run: `file` alone when given, the demo with `quick`, else the project's.
+pub(super) fn scenes(file: Option<&str>, quick: bool) -> Vec<BenchScene> {
+    if let Some(file) = file {
+        return vec![BenchScene {
+            name: file.to_string(),
+            file: Some(file.to_string()),
+            effects: None,
+            views: Vec::new(),
+            knobs: ALL_KNOBS.to_vec(),
+            base: Vec::new(),
+        }];
+    }
+    if quick {
+        return vec![BenchScene {
+            name: "demo".into(),
+            file: None,
+            effects: Some("sky,shadows,bloom,ibl"),
+            views: Vec::new(),
+            knobs: vec!["lights", "lights (brute force)", "culling", "shadow_filter", "fxaa", "ibl"],
+            base: Vec::new(),
+        }];
+    }
+    // The project's scenes: from the working directory (a packaged run), else the source tree.
+    let root = if Path::new("assets/scenes/fortress.toml").exists() {
+        "assets/scenes".to_string()
+    } else {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes").to_string()
+    };
+    vec![
+        BenchScene {
+            name: "fortress".into(),
+            file: Some(format!("{root}/fortress.toml")),
+            effects: None,
+            views: vec![
+                ([0.0, 2.2, -3.0], [1.5, 2.6, -30.0]), // the first hall
+                ([0.0, 2.0, 12.0], [0.0, 2.5, -5.0]),  // the courtyard and the gate
+            ],
+            knobs: ALL_KNOBS.iter().copied().filter(|k| !k.starts_with("shadow_")).collect(),
+            base: Vec::new(),
+        },
+        // The stress case for light culling: the fortress with 1024 point lights (its own, then
+        // placed deterministically over its bounds), seen from above so most tiles hold many.
+        BenchScene {
+            name: format!("many-lights (the fortress with {STRESS_LIGHTS} lights)"),
+            file: Some(format!("{root}/fortress.toml")),
+            effects: None,
+            views: vec![
+                ([0.0, 14.0, 26.0], [0.0, 0.0, -4.0]),  // over the courtyard towards the halls
+                ([8.0, 9.0, -6.0], [-2.0, 0.0, -24.0]), // down into the first hall
+            ],
+            knobs: vec!["tile", "culling", "position", "diffuse", "quality"],
+            base: vec![format!("lights={STRESS_LIGHTS}")],
+        },
+        BenchScene {
+            name: "shadows (the courtyard's figures)".into(),
+            file: Some(format!("{root}/showcase.toml")),
+            effects: None,
+            views: vec![([1.2, 2.4, 21.5], [0.4, 1.6, 14.0]), ([-4.0, 1.8, 19.0], [1.0, 1.0, 14.0])],
+            knobs: vec!["shadow_size", "shadow_moments", "shadow_blur", "shadow_filter"],
+            base: Vec::new(),
+        },
+    ]
+}
+
+/// The reference's settings: the most accurate of every knob. FXAA is off (supersampling
+/// anti-aliases); the shadow test is hard at 4096 texels (exact for the point-like sun once
+/// supersampled); bloom gets two more levels to cover the same screen fraction at 4x the size.
+pub(super) fn reference_pairs(scene: &Scene, light_pairs: &[String], quick: bool) -> Vec<String> {
+    let effects: Vec<&str> = scene.effects.iter().filter(|e| **e != Effect::Fxaa).map(|e| e.name()).collect();
+    let mut p = vec![
+        format!("effects={}", effects.join(",")),
+        "culling=none".into(),
+        "position=stored".into(),
+        format!("shadow_size={}", if quick { 2048 } else { 4096 }),
+        "shadow_filter=hard".into(),
+        "bloom_levels=8".into(),
+        "ibl=prefiltered".into(),
+        "diffuse=burley".into(),
+    ];
+    p.extend(light_pairs.iter().filter(|x| x.starts_with("lights=")).cloned());
+    p
+}
+
+/// The settings of one run: `base`, then the setting's `pairs` over the scene's effects
+/// (`+effect`/`-effect` turn one on or off, `effects=` replaces the list).
+pub(super) fn settings_for(base: &[String], pairs: &[String], scene: &Scene) -> Result<Settings> {
+    let mut s = Settings::from_pairs(base)?;
+    let mut effects = scene.effects.clone();
+    for p in pairs {
+        // "-fxaa" / "+fxaa": this setting turns an effect off or on.
+        if let Some(e) = p.strip_prefix('-').and_then(Effect::parse) {
+            effects.remove(&e);
+            continue;
+        }
+        if let Some(e) = p.strip_prefix('+').and_then(Effect::parse) {
+            effects.insert(e);
+            continue;
+        }
+        if let Some(list) = p.strip_prefix("effects=") {
+            effects = list.split(',').filter(|n| !n.is_empty()).filter_map(Effect::parse).collect();
+            continue;
+        }
+        s.apply(p)?;
+    }
+    s.effects = Some(effects);
+    Ok(s)
+}

@@ -1,0 +1,125 @@
+//! The frame, in order: the one place passes are planned. Each pass module's `add` declares
+//! its targets and its pass and returns the targets later passes read; what the features
+//! leave out is never declared, so never created. Adding a pass is one module in `passes/`
+//! and one line here.
+
+use super::environment::EnvironmentViews;
+use super::features::Features;
+use super::frame_data::MainFrame;
+use super::graph::{ExternalImage, FramePlan, TargetDesc, TargetId, TargetKind};
+use super::passes::{bloom, forward, fxaa, gbuffer, lighting, overlay, readback, shadow_blur, shadow_map, tonemap};
+
+/// The targets the renderer itself reads: the output, and its read-back copy offscreen.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameTargets {
+    pub output: TargetId,
+    pub readback: Option<TargetId>,
+}
+
+/// Plans the frame for `features`. `atlas` is the overlay's texture (with the overlay).
+pub fn plan<'a>(
+    features: &Features,
+    env: &EnvironmentViews,
+    atlas: Option<ExternalImage>,
+) -> (FramePlan<'a, MainFrame>, FrameTargets) {
+    let mut plan = FramePlan::default();
+    let mut output_desc = TargetDesc::screen("output", features.output.format());
+    output_desc.kind = TargetKind::Output;
+    let output = plan.target(output_desc);
+    let g = gbuffer::add(&mut plan, features);
+    let shadow = features.shadows.map(|s| {
+        let map = shadow_map::add(&mut plan, features, &s);
+        if let (true, Some(moments)) = (s.blurred(), map.moments) {
+            shadow_blur::add(&mut plan, &s, moments);
+        }
+        map
+    });
+    let hdr = lighting::add(&mut plan, features, &g, shadow.as_ref(), env);
+    if features.forward() {
+        forward::add(&mut plan, features, hdr, g.depth, env);
+    }
+    let bloom = features.bloom_levels.map(|levels| bloom::add(&mut plan, hdr, levels));
+    let tonemapped = tonemap::add(&mut plan, features, hdr, bloom, output);
+    if let Some(preset) = features.fxaa {
+        fxaa::add(&mut plan, tonemapped, output, preset);
+    }
+    if let (true, Some(atlas)) = (features.overlay, atlas) {
+        overlay::add(&mut plan, output, atlas);
+    }
+    let readback = features.offscreen().then(|| readback::add(&mut plan, output));
+    (plan, FrameTargets { output, readback })
+}
+
+#[cfg(test)]
+mod tests {
+    use ash::vk;
+
+    use super::*;
+    use crate::render::passes::OutputKind;
+    use crate::scene::{Effect, Effects};
+    use crate::settings::Settings;
+
+    fn names(effects: &[Effect], output: OutputKind, settings: &Settings) -> Vec<&'static str> {
+        let effects: Effects = effects.iter().copied().collect();
+        let f = Features::resolve(&effects, settings, output, false, settings.overlay);
+        let atlas = ExternalImage { view: vk::ImageView::null(), sampler: vk::Sampler::null() };
+        plan(&f, &EnvironmentViews::default(), Some(atlas)).0.pass_names()
+    }
+
+    #[test]
+    fn plan_runs_only_what_the_scene_and_output_need() {
+        let s = Settings::default();
+        let window = OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB);
+        let off = OutputKind::Offscreen;
+        assert_eq!(names(&[], window, &s), vec!["gbuffer", "lighting", "tonemap"]);
+        assert_eq!(names(&[Effect::Sky], off, &s), vec!["gbuffer", "lighting", "forward", "tonemap", "readback"]);
+        assert_eq!(
+            names(&[Effect::Shadows], window, &s),
+            vec!["gbuffer", "shadow_map", "shadow_blur_h", "shadow_blur_v", "lighting", "tonemap"]
+        );
+        // PCF and an unblurred VSM need no blur passes.
+        let pcf = Settings::from_pairs(&["shadow_filter=pcf5"]).unwrap();
+        assert_eq!(names(&[Effect::Shadows], window, &pcf), vec!["gbuffer", "shadow_map", "lighting", "tonemap"]);
+        let sharp = Settings::from_pairs(&["shadow_blur=0"]).unwrap();
+        assert_eq!(names(&[Effect::Shadows], window, &sharp), vec!["gbuffer", "shadow_map", "lighting", "tonemap"]);
+        // The game's overlay comes last before the read-back, and only when asked for.
+        let game = Settings { overlay: true, ..Default::default() };
+        assert_eq!(names(&[], off, &game), vec!["gbuffer", "lighting", "tonemap", "overlay", "readback"]);
+        assert!(!names(&[Effect::Sky], off, &s).contains(&"overlay"));
+        let all = [Effect::Bloom, Effect::Fxaa, Effect::Particles];
+        assert_eq!(
+            names(&all, off, &s),
+            vec!["gbuffer", "lighting", "forward", "bloom", "tonemap", "fxaa", "readback"]
+        );
+    }
+
+    #[test]
+    fn every_declaration_agrees_with_its_layout() {
+        let stored = Settings::from_pairs(&["position=stored", "shadow_filter=vsm"]).unwrap();
+        for settings in [Settings { overlay: true, ..Default::default() }, stored] {
+            let all = Effect::ALL.iter().copied().collect();
+            let f = Features::resolve(&all, &settings, OutputKind::Offscreen, true, settings.overlay);
+            let atlas = ExternalImage { view: vk::ImageView::null(), sampler: vk::Sampler::null() };
+            let (plan, _) = plan(&f, &EnvironmentViews::default(), Some(atlas));
+            for decl in plan.decls() {
+                decl.check_bindings().unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
+    }
+
+    #[test]
+    fn the_description_shows_targets_only_when_used_and_every_needed_barrier() {
+        let effects: Effects = [Effect::Bloom].into_iter().collect();
+        let f = Features::resolve(&effects, &Settings::default(), OutputKind::Offscreen, false, false);
+        let d = plan(&f, &EnvironmentViews::default(), None).0.describe(vk::Extent2D { width: 64, height: 32 });
+        let target = |n: &str| d.targets.iter().find(|t| t.name == n).cloned();
+        assert_eq!(target("bloom.down0").map(|t| (t.width, t.height)), Some((32, 16)));
+        assert!(target("shadow.depth").is_none() && target("gbuffer.position").is_none());
+        let lighting = d.passes.iter().find(|p| p.name == "lighting").expect("lighting");
+        assert!(lighting.reads.contains(&"depth".to_string()) && lighting.writes == vec!["hdr".to_string()]);
+        // The G-buffer's depth goes from attachment to sampled: one barrier before lighting.
+        assert!(lighting.barriers.iter().any(|b| b.starts_with("depth: DEPTH_STENCIL_ATTACHMENT_OPTIMAL")));
+        let tonemap = d.passes.iter().find(|p| p.name == "tonemap").expect("tonemap");
+        assert!(tonemap.reads.contains(&"bloom.up0".to_string()));
+    }
+}

@@ -1,0 +1,149 @@
+//! The images and buffers of one frame plan, allocated from the targets' declarations with the
+//! union of the usages their passes' accesses need.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::declare::{TargetDesc, TargetId, TargetKind};
+use crate::vk::barrier::Target;
+use crate::vk::resources::{Buffer, BufferDesc, Image, ImageDesc, ImageView};
+use crate::vk::{Gpu, VkResult};
+
+/// What passes may use while recording.
+pub struct Targets {
+    /// The screen's size, which `Size::Screen` and `Size::Halved` targets follow.
+    pub extent: vk::Extent2D,
+    descs: Vec<TargetDesc>,
+    images: Vec<Option<Image>>,
+    buffers: Vec<Option<Buffer>>,
+    /// Single-level views (storage writes to one level of a chain), made on demand.
+    level_views: BTreeMap<(TargetId, u32), ImageView>,
+    /// The current output image when it is external (a swapchain image).
+    pub(super) external_output: Option<(vk::Image, vk::ImageView)>,
+}
+
+impl Targets {
+    /// Allocates every target that some access names. `usage` is each target's union of
+    /// usages; `external_output` leaves the output to the swapchain.
+    pub(super) fn allocate(
+        gpu: &Arc<Gpu>,
+        descs: &[TargetDesc],
+        usage: &[vk::ImageUsageFlags],
+        used: &[bool],
+        extent: vk::Extent2D,
+        external_output: bool,
+    ) -> VkResult<Targets> {
+        let mut images = Vec::new();
+        let mut buffers = Vec::new();
+        for (i, desc) in descs.iter().enumerate() {
+            let size = desc.size.extent(extent);
+            let (mut image, mut buffer) = (None, None);
+            match desc.kind {
+                _ if !used[i] => {}
+                TargetKind::Buffer { bytes_per_pixel } => {
+                    let bytes = size.width as u64 * size.height as u64 * bytes_per_pixel as u64;
+                    buffer = Some(Buffer::new(gpu, BufferDesc::readback(bytes), desc.name)?);
+                }
+                TargetKind::Output if external_output => {}
+                TargetKind::Image | TargetKind::Output => {
+                    // TRANSFER_SRC on every target keeps each one inspectable (copy_to_host).
+                    let mut d = ImageDesc::render_target(
+                        desc.format,
+                        size.width,
+                        size.height,
+                        usage[i] | vk::ImageUsageFlags::TRANSFER_SRC,
+                    );
+                    d.mip_levels = desc.mips;
+                    d.cube = desc.cube;
+                    d.category = desc.category;
+                    image = Some(Image::new(gpu, d, desc.name)?);
+                }
+            }
+            images.push(image);
+            buffers.push(buffer);
+        }
+        Ok(Targets {
+            extent,
+            descs: descs.to_vec(),
+            images,
+            buffers,
+            level_views: BTreeMap::new(),
+            external_output: None,
+        })
+    }
+
+    pub fn desc(&self, id: TargetId) -> &TargetDesc {
+        &self.descs[id.0 as usize]
+    }
+
+    /// A target by name.
+    pub fn find(&self, name: &str) -> Option<TargetId> {
+        self.descs.iter().position(|d| d.name == name).map(|i| TargetId(i as u16))
+    }
+
+    pub fn image(&self, id: TargetId) -> Option<&Image> {
+        self.images.get(id.0 as usize).and_then(Option::as_ref)
+    }
+
+    pub fn buffer(&self, id: TargetId) -> Option<&Buffer> {
+        self.buffers.get(id.0 as usize).and_then(Option::as_ref)
+    }
+
+    /// The image behind a target: its own, or the swapchain's for an external output.
+    pub fn raw_image(&self, id: TargetId) -> Option<vk::Image> {
+        match (self.desc(id).kind, self.external_output) {
+            (TargetKind::Output, Some((image, _))) => Some(image),
+            _ => self.image(id).map(|i| i.raw),
+        }
+    }
+
+    /// The view passes bind: every level (and layer) of the target.
+    pub fn view(&self, id: TargetId) -> vk::ImageView {
+        match (self.desc(id).kind, self.external_output) {
+            (TargetKind::Output, Some((_, view))) => view,
+            _ => self.image(id).map(|i| i.view).unwrap_or_default(),
+        }
+    }
+
+    /// A view of one level of a target, every layer (a 2D array for cubes).
+    pub(super) fn level_view(&mut self, id: TargetId, level: u32) -> VkResult<vk::ImageView> {
+        if let Some(v) = self.level_views.get(&(id, level)) {
+            return Ok(v.raw);
+        }
+        let Some(image) = self.image(id) else { return Ok(vk::ImageView::null()) };
+        let name = format!("{} level {level}", self.desc(id).name);
+        let view = image.view_of(vk::ImageViewType::TYPE_2D_ARRAY, level, 1, &name)?;
+        let raw = view.raw;
+        self.level_views.insert((id, level), view);
+        Ok(raw)
+    }
+
+    pub(super) fn raw(&self, id: TargetId) -> Option<Target> {
+        if let Some(b) = self.buffer(id) {
+            return Some(Target::Buffer(b.raw));
+        }
+        let aspect = self.image(id).map_or(vk::ImageAspectFlags::COLOR, |i| i.desc.aspect());
+        self.raw_image(id).map(|image| Target::Image(image, aspect))
+    }
+
+    /// A target's own size (the screen's, or its fixed one).
+    pub fn extent_of(&self, id: TargetId) -> vk::Extent2D {
+        self.desc(id).size.extent(self.extent)
+    }
+
+    /// Names of the targets that exist.
+    pub fn allocated(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.descs
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| self.images[*i].is_some() || self.buffers[*i].is_some())
+            .map(|(_, d)| d.name)
+    }
+
+    /// Moves the images out (a one-off frame's results that outlive it).
+    pub fn into_images(self) -> Vec<Option<Image>> {
+        self.images
+    }
+}
