@@ -1,6 +1,6 @@
 ---@meta
 -- YAMIDAMA's state-script API, for editors with the Lua language server (LuaLS).
--- Generated from src/script/api.rs: `yamidama check-scripts --stubs > scripts/api/yamidama.lua`.
+-- Generated from src/script/api/mod.rs: `yamidama check-scripts --stubs > scripts/api/yamidama.lua`.
 
 game = {}
 

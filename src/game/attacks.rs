@@ -249,7 +249,7 @@ pub fn shipped(kind: &str) -> Arc<AttackSet> {
             .iter()
             .map(|(kind, text)| {
                 let path = format!("scripts/ai/{kind}/attacks.toml");
-                let (set, problems) = merge(&[(path, text.to_string())], &crate::script::api::try_intern);
+                let (set, problems) = merge(&[(path, text.to_string())], &super::names::try_intern);
                 // The shipped files are tested (`shipped_attacks_are_valid_and_keep_their_numbers`): a problem is a bug.
                 debug_assert!(problems.is_empty(), "{problems:?}");
                 (*kind, Arc::new(set))
@@ -264,7 +264,7 @@ mod tests {
     use super::*;
 
     fn intern(s: &str) -> Result<&'static str, String> {
-        crate::script::api::try_intern(s)
+        crate::game::names::try_intern(s)
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! migrated: its choices kept, the new actions bound to their default keys where those are
 //! free; a corrupt or unknown one gives a warning and the defaults, and is kept aside as
 //! `settings.toml.bad` (never overwritten silently). Best times live in a file of their own
-//! (`save.rs`), so losing this one never loses them.
+//! (`save.rs`), so losing this one never loses them; both files are written by `write_toml`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -235,7 +235,7 @@ impl Config {
 
     /// Writes the settings (to a temporary file first, so a crash never leaves half a file).
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        super::save::write_toml(path, "YAMIDAMA settings (written by the game's settings menu)", self)
+        write_toml(path, "YAMIDAMA settings (written by the game's settings menu)", self)
     }
 
     /// The gamepad button bound to `action` ("" when none).
@@ -287,6 +287,18 @@ fn keep_aside(path: &Path) -> Option<PathBuf> {
         }
     }
     None
+}
+
+/// Writes `value` to `path` as TOML under a `# header` line: to a temporary file first, then
+/// renamed over the old one, so a crash never leaves half a file (the save, the settings).
+pub(crate) fn write_toml<T: Serialize>(path: &Path, header: &str, value: &T) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let text = toml::to_string(value).map_err(std::io::Error::other)?;
+    let tmp = path.with_extension("toml.tmp");
+    std::fs::write(&tmp, format!("# {header}\n{text}"))?;
+    std::fs::rename(&tmp, path)
 }
 
 #[cfg(test)]

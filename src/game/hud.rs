@@ -7,9 +7,9 @@
 use glam::{Mat4, Vec3};
 
 use super::debug_view::{polyline, project, ring, Dots};
-use super::enemy::{Enemy, Role};
+use super::enemy::{Enemy, Role, BOSS_NAME};
 use super::hero::{MAX_HP, MAX_STAMINA};
-use super::world::{GameEvent, GateRole, Phase, World, BOSS_NAME};
+use super::world::{GameEvent, GateRole, Phase, World};
 use crate::ui::canvas::srgb;
 use crate::ui::{Align, Canvas, FontFace, Sprite};
 

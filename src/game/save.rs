@@ -68,20 +68,8 @@ impl Save {
 
     /// Writes the file (a temporary one first, so a crash never leaves half a file).
     pub fn store(&self, path: &Path) -> std::io::Result<()> {
-        write_toml(path, "YAMIDAMA: best times (written by the game)", self)
+        super::config::write_toml(path, "YAMIDAMA: best times (written by the game)", self)
     }
-}
-
-/// Writes `value` to `path` as TOML under a `# header` line: to a temporary file first, then
-/// renamed over the old one, so a crash never leaves half a file (the save, the settings).
-pub(crate) fn write_toml<T: Serialize>(path: &Path, header: &str, value: &T) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let text = toml::to_string(value).map_err(std::io::Error::other)?;
-    let tmp = path.with_extension("toml.tmp");
-    std::fs::write(&tmp, format!("# {header}\n{text}"))?;
-    std::fs::rename(&tmp, path)
 }
 
 /// The script layer of `difficulty` under `root` (`root/difficulty/NAME`), if it has one

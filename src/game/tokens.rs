@@ -136,7 +136,7 @@ pub fn shipped_pool(kind: &str) -> Option<&'static str> {
     };
     let table: toml::Table = toml::from_str(text).ok()?;
     let name = table.get("token_pool")?.as_str()?;
-    crate::script::api::try_intern(name).ok()
+    super::names::try_intern(name).ok()
 }
 
 /// The shipped pools (parsed once: the built-in brains ask every tick).
@@ -145,7 +145,7 @@ pub fn shipped() -> BTreeMap<&'static str, u32> {
     POOLS
         .get_or_init(|| {
             let mut pools = BTreeMap::new();
-            let intern = |s: &str| crate::script::api::try_intern(s);
+            let intern = |s: &str| super::names::try_intern(s);
             let problems = parse(SHIPPED, &mut pools, &intern);
             debug_assert!(problems.is_empty(), "scripts/ai/tokens.toml: {problems:?}");
             pools

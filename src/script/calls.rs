@@ -8,7 +8,7 @@ use std::sync::Arc;
 use mlua::{Lua, Table, Value};
 
 use super::api::{self, CallData, EnemyCtx};
-use super::errors::parse_error;
+use super::errors::{here, parse_error};
 use super::{relative, Runtime, ScriptError, StateScript, GC_SLACK, LOG_LINES_PER_CALL, LOG_LINE_BYTES};
 use crate::game::enemy::{ClipLengths, Enemy, Senses, StateEvent};
 use crate::game::rng::Rng;
@@ -59,7 +59,7 @@ pub(super) fn log_line(lua: &Lua, text: &str) {
         end -= 1;
     }
     let more = if n == LOG_LINES_PER_CALL { " (further lines of this call dropped)" } else { "" };
-    log::info!("script {}: {}{more}", api::here(lua), &text[..end]);
+    log::info!("script {}: {}{more}", here(lua), &text[..end]);
 }
 
 impl Runtime {

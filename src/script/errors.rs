@@ -1,7 +1,22 @@
-//! The problems scripts have, as the game keeps them: `path:line: message` out of Lua's error
-//! text, the errors kept (the last 256) and logged, and a file that keeps failing muted.
+//! The problems scripts have: the errors raised on the Rust side (naming where the calling
+//! script is), and as the game keeps them: `path:line: message` out of Lua's error text, the
+//! errors kept (the last 256) and logged, and a file that keeps failing muted.
 
 use super::{Runtime, ScriptError};
+
+/// Where the calling script is (`path:line`), for errors raised on the Rust side.
+pub fn here(lua: &mlua::Lua) -> String {
+    lua.inspect_stack(1, |d| {
+        let src = d.source().short_src.map(|s| s.to_string()).unwrap_or_default();
+        format!("{src}:{}", d.current_line().unwrap_or(0))
+    })
+    .unwrap_or_else(|| "?".into())
+}
+
+/// An error raised on the Rust side (an API or library function), prefixed with `here`.
+pub(crate) fn script_error(lua: &mlua::Lua, m: impl std::fmt::Display) -> mlua::Error {
+    mlua::Error::RuntimeError(format!("{}: {m}", here(lua)))
+}
 
 /// Messages one script file logs before it is muted: a script that fails on every tick
 /// (every enemy, every callback) says so a few times and once more that it is muted, then

@@ -2,27 +2,12 @@
 //! state files of that kind and its `kind.toml`), written into recorded replays and compared
 //! when they are played (`game::input::RecordedScripts`).
 //!
-//! FNV-1a, 64 bits: stable across builds and machines, no dependency, and a replay header is
-//! a label, not a defence (anyone can write any hash into a text file).
+//! FNV-1a, 64 bits (`game::hash`): stable across builds and machines, no dependency, and a
+//! replay header is a label, not a defence (anyone can write any hash into a text file).
 
 use std::collections::BTreeMap;
 
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
-
-/// FNV-1a over `bytes`, continuing from `h`.
-pub fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(FNV_PRIME);
-    }
-    h
-}
-
-/// A file's content hash.
-pub fn content_hash(bytes: &[u8]) -> u64 {
-    fnv1a(FNV_OFFSET, bytes)
-}
+use crate::game::hash::{fnv1a, FNV_OFFSET};
 
 /// A content hash for a file that could not be read (FNV-1a of no bytes is the offset, so 0
 /// stands for none of the real ones).
@@ -41,14 +26,7 @@ pub fn kind_hash(files: &BTreeMap<String, u64>) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn fnv1a_matches_the_published_values() {
-        // The FNV authors' test vectors for FNV-1a 64.
-        assert_eq!(content_hash(b""), 0xcbf29ce484222325);
-        assert_eq!(content_hash(b"a"), 0xaf63dc4c8601ec8c);
-        assert_eq!(content_hash(b"foobar"), 0x85944171f73967e8);
-    }
+    use crate::game::hash::content_hash;
 
     #[test]
     fn a_kind_hash_changes_with_any_name_or_content() {

@@ -9,9 +9,10 @@ use std::sync::Arc;
 
 use crate::game::attacks::{self, AttackSet};
 use crate::game::enemy::{register_kind, Datum, KindDef, Role, MAX_NAME_BYTES, MAX_TEXT_BYTES};
+use crate::game::names::try_intern;
 
 use super::layers::{self, Layer};
-use super::{api, relative, ScriptError, MAX_KIND_FILE_BYTES};
+use super::{relative, ScriptError, MAX_KIND_FILE_BYTES};
 
 /// Settings one kind may have.
 pub const MAX_SETTINGS: usize = 64;
@@ -100,7 +101,7 @@ pub fn token_pools(root: &Path, layers: &[Layer]) -> (BTreeMap<&'static str, u32
         let shown = relative(root, &path);
         match crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES) {
             Ok(text) => {
-                for (line, message) in crate::game::tokens::parse(&text, &mut pools, &api::try_intern) {
+                for (line, message) in crate::game::tokens::parse(&text, &mut pools, &try_intern) {
                     problems.push(ScriptError { path: shown.clone(), line, message });
                 }
             }
@@ -245,7 +246,7 @@ pub fn kind_data(root: &Path, layers: &[Layer]) -> (BTreeMap<String, KindData>, 
     }
     for (kind, files) in &attack_files {
         let texts: Vec<(String, String)> = files.iter().map(|f| (f.shown.clone(), f.text.clone())).collect();
-        let (set, ps) = attacks::merge(&texts, &api::try_intern);
+        let (set, ps) = attacks::merge(&texts, &try_intern);
         problems.extend(ps.into_iter().map(|p| ScriptError { path: p.path, line: p.line, message: p.message }));
         kinds.entry(kind.clone()).or_default().attacks = Arc::new(set);
     }
@@ -261,7 +262,7 @@ pub fn kind_data(root: &Path, layers: &[Layer]) -> (BTreeMap<String, KindData>, 
         let (path, line) = merged.origin.get("token_pool").cloned().unwrap_or_default();
         let known = || pools.keys().copied().collect::<Vec<_>>().join(", ");
         match v.as_str() {
-            Some(name) if pools.contains_key(name) => entry.token_pool = api::try_intern(name).ok(),
+            Some(name) if pools.contains_key(name) => entry.token_pool = try_intern(name).ok(),
             Some(name) => problems.push(ScriptError {
                 path,
                 line,
@@ -420,7 +421,7 @@ fn register_each(
                 .push(fail("hp", format!("'{kind}' is a built-in name; a new kind needs a folder of its own name")));
             continue;
         }
-        if let Err(message) = api::try_intern(&kind) {
+        if let Err(message) = try_intern(&kind) {
             problems.push(fail("hp", message));
             continue;
         }
@@ -461,7 +462,7 @@ fn register_each(
             ))
         } else if !FIGURES.contains(&figure.as_str()) {
             Some(("figure", format!("figure '{figure}' (expected one of {})", FIGURES.join(", "))))
-        } else if let Err(m) = api::try_intern(&first_state) {
+        } else if let Err(m) = try_intern(&first_state) {
             Some(("first_state", format!("first_state: {m}")))
         } else if let Err(m) = &role {
             Some(("role", m.clone()))
@@ -474,8 +475,7 @@ fn register_each(
             problems.push(fail(key, message));
             continue;
         }
-        let names =
-            (api::try_intern(&kind), api::try_intern(&figure), api::try_intern(&first_state), api::try_intern(&title));
+        let names = (try_intern(&kind), try_intern(&figure), try_intern(&first_state), try_intern(&title));
         let (Ok(name), Ok(figure), Ok(first_state), Ok(title)) = names else {
             problems.push(fail("hp", "too many names".into()));
             continue;

@@ -11,9 +11,11 @@ use mlua::{Lua, RegistryKey, Table, Value};
 
 use super::errors::parse_error;
 use super::layers::{self, Layer, StateFile};
-use super::{api, fingerprint, kinds, relative, Runtime, ScriptError, StateScript};
+use super::{fingerprint, kinds, relative, Runtime, ScriptError, StateScript};
 use super::{MAX_KIND_FILE_BYTES, MAX_SCRIPT_BYTES};
 use crate::game::enemy::MAX_TAGS;
+use crate::game::hash::content_hash;
+use crate::game::names::try_intern;
 
 /// The functions a state table may have; `check-scripts` reports other `on_` names (typos).
 pub const STATE_FUNCTIONS: &[(&str, &str, &str)] = &[
@@ -115,7 +117,7 @@ impl Runtime {
                     }
                     let kind = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
                     let hash = crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES)
-                        .map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
+                        .map_or(fingerprint::UNREADABLE, |t| content_hash(t.as_bytes()));
                     let key = format!("{}ai/{kind}/{data}", l.layer.prefix());
                     self.keys.insert(path.clone(), (kind.clone(), key.clone()));
                     self.files.entry(kind).or_default().insert(key, hash);
@@ -125,7 +127,7 @@ impl Runtime {
             let path = l.layer.dir.join("ai").join(kinds::TOKENS_FILE);
             if std::fs::symlink_metadata(&path).is_ok() {
                 let hash = crate::bounded_read::read_text(&path, MAX_KIND_FILE_BYTES)
-                    .map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
+                    .map_or(fingerprint::UNREADABLE, |t| content_hash(t.as_bytes()));
                 let key = format!("{}ai/{}", l.layer.prefix(), kinds::TOKENS_FILE);
                 for (kind, data) in &self.kinds {
                     if data.token_pool.is_some() {
@@ -141,7 +143,7 @@ impl Runtime {
     pub(super) fn compile(&mut self, f: &StateFile) -> Result<(), ScriptError> {
         let name = relative(&self.root, &f.path);
         let read = crate::bounded_read::read_text(&f.path, MAX_SCRIPT_BYTES);
-        let hash = read.as_ref().map_or(fingerprint::UNREADABLE, |t| fingerprint::content_hash(t.as_bytes()));
+        let hash = read.as_ref().map_or(fingerprint::UNREADABLE, |t| content_hash(t.as_bytes()));
         self.files.entry(f.kind.clone()).or_default().insert(f.key.clone(), hash);
         self.keys.insert(f.path.clone(), (f.kind.clone(), f.key.clone()));
         let text = read.map_err(|message| ScriptError { path: name.clone(), line: 0, message })?;
@@ -220,7 +222,7 @@ fn state_tags(table: &Table) -> Result<Vec<&'static str>, String> {
         if out.len() >= MAX_TAGS {
             return Err(format!("more than {MAX_TAGS} tags"));
         }
-        out.push(api::try_intern(&s.to_string_lossy()).map_err(|m| format!("tags: {m}"))?);
+        out.push(try_intern(&s.to_string_lossy()).map_err(|m| format!("tags: {m}"))?);
     }
     Ok(out)
 }

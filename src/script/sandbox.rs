@@ -21,6 +21,7 @@ use mlua::{Function, HookTriggers, Lua, LuaOptions, StdLib, Table, Value, VmStat
 
 use super::api::{self, CallData};
 use super::budget::{self, AllocHook, Meter, HOOK_EVERY, MAX_CALL_DEPTH};
+use super::errors::{here, script_error};
 use super::{log_line, LOG_LINE_BYTES, MEMORY_LIMIT};
 use crate::game::enemy::Senses;
 
@@ -104,7 +105,7 @@ impl Sandbox {
         let target = env.clone();
         let load = self.lua.create_function(move |lua, (chunk, name): (Value, Option<String>)| {
             let Value::String(text) = &chunk else {
-                return Err(api::script_error(lua, "load accepts source text only"));
+                return Err(script_error(lua, "load accepts source text only"));
             };
             budget::charge_source(lua, &m, &text.as_bytes())?;
             raw_load.call::<mlua::MultiValue>((chunk, name, "t", target.clone()))
@@ -153,7 +154,7 @@ pub fn script_position(lua: &Lua) -> String {
             None => break,
         }
     }
-    api::here(lua)
+    here(lua)
 }
 
 /// The real globals: the safe base library, `game`, `print`, the seeded `math.random`, the
@@ -175,7 +176,7 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
             mlua::Error::RuntimeError("random numbers exist only while the game calls a script".into())
         })?;
         let u = data.rng.unit() as f64;
-        budget::random_value(u, m, n).map_err(|e| api::script_error(lua, e))
+        budget::random_value(u, m, n).map_err(|e| script_error(lua, e))
     })?;
     let math: Table = g.get("math")?;
     math.set("random", random.clone())?;
@@ -219,7 +220,7 @@ fn install_globals(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
             match data.world.request_spawn(&kind, glam::Vec3::new(x, y, z), yaw.unwrap_or(0.0)) {
                 Ok(Ok(id)) => Ok((Some(id), None)),
                 Ok(Err(why)) => Ok((None, Some(why))),
-                Err(m) => Err(api::script_error(lua, format!("game.spawn: {m}"))),
+                Err(m) => Err(script_error(lua, format!("game.spawn: {m}"))),
             }
         })?,
     )?;
@@ -298,7 +299,7 @@ fn install_hook(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
             if src.ends_with(".lua") {
                 format!("{src}:{}", d.current_line().unwrap_or(0))
             } else {
-                api::here(lua)
+                here(lua)
             }
         };
         let count = d.event() == mlua::debug::DebugEvent::Count;
@@ -309,10 +310,7 @@ fn install_hook(lua: &Lua, meter: &Arc<Meter>) -> mlua::Result<()> {
         }
         m.check(&at, if count { HOOK_EVERY as u64 } else { 0 })?;
         if !count && lua.inspect_stack(MAX_CALL_DEPTH, |_| ()).is_some() {
-            return Err(api::script_error(
-                lua,
-                format!("call depth over {MAX_CALL_DEPTH} levels (runaway recursion?)"),
-            ));
+            return Err(script_error(lua, format!("call depth over {MAX_CALL_DEPTH} levels (runaway recursion?)")));
         }
         Ok(VmState::Continue)
     })

@@ -1,10 +1,65 @@
-//! The sentinel's key poses: the sweep, the cleave, the thrust, a flinch, the stagger and its
-//! death, each from the guard and (but the death) back to it, timed on the attack windows
-//! the game's attack tables use.
+//! The sentinel's key poses: what a key is (`Key`, and how it is reached: `Ease`), the guard,
+//! and the sweep, the cleave, the thrust, a flinch, the stagger and its death, each from the
+//! guard and (but the death) back to it, timed on the attack windows the game's attack tables
+//! use. The clips made from them are in `sentinel`.
 
 use glam::Vec3;
 
-use super::sentinel::{Ease, Key, GUARD};
+/// How a key is reached from the one before: eased in and out, or as the first or second
+/// half of one eased move through it (no stop at the key: a strike's middle).
+#[derive(Clone, Copy)]
+pub(super) enum Ease {
+    Smooth,
+    Into,
+    OutOf,
+}
+
+/// A key pose of the sentinel at `t` seconds of its clip.
+#[derive(Clone, Copy)]
+pub(super) struct Key {
+    pub(super) t: f32,
+    pub(super) ease: Ease,
+    /// The hips' offset, and the turns (x, y, z about the joint's axes, applied y, x, z) of
+    /// the hips, spine, chest and head.
+    pub(super) hips: Vec3,
+    pub(super) pelvis: Vec3,
+    pub(super) spine: Vec3,
+    pub(super) chest: Vec3,
+    pub(super) head: Vec3,
+    /// Thigh and shin pitch (left, right; negative swings a thigh forward, positive bends a
+    /// knee), and how far the thighs spread apart.
+    pub(super) thigh: [f32; 2],
+    pub(super) shin: [f32; 2],
+    pub(super) spread: f32,
+    /// The right fist in the chest's frame, where the blade points and its edge faces, and
+    /// where the right elbow points.
+    pub(super) hilt: Vec3,
+    pub(super) blade: Vec3,
+    pub(super) edge: Vec3,
+    pub(super) elbow: Vec3,
+    /// The left hand off the grip (0..1).
+    pub(super) release: f32,
+}
+
+/// The guard: left foot forward, the hips turned a little to the sword's side, the greatsword
+/// before the belly, its point up and forward over a man's head.
+pub(super) const GUARD: Key = Key {
+    t: 0.0,
+    ease: Ease::Smooth,
+    hips: Vec3::new(0.0, -0.035, 0.0),
+    pelvis: Vec3::new(0.0, -0.2, 0.0),
+    spine: Vec3::new(0.04, 0.06, 0.0),
+    chest: Vec3::new(0.0, 0.08, 0.0),
+    head: Vec3::new(0.0, 0.06, 0.0),
+    thigh: [-0.22, 0.18],
+    shin: [0.28, 0.3],
+    spread: 0.07,
+    hilt: Vec3::new(-0.03, 1.1, 0.3),
+    blade: Vec3::new(0.12, 0.6, 0.79),
+    edge: Vec3::new(0.0, -0.79, 0.6),
+    elbow: Vec3::new(1.0, -0.3, -0.6),
+    release: 0.0,
+};
 
 /// The sweep (1.0 s): the sword drawn back to the right side (to 0.45), a horizontal strike
 /// across the front to the left (0.45-0.65), the follow-through and back to guard.

@@ -162,7 +162,7 @@ impl Kind {
     /// The name the HUD shows for it (the boss's bar).
     pub fn title(self) -> &'static str {
         match self {
-            Kind::Boss => crate::game::world::BOSS_NAME,
+            Kind::Boss => BOSS_NAME,
             Kind::Sentinel => SENTINEL_NAME,
             Kind::Custom(_) => self.def().map_or("?", |d| d.title),
             Kind::Soldier => "Soldier",
@@ -170,5 +170,7 @@ impl Kind {
     }
 }
 
+/// The boss's name on its banner and bar.
+pub const BOSS_NAME: &str = "Yamidama, the Gate Warden";
 /// The mini-boss's name on its banner.
 pub const SENTINEL_NAME: &str = "Ietsuna, the Oathbound Sentinel";

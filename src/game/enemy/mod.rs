@@ -35,7 +35,9 @@ pub use events::{
     ClipLengths, Datum, EnemyEvent, Message, Recipients, Senses, StateEvent, MAX_COOLDOWNS, MAX_EVENTS, MAX_INBOX,
     MAX_MEMORY_KEYS, MAX_NAME_BYTES, MAX_TAGS, MAX_TEXT_BYTES, MAX_TIMERS,
 };
-pub use kinds::{register_kind, Kind, KindDef, Role, MAX_KINDS, MAX_SPAWNED, MAX_SPAWN_SLOTS, SENTINEL_NAME};
+pub use kinds::{
+    register_kind, Kind, KindDef, Role, BOSS_NAME, MAX_KINDS, MAX_SPAWNED, MAX_SPAWN_SLOTS, SENTINEL_NAME,
+};
 pub use transitions::POISE_DELAY;
 
 #[derive(Clone, Debug)]

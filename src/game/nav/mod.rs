@@ -116,7 +116,7 @@ impl Navigation {
         radii: &[f32],
     ) -> Result<Arc<Navigation>, String> {
         let key = {
-            use crate::script::fingerprint::{content_hash, fnv1a};
+            use crate::game::hash::{content_hash, fnv1a};
             let mut bytes: Vec<u8> = Vec::with_capacity(vertices.len() * 12 + triangles.len() * 12);
             let floats = vertices.iter().chain(gates.iter().flat_map(|(c, e)| [c, e])).chain(seeds);
             for v in floats {

@@ -33,9 +33,6 @@ use super::surroundings::{Neighbour, Surroundings, PATH_EXPANSIONS_PER_TICK};
 use enemy_turns::{advance_clocks, despawn, transition};
 pub use lock_on::{LOCK_BREAK, LOCK_RANGE};
 
-/// The boss's name on its banner and bar.
-pub const BOSS_NAME: &str = "Yamidama, the Gate Warden";
-
 /// Where a death in the boss fight starts the fight again: inside the arena's gate, with the
 /// potions the hero had when it first came through.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,11 +8,13 @@ use std::collections::BTreeMap;
 use glam::Vec3;
 use mlua::{UserData, UserDataMethods, Value};
 
-use super::values::{datum_from_lua, datum_to_lua, finite, script_error, try_intern, CallData};
+use super::values::{datum_from_lua, datum_to_lua, finite, CallData};
 use crate::game::enemy::{
     Enemy, EnemyEvent, Kind, Message, Recipients, Senses, MAX_EVENTS, MAX_MEMORY_KEYS, MAX_NAME_BYTES,
 };
+use crate::game::names::try_intern;
 use crate::game::surroundings::Surroundings;
+use crate::script::errors::script_error;
 
 /// One enemy during one script call: its state (copied in and back), what it senses, its
 /// kind's settings, and its memory as a Lua table once the script touches `self.memory`.

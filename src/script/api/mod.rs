@@ -9,8 +9,7 @@ mod handle;
 mod values;
 
 pub use handle::EnemyCtx;
-pub(crate) use values::script_error;
-pub use values::{datum_from_lua, datum_to_lua, here, hero_position, try_intern, CallData, MAX_INTERNED};
+pub use values::{datum_from_lua, datum_to_lua, hero_position, CallData};
 
 /// (table, name, arguments, returns, what it does). Table: "self" or "game".
 pub const API: &[(&str, &str, &str, &str, &str)] = &[
@@ -224,7 +223,7 @@ pub const API: &[(&str, &str, &str, &str, &str)] = &[
 pub fn stubs() -> String {
     let mut s = String::from(
         "---@meta\n-- YAMIDAMA's state-script API, for editors with the Lua language server (LuaLS).\n\
-         -- Generated from src/script/api.rs: `yamidama check-scripts --stubs > scripts/api/yamidama.lua`.\n\n\
+         -- Generated from src/script/api/mod.rs: `yamidama check-scripts --stubs > scripts/api/yamidama.lua`.\n\n\
          ---@class Enemy\n",
     );
     s.push_str("local Enemy = {}\n\n");

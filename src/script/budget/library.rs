@@ -9,7 +9,7 @@ use mlua::{Function, Lua, MultiValue, Table, Value};
 
 use super::patterns::install_patterns;
 use super::{Meter, LIB_CALL_UNITS, MAX_RESULT};
-use crate::script::api::script_error;
+use crate::script::errors::script_error;
 use crate::script::pattern;
 
 /// Wraps `lib.name` so that `cost(lua, args)` runs (and may refuse) before the original.

@@ -29,7 +29,7 @@ use std::time::{Duration, Instant};
 
 use mlua::{Lua, Value};
 
-use super::api::{here, script_error};
+use super::errors::{here, script_error};
 pub use alloc::AllocHook;
 pub use library::{charge_source, install};
 

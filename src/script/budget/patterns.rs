@@ -7,7 +7,7 @@ use std::sync::Arc;
 use mlua::{Lua, MultiValue, Table, Value};
 
 use super::{Meter, LIB_CALL_UNITS, MAX_RESULT};
-use crate::script::api::{here, script_error};
+use crate::script::errors::{here, script_error};
 use crate::script::pattern::{self, Cap, Matcher, PatError};
 
 /// Nested pattern functions (a gsub replacement function calling gsub ...): each level holds

@@ -1,0 +1,315 @@
+//! `--set key=value` knobs. Every knob is one row of `knobs()`: its key, the values it takes,
+//! what it does and how it is set; parsing and `yamidama render --help` both read that table.
+//! An unknown key or a value of the wrong kind is an error that lists what is accepted.
+
+use anyhow::{bail, Result};
+
+mod knobs;
+
+pub use crate::vk::swapchain::PresentMode;
+pub use knobs::{help_text, knobs, Knob};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// The game's overlay (HUD, menus, banners): set by the game, not a `--set` knob; without
+    /// it the overlay pass and its atlas are never created.
+    pub overlay: bool,
+    /// Multiplier on scene radiance before tonemapping.
+    pub exposure: f32,
+    /// Sun illuminance multiplier.
+    pub sun_intensity: f32,
+    /// Window present mode: fifo (vsync, default), mailbox, immediate.
+    pub present: PresentMode,
+    /// Validation layer: on, off, or auto (on in debug builds).
+    pub validation: Option<bool>,
+    /// Camera override (eye, target), replacing the scene's starting camera.
+    pub camera: Option<([f32; 3], [f32; 3])>,
+    /// Clip every animated model plays (default: each one's first clip).
+    pub anim: Option<String>,
+    /// Animation time in seconds (default: the frame's time).
+    pub anim_time: Option<f32>,
+    /// Light culling: per-tile lists (default) or none (every light at every pixel).
+    pub culling: Culling,
+    /// Point lights to draw: the scene's, trimmed or extended deterministically to this many.
+    pub lights: Option<usize>,
+    /// Light-culling tile edge in pixels: 8, 16 (default) or 32.
+    pub tile: u32,
+    /// World positions reconstructed from depth (default) or stored in a G-buffer target.
+    pub position: PositionMode,
+    /// Point-light shading on (default); off runs culling alone, to time it (a measurement
+    /// mode: the lights do not appear).
+    pub shading: bool,
+    /// The tonemapping curve.
+    pub tonemap: Tonemap,
+    /// FXAA quality preset (scenes with the `fxaa` effect): 0 low, 1 medium, 2 high.
+    pub fxaa: u32,
+    /// Effects for this run in place of the scene's list (`effects=` turns every optional
+    /// effect off).
+    pub effects: Option<crate::scene::Effects>,
+    /// The sun's shadow map (scenes with the `shadows` effect).
+    pub shadow: ShadowSettings,
+    /// Bloom (scenes with the `bloom` effect).
+    pub bloom: BloomSettings,
+    /// Image-based lighting: the prefiltered GGX chain with the BRDF table (default), or the
+    /// original engine's plain sky mip picked by roughness.
+    pub ibl: IblMode,
+    /// Edge of the sky cube's faces in texels.
+    pub sky_size: u32,
+    /// The BRDF's diffuse term.
+    pub diffuse: Diffuse,
+    /// Skip draws outside the camera's frustum (G-buffer) and the sun's map (shadows).
+    pub draw_culling: bool,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum IblMode {
+    #[default]
+    Prefiltered,
+    Mip,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BloomSettings {
+    /// How much of the bloom is added to the image.
+    pub intensity: f32,
+    /// Brightness (linear, after exposure is not applied) where the bright pass starts.
+    pub threshold: f32,
+    /// Half-width of the soft knee around the threshold.
+    pub knee: f32,
+    /// Levels of the chain (1 to 8), each half the size of the one above.
+    pub levels: u32,
+}
+
+impl Default for BloomSettings {
+    fn default() -> Self {
+        BloomSettings { intensity: 0.8, threshold: 1.0, knee: 0.5, levels: 6 }
+    }
+}
+
+/// How the sun's shadows are made and filtered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowSettings {
+    /// Edge of the square shadow map in texels (512 to 4096).
+    pub size: u32,
+    pub filter: ShadowFilter,
+    /// Bits per moment of the VSM moments target: 32 (RG32F) or 16 (RG16F).
+    pub moment_bits: u32,
+    /// Gaussian blur radius of the moments in texels (0: no blur passes).
+    pub blur_radius: u32,
+    /// Chebyshev's minimum variance, in the shadow map's normalised depth units squared.
+    pub min_variance: f32,
+    /// Light-bleeding reduction in [0, 1): the bound's tail below this is cut off.
+    pub bleed_reduction: f32,
+    /// How far from the camera (m) the map covers.
+    pub distance: f32,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        ShadowSettings {
+            size: 2048,
+            filter: ShadowFilter::Vsm,
+            moment_bits: 32,
+            blur_radius: 4,
+            min_variance: 1e-6,
+            bleed_reduction: 0.3,
+            distance: 40.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShadowFilter {
+    /// Variance shadow map: blurred depth moments and Chebyshev's bound.
+    #[default]
+    Vsm,
+    /// One depth comparison per pixel (the reference for aliasing).
+    Hard,
+    /// Bilinear 2x2 percentage-closer filtering (the original engine's).
+    Pcf2,
+    /// 5x5 bilinear PCF: the wide reference VSM approximates.
+    Pcf5,
+}
+
+impl ShadowFilter {
+    pub const ALL: &'static [ShadowFilter] =
+        &[ShadowFilter::Vsm, ShadowFilter::Hard, ShadowFilter::Pcf2, ShadowFilter::Pcf5];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadowFilter::Vsm => "vsm",
+            ShadowFilter::Hard => "hard",
+            ShadowFilter::Pcf2 => "pcf2",
+            ShadowFilter::Pcf5 => "pcf5",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tonemap {
+    /// Narkowicz's fit of the ACES filmic curve.
+    #[default]
+    Aces,
+    /// Khronos PBR Neutral.
+    Neutral,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PositionMode {
+    #[default]
+    Reconstructed,
+    Stored,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Culling {
+    #[default]
+    Tiled,
+    /// Tiled with the plane and depth tests only.
+    Planes,
+    None,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Diffuse {
+    #[default]
+    Burley,
+    Lambert,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            exposure: 1.0,
+            sun_intensity: 2.0,
+            present: PresentMode::Fifo,
+            validation: None,
+            camera: None,
+            anim: None,
+            anim_time: None,
+            culling: Culling::Tiled,
+            lights: None,
+            overlay: false,
+            // The renderer's TILE_SIZE (render/uniforms.rs checks that they agree).
+            tile: 16,
+            position: PositionMode::Reconstructed,
+            shading: true,
+            tonemap: Tonemap::Aces,
+            fxaa: 1,
+            effects: None,
+            shadow: ShadowSettings::default(),
+            bloom: BloomSettings::default(),
+            ibl: IblMode::Prefiltered,
+            sky_size: 256,
+            diffuse: Diffuse::Burley,
+            draw_culling: true,
+        }
+    }
+}
+
+/// The quality presets (`--set quality=...`; knobs set after it override it), points on the
+/// Pareto fronts `yamidama bench` measured on the H100 and on lavapipe (docs/bench): PCF 2x2
+/// was faster and closer to the reference than VSM on both, so the shadow map's size is the
+/// main axis; prefiltered IBL, Burley diffuse, reconstructed positions and tiled culling cost
+/// nothing over their alternatives and are closer, so every preset keeps them (the defaults).
+/// `ultra` takes the most accurate setting of each knob measured.
+pub const QUALITY_PRESETS: &[(&str, &[&str])] = &[
+    ("low", &["shadow_filter=pcf2", "shadow_size=1024", "bloom_levels=3", "fxaa=low"]),
+    ("medium", &["shadow_filter=pcf2", "shadow_size=2048", "bloom_levels=6", "fxaa=low"]),
+    ("high", &["shadow_filter=pcf2", "shadow_size=4096", "bloom_levels=6", "fxaa=low"]),
+    ("ultra", &["shadow_filter=hard", "shadow_size=4096", "bloom_levels=6", "fxaa=high"]),
+];
+
+impl Settings {
+    /// Puts the `camera` and `effects` overrides (if any) in place of the scene's.
+    pub fn apply_to_scene(&self, scene: &mut crate::scene::Scene) {
+        if let Some((eye, target)) = self.camera {
+            scene.camera.position = eye.into();
+            scene.camera.target = target.into();
+        }
+        if let Some(effects) = &self.effects {
+            scene.effects = effects.clone();
+        }
+    }
+}
+
+impl Settings {
+    /// Sets one knob from `key=value`; an unknown key or a bad value is an error naming what
+    /// is accepted.
+    pub fn apply(&mut self, pair: &str) -> Result<()> {
+        let Some((key, value)) = pair.split_once('=') else {
+            bail!("--set {pair}: expected key=value\n{}", help_text());
+        };
+        let (key, value) = (key.trim(), value.trim());
+        let Some(knob) = knobs().iter().find(|k| k.key == key) else {
+            bail!("--set {key}: unknown key\n{}", help_text());
+        };
+        knob.set(self, value)
+    }
+
+    pub fn from_pairs<S: AsRef<str>>(pairs: &[S]) -> Result<Settings> {
+        let mut s = Settings::default();
+        for p in pairs {
+            s.apply(p.as_ref())?;
+        }
+        Ok(s)
+    }
+
+    pub fn validation_enabled(&self) -> bool {
+        self.validation.unwrap_or(cfg!(debug_assertions))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_keys_parse_and_unknown_ones_fail_with_the_list() {
+        let s = Settings::from_pairs(&["exposure=2", "present=mailbox", "validation=off"]).unwrap();
+        assert_eq!(s.exposure, 2.0);
+        assert_eq!(s.present, PresentMode::Mailbox);
+        assert_eq!(s.validation, Some(false));
+        let e = Settings::from_pairs(&["bogus=1"]).unwrap_err().to_string();
+        assert!(e.contains("unknown key") && e.contains("exposure"), "{e}");
+        assert!(Settings::from_pairs(&["exposure=abc"]).is_err());
+        assert!(Settings::from_pairs(&["exposure=-1"]).is_err());
+        assert!(Settings::from_pairs(&["exposure=nan"]).is_err());
+        assert!(Settings::from_pairs(&["exposure"]).is_err());
+    }
+
+    #[test]
+    fn every_word_parses_and_the_defaults_the_help_states_are_the_defaults() {
+        let defaults = Settings::default();
+        let with = |key: &str, value: &str| Settings::from_pairs(&[format!("{key}={value}")]);
+        for k in knobs() {
+            if k.takes.contains('|') {
+                for word in k.takes.split('|') {
+                    assert!(with(k.key, word).is_ok(), "{}={word}", k.key);
+                }
+            }
+            // "(default V": V is what the knob is without a --set.
+            if let Some(rest) = k.does.split("(default ").nth(1) {
+                let v = rest.split([')', ';', ':']).next().unwrap_or_default().trim();
+                assert_eq!(with(k.key, v).unwrap(), defaults, "{}: the help says the default is {v}", k.key);
+            }
+            // "(default)" after one of its words' descriptions: the first word.
+            if k.does.contains("(default)") || k.does.contains("(default;") {
+                let first = k.takes.split('|').next().unwrap_or_default();
+                assert_eq!(with(k.key, first).unwrap(), defaults, "{}: the default is {first}", k.key);
+            }
+        }
+    }
+
+    #[test]
+    fn quality_presets_set_their_knobs_and_later_knobs_override_them() {
+        let low = Settings::from_pairs(&["quality=low"]).unwrap();
+        assert_eq!((low.shadow.filter, low.shadow.size, low.bloom.levels, low.fxaa), (ShadowFilter::Pcf2, 1024, 3, 0));
+        let high = Settings::from_pairs(&["quality=high", "shadow_size=2048"]).unwrap();
+        assert_eq!((high.shadow.size, high.bloom.levels), (2048, 6));
+        for (name, _) in QUALITY_PRESETS {
+            assert!(Settings::from_pairs(&[format!("quality={name}")]).is_ok(), "{name}");
+        }
+        assert!(Settings::from_pairs(&["quality=epic"]).is_err());
+    }
+}
