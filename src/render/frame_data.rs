@@ -195,7 +195,7 @@ pub struct FrameData<'a> {
     pub scene: &'a super::scene_gpu::SceneGpu,
     /// Live particles in this frame's particle buffer (set 0 `particles`).
     pub particles: u32,
-    /// Quads in this frame's overlay buffer (set 0 `overlay_quads`).
+    /// Quads in this frame's overlay buffer (set 0 `overlay`).
     pub overlay_quads: u32,
     /// Per scene draw: inside the camera's frustum, and inside the sun's map (culling.rs).
     pub visible: &'a [bool],

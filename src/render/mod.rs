@@ -102,7 +102,7 @@ pub struct Renderer {
     lights: Lights,
     particles: Option<Particles>,
     overlay: Option<Overlay>,
-    /// This frame's camera and sun projections' culling: which draws each holds.
+    /// Which draws the camera's frustum and the sun's map hold this frame (culling).
     draw_visible: Vec<bool>,
     shadow_visible: Vec<bool>,
     scene_name: String,

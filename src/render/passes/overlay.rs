@@ -1,6 +1,6 @@
 //! Overlay pass (raster, only when the game asks for it: `Settings::overlay`): the HUD, menus,
 //! banners and fades, drawn after post-processing straight onto the output image as
-//! screen-space quads from the frame's quad list (set 0 `overlay_quads`), textured from the
+//! screen-space quads from the frame's quad list (set 0 `overlay`), textured from the
 //! UI atlas (glyphs and sprites) and blended with premultiplied alpha.
 
 use ash::vk;
