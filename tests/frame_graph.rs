@@ -37,7 +37,7 @@ fn a_pass_declared_outside_the_renderer_runs_through_the_graph() {
     push.resize(32, 0);
     plan.add(decl, move |setup| Ok(Box::new(ComputeDispatch::new(setup, &LAYOUT, 4, &[])?.with_push(vec![push]))));
 
-    let description = plan.describe(vk::Extent2D { width: 1, height: 1 });
+    let description = plan.describe(vk::Extent2D { width: 1, height: 1 }, false);
     assert_eq!(description.passes.len(), 1);
     assert_eq!(description.passes[0].writes, vec!["example table".to_string()]);
     assert!(description.passes[0].barriers.iter().any(|b| b.starts_with("example table: UNDEFINED -> GENERAL")));

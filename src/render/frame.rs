@@ -111,7 +111,7 @@ mod tests {
     fn the_description_shows_targets_only_when_used_and_every_needed_barrier() {
         let effects: Effects = [Effect::Bloom].into_iter().collect();
         let f = Features::resolve(&effects, &Settings::default(), OutputKind::Offscreen, false, false);
-        let d = plan(&f, &EnvironmentViews::default(), None).0.describe(vk::Extent2D { width: 64, height: 32 });
+        let d = plan(&f, &EnvironmentViews::default(), None).0.describe(vk::Extent2D { width: 64, height: 32 }, false);
         let target = |n: &str| d.targets.iter().find(|t| t.name == n).cloned();
         assert_eq!(target("bloom.down0").map(|t| (t.width, t.height)), Some((32, 16)));
         assert!(target("shadow.depth").is_none() && target("gbuffer.position").is_none());
@@ -121,5 +121,15 @@ mod tests {
         assert!(lighting.barriers.iter().any(|b| b.starts_with("depth: DEPTH_STENCIL_ATTACHMENT_OPTIMAL")));
         let tonemap = d.passes.iter().find(|p| p.name == "tonemap").expect("tonemap");
         assert!(tonemap.reads.contains(&"bloom.up0".to_string()));
+    }
+
+    #[test]
+    fn a_swapchain_frame_starts_its_output_at_the_acquire_stage() {
+        let window = OutputKind::Swapchain(vk::Format::B8G8R8A8_SRGB);
+        let f = Features::resolve(&Effects::new(), &Settings::default(), window, false, false);
+        let d = plan(&f, &EnvironmentViews::default(), None).0.describe(vk::Extent2D { width: 8, height: 8 }, true);
+        let tonemap = d.passes.iter().find(|p| p.name == "tonemap").expect("tonemap");
+        let output = tonemap.barriers.iter().find(|b| b.starts_with("output:")).expect("a barrier on the output");
+        assert!(output.contains("(COLOR_ATTACHMENT_OUTPUT -> COLOR_ATTACHMENT_OUTPUT)"), "{output}");
     }
 }

@@ -42,8 +42,15 @@ pub(super) fn describe<'a>(
     targets: &[TargetDesc],
     decls: impl Iterator<Item = &'a PassDecl>,
     screen: vk::Extent2D,
+    external_output: bool,
 ) -> FrameDescription {
-    let mut states = vec![ResourceState::undefined(); targets.len()];
+    // A swapchain image starts as the frame finds it: acquired, its semaphore waited at
+    // COLOR_ATTACHMENT_OUTPUT (`Graph::set_external_output`).
+    let start = |t: &TargetDesc| match (t.kind, external_output) {
+        (TargetKind::Output, true) => ResourceState::acquired(),
+        _ => ResourceState::undefined(),
+    };
+    let mut states: Vec<ResourceState> = targets.iter().map(start).collect();
     let mut used = vec![false; targets.len()];
     let mut passes = Vec::new();
     for decl in decls {

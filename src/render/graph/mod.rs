@@ -113,9 +113,10 @@ impl<'a, F: Frame> FramePlan<'a, F> {
         self.passes.iter().map(|(d, _)| d)
     }
 
-    /// The passes, targets and barriers this plan records at a screen size, without a GPU.
-    pub fn describe(&self, screen: vk::Extent2D) -> describe::FrameDescription {
-        describe::describe(&self.targets, self.decls(), screen)
+    /// The passes, targets and barriers this plan records at a screen size, without a GPU;
+    /// `external_output`: the output is a swapchain image (acquired before the first pass).
+    pub fn describe(&self, screen: vk::Extent2D, external_output: bool) -> describe::FrameDescription {
+        describe::describe(&self.targets, self.decls(), screen, external_output)
     }
 }
 
@@ -440,7 +441,7 @@ impl<F: Frame> Graph<F> {
 
     /// The passes, targets and barriers this graph records.
     pub fn describe(&self) -> describe::FrameDescription {
-        describe::describe(&self.descs, self.nodes.iter().map(|n| &n.decl), self.targets.extent)
+        describe::describe(&self.descs, self.nodes.iter().map(|n| &n.decl), self.targets.extent, self.external_output)
     }
 }
 
