@@ -313,11 +313,9 @@ impl Renderer {
         s.uniforms.write_bytes(u.as_bytes())?;
         if !self.lights.spheres.is_empty() {
             let view = camera.view();
-            let spheres: Vec<u8> = (self.lights.spheres.iter())
-                .flat_map(|l| view.transform_point3(l.truncate()).extend(l.w).to_array())
-                .flat_map(f32::to_le_bytes)
-                .collect();
-            s.light_spheres.write_bytes(&spheres)?;
+            let spheres: Vec<glam::Vec4> =
+                self.lights.spheres.iter().map(|l| view.transform_point3(l.truncate()).extend(l.w)).collect();
+            s.light_spheres.write_bytes(floats_as_bytes(&spheres))?;
         }
         // Animation at `--set anim_time`, or the frame's time: 1/60 s per frame offscreen, so
         // headless renders repeat exactly; wall-clock time in a window.
@@ -327,13 +325,10 @@ impl Renderer {
         });
         let posed = self.posing.pose(&mut self.scene, self.settings.anim.as_deref(), t);
         if !posed.palette.is_empty() {
-            s.palette.write_bytes(
-                &posed.palette.iter().flat_map(|m| m.to_cols_array()).flat_map(f32::to_le_bytes).collect::<Vec<u8>>(),
-            )?;
+            s.palette.write_bytes(floats_as_bytes(&posed.palette))?;
         }
         if !self.posing.morph_weights.is_empty() {
-            s.morph_weights
-                .write_bytes(&self.posing.morph_weights.iter().flat_map(|w| w.to_le_bytes()).collect::<Vec<u8>>())?;
+            s.morph_weights.write_bytes(floats_as_bytes(&self.posing.morph_weights))?;
         }
         s.light_stats_pending = true;
         let particles = match &mut self.particles {
@@ -359,7 +354,7 @@ impl Renderer {
         };
         let quads = match &self.overlay {
             Some(o) if !o.quads.is_empty() => {
-                s.overlay.write_bytes(quad_bytes(&o.quads))?;
+                s.overlay.write_bytes(floats_as_bytes(&o.quads))?;
                 o.quads.len() as u32
             }
             _ => 0,
@@ -535,9 +530,17 @@ impl Renderer {
     }
 }
 
-fn quad_bytes(q: &[crate::ui::Quad]) -> &[u8] {
-    // SAFETY: Quad is repr(C) plain f32s without padding.
-    unsafe { std::slice::from_raw_parts(q.as_ptr().cast::<u8>(), std::mem::size_of_val(q)) }
+/// Marks the types whose slices are uploaded as they lie in memory: made of f32s only, with
+/// no padding (`f32`, glam's `Vec4` and `Mat4`, `repr(C)` `ui::Quad`).
+trait Floats: Copy {}
+impl Floats for f32 {}
+impl Floats for glam::Vec4 {}
+impl Floats for glam::Mat4 {}
+impl Floats for crate::ui::Quad {}
+
+fn floats_as_bytes<T: Floats>(v: &[T]) -> &[u8] {
+    // SAFETY: `Floats` types are plain f32s without padding; any byte pattern is valid to read.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), std::mem::size_of_val(v)) }
 }
 
 impl Drop for Renderer {

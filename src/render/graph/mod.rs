@@ -123,6 +123,10 @@ impl<'a, F: Frame> FramePlan<'a, F> {
 /// One pass with what the graph made for it.
 struct Node<F: Frame> {
     decl: PassDecl,
+    /// Each step's uses (`PassDecl::step_uses`), derived once: recording reads them each frame.
+    uses: Vec<Vec<(TargetId, Access, bool)>>,
+    /// The attachments' clear values, in attachment order.
+    clear: Vec<vk::ClearValue>,
     /// The pass's own set layouts (from its own set on), kept while `layout` lives.
     set_layouts: Vec<DescriptorSetLayout>,
     layout: Option<PipelineLayout>,
@@ -227,7 +231,19 @@ impl<F: Frame> Graph<F> {
                 color_attachments: decl.colors.len() as u32,
             };
             let record = make(&setup)?;
-            nodes.push(Node { decl, set_layouts, layout, render_pass, framebuffers: Vec::new(), sets: None, record });
+            let uses = (0..decl.steps.len()).map(|s| decl.step_uses(s)).collect();
+            let clear = decl.colors.iter().chain(decl.depth.iter()).map(|a| a.load.clear_value()).collect();
+            nodes.push(Node {
+                decl,
+                uses,
+                clear,
+                set_layouts,
+                layout,
+                render_pass,
+                framebuffers: Vec::new(),
+                sets: None,
+                record,
+            });
         }
         let states = vec![ResourceState::undefined(); descs.len()];
         Ok(Graph { gpu: gpu.clone(), nodes, targets, descs, usage, used, states, external_output, samplers })
@@ -333,8 +349,8 @@ impl<F: Frame> Graph<F> {
             gpu.begin_label(cmd, decl.name);
             for step in 0..decl.steps.len() {
                 let mut batch = BarrierBatch::default();
-                let uses = decl.step_uses(step);
-                for (t, access, discard) in &uses {
+                let uses = &node.uses[step];
+                for (t, access, discard) in uses {
                     if let Some(target) = targets.raw(*t) {
                         batch.transition(target, &mut states[t.0 as usize], *access, *discard);
                     }
@@ -349,8 +365,18 @@ impl<F: Frame> Graph<F> {
                 let layout = node.layout.as_ref().map_or(vk::PipelineLayout::null(), |l| l.raw);
                 begin(gpu, cmd, node, fb, extent);
                 let own = node.sets.as_ref().map(|(_, sets)| sets[step]);
-                let mut sets: Vec<vk::DescriptorSet> = frame_set.filter(|_| decl.frame_set).into_iter().collect();
-                sets.extend(own);
+                let (both, one);
+                let sets: &[vk::DescriptorSet] = match (frame_set.filter(|_| decl.frame_set), own) {
+                    (Some(f), Some(o)) => {
+                        both = [f, o];
+                        &both
+                    }
+                    (Some(s), None) | (None, Some(s)) => {
+                        one = [s];
+                        &one
+                    }
+                    (None, None) => &[],
+                };
                 let point = match decl.kind {
                     PassKind::Raster => Some(vk::PipelineBindPoint::GRAPHICS),
                     PassKind::Compute => Some(vk::PipelineBindPoint::COMPUTE),
@@ -358,7 +384,7 @@ impl<F: Frame> Graph<F> {
                 };
                 if let (Some(point), false) = (point, sets.is_empty()) {
                     // SAFETY: recording; the sets were written for this layout and stay alive.
-                    unsafe { gpu.raw.cmd_bind_descriptor_sets(cmd, point, layout, 0, &sets, &[]) };
+                    unsafe { gpu.raw.cmd_bind_descriptor_sets(cmd, point, layout, 0, sets, &[]) };
                 }
                 let ctx = RecordContext { gpu, cmd, layout, extent, step, targets, frame };
                 node.record.record(&ctx);
@@ -449,13 +475,11 @@ impl<F: Frame> Graph<F> {
 /// viewport and scissor to it.
 fn begin<F: Frame>(gpu: &Gpu, cmd: vk::CommandBuffer, node: &Node<F>, fb: Option<&Framebuffer>, extent: vk::Extent2D) {
     let (Some(rp), Some(fb)) = (&node.render_pass, fb) else { return };
-    let d = &node.decl;
-    let clear: Vec<vk::ClearValue> = d.colors.iter().chain(d.depth.iter()).map(|a| a.load.clear_value()).collect();
     let begin = vk::RenderPassBeginInfo::default()
         .render_pass(rp.raw)
         .framebuffer(fb.raw)
         .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
-        .clear_values(&clear);
+        .clear_values(&node.clear);
     let viewport = [vk::Viewport {
         x: 0.0,
         y: 0.0,
