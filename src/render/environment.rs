@@ -10,12 +10,11 @@ use std::sync::Arc;
 use ash::vk;
 use glam::Vec3;
 
-use super::graph::{FramePlan, Graph, Size, TargetDesc, TargetId};
+use super::graph::{Filter, FramePlan, Graph, Size, TargetDesc, TargetId};
 pub use super::passes::environment::PREFILTERED_LEVELS;
 use super::passes::environment::{self as pass, EnvTargets, BRDF_LUT_SIZE, IRRADIANCE_SIZE, PREFILTERED_SIZE};
 use crate::vk::barrier::Access;
 use crate::vk::pipeline::PipelineCache;
-use crate::vk::resources::Sampler;
 use crate::vk::{Gpu, VkResult};
 
 const FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
@@ -46,7 +45,6 @@ pub struct Environment {
     /// The one-off frame, kept for its images (and their tracked states, for read-back).
     graph: Graph<()>,
     targets: EnvTargets,
-    _sampler: Sampler,
     pub views: EnvironmentViews,
     pub has_ibl: bool,
 }
@@ -97,16 +95,16 @@ impl Environment {
         let mut graph = Graph::build(gpu, cache, None, plan, extent, false)?;
         graph.bind(&[])?;
         gpu.one_shot("make the environment maps", |cmd| graph.record(cmd, &(), None, 0, None))?;
-        let sampler = Sampler::trilinear_clamp(gpu, "environment sampler")?;
         let views = EnvironmentViews {
             sky: graph.targets.view(targets.sky),
             sky_levels: if need_sky { sky_levels } else { 1 },
             prefiltered: graph.targets.view(targets.prefiltered),
             irradiance: graph.targets.view(targets.irradiance),
             brdf_lut: graph.targets.view(targets.brdf_lut),
-            sampler: sampler.raw,
+            // The graph's (it outlives the frames: the environment keeps its graph).
+            sampler: graph.sampler(Filter::Trilinear),
         };
-        Ok(Environment { graph, targets, _sampler: sampler, views, has_ibl: ibl })
+        Ok(Environment { graph, targets, views, has_ibl: ibl })
     }
 
     fn target(&self, map: EnvMap) -> TargetId {

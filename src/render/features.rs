@@ -98,11 +98,6 @@ impl Features {
         self.sky || self.particles
     }
 
-    /// The environment's sky cube is made for the sky pass and for IBL.
-    pub fn sky_cube(&self) -> bool {
-        self.sky || self.ibl
-    }
-
     pub fn offscreen(&self) -> bool {
         self.output == OutputKind::Offscreen
     }

@@ -489,11 +489,6 @@ impl Renderer {
         self.timings.cpu.clone()
     }
 
-    /// The planned frame: passes, targets, barriers.
-    pub fn describe_frame(&self) -> graph::describe::FrameDescription {
-        self.graph.describe()
-    }
-
     pub fn stats(&self) -> Stats {
         let passes = self.timings.passes(&self.graph.pass_names());
         let gpu_frame_ms = passes.iter().map(|p| p.gpu_ms).sum::<Option<f64>>();

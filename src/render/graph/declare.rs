@@ -324,14 +324,6 @@ impl PassDecl {
         uses
     }
 
-    /// Every target the pass touches (any step).
-    pub fn targets(&self) -> Vec<TargetId> {
-        let mut all: Vec<TargetId> = (0..self.steps.len()).flat_map(|s| self.step_uses(s)).map(|u| u.0).collect();
-        all.sort();
-        all.dedup();
-        all
-    }
-
     /// Checks the bindings against the layout's own set: every name declared there is bound
     /// exactly once per step, with a descriptor of its type. A mismatch is a bug in the pass.
     pub fn check_bindings(&self) -> Result<(), String> {

@@ -317,11 +317,6 @@ impl<F: Frame> Graph<F> {
         self.descs.iter().position(|d| d.kind == TargetKind::Output).map(|i| TargetId(i as u16))
     }
 
-    /// The offscreen output's view, when the output is ours.
-    pub fn output_view(&self) -> Option<vk::ImageView> {
-        self.output().and_then(|o| self.targets.image(o)).map(|i| i.view)
-    }
-
     /// Sets the swapchain image this frame renders to; its contents start undefined, with the
     /// acquire semaphore waited at COLOR_ATTACHMENT_OUTPUT.
     pub fn set_external_output(&mut self, image: vk::Image, view: vk::ImageView) {
@@ -459,6 +454,11 @@ impl<F: Frame> Graph<F> {
             after.record(&gpu.raw, cmd);
         })?;
         Ok(buffer.mapped().map(|m| m[..size as usize].to_vec()).unwrap_or_default())
+    }
+
+    /// The sampler bindings of `filter` use (clamped), for images bound outside the graph.
+    pub fn sampler(&self, filter: Filter) -> vk::Sampler {
+        self.samplers.get(filter)
     }
 
     pub fn pass_names(&self) -> Vec<&'static str> {

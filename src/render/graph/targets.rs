@@ -141,9 +141,4 @@ impl Targets {
             .filter(|(i, _)| self.images[*i].is_some() || self.buffers[*i].is_some())
             .map(|(_, d)| d.name)
     }
-
-    /// Moves the images out (a one-off frame's results that outlive it).
-    pub fn into_images(self) -> Vec<Option<Image>> {
-        self.images
-    }
 }
