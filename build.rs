@@ -5,11 +5,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-const STAGES: &[(&str, shaderc::ShaderKind)] = &[
-    ("vert", shaderc::ShaderKind::Vertex),
-    ("frag", shaderc::ShaderKind::Fragment),
-    ("comp", shaderc::ShaderKind::Compute),
-];
+#[allow(dead_code)] // Hot reload uses more of it than the build does.
+#[path = "src/shader_compile.rs"]
+mod shader_compile;
 
 fn main() {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
@@ -39,60 +37,28 @@ fn main() {
          pub static SHADERS: &[(&str, &[u8])] = &[\n",
     );
     let mut failures = Vec::new();
+    let includes = shader_compile::IncludePath { dirs: vec![include_dir, generated_dir], generated: Vec::new() };
 
     for path in &files {
         println!("cargo:rerun-if-changed={}", path.display());
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-        let Some(&(_, kind)) = STAGES.iter().find(|(e, _)| *e == ext) else {
+        if shader_compile::stage_of(path).is_none() {
             continue; // includes and other files
-        };
+        }
         let rel = path.strip_prefix(&shader_dir).expect("file is under shaders_glsl");
         let name = rel.to_string_lossy().replace('\\', "/");
-        let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: cannot read: {e}", path.display()));
-
-        let mut options = shaderc::CompileOptions::new().expect("shaderc options");
-        options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
-        options.set_target_spirv(shaderc::SpirvVersion::V1_5);
-        options.set_source_language(shaderc::SourceLanguage::GLSL);
-        options.set_warnings_as_errors();
-        // Optimised in every profile, so the tests validate the SPIR-V that ships (an
-        // unoptimised build once hid an interface mismatch the optimiser exposed).
-        options.set_optimization_level(shaderc::OptimizationLevel::Performance);
-        if !release {
-            // Readable names and source lines in RenderDoc captures.
-            options.set_generate_debug_info();
-        }
-        let inc_dirs = [include_dir.clone(), generated_dir.clone()];
-        options.set_include_callback(move |requested, _ty, includer, _depth| {
-            let includer_dir = Path::new(includer).parent().map(Path::to_path_buf).unwrap_or_default();
-            let candidates = [includer_dir.join(requested), inc_dirs[0].join(requested), inc_dirs[1].join(requested)];
-            for candidate in candidates {
-                if let Ok(content) = std::fs::read_to_string(&candidate) {
-                    println!("cargo:rerun-if-changed={}", candidate.display());
-                    return Ok(shaderc::ResolvedInclude {
-                        resolved_name: candidate.to_string_lossy().into_owned(),
-                        content,
-                    });
+        // Readable names and source lines in RenderDoc captures, except in release builds.
+        match shader_compile::compile(&compiler, path, &includes, !release) {
+            Ok(compiled) => {
+                for file in &compiled.files {
+                    println!("cargo:rerun-if-changed={}", file.display());
                 }
-            }
-            Err(format!(
-                "cannot find include \"{requested}\" (looked in {}, {} and {})",
-                includer_dir.display(),
-                inc_dirs[0].display(),
-                inc_dirs[1].display()
-            ))
-        });
-
-        let display_name = path.to_string_lossy();
-        match compiler.compile_into_spirv(&source, kind, &display_name, "main", Some(&options)) {
-            Ok(artifact) => {
+                let bytes: Vec<u8> = compiled.spirv.iter().flat_map(|w| w.to_le_bytes()).collect();
                 let spv_path = out_dir.join(format!("{}.spv", name.replace('/', "__")));
-                std::fs::write(&spv_path, artifact.as_binary_u8())
-                    .unwrap_or_else(|e| panic!("cannot write {}: {e}", spv_path.display()));
+                std::fs::write(&spv_path, bytes).unwrap_or_else(|e| panic!("cannot write {}: {e}", spv_path.display()));
                 writeln!(table, "    ({name:?}, include_bytes!({:?})),", spv_path.display().to_string())
                     .expect("write to String");
             }
-            Err(err) => failures.push(err.to_string()),
+            Err(err) => failures.push(err),
         }
     }
     table.push_str("];\n");

@@ -14,40 +14,14 @@ fn hand_written_layouts_match_the_spirv() {
         let mut push_size = None;
         for shader in desc.shaders {
             let r = reflect(&spirv(shader).unwrap()).unwrap_or_else(|e| panic!("{shader}: {e}"));
+            if let Err(e) = desc.check_shader(shader, &r) {
+                panic!("{e}");
+            }
             for b in &r.bindings {
-                let set = desc.sets.get(b.set as usize).unwrap_or_else(|| {
-                    panic!("{}: {shader} uses set {} which the layout does not have", desc.name, b.set)
-                });
-                let d = set.iter().find(|d| d.binding == b.binding).unwrap_or_else(|| {
-                    panic!(
-                        "{}: {shader} uses set {} binding {} ({}) missing from the layout",
-                        desc.name, b.set, b.binding, b.name
-                    )
-                });
-                assert_eq!(d.ty, b.ty, "{}: set {} binding {} ({}) type", desc.name, b.set, b.binding, b.name);
-                assert_eq!(d.count, b.count, "{}: set {} binding {} count", desc.name, b.set, b.binding);
-                assert!(
-                    d.stages.contains(r.stage),
-                    "{}: binding {} not visible to {:?}",
-                    desc.name,
-                    b.binding,
-                    r.stage
-                );
-                if b.set > 0 {
-                    assert_eq!(d.name, b.name, "{}: set {} binding {} name", desc.name, b.set, b.binding);
-                }
                 used.insert((b.set, b.binding));
                 checked += 1;
             }
             if let Some(size) = r.push_constant_size {
-                let (stages, declared) =
-                    desc.push_constants.unwrap_or_else(|| panic!("{}: {shader} has push constants", desc.name));
-                assert!(stages.contains(r.stage), "{}: push constants not visible to {:?}", desc.name, r.stage);
-                assert!(
-                    size <= declared,
-                    "{}: {shader} reads {size} push-constant bytes, range has {declared}",
-                    desc.name
-                );
                 push_size = Some(push_size.unwrap_or(0).max(size));
             }
         }

@@ -44,6 +44,22 @@ pub enum Request {
     Quality(String),
 }
 
+/// What the last frame's simulation cost on the CPU, in microseconds (the frame profiler's
+/// rows: `dev_overlay/`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TickTimes {
+    /// Ticks simulated in the frame (0 under a menu).
+    pub ticks: u32,
+    /// The menus, and the keys and sticks made into the game's input.
+    pub input_us: f32,
+    /// The enemies' state scripts.
+    pub scripts_us: f32,
+    /// Characters moved and the physics world stepped.
+    pub physics_us: f32,
+    /// The rest of the ticks: the hero, the built-in brains, combat, the world's state.
+    pub game_us: f32,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Fade {
     /// To black, then do this.
@@ -96,6 +112,8 @@ pub struct GameSession {
     /// The enemies' debug overlay (F3): kind, state, paths, hit shapes, tokens, script cost.
     debug_overlay: bool,
     last_feet: glam::Vec3,
+    /// The last frame's simulation, timed.
+    pub tick_times: TickTimes,
 }
 
 impl GameSession {
@@ -217,6 +235,7 @@ impl GameSession {
             stride: 0.0,
             debug_overlay: false,
             last_feet,
+            tick_times: TickTimes::default(),
         })
     }
 
@@ -387,6 +406,9 @@ impl GameSession {
         renderer: Option<&mut Renderer>,
         scale_factor: f32,
     ) -> Vec<Request> {
+        let _frame = crate::profiling::span!("game.frame");
+        let mut phase = crate::profiling::span!("game.input_and_menus");
+        let frame_from = std::time::Instant::now();
         let dt = elapsed.clamp(0.0, 0.25) as f32;
         let key = self.pressed.first().cloned();
         if self.pressed.iter().any(|p| p == DEBUG_OVERLAY_KEY) {
@@ -414,6 +436,10 @@ impl GameSession {
         let playing = self.menu.is_none() && !matches!(self.fade, Some(Fade::Out(..)));
         let ticks = if playing { self.step.advance(elapsed) } else { 0 };
         let base = self.play_input(mouse_attack);
+        crate::profiling::phase!(phase, "game.ticks");
+        let ticks_from = std::time::Instant::now();
+        let us = |d: std::time::Duration| d.as_secs_f32() * 1e6;
+        let mut times = TickTimes { ticks, input_us: us(ticks_from - frame_from), ..Default::default() };
         for _ in 0..ticks {
             let mut i = base;
             i.look += mouse_look / ticks as f32;
@@ -426,8 +452,12 @@ impl GameSession {
             }
             let before = self.world.events.len();
             self.world.step(i);
+            times.scripts_us += self.world.enemies.iter().map(|e| e.script_us).sum::<f32>();
+            times.physics_us += self.world.surroundings.cost.physics_us;
             self.hud.update(&self.world, &self.world.events[before..], TICK);
         }
+        times.game_us = (us(ticks_from.elapsed()) - times.scripts_us - times.physics_us).max(0.0);
+        self.tick_times = times;
         if !playing
             && matches!(
                 self.menu.as_ref().map(|m| m.screen),
@@ -487,8 +517,11 @@ impl GameSession {
                 self.warning = None;
             }
         }
+        crate::profiling::phase!(phase, "game.sound");
         self.sound();
+        crate::profiling::phase!(phase, "game.script_reload");
         self.poll_scripts(dt);
+        crate::profiling::phase!(phase, "game.present");
         if let Some(r) = renderer {
             let sim_dt = ticks as f32 * TICK;
             let mut frame = self.presenter.apply(&self.level, &self.world, sim_dt);

@@ -3,11 +3,14 @@
 //! nothing here touches `ash` (the window's surface is `vk::surface`).
 
 pub mod bench;
+pub mod capture;
 pub mod cli;
+pub mod dev_overlay;
 pub mod game_session;
 pub mod headless;
 pub mod plot;
 pub mod replay;
+pub mod shader_watch;
 pub mod soak;
 pub mod window;
 

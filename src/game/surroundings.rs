@@ -67,12 +67,15 @@ pub struct Surroundings {
     pub cost: Cost,
 }
 
-/// This tick's sensing and steering, counted and timed.
+/// This tick's sensing and steering, counted and timed, and its physics timed (the window's
+/// frame profiler).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Cost {
     pub rays: u32,
     pub sight_us: f32,
     pub steering_us: f32,
+    /// Moving the characters and stepping the physics world.
+    pub physics_us: f32,
 }
 
 /// Microseconds since `t0`, added to `into`.

@@ -13,6 +13,8 @@ pub mod lights;
 pub mod particles;
 pub mod passes;
 pub mod posing;
+pub mod profile;
+mod reload;
 pub mod scene_gpu;
 pub mod shader_test;
 pub mod shadow_fit;
@@ -110,6 +112,8 @@ pub struct Renderer {
     /// Bounds (min, max) of every draw, padded for animation: what the sun's map must hold.
     scene_bounds: (glam::Vec3, glam::Vec3),
     effects: Vec<String>,
+    /// The swapchain views the graph is bound to (empty offscreen), for rebuilding it.
+    outputs: Vec<vk::ImageView>,
     pub view: View,
     pub settings: Settings,
     timings: Timings,
@@ -223,6 +227,7 @@ impl Renderer {
             sun: scene.sun,
             scene_bounds: culling::scene_bounds(scene),
             effects: scene.effects.iter().map(|e| e.name().to_string()).collect(),
+            outputs: Vec::new(),
             view: options.view,
             settings,
             timings: Timings::default(),
@@ -244,11 +249,13 @@ impl Renderer {
     /// New target size; `outputs` are the new swapchain views (ignored offscreen).
     pub fn resize(&mut self, width: u32, height: u32, outputs: &[vk::ImageView]) -> VkResult<()> {
         let outputs = if self.features.offscreen() { &[] } else { outputs };
+        self.outputs = outputs.to_vec();
         self.graph.resize(vk::Extent2D { width, height }, outputs)
     }
 
     /// Binds swapchain views without resizing (after the first swapchain is made).
     pub fn bind_outputs(&mut self, outputs: &[vk::ImageView]) -> VkResult<()> {
+        self.outputs = outputs.to_vec();
         self.graph.bind(outputs)
     }
 
@@ -294,6 +301,7 @@ impl Renderer {
     /// Writes slot `slot`'s uniforms, poses, particles and overlay quads for a frame seen by
     /// `camera`, culls the draws, and returns what the passes record with.
     fn prepare(&mut self, slot: usize, camera: &Camera) -> VkResult<(u32, u32)> {
+        let _span = crate::profiling::span!("render.prepare");
         self.collect_light_stats(slot)?;
         let e = self.extent();
         let inputs = uniforms::UniformInputs {
@@ -373,6 +381,7 @@ impl Renderer {
     /// Records the frame's passes for `camera` into the slot begun, `output_index` being the
     /// swapchain image (0 offscreen).
     fn record(&mut self, slot: usize, cmd: vk::CommandBuffer, camera: &Camera, output_index: usize) -> VkResult<()> {
+        let _span = crate::profiling::span!("render.record");
         let (particles, overlay_quads) = self.prepare(slot, camera)?;
         let data = FrameData {
             scene: &self.scene,
@@ -388,40 +397,56 @@ impl Renderer {
 
     /// Renders one frame into the offscreen target and copies it to the read-back buffer.
     pub fn render_offscreen(&mut self, camera: &Camera) -> VkResult<()> {
+        let _frame = crate::profiling::span!("render.offscreen");
+        let mut phase = crate::profiling::span!("render.wait_slot");
         let t0 = Instant::now();
         let (slot, times) = self.frames.begin()?;
         let (slot, cmd) = (slot.index, slot.cmd);
         self.timings.record_gpu(times);
+        crate::profiling::phase!(phase, "render.commands");
+        let recording = Instant::now();
         self.record(slot, cmd, camera, 0)?;
         if let Some(readback) = self.targets.readback {
             self.graph.finish(cmd, readback, Access::HostRead);
         }
+        crate::profiling::phase!(phase, "render.submit");
+        let submitting = Instant::now();
         self.frames.submit(&[], &[])?;
-        self.timings.record_cpu(t0.elapsed().as_secs_f64() * 1e3);
+        crate::profiling::frame_mark();
+        self.timings.record_frame_cpu(t0, recording, submitting);
         Ok(())
     }
 
     /// Renders one frame into the next swapchain image and presents it.
     pub fn render_to_swapchain(&mut self, swapchain: &Swapchain, camera: &Camera) -> VkResult<FrameOutcome> {
+        let _frame = crate::profiling::span!("render.swapchain");
+        let mut phase = crate::profiling::span!("render.wait_slot");
         let t0 = Instant::now();
         let (slot, times) = self.frames.begin()?;
         let (slot, cmd, acquire_sem) = (slot.index, slot.cmd, slot.image_available);
         self.timings.record_gpu(times);
+        crate::profiling::phase!(phase, "render.acquire");
         let (image_index, suboptimal) = match swapchain.acquire(acquire_sem)? {
             Acquired::Image(i, suboptimal) => (i, suboptimal),
             // Nothing was submitted; the slot's recording is discarded by the next begin.
             Acquired::OutOfDate => return Ok(FrameOutcome::RecreateSwapchain),
         };
         let i = image_index as usize;
+        crate::profiling::phase!(phase, "render.commands");
+        let recording = Instant::now();
         self.graph.set_external_output(swapchain.images[i], swapchain.views[i]);
         self.record(slot, cmd, camera, i)?;
         self.graph.finish(cmd, self.targets.output, Access::Present);
+        crate::profiling::phase!(phase, "render.submit");
+        let submitting = Instant::now();
         self.frames.submit(
             &[(acquire_sem, vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)],
             &[swapchain.render_finished[i]],
         )?;
+        crate::profiling::phase!(phase, "render.present");
         let recreate = swapchain.present(image_index)? || suboptimal;
-        self.timings.record_cpu(t0.elapsed().as_secs_f64() * 1e3);
+        crate::profiling::frame_mark();
+        self.timings.record_frame_cpu(t0, recording, submitting);
         Ok(if recreate { FrameOutcome::RecreateSwapchain } else { FrameOutcome::Presented })
     }
 
@@ -521,6 +546,34 @@ impl Renderer {
             scene_load_ms: None,
             renderer_setup_ms: None,
             frame_graph: self.graph.describe(),
+            profile: self.timings.profile(&self.graph.pass_names()),
+        }
+    }
+
+    /// The frame profiler's figures (the last seconds' timings, memory, lights, draws), cheap
+    /// enough for every frame, unlike `stats`.
+    pub fn profile_snapshot(&self) -> profile::Snapshot {
+        let gpu = &self.timings.recent_gpu;
+        let cpu = &self.timings.recent_cpu;
+        let count = |v: &[bool]| v.iter().filter(|v| **v).count() as u64;
+        profile::Snapshot {
+            passes: self.graph.pass_names().into_iter().map(|n| (n, gpu.summary(n))).collect(),
+            cpu: ["wait", "record", "submit"].into_iter().filter_map(|n| Some((n, cpu.summary(n)?))).collect(),
+            gpu_memory_bytes: self.gpu.memory_by_category(),
+            lights: self.lights.stats.clone(),
+            draws: self.scene.draws.len() as u64,
+            draws_drawn: count(&self.draw_visible),
+            shadow_casters_drawn: count(&self.shadow_visible),
+            triangles: self.scene.triangle_count,
+        }
+    }
+
+    /// Adds `quads` over those the last `apply` gave (the dev overlay over the game's HUD),
+    /// as many as fit `ui::canvas::MAX_QUADS`; ignored without the overlay.
+    pub fn append_overlay(&mut self, quads: &[crate::ui::Quad]) {
+        if let Some(o) = &mut self.overlay {
+            let room = crate::ui::canvas::MAX_QUADS.saturating_sub(o.quads.len());
+            o.quads.extend_from_slice(&quads[..quads.len().min(room)]);
         }
     }
 }

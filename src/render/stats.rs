@@ -6,10 +6,11 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::frame_data::View;
+use super::profile::{Summary, Timeline};
 use crate::vk::{GpuInfo, ValidationCounts};
 
-/// 2: `frame_graph` added.
-pub const SCHEMA_VERSION: u32 = 2;
+/// 2: `frame_graph` added. 3: `profile` added.
+pub const SCHEMA_VERSION: u32 = 3;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct PassStat {
@@ -74,6 +75,29 @@ pub struct Stats {
     /// The planned frame: passes in order with what each reads and writes and the barriers
     /// before it, and the targets that exist (docs/stats.md).
     pub frame_graph: super::graph::describe::FrameDescription,
+    /// The last frames' figures as the frame profiler (F1 in the window) shows them:
+    /// per pass and per CPU phase, the median and the worst over the last seconds.
+    pub profile: ProfileStats,
+}
+
+/// `profile` in `--stats-json`: the recent frames (at most `profile::WINDOW` before the last).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ProfileStats {
+    /// How far back the figures reach, in seconds.
+    pub window_s: f64,
+    /// Passes in frame order.
+    pub passes: Vec<ProfilePass>,
+    /// CPU phases by name (`wait`, `record`, `submit`; the window adds the game's tick phases).
+    pub cpu: BTreeMap<String, Summary>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ProfilePass {
+    pub name: String,
+    /// Null before the pass's first timestamp, or on a queue without timestamps.
+    pub median_ms: Option<f64>,
+    pub worst_ms: Option<f64>,
+    pub frames: usize,
 }
 
 /// What the lighting pass counted in a frame (set 0 binding 5).
@@ -128,22 +152,62 @@ impl Stats {
 /// open for hours does not grow without bound.
 const MAX_TIMING_SAMPLES: usize = 4096;
 
-/// GPU time per pass and CPU time per frame, one sample a frame since the last reset.
+/// GPU time per pass and CPU time per frame, one sample a frame since the last reset, and
+/// the last seconds of both (the frame profiler's timeline).
 #[derive(Default)]
 pub struct Timings {
     pub gpu: BTreeMap<&'static str, Vec<f64>>,
     pub cpu: Vec<f64>,
+    pub recent_gpu: Timeline,
+    /// The frame's CPU phases: `wait` (a free frame slot, and the swapchain's image),
+    /// `record` (the frame's data written, draws culled, commands recorded), `submit`
+    /// (submission, and presentation in a window).
+    pub recent_cpu: Timeline,
 }
 
 impl Timings {
+    /// A frame's GPU times per pass (they arrive a few frames late, when its slot is reused).
     pub fn record_gpu(&mut self, times: Vec<(&'static str, f64)>) {
+        let now = std::time::Instant::now();
         for (name, ms) in times {
+            self.recent_gpu.record(name, ms, now);
             keep_recent(self.gpu.entry(name).or_default(), ms);
         }
+        self.recent_gpu.prune(now);
     }
 
     pub fn record_cpu(&mut self, ms: f64) {
         keep_recent(&mut self.cpu, ms);
+    }
+
+    /// A frame's CPU time, begun at `t0`, recorded from `recording` and submitted from
+    /// `submitting` until now: the whole (`cpu_frame_ms`) and its three phases.
+    pub fn record_frame_cpu(&mut self, t0: std::time::Instant, recording: std::time::Instant, submitting: std::time::Instant) {
+        let now = std::time::Instant::now();
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        self.record_cpu(ms(now - t0));
+        self.recent_cpu.record("wait", ms(recording - t0), now);
+        self.recent_cpu.record("record", ms(submitting - recording), now);
+        self.recent_cpu.record("submit", ms(now - submitting), now);
+        self.recent_cpu.prune(now);
+    }
+
+    /// The timeline's figures for `--stats-json`, the passes in frame order.
+    pub fn profile(&self, names: &[&'static str]) -> ProfileStats {
+        let passes = names
+            .iter()
+            .map(|name| {
+                let s = self.recent_gpu.summary(name);
+                ProfilePass {
+                    name: name.to_string(),
+                    median_ms: s.map(|s| s.median_ms),
+                    worst_ms: s.map(|s| s.worst_ms),
+                    frames: s.map_or(0, |s| s.frames),
+                }
+            })
+            .collect();
+        let cpu = self.recent_cpu.names().filter_map(|n| Some((n.to_string(), self.recent_cpu.summary(n)?))).collect();
+        ProfileStats { window_s: super::profile::WINDOW.as_secs_f64(), passes, cpu }
     }
 
     /// Each pass's median, in frame order.
@@ -186,5 +250,32 @@ mod tests {
         assert_eq!(super::median(&[4.0, 1.0, 2.0, 3.0]), Some(2.5));
         assert_eq!(super::median(&[]), None);
         assert_eq!(super::median(&[f64::NAN, 1.0]), Some(1.0));
+    }
+
+    #[test]
+    fn the_profiles_medians_are_the_passes_medians_over_the_same_frames() {
+        let mut t = super::Timings::default();
+        let frames: [&[(&'static str, f64)]; 5] = [
+            &[("gbuffer", 2.0), ("lighting", 5.0)],
+            &[("gbuffer", 2.5), ("lighting", 4.0)],
+            &[("gbuffer", 1.5), ("lighting", 6.5)],
+            &[("gbuffer", 9.0), ("lighting", 4.5)],
+            &[("gbuffer", 2.25)],
+        ];
+        for f in frames {
+            t.record_gpu(f.to_vec());
+        }
+        let names = ["gbuffer", "lighting", "bloom"];
+        let passes = t.passes(&names);
+        let profile = t.profile(&names);
+        for (p, q) in passes.iter().zip(&profile.passes) {
+            assert_eq!(p.name, q.name);
+            assert_eq!(p.gpu_ms, q.median_ms, "{}", p.name);
+            assert_eq!(p.samples, q.frames, "{}", p.name);
+        }
+        assert_eq!(profile.passes[0].median_ms, Some(2.25));
+        assert_eq!(profile.passes[0].worst_ms, Some(9.0));
+        assert_eq!(profile.passes[1].median_ms, Some(4.75));
+        assert_eq!((profile.passes[2].median_ms, profile.passes[2].frames), (None, 0));
     }
 }

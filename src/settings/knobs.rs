@@ -156,6 +156,19 @@ pub fn knobs() -> &'static [Knob] {
                 "Vulkan validation layer (auto: on in debug builds)",
                 |s, v| s.validation = v,
             ),
+            Knob::choice(
+                "shader_reload",
+                vec![("on|true|1", Some(true)), ("off|false|0", Some(false)), ("auto", None)],
+                "recompile edited GLSL while a window runs (auto: on in debug builds)",
+                |s, v| s.shader_reload = v,
+            ),
+            Knob::other("shader_dir", "folder", "the shaders_glsl folder hot reload watches (default: the source tree's)", |s, v| {
+                if v.is_empty() {
+                    bail!("shader_dir needs a folder");
+                }
+                s.shader_dir = Some(std::path::PathBuf::from(v));
+                Ok(())
+            }),
             Knob::other("anim", "clip name", "clip the scene's animated models play (default: each one's first)", |s, v| {
                 s.anim = Some(v.to_string());
                 Ok(())

@@ -22,6 +22,10 @@ pub struct Settings {
     pub present: PresentMode,
     /// Validation layer: on, off, or auto (on in debug builds).
     pub validation: Option<bool>,
+    /// Shader hot reload in windows and `render --watch`: on, off, or auto (on in debug builds).
+    pub shader_reload: Option<bool>,
+    /// The GLSL folder hot reload watches (default: the `shaders_glsl` the binary was built from).
+    pub shader_dir: Option<std::path::PathBuf>,
     /// Camera override (eye, target), replacing the scene's starting camera.
     pub camera: Option<([f32; 3], [f32; 3])>,
     /// Clip every animated model plays (default: each one's first clip).
@@ -184,6 +188,8 @@ impl Default for Settings {
             sun_intensity: 2.0,
             present: PresentMode::Fifo,
             validation: None,
+            shader_reload: None,
+            shader_dir: None,
             camera: None,
             anim: None,
             anim_time: None,
@@ -253,6 +259,10 @@ impl Settings {
             s.apply(p.as_ref())?;
         }
         Ok(s)
+    }
+
+    pub fn shader_reload_enabled(&self) -> bool {
+        self.shader_reload.unwrap_or(cfg!(debug_assertions))
     }
 
     pub fn validation_enabled(&self) -> bool {

@@ -10,18 +10,22 @@ use super::descriptors::DescriptorSetLayout;
 use super::device::{Garbage, Gpu};
 use super::error::{VkError, VkResult, VkResultExt};
 
-/// SPIR-V compiled by build.rs, by path under `shaders_glsl/` (e.g. "deferred/lighting.comp").
+/// A shader's SPIR-V as pipelines are made from it now (compiled by build.rs, or replaced by
+/// hot reload), by path under `shaders_glsl/` (e.g. "deferred/lighting.comp").
 pub fn spirv(name: &str) -> VkResult<Vec<u32>> {
-    let bytes = crate::shaders::get(name)
-        .ok_or_else(|| VkError::Unsupported(format!("no shader named '{name}' was compiled")))?;
-    ash::util::read_spv(&mut std::io::Cursor::new(bytes))
-        .map_err(|e| VkError::Unsupported(format!("shader '{name}' is not valid SPIR-V: {e}")))
+    match crate::shaders::current(name) {
+        Some(crate::shaders::Code::Replaced(words)) => Ok(words.to_vec()),
+        Some(crate::shaders::Code::Embedded(bytes)) => ash::util::read_spv(&mut std::io::Cursor::new(bytes))
+            .map_err(|e| VkError::Unsupported(format!("shader '{name}' is not valid SPIR-V: {e}"))),
+        None => Err(VkError::Unsupported(format!("no shader named '{name}' was compiled"))),
+    }
 }
 
 fn shader_module(gpu: &Gpu, name: &str) -> VkResult<vk::ShaderModule> {
     let code = spirv(name)?;
     let info = vk::ShaderModuleCreateInfo::default().code(&code);
-    // SAFETY: the code is SPIR-V produced by shaderc at build time.
+    // SAFETY: the code is SPIR-V produced by shaderc (at build time, or by hot reload, which
+    // checked it against the pass's layout).
     let m = unsafe { gpu.raw.create_shader_module(&info, None) }.vk("creating a shader module")?;
     gpu.set_name(m, name);
     Ok(m)
@@ -72,6 +76,56 @@ impl PipelineLayoutDesc {
             .collect();
         let layout = PipelineLayout::new(gpu, &refs, &ranges, &format!("{} layout", self.name))?;
         Ok((own, layout))
+    }
+
+    /// Whether one of this layout's shaders, as reflected from its SPIR-V, fits the layout:
+    /// every binding it uses is declared with its type and count and visible to its stage
+    /// (and, from set 1 on, under the GLSL name passes bind it by), and its push constants
+    /// fit the range. Returns the push-constant bytes it reads. Hot reload refuses a shader
+    /// that fails this; the test `shader_layouts` runs it over every shader that ships.
+    pub fn check_shader(&self, shader: &str, r: &super::reflect::Reflection) -> Result<Option<u32>, String> {
+        let name = self.name;
+        for b in &r.bindings {
+            let set = self
+                .sets
+                .get(b.set as usize)
+                .ok_or_else(|| format!("{name}: {shader} uses set {} which the layout does not have", b.set))?;
+            let d = set.iter().find(|d| d.binding == b.binding).ok_or_else(|| {
+                format!("{name}: {shader} uses set {} binding {} ({}) missing from the layout", b.set, b.binding, b.name)
+            })?;
+            if d.ty != b.ty {
+                return Err(format!(
+                    "{name}: {shader}: set {} binding {} ({}) is {:?} in the shader, {:?} in the layout",
+                    b.set, b.binding, b.name, b.ty, d.ty
+                ));
+            }
+            if d.count != b.count {
+                return Err(format!(
+                    "{name}: {shader}: set {} binding {} ({}) has {} descriptors in the shader, {} in the layout",
+                    b.set, b.binding, b.name, b.count, d.count
+                ));
+            }
+            if !d.stages.contains(r.stage) {
+                return Err(format!("{name}: {shader}: binding {} ({}) is not visible to {:?}", b.binding, b.name, r.stage));
+            }
+            if b.set > 0 && d.name != b.name {
+                return Err(format!(
+                    "{name}: {shader}: set {} binding {} is named {} in the shader, {} in the layout",
+                    b.set, b.binding, b.name, d.name
+                ));
+            }
+        }
+        if let Some(size) = r.push_constant_size {
+            let (stages, declared) =
+                self.push_constants.ok_or_else(|| format!("{name}: {shader} has push constants, the layout none"))?;
+            if !stages.contains(r.stage) {
+                return Err(format!("{name}: {shader}: push constants are not visible to {:?}", r.stage));
+            }
+            if size > declared {
+                return Err(format!("{name}: {shader} reads {size} push-constant bytes, the range has {declared}"));
+            }
+        }
+        Ok(r.push_constant_size)
     }
 }
 

@@ -53,8 +53,9 @@ pub(super) fn cameras(scene: &Scene, views: &[([f32; 3], [f32; 3])]) -> Vec<Came
     views.iter().map(|(e, t)| Camera::looking_at((*e).into(), (*t).into(), scene.camera.fov_y_degrees)).collect()
 }
 
-/// Renders `settings` from each camera: a warm-up, then `frames` measured frames, their
-/// timings and the last image kept.
+/// Renders `settings` from each camera: a warm-up (with `warm_up`; a render for its images
+/// alone needs none, as the clock restarts before the measured frames), then `frames`
+/// measured frames, their timings and the last image kept.
 pub(super) fn measure(
     gpu: &Arc<Gpu>,
     scene: &Scene,
@@ -62,6 +63,7 @@ pub(super) fn measure(
     cams: &[Camera],
     size: (u32, u32),
     frames: u32,
+    warm_up: bool,
 ) -> Result<Measured> {
     let mut scene = scene.clone();
     settings.apply_to_scene(&mut scene);
@@ -71,7 +73,7 @@ pub(super) fn measure(
     for cam in cams {
         let warm = Instant::now();
         let mut warmed = 0;
-        while warmed < WARM_UP || (warm.elapsed().as_secs_f64() < WARM_UP_SECONDS && warmed < WARM_UP_MAX) {
+        while warm_up && (warmed < WARM_UP || (warm.elapsed().as_secs_f64() < WARM_UP_SECONDS && warmed < WARM_UP_MAX)) {
             r.render_offscreen(cam)?;
             warmed += 1;
         }

@@ -14,7 +14,7 @@
 //! Knobs that change what is drawn (the light count) are compared with a reference of the same
 //! content. Results: `DIR/bench.json`, `DIR/bench.md` and plots.
 //!
-//! `plan.rs` says what is measured, `measure.rs` renders and times it, `compare.rs` measures
+//! `plan.rs` says what is measured and in which steps, `measure.rs` renders and times it, `compare.rs` measures
 //! the error, `report.rs` holds the rows and writes the tables, `plots.rs` draws them; this
 //! file runs them in that order.
 
@@ -33,13 +33,21 @@ use anyhow::{Context as _, Result};
 use super::{create_context, DeviceOptions};
 use crate::scene::{Effect, Scene};
 use compare::{compare, downsample};
-use measure::{cameras, measure, percentile, Measured};
-use plan::{knob_variants, reference_pairs, scenes, settings_for, BenchScene, Variant};
+use measure::{cameras, measure, percentile, Measured, WARM_UP, WARM_UP_SECONDS};
+use plan::{knob_variants, light_pairs, reference_pairs, scenes, settings_for, step_of, tasks, BenchScene, Task, Variant};
+pub use plan::Step;
 use report::today;
 pub use report::{pareto, Report, Row};
 
 /// The reference is rendered this many times larger in each direction, then averaged down.
 pub const SUPERSAMPLE: u32 = 4;
+/// `--quick`: its supersampling, and its size and measured frames when none are given. The
+/// size bounds what the run costs on any driver: the largest image it renders is the
+/// reference's 320x180, with 256 brute-force lights at most (`tests/bench.rs` checks the plan).
+/// About half a minute on lavapipe with 2 cores (docs/bench/README.md).
+pub const QUICK_SUPERSAMPLE: u32 = 2;
+pub const QUICK_SIZE: (u32, u32) = (160, 90);
+pub const QUICK_FRAMES: u32 = 3;
 
 #[derive(Clone, Debug)]
 pub struct BenchArgs {
@@ -49,7 +57,7 @@ pub struct BenchArgs {
     pub height: u32,
     /// Measured frames per viewpoint (after a warm-up: `measure::WARM_UP_SECONDS`).
     pub frames: u32,
-    /// Few settings, the demo scene, small images: the test suite's run.
+    /// Few settings, the demo scene, small shadow maps, 2x2 supersampling: the test suite's run.
     pub quick: bool,
     pub out: PathBuf,
     pub device: DeviceOptions,
@@ -59,77 +67,124 @@ pub struct BenchArgs {
     pub knobs: Vec<String>,
 }
 
+/// A scene of the run with its steps, and the pairs every step of it starts from.
+struct ScenePlan {
+    scene: BenchScene,
+    base: Vec<String>,
+    tasks: Vec<Task>,
+}
+
+fn supersample(quick: bool) -> u32 {
+    if quick {
+        QUICK_SUPERSAMPLE
+    } else {
+        SUPERSAMPLE
+    }
+}
+
+fn scene_plans(args: &BenchArgs) -> Vec<ScenePlan> {
+    let mut run_base = args.base.clone();
+    if args.quick {
+        // Small maps: the VSM blur is the costliest pass on a CPU rasteriser.
+        run_base.insert(0, "shadow_size=512".into());
+    }
+    scenes(args.scene.as_deref(), args.quick)
+        .into_iter()
+        .map(|scene| {
+            let variants: Vec<Variant> = scene
+                .knobs
+                .iter()
+                .filter(|k| args.knobs.is_empty() || args.knobs.iter().any(|x| x == *k))
+                .flat_map(|k| knob_variants(k, args.quick))
+                .collect();
+            let base = run_base.iter().chain(&scene.base).cloned().collect();
+            ScenePlan { tasks: tasks(&variants), base, scene }
+        })
+        .collect()
+}
+
+/// What a run of `args` will render, step by step (references included), in order.
+pub fn plan(args: &BenchArgs) -> Vec<Step> {
+    let size = (args.width, args.height);
+    let ss = supersample(args.quick);
+    scene_plans(args)
+        .iter()
+        .flat_map(|p| {
+            p.tasks.iter().map(|t| step_of(t, &p.scene, &p.base, size, ss, args.frames.max(1), WARM_UP, WARM_UP_SECONDS)).collect::<Vec<_>>()
+        })
+        .collect()
+}
+
 /// Runs the bench and writes its results under `args.out`.
 pub fn run(args: &BenchArgs) -> Result<Report> {
     let ctx = create_context(&args.device, Vec::new(), false)?;
     let gpu = ctx.gpu.clone();
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let frames = args.frames.max(1);
-    let mut base = args.base.clone();
-    if args.quick {
-        // Small maps: the VSM blur is the costliest pass on a CPU rasteriser.
-        base.insert(0, "shadow_size=512".into());
-    }
-    let args = &BenchArgs { base, ..args.clone() };
     let size = (args.width, args.height);
-    let ss = if args.quick { 2 } else { SUPERSAMPLE };
+    let ss = supersample(args.quick);
+    let plans = scene_plans(args);
+    let steps = plan(args);
+    eprintln!(
+        "bench: {} steps on {} scene(s), {}x{}, {frames} measured frames a viewpoint, references {ss}x{ss} supersampled, on {}",
+        steps.len(),
+        plans.len(),
+        size.0,
+        size.1,
+        gpu.info.name
+    );
+    let mut progress = Progress {
+        work: steps.iter().map(Step::work).collect(),
+        fixed: steps.iter().map(|s| s.warm_up_seconds).collect(),
+        next: 0,
+        started: Instant::now(),
+    };
     let mut rows = Vec::new();
-    let plan: Vec<(BenchScene, Vec<Variant>)> = scenes(args.scene.as_deref(), args.quick)
-        .into_iter()
-        .map(|s| {
-            let v = s
-                .knobs
-                .iter()
-                .filter(|k| args.knobs.is_empty() || args.knobs.iter().any(|x| x == *k))
-                .flat_map(|k| knob_variants(k, args.quick))
-                .collect();
-            (s, v)
-        })
-        .collect();
-    // Every setting, and the reference of each scene rendered again.
-    let total: usize = plan.iter().map(|(_, v)| v.len() + 1).sum();
-    let mut done = 0;
-    let started = Instant::now();
-    for (bs, variants) in &plan {
-        let base: Vec<String> = args.base.iter().chain(&bs.base).cloned().collect();
+    for sp in &plans {
+        let bs = &sp.scene;
         let mut scene = Scene::load(bs.file.as_deref()).with_context(|| format!("loading {}", bs.name))?;
         if let Some(list) = bs.effects {
             scene.effects = list.split(',').filter_map(Effect::parse).collect();
         }
         let cams = cameras(&scene, &bs.views);
         let mut references: BTreeMap<String, Vec<image::RgbaImage>> = BTreeMap::new();
-        for v in variants {
-            let light_key: Vec<String> = v.pairs.iter().filter(|p| p.starts_with("lights=")).cloned().collect();
-            let key = light_key.join(",");
-            if !references.contains_key(&key) {
-                let pairs = reference_pairs(&scene, &light_key, args.quick);
-                let settings = settings_for(&base, &pairs, &scene)?;
-                eprintln!("  reference for {} {} ({}x supersampled)", bs.name, key, ss);
-                // Rendered `ss` times larger each way, then box-filtered down to size.
-                let supersampled = || -> Result<(Measured, Vec<image::RgbaImage>)> {
-                    let m = measure(&gpu, &scene, &settings, &cams, (size.0 * ss, size.1 * ss), frames)?;
-                    let images = m.images.iter().map(|i| downsample(i, ss)).collect();
-                    Ok((m, images))
-                };
-                let (m, images) = supersampled()?;
-                if references.is_empty() {
-                    // The reference itself, rendered again: its error must be exactly zero (the
-                    // renderer is deterministic), and its time is what accuracy costs at most.
-                    let (_, again) = supersampled()?;
-                    rows.push(row_of(&bs.name, "reference", &format!("{ss}x{ss} supersampled"), &m, &images, &again));
-                    done += 1;
-                    progress(done, total, rows.last(), &started);
+        for task in &sp.tasks {
+            progress.begin(&steps[progress.next]);
+            match task {
+                Task::Reference { lights, timed } => {
+                    let pairs = reference_pairs(&scene, lights, args.quick);
+                    let settings = settings_for(&sp.base, &pairs, &scene)?;
+                    // Rendered `ss` times larger each way, then box-filtered down to size.
+                    let supersampled = |warm_up: bool| -> Result<(Measured, Vec<image::RgbaImage>)> {
+                        let big = (size.0 * ss, size.1 * ss);
+                        let m = measure(&gpu, &scene, &settings, &cams, big, frames, warm_up)?;
+                        let images = m.images.iter().map(|i| downsample(i, ss)).collect();
+                        Ok((m, images))
+                    };
+                    let (m, images) = supersampled(*timed)?;
+                    if *timed {
+                        // The reference itself, rendered again: its error must be exactly zero (the
+                        // renderer is deterministic), and its time is what accuracy costs at most.
+                        let (_, again) = supersampled(false)?;
+                        let setting = format!("{ss}x{ss} supersampled");
+                        rows.push(row_of(&bs.name, "reference", &setting, &m, &images, &again));
+                        progress.result(rows.last());
+                    }
+                    references.insert(lights.join(","), images);
                 }
-                references.insert(key.clone(), images);
+                Task::Setting(v) => {
+                    let key = light_pairs(&v.pairs).join(",");
+                    let refs = references.get(&key).context("bug: a setting planned before its reference")?;
+                    let settings = settings_for(&sp.base, &v.pairs, &scene)?;
+                    let m = measure(&gpu, &scene, &settings, &cams, size, frames, true)?;
+                    rows.push(row_of(&bs.name, v.knob, &v.setting, &m, refs, &m.images));
+                    progress.result(rows.last());
+                }
             }
-            let settings = settings_for(&base, &v.pairs, &scene)?;
-            let m = measure(&gpu, &scene, &settings, &cams, size, frames)?;
-            let row = row_of(&bs.name, v.knob, &v.setting, &m, &references[&key], &m.images);
-            rows.push(row);
-            done += 1;
-            progress(done, total, rows.last(), &started);
+            progress.next += 1;
         }
     }
+    eprintln!("bench: measured in {}", duration(progress.started.elapsed().as_secs_f64()));
     let report = Report {
         device: gpu.info.name.clone(),
         driver: gpu.info.driver.clone(),
@@ -185,23 +240,68 @@ fn row_of(
     }
 }
 
-/// A line per setting on the terminal: the run takes minutes.
-fn progress(done: usize, total: usize, row: Option<&Row>, started: &Instant) {
-    let Some(row) = row else { return };
-    eprintln!(
-        "[{done:>3}/{total}] {:<10} {:<22} {:<14} {:9.3} ms  FLIP {:.4}  PSNR {:5.1} dB  ({:.0} s)",
-        truncate(&row.scene, 10),
-        row.knob,
-        row.setting,
-        row.gpu_frame_ms,
-        row.flip,
-        row.psnr_db,
-        started.elapsed().as_secs_f64()
-    );
+/// Lines on stderr, as the run takes minutes to hours: before each step, what it renders, and
+/// the time left: each step's least warm-up time, and its planned work at the rate the steps
+/// so far took per unit of theirs (beyond their warm-ups).
+struct Progress {
+    /// Each step's planned work (`Step::work`) and least warm-up time.
+    work: Vec<f64>,
+    fixed: Vec<f64>,
+    /// The step being run.
+    next: usize,
+    started: Instant,
 }
 
-fn truncate(s: &str, n: usize) -> String {
-    s.chars().take(n).collect()
+impl Progress {
+    fn begin(&self, step: &Step) {
+        let sum = |v: &[f64]| v.iter().sum::<f64>();
+        let (done, left) = (sum(&self.work[..self.next]), sum(&self.work[self.next..]));
+        let (fixed_done, fixed_left) = (sum(&self.fixed[..self.next]), sum(&self.fixed[self.next..]));
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let eta = if done > 0.0 && elapsed > 0.0 {
+            let rate = (elapsed - fixed_done).max(0.0) / done;
+            format!("about {} left", duration(fixed_left + rate * left))
+        } else {
+            "estimating the time left".to_string()
+        };
+        let n = self.work.len();
+        let width = n.to_string().len();
+        eprintln!(
+            "[{:>width$}/{n}] {}: {} {}, {} view(s) at {}x{} ({} elapsed, {eta})",
+            self.next + 1,
+            short(&step.scene),
+            step.knob,
+            step.setting,
+            step.views,
+            step.size.0,
+            step.size.1,
+            duration(elapsed),
+        );
+    }
+
+    /// A finished row's figures.
+    fn result(&self, row: Option<&Row>) {
+        let Some(row) = row else { return };
+        eprintln!(
+            "    {:.3} ms GPU a frame, FLIP {:.4}, PSNR {:.1} dB",
+            row.gpu_frame_ms, row.flip, row.psnr_db
+        );
+    }
+}
+
+/// A scene's name without its explanation in brackets.
+fn short(name: &str) -> &str {
+    name.split(" (").next().unwrap_or(name)
+}
+
+/// Seconds as "42 s", "3 min 05 s" or "1 h 20 min".
+fn duration(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min {:02} s", s / 60, s % 60),
+        _ => format!("{} h {:02} min", s / 3600, s % 3600 / 60),
+    }
 }
 
 /// Writes bench.md and the plots again from a run's bench.json (into `out`).

@@ -1,6 +1,8 @@
 //! What the bench measures: its scenes and their viewpoints, each knob's settings as `--set`
-//! pairs, and the reference's settings.
+//! pairs, the reference's settings, and the order of a scene's steps with the work each takes
+//! (for the time left on the terminal and for the test that bounds `--quick`).
 
+use std::collections::BTreeSet;
 use std::path::Path;
 
 use anyhow::Result;
@@ -69,7 +71,10 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
     match knob {
         "lights" | "lights (brute force)" => {
             let brute = knob != "lights";
-            let few: &[&'static str] = if brute { &["64", "4096"] } else { &["64", "256"] };
+            // The same few counts tiled and brute force: they share their references, and
+            // brute force at 4096 lights is minutes a frame on a CPU rasteriser (the reference
+            // at 2x2 the size above all).
+            let few: &[&'static str] = &["64", "256"];
             let culling = if brute { "culling=none" } else { "culling=tiled" };
             pick(&["64", "256", "1024", "4096"], few)
                 .into_iter()
@@ -179,6 +184,121 @@ pub(super) fn reference_pairs(scene: &Scene, light_pairs: &[String], quick: bool
     ];
     p.extend(light_pairs.iter().filter(|x| x.starts_with("lights=")).cloned());
     p
+}
+
+/// The `lights=` pairs of a setting: the references are keyed by them (a reference shows the
+/// same lights as the settings compared with it).
+pub(super) fn light_pairs(pairs: &[String]) -> Vec<String> {
+    pairs.iter().filter(|p| p.starts_with("lights=")).cloned().collect()
+}
+
+/// One step of a scene's run, in the order they run.
+#[derive(Clone, Debug)]
+pub(super) enum Task {
+    /// A reference with these `lights=` pairs, made before the first setting that needs it.
+    /// The scene's first is `timed`: measured like a setting and rendered again (the
+    /// `reference` row); the others are only rendered for their images, with no warm-up.
+    Reference { lights: Vec<String>, timed: bool },
+    Setting(Variant),
+}
+
+/// A scene's steps: each setting, each preceded by its reference when none of its lights
+/// was made yet.
+pub(super) fn tasks(variants: &[Variant]) -> Vec<Task> {
+    let mut made = BTreeSet::new();
+    let mut out = Vec::new();
+    for v in variants {
+        let lights = light_pairs(&v.pairs);
+        if made.insert(lights.join(",")) {
+            out.push(Task::Reference { lights, timed: made.len() == 1 });
+        }
+        out.push(Task::Setting(v.clone()));
+    }
+    out
+}
+
+/// Lights a scene has of its own before any `lights=` (the fortress has 66): its true count is
+/// known only once loaded, and the plan is made before.
+const SCENE_LIGHTS_GUESS: usize = 64;
+
+/// Lights at which brute force costs about one frame more than tiled culling, per pixel: fitted
+/// on lavapipe at 160x90 (the demo: 35 ms a frame tiled, 97 ms brute force at 64 lights, 3.3 s
+/// at 4096). Only the weights of the time-left estimate use it; the estimate's rate is measured.
+const BRUTE_FORCE_LIGHTS_PER_FRAME: f64 = 40.0;
+
+/// What one step renders: for the time-left estimate and the checks of a plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    pub scene: String,
+    /// The knob, or "reference".
+    pub knob: String,
+    pub setting: String,
+    /// The size rendered at (a reference's supersampled size).
+    pub size: (u32, u32),
+    pub views: u32,
+    /// Frames rendered per viewpoint: the least warm-up, the measured frames, and for the
+    /// timed reference its second rendering too.
+    pub frames: u32,
+    /// Point lights drawn (a guess where the scene's own count is used), and whether every
+    /// pixel evaluates every one of them (`culling=none`, as the references do).
+    pub lights: usize,
+    pub brute_force: bool,
+    /// The least time its warm-ups take however fast the device (each viewpoint of a timed
+    /// rendering warms up for `measure::WARM_UP_SECONDS` at least).
+    pub warm_up_seconds: f64,
+}
+
+impl Step {
+    /// The step's work in pixel-frames, each brute-force pixel weighted by its lights.
+    pub fn work(&self) -> f64 {
+        let pixels = self.size.0 as f64 * self.size.1 as f64 * self.views as f64 * self.frames as f64;
+        let weight = if self.brute_force { 1.0 + self.lights as f64 / BRUTE_FORCE_LIGHTS_PER_FRAME } else { 1.0 };
+        pixels * weight
+    }
+}
+
+/// The `Step` of `task` of scene `bs` under `base` (the run's pairs and the scene's), at `size`
+/// with references `ss` times larger each way, `frames` measured frames a viewpoint.
+pub(super) fn step_of(
+    task: &Task,
+    bs: &BenchScene,
+    base: &[String],
+    size: (u32, u32),
+    ss: u32,
+    frames: u32,
+    warm_up: u32,
+    warm_up_seconds: f64,
+) -> Step {
+    let last_count = |pairs: &[String]| -> Option<usize> {
+        pairs.iter().rev().filter_map(|p| p.strip_prefix("lights=")).find_map(|n| n.parse().ok())
+    };
+    let (knob, setting, pairs, reference_frames) = match task {
+        Task::Reference { lights, timed } => {
+            let setting = if lights.is_empty() { "scene's lights".to_string() } else { lights.join(",") };
+            // The timed one: warm-up and frames, then the frames again for the second image.
+            let f = if *timed { warm_up + 2 * frames } else { frames };
+            ("reference".to_string(), format!("{ss}x{ss} supersampled, {setting}"), lights.clone(), Some(f))
+        }
+        Task::Setting(v) => (v.knob.to_string(), v.setting.clone(), v.pairs.clone(), None),
+    };
+    let lights = last_count(&pairs).or_else(|| last_count(base)).unwrap_or(SCENE_LIGHTS_GUESS);
+    let brute_force = reference_frames.is_some()
+        || base.iter().chain(&pairs).rev().find(|p| p.starts_with("culling=")).is_some_and(|p| p == "culling=none");
+    let scale = if reference_frames.is_some() { ss } else { 1 };
+    // Every step has one timed rendering but the references made for their images alone.
+    let timed = !matches!(task, Task::Reference { timed: false, .. });
+    let views = bs.views.len().max(1) as u32;
+    Step {
+        scene: bs.name.clone(),
+        knob,
+        setting,
+        size: (size.0 * scale, size.1 * scale),
+        views,
+        frames: reference_frames.unwrap_or(warm_up + frames),
+        lights,
+        brute_force,
+        warm_up_seconds: if timed { views as f64 * warm_up_seconds } else { 0.0 },
+    }
 }
 
 /// The settings of one run: `base`, then the setting's `pairs` over the scene's effects

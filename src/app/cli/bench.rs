@@ -8,19 +8,27 @@ use clap::Args;
 use crate::app::{parse_size, DeviceOptions};
 use crate::settings::Settings;
 
+/// The full bench's size and measured frames a viewpoint unless told (`--quick` has its own).
+const DEFAULT_SIZE: (u32, u32) = (1280, 720);
+const DEFAULT_FRAMES: u32 = 20;
+
 // `yamidama bench`'s options: each field's doc comment is its line in --help.
 #[derive(Args, Clone)]
 pub struct BenchOpts {
     /// One scene file instead of the bench's own scenes.
     #[arg(long)]
     pub scene: Option<String>,
-    /// Image size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720")]
-    pub size: String,
-    /// Measured frames per viewpoint and setting (after a warm-up of at least half a second).
-    #[arg(long, default_value_t = 20)]
-    pub frames: u32,
-    /// Few settings of a few knobs on the demo at a small size (seconds, for tests).
+    /// Image size, WIDTHxHEIGHT [default: 1280x720; 160x90 with --quick].
+    #[arg(long)]
+    pub size: Option<String>,
+    /// Measured frames per viewpoint and setting, after a warm-up of at least half a second
+    /// [default: 20; 3 with --quick].
+    #[arg(long)]
+    pub frames: Option<u32>,
+    /// A quick look, the test suite's run: a few settings of six knobs on the built-in demo, at
+    /// 160x90 and 3 frames unless --size and --frames say otherwise, references 2x2
+    /// supersampled with 256 lights at most. About half a minute on lavapipe (2 CPU cores);
+    /// seconds on a GPU. The full bench on lavapipe: 15 minutes at 320x180.
     #[arg(long)]
     pub quick: bool,
     /// Where to write bench.md, bench.json and the plots.
@@ -52,7 +60,12 @@ pub fn run(opts: &BenchOpts) -> Result<()> {
         );
         return Ok(());
     }
-    let (width, height) = parse_size(&opts.size)?;
+    let (width, height) = match &opts.size {
+        Some(size) => parse_size(size)?,
+        None if opts.quick => crate::app::bench::QUICK_SIZE,
+        None => DEFAULT_SIZE,
+    };
+    let frames = opts.frames.unwrap_or(if opts.quick { crate::app::bench::QUICK_FRAMES } else { DEFAULT_FRAMES });
     // Validation off unless asked for: it would be timed too.
     let mut base = vec!["validation=off".to_string()];
     base.extend(opts.set.iter().cloned());
@@ -61,7 +74,7 @@ pub fn run(opts: &BenchOpts) -> Result<()> {
         scene: opts.scene.clone(),
         width,
         height,
-        frames: opts.frames,
+        frames,
         quick: opts.quick,
         out: opts.out.clone(),
         device: DeviceOptions::new(opts.gpu.as_deref(), &settings),

@@ -52,6 +52,7 @@ pub fn run(opts: &PlayOpts) -> Result<()> {
             frames: 1,
             stats_json: None,
             scripts: Vec::new(),
+            capture_frame: None,
         };
         super::render::run(&ropts)?;
         let abs = std::fs::canonicalize(&out).unwrap_or(out);

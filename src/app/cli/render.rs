@@ -32,6 +32,11 @@ pub struct RenderOpts {
     /// checked (a still frame runs no AI; problems are printed). Repeatable.
     #[arg(long)]
     pub scripts: Vec<PathBuf>,
+    /// Capture frame N of those rendered (1 = the first) with RenderDoc, every object and pass
+    /// named. Needs the process launched under RenderDoc, e.g. `renderdoccmd capture yamidama
+    /// render --capture-frame 1` (docs/tools.md); RenderDoc says where it saved the capture.
+    #[arg(long, value_name = "N")]
+    pub capture_frame: Option<u32>,
 }
 
 fn render_args(opts: &RenderOpts) -> Result<RenderArgs> {
@@ -50,6 +55,7 @@ fn render_args(opts: &RenderOpts) -> Result<RenderArgs> {
         device: DeviceOptions::new(opts.common.gpu.as_deref(), &settings),
         settings,
         stats_json: opts.stats_json.clone(),
+        capture_frame: opts.capture_frame,
     })
 }
 
@@ -74,6 +80,11 @@ pub fn run(opts: &RenderOpts) -> Result<()> {
         }
     }
     println!("wrote {}", opts.out.display());
+    match (&out.capture, opts.capture_frame) {
+        (Some(p), Some(n)) => println!("RenderDoc captured frame {n}: {}", p.display()),
+        (None, Some(n)) => println!("RenderDoc captured frame {n} (it reported no file)"),
+        _ => {}
+    }
     if let Some(p) = &opts.stats_json {
         println!("wrote {}", p.display());
     }

@@ -17,8 +17,8 @@ pub enum DriverAction {
     /// Behave as if the window manager reported a zero-sized window (a window dragged to
     /// nothing, or minimised where minimising reports size 0).
     ZeroSize,
-    /// A key (winit's name, `Enter`, `ArrowDown`...) goes down (true) or up, as the game would
-    /// get it from the keyboard.
+    /// A key (winit's name, `Enter`, `ArrowDown`, `F1`...) goes down (true) or up, as the game
+    /// (or the dev overlay, which takes its keys first) would get it from the keyboard.
     Key(&'static str, bool),
     Exit,
 }
@@ -47,6 +47,13 @@ pub struct Observation {
     /// Validation messages so far, over every renderer of this window.
     pub validation: crate::vk::ValidationCounts,
     pub swapchain_recreations: u64,
+    /// Shader hot reload: rounds that swapped pipelines in, and the errors on screen now.
+    pub shader_reloads: u64,
+    pub shader_errors: Vec<String>,
+    /// From each save being seen to the first frame presented with it (ms).
+    pub shader_seen_to_presented_ms: Vec<f64>,
+    /// The bytes of the target `WindowDriver::probe` named, read after the last frame.
+    pub probe: Option<Vec<u8>>,
 }
 
 pub trait WindowDriver {
@@ -57,6 +64,10 @@ pub trait WindowDriver {
         false
     }
     fn observe(&mut self, _seen: &Observation) {}
+    /// A render target (by name: "hdr", ...) to read back into `Observation::probe`.
+    fn probe(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 impl App {
@@ -76,11 +87,19 @@ impl App {
             renderers_created: self.renderers_created,
         };
         if driver.wants_observation(&state) {
+            let probe = driver.probe().and_then(|name| {
+                let renderer = self.output.as_mut().and_then(|o| o.renderer.as_mut())?;
+                renderer.read_target(name).map_err(|e| log::warn!("probing {name}: {e}")).ok()
+            });
             let out = self.output.as_ref();
             let seen = Observation {
                 stats: out.and_then(|o| o.renderer.as_ref()).map(|r| r.stats()),
                 validation: out.map(|o| o.context.counters.counts()).unwrap_or_default(),
                 swapchain_recreations: self.recreations,
+                shader_reloads: self.hot_reload.reloads,
+                shader_errors: self.hot_reload.error_lines(),
+                shader_seen_to_presented_ms: self.hot_reload.seen_to_presented_ms.clone(),
+                probe,
             };
             driver.observe(&seen);
         }
@@ -107,6 +126,9 @@ impl App {
             }
             DriverAction::ZeroSize => self.set_size(0, 0),
             DriverAction::Key(name, down) => {
+                if self.dev.key(name, down, false) {
+                    return;
+                }
                 if let Some(g) = self.game.as_mut() {
                     g.key(name, down);
                 }

@@ -92,6 +92,7 @@ pub(super) fn debug_key(code: KeyCode, r: &mut Renderer) {
             let i = View::ALL.iter().position(|v| *v == r.view).unwrap_or(0);
             r.view = View::ALL[(i + 1) % View::ALL.len()];
         }
+        KeyCode::F9 => crate::app::capture::request_next_frame(), // RenderDoc: app/capture.rs
         KeyCode::KeyC => {
             r.settings.culling = if r.settings.culling == Culling::Tiled { Culling::None } else { Culling::Tiled };
         }

@@ -10,6 +10,7 @@
 mod driver;
 mod input;
 mod output;
+mod shader_reload;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -26,7 +27,8 @@ pub use driver::{DriverAction, Observation, WindowDriver, WindowState};
 use input::Input;
 use output::Output;
 
-use super::game_session::{GameSession, Request};
+use super::dev_overlay::DevOverlay;
+use super::game_session::{GameSession, Request, TickTimes};
 use super::DeviceOptions;
 use crate::game::input::Replay;
 use crate::render::frame_data::{Camera, View};
@@ -121,6 +123,8 @@ struct App {
     output: Option<Output>,
     driver: Option<Box<dyn WindowDriver>>,
     game: Option<GameSession>,
+    /// The profiler, the knob panel and the shader errors, over the game or the viewer.
+    dev: DevOverlay,
     /// Gamepads (None when the system has no gamepad support: no udev, say).
     pads: Option<gilrs::Gilrs>,
     /// The game asked to quit (its title menu).
@@ -143,6 +147,7 @@ struct App {
     title_frames: u32,
     final_stats: Option<Stats>,
     messages: Vec<String>,
+    hot_reload: shader_reload::HotReload,
 }
 
 impl App {
@@ -152,6 +157,7 @@ impl App {
         self.size = (size.width, size.height);
         self.output = Some(out);
         self.needs_swapchain = true;
+        self.start_shader_watch();
         Ok(())
     }
 
@@ -178,6 +184,7 @@ impl App {
     }
 
     fn frame(&mut self) -> Result<()> {
+        let _frame = crate::profiling::span!("window.frame");
         let now = Instant::now();
         let elapsed = (now - self.last_frame).as_secs_f64();
         let dt = elapsed.min(0.1) as f32;
@@ -193,21 +200,34 @@ impl App {
             if let Some(g) = self.game.as_mut() {
                 requests = g.frame(elapsed, mouse, self.input.looking, renderer, scale);
                 self.camera = g.camera();
+                self.dev.record_tick(g.tick_times);
             }
             for r in requests {
                 self.apply_request(r);
             }
         } else {
+            let fly_from = Instant::now();
             self.input.fly(&mut self.camera, dt);
+            self.dev.record_tick(TickTimes { input_us: fly_from.elapsed().as_secs_f32() * 1e6, ..Default::default() });
         }
+        self.follow_dev_overlay();
         if !self.ensure_swapchain()? || self.occluded {
             return Ok(());
         }
+        self.reload_shaders();
         let Some(out) = self.output.as_mut() else {
             return Ok(());
         };
+        if let Some(r) = out.renderer.as_mut() {
+            // Over whatever the game drew; nothing while the overlay is hidden.
+            self.dev.draw(r, out.window.scale_factor() as f32, self.game.is_some());
+        }
+        let _capture = super::capture::next_frame_if_requested(); // F9's: ends after the present
         match out.present(&self.camera, self.frames)? {
-            Some(FrameOutcome::Presented) => self.frames += 1,
+            Some(FrameOutcome::Presented) => {
+                self.frames += 1;
+                self.hot_reload.presented();
+            }
             Some(FrameOutcome::RecreateSwapchain) => self.needs_swapchain = true,
             None => return Ok(()),
         }
@@ -253,6 +273,24 @@ impl App {
         }
     }
 
+    /// The knob panel's changes, and in the viewer an overlay pass only while the dev overlay
+    /// shows something: either rebuilds the renderer on this frame, as `Request::Quality` does.
+    fn follow_dev_overlay(&mut self) {
+        let renderer = self.output.as_mut().and_then(|o| o.renderer.as_mut());
+        let mut rebuild = self.dev.apply_changes(&mut self.args.settings, renderer);
+        let overlay = self.game.is_some() || self.dev.wants_overlay();
+        if overlay != self.args.settings.overlay {
+            self.args.settings.overlay = overlay;
+            rebuild = true;
+        }
+        if rebuild {
+            if let Some(out) = self.output.as_mut() {
+                out.renderer = None;
+            }
+            self.needs_swapchain = true;
+        }
+    }
+
     fn set_size(&mut self, w: u32, h: u32) {
         if (w, h) != self.size {
             self.size = (w, h);
@@ -275,6 +313,9 @@ impl App {
         if let Some(out) = self.output.take() {
             let (stats, messages) = out.close();
             self.final_stats = stats;
+            if let Some(s) = self.final_stats.as_mut() {
+                s.profile.cpu.extend(self.dev.cpu_profile());
+            }
             self.messages = messages;
         }
     }
@@ -296,6 +337,10 @@ impl ApplicationHandler for App {
             WindowEvent::Occluded(occluded) => self.occluded = occluded,
             WindowEvent::KeyboardInput { event, .. } => {
                 if let PhysicalKey::Code(code) = event.physical_key {
+                // F1, F2 and the knob panel's keys while it shows: the dev overlay's alone.
+                if self.dev.key(&format!("{code:?}"), event.state == ElementState::Pressed, event.repeat) {
+                    return;
+                }
                     let pressed = event.state == ElementState::Pressed && !event.repeat;
                     match &mut self.game {
                         Some(g) if !event.repeat => g.key(&format!("{code:?}"), event.state == ElementState::Pressed),
@@ -432,6 +477,7 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
             None
         },
         game,
+        dev: DevOverlay::default(),
         quit: false,
         outcome: None,
         error: None,
@@ -448,6 +494,7 @@ pub fn play(args: PlayArgs, driver: Option<Box<dyn WindowDriver>>) -> Result<Win
         title_frames: 0,
         final_stats: None,
         messages: Vec::new(),
+        hot_reload: Default::default(),
     };
     let run_result = event_loop.run_app(&mut app);
     app.shut_down();

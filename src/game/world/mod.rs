@@ -266,6 +266,8 @@ impl World {
 
     /// One fixed tick with `input`.
     pub fn step(&mut self, input: InputFrame) {
+        let _tick = crate::profiling::span!("tick");
+        let mut phase = crate::profiling::span!("tick.hero");
         let dt = TICK;
         let input = input.sanitized();
         let pressed = input::pressed(&input, &self.last_input);
@@ -283,6 +285,7 @@ impl World {
         // The enemies decide (the built-in brains or the state scripts), one after another
         // in spawn order: each hears its events, runs its state's update, then changes state
         // if it asked to (docs/modding.md, "The order of a tick").
+        crate::profiling::phase!(phase, "tick.enemies_and_scripts");
         self.look_around();
         self.surroundings.paths = PathBudget::new(PATH_EXPANSIONS_PER_TICK);
         self.surroundings.cost = Default::default();
@@ -329,8 +332,12 @@ impl World {
         self.keep_tokens(dt);
         self.deliver_messages();
 
+        crate::profiling::phase!(phase, "tick.physics");
+        let physics_from = std::time::Instant::now();
         self.move_characters(intent.velocity, dt);
         self.physics.step();
+        self.surroundings.cost.physics_us = physics_from.elapsed().as_secs_f32() * 1e6;
+        crate::profiling::phase!(phase, "tick.combat_and_world");
         // Hits land, each enemy hit hears of it (`on_hit`), and the engine's transitions
         // (death at 0 HP, a stagger's `damage`) happen now, before any script runs again.
         let (hits, parried) = self.resolve_attacks();

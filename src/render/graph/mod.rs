@@ -249,6 +249,46 @@ impl<F: Frame> Graph<F> {
         Ok(Graph { gpu: gpu.clone(), nodes, targets, descs, usage, used, states, external_output, samplers })
     }
 
+    /// Makes the pipelines of the passes `which` picks again from `plan`, a fresh plan of the
+    /// same frame (the same passes in the same order: shader hot reload re-plans the frame it
+    /// built, and a replaced shader is picked up by the pipelines made now). Every new pipeline
+    /// is made before any is swapped in, so on an error every pass keeps its old ones; the old
+    /// ones are destroyed once the frames using them finish. Returns the passes remade.
+    pub fn remake_passes(
+        &mut self,
+        cache: &PipelineCache,
+        plan: FramePlan<'_, F>,
+        which: impl Fn(&PassDecl) -> bool,
+    ) -> VkResult<Vec<&'static str>> {
+        let planned: Vec<&'static str> = plan.passes.iter().map(|(d, _)| d.name).collect();
+        if planned != self.pass_names() {
+            return Err(VkError::Unsupported(format!(
+                "the frame's plan changed ({planned:?} against {:?}): its pipelines cannot be remade in place",
+                self.pass_names()
+            )));
+        }
+        let mut made = Vec::new();
+        for (i, ((_, make), node)) in plan.passes.into_iter().zip(&self.nodes).enumerate() {
+            if !which(&node.decl) {
+                continue;
+            }
+            let setup = PassSetup {
+                gpu: &self.gpu,
+                cache,
+                layout: node.layout.as_ref(),
+                render_pass: node.render_pass.as_ref().map_or(vk::RenderPass::null(), |r| r.raw),
+                color_attachments: node.decl.colors.len() as u32,
+            };
+            made.push((i, make(&setup)?));
+        }
+        let mut names = Vec::new();
+        for (i, record) in made {
+            self.nodes[i].record = record;
+            names.push(self.nodes[i].decl.name);
+        }
+        Ok(names)
+    }
+
     /// Re-creates every target at a new size (the old ones are released once the frames using
     /// them finish) and binds the passes again.
     pub fn resize(&mut self, extent: vk::Extent2D, outputs: &[vk::ImageView]) -> VkResult<()> {

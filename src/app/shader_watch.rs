@@ -1,0 +1,388 @@
+//! Shader hot reload: a thread watches the GLSL sources (`shaders_glsl/`, includes too), and
+//! when a file changes recompiles every shader that uses it with the build's own compiler
+//! settings (`crate::shader_compile`) and checks the new SPIR-V against the layout of every
+//! pass that runs it. The window (or `render --watch`) takes the results between two frames:
+//! `apply` hands the good ones to the renderer, which swaps the pipelines of the passes that use
+//! them; a shader that fails to compile or to fit its layout keeps its old pipeline, and the
+//! error (`path:line: error: ...`) stays on screen and in the log until the file is fixed.
+//!
+//! Polling (every `POLL`) rather than file-system notifications: 50 files cost nothing to
+//! stat, it works the same on every platform and file system, and editors that save through
+//! a rename are seen like any other.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime};
+
+use anyhow::{bail, Context as _, Result};
+
+use crate::render::Renderer;
+use crate::shader_compile::{self, IncludePath, Resolved};
+use crate::vk::pipeline::PipelineLayoutDesc;
+
+/// How often the sources are looked at.
+const POLL: Duration = Duration::from_millis(100);
+/// How long a change must be quiet before it is compiled (an editor writing a file in pieces,
+/// or saving several at once).
+const SETTLE: Duration = Duration::from_millis(30);
+/// Includes nest at most this deep (a file including itself is an error, not a hang).
+const MAX_INCLUDE_DEPTH: usize = 32;
+
+/// What one round of changes gave.
+#[derive(Debug, Default)]
+pub struct Batch {
+    /// When the change was first seen (about when the file was saved: at most `POLL` later).
+    pub seen_at: Option<Instant>,
+    /// The changed files, relative to the watched folder.
+    pub changed: Vec<String>,
+    /// Shaders that compiled and fit their layouts: (name under `shaders_glsl/`, SPIR-V).
+    pub compiled: Vec<(String, Vec<u32>)>,
+    /// Shaders that did not, with the messages (`path:line: error: ...` lines).
+    pub failed: Vec<(String, String)>,
+    /// Compiling and checking took this long.
+    pub compile_ms: f64,
+}
+
+impl Batch {
+    fn merge(&mut self, later: Batch) {
+        self.seen_at = self.seen_at.or(later.seen_at);
+        self.changed.extend(later.changed);
+        for (name, code) in later.compiled {
+            self.failed.retain(|(n, _)| *n != name);
+            self.compiled.retain(|(n, _)| *n != name);
+            self.compiled.push((name, code));
+        }
+        for (name, error) in later.failed {
+            self.compiled.retain(|(n, _)| *n != name);
+            self.failed.retain(|(n, _)| *n != name);
+            self.failed.push((name, error));
+        }
+        self.compile_ms += later.compile_ms;
+    }
+}
+
+/// The watching thread and what it has found; dropping it stops the thread.
+pub struct ShaderWatcher {
+    results: Receiver<Batch>,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    pub dir: PathBuf,
+    /// The shaders whose last change did not compile or fit, with the error: what the screen
+    /// shows until they are fixed.
+    errors: BTreeMap<String, String>,
+}
+
+/// What `ShaderWatcher::apply` did.
+#[derive(Debug, Default)]
+pub struct Applied {
+    /// The shaders now drawn with their new code.
+    pub shaders: Vec<String>,
+    /// The passes whose pipelines were remade.
+    pub passes: Vec<&'static str>,
+    /// From the change being seen to the new pipelines being in place.
+    pub seen_to_swapped_ms: Option<f64>,
+    pub compile_ms: f64,
+    /// Any errors of this round (also kept in `errors()`).
+    pub errors: Vec<String>,
+}
+
+impl ShaderWatcher {
+    /// Starts watching `dir` (a `shaders_glsl` folder: its `include/` subfolder is on the
+    /// include path, as for the build).
+    pub fn start(dir: &Path) -> Result<ShaderWatcher> {
+        if !dir.join("include").is_dir() {
+            bail!(
+                "{}: not a shader source folder (it has no include/ folder); set shader_dir=PATH to the project's shaders_glsl",
+                dir.display()
+            );
+        }
+        let dir = dir.canonicalize().with_context(|| format!("{}", dir.display()))?;
+        let (send, results) = mpsc::channel();
+        let stop = Arc::new(AtomicBool::new(false));
+        let mut state = WatchState::new(dir.clone());
+        let stopping = stop.clone();
+        let thread = std::thread::Builder::new()
+            .name("shader watch".into())
+            .spawn(move || state.run(&send, &stopping))
+            .context("starting the shader watch thread")?;
+        log::info!("shader reload: watching {}", dir.display());
+        Ok(ShaderWatcher { results, stop, thread: Some(thread), dir, errors: BTreeMap::new() })
+    }
+
+    /// Everything found since the last call, merged; None when nothing changed.
+    pub fn poll(&mut self) -> Option<Batch> {
+        let mut batch: Option<Batch> = None;
+        while let Ok(b) = self.results.try_recv() {
+            match &mut batch {
+                Some(first) => first.merge(b),
+                None => batch = Some(b),
+            }
+        }
+        batch
+    }
+
+    /// Blocks until something changed (or `timeout` passed): `render --watch` between frames.
+    pub fn wait(&mut self, timeout: Duration) -> Option<Batch> {
+        let first = self.results.recv_timeout(timeout).ok()?;
+        let mut batch = first;
+        if let Some(more) = self.poll() {
+            batch.merge(more);
+        }
+        Some(batch)
+    }
+
+    /// Takes a batch: the shaders that compiled replace the running ones and the renderer
+    /// remakes the pipelines that use them (between two frames: call this before recording
+    /// the next). When the renderer cannot make them, the old code and pipelines stay.
+    pub fn apply(&mut self, batch: Batch, renderer: &mut Renderer) -> Applied {
+        let mut applied = Applied { compile_ms: batch.compile_ms, ..Default::default() };
+        for (name, error) in batch.failed {
+            log::error!("shader reload: {name} kept its old pipeline:\n{error}");
+            applied.errors.push(error.clone());
+            self.errors.insert(name, error);
+        }
+        if batch.compiled.is_empty() {
+            return applied;
+        }
+        let names: Vec<String> = batch.compiled.iter().map(|(n, _)| n.clone()).collect();
+        let previous: Vec<(String, _)> =
+            batch.compiled.into_iter().map(|(name, code)| (name.clone(), crate::shaders::replace(&name, code))).collect();
+        match renderer.reload_shaders(&names) {
+            Ok(passes) => {
+                for name in &names {
+                    self.errors.remove(name);
+                }
+                applied.seen_to_swapped_ms = batch.seen_at.map(|t| t.elapsed().as_secs_f64() * 1e3);
+                log::info!(
+                    "shader reload: {} -> {} remade, {:.0} ms after the save was seen ({:.0} ms compiling)",
+                    names.join(", "),
+                    passes.join(", "),
+                    applied.seen_to_swapped_ms.unwrap_or_default(),
+                    applied.compile_ms
+                );
+                applied.passes = passes;
+                applied.shaders = names;
+            }
+            Err(e) => {
+                for (name, code) in previous {
+                    crate::shaders::restore(&name, code);
+                }
+                let error = format!("{}: the new pipelines could not be made ({e}); the old ones are kept", names.join(", "));
+                log::error!("shader reload: {error}");
+                for name in names {
+                    self.errors.insert(name, error.clone());
+                }
+                applied.errors.push(error);
+            }
+        }
+        applied
+    }
+
+    /// The errors on screen now: each failing shader's message lines.
+    pub fn error_lines(&self) -> Vec<String> {
+        let mut lines = Vec::new();
+        for error in self.errors.values() {
+            lines.extend(error.lines().filter(|l| !l.trim().is_empty()).map(str::to_string));
+        }
+        lines.dedup();
+        lines
+    }
+}
+
+impl Drop for ShaderWatcher {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Release);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// A file's identity for change detection.
+type Stamp = (SystemTime, u64);
+
+/// The watching thread's own state.
+struct WatchState {
+    dir: PathBuf,
+    includes: IncludePath,
+    stamps: BTreeMap<PathBuf, Stamp>,
+    /// Each stage file's includes, as last resolved (the file itself included).
+    deps: BTreeMap<PathBuf, BTreeSet<PathBuf>>,
+}
+
+impl WatchState {
+    fn new(dir: PathBuf) -> WatchState {
+        let includes = IncludePath {
+            dirs: vec![dir.join("include")],
+            generated: vec![("shared_constants.glsl".into(), crate::shaders::GENERATED_CONSTANTS.into())],
+        };
+        let stamps = scan(&dir);
+        let mut state = WatchState { dir, includes, stamps, deps: BTreeMap::new() };
+        let stages: Vec<PathBuf> =
+            state.stamps.keys().filter(|p| shader_compile::stage_of(p).is_some()).cloned().collect();
+        for stage in stages {
+            let deps = state.textual_includes(&stage);
+            state.deps.insert(stage, deps);
+        }
+        state
+    }
+
+    fn run(&mut self, send: &Sender<Batch>, stop: &AtomicBool) {
+        let compiler = match shaderc::Compiler::new() {
+            Ok(c) => c,
+            Err(e) => {
+                let failed = vec![("shaderc".to_string(), format!("the shader compiler could not be created: {e}"))];
+                let _ = send.send(Batch { failed, ..Default::default() });
+                return;
+            }
+        };
+        while !stop.load(Ordering::Acquire) {
+            std::thread::sleep(POLL);
+            let mut now = scan(&self.dir);
+            if now == self.stamps {
+                continue;
+            }
+            let seen_at = Instant::now();
+            // Let a save finish (several files, or one written in pieces).
+            loop {
+                std::thread::sleep(SETTLE);
+                let again = scan(&self.dir);
+                if again == now {
+                    break;
+                }
+                now = again;
+            }
+            let changed: BTreeSet<PathBuf> = now
+                .iter()
+                .filter(|(p, s)| self.stamps.get(*p) != Some(s))
+                .map(|(p, _)| p.clone())
+                .chain(self.stamps.keys().filter(|p| !now.contains_key(*p)).cloned())
+                .collect();
+            self.stamps = now;
+            let t0 = Instant::now();
+            let mut batch = self.compile_affected(&compiler, &changed);
+            batch.seen_at = Some(seen_at);
+            batch.compile_ms = t0.elapsed().as_secs_f64() * 1e3;
+            if send.send(batch).is_err() {
+                return; // the watcher is gone
+            }
+        }
+    }
+
+    fn name_of(&self, path: &Path) -> String {
+        path.strip_prefix(&self.dir).unwrap_or(path).to_string_lossy().replace('\\', "/")
+    }
+
+    /// Recompiles every stage file among `changed` or including one of them.
+    fn compile_affected(&mut self, compiler: &shaderc::Compiler, changed: &BTreeSet<PathBuf>) -> Batch {
+        let mut batch = Batch { changed: changed.iter().map(|p| self.name_of(p)).collect(), ..Default::default() };
+        let affected: Vec<PathBuf> = self
+            .deps
+            .iter()
+            .filter(|(stage, deps)| changed.contains(*stage) || deps.iter().any(|d| changed.contains(d)))
+            .map(|(stage, _)| stage.clone())
+            .chain(changed.iter().filter(|p| shader_compile::stage_of(p).is_some() && !self.deps.contains_key(*p)).cloned())
+            .collect();
+        for stage in affected {
+            let name = self.name_of(&stage);
+            if !stage.exists() {
+                self.deps.remove(&stage);
+                if crate::shaders::get(&name).is_some() {
+                    let error = format!("{}: the file is gone; its pass keeps the shader it had", stage.display());
+                    batch.failed.push((name, error));
+                }
+                continue;
+            }
+            let layouts = layouts_running(&name);
+            if crate::shaders::get(&name).is_none() || layouts.is_empty() {
+                // A new file, or a shader no pass of the frame runs (the shader unit tests):
+                // nothing to swap.
+                log::info!("shader reload: {name} changed, but no pass runs it: not reloaded");
+                continue;
+            }
+            match shader_compile::compile(compiler, &stage, &self.includes, cfg!(debug_assertions)) {
+                Ok(compiled) => {
+                    self.deps.insert(stage.clone(), compiled.files.iter().map(|f| f.canonicalize().unwrap_or(f.clone())).collect());
+                    match check_layouts(&name, &compiled.spirv, &layouts) {
+                        Ok(()) => batch.compiled.push((name, compiled.spirv)),
+                        Err(e) => batch.failed.push((
+                            name,
+                            format!("{}: error: the shader does not fit its pass's layout: {e}", stage.display()),
+                        )),
+                    }
+                }
+                Err(e) => {
+                    // Keep watching what it included before, and whatever it names now.
+                    let deps = self.textual_includes(&stage);
+                    self.deps.entry(stage.clone()).or_default().extend(deps);
+                    batch.failed.push((name, e));
+                }
+            }
+        }
+        batch
+    }
+
+    /// The files a stage includes, from its `#include` lines (resolved by the compiler's
+    /// rules), before it has been compiled here; the file itself included.
+    fn textual_includes(&self, stage: &Path) -> BTreeSet<PathBuf> {
+        let mut found = BTreeSet::from([stage.to_path_buf()]);
+        let mut todo = vec![(stage.to_path_buf(), 0)];
+        while let Some((file, depth)) = todo.pop() {
+            let Ok(text) = std::fs::read_to_string(&file) else { continue };
+            for line in text.lines() {
+                let Some(rest) = line.trim_start().strip_prefix("#include") else { continue };
+                let Some(requested) = rest.trim().strip_prefix('"').and_then(|r| r.split('"').next()) else {
+                    continue;
+                };
+                if let Ok(Resolved::File(path, _)) = self.includes.resolve(requested, &file) {
+                    let path = path.canonicalize().unwrap_or(path);
+                    if found.insert(path.clone()) && depth < MAX_INCLUDE_DEPTH {
+                        todo.push((path, depth + 1));
+                    }
+                }
+            }
+        }
+        found
+    }
+}
+
+/// Every file under `dir` with its modification time and size.
+fn scan(dir: &Path) -> BTreeMap<PathBuf, Stamp> {
+    let mut out = BTreeMap::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            let Ok(meta) = entry.metadata() else { continue };
+            if meta.is_dir() {
+                todo.push(path);
+            } else if let Ok(modified) = meta.modified() {
+                out.insert(path, (modified, meta.len()));
+            }
+        }
+    }
+    out
+}
+
+/// The layouts of the passes (and the environment's frame) that run shader `name`.
+fn layouts_running(name: &str) -> Vec<&'static PipelineLayoutDesc> {
+    crate::render::passes::all_pipeline_layouts().into_iter().filter(|l| l.shaders.contains(&name)).collect()
+}
+
+/// Whether new SPIR-V fits every layout that runs it.
+fn check_layouts(name: &str, spirv: &[u32], layouts: &[&PipelineLayoutDesc]) -> Result<(), String> {
+    let reflection = crate::vk::reflect::reflect(spirv)?;
+    for layout in layouts {
+        layout.check_shader(name, &reflection)?;
+    }
+    Ok(())
+}
+
+/// Where hot reload looks: `shader_dir` when set, else the folder the binary was built from.
+pub fn source_dir(setting: Option<&Path>) -> PathBuf {
+    setting.map(Path::to_path_buf).unwrap_or_else(crate::shaders::default_source_dir)
+}
