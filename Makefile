@@ -22,18 +22,20 @@ RUNTIME_PACKAGES := libvulkan1 mesa-vulkan-drivers libasound2 libudev1 libx11-6 
 	libxkbcommon0 libxkbcommon-x11-0
 TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 
-.PHONY: lua-seed play test fuzz build lint bake soak docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache clean-shaderc gltf-validator
+.PHONY: lua-seed play test fuzz build lint bake soak docs-images gallery deps-play deps-test deps-node apt-node shaderc-cache shaderc-note clean-shaderc gltf-validator
 
 # The official glTF validator (an npm package), for the tests that check the baked content and
 # the loader against it; `make test` installs nodejs and npm from apt where npm is missing.
 GLTF_VALIDATOR_DIR ?= $(HOME)/.cache/yamidama/node
 
 play: deps-play lua-seed
+	@$(MAKE) --no-print-directory shaderc-note
 	$(CARGO) build --release
 	@$(MAKE) --no-print-directory shaderc-cache
 	"$${CARGO_TARGET_DIR:-target}/release/yamidama" play $(ARGS)
 
 build: deps-play lua-seed
+	@$(MAKE) --no-print-directory shaderc-note
 	$(CARGO) build
 	@$(MAKE) --no-print-directory shaderc-cache
 
@@ -41,6 +43,7 @@ build: deps-play lua-seed
 # are the same everywhere; `make test GPU=1` uses the machine's real devices instead.
 test: deps-test gltf-validator lua-seed
 	$(CARGO) fmt --check
+	@$(MAKE) --no-print-directory shaderc-note
 	$(CARGO) build --all-targets
 	@$(MAKE) --no-print-directory shaderc-cache
 	$(CARGO) clippy --all-targets -- -D warnings
@@ -55,6 +58,7 @@ test: deps-test gltf-validator lua-seed
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS ?= gltf scene replay settings set_pairs wav
 fuzz: deps-play
+	@$(MAKE) --no-print-directory shaderc-note
 	CARGO="$(CARGO)" FUZZ_SECONDS=$(FUZZ_SECONDS) tools/fuzz.sh $(FUZZ_TARGETS)
 
 # The vendored Lua's fixed string-hash seed is a C flag in .cargo/config.toml (HOST_CFLAGS), and
@@ -92,6 +96,7 @@ lint:
 
 # The README's pictures, rendered by the project itself.
 docs-images: build
+	@echo "docs-images: 36 renders and replays into docs/images, each saying what it wrote as it finishes (minutes on lavapipe)"
 	bin="$${CARGO_TARGET_DIR:-target}/debug/yamidama"; \
 	$$bin render --size 1280x720 --out docs/images/demo.png && \
 	for v in albedo normal position roughness metallic depth emission lit_no_post; do \
@@ -131,6 +136,7 @@ docs-images: build
 # The soak (docs/perf.md): the game in a window under Xvfb for MINUTES (default 60), replays
 # on a loop through the menus and resizes, memory sampled; out/soak/soak.{tsv,png,md}.
 soak: deps-test
+	@$(MAKE) --no-print-directory shaderc-note
 	$(CARGO) build --release
 	@$(MAKE) --no-print-directory shaderc-cache
 	YAMIDAMA_BIN="$${CARGO_TARGET_DIR:-target}/release/yamidama" tools/soak.sh $(or $(MINUTES),60)
@@ -166,6 +172,15 @@ shaderc-cache:
 	@if [ ! -f "$(SHADERC_LIB_DIR)/libshaderc_combined.a" ]; then \
 		lib=$$(find "$${CARGO_TARGET_DIR:-target}" -path '*shaderc-sys-*' -name libshaderc_combined.a 2>/dev/null | head -n1); \
 		if [ -n "$$lib" ]; then mkdir -p "$(SHADERC_LIB_DIR)" && cp "$$lib" "$(SHADERC_LIB_DIR)/" && echo "cached shaderc in $(SHADERC_LIB_DIR)"; fi; \
+	fi
+
+# Before a build. A library a build left in the target folder but not cached yet is cached
+# first (a build of another profile then links it instead of compiling it again). With none
+# anywhere, cargo compiles shaderc from source and shows nothing but "shaderc-sys(build)" for
+# minutes (nothing at all where its output is not a terminal, as in CI): say so, once.
+shaderc-note: shaderc-cache
+	@if [ ! -f "$(SHADERC_LIB_DIR)/libshaderc_combined.a" ]; then \
+		echo "shaderc (the GLSL compiler, C++) is not cached yet: cargo compiles it from source now, once, about 9 minutes on 2 cores ($$(nproc) here) with no output of its own; the library is then kept in $(SHADERC_LIB_DIR) for every later build"; \
 	fi
 
 clean-shaderc:

@@ -101,7 +101,11 @@ pub fn compile(
     });
     let display_name = path.to_string_lossy();
     let artifact =
-        compiler.compile_into_spirv(&source, kind, &display_name, "main", Some(&options)).map_err(|e| e.to_string())?;
+        compiler.compile_into_spirv(&source, kind, &display_name, "main", Some(&options)).map_err(|e| match e {
+            // Without shaderc's "compilation error:" heading: the lines themselves say it.
+            shaderc::Error::CompilationError(_, message) => message.trim_end().to_string(),
+            other => other.to_string(),
+        })?;
     drop(options);
     let mut files = Rc::try_unwrap(files).map(RefCell::into_inner).unwrap_or_else(|rc| rc.borrow().clone());
     files.sort();

@@ -49,7 +49,8 @@ fn the_quick_plan_is_small_and_its_references_are_bounded() {
     let (total, refs) = (frames_of(&all), frames_of(&references));
     assert!(total < 600.0 && refs < 0.75 * total, "work: {total:.0} quick frames, {refs:.0} of them references");
     // The same plan is what a full run would reference at 4x4 and 1280x720: many times more.
-    let full = plan(&BenchArgs { quick: false, width: 1280, height: 720, frames: 20, ..quick_args(std::env::temp_dir()) });
+    let full =
+        plan(&BenchArgs { quick: false, width: 1280, height: 720, frames: 20, ..quick_args(std::env::temp_dir()) });
     let full: Vec<_> = full.iter().collect();
     assert!(frames_of(&full) > 100.0 * total, "the full bench is the long one");
 }

@@ -42,7 +42,7 @@ fn a_saved_shader_is_seen_in_the_running_window() {
     for (what, ms) in &timings {
         eprintln!("{what}: seen in the window {ms:.0} ms after the write");
     }
-    eprintln!("save seen -> frame presented (ms): {:?}", last.shader_seen_to_presented_ms);
+    eprintln!("save -> frame presented (ms): {:?}", last.shader_saved_to_presented_ms);
     assert_eq!(timings.len(), 4);
     assert_eq!(last.shader_reloads, 4, "one reload per save");
     assert!(last.shader_errors.is_empty(), "{:?}", last.shader_errors);

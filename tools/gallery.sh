@@ -3,6 +3,7 @@
 # and writes docs/gallery.md, our render beside the model's reference screenshot (which stays
 # in ../shared and is linked, never copied). Run through `make gallery`.
 set -euo pipefail
+. "$(dirname "$0")/progress.sh"
 bin=${1:?usage: tools/gallery.sh path/to/yamidama}
 ref=${ASSETS_REF:-../shared/assets-ref}
 mkdir -p docs/gallery
@@ -18,13 +19,22 @@ mkdir -p docs/gallery
   echo "| model | ours | reference |"
   echo "| --- | --- | --- |"
 } > docs/gallery.md
+# The models first, so that each line can say how far along it is.
+models=()
 for dir in "$ref"/*/; do
   name=$(basename "$dir")
   case "$name" in _*) continue ;; esac
   file=$(ls "$dir"glTF-Binary/*.glb 2>/dev/null | head -n1 || true)
   [ -n "$file" ] || file=$(ls "$dir"glTF/*.gltf 2>/dev/null | head -n1 || true)
   [ -n "$file" ] || continue
-  echo "  $name"
+  models+=("$dir|$file")
+done
+k=0
+for m in "${models[@]}"; do
+  dir=${m%%|*} file=${m#*|}
+  name=$(basename "$dir")
+  k=$((k + 1))
+  progress "$k" "${#models[@]}" "$name"
   if "$bin" render --scene "$file" --size 256x192 --out "docs/gallery/$name.png" > /dev/null 2> "/tmp/gallery-$name.log"; then
     ours="![](gallery/$name.png)"
   else

@@ -4,6 +4,7 @@
 #   variant <tab> pass=ms ... <tab> frame=ms
 # tools/gpu-effects.sh BIN [SIZE] [FRAMES] [variant ...]   (default: every variant below)
 set -u
+. "$(dirname "$0")/progress.sh"
 bin=${1:?binary}; size=${2:-1920x1080}; frames=${3:-200}; shift 3 2>/dev/null || shift $#
 tmp=$(mktemp -d)
 declare -A sets=(
@@ -27,9 +28,11 @@ declare -A sets=(
 )
 order="none sky ibl ibl_mip vsm2048 vsm2048_16bit vsm1024 vsm4096 vsm_blur0 vsm_blur8 hard pcf2 pcf5 bloom6 bloom3 particles all"
 [ $# -gt 0 ] && order="$*"
+steps=$(($(wc -w <<<"$order") * 3)) k=0
 for v in $order; do
   args=(); for kv in ${sets[$v]}; do args+=(--set "$kv"); done
   for i in 1 2 3; do
+    k=$((k + 1)); progress "$k" "$steps" "$v, run $i"
     $bin render --scene assets/scenes/fortress.toml --size "$size" --frames "$frames" --set validation=off \
       "${args[@]}" --stats-json "$tmp/s.json" --out "$tmp/o.png" > "$tmp/log" 2>&1 || { echo "$v failed: $(tail -2 "$tmp/log")"; continue; }
     python3 -c "

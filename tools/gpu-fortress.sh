@@ -3,11 +3,15 @@
 # three runs of 200 frames for each view, stats and the last frame under $OUT.
 # Run there as: bash tools/gpu-fortress.sh   (after gpu-prep.sh filled .gpu/)
 set -u
+. "$(dirname "$0")/progress.sh"
 out=${OUT:-out/gpu}
 mkdir -p "$out"
+# Five views three times, then two validated runs.
+steps=17 k=0
 run() { # name, extra args...
   local name=$1; shift
   for i in 1 2 3; do
+    k=$((k + 1)); progress "$k" "$steps" "$name, run $i"
     bash .gpu/run.sh render --size 1920x1080 --frames 200 --set validation=off \
       --stats-json "$out/$name-$i.json" --out "$out/$name.png" "$@" > "$out/$name-$i.log" 2>&1 || echo "$name run $i failed"
   done
@@ -19,6 +23,7 @@ run figures --scene assets/scenes/showcase.toml --set anim=idle
 run demo
 # Validation on NVIDIA: a few frames of each scene with the layer on.
 for s in fortress showcase; do
+  k=$((k + 1)); progress "$k" "$steps" "$s with validation"
   bash .gpu/run.sh render --size 1920x1080 --frames 10 --set validation=on --scene assets/scenes/$s.toml \
     --stats-json "$out/validated-$s.json" --out "$out/validated-$s.png" > "$out/validated-$s.log" 2>&1
 done

@@ -5,11 +5,14 @@
 # until `yamidama bench` draws the plot (issue 6).
 #   tools/light-scaling.sh BIN SIZE FRAMES "COUNTS" > out.tsv
 set -u
+. "$(dirname "$0")/progress.sh"
 bin=${1:?binary}; size=${2:-1920x1080}; frames=${3:-100}; counts=${4:-"64 256 1024 4096"}
 tmp=$(mktemp -d)
+steps=$(($(wc -w <<<"$counts") * 2)) k=0
 echo -e "lights\tculling\tlighting_ms\tframe_ms\tevaluations\tmax_per_tile\tmean_per_tile\toverflows"
 for n in $counts; do
   for c in tiled none; do
+    k=$((k + 1)); progress "$k" "$steps" "$n lights, culling $c"
     $bin render --scene assets/scenes/fortress.toml --size "$size" --frames "$frames" --set validation=off \
       --set camera=0,2.2,-3,1.5,2.6,-30 --set lights="$n" --set culling="$c" \
       --stats-json "$tmp/s.json" --out "$tmp/o.png" > /dev/null 2>&1 || { echo -e "$n\t$c\tfailed"; continue; }

@@ -8,21 +8,13 @@
 # Used to prove a refactor of the renderer changed no pixel (issue 19). Headless, lavapipe is
 # enough; about five minutes on two cores.
 set -euo pipefail
+. "$(dirname "$0")/progress.sh"
 
 size=${SIZE:-96x64}
 
-render_cases() {
-    local bin=$1 out=$2
-    mkdir -p "$out"
-    : >"$out/cases.txt"
-    one() {
-        local name=$1
-        shift
-        echo "$name" >>"$out/cases.txt"
-        if ! "$bin" render --size "$size" --out "$out/$name.png" "$@" >"$out/$name.log" 2>&1; then
-            echo "FAILED $name (see $out/$name.log)" >&2
-        fi
-    }
+# Every case, each through `one NAME ARGS...` (a render) or `one_replay SECONDS`: the caller
+# defines them (to count the cases, then to render them).
+all_cases() {
     local views="lit albedo normal depth roughness metallic emission lights lit_no_post position"
     for scene in demo assets/scenes/showcase.toml assets/scenes/moonlit_floor.toml \
         assets/scenes/fortress.toml assets/scenes/trial_pillar.toml; do
@@ -49,10 +41,36 @@ render_cases() {
     one "demo.anim" --scene demo --set anim_time=0.7
     # The game's frame: HUD overlay, figures posed by the game, gates, sparks.
     for t in 3 20 60; do
+        one_replay "$t"
+    done
+}
+
+render_cases() {
+    local bin=$1 out=$2 total=0 k=0
+    mkdir -p "$out"
+    : >"$out/cases.txt"
+    one() { total=$((total + 1)); }
+    one_replay() { total=$((total + 1)); }
+    all_cases
+    one() {
+        local name=$1
+        shift
+        k=$((k + 1))
+        progress "$k" "$total" "$name"
+        echo "$name" >>"$out/cases.txt"
+        if ! "$bin" render --size "$size" --out "$out/$name.png" "$@" >"$out/$name.log" 2>&1; then
+            echo "FAILED $name (see $out/$name.log)" >&2
+        fi
+    }
+    one_replay() {
+        local t=$1
+        k=$((k + 1))
+        progress "$k" "$total" "replay.$t"
         echo "replay.$t" >>"$out/cases.txt"
         "$bin" replay assets/replays/victory.replay --screenshot-at "$t" --size "$size" \
             --out "$out/replay.$t.png" >"$out/replay.$t.log" 2>&1 || echo "FAILED replay.$t" >&2
-    done
+    }
+    all_cases
 }
 
 compare_cases() {

@@ -52,8 +52,9 @@ struct ApiTable {
     _set_capture_file_path_template: Unused,
     _get_capture_file_path_template: Unused,
     get_num_captures: Option<unsafe extern "C" fn() -> u32>,
-    get_capture:
-        Option<unsafe extern "C" fn(idx: u32, filename: *mut c_char, path_length: *mut u32, timestamp: *mut u64) -> u32>,
+    get_capture: Option<
+        unsafe extern "C" fn(idx: u32, filename: *mut c_char, path_length: *mut u32, timestamp: *mut u64) -> u32,
+    >,
     _trigger_capture: Unused,
     _is_target_control_connected: Unused,
     _launch_replay_ui: Unused,
@@ -131,9 +132,8 @@ fn find() -> Result<RenderDoc, CaptureError> {
 fn loaded_library() -> Option<libloading::Library> {
     // SAFETY: RTLD_NOLOAD only returns a library already loaded (and initialised): no library
     // code runs because of this call.
-    let lib = unsafe {
-        libloading::os::unix::Library::open(Some("librenderdoc.so"), libc::RTLD_NOW | libc::RTLD_NOLOAD)
-    };
+    let lib =
+        unsafe { libloading::os::unix::Library::open(Some("librenderdoc.so"), libc::RTLD_NOW | libc::RTLD_NOLOAD) };
     lib.ok().map(Into::into)
 }
 
@@ -177,9 +177,7 @@ impl RenderDoc {
         // The length counts the terminating NUL; one byte spare in case a version does not.
         let mut buf = vec![0u8; len as usize + 1];
         // SAFETY: `buf` holds `len` bytes and the NUL, which is what RenderDoc writes.
-        let ok = unsafe {
-            (self.calls.get_capture)(index, buf.as_mut_ptr().cast(), &mut len, std::ptr::null_mut())
-        };
+        let ok = unsafe { (self.calls.get_capture)(index, buf.as_mut_ptr().cast(), &mut len, std::ptr::null_mut()) };
         if ok != 1 {
             return None;
         }

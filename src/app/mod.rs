@@ -11,6 +11,7 @@ pub mod headless;
 pub mod plot;
 pub mod replay;
 pub mod shader_watch;
+pub mod watch_render;
 pub mod soak;
 pub mod window;
 

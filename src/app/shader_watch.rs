@@ -34,8 +34,10 @@ const MAX_INCLUDE_DEPTH: usize = 32;
 /// What one round of changes gave.
 #[derive(Debug, Default)]
 pub struct Batch {
-    /// When the change was first seen (about when the file was saved: at most `POLL` later).
+    /// When the change was first seen (at most `POLL` and `SETTLE` after the save).
     pub seen_at: Option<Instant>,
+    /// When the newest changed file was written (its modification time).
+    pub saved_at: Option<SystemTime>,
     /// The changed files, relative to the watched folder.
     pub changed: Vec<String>,
     /// Shaders that compiled and fit their layouts: (name under `shaders_glsl/`, SPIR-V).
@@ -49,6 +51,7 @@ pub struct Batch {
 impl Batch {
     fn merge(&mut self, later: Batch) {
         self.seen_at = self.seen_at.or(later.seen_at);
+        self.saved_at = self.saved_at.or(later.saved_at);
         self.changed.extend(later.changed);
         for (name, code) in later.compiled {
             self.failed.retain(|(n, _)| *n != name);
@@ -82,8 +85,8 @@ pub struct Applied {
     pub shaders: Vec<String>,
     /// The passes whose pipelines were remade.
     pub passes: Vec<&'static str>,
-    /// From the change being seen to the new pipelines being in place.
-    pub seen_to_swapped_ms: Option<f64>,
+    /// From the save (the file's modification time) to the new pipelines being in place.
+    pub saved_to_swapped_ms: Option<f64>,
     pub compile_ms: f64,
     /// Any errors of this round (also kept in `errors()`).
     pub errors: Vec<String>,
@@ -155,12 +158,12 @@ impl ShaderWatcher {
                 for name in &names {
                     self.errors.remove(name);
                 }
-                applied.seen_to_swapped_ms = batch.seen_at.map(|t| t.elapsed().as_secs_f64() * 1e3);
+                applied.saved_to_swapped_ms = batch.saved_at.map(ms_since);
                 log::info!(
-                    "shader reload: {} -> {} remade, {:.0} ms after the save was seen ({:.0} ms compiling)",
+                    "shader reload: {} -> {} remade, {:.0} ms after the save ({:.0} ms compiling)",
                     names.join(", "),
                     passes.join(", "),
-                    applied.seen_to_swapped_ms.unwrap_or_default(),
+                    applied.saved_to_swapped_ms.unwrap_or_default(),
                     applied.compile_ms
                 );
                 applied.passes = passes;
@@ -261,10 +264,12 @@ impl WatchState {
                 .map(|(p, _)| p.clone())
                 .chain(self.stamps.keys().filter(|p| !now.contains_key(*p)).cloned())
                 .collect();
+            let saved_at = changed.iter().filter_map(|p| now.get(p)).map(|s| s.0).max();
             self.stamps = now;
             let t0 = Instant::now();
             let mut batch = self.compile_affected(&compiler, &changed);
             batch.seen_at = Some(seen_at);
+            batch.saved_at = saved_at;
             batch.compile_ms = t0.elapsed().as_secs_f64() * 1e3;
             if send.send(batch).is_err() {
                 return; // the watcher is gone
@@ -380,6 +385,11 @@ fn check_layouts(name: &str, spirv: &[u32], layouts: &[&PipelineLayoutDesc]) -> 
         layout.check_shader(name, &reflection)?;
     }
     Ok(())
+}
+
+/// Milliseconds from `t` (a file's modification time) to now; 0 if the clock says it is later.
+pub fn ms_since(t: SystemTime) -> f64 {
+    SystemTime::now().duration_since(t).map_or(0.0, |d| d.as_secs_f64() * 1e3)
 }
 
 /// Where hot reload looks: `shader_dir` when set, else the folder the binary was built from.

@@ -282,8 +282,10 @@ impl SoakDriver {
         )?;
         self.log.flush()?;
         let minute = s.seconds / 60.0;
+        let of = self.plan.duration.as_secs_f64() / 60.0;
+        let left = (of - minute).max(0.0);
         eprintln!(
-            "soak {minute:5.1} min: RSS {:.0} MiB, GPU {:.0} MiB allocated / {:.0} MiB reserved, {} loops, {} frames, {} validation messages",
+            "soak {minute:5.1} of {of:.1} min ({left:.1} left): RSS {:.0} MiB, GPU {:.0} MiB allocated / {:.0} MiB reserved, {} loops, {} frames, {} validation messages",
             s.rss_bytes as f64 / 1048576.0,
             s.gpu_allocated_bytes as f64 / 1048576.0,
             s.gpu_reserved_bytes as f64 / 1048576.0,
@@ -428,12 +430,19 @@ pub fn summarize(samples: &[Sample], outcomes: &[String], validation_total: u32,
 pub fn run(args: PlayArgs, plan: SoakPlan) -> Result<SoakReport> {
     let out = plan.out.clone();
     let findings = Rc::new(RefCell::new(Findings::default()));
+    eprintln!(
+        "soak: {:.1} minutes of the game in a window, the replay on a loop; a line and a sample in {} every {:.0} s",
+        plan.duration.as_secs_f64() / 60.0,
+        out.join("soak.tsv").display(),
+        plan.sample_every.as_secs_f64()
+    );
     let driver = SoakDriver::new(plan, findings.clone())?;
     let report = play(args, Some(Box::new(driver)))?;
     let Findings { samples, outcomes } = std::mem::take(&mut *findings.borrow_mut());
     let stats = report.stats.as_ref();
     let device = stats.map_or("an unknown device".to_string(), |s| s.device.name.clone());
     let validation_total = stats.map_or(0, |s| s.validation.errors + s.validation.warnings);
+    eprintln!("soak: done; writing soak.md and soak.png");
     let summary = summarize(&samples, &outcomes, validation_total, &device);
     std::fs::write(out.join("soak.md"), &summary)
         .with_context(|| format!("writing {}", out.join("soak.md").display()))?;

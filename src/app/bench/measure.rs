@@ -73,7 +73,9 @@ pub(super) fn measure(
     for cam in cams {
         let warm = Instant::now();
         let mut warmed = 0;
-        while warm_up && (warmed < WARM_UP || (warm.elapsed().as_secs_f64() < WARM_UP_SECONDS && warmed < WARM_UP_MAX)) {
+        let more =
+            |warmed: u32| warmed < WARM_UP || (warm.elapsed().as_secs_f64() < WARM_UP_SECONDS && warmed < WARM_UP_MAX);
+        while warm_up && more(warmed) {
             r.render_offscreen(cam)?;
             warmed += 1;
         }

@@ -14,11 +14,13 @@
 //! Knobs that change what is drawn (the light count) are compared with a reference of the same
 //! content. Results: `DIR/bench.json`, `DIR/bench.md` and plots.
 //!
-//! `plan.rs` says what is measured and in which steps, `measure.rs` renders and times it, `compare.rs` measures
+//! `plan.rs` says what is measured and in which steps, `eta.rs` estimates the time they have
+//! left, `measure.rs` renders and times them, `compare.rs` measures
 //! the error, `report.rs` holds the rows and writes the tables, `plots.rs` draws them; this
 //! file runs them in that order.
 
 mod compare;
+mod eta;
 mod measure;
 mod plan;
 mod plots;
@@ -33,9 +35,12 @@ use anyhow::{Context as _, Result};
 use super::{create_context, DeviceOptions};
 use crate::scene::{Effect, Scene};
 use compare::{compare, downsample};
+use eta::Eta;
 use measure::{cameras, measure, percentile, Measured, WARM_UP, WARM_UP_SECONDS};
-use plan::{knob_variants, light_pairs, reference_pairs, scenes, settings_for, step_of, tasks, BenchScene, Task, Variant};
 pub use plan::Step;
+use plan::{
+    knob_variants, light_pairs, reference_pairs, scenes, settings_for, step_of, tasks, BenchScene, Shape, Task, Variant,
+};
 use report::today;
 pub use report::{pareto, Report, Row};
 
@@ -100,19 +105,22 @@ fn scene_plans(args: &BenchArgs) -> Vec<ScenePlan> {
             let base = run_base.iter().chain(&scene.base).cloned().collect();
             ScenePlan { tasks: tasks(&variants), base, scene }
         })
+        // A scene none of the chosen knobs is measured on is not even loaded.
+        .filter(|p| !p.tasks.is_empty())
         .collect()
 }
 
 /// What a run of `args` will render, step by step (references included), in order.
 pub fn plan(args: &BenchArgs) -> Vec<Step> {
-    let size = (args.width, args.height);
-    let ss = supersample(args.quick);
-    scene_plans(args)
-        .iter()
-        .flat_map(|p| {
-            p.tasks.iter().map(|t| step_of(t, &p.scene, &p.base, size, ss, args.frames.max(1), WARM_UP, WARM_UP_SECONDS)).collect::<Vec<_>>()
-        })
-        .collect()
+    let shape = Shape {
+        size: (args.width, args.height),
+        ss: supersample(args.quick),
+        frames: args.frames.max(1),
+        warm_up: WARM_UP,
+        warm_up_seconds: WARM_UP_SECONDS,
+    };
+    let plans = scene_plans(args);
+    plans.iter().flat_map(|p| p.tasks.iter().map(|t| step_of(t, &p.scene, &p.base, &shape))).collect()
 }
 
 /// Runs the bench and writes its results under `args.out`.
@@ -126,19 +134,14 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
     let plans = scene_plans(args);
     let steps = plan(args);
     eprintln!(
-        "bench: {} steps on {} scene(s), {}x{}, {frames} measured frames a viewpoint, references {ss}x{ss} supersampled, on {}",
+        "bench: {} steps on {} scene(s), {}x{}, {frames} measured frame(s) a viewpoint, references {ss}x{ss} supersampled, on {}",
         steps.len(),
         plans.len(),
         size.0,
         size.1,
         gpu.info.name
     );
-    let mut progress = Progress {
-        work: steps.iter().map(Step::work).collect(),
-        fixed: steps.iter().map(|s| s.warm_up_seconds).collect(),
-        next: 0,
-        started: Instant::now(),
-    };
+    let mut progress = Progress::new(steps);
     let mut rows = Vec::new();
     for sp in &plans {
         let bs = &sp.scene;
@@ -149,7 +152,7 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
         let cams = cameras(&scene, &bs.views);
         let mut references: BTreeMap<String, Vec<image::RgbaImage>> = BTreeMap::new();
         for task in &sp.tasks {
-            progress.begin(&steps[progress.next]);
+            progress.begin();
             match task {
                 Task::Reference { lights, timed } => {
                     let pairs = reference_pairs(&scene, lights, args.quick);
@@ -181,7 +184,7 @@ pub fn run(args: &BenchArgs) -> Result<Report> {
                     progress.result(rows.last());
                 }
             }
-            progress.next += 1;
+            progress.end();
         }
     }
     eprintln!("bench: measured in {}", duration(progress.started.elapsed().as_secs_f64()));
@@ -240,32 +243,38 @@ fn row_of(
     }
 }
 
-/// Lines on stderr, as the run takes minutes to hours: before each step, what it renders, and
-/// the time left: each step's least warm-up time, and its planned work at the rate the steps
-/// so far took per unit of theirs (beyond their warm-ups).
+/// Lines on stderr, as the run takes minutes to hours: before each step, what it renders and
+/// the time left, each step's least warm-up time plus what the finished steps' times say the
+/// rest of it costs (`eta.rs`).
 struct Progress {
-    /// Each step's planned work (`Step::work`) and least warm-up time.
-    work: Vec<f64>,
-    fixed: Vec<f64>,
-    /// The step being run.
+    steps: Vec<Step>,
+    /// The step being run, and when it began.
     next: usize,
+    step_started: Instant,
     started: Instant,
+    eta: Eta,
+}
+
+fn parts(step: &Step) -> eta::Parts {
+    [step.renders as f64, step.frames_drawn(), step.work()]
 }
 
 impl Progress {
-    fn begin(&self, step: &Step) {
-        let sum = |v: &[f64]| v.iter().sum::<f64>();
-        let (done, left) = (sum(&self.work[..self.next]), sum(&self.work[self.next..]));
-        let (fixed_done, fixed_left) = (sum(&self.fixed[..self.next]), sum(&self.fixed[self.next..]));
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let eta = if done > 0.0 && elapsed > 0.0 {
-            let rate = (elapsed - fixed_done).max(0.0) / done;
-            format!("about {} left", duration(fixed_left + rate * left))
-        } else {
-            "estimating the time left".to_string()
+    fn new(steps: Vec<Step>) -> Progress {
+        let now = Instant::now();
+        Progress { steps, next: 0, step_started: now, started: now, eta: Eta::default() }
+    }
+
+    fn begin(&mut self) {
+        self.step_started = Instant::now();
+        let left = &self.steps[self.next..];
+        let eta = match self.eta.predict(left.iter().map(parts)) {
+            Some(t) => format!("about {} left", duration(t + left.iter().map(|s| s.warm_up_seconds).sum::<f64>())),
+            None => "estimating the time left".to_string(),
         };
-        let n = self.work.len();
+        let n = self.steps.len();
         let width = n.to_string().len();
+        let step = &self.steps[self.next];
         eprintln!(
             "[{:>width$}/{n}] {}: {} {}, {} view(s) at {}x{} ({} elapsed, {eta})",
             self.next + 1,
@@ -275,17 +284,21 @@ impl Progress {
             step.views,
             step.size.0,
             step.size.1,
-            duration(elapsed),
+            duration(self.started.elapsed().as_secs_f64()),
         );
+    }
+
+    /// The step is done: its time goes into the estimate.
+    fn end(&mut self) {
+        let step = &self.steps[self.next];
+        self.eta.record(parts(step), self.step_started.elapsed().as_secs_f64() - step.warm_up_seconds);
+        self.next += 1;
     }
 
     /// A finished row's figures.
     fn result(&self, row: Option<&Row>) {
         let Some(row) = row else { return };
-        eprintln!(
-            "    {:.3} ms GPU a frame, FLIP {:.4}, PSNR {:.1} dB",
-            row.gpu_frame_ms, row.flip, row.psnr_db
-        );
+        eprintln!("    {:.3} ms GPU a frame, FLIP {:.4}, PSNR {:.1} dB", row.gpu_frame_ms, row.flip, row.psnr_db);
     }
 }
 

@@ -198,7 +198,10 @@ pub(super) enum Task {
     /// A reference with these `lights=` pairs, made before the first setting that needs it.
     /// The scene's first is `timed`: measured like a setting and rendered again (the
     /// `reference` row); the others are only rendered for their images, with no warm-up.
-    Reference { lights: Vec<String>, timed: bool },
+    Reference {
+        lights: Vec<String>,
+        timed: bool,
+    },
     Setting(Variant),
 }
 
@@ -223,7 +226,7 @@ const SCENE_LIGHTS_GUESS: usize = 64;
 
 /// Lights at which brute force costs about one frame more than tiled culling, per pixel: fitted
 /// on lavapipe at 160x90 (the demo: 35 ms a frame tiled, 97 ms brute force at 64 lights, 3.3 s
-/// at 4096). Only the weights of the time-left estimate use it; the estimate's rate is measured.
+/// at 4096). Only the time-left estimate uses it, and it measures what a unit of work costs.
 const BRUTE_FORCE_LIGHTS_PER_FRAME: f64 = 40.0;
 
 /// What one step renders: for the time-left estimate and the checks of a plan.
@@ -239,6 +242,8 @@ pub struct Step {
     /// Frames rendered per viewpoint: the least warm-up, the measured frames, and for the
     /// timed reference its second rendering too.
     pub frames: u32,
+    /// Renderers it makes (the timed reference is rendered twice).
+    pub renders: u32,
     /// Point lights drawn (a guess where the scene's own count is used), and whether every
     /// pixel evaluates every one of them (`culling=none`, as the references do).
     pub lights: usize,
@@ -251,53 +256,74 @@ pub struct Step {
 impl Step {
     /// The step's work in pixel-frames, each brute-force pixel weighted by its lights.
     pub fn work(&self) -> f64 {
-        let pixels = self.size.0 as f64 * self.size.1 as f64 * self.views as f64 * self.frames as f64;
+        let pixels = self.size.0 as f64 * self.size.1 as f64 * self.frames_drawn();
         let weight = if self.brute_force { 1.0 + self.lights as f64 / BRUTE_FORCE_LIGHTS_PER_FRAME } else { 1.0 };
         pixels * weight
     }
+
+    /// Frames it draws over all its viewpoints.
+    pub fn frames_drawn(&self) -> f64 {
+        self.views as f64 * self.frames as f64
+    }
 }
 
-/// The `Step` of `task` of scene `bs` under `base` (the run's pairs and the scene's), at `size`
-/// with references `ss` times larger each way, `frames` measured frames a viewpoint.
-pub(super) fn step_of(
-    task: &Task,
-    bs: &BenchScene,
-    base: &[String],
-    size: (u32, u32),
-    ss: u32,
-    frames: u32,
-    warm_up: u32,
-    warm_up_seconds: f64,
-) -> Step {
+/// What every step of a run shares: the size, the references' supersampling, the measured
+/// frames a viewpoint, and the least warm-up of a timed rendering (frames and seconds).
+pub(super) struct Shape {
+    pub size: (u32, u32),
+    pub ss: u32,
+    pub frames: u32,
+    pub warm_up: u32,
+    pub warm_up_seconds: f64,
+}
+
+/// The `Step` of `task` of scene `bs` under `base` (the run's pairs and the scene's).
+pub(super) fn step_of(task: &Task, bs: &BenchScene, base: &[String], shape: &Shape) -> Step {
+    let Shape { size, ss, frames, warm_up, warm_up_seconds } = *shape;
     let last_count = |pairs: &[String]| -> Option<usize> {
         pairs.iter().rev().filter_map(|p| p.strip_prefix("lights=")).find_map(|n| n.parse().ok())
     };
-    let (knob, setting, pairs, reference_frames) = match task {
-        Task::Reference { lights, timed } => {
-            let setting = if lights.is_empty() { "scene's lights".to_string() } else { lights.join(",") };
-            // The timed one: warm-up and frames, then the frames again for the second image.
-            let f = if *timed { warm_up + 2 * frames } else { frames };
-            ("reference".to_string(), format!("{ss}x{ss} supersampled, {setting}"), lights.clone(), Some(f))
-        }
-        Task::Setting(v) => (v.knob.to_string(), v.setting.clone(), v.pairs.clone(), None),
+    let pairs = match task {
+        Task::Reference { lights, .. } => lights,
+        Task::Setting(v) => &v.pairs,
     };
-    let lights = last_count(&pairs).or_else(|| last_count(base)).unwrap_or(SCENE_LIGHTS_GUESS);
-    let brute_force = reference_frames.is_some()
-        || base.iter().chain(&pairs).rev().find(|p| p.starts_with("culling=")).is_some_and(|p| p == "culling=none");
-    let scale = if reference_frames.is_some() { ss } else { 1 };
-    // Every step has one timed rendering but the references made for their images alone.
-    let timed = !matches!(task, Task::Reference { timed: false, .. });
+    let count = last_count(pairs).or_else(|| last_count(base));
     let views = bs.views.len().max(1) as u32;
-    Step {
-        scene: bs.name.clone(),
-        knob,
-        setting,
-        size: (size.0 * scale, size.1 * scale),
-        views,
-        frames: reference_frames.unwrap_or(warm_up + frames),
-        lights,
-        brute_force,
-        warm_up_seconds: if timed { views as f64 * warm_up_seconds } else { 0.0 },
+    let scene = bs.name.clone();
+    match task {
+        Task::Reference { timed, .. } => Step {
+            scene,
+            knob: "reference".into(),
+            setting: match count {
+                Some(n) => format!("{ss}x{ss} supersampled, {n} lights"),
+                None => format!("{ss}x{ss} supersampled, the scene's lights"),
+            },
+            size: (size.0 * ss, size.1 * ss),
+            views,
+            // The timed one: warm-up and frames, then the frames again for the second image.
+            frames: if *timed { warm_up + 2 * frames } else { frames },
+            renders: if *timed { 2 } else { 1 },
+            lights: count.unwrap_or(SCENE_LIGHTS_GUESS),
+            brute_force: true,
+            warm_up_seconds: if *timed { views as f64 * warm_up_seconds } else { 0.0 },
+        },
+        Task::Setting(v) => Step {
+            scene,
+            knob: v.knob.to_string(),
+            setting: v.setting.clone(),
+            size,
+            views,
+            frames: warm_up + frames,
+            renders: 1,
+            lights: count.unwrap_or(SCENE_LIGHTS_GUESS),
+            brute_force: base
+                .iter()
+                .chain(pairs)
+                .rev()
+                .find(|p| p.starts_with("culling="))
+                .is_some_and(|p| p == "culling=none"),
+            warm_up_seconds: views as f64 * warm_up_seconds,
+        },
     }
 }
 

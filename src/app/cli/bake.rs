@@ -19,6 +19,8 @@ pub struct BakeOpts {
 /// `yamidama bake`: makes the content and writes it, or with `--check` compares it.
 pub fn run(opts: &BakeOpts) -> Result<()> {
     let t0 = std::time::Instant::now();
+    // The fortress's textures come first and take the longest (about a second in a release build).
+    eprintln!("bake: making the game's content from src/content: the fortress, the figures, props, the level, sounds");
     let files = crate::content::bake_all(|p| {
         println!("  made {} ({:.1} s)", p.display(), t0.elapsed().as_secs_f64());
     });

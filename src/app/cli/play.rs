@@ -53,6 +53,7 @@ pub fn run(opts: &PlayOpts) -> Result<()> {
             stats_json: None,
             scripts: Vec::new(),
             capture_frame: None,
+            watch: false,
         };
         super::render::run(&ropts)?;
         let abs = std::fs::canonicalize(&out).unwrap_or(out);

@@ -37,6 +37,11 @@ pub struct RenderOpts {
     /// render --capture-frame 1` (docs/tools.md); RenderDoc says where it saved the capture.
     #[arg(long, value_name = "N")]
     pub capture_frame: Option<u32>,
+    /// Keep running: each save of a shader under shaders_glsl/ (or --set shader_dir=PATH),
+    /// includes too, recompiles the shaders that use it, swaps their pipelines and writes the
+    /// frame again; a shader that fails keeps its old pipeline and the error is printed.
+    #[arg(long)]
+    pub watch: bool,
 }
 
 fn render_args(opts: &RenderOpts) -> Result<RenderArgs> {
@@ -67,6 +72,9 @@ pub fn run(opts: &RenderOpts) -> Result<()> {
         }
     }
     let args = render_args(opts)?;
+    if opts.watch {
+        return crate::app::watch_render::run(&args);
+    }
     let out = render(&args, &[])?;
     let s = &out.stats;
     println!(

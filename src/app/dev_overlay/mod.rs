@@ -146,8 +146,9 @@ impl DevOverlay {
         if !self.wants_overlay() || !r.has_overlay() {
             return;
         }
-        let t0 = Instant::now();
+        // Built once, before the clock starts: the row times the layout alone.
         let atlas = self.atlas.get_or_insert_with(Atlas::build);
+        let t0 = Instant::now();
         let e = r.extent();
         let mut c = Canvas::new(atlas, e.width as f32, e.height as f32, scale);
         let top = draw_status(&mut c, &self.shader_status);
@@ -179,7 +180,7 @@ fn draw_status(c: &mut Canvas<'_>, lines: &[String]) -> f32 {
     let shown = lines.len().min(MAX_STATUS_LINES);
     let more = lines.len() > shown;
     let height = line * (shown + more as usize) as f32 + 8.0 * s;
-    c.rect(0.0, 0.0, c.width, height, [0.08, 0.0, 0.0, 0.85]);
+    c.rect(0.0, 0.0, c.width, height, [0.25, 0.0, 0.0, 0.9]);
     let red = [1.0, 0.22, 0.18, 1.0];
     let mut y = 4.0 * s;
     for text in &lines[..shown] {

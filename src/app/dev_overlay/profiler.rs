@@ -18,8 +18,11 @@ fn scale_for(ms: f64) -> f64 {
     [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * decade).find(|s| *s >= ms * 0.999_999).unwrap_or(10.0 * decade)
 }
 
+/// Memory categories on one line of the panel (a dozen, one a line, would make it tall).
+const MEMORY_PER_LINE: usize = 3;
+
 fn mib(bytes: u64) -> String {
-    format!("{:.1} MiB", bytes as f64 / (1024.0 * 1024.0))
+    format!("{:.2} MiB", bytes as f64 / (1024.0 * 1024.0))
 }
 
 /// Where the next line goes and the sizes every line shares.
@@ -63,7 +66,9 @@ impl Lines {
 /// down.
 pub fn draw(c: &mut Canvas<'_>, top: f32, snap: &Snapshot, cpu: &[CpuRow]) {
     let s = c.scale;
-    let rows = snap.passes.len() + snap.cpu.len() + cpu.len() + snap.gpu_memory_bytes.len() + 7;
+    let memory: Vec<String> = snap.gpu_memory_bytes.iter().map(|(k, b)| format!("{k} {}", mib(*b))).collect();
+    let memory_lines: Vec<String> = memory.chunks(MEMORY_PER_LINE).map(|c| format!("  {}", c.join(", "))).collect();
+    let rows = snap.passes.len() + snap.cpu.len() + cpu.len() + memory_lines.len() + 7;
     let mut l = Lines { x: 16.0 * s, y: top + 12.0 * s, size: 12.0 * s, line: 15.0 * s, scale: s };
     c.rect(8.0 * s, top + 8.0 * s, 420.0 * s, l.line * rows as f32 + 8.0 * s, [0.0, 0.0, 0.0, 0.72]);
     let (title, dim) = ([1.0, 0.85, 0.4, 1.0], [0.6, 0.6, 0.6, 1.0]);
@@ -86,8 +91,8 @@ pub fn draw(c: &mut Canvas<'_>, top: f32, snap: &Snapshot, cpu: &[CpuRow]) {
     let total: u64 = snap.gpu_memory_bytes.values().sum();
     l.text(c, dim, &format!("GPU memory: {} allocated", mib(total)));
     let white = [0.85, 0.85, 0.85, 1.0];
-    for (category, bytes) in &snap.gpu_memory_bytes {
-        l.text(c, white, &format!("  {category}: {}", mib(*bytes)));
+    for line in &memory_lines {
+        l.text(c, white, line);
     }
     let lights = &snap.lights;
     let evaluations = lights.light_evaluations as f64 / 1e6;

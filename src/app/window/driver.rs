@@ -50,8 +50,8 @@ pub struct Observation {
     /// Shader hot reload: rounds that swapped pipelines in, and the errors on screen now.
     pub shader_reloads: u64,
     pub shader_errors: Vec<String>,
-    /// From each save being seen to the first frame presented with it (ms).
-    pub shader_seen_to_presented_ms: Vec<f64>,
+    /// From each save to the first frame presented with it (ms).
+    pub shader_saved_to_presented_ms: Vec<f64>,
     /// The bytes of the target `WindowDriver::probe` named, read after the last frame.
     pub probe: Option<Vec<u8>>,
 }
@@ -98,7 +98,7 @@ impl App {
                 swapchain_recreations: self.recreations,
                 shader_reloads: self.hot_reload.reloads,
                 shader_errors: self.hot_reload.error_lines(),
-                shader_seen_to_presented_ms: self.hot_reload.seen_to_presented_ms.clone(),
+                shader_saved_to_presented_ms: self.hot_reload.saved_to_presented_ms.clone(),
                 probe,
             };
             driver.observe(&seen);

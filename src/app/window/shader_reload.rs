@@ -2,7 +2,7 @@
 //! the window when `shader_reload` is on, and between two frames whatever it compiled is
 //! handed to the renderer; errors stay on the overlay and in the log until fixed.
 
-use std::time::Instant;
+use std::time::SystemTime;
 
 use super::App;
 use crate::app::shader_watch::{self, ShaderWatcher};
@@ -13,10 +13,10 @@ pub(super) struct HotReload {
     pub watcher: Option<ShaderWatcher>,
     /// Rounds that swapped pipelines in.
     pub reloads: u64,
-    /// When the change behind the last swap was seen, until the frame showing it is presented.
-    pub pending_since: Option<Instant>,
-    /// From a save being seen to the first frame presented with it, per reload (ms).
-    pub seen_to_presented_ms: Vec<f64>,
+    /// When the file behind the last swap was saved, until the frame showing it is presented.
+    pub pending_since: Option<SystemTime>,
+    /// From a save to the first frame presented with it, per reload (ms).
+    pub saved_to_presented_ms: Vec<f64>,
 }
 
 impl HotReload {
@@ -28,9 +28,9 @@ impl HotReload {
     /// After a frame was presented: how long the last reload took to reach the screen.
     pub fn presented(&mut self) {
         if let Some(seen) = self.pending_since.take() {
-            let ms = seen.elapsed().as_secs_f64() * 1e3;
-            log::info!("shader reload: on screen {ms:.0} ms after the save was seen");
-            self.seen_to_presented_ms.push(ms);
+            let ms = shader_watch::ms_since(seen);
+            log::info!("shader reload: on screen {ms:.0} ms after the save");
+            self.saved_to_presented_ms.push(ms);
         }
     }
 }
@@ -57,11 +57,11 @@ impl App {
             return;
         };
         let Some(batch) = watcher.poll() else { return };
-        let seen_at = batch.seen_at;
+        let saved_at = batch.saved_at;
         let applied = watcher.apply(batch, renderer);
         if !applied.shaders.is_empty() {
             self.hot_reload.reloads += 1;
-            self.hot_reload.pending_since = seen_at;
+            self.hot_reload.pending_since = saved_at;
         }
     }
 }
