@@ -21,6 +21,10 @@ pub fn stage_of(path: &Path) -> Option<shaderc::ShaderKind> {
     STAGES.iter().find(|(e, _)| *e == ext).map(|(_, k)| *k)
 }
 
+/// Includes nest at most this deep: a file that includes itself without a guard is an error,
+/// not a hang.
+pub const MAX_INCLUDE_DEPTH: usize = 32;
+
 /// Where `#include "x"` looks: the including file's folder first, then `dirs` in order, then
 /// `generated` (files given by content: the constants header generated from Rust, which a
 /// running binary carries instead of a folder).
@@ -89,7 +93,10 @@ pub fn compile(
     }
     let files = Rc::new(RefCell::new(vec![path.to_path_buf()]));
     let seen = files.clone();
-    options.set_include_callback(move |requested, _ty, includer, _depth| {
+    options.set_include_callback(move |requested, _ty, includer, depth| {
+        if depth > MAX_INCLUDE_DEPTH {
+            return Err(format!("includes nest deeper than {MAX_INCLUDE_DEPTH} (a file including itself?)"));
+        }
         match includes.resolve(requested, Path::new(includer))? {
             Resolved::File(path, content) => {
                 let resolved_name = path.to_string_lossy().into_owned();

@@ -57,3 +57,14 @@ fn reflection_rejects_garbage() {
     assert!(reflect(&[1, 2, 3]).is_err());
     assert!(reflect(&[0x0723_0203, 0, 0, 0, 0, 0xffff_0000]).is_err());
 }
+
+#[test]
+fn reflection_reads_each_stages_inputs_and_outputs() {
+    let frag = reflect(&spirv("post/tonemap.frag").unwrap()).unwrap();
+    let out0 = frag.interface.iter().find(|v| v.output && v.location == 0).expect("tonemap's colour output");
+    assert_eq!(out0.shape, "vec4<4 bytes>");
+    let vert = reflect(&spirv("deferred/gbuffer.vert").unwrap()).unwrap();
+    assert!(vert.interface.iter().any(|v| !v.output && v.location == 0), "{:?}", vert.interface);
+    // Built-ins (gl_Position) have no location and are not listed.
+    assert!(vert.interface.iter().all(|v| v.shape != "?"), "{:?}", vert.interface);
+}

@@ -1,6 +1,6 @@
 //! Shader hot reload refuses what would break the frame (Xvfb, lavapipe, validation on): a
-//! syntax error saved in an include, and a shader that compiles but no longer fits its pass's
-//! declared layout, each keep the old pipeline (the window goes on showing the same image)
+//! syntax error saved in an include, a shader that compiles but no longer fits its pass's
+//! declared layout, and one whose outputs no longer match its pipeline, each keep the old pipeline (the window goes on showing the same image)
 //! and report `path:line: error` until fixed; fixing them reloads cleanly.
 
 mod common;
@@ -51,14 +51,29 @@ fn a_broken_shader_keeps_the_old_pipeline_and_says_where() {
             edit: Box::new(|dir| replace_in(dir, "deferred/lighting.comp", "binding = 9", "binding = 4")),
             seen: Box::new(|o, base| o.shader_errors.is_empty() && o.probe.as_ref() == Some(&base.hdr)),
         },
+        Step {
+            what: "a colour output the pass has no attachment for",
+            edit: Box::new(|dir| {
+                replace_in(dir, "post/tonemap.frag", "layout(location = 0) out", "layout(location = 1) out");
+            }),
+            seen: Box::new(|o, base| {
+                let refused = o.shader_errors.iter().any(|l| l.contains("tonemap.frag") && l.contains("outputs changed"));
+                refused && o.probe.as_ref() == Some(&base.hdr)
+            }),
+        },
+        Step {
+            what: "the output put back",
+            edit: Box::new(|dir| replace_in(dir, "post/tonemap.frag", "layout(location = 1) out", "layout(location = 0) out")),
+            seen: Box::new(|o, _| o.shader_errors.is_empty()),
+        },
     ];
     let Some((report, timings, last)) = run("reload-errors", steps) else { return };
     for (what, ms) in &timings {
         eprintln!("{what}: seen {ms:.0} ms after the write");
     }
-    assert_eq!(timings.len(), 4);
-    // The two fixes reloaded; the two broken saves did not.
-    assert!(last.shader_reloads >= 2, "{} reloads", last.shader_reloads);
+    assert_eq!(timings.len(), 6);
+    // The three fixes reloaded; the three broken saves did not.
+    assert!(last.shader_reloads >= 3, "{} reloads", last.shader_reloads);
     let stats = report.stats.expect("stats");
     common::assert_no_validation_messages(&stats, &report.validation_messages);
 }

@@ -85,12 +85,19 @@ pub struct RenderDoc {
     capturing: AtomicBool,
 }
 
-/// Once per process: RenderDoc is injected at launch or never.
+/// What was found, once found. "Not attached" is not kept: the lookup is cheap, and where
+/// only RenderDoc's Vulkan layer is enabled the loader brings the library in with the instance.
 static RENDERDOC: OnceLock<Result<RenderDoc, CaptureError>> = OnceLock::new();
 
 /// RenderDoc's API if the process was launched under RenderDoc.
 pub fn renderdoc() -> Result<&'static RenderDoc, CaptureError> {
-    RENDERDOC.get_or_init(find).as_ref().map_err(Clone::clone)
+    if let Some(found) = RENDERDOC.get() {
+        return found.as_ref().map_err(Clone::clone);
+    }
+    match find() {
+        Err(CaptureError::NotAttached) => Err(CaptureError::NotAttached),
+        found => RENDERDOC.get_or_init(|| found).as_ref().map_err(Clone::clone),
+    }
 }
 
 /// True when RenderDoc is attached (and usable).

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant, SystemTime};
 use anyhow::{bail, Context as _, Result};
 
 use crate::render::Renderer;
-use crate::shader_compile::{self, IncludePath, Resolved};
+use crate::shader_compile::{self, IncludePath, Resolved, MAX_INCLUDE_DEPTH};
 use crate::vk::pipeline::PipelineLayoutDesc;
 
 /// How often the sources are looked at.
@@ -28,8 +28,6 @@ const POLL: Duration = Duration::from_millis(100);
 /// How long a change must be quiet before it is compiled (an editor writing a file in pieces,
 /// or saving several at once).
 const SETTLE: Duration = Duration::from_millis(30);
-/// Includes nest at most this deep (a file including itself is an error, not a hang).
-const MAX_INCLUDE_DEPTH: usize = 32;
 
 /// What one round of changes gave.
 #[derive(Debug, Default)]
@@ -378,11 +376,33 @@ fn layouts_running(name: &str) -> Vec<&'static PipelineLayoutDesc> {
     crate::render::passes::all_pipeline_layouts().into_iter().filter(|l| l.shaders.contains(&name)).collect()
 }
 
-/// Whether new SPIR-V fits every layout that runs it.
+/// Whether new SPIR-V fits every layout that runs it, and keeps the inputs and outputs of the
+/// shader that shipped: the pipelines' vertex input state and attachments were made for those
+/// (a vertex input or colour output added by an edit would be read from nothing).
 fn check_layouts(name: &str, spirv: &[u32], layouts: &[&PipelineLayoutDesc]) -> Result<(), String> {
-    let reflection = crate::vk::reflect::reflect(spirv)?;
+    use crate::vk::reflect::reflect;
+    let reflection = reflect(spirv)?;
     for layout in layouts {
         layout.check_shader(name, &reflection)?;
+    }
+    let shipped = crate::vk::pipeline::embedded_spirv(name).and_then(|code| reflect(&code).ok());
+    if let Some(shipped) = shipped {
+        if shipped.stage != reflection.stage {
+            return Err(format!("{name} is a {:?} shader now, a {:?} shader before", reflection.stage, shipped.stage));
+        }
+        if shipped.interface != reflection.interface {
+            let list = |r: &crate::vk::reflect::Reflection| {
+                let each = r.interface.iter().map(|v| {
+                    format!("{} {} {}", if v.output { "out" } else { "in" }, v.location, v.shape)
+                });
+                each.collect::<Vec<_>>().join(", ")
+            };
+            return Err(format!(
+                "{name}'s inputs and outputs changed: [{}], where its pipeline was made for [{}]",
+                list(&reflection),
+                list(&shipped)
+            ));
+        }
     }
     Ok(())
 }

@@ -21,6 +21,12 @@ pub fn spirv(name: &str) -> VkResult<Vec<u32>> {
     }
 }
 
+/// The SPIR-V build.rs embedded for a shader, whatever hot reload did since.
+pub fn embedded_spirv(name: &str) -> Option<Vec<u32>> {
+    let bytes = crate::shaders::get(name)?;
+    ash::util::read_spv(&mut std::io::Cursor::new(bytes)).ok()
+}
+
 fn shader_module(gpu: &Gpu, name: &str) -> VkResult<vk::ShaderModule> {
     let code = spirv(name)?;
     let info = vk::ShaderModuleCreateInfo::default().code(&code);

@@ -23,6 +23,18 @@ pub struct Reflection {
     pub push_constant_size: Option<u32>,
     /// Block type name -> (member name, byte offset) in declaration order.
     pub blocks: HashMap<String, Vec<(String, u32)>>,
+    /// The stage's inputs and outputs by location (built-ins aside), sorted: what the
+    /// pipeline's vertex input state and attachments were made for.
+    pub interface: Vec<InterfaceVariable>,
+}
+
+/// An input or output variable with a location.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct InterfaceVariable {
+    pub output: bool,
+    pub location: u32,
+    /// Its type's shape, e.g. `vec4<4 bytes>` (int and float of one size read the same).
+    pub shape: String,
 }
 
 // Opcodes and enumerants from the SPIR-V specification.
@@ -50,10 +62,13 @@ const DEC_BUFFER_BLOCK: u32 = 3;
 const DEC_MATRIX_STRIDE: u32 = 7;
 const DEC_BINDING: u32 = 33;
 const DEC_DESCRIPTOR_SET: u32 = 34;
+const DEC_LOCATION: u32 = 30;
 const DEC_OFFSET: u32 = 35;
 
 const SC_UNIFORM_CONSTANT: u32 = 0;
+const SC_INPUT: u32 = 1;
 const SC_UNIFORM: u32 = 2;
+const SC_OUTPUT: u32 = 3;
 const SC_PUSH_CONSTANT: u32 = 9;
 const SC_STORAGE_BUFFER: u32 = 12;
 
@@ -73,6 +88,23 @@ enum Type {
     Struct(Vec<u32>),
     /// Pointee type (the storage class is taken from the variable).
     Pointer(u32),
+}
+
+/// A type's shape for interface comparison (nesting bounded: SPIR-V from a user may be odd).
+fn shape_of(id: u32, types: &HashMap<u32, Type>, constants: &HashMap<u32, u32>, depth: u32) -> String {
+    if depth > 8 {
+        return "?".into();
+    }
+    match types.get(&id) {
+        Some(Type::Scalar(b)) => format!("<{b} bytes>"),
+        Some(Type::Vector(c, n)) => format!("vec{n}{}", shape_of(*c, types, constants, depth + 1)),
+        Some(Type::Matrix(c, n)) => format!("mat{n}x{}", shape_of(*c, types, constants, depth + 1)),
+        Some(Type::Array(e, len)) => {
+            format!("{}[{}]", shape_of(*e, types, constants, depth + 1), constants.get(len).copied().unwrap_or(0))
+        }
+        Some(Type::Struct(m)) => format!("struct of {}", m.len()),
+        _ => "?".into(),
+    }
 }
 
 fn string_at(words: &[u32]) -> String {
@@ -153,7 +185,7 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
             }
             OP_VARIABLE if a.len() >= 3 => variables.push((a[1], a[0], a[2])),
             OP_DECORATE if a.len() >= 2 => match a[1] {
-                DEC_BINDING | DEC_DESCRIPTOR_SET if a.len() >= 3 => {
+                DEC_BINDING | DEC_DESCRIPTOR_SET | DEC_LOCATION if a.len() >= 3 => {
                     decorations.insert((a[0], a[1]), a[2]);
                 }
                 d => flags.entry(a[0]).or_default().push(d),
@@ -228,6 +260,18 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
                 .collect();
             out.blocks.insert(block_name(), list);
         }
+        if storage == SC_INPUT || storage == SC_OUTPUT {
+            if let Some(location) = decorations.get(&(id, DEC_LOCATION)) {
+                let shape = shape_of(pointee, &types, &constants, 0);
+                let array = if count > 1 { format!("[{count}]") } else { String::new() };
+                out.interface.push(InterfaceVariable {
+                    output: storage == SC_OUTPUT,
+                    location: *location,
+                    shape: shape + &array,
+                });
+            }
+            continue;
+        }
         if storage == SC_PUSH_CONSTANT {
             out.push_constant_size = Some(size_of(pointee, &types, &constants, &member_offsets));
             continue;
@@ -256,5 +300,6 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
         out.bindings.push(ReflectedBinding { set: *set, binding: *binding, ty, count, name });
     }
     out.bindings.sort_by_key(|b| (b.set, b.binding));
+    out.interface.sort();
     Ok(out)
 }
