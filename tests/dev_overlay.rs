@@ -7,9 +7,7 @@
 mod common;
 
 use yamidama::app::dev_overlay::row_keys;
-use yamidama::app::window::{
-    display_available, play, DriverAction, Observation, PlayArgs, WindowDriver, WindowState,
-};
+use yamidama::app::window::{display_available, play, DriverAction, Observation, PlayArgs, WindowDriver, WindowState};
 use yamidama::render::frame_data::View;
 use yamidama::render::stats::Stats;
 use yamidama::settings::Settings;
@@ -132,5 +130,9 @@ fn f1_shows_the_profiler_and_the_knob_panel_rebuilds_the_renderer_with_a_new_sha
     assert_eq!(shadow_width(hidden), Some(1024), "and the knob's value stays");
     assert!(seen.iter().all(|s| s.validation == (0, 0)), "validation messages along the way");
     // The window's stats carry the app's CPU rows beside the renderer's.
-    assert!(stats.profile.cpu.contains_key("input") && stats.profile.cpu.contains_key("record"), "{:?}", stats.profile.cpu);
+    assert!(
+        stats.profile.cpu.contains_key("input") && stats.profile.cpu.contains_key("record"),
+        "{:?}",
+        stats.profile.cpu
+    );
 }

@@ -88,8 +88,7 @@ fn measure_the_overlays_cost() {
     let ctx = create_context(&yamidama::app::DeviceOptions::default(), Vec::new(), false).expect("a Vulkan device");
     let scene = Scene::load(None).expect("the demo");
     let camera = Camera::looking_at(scene.camera.position, scene.camera.target, scene.camera.fov_y_degrees);
-    let mut settings = Settings::default();
-    settings.overlay = true;
+    let settings = Settings { overlay: true, ..Default::default() };
     let mut r = offscreen_renderer(&ctx.gpu, &scene, (1280, 720), View::Lit, &settings).expect("renderer");
     let mut dev = DevOverlay::default();
     dev.key("F2", true, false);

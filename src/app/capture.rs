@@ -16,9 +16,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 /// The help's advice, for every "not attached" message.
-pub const LAUNCH_HINT: &str =
-    "launch yamidama under RenderDoc, e.g. `renderdoccmd capture yamidama render --capture-frame 1` \
-     (or the RenderDoc UI's Launch Application)";
+pub const LAUNCH_HINT: &str = "launch yamidama under RenderDoc, e.g. `renderdoccmd capture yamidama render \
+     --capture-frame 1` or `renderdoccmd capture yamidama play` (or the RenderDoc UI's Launch Application)";
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum CaptureError {

@@ -182,7 +182,12 @@ impl Timings {
 
     /// A frame's CPU time, begun at `t0`, recorded from `recording` and submitted from
     /// `submitting` until now: the whole (`cpu_frame_ms`) and its three phases.
-    pub fn record_frame_cpu(&mut self, t0: std::time::Instant, recording: std::time::Instant, submitting: std::time::Instant) {
+    pub fn record_frame_cpu(
+        &mut self,
+        t0: std::time::Instant,
+        recording: std::time::Instant,
+        submitting: std::time::Instant,
+    ) {
         let now = std::time::Instant::now();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         self.record_cpu(ms(now - t0));

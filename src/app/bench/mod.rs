@@ -15,9 +15,9 @@
 //! content. Results: `DIR/bench.json`, `DIR/bench.md` and plots.
 //!
 //! `plan.rs` says what is measured and in which steps, `eta.rs` estimates the time they have
-//! left, `measure.rs` renders and times them, `compare.rs` measures
-//! the error, `report.rs` holds the rows and writes the tables, `plots.rs` draws them; this
-//! file runs them in that order.
+//! left, `measure.rs` renders and times them, `compare.rs` measures the error, `report.rs`
+//! holds the rows and writes the tables, `plots.rs` draws them; this file runs them in that
+//! order.
 
 mod compare;
 mod eta;
@@ -267,6 +267,8 @@ impl Progress {
 
     fn begin(&mut self) {
         self.step_started = Instant::now();
+        // The steps are the plan's, one for each task run: none missing but for a bug.
+        let Some(step) = self.steps.get(self.next) else { return };
         let left = &self.steps[self.next..];
         let eta = match self.eta.predict(left.iter().map(parts)) {
             Some(t) => format!("about {} left", duration(t + left.iter().map(|s| s.warm_up_seconds).sum::<f64>())),
@@ -274,7 +276,6 @@ impl Progress {
         };
         let n = self.steps.len();
         let width = n.to_string().len();
-        let step = &self.steps[self.next];
         eprintln!(
             "[{:>width$}/{n}] {}: {} {}, {} view(s) at {}x{} ({} elapsed, {eta})",
             self.next + 1,
@@ -290,7 +291,7 @@ impl Progress {
 
     /// The step is done: its time goes into the estimate.
     fn end(&mut self) {
-        let step = &self.steps[self.next];
+        let Some(step) = self.steps.get(self.next) else { return };
         self.eta.record(parts(step), self.step_started.elapsed().as_secs_f64() - step.warm_up_seconds);
         self.next += 1;
     }

@@ -71,9 +71,9 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
     match knob {
         "lights" | "lights (brute force)" => {
             let brute = knob != "lights";
-            // The same few counts tiled and brute force: they share their references, and
-            // brute force at 4096 lights is minutes a frame on a CPU rasteriser (the reference
-            // at 2x2 the size above all).
+            // The same few counts tiled and brute force: they share their references. Brute
+            // force at 4096 lights took 3.3 s a frame at 160x90 on lavapipe, its reference at
+            // 320x180 most of two minutes: more than all the rest of the quick run.
             let few: &[&'static str] = &["64", "256"];
             let culling = if brute { "culling=none" } else { "culling=tiled" };
             pick(&["64", "256", "1024", "4096"], few)

@@ -28,7 +28,8 @@ pub struct BenchOpts {
     /// A quick look, the test suite's run: a few settings of six knobs on the built-in demo, at
     /// 160x90 and 3 frames unless --size and --frames say otherwise, references 2x2
     /// supersampled with 256 lights at most. About half a minute on lavapipe (2 CPU cores);
-    /// seconds on a GPU. The full bench on lavapipe: 15 minutes at 320x180.
+    /// on a GPU, little more than its 13 half-second warm-ups. The full bench on lavapipe:
+    /// about 15 minutes at 320x180.
     #[arg(long)]
     pub quick: bool,
     /// Where to write bench.md, bench.json and the plots.

@@ -31,7 +31,11 @@ fn rows() -> &'static [Row] {
     use Values::{Ladder, Words};
     const ROWS: &[Row] = &[
         Row { key: "quality", values: Words, live: false },
-        Row { key: "exposure", values: Ladder(&[0.25, 0.5, 0.7, 1.0, 1.4, 2.0, 4.0], |s| Some(s.exposure as f64)), live: true },
+        Row {
+            key: "exposure",
+            values: Ladder(&[0.25, 0.5, 0.7, 1.0, 1.4, 2.0, 4.0], |s| Some(s.exposure as f64)),
+            live: true,
+        },
         Row {
             key: "sun_intensity",
             values: Ladder(&[0.0, 0.5, 1.0, 2.0, 4.0, 8.0], |s| Some(s.sun_intensity as f64)),
@@ -39,13 +43,21 @@ fn rows() -> &'static [Row] {
         },
         Row { key: "tonemap", values: Words, live: true },
         Row { key: "shadow_filter", values: Words, live: false },
-        Row { key: "shadow_size", values: Ladder(&[512.0, 1024.0, 2048.0, 4096.0], |s| Some(s.shadow.size as f64)), live: false },
+        Row {
+            key: "shadow_size",
+            values: Ladder(&[512.0, 1024.0, 2048.0, 4096.0], |s| Some(s.shadow.size as f64)),
+            live: false,
+        },
         Row {
             key: "shadow_blur",
             values: Ladder(&[0.0, 1.0, 2.0, 4.0, 8.0, 16.0], |s| Some(s.shadow.blur_radius as f64)),
             live: false,
         },
-        Row { key: "bloom", values: Ladder(&[0.0, 0.2, 0.4, 0.8, 1.2, 2.0], |s| Some(s.bloom.intensity as f64)), live: true },
+        Row {
+            key: "bloom",
+            values: Ladder(&[0.0, 0.2, 0.4, 0.8, 1.2, 2.0], |s| Some(s.bloom.intensity as f64)),
+            live: true,
+        },
         Row {
             key: "bloom_levels",
             values: Ladder(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0], |s| Some(s.bloom.levels as f64)),

@@ -118,7 +118,8 @@ mod tests {
 
     #[test]
     fn the_bars_scale_is_a_round_number_at_or_above_the_worst() {
-        for (worst, full) in [(0.7, 1.0), (1.0, 1.0), (1.2, 2.0), (3.0, 5.0), (0.031, 0.05), (70.0, 100.0), (0.0, 0.01)] {
+        for (worst, full) in [(0.7, 1.0), (1.0, 1.0), (1.2, 2.0), (3.0, 5.0), (0.031, 0.05), (70.0, 100.0), (0.0, 0.01)]
+        {
             let got = scale_for(worst);
             assert!((got - full).abs() < full * 1e-9, "{worst}: {got}, not {full}");
         }

@@ -86,6 +86,8 @@ pub(super) fn poll_pads(pads: &mut gilrs::Gilrs, game: &mut GameSession) {
 }
 
 /// The debug keys: V cycles the debug views; C switches light culling (tiled, brute force).
+/// F1 and F2, the profiler and the knob panel, are the dev overlay's (`app/dev_overlay/`),
+/// which takes them before the game or the fly camera sees them.
 pub(super) fn debug_key(code: KeyCode, r: &mut Renderer) {
     match code {
         KeyCode::KeyV => {

@@ -337,10 +337,10 @@ impl ApplicationHandler for App {
             WindowEvent::Occluded(occluded) => self.occluded = occluded,
             WindowEvent::KeyboardInput { event, .. } => {
                 if let PhysicalKey::Code(code) = event.physical_key {
-                // F1, F2 and the knob panel's keys while it shows: the dev overlay's alone.
-                if self.dev.key(&format!("{code:?}"), event.state == ElementState::Pressed, event.repeat) {
-                    return;
-                }
+                    // F1, F2 and the knob panel's keys while it shows: the dev overlay's alone.
+                    if self.dev.key(&format!("{code:?}"), event.state == ElementState::Pressed, event.repeat) {
+                        return;
+                    }
                     let pressed = event.state == ElementState::Pressed && !event.repeat;
                     match &mut self.game {
                         Some(g) if !event.repeat => g.key(&format!("{code:?}"), event.state == ElementState::Pressed),
