@@ -92,9 +92,14 @@ fn render_watch_writes_the_frame_again_after_a_save_and_keeps_it_on_an_error() {
 
     // Fixed again: the frame is rewritten, with no validation message at any point.
     std::fs::write(&lighting, &text).unwrap();
-    std::fs::write(&tonemap, std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders_glsl/include/tonemap.glsl"),
-    ).unwrap()).unwrap();
+    std::fs::write(
+        &tonemap,
+        std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders_glsl/include/tonemap.glsl"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let line = w.expect_line("reloaded");
     assert!(line.contains("post/tonemap.frag"), "{line}");
     assert_eq!(image::open(&out).unwrap().to_rgba8(), before, "the original shaders draw the original frame");

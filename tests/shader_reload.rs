@@ -38,7 +38,7 @@ fn a_saved_shader_is_seen_in_the_running_window() {
             seen: Box::new(|o, base| o.probe.as_ref() == Some(&base.hdr)),
         },
     ];
-    let Some((report, timings, last)) = run("reload", steps) else { return };
+    let Some(shader_reload_window::Outcome { report, timings, last }) = run("reload", steps) else { return };
     for (what, ms) in &timings {
         eprintln!("{what}: seen in the window {ms:.0} ms after the write");
     }

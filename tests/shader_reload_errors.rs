@@ -19,21 +19,26 @@ fn line_of(file: &str, text: &str) -> usize {
 #[test]
 fn a_broken_shader_keeps_the_old_pipeline_and_says_where() {
     let brdf_line = line_of("include/brdf.glsl", BRDF_ANCHOR);
-    let expect_at = format!("brdf.glsl:{}: error", brdf_line + 1);
+    // Shown from the watched folder's name on, as a user reads it in the tree.
+    let expect_at = format!("shaders_glsl/include/brdf.glsl:{}: error", brdf_line + 1);
     let steps = vec![
         Step {
             what: "a syntax error in an include",
             // A line after the anchor that is not GLSL: every shader including brdf.glsl fails.
-            edit: Box::new(|dir| replace_in(dir, "include/brdf.glsl", BRDF_ANCHOR, "#ifndef BRDF_GLSL\nthis is not glsl")),
+            edit: Box::new(|dir| {
+                replace_in(dir, "include/brdf.glsl", BRDF_ANCHOR, "#ifndef BRDF_GLSL\nthis is not glsl")
+            }),
             seen: Box::new(move |o, base| {
-                let named = o.shader_errors.iter().any(|l| l.contains(&expect_at));
+                let named = o.shader_errors.iter().any(|l| l.starts_with(&expect_at));
                 // The old pipelines still draw the same image.
                 named && o.probe.as_ref() == Some(&base.hdr)
             }),
         },
         Step {
             what: "the include fixed",
-            edit: Box::new(|dir| replace_in(dir, "include/brdf.glsl", "#ifndef BRDF_GLSL\nthis is not glsl", BRDF_ANCHOR)),
+            edit: Box::new(|dir| {
+                replace_in(dir, "include/brdf.glsl", "#ifndef BRDF_GLSL\nthis is not glsl", BRDF_ANCHOR)
+            }),
             seen: Box::new(|o, base| o.shader_errors.is_empty() && o.probe.as_ref() == Some(&base.hdr)),
         },
         Step {
@@ -57,17 +62,20 @@ fn a_broken_shader_keeps_the_old_pipeline_and_says_where() {
                 replace_in(dir, "post/tonemap.frag", "layout(location = 0) out", "layout(location = 1) out");
             }),
             seen: Box::new(|o, base| {
-                let refused = o.shader_errors.iter().any(|l| l.contains("tonemap.frag") && l.contains("outputs changed"));
+                let refused =
+                    o.shader_errors.iter().any(|l| l.contains("tonemap.frag") && l.contains("outputs changed"));
                 refused && o.probe.as_ref() == Some(&base.hdr)
             }),
         },
         Step {
             what: "the output put back",
-            edit: Box::new(|dir| replace_in(dir, "post/tonemap.frag", "layout(location = 1) out", "layout(location = 0) out")),
+            edit: Box::new(|dir| {
+                replace_in(dir, "post/tonemap.frag", "layout(location = 1) out", "layout(location = 0) out")
+            }),
             seen: Box::new(|o, _| o.shader_errors.is_empty()),
         },
     ];
-    let Some((report, timings, last)) = run("reload-errors", steps) else { return };
+    let Some(shader_reload_window::Outcome { report, timings, last }) = run("reload-errors", steps) else { return };
     for (what, ms) in &timings {
         eprintln!("{what}: seen {ms:.0} ms after the write");
     }

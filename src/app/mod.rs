@@ -11,8 +11,8 @@ pub mod headless;
 pub mod plot;
 pub mod replay;
 pub mod shader_watch;
-pub mod watch_render;
 pub mod soak;
+pub mod watch_render;
 pub mod window;
 
 use std::path::Path;

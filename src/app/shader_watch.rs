@@ -149,8 +149,11 @@ impl ShaderWatcher {
             return applied;
         }
         let names: Vec<String> = batch.compiled.iter().map(|(n, _)| n.clone()).collect();
-        let previous: Vec<(String, _)> =
-            batch.compiled.into_iter().map(|(name, code)| (name.clone(), crate::shaders::replace(&name, code))).collect();
+        let previous: Vec<(String, _)> = batch
+            .compiled
+            .into_iter()
+            .map(|(name, code)| (name.clone(), crate::shaders::replace(&name, code)))
+            .collect();
         match renderer.reload_shaders(&names) {
             Ok(passes) => {
                 for name in &names {
@@ -171,7 +174,8 @@ impl ShaderWatcher {
                 for (name, code) in previous {
                     crate::shaders::restore(&name, code);
                 }
-                let error = format!("{}: the new pipelines could not be made ({e}); the old ones are kept", names.join(", "));
+                let error =
+                    format!("{}: the new pipelines could not be made ({e}); the old ones are kept", names.join(", "));
                 log::error!("shader reload: {error}");
                 for name in names {
                     self.errors.insert(name, error.clone());
@@ -182,11 +186,17 @@ impl ShaderWatcher {
         applied
     }
 
-    /// The errors on screen now: each failing shader's message lines.
+    /// The errors on screen now: each failing shader's message lines, paths from the watched
+    /// folder's name on (`shaders_glsl/include/brdf.glsl:10: error: ...`; the log has them whole).
     pub fn error_lines(&self) -> Vec<String> {
         let mut lines = Vec::new();
+        let prefix = self.dir.parent().map(|p| format!("{}/", p.display()));
         for error in self.errors.values() {
-            lines.extend(error.lines().filter(|l| !l.trim().is_empty()).map(str::to_string));
+            let shown = |l: &str| match &prefix {
+                Some(p) => l.replace(p.as_str(), ""),
+                None => l.to_string(),
+            };
+            lines.extend(error.lines().filter(|l| !l.trim().is_empty()).map(shown));
         }
         lines.dedup();
         lines
@@ -287,7 +297,12 @@ impl WatchState {
             .iter()
             .filter(|(stage, deps)| changed.contains(*stage) || deps.iter().any(|d| changed.contains(d)))
             .map(|(stage, _)| stage.clone())
-            .chain(changed.iter().filter(|p| shader_compile::stage_of(p).is_some() && !self.deps.contains_key(*p)).cloned())
+            .chain(
+                changed
+                    .iter()
+                    .filter(|p| shader_compile::stage_of(p).is_some() && !self.deps.contains_key(*p))
+                    .cloned(),
+            )
             .collect();
         for stage in affected {
             let name = self.name_of(&stage);
@@ -308,7 +323,10 @@ impl WatchState {
             }
             match shader_compile::compile(compiler, &stage, &self.includes, cfg!(debug_assertions)) {
                 Ok(compiled) => {
-                    self.deps.insert(stage.clone(), compiled.files.iter().map(|f| f.canonicalize().unwrap_or(f.clone())).collect());
+                    self.deps.insert(
+                        stage.clone(),
+                        compiled.files.iter().map(|f| f.canonicalize().unwrap_or(f.clone())).collect(),
+                    );
                     match check_layouts(&name, &compiled.spirv, &layouts) {
                         Ok(()) => batch.compiled.push((name, compiled.spirv)),
                         Err(e) => batch.failed.push((
@@ -392,9 +410,10 @@ fn check_layouts(name: &str, spirv: &[u32], layouts: &[&PipelineLayoutDesc]) -> 
         }
         if shipped.interface != reflection.interface {
             let list = |r: &crate::vk::reflect::Reflection| {
-                let each = r.interface.iter().map(|v| {
-                    format!("{} {} {}", if v.output { "out" } else { "in" }, v.location, v.shape)
-                });
+                let each = r
+                    .interface
+                    .iter()
+                    .map(|v| format!("{} {} {}", if v.output { "out" } else { "in" }, v.location, v.shape));
                 each.collect::<Vec<_>>().join(", ")
             };
             return Err(format!(

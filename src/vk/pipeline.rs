@@ -97,7 +97,10 @@ impl PipelineLayoutDesc {
                 .get(b.set as usize)
                 .ok_or_else(|| format!("{name}: {shader} uses set {} which the layout does not have", b.set))?;
             let d = set.iter().find(|d| d.binding == b.binding).ok_or_else(|| {
-                format!("{name}: {shader} uses set {} binding {} ({}) missing from the layout", b.set, b.binding, b.name)
+                format!(
+                    "{name}: {shader} uses set {} binding {} ({}) missing from the layout",
+                    b.set, b.binding, b.name
+                )
             })?;
             if d.ty != b.ty {
                 return Err(format!(
@@ -112,7 +115,10 @@ impl PipelineLayoutDesc {
                 ));
             }
             if !d.stages.contains(r.stage) {
-                return Err(format!("{name}: {shader}: binding {} ({}) is not visible to {:?}", b.binding, b.name, r.stage));
+                return Err(format!(
+                    "{name}: {shader}: binding {} ({}) is not visible to {:?}",
+                    b.binding, b.name, r.stage
+                ));
             }
             if b.set > 0 && d.name != b.name {
                 return Err(format!(

@@ -4,7 +4,9 @@
 
 #![allow(dead_code)] // Each test file uses part of it.
 
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use yamidama::app::window::{
@@ -18,13 +20,26 @@ use super::common;
 /// The lighting pass's last store: the tests replace it to paint every lit pixel.
 pub const LIT_STORE: &str = "imageStore(hdr_out, pixel, vec4(result, 1.0));";
 
+/// Writes an edit into the copy of the sources (its folder).
+pub type Edit = Box<dyn FnMut(&Path)>;
+/// True once the window shows an edit's effect.
+pub type Seen = Box<dyn FnMut(&Observation, &Baseline) -> bool>;
+/// Each step's time from its write to the window showing it (ms).
+pub type Timings = Vec<(&'static str, f64)>;
+
 /// One edit and what must be seen after it.
 pub struct Step {
     pub what: &'static str,
-    /// (file under the copy, its new content), written when the step starts.
-    pub edit: Box<dyn FnMut(&Path)>,
-    /// True once the window shows the edit's effect.
-    pub seen: Box<dyn FnMut(&Observation, &Baseline) -> bool>,
+    pub edit: Edit,
+    pub seen: Seen,
+}
+
+/// What a run gives the test.
+pub struct Outcome {
+    pub report: WindowReport,
+    pub timings: Timings,
+    /// The last observation of the window.
+    pub last: Observation,
 }
 
 /// What the window showed before any edit.
@@ -39,16 +54,19 @@ struct Driver {
     next: usize,
     started: Option<Instant>,
     baseline: Option<Baseline>,
-    /// (step, ms from the write to the window showing it)
-    pub timings: Vec<(&'static str, f64)>,
+    timings: Timings,
     last: Option<Observation>,
     give_up: Duration,
     done: bool,
+    /// Where the timings and the last observation go when the driver says exit.
+    out: Rc<RefCell<Option<(Timings, Observation)>>>,
 }
 
 impl WindowDriver for Driver {
     fn next(&mut self, s: &WindowState) -> DriverAction {
         if self.done {
+            let last = self.last.clone().expect("observed");
+            *self.out.borrow_mut() = Some((std::mem::take(&mut self.timings), last));
             return DriverAction::Exit;
         }
         if let Some(started) = self.started {
@@ -74,7 +92,7 @@ impl WindowDriver for Driver {
 
     fn observe(&mut self, seen: &Observation) {
         let Some(hdr) = seen.probe.clone() else { return };
-        let baseline = self.baseline.get_or_insert_with(|| Baseline { hdr }).clone();
+        let baseline = self.baseline.get_or_insert(Baseline { hdr }).clone();
         match self.started {
             None => {
                 if self.next == self.steps.len() {
@@ -97,9 +115,9 @@ impl WindowDriver for Driver {
     }
 }
 
-/// Runs `steps` against a window whose shaders are a copy of the project's; returns the
-/// report, each step's time from its write to the window showing it, and the last observation.
-pub fn run(tag: &str, steps: Vec<Step>) -> Option<(WindowReport, Vec<(&'static str, f64)>, Observation)> {
+/// Runs `steps` against a window whose shaders are a copy of the project's; None when the
+/// test is skipped for want of a display.
+pub fn run(tag: &str, steps: Vec<Step>) -> Option<Outcome> {
     if !display_available() {
         if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
             eprintln!("skipped on request: no display");
@@ -121,7 +139,7 @@ pub fn run(tag: &str, steps: Vec<Step>) -> Option<(WindowReport, Vec<(&'static s
         game: None,
         cli_pairs: Vec::new(),
     };
-    // A debug build compiles shaders slowly: a minute per edit is a failure, not a wait.
+    let out = Rc::new(RefCell::new(None));
     let driver = Driver {
         dir,
         steps,
@@ -130,39 +148,14 @@ pub fn run(tag: &str, steps: Vec<Step>) -> Option<(WindowReport, Vec<(&'static s
         baseline: None,
         timings: Vec::new(),
         last: None,
+        // A debug build compiles shaders slowly, but two minutes for one edit is a failure.
         give_up: Duration::from_secs(120),
         done: false,
+        out: out.clone(),
     };
-    let shared = std::rc::Rc::new(std::cell::RefCell::new(None));
-    let report = play(args, Some(Box::new(Recorder { inner: driver, out: shared.clone() }))).expect("window run");
-    let (timings, last) = shared.borrow_mut().take().expect("the driver finished");
-    Some((report, timings, last))
-}
-
-/// Hands the driver's findings back when the window drops it.
-struct Recorder {
-    inner: Driver,
-    out: std::rc::Rc<std::cell::RefCell<Option<(Vec<(&'static str, f64)>, Observation)>>>,
-}
-
-impl WindowDriver for Recorder {
-    fn next(&mut self, s: &WindowState) -> DriverAction {
-        let a = self.inner.next(s);
-        if a == DriverAction::Exit {
-            let last = self.inner.last.clone().expect("observed");
-            *self.out.borrow_mut() = Some((std::mem::take(&mut self.inner.timings), last));
-        }
-        a
-    }
-    fn wants_observation(&mut self, s: &WindowState) -> bool {
-        self.inner.wants_observation(s)
-    }
-    fn probe(&self) -> Option<&'static str> {
-        self.inner.probe()
-    }
-    fn observe(&mut self, seen: &Observation) {
-        self.inner.observe(seen)
-    }
+    let report = play(args, Some(Box::new(driver))).expect("window run");
+    let (timings, last) = out.borrow_mut().take().expect("the driver finished");
+    Some(Outcome { report, timings, last })
 }
 
 /// Replaces `from` with `to` in a file of the copy (the text must be there).

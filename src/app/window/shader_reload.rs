@@ -63,5 +63,7 @@ impl App {
             self.hot_reload.reloads += 1;
             self.hot_reload.pending_since = saved_at;
         }
+        // On screen until fixed (in the viewer the overlay pass comes with the first error).
+        self.dev.set_shader_status(watcher.error_lines());
     }
 }
