@@ -29,7 +29,7 @@ TEST_PACKAGES := vulkan-validationlayers xvfb xauth
 GLTF_VALIDATOR_DIR ?= $(HOME)/.cache/yamidama/node
 
 play: deps-play lua-seed
-	@$(MAKE) --no-print-directory shaderc-note
+	@$(MAKE) --no-print-directory shaderc-note SHADERC_PROFILE=--release
 	$(CARGO) build --release
 	@$(MAKE) --no-print-directory shaderc-cache
 	"$${CARGO_TARGET_DIR:-target}/release/yamidama" play $(ARGS)
@@ -136,7 +136,7 @@ docs-images: build
 # The soak (docs/perf.md): the game in a window under Xvfb for MINUTES (default 60), replays
 # on a loop through the menus and resizes, memory sampled; out/soak/soak.{tsv,png,md}.
 soak: deps-test
-	@$(MAKE) --no-print-directory shaderc-note
+	@$(MAKE) --no-print-directory shaderc-note SHADERC_PROFILE=--release
 	$(CARGO) build --release
 	@$(MAKE) --no-print-directory shaderc-cache
 	YAMIDAMA_BIN="$${CARGO_TARGET_DIR:-target}/release/yamidama" tools/soak.sh $(or $(MINUTES),60)
@@ -177,10 +177,14 @@ shaderc-cache:
 # Before a build. A library a build left in the target folder but not cached yet is cached
 # first (a build of another profile then links it instead of compiling it again). With none
 # anywhere, cargo compiles shaderc from source and shows nothing but "shaderc-sys(build)" for
-# minutes (nothing at all where its output is not a terminal, as in CI): say so, once.
+# minutes (nothing at all where its output is not a terminal, as in CI): say so, once. It is
+# compiled here, alone, and cached before the real build: build.rs and the game (hot reload)
+# both link it, as a build dependency and a normal one, and a build that found no library would
+# compile it twice, once for each. SHADERC_PROFILE: the build's profile flag (--release or none).
 shaderc-note: shaderc-cache
 	@if [ ! -f "$(SHADERC_LIB_DIR)/libshaderc_combined.a" ]; then \
 		echo "shaderc (the GLSL compiler, C++) is not cached yet: cargo compiles it from source now, once, about 9 minutes on 2 cores ($$(nproc) here) with no output of its own; the library is then kept in $(SHADERC_LIB_DIR) for every later build"; \
+		$(CARGO) build $(SHADERC_PROFILE) -p shaderc-sys && $(MAKE) --no-print-directory shaderc-cache; \
 	fi
 
 clean-shaderc:

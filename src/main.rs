@@ -31,6 +31,9 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Play in a window (the default). Without a display, renders the demo headless instead.
+    #[command(
+        after_help = "Developer keys, in the game and the viewer: F1 the frame profiler (per-pass GPU ms, CPU phases, memory, counts), F2 the knob panel (arrows select and change, PageUp/PageDown by five), F3 the enemies' debug overlay (game), F9 a RenderDoc capture of the next frame (when launched under RenderDoc), V cycles the debug views, C the light culling. Shader hot reload: --set shader_reload=on (on by default in debug builds) recompiles edited shaders_glsl/ files while the window runs; errors show at the top of the window. docs/tools.md."
+    )]
     Play(PlayOpts),
     /// Render frames without a window and write the last one to PNG.
     #[command(after_help = help_text())]
@@ -38,7 +41,7 @@ enum Command {
     /// Measure what every quality knob costs in GPU time and how far it is from the reference
     /// (FLIP, PSNR, worst tile), with memory; writes DIR/bench.md, DIR/bench.json and plots.
     #[command(
-        after_help = "Full run: the fortress and the courtyard's figures, every knob (docs/bench). --quick: the demo and a few settings, for the test suite. A full run takes minutes on a GPU, about 15 on lavapipe at 320x180."
+        after_help = "Full run: the fortress and the courtyard's figures, every knob (docs/bench). --quick: the demo and a few settings at 160x90 and 3 frames, for the test suite (about half a minute on lavapipe, 2 cores). A full run takes minutes on a GPU, about 15 on lavapipe at 320x180."
     )]
     Bench(BenchOpts),
     /// Play a recorded input file back on the fixed tick and print one line,
