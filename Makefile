@@ -47,6 +47,7 @@ test: deps-test gltf-validator lua-seed
 	$(CARGO) build --all-targets
 	@$(MAKE) --no-print-directory shaderc-cache
 	$(CARGO) clippy --all-targets -- -D warnings
+	$(CARGO) clippy --lib --features profile -- -D warnings
 	@$(if $(GPU),,icd=$(LVP_ICD); [ -n "$$icd" ] || { echo "lavapipe's ICD file is missing from /usr/share/vulkan/icd.d (mesa-vulkan-drivers)"; exit 1; })
 	$(if $(GPU),,VK_DRIVER_FILES=$(LVP_ICD)) YAMIDAMA_REQUIRE_VALIDATION=1 YAMIDAMA_REQUIRE_GLTF_VALIDATOR=1 NODE_PATH=$(GLTF_VALIDATOR_DIR)/node_modules \
 		xvfb-run -a -s "-screen 0 1280x1024x24" $(CARGO) test -- $(TEST_ARGS)

@@ -7,7 +7,7 @@
 mod common;
 
 use yamidama::app::dev_overlay::row_keys;
-use yamidama::app::window::{display_available, play, DriverAction, Observation, PlayArgs, WindowDriver, WindowState};
+use yamidama::app::window::{play, DriverAction, Observation, PlayArgs, WindowDriver, WindowState};
 use yamidama::render::frame_data::View;
 use yamidama::render::stats::Stats;
 use yamidama::settings::Settings;
@@ -67,12 +67,8 @@ fn tap(key: &'static str) -> [DriverAction; 2] {
 
 #[test]
 fn f1_shows_the_profiler_and_the_knob_panel_rebuilds_the_renderer_with_a_new_shadow_map() {
-    if !display_available() {
-        if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
-            eprintln!("skipped on request: no display");
-            return;
-        }
-        panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+    if !common::window_test_can_run() {
+        return;
     }
     let to_shadow_size = row_keys().iter().position(|k| *k == "shadow_size").expect("a shadow_size row");
     let mut steps = vec![DriverAction::Continue];

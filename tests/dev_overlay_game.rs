@@ -6,7 +6,7 @@
 
 mod common;
 
-use yamidama::app::window::{display_available, play, DriverAction, GameOptions, PlayArgs, WindowDriver, WindowState};
+use yamidama::app::window::{play, DriverAction, GameOptions, PlayArgs, WindowDriver, WindowState};
 use yamidama::game::menu::Screen;
 use yamidama::render::frame_data::View;
 use yamidama::settings::Settings;
@@ -43,12 +43,8 @@ fn tap(key: &'static str) -> [DriverAction; 2] {
 
 #[test]
 fn the_panel_takes_the_arrows_from_the_games_menu_only_while_it_shows() {
-    if !display_available() {
-        if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
-            eprintln!("skipped on request: no display");
-            return;
-        }
-        panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+    if !common::window_test_can_run() {
+        return;
     }
     let mut steps = vec![DriverAction::Continue];
     steps.extend(tap("ArrowDown"));

@@ -100,8 +100,11 @@ fn render_watch_writes_the_frame_again_after_a_save_and_keeps_it_on_an_error() {
         .unwrap(),
     )
     .unwrap();
-    let line = w.expect_line("reloaded");
-    assert!(line.contains("post/tonemap.frag"), "{line}");
+    // The two saves may come as one round or two (a slow machine): wait for both.
+    let mut rounds = String::new();
+    while !(rounds.contains("post/tonemap.frag") && rounds.contains("deferred/lighting.comp")) {
+        rounds += &w.expect_line("reloaded");
+    }
     assert_eq!(image::open(&out).unwrap().to_rgba8(), before, "the original shaders draw the original frame");
     std::thread::sleep(Duration::from_millis(200));
     let rest: Vec<String> = w.lines.try_iter().collect();

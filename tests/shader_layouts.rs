@@ -3,7 +3,7 @@
 
 use yamidama::render::frame_data::FrameUniforms;
 use yamidama::render::passes::all_pipeline_layouts;
-use yamidama::vk::pipeline::spirv;
+use yamidama::vk::pipeline::embedded_spirv as shipped;
 use yamidama::vk::reflect::reflect;
 
 #[test]
@@ -13,7 +13,7 @@ fn hand_written_layouts_match_the_spirv() {
         let mut used = std::collections::HashSet::new();
         let mut push_size = None;
         for shader in desc.shaders {
-            let r = reflect(&spirv(shader).unwrap()).unwrap_or_else(|e| panic!("{shader}: {e}"));
+            let r = reflect(&shipped(shader).unwrap()).unwrap_or_else(|e| panic!("{shader}: {e}"));
             if let Err(e) = desc.check_shader(shader, &r) {
                 panic!("{e}");
             }
@@ -43,7 +43,7 @@ fn hand_written_layouts_match_the_spirv() {
 
 #[test]
 fn frame_uniforms_match_the_glsl_block() {
-    let r = reflect(&spirv("deferred/lighting.comp").unwrap()).unwrap();
+    let r = reflect(&shipped("deferred/lighting.comp").unwrap()).unwrap();
     let block = r.blocks.get("FrameUniforms").expect("FrameUniforms block in lighting.comp");
     let rust = FrameUniforms::member_offsets();
     let glsl: Vec<(&str, u32)> = block.iter().map(|(n, o)| (n.as_str(), *o)).collect();
@@ -60,10 +60,10 @@ fn reflection_rejects_garbage() {
 
 #[test]
 fn reflection_reads_each_stages_inputs_and_outputs() {
-    let frag = reflect(&spirv("post/tonemap.frag").unwrap()).unwrap();
+    let frag = reflect(&shipped("post/tonemap.frag").unwrap()).unwrap();
     let out0 = frag.interface.iter().find(|v| v.output && v.location == 0).expect("tonemap's colour output");
     assert_eq!(out0.shape, "vec4<4 bytes>");
-    let vert = reflect(&spirv("deferred/gbuffer.vert").unwrap()).unwrap();
+    let vert = reflect(&shipped("deferred/gbuffer.vert").unwrap()).unwrap();
     assert!(vert.interface.iter().any(|v| !v.output && v.location == 0), "{:?}", vert.interface);
     // Built-ins (gl_Position) have no location and are not listed.
     assert!(vert.interface.iter().all(|v| v.shape != "?"), "{:?}", vert.interface);

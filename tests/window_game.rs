@@ -4,7 +4,7 @@
 
 mod common;
 
-use yamidama::app::window::{display_available, play, DriverAction, GameOptions, PlayArgs, WindowDriver, WindowState};
+use yamidama::app::window::{play, DriverAction, GameOptions, PlayArgs, WindowDriver, WindowState};
 use yamidama::game::input::Replay;
 use yamidama::render::frame_data::View;
 use yamidama::settings::Settings;
@@ -23,12 +23,8 @@ impl WindowDriver for ExitAfter {
 
 #[test]
 fn the_game_plays_a_replay_in_a_window_without_validation_messages() {
-    if !display_available() {
-        if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
-            eprintln!("skipped on request: no display");
-            return;
-        }
-        panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+    if !common::window_test_can_run() {
+        return;
     }
     let root = env!("CARGO_MANIFEST_DIR");
     let text = std::fs::read_to_string(format!("{root}/assets/replays/victory.replay")).unwrap();

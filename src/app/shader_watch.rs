@@ -23,6 +23,8 @@ use crate::render::Renderer;
 use crate::shader_compile::{self, IncludePath, Resolved, MAX_INCLUDE_DEPTH};
 use crate::vk::pipeline::PipelineLayoutDesc;
 
+/// Folders nest at most this deep under the watched one.
+const MAX_FOLDER_DEPTH: usize = 8;
 /// How often the sources are looked at.
 const POLL: Duration = Duration::from_millis(100);
 /// How long a change must be quiet before it is compiled (an editor writing a file in pieces,
@@ -74,6 +76,8 @@ pub struct ShaderWatcher {
     /// The shaders whose last change did not compile or fit, with the error: what the screen
     /// shows until they are fixed.
     errors: BTreeMap<String, String>,
+    /// The watching thread ended (it cannot start the compiler, or it panicked): why.
+    pub stopped: Option<String>,
 }
 
 /// What `ShaderWatcher::apply` did.
@@ -107,32 +111,60 @@ impl ShaderWatcher {
         let stopping = stop.clone();
         let thread = std::thread::Builder::new()
             .name("shader watch".into())
-            .spawn(move || state.run(&send, &stopping))
+            .spawn(move || {
+                // A panic (in shaderc, say) ends the thread; the watcher then reports it stopped.
+                let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| state.run(&send, &stopping)));
+            })
             .context("starting the shader watch thread")?;
         log::info!("shader reload: watching {}", dir.display());
-        Ok(ShaderWatcher { results, stop, thread: Some(thread), dir, errors: BTreeMap::new() })
+        Ok(ShaderWatcher { results, stop, thread: Some(thread), dir, errors: BTreeMap::new(), stopped: None })
     }
 
-    /// Everything found since the last call, merged; None when nothing changed.
+    /// Everything found since the last call, merged; None when nothing changed (or the thread
+    /// has stopped: `stopped` then says why, and the screen shows it).
     pub fn poll(&mut self) -> Option<Batch> {
         let mut batch: Option<Batch> = None;
-        while let Ok(b) = self.results.try_recv() {
-            match &mut batch {
-                Some(first) => first.merge(b),
-                None => batch = Some(b),
+        loop {
+            match self.results.try_recv() {
+                Ok(b) => match &mut batch {
+                    Some(first) => first.merge(b),
+                    None => batch = Some(b),
+                },
+                Err(mpsc::TryRecvError::Empty) => break,
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    self.thread_ended();
+                    break;
+                }
             }
         }
         batch
     }
 
     /// Blocks until something changed (or `timeout` passed): `render --watch` between frames.
-    pub fn wait(&mut self, timeout: Duration) -> Option<Batch> {
-        let first = self.results.recv_timeout(timeout).ok()?;
-        let mut batch = first;
-        if let Some(more) = self.poll() {
-            batch.merge(more);
+    /// An error once the thread has stopped.
+    pub fn wait(&mut self, timeout: Duration) -> Result<Option<Batch>> {
+        match self.results.recv_timeout(timeout) {
+            Ok(mut batch) => {
+                if let Some(more) = self.poll() {
+                    batch.merge(more);
+                }
+                Ok(Some(batch))
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => Ok(None),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                self.thread_ended();
+                bail!("{}", self.stopped.clone().unwrap_or_default())
+            }
         }
-        Some(batch)
+    }
+
+    fn thread_ended(&mut self) {
+        if self.stopped.is_none() {
+            let why = "shader reload stopped: the watching thread ended (see the log above); restart to reload again";
+            log::error!("{why}");
+            self.stopped = Some(why.to_string());
+            self.errors.insert(String::new(), why.to_string());
+        }
     }
 
     /// Takes a batch: the shaders that compiled replace the running ones and the renderer
@@ -158,6 +190,15 @@ impl ShaderWatcher {
             Ok(passes) => {
                 for name in &names {
                     self.errors.remove(name);
+                }
+                if passes.is_empty() {
+                    // Checked code for a pass this frame does not have (FXAA off, say): kept,
+                    // so that a renderer that has the pass (a knob changed) draws with it.
+                    log::info!(
+                        "shader reload: {}: no pass of this frame runs it; kept for when one does",
+                        names.join(", ")
+                    );
+                    return applied;
                 }
                 applied.saved_to_swapped_ms = batch.saved_at.map(ms_since);
                 log::info!(
@@ -196,9 +237,13 @@ impl ShaderWatcher {
                 Some(p) => l.replace(p.as_str(), ""),
                 None => l.to_string(),
             };
-            lines.extend(error.lines().filter(|l| !l.trim().is_empty()).map(shown));
+            // A broken include fails every shader including it with the same lines: once each.
+            for line in error.lines().filter(|l| !l.trim().is_empty()).map(shown) {
+                if !lines.contains(&line) {
+                    lines.push(line);
+                }
+            }
         }
-        lines.dedup();
         lines
     }
 }
@@ -258,7 +303,7 @@ impl WatchState {
             }
             let seen_at = Instant::now();
             // Let a save finish (several files, or one written in pieces).
-            loop {
+            while !stop.load(Ordering::Acquire) {
                 std::thread::sleep(SETTLE);
                 let again = scan(&self.dir);
                 if again == now {
@@ -373,14 +418,18 @@ impl WatchState {
 /// Every file under `dir` with its modification time and size.
 fn scan(dir: &Path) -> BTreeMap<PathBuf, Stamp> {
     let mut out = BTreeMap::new();
-    let mut todo = vec![dir.to_path_buf()];
-    while let Some(d) = todo.pop() {
+    let mut todo = vec![(dir.to_path_buf(), 0)];
+    while let Some((d, depth)) = todo.pop() {
         let Ok(entries) = std::fs::read_dir(&d) else { continue };
         for entry in entries.flatten() {
             let path = entry.path();
-            let Ok(meta) = entry.metadata() else { continue };
+            // Through symbolic links: a linked include folder or file is watched like any.
+            let Ok(meta) = std::fs::metadata(&path) else { continue };
             if meta.is_dir() {
-                todo.push(path);
+                // Bounded: a link to a folder above would otherwise be followed for ever.
+                if depth < MAX_FOLDER_DEPTH {
+                    todo.push((path, depth + 1));
+                }
             } else if let Ok(modified) = meta.modified() {
                 out.insert(path, (modified, meta.len()));
             }
@@ -401,7 +450,7 @@ fn check_layouts(name: &str, spirv: &[u32], layouts: &[&PipelineLayoutDesc]) -> 
     use crate::vk::reflect::reflect;
     let reflection = reflect(spirv)?;
     for layout in layouts {
-        layout.check_shader(name, &reflection)?;
+        layout.check_shader(name, &reflection).map_err(|e| e.to_string())?;
     }
     let shipped = crate::vk::pipeline::embedded_spirv(name).and_then(|code| reflect(&code).ok());
     if let Some(shipped) = shipped {
@@ -434,4 +483,94 @@ pub fn ms_since(t: SystemTime) -> f64 {
 /// Where hot reload looks: `shader_dir` when set, else the folder the binary was built from.
 pub fn source_dir(setting: Option<&Path>) -> PathBuf {
     setting.map(Path::to_path_buf).unwrap_or_else(crate::shaders::default_source_dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A copy of the project's shaders in a folder of its own.
+    fn copy_of_shaders(tag: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("yamidama-watch-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut todo = vec![(crate::shaders::default_source_dir(), dir.clone())];
+        while let Some((from, to)) = todo.pop() {
+            std::fs::create_dir_all(&to).unwrap();
+            for e in std::fs::read_dir(&from).unwrap().flatten() {
+                if e.file_type().unwrap().is_dir() {
+                    todo.push((e.path(), to.join(e.file_name())));
+                } else {
+                    std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+                }
+            }
+        }
+        dir.canonicalize().unwrap()
+    }
+
+    #[test]
+    fn a_later_round_overrides_an_earlier_one_per_shader() {
+        let mut first = Batch { failed: vec![("a".into(), "a: error".into())], ..Default::default() };
+        first.compiled.push(("b".into(), vec![1]));
+        let later = Batch {
+            compiled: vec![("a".into(), vec![2])],
+            failed: vec![("b".into(), "b: error".into())],
+            ..Default::default()
+        };
+        first.merge(later);
+        assert_eq!(first.compiled, vec![("a".to_string(), vec![2])]);
+        assert_eq!(first.failed, vec![("b".to_string(), "b: error".to_string())]);
+    }
+
+    #[test]
+    fn an_include_change_recompiles_exactly_the_shaders_that_include_it() {
+        let dir = copy_of_shaders("includes");
+        let mut state = WatchState::new(dir.clone());
+        let lighting = dir.join("deferred/lighting.comp");
+        let brdf = dir.join("include/brdf.glsl");
+        // Read from the #include lines before anything is compiled, through nested includes.
+        assert!(state.deps[&lighting].contains(&brdf));
+        let fxaa = dir.join("post/fxaa.frag");
+        assert!(!state.deps[&fxaa].contains(&brdf), "fxaa does not include the BRDF");
+
+        let compiler = shaderc::Compiler::new().unwrap();
+        let batch = state.compile_affected(&compiler, &BTreeSet::from([brdf.clone()]));
+        let names: Vec<&str> = batch.compiled.iter().map(|(n, _)| n.as_str()).collect();
+        assert!(names.contains(&"deferred/lighting.comp"), "{names:?}");
+        assert!(!names.contains(&"post/fxaa.frag"), "{names:?}");
+        assert!(batch.failed.is_empty(), "{:?}", batch.failed);
+        // The shader unit tests include it too, but no pass runs them: not offered for reload.
+        assert!(names.iter().all(|n| !n.starts_with("tests/")), "{names:?}");
+        // What the compiler resolved replaces the textual guess.
+        assert!(state.deps[&lighting].contains(&brdf));
+
+        // A broken include: every shader including it fails, with the include's line.
+        std::fs::write(&brdf, "#error broken on purpose\n").unwrap();
+        let batch = state.compile_affected(&compiler, &BTreeSet::from([brdf.clone()]));
+        assert!(batch.compiled.is_empty());
+        let lighting_error = batch.failed.iter().find(|(n, _)| n == "deferred/lighting.comp").expect("lighting failed");
+        assert!(lighting_error.1.contains("brdf.glsl:1: error"), "{}", lighting_error.1);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_shader_that_does_not_fit_its_layout_is_refused_with_the_reason() {
+        let dir = copy_of_shaders("layout");
+        let mut state = WatchState::new(dir.clone());
+        let tonemap = dir.join("post/tonemap.frag");
+        let text = std::fs::read_to_string(&tonemap).unwrap();
+        std::fs::write(&tonemap, text.replacen("binding = 0", "binding = 7", 1)).unwrap();
+        let compiler = shaderc::Compiler::new().unwrap();
+        let batch = state.compile_affected(&compiler, &BTreeSet::from([tonemap.clone()]));
+        assert!(batch.compiled.is_empty());
+        let (name, error) = &batch.failed[0];
+        assert_eq!(name, "post/tonemap.frag");
+        assert!(error.contains("does not fit") && error.contains("binding 7"), "{error}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_folder_that_is_not_a_shader_tree_is_refused() {
+        let e = ShaderWatcher::start(Path::new("/")).err().expect("refused").to_string();
+        assert!(e.contains("not a shader source folder"), "{e}");
+    }
 }

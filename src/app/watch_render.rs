@@ -30,13 +30,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     draw(&mut renderer, &camera, args.frames, out)?;
     println!("wrote {}; watching {} (Ctrl-C stops)", out.display(), watcher.dir.display());
     loop {
-        let Some(batch) = watcher.wait(Duration::from_secs(1)) else { continue };
+        let Some(batch) = watcher.wait(Duration::from_secs(1))? else { continue };
         let saved_at = batch.saved_at;
         let changed = batch.changed.join(", ");
         let applied = watcher.apply(batch, &mut renderer);
-        if applied.shaders.is_empty() {
+        if applied.passes.is_empty() {
             if applied.errors.is_empty() {
-                println!("{changed} changed: no pass runs it");
+                println!("{changed} changed: no pass of this frame runs it");
             } else {
                 println!("{changed}: kept the old pipelines (the errors are logged above)");
             }
@@ -62,6 +62,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 /// image viewer watching `out` never reads half a PNG.
 fn draw(renderer: &mut Renderer, camera: &Camera, frames: u32, out: &Path) -> Result<()> {
     let t0 = Instant::now();
+    // The same moment each time (animation, particles): only the shaders change the image.
+    renderer.restart_clock();
     for f in 0..frames.max(1) {
         renderer.render_offscreen(camera).with_context(|| format!("rendering frame {f}"))?;
     }
@@ -69,8 +71,12 @@ fn draw(renderer: &mut Renderer, camera: &Camera, frames: u32, out: &Path) -> Re
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let tmp = out.with_extension("partial.png");
-    image.save(&tmp).with_context(|| format!("writing {}", tmp.display()))?;
+    // In the format `out`'s extension names, as `render` writes it.
+    let format =
+        image::ImageFormat::from_path(out).with_context(|| format!("{}: unknown image format", out.display()))?;
+    let name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = out.with_file_name(format!(".{name}.partial"));
+    image.save_with_format(&tmp, format).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
     log::debug!("frame written in {:.0} ms", t0.elapsed().as_secs_f64() * 1e3);
     Ok(())

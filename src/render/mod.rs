@@ -234,7 +234,7 @@ impl Renderer {
             clock_base: 0,
             started: Instant::now(),
         };
-        r.cache.save();
+        r.save_pipeline_cache();
         Ok(r)
     }
 
@@ -594,6 +594,6 @@ fn floats_as_bytes<T: Floats>(v: &[T]) -> &[u8] {
 impl Drop for Renderer {
     fn drop(&mut self) {
         let _ = self.gpu.wait_idle();
-        self.cache.save();
+        self.save_pipeline_cache();
     }
 }

@@ -43,4 +43,12 @@ impl Renderer {
         remade.extend(self.graph.pass_names());
         Ok(remade)
     }
+
+    /// Saves the driver's pipeline cache for the next run, unless hot reload replaced shaders:
+    /// pipelines of edited code would only grow the file, with nothing ever removing them.
+    pub(super) fn save_pipeline_cache(&self) {
+        if crate::shaders::replaced_names().is_empty() {
+            self.cache.save();
+        }
+    }
 }

@@ -24,6 +24,9 @@ pub enum VkError {
     },
     #[error("{0}")]
     Unsupported(String),
+    /// A shader's SPIR-V does not fit the pipeline layout written for it.
+    #[error("{0}")]
+    ShaderLayout(String),
 }
 
 impl VkError {

@@ -86,10 +86,15 @@ impl PipelineLayoutDesc {
 
     /// Whether one of this layout's shaders, as reflected from its SPIR-V, fits the layout:
     /// every binding it uses is declared with its type and count and visible to its stage
-    /// (and, from set 1 on, under the GLSL name passes bind it by), and its push constants
-    /// fit the range. Returns the push-constant bytes it reads. Hot reload refuses a shader
+    /// (and, from set 1 on, under the GLSL name passes bind it by, where the SPIR-V keeps
+    /// names), and its push constants fit the range. Returns the push-constant bytes it reads. Hot reload refuses a shader
     /// that fails this; the test `shader_layouts` runs it over every shader that ships.
-    pub fn check_shader(&self, shader: &str, r: &super::reflect::Reflection) -> Result<Option<u32>, String> {
+    pub fn check_shader(&self, shader: &str, r: &super::reflect::Reflection) -> VkResult<Option<u32>> {
+        self.mismatch(shader, r).map_err(VkError::ShaderLayout)
+    }
+
+    /// `check_shader`'s checks, the first failure as a sentence.
+    fn mismatch(&self, shader: &str, r: &super::reflect::Reflection) -> Result<Option<u32>, String> {
         let name = self.name;
         for b in &r.bindings {
             let set = self
@@ -120,7 +125,8 @@ impl PipelineLayoutDesc {
                     b.binding, b.name, r.stage
                 ));
             }
-            if b.set > 0 && d.name != b.name {
+            // Release builds strip names from their SPIR-V: then the binding numbers decide.
+            if b.set > 0 && !b.name.is_empty() && d.name != b.name {
                 return Err(format!(
                     "{name}: {shader}: set {} binding {} is named {} in the shader, {} in the layout",
                     b.set, b.binding, b.name, d.name

@@ -143,3 +143,16 @@ pub fn copy_dir(from: &Path, to: &Path) {
         }
     }
 }
+
+/// Whether a window test can run: true with a display; without one, false (skip) when
+/// YAMIDAMA_SKIP_WINDOW_TEST asks for it, else a failure that says how to get a display.
+pub fn window_test_can_run() -> bool {
+    if yamidama::app::window::display_available() {
+        return true;
+    }
+    if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
+        eprintln!("skipped on request: no display");
+        return false;
+    }
+    panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+}

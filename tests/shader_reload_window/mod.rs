@@ -9,9 +9,7 @@ use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
-use yamidama::app::window::{
-    display_available, play, DriverAction, Observation, PlayArgs, WindowDriver, WindowReport, WindowState,
-};
+use yamidama::app::window::{play, DriverAction, Observation, PlayArgs, WindowDriver, WindowReport, WindowState};
 use yamidama::render::frame_data::View;
 use yamidama::settings::Settings;
 
@@ -118,12 +116,8 @@ impl WindowDriver for Driver {
 /// Runs `steps` against a window whose shaders are a copy of the project's; None when the
 /// test is skipped for want of a display.
 pub fn run(tag: &str, steps: Vec<Step>) -> Option<Outcome> {
-    if !display_available() {
-        if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
-            eprintln!("skipped on request: no display");
-            return None;
-        }
-        panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+    if !super::common::window_test_can_run() {
+        return None;
     }
     let copy = common::TempDir::new(tag);
     let dir = copy.0.join("shaders_glsl");

@@ -1,7 +1,7 @@
 //! Shared by tests/window.rs and tests/window_fxaa.rs.
 #![allow(dead_code)]
 
-use yamidama::app::window::{display_available, play, DriverAction, PlayArgs, WindowDriver, WindowState};
+use yamidama::app::window::{play, DriverAction, PlayArgs, WindowDriver, WindowState};
 use yamidama::render::frame_data::View;
 use yamidama::settings::Settings;
 
@@ -40,12 +40,8 @@ impl WindowDriver for Script {
 /// The scripted run, with `effects` as the scene's effects (so each post chain reaches the
 /// swapchain). One per test binary: winit makes one event loop per process.
 pub fn run(effects: &str) {
-    if !display_available() {
-        if std::env::var_os("YAMIDAMA_SKIP_WINDOW_TEST").is_some() {
-            eprintln!("skipped on request: no display");
-            return;
-        }
-        panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
+    if !super::common::window_test_can_run() {
+        return;
     }
     let steps = vec![
         DriverAction::Continue,

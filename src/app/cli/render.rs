@@ -40,7 +40,7 @@ pub struct RenderOpts {
     /// Keep running: each save of a shader under shaders_glsl/ (or --set shader_dir=PATH),
     /// includes too, recompiles the shaders that use it, swaps their pipelines and writes the
     /// frame again; a shader that fails keeps its old pipeline and the error is printed.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["capture_frame", "stats_json"])]
     pub watch: bool,
 }
 

@@ -13,6 +13,8 @@ pub(super) struct HotReload {
     pub watcher: Option<ShaderWatcher>,
     /// Rounds that swapped pipelines in.
     pub reloads: u64,
+    /// The watcher's stop has been put on screen.
+    pub stop_shown: bool,
     /// When the file behind the last swap was saved, until the frame showing it is presented.
     pub pending_since: Option<SystemTime>,
     /// From a save to the first frame presented with it, per reload (ms).
@@ -56,13 +58,19 @@ impl App {
         else {
             return;
         };
-        let Some(batch) = watcher.poll() else { return };
-        let saved_at = batch.saved_at;
-        let applied = watcher.apply(batch, renderer);
-        if !applied.shaders.is_empty() {
-            self.hot_reload.reloads += 1;
-            self.hot_reload.pending_since = saved_at;
+        let batch = watcher.poll();
+        let stopped_now = watcher.stopped.is_some() && !self.hot_reload.stop_shown;
+        if let Some(batch) = batch {
+            let saved_at = batch.saved_at;
+            let applied = watcher.apply(batch, renderer);
+            if !applied.passes.is_empty() {
+                self.hot_reload.reloads += 1;
+                self.hot_reload.pending_since = saved_at;
+            }
+        } else if !stopped_now {
+            return;
         }
+        self.hot_reload.stop_shown |= stopped_now;
         // On screen until fixed (in the viewer the overlay pass comes with the first error).
         self.dev.set_shader_status(watcher.error_lines());
     }
