@@ -4,31 +4,14 @@
 
 use std::process::Command;
 
-fn yamidama() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_yamidama"));
-    c.env("YAMIDAMA_REQUIRE_VALIDATION", "1");
-    c
-}
+mod common;
 
-fn run(c: &mut Command) -> (i32, String, String) {
-    let o = c.output().expect("run yamidama");
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-fn tempdir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("yamidama-capture-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("a temporary folder");
-    dir
-}
+use common::{run, yamidama};
 
 #[test]
 fn capture_without_renderdoc_says_to_launch_under_it() {
-    let dir = tempdir("none");
+    let tmp = common::TempDir::new("capture-none");
+    let dir = tmp.0.clone();
     let (code, out, err) =
         run(yamidama().current_dir(&dir).args(["render", "--size", "16x16", "--capture-frame", "1"]));
     assert_eq!(code, 1, "{out}\n{err}");
@@ -37,7 +20,6 @@ fn capture_without_renderdoc_says_to_launch_under_it() {
     assert!(!err.contains("panicked"), "{err}");
     // It fails before rendering anything.
     assert!(!dir.join("out/render.png").exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -63,7 +45,8 @@ fn help_says_frames_count_from_one() {
 #[test]
 #[ignore = "needs RenderDoc's renderdoccmd on PATH"]
 fn capture_under_renderdoc_writes_a_capture_file() {
-    let dir = tempdir("real");
+    let tmp = common::TempDir::new("capture-real");
+    let dir = tmp.0.clone();
     let template = dir.join("yamidama");
     let o = Command::new("renderdoccmd")
         .args(["capture", "-w", "-c"])
@@ -84,5 +67,4 @@ fn capture_under_renderdoc_writes_a_capture_file() {
     let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     assert!(size > 1024, "{} is {size} bytes", path.display());
     assert!(!err.contains("validation:"), "validation messages: {err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

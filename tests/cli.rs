@@ -1,22 +1,9 @@
 //! The `yamidama` binary: help, clear errors for bad input, the no-display fallback and the
 //! missing-driver exit code.
 
-use std::process::Command;
+mod common;
 
-fn yamidama() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_yamidama"));
-    c.env("YAMIDAMA_REQUIRE_VALIDATION", "1");
-    c
-}
-
-fn run(c: &mut Command) -> (i32, String, String) {
-    let o = c.output().expect("run yamidama");
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
+use common::{run, yamidama};
 
 #[test]
 fn every_command_has_help() {

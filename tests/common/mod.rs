@@ -156,3 +156,20 @@ pub fn window_test_can_run() -> bool {
     }
     panic!("no display: run under xvfb-run (make test does), or set YAMIDAMA_SKIP_WINDOW_TEST=1");
 }
+
+/// The `yamidama` binary under test, validation required.
+pub fn yamidama() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_yamidama"));
+    c.env("YAMIDAMA_REQUIRE_VALIDATION", "1");
+    c
+}
+
+/// Runs a command: (exit code, stdout, stderr).
+pub fn run(c: &mut std::process::Command) -> (i32, String, String) {
+    let o = c.output().expect("run yamidama");
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
