@@ -159,7 +159,7 @@ pub fn knobs() -> &'static [Knob] {
             Knob::choice(
                 "shader_reload",
                 vec![("on|true|1", Some(true)), ("off|false|0", Some(false)), ("auto", None)],
-                "recompile edited GLSL while a window runs (auto: on in debug builds)",
+                "recompile edited GLSL while a window runs (auto: on in debug builds, for windows a person drives)",
                 |s, v| s.shader_reload = v,
             ),
             Knob::other("shader_dir", "folder", "the shaders_glsl folder hot reload watches (default: the source tree's)", |s, v| {

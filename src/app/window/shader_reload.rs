@@ -40,8 +40,16 @@ impl HotReload {
 impl App {
     /// Starts watching the shader sources when the settings ask for it; a folder that cannot
     /// be watched is reported and the game goes on without reload.
+    /// `auto` (debug builds) is for a window a person drives: a window a program drives (the
+    /// tests, the soak) reloads only when asked, so that an edit in the tree while the suite
+    /// runs cannot change what those windows draw.
     pub(super) fn start_shader_watch(&mut self) {
-        if !self.args.settings.shader_reload_enabled() || self.hot_reload.watcher.is_some() {
+        let s = &self.args.settings;
+        let wanted = match s.shader_reload {
+            Some(on) => on,
+            None => s.shader_reload_enabled() && self.driver.is_none(),
+        };
+        if !wanted || self.hot_reload.watcher.is_some() {
             return;
         }
         let dir = shader_watch::source_dir(self.args.settings.shader_dir.as_deref());
