@@ -52,7 +52,7 @@ fn play_without_a_display_renders_headless_and_exits_0() {
     let dir = tempdir();
     let (code, out, err) = run(yamidama()
         .current_dir(&dir)
-        .args(["play", "--size", "64x40", "--set", "validation=on"])
+        .args(["play", "--size", "64x40", "--set", "validation=on", "--stats-json", "stats.json"])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY"));
     assert_eq!(code, 0, "{out}\n{err}");
@@ -61,6 +61,9 @@ fn play_without_a_display_renders_headless_and_exits_0() {
     assert!(out.contains("out/play.png"), "{out}");
     let img = image::open(&png).expect("the fallback wrote a PNG").to_rgba8();
     assert_eq!(img.dimensions(), (64, 40));
+    // play's --stats-json, here the headless frame's.
+    let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("stats.json")).unwrap()).unwrap();
+    assert!(stats["profile"]["passes"].as_array().is_some_and(|p| !p.is_empty()), "{stats}");
     assert!(!err.contains("validation:"), "validation messages: {err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -34,6 +34,11 @@ pub struct PlayOpts {
     /// Seed of the game's random numbers.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// When the window closes, write the last renderer's stats as JSON here (render's schema,
+    /// docs/stats.md; its `profile` has the last seconds' per-pass GPU times and the game's
+    /// CPU phases: input, scripts, physics, game, record, submit).
+    #[arg(long, value_name = "FILE")]
+    pub stats_json: Option<PathBuf>,
 }
 
 /// `yamidama play`: the game (or the viewer) in a window; without a display, one frame of the
@@ -50,7 +55,7 @@ pub fn run(opts: &PlayOpts) -> Result<()> {
             out: out.clone(),
             size: opts.size.clone().unwrap_or_else(|| "1280x720".into()),
             frames: 1,
-            stats_json: None,
+            stats_json: opts.stats_json.clone(),
             scripts: Vec::new(),
             capture_frame: None,
             watch: false,
@@ -85,6 +90,15 @@ pub fn run(opts: &PlayOpts) -> Result<()> {
     let args = PlayArgs { scene: opts.common.scene.clone(), width, height, view, settings, device, game, cli_pairs };
     let report = play(args, None)?;
     println!("played {} frames", report.frames_presented);
+    if let Some(path) = &opts.stats_json {
+        match &report.stats {
+            Some(stats) => {
+                crate::app::write_stats(path, stats)?;
+                println!("wrote {}", path.display());
+            }
+            None => eprintln!("no stats to write to {}: no frame was rendered", path.display()),
+        }
+    }
     if let Some(o) = report.outcome {
         println!("{o}");
     }
