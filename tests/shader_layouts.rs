@@ -65,6 +65,8 @@ fn reflection_reads_each_stages_inputs_and_outputs() {
     assert_eq!(out0.shape, "vec4<4 bytes>");
     let vert = reflect(&shipped("deferred/gbuffer.vert").unwrap()).unwrap();
     assert!(vert.interface.iter().any(|v| !v.output && v.location == 0), "{:?}", vert.interface);
+    assert_eq!(frag.local_size, None);
+    assert_eq!(reflect(&shipped("post/bloom.comp").unwrap()).unwrap().local_size, Some([8, 8, 1]));
     // Built-ins (gl_Position) have no location and are not listed.
     assert!(vert.interface.iter().all(|v| v.shape != "?"), "{:?}", vert.interface);
 }

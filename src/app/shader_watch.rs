@@ -443,9 +443,10 @@ fn layouts_running(name: &str) -> Vec<&'static PipelineLayoutDesc> {
     crate::render::passes::all_pipeline_layouts().into_iter().filter(|l| l.shaders.contains(&name)).collect()
 }
 
-/// Whether new SPIR-V fits every layout that runs it, and keeps the inputs and outputs of the
-/// shader that shipped: the pipelines' vertex input state and attachments were made for those
-/// (a vertex input or colour output added by an edit would be read from nothing).
+/// Whether new SPIR-V fits every layout that runs it, and keeps the inputs and outputs and the
+/// workgroup size of the shader that shipped: the pipelines' vertex input state and
+/// attachments were made for those (a vertex input or colour output added by an edit would be
+/// read from nothing), and the dispatches count workgroups of that size.
 fn check_layouts(name: &str, spirv: &[u32], layouts: &[&PipelineLayoutDesc]) -> Result<(), String> {
     use crate::vk::reflect::reflect;
     let reflection = reflect(spirv)?;
@@ -456,6 +457,12 @@ fn check_layouts(name: &str, spirv: &[u32], layouts: &[&PipelineLayoutDesc]) -> 
     if let Some(shipped) = shipped {
         if shipped.stage != reflection.stage {
             return Err(format!("{name} is a {:?} shader now, a {:?} shader before", reflection.stage, shipped.stage));
+        }
+        if shipped.local_size != reflection.local_size {
+            return Err(format!(
+                "{name}'s workgroup size changed to {:?}: its dispatches are counted for {:?}",
+                reflection.local_size, shipped.local_size
+            ));
         }
         if shipped.interface != reflection.interface {
             let list = |r: &crate::vk::reflect::Reflection| {
@@ -565,6 +572,24 @@ mod tests {
         let (name, error) = &batch.failed[0];
         assert_eq!(name, "post/tonemap.frag");
         assert!(error.contains("does not fit") && error.contains("binding 7"), "{error}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_compute_shader_whose_workgroup_size_changed_is_refused() {
+        let dir = copy_of_shaders("local-size");
+        let mut state = WatchState::new(dir.clone());
+        let bloom = dir.join("post/bloom.comp");
+        let text = std::fs::read_to_string(&bloom).unwrap();
+        std::fs::write(
+            &bloom,
+            text.replacen("local_size_x = 8, local_size_y = 8", "local_size_x = 4, local_size_y = 8", 1),
+        )
+        .unwrap();
+        let compiler = shaderc::Compiler::new().unwrap();
+        let batch = state.compile_affected(&compiler, &BTreeSet::from([bloom.clone()]));
+        let (_, error) = &batch.failed[0];
+        assert!(error.contains("workgroup size changed"), "{error}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

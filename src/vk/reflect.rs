@@ -26,6 +26,9 @@ pub struct Reflection {
     /// The stage's inputs and outputs by location (built-ins aside), sorted: what the
     /// pipeline's vertex input state and attachments were made for.
     pub interface: Vec<InterfaceVariable>,
+    /// A compute shader's workgroup size as declared (specialisation constants may override
+    /// it at pipeline creation): what its dispatches were counted for.
+    pub local_size: Option<[u32; 3]>,
 }
 
 /// An input or output variable with a location.
@@ -41,6 +44,7 @@ pub struct InterfaceVariable {
 const OP_NAME: u32 = 5;
 const OP_MEMBER_NAME: u32 = 6;
 const OP_ENTRY_POINT: u32 = 15;
+const OP_EXECUTION_MODE: u32 = 16;
 const OP_TYPE_INT: u32 = 21;
 const OP_TYPE_FLOAT: u32 = 22;
 const OP_TYPE_VECTOR: u32 = 23;
@@ -56,6 +60,8 @@ const OP_CONSTANT: u32 = 43;
 const OP_VARIABLE: u32 = 59;
 const OP_DECORATE: u32 = 71;
 const OP_MEMBER_DECORATE: u32 = 72;
+
+const MODE_LOCAL_SIZE: u32 = 17;
 
 const DEC_BLOCK: u32 = 2;
 const DEC_BUFFER_BLOCK: u32 = 3;
@@ -126,6 +132,7 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
     let mut matrix_strides: HashMap<(u32, u32), u32> = HashMap::new();
     let mut variables: Vec<(u32, u32, u32)> = Vec::new(); // (result id, pointer type, storage class)
     let mut stage = vk::ShaderStageFlags::empty();
+    let mut local_size = None;
 
     let mut i = 5;
     while i < spirv.len() {
@@ -150,6 +157,7 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
                     _ => vk::ShaderStageFlags::ALL,
                 };
             }
+            OP_EXECUTION_MODE if a.len() >= 5 && a[1] == MODE_LOCAL_SIZE => local_size = Some([a[2], a[3], a[4]]),
             OP_TYPE_INT | OP_TYPE_FLOAT if a.len() >= 2 => {
                 types.insert(a[0], Type::Scalar(a[1] / 8));
             }
@@ -231,7 +239,7 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
         }
     }
 
-    let mut out = Reflection { stage, ..Default::default() };
+    let mut out = Reflection { stage, local_size, ..Default::default() };
     for (id, ptr, storage) in variables {
         let Some(Type::Pointer(mut pointee)) = types.get(&ptr).cloned() else {
             continue;
