@@ -594,6 +594,22 @@ mod tests {
     }
 
     #[test]
+    fn an_input_made_flat_is_refused_as_a_changed_interface() {
+        let dir = copy_of_shaders("flat");
+        let mut state = WatchState::new(dir.clone());
+        let overlay = dir.join("post/overlay.frag");
+        let text = std::fs::read_to_string(&overlay).unwrap();
+        let flat = text.replacen("layout(location = 1) in vec4", "layout(location = 1) flat in vec4", 1);
+        assert_ne!(flat, text, "overlay.frag's colour input moved: update the test");
+        std::fs::write(&overlay, flat).unwrap();
+        let compiler = shaderc::Compiler::new().unwrap();
+        let batch = state.compile_affected(&compiler, &BTreeSet::from([overlay.clone()]));
+        let (_, error) = &batch.failed[0];
+        assert!(error.contains("inputs and outputs changed") && error.contains("flat"), "{error}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
     fn a_folder_that_is_not_a_shader_tree_is_refused() {
         let e = ShaderWatcher::start(Path::new("/")).err().expect("refused").to_string();
         assert!(e.contains("not a shader source folder"), "{e}");

@@ -36,7 +36,8 @@ pub struct Reflection {
 pub struct InterfaceVariable {
     pub output: bool,
     pub location: u32,
-    /// Its type's shape, e.g. `vec4<4 bytes>` (int and float of one size read the same).
+    /// Its type's shape, e.g. `vec4<4 bytes>` (int and float of one size read the same), with
+    /// its component and `flat` / `noperspective` when declared.
     pub shape: String,
 }
 
@@ -68,7 +69,10 @@ const DEC_BUFFER_BLOCK: u32 = 3;
 const DEC_MATRIX_STRIDE: u32 = 7;
 const DEC_BINDING: u32 = 33;
 const DEC_DESCRIPTOR_SET: u32 = 34;
+const DEC_NO_PERSPECTIVE: u32 = 13;
+const DEC_FLAT: u32 = 14;
 const DEC_LOCATION: u32 = 30;
+const DEC_COMPONENT: u32 = 31;
 const DEC_OFFSET: u32 = 35;
 
 const SC_UNIFORM_CONSTANT: u32 = 0;
@@ -193,7 +197,7 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
             }
             OP_VARIABLE if a.len() >= 3 => variables.push((a[1], a[0], a[2])),
             OP_DECORATE if a.len() >= 2 => match a[1] {
-                DEC_BINDING | DEC_DESCRIPTOR_SET | DEC_LOCATION if a.len() >= 3 => {
+                DEC_BINDING | DEC_DESCRIPTOR_SET | DEC_LOCATION | DEC_COMPONENT if a.len() >= 3 => {
                     decorations.insert((a[0], a[1]), a[2]);
                 }
                 d => flags.entry(a[0]).or_default().push(d),
@@ -271,7 +275,18 @@ pub fn reflect(spirv: &[u32]) -> Result<Reflection, String> {
         if storage == SC_INPUT || storage == SC_OUTPUT {
             if let Some(location) = decorations.get(&(id, DEC_LOCATION)) {
                 let shape = shape_of(pointee, &types, &constants, 0);
-                let array = if count > 1 { format!("[{count}]") } else { String::new() };
+                let mut array = if count > 1 { format!("[{count}]") } else { String::new() };
+                // How the value is interpolated and where in the location it sits are part of
+                // the interface the other stage was compiled against.
+                if let Some(c) = decorations.get(&(id, DEC_COMPONENT)) {
+                    array += &format!(" component {c}");
+                }
+                if has_flag(id, DEC_FLAT) {
+                    array += " flat";
+                }
+                if has_flag(id, DEC_NO_PERSPECTIVE) {
+                    array += " noperspective";
+                }
                 out.interface.push(InterfaceVariable {
                     output: storage == SC_OUTPUT,
                     location: *location,
