@@ -559,54 +559,46 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// Saves `file` of a fresh copy with `from` replaced by `to`, recompiles what that touches,
+    /// and returns the one refusal (name, error); panics if the edit was accepted.
+    fn refusal_of(tag: &str, file: &str, from: &str, to: &str) -> (String, String) {
+        let dir = copy_of_shaders(tag);
+        let mut state = WatchState::new(dir.clone());
+        let path = dir.join(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let edited = text.replacen(from, to, 1);
+        assert_ne!(edited, text, "{file} has no '{from}': update the test");
+        std::fs::write(&path, edited).unwrap();
+        let compiler = shaderc::Compiler::new().unwrap();
+        let batch = state.compile_affected(&compiler, &BTreeSet::from([path]));
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(batch.compiled.is_empty(), "accepted: {:?}", batch.compiled.iter().map(|c| &c.0).collect::<Vec<_>>());
+        assert_eq!(batch.failed.len(), 1, "{:?}", batch.failed);
+        batch.failed.into_iter().next().unwrap()
+    }
+
     #[test]
     fn a_shader_that_does_not_fit_its_layout_is_refused_with_the_reason() {
-        let dir = copy_of_shaders("layout");
-        let mut state = WatchState::new(dir.clone());
-        let tonemap = dir.join("post/tonemap.frag");
-        let text = std::fs::read_to_string(&tonemap).unwrap();
-        std::fs::write(&tonemap, text.replacen("binding = 0", "binding = 7", 1)).unwrap();
-        let compiler = shaderc::Compiler::new().unwrap();
-        let batch = state.compile_affected(&compiler, &BTreeSet::from([tonemap.clone()]));
-        assert!(batch.compiled.is_empty());
-        let (name, error) = &batch.failed[0];
+        let (name, error) = refusal_of("layout", "post/tonemap.frag", "binding = 0", "binding = 7");
         assert_eq!(name, "post/tonemap.frag");
         assert!(error.contains("does not fit") && error.contains("binding 7"), "{error}");
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn a_compute_shader_whose_workgroup_size_changed_is_refused() {
-        let dir = copy_of_shaders("local-size");
-        let mut state = WatchState::new(dir.clone());
-        let bloom = dir.join("post/bloom.comp");
-        let text = std::fs::read_to_string(&bloom).unwrap();
-        std::fs::write(
-            &bloom,
-            text.replacen("local_size_x = 8, local_size_y = 8", "local_size_x = 4, local_size_y = 8", 1),
-        )
-        .unwrap();
-        let compiler = shaderc::Compiler::new().unwrap();
-        let batch = state.compile_affected(&compiler, &BTreeSet::from([bloom.clone()]));
-        let (_, error) = &batch.failed[0];
+        let (_, error) = refusal_of("local-size", "post/bloom.comp", "local_size_x = 8,", "local_size_x = 4,");
         assert!(error.contains("workgroup size changed"), "{error}");
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn an_input_made_flat_is_refused_as_a_changed_interface() {
-        let dir = copy_of_shaders("flat");
-        let mut state = WatchState::new(dir.clone());
-        let overlay = dir.join("post/overlay.frag");
-        let text = std::fs::read_to_string(&overlay).unwrap();
-        let flat = text.replacen("layout(location = 1) in vec4", "layout(location = 1) flat in vec4", 1);
-        assert_ne!(flat, text, "overlay.frag's colour input moved: update the test");
-        std::fs::write(&overlay, flat).unwrap();
-        let compiler = shaderc::Compiler::new().unwrap();
-        let batch = state.compile_affected(&compiler, &BTreeSet::from([overlay.clone()]));
-        let (_, error) = &batch.failed[0];
+        let (_, error) = refusal_of(
+            "flat",
+            "post/overlay.frag",
+            "layout(location = 1) in vec4",
+            "layout(location = 1) flat in vec4",
+        );
         assert!(error.contains("inputs and outputs changed") && error.contains("flat"), "{error}");
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
