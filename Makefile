@@ -180,8 +180,11 @@ shaderc-cache:
 # anywhere, cargo compiles shaderc from source and shows nothing but "shaderc-sys(build)" for
 # minutes (nothing at all where its output is not a terminal, as in CI): say so, once. It is
 # compiled here, alone, and cached before the real build: build.rs and the game (hot reload)
-# both link it, as a build dependency and a normal one, and a build that found no library would
-# compile it twice, once for each. SHADERC_PROFILE: the build's profile flag (--release or none).
+# both link it, as a build dependency and a normal one, which cargo may build as two units with
+# a build script run each (when their profiles differ, as the release profile's build-override
+# does), so a build that found no library could compile it twice. Measured on 2 cores: this
+# step 8 min 55 s, then the debug build links the cached library. SHADERC_PROFILE: the build's
+# profile flag (--release or none).
 shaderc-note: shaderc-cache
 	@if [ ! -f "$(SHADERC_LIB_DIR)/libshaderc_combined.a" ]; then \
 		echo "shaderc (the GLSL compiler, C++) is not cached yet: cargo compiles it from source now, once, about 9 minutes on 2 cores ($$(nproc) here) with no output of its own; the library is then kept in $(SHADERC_LIB_DIR) for every later build"; \
