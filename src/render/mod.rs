@@ -80,6 +80,13 @@ struct Overlay {
     quads: Vec<crate::ui::Quad>,
 }
 
+impl Overlay {
+    /// The atlas as the overlay pass binds it.
+    fn image(&self) -> ExternalImage {
+        ExternalImage { view: self._texture.view, sampler: self._sampler.raw }
+    }
+}
+
 /// The lights the scene has (or `--set lights` made), in world space.
 struct Lights {
     count: u32,
@@ -190,7 +197,7 @@ impl Renderer {
             }
             None => None,
         };
-        let atlas = overlay.as_ref().map(|o| ExternalImage { view: o._texture.view, sampler: o._sampler.raw });
+        let atlas = overlay.as_ref().map(Overlay::image);
         let (plan, targets) = frame::plan(&features, &environment.views, atlas);
         let extent = vk::Extent2D { width: options.width, height: options.height };
         let external = !features.offscreen();

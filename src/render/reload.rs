@@ -4,7 +4,7 @@
 //! made again when one of their shaders changed (and the main frame then built again, as its
 //! passes bind those maps).
 
-use super::graph::{ExternalImage, Graph};
+use super::graph::Graph;
 use super::passes::environment as environment_pass;
 use super::{environment, frame, Renderer};
 use crate::vk::pipeline::PipelineLayoutDesc;
@@ -16,7 +16,7 @@ impl Renderer {
     /// every pass keeps the pipelines it had. Returns the passes remade.
     pub fn reload_shaders(&mut self, shaders: &[String]) -> VkResult<Vec<&'static str>> {
         let uses = |layout: &PipelineLayoutDesc| layout.shaders.iter().any(|s| shaders.iter().any(|c| c == s));
-        let atlas = self.overlay.as_ref().map(|o| ExternalImage { view: o._texture.view, sampler: o._sampler.raw });
+        let atlas = self.overlay.as_ref().map(super::Overlay::image);
         if !uses(&environment_pass::LAYOUT) {
             let (plan, _) = frame::plan(&self.features, &self.environment.views, atlas);
             return self.graph.remake_passes(&self.cache, plan, |decl| decl.layout.is_some_and(uses));

@@ -133,6 +133,11 @@ impl Knob {
 const ON_OFF: [(&str, bool); 2] = [("on", true), ("off", false)];
 
 /// Every `--set` knob, in `--help`'s order.
+/// The words of a switch whose default depends on the build (`auto`).
+fn on_off_auto() -> Vec<(&'static str, Option<bool>)> {
+    vec![("on|true|1", Some(true)), ("off|false|0", Some(false)), ("auto", None)]
+}
+
 pub fn knobs() -> &'static [Knob] {
     static KNOBS: OnceLock<Vec<Knob>> = OnceLock::new();
     KNOBS.get_or_init(|| {
@@ -152,13 +157,13 @@ pub fn knobs() -> &'static [Knob] {
             ),
             Knob::choice(
                 "validation",
-                vec![("on|true|1", Some(true)), ("off|false|0", Some(false)), ("auto", None)],
+                on_off_auto(),
                 "Vulkan validation layer (auto: on in debug builds)",
                 |s, v| s.validation = v,
             ),
             Knob::choice(
                 "shader_reload",
-                vec![("on|true|1", Some(true)), ("off|false|0", Some(false)), ("auto", None)],
+                on_off_auto(),
                 "recompile edited GLSL while a window runs (auto: on in debug builds, for windows a person drives)",
                 |s, v| s.shader_reload = v,
             ),
