@@ -4,6 +4,7 @@
 #ifndef SUN_SHADOW_GLSL
 #define SUN_SHADOW_GLSL
 #include "shadow.glsl"
+#include "shading_key.glsl"
 
 // 1 where the receiver at shadow-map depth `d` is in front of the map's texel (lit), 0 behind.
 // Texels outside the map clamp to its border.
@@ -41,14 +42,14 @@ vec3 shadow_coords(vec3 p, vec3 n) {
 
 // The sun's visibility at a surface point: 1 lit, 0 in shadow, by the selected filter.
 float sun_visibility(vec3 p, vec3 n) {
-    if ((frame.viewport.w & FRAME_FLAG_SHADOWS) == 0u) {
+    if ((key_flags() & FRAME_FLAG_SHADOWS) == 0u) {
         return 1.0;
     }
     vec3 c = shadow_coords(p, n);
     if (c.z < 0.0) {
         return 1.0;
     }
-    uint filter_mode = frame.shadow_mode.x;
+    uint filter_mode = key_shadow_filter();
     if (filter_mode == SHADOW_FILTER_VSM) {
         vec2 m = textureLod(shadow_map, c.xy, 0.0).rg;
         float roundoff = moment_roundoff(frame.shadow_mode.z);

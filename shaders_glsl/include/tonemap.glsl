@@ -1,5 +1,6 @@
 // Tonemapping curves and the lit view's mapping from HDR radiance to display values
-// (post/tonemap.frag), shared with their tests (tests/radiance.comp).
+// (post/tonemap.frag and post/post.comp), shared with their tests (tests/radiance.comp).
+// Included after frame.glsl, it also gives the post passes' whole display mapping.
 #ifndef TONEMAP_GLSL
 #define TONEMAP_GLSL
 
@@ -37,5 +38,31 @@ vec3 tonemap_lit(vec3 hdr, float exposure, uint curve) {
     vec3 exposed = finite_radiance(hdr) * exposure;
     return curve == TONEMAP_NEUTRAL ? pbr_neutral(exposed) : aces_fitted(exposed);
 }
+
+// sRGB's encoding curve, for targets of UNORM formats (_SRGB ones encode on store).
+vec3 linear_to_srgb(vec3 c) {
+    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
+}
+
+#ifdef FRAME_GLSL
+// The display value (linear, in [0, 1]) of the HDR pixel `hdr` at `uv` in the frame's view,
+// the one source of both post paths (post/tonemap.frag, post/post.comp). In the lit and bloom
+// views the up chain's top level (`bloom_in`, read only with the bloom effect), which holds
+// every level's light summed, is averaged over the levels, scaled by the intensity and added
+// before exposure (bloom is light, not a filter). Data views show their values clamped.
+vec3 post_display(vec3 hdr, sampler2D bloom_in, vec2 uv) {
+    uint view = frame.viewport.z;
+    if ((frame.viewport.w & FRAME_FLAG_BLOOM) != 0u && (view == VIEW_LIT || view == VIEW_BLOOM)) {
+        vec3 bloom = textureLod(bloom_in, uv, 0.0).rgb * (frame.post.x / max(frame.post.w, 1.0));
+        hdr = view == VIEW_BLOOM ? bloom : hdr + bloom;
+    }
+    if (view == VIEW_LIT || view == VIEW_BLOOM) {
+        return tonemap_lit(hdr, frame.params.x, uint(frame.params.w));
+    }
+    // NaN or Inf in a data view is a bug to see: a loud magenta.
+    bool bad = any(isnan(hdr)) || any(isinf(hdr));
+    return bad ? vec3(1.0, 0.0, 1.0) : clamp(hdr, 0.0, 1.0);
+}
+#endif
 
 #endif

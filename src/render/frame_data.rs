@@ -200,4 +200,11 @@ pub struct FrameData<'a> {
     /// Per scene draw: inside the camera's frustum, and inside the sun's map (culling.rs).
     pub visible: &'a [bool],
     pub shadow_visible: &'a [bool],
+    /// What the frame shows (the lighting pass picks its pipeline by it).
+    pub view: View,
+    /// This frame's light buffer (set 0 `lights`) and its lights, which the light_data pass
+    /// copies into an image.
+    pub lights: (vk::Buffer, u32),
+    /// With `shadow_cache=on`: what the shadow passes draw, copy and blur this frame.
+    pub shadow_cache: Option<&'a super::shadow_cache::ShadowFrame>,
 }

@@ -86,7 +86,13 @@ impl FrameSlots {
                 )?,
                 palette: buffer(sizes.joints.max(1) * 64, storage, "joints", "joint palette")?,
                 morph_weights: buffer(sizes.morph_weights.max(1) * 4, storage, "morph_weights", "morph weights")?,
-                lights: buffer(sizes.lights.max(1) * light_size, storage, "lights", "lights")?,
+                // Copied into the lighting pass's `light.data` image each frame (light_data.rs).
+                lights: buffer(
+                    sizes.lights.max(1) * light_size,
+                    storage | vk::BufferUsageFlags::TRANSFER_SRC,
+                    "lights",
+                    "lights",
+                )?,
                 light_spheres: buffer(sizes.lights.max(1) * 16, storage, "lights", "light spheres (view space)")?,
                 light_stats: buffer(LIGHT_STATS_BYTES as usize, storage, "lights", "light statistics")?,
                 light_stats_pending: false,

@@ -14,9 +14,11 @@ pub mod particles;
 pub mod passes;
 pub mod posing;
 pub mod profile;
+pub mod render_scale;
 mod reload;
 pub mod scene_gpu;
 pub mod shader_test;
+pub mod shadow_cache;
 pub mod shadow_fit;
 pub mod shared_constants;
 pub mod stats;
@@ -114,6 +116,8 @@ pub struct Renderer {
     /// Which draws the camera's frustum and the sun's map hold this frame (culling).
     draw_visible: Vec<bool>,
     shadow_visible: Vec<bool>,
+    /// The static casters' cache (`shadow_cache=on`): what the shadow passes redraw.
+    shadow_cache: Option<shadow_cache::ShadowCache>,
     scene_name: String,
     sun: Sun,
     /// Bounds (min, max) of every draw, padded for animation: what the sun's map must hold.
@@ -124,6 +128,8 @@ pub struct Renderer {
     pub view: View,
     pub settings: Settings,
     timings: Timings,
+    /// `render_scale=auto`'s controller (compute post only).
+    scale_control: Option<render_scale::Controller>,
     /// The frame the headless clock counts from (`restart_clock`).
     clock_base: u64,
     started: Instant,
@@ -146,7 +152,12 @@ impl Renderer {
         let frames = Frames::new(gpu)?;
         let scene_gpu = SceneGpu::upload(gpu, scene)?;
         let skinned = scene_gpu.skin_vertices.is_some();
-        let features = Features::resolve(&scene.effects, &settings, options.output, skinned, options.overlay.is_some());
+        let gpu_lights = lights::scene_lights(scene, settings.lights);
+        let features = Features::resolve(&scene.effects, &settings, options.output, skinned, options.overlay.is_some())
+            .with_light_pass(&settings, &gpu.info.device_type, gpu_lights.len());
+        let shadow_cache = features.shadows.filter(|s| s.cache).map(|s| {
+            shadow_cache::ShadowCache::new(scene, &scene_gpu.draws, s.size, s.blurred().then_some(s.blur_radius))
+        });
         // Without morph targets, set 0's `morph` gets a placeholder the shaders never read.
         let placeholder = match &scene_gpu.morph_deltas {
             Some(_) => None,
@@ -157,7 +168,6 @@ impl Renderer {
             )?),
         };
         let deltas = scene_gpu.morph_deltas.as_ref().or(placeholder.as_ref()).map(|b| (b.raw, b.desc.size.max(4)));
-        let gpu_lights = lights::scene_lights(scene, settings.lights);
         let sizes = SlotSizes {
             joints: crate::anim::joint_count(scene),
             morph_weights: scene_gpu.morph_weight_count,
@@ -230,6 +240,7 @@ impl Renderer {
             overlay,
             draw_visible: Vec::new(),
             shadow_visible: Vec::new(),
+            shadow_cache,
             scene_name: scene.name.clone(),
             sun: scene.sun,
             scene_bounds: culling::scene_bounds(scene),
@@ -238,11 +249,56 @@ impl Renderer {
             view: options.view,
             settings,
             timings: Timings::default(),
+            scale_control: None,
             clock_base: 0,
             started: Instant::now(),
         };
         r.save_pipeline_cache();
+        let mut r = r;
+        r.scale_control = r.new_scale_control();
         Ok(r)
+    }
+
+    /// The controller for `render_scale=auto`, or a note on a scale raster post cannot do.
+    fn new_scale_control(&self) -> Option<render_scale::Controller> {
+        use crate::settings::RenderScaleSetting;
+        match (self.settings.render_scale, self.features.post_compute) {
+            (RenderScaleSetting::Fixed(s), false) if s < 1.0 => {
+                log::warn!("render_scale={s} needs post=compute (its upscale); rendering at the output's size");
+                None
+            }
+            (RenderScaleSetting::Auto, false) => {
+                log::warn!("render_scale=auto needs post=compute (its upscale); rendering at the output's size");
+                None
+            }
+            (RenderScaleSetting::Auto, true) => Some(render_scale::Controller::new(
+                f64::from(self.settings.frame_target_ms),
+                self.features.render_scale.0,
+            )),
+            _ => None,
+        }
+    }
+
+    /// The size the scene passes render at (the output's times the render scale).
+    pub fn render_size(&self) -> vk::Extent2D {
+        self.graph.targets.render
+    }
+
+    /// `render_scale=auto`: gives the controller the frame just finished (its passes' GPU
+    /// times) and, when it picks a new scale, makes the scaled targets again (as a resize
+    /// does; the old ones go once the frames in flight finish).
+    fn adjust_render_scale(&mut self, finished: &[(&'static str, f64)]) -> VkResult<()> {
+        let Some(control) = &mut self.scale_control else { return Ok(()) };
+        if finished.is_empty() {
+            return Ok(());
+        }
+        let frame_ms: f64 = finished.iter().map(|(_, ms)| ms).sum();
+        if let Some(scale) = control.observe(self.started.elapsed().as_secs_f64(), frame_ms) {
+            log::info!("render_scale=auto: {scale} (GPU frame {frame_ms:.1} ms)");
+            self.features.render_scale = render_scale::RenderScale(scale);
+            self.graph.set_render_scale(scale, &self.outputs)?;
+        }
+        Ok(())
     }
 
     pub fn extent(&self) -> vk::Extent2D {
@@ -257,6 +313,9 @@ impl Renderer {
     pub fn resize(&mut self, width: u32, height: u32, outputs: &[vk::ImageView]) -> VkResult<()> {
         let outputs = if self.features.offscreen() { &[] } else { outputs };
         self.outputs = outputs.to_vec();
+        if let Some(c) = &mut self.shadow_cache {
+            c.invalidate();
+        }
         self.graph.resize(vk::Extent2D { width, height }, outputs)
     }
 
@@ -311,6 +370,7 @@ impl Renderer {
         let _span = crate::profiling::span!("render.prepare");
         self.collect_light_stats(slot)?;
         let e = self.extent();
+        let render = self.render_size();
         let inputs = uniforms::UniformInputs {
             settings: &self.settings,
             features: &self.features,
@@ -318,6 +378,7 @@ impl Renderer {
             sun: self.sun,
             scene_bounds: self.scene_bounds,
             size: [e.width, e.height],
+            render_size: [render.width, render.height],
             light_count: self.lights.count,
             sky_levels: self.environment.views.sky_levels,
             time: self.started.elapsed().as_secs_f32(),
@@ -382,6 +443,13 @@ impl Renderer {
             shadows.then_some(shadow_view_proj),
             &self.posing.hidden,
         );
+        if let Some(cache) = &mut self.shadow_cache {
+            // The cache's image: made again (resize, render scale), the cache is drawn again.
+            let t = &self.graph.targets;
+            let image = t.find("shadow.cache.depth").and_then(|id| t.image(id)).map_or(0, |i| vk::Handle::as_raw(i.raw));
+            let weights = &self.posing.morph_weights;
+            cache.update(&self.scene.draws, &self.shadow_visible, shadow_view_proj, &posed.palette, weights, image);
+        }
         Ok((particles, quads))
     }
 
@@ -396,6 +464,9 @@ impl Renderer {
             overlay_quads,
             visible: &self.draw_visible,
             shadow_visible: &self.shadow_visible,
+            view: self.view,
+            lights: (self.slots.slots[slot].lights.raw, self.lights.count),
+            shadow_cache: self.shadow_cache.as_ref().map(|c| &c.plan),
         };
         let set = self.slots.slots[slot].set;
         self.graph.record(cmd, &data, Some(set), output_index, Some(&mut self.frames.current().timer));
@@ -409,6 +480,7 @@ impl Renderer {
         let t0 = Instant::now();
         let (slot, times) = self.frames.begin()?;
         let (slot, cmd) = (slot.index, slot.cmd);
+        self.adjust_render_scale(&times)?;
         self.timings.record_gpu(times);
         crate::profiling::phase!(phase, "render.commands");
         let recording = Instant::now();
@@ -431,6 +503,7 @@ impl Renderer {
         let t0 = Instant::now();
         let (slot, times) = self.frames.begin()?;
         let (slot, cmd, acquire_sem) = (slot.index, slot.cmd, slot.image_available);
+        self.adjust_render_scale(&times)?;
         self.timings.record_gpu(times);
         crate::profiling::phase!(phase, "render.acquire");
         let (image_index, suboptimal) = match swapchain.acquire(acquire_sem)? {
@@ -531,6 +604,8 @@ impl Renderer {
             device: self.gpu.info.clone(),
             scene: self.scene_name.clone(),
             size: [e.width, e.height],
+            render_scale: self.graph.render_scale(),
+            render_size: [self.render_size().width, self.render_size().height],
             frames: self.frames.frame_number,
             view: self.view,
             effects: self.effects.clone(),
@@ -549,6 +624,7 @@ impl Renderer {
             particles: self.particles.as_ref().map(|p| p.system.stats.clone()).unwrap_or_default(),
             draws_drawn: count(&self.draw_visible),
             shadow_casters_drawn: count(&self.shadow_visible),
+            shadow_cache: self.shadow_cache.as_ref().map(|c| c.stats.clone()),
             joints: self.posing.joint_count() as u64,
             scene_load_ms: None,
             renderer_setup_ms: None,

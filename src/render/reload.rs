@@ -16,6 +16,10 @@ impl Renderer {
     /// every pass keeps the pipelines it had. Returns the passes remade.
     pub fn reload_shaders(&mut self, shaders: &[String]) -> VkResult<Vec<&'static str>> {
         let uses = |layout: &PipelineLayoutDesc| layout.shaders.iter().any(|s| shaders.iter().any(|c| c == s));
+        // The shadow cache was drawn by the old shaders.
+        if let Some(c) = &mut self.shadow_cache {
+            c.invalidate();
+        }
         let atlas = self.overlay.as_ref().map(super::Overlay::image);
         if !uses(&environment_pass::LAYOUT) {
             let (plan, _) = frame::plan(&self.features, &self.environment.views, atlas);

@@ -35,6 +35,8 @@ pub const CULLING_PLANES: u32 = 2;
 pub const TILE_SIZE: u32 = 16;
 /// Lights a tile's list holds; more are dropped and counted as an overflow.
 pub const MAX_LIGHTS_PER_TILE: u32 = 512;
+/// Lights per row of the `light.data` image (three RGBA32F texels each: light_data.glsl).
+pub const LIGHTS_PER_ROW: u32 = 1024;
 
 /// Words of the light-statistics buffer (set 0 binding 5), then LIGHT_STATS_BINS histogram
 /// bins of lights per tile (bin 0: 0 lights, bin k: 2^(k-1) to 2^k - 1).
@@ -73,6 +75,11 @@ pub const FRAME_FLAG_BLOOM: u32 = 4;
 pub const BLOOM_STEP_PREFILTER: u32 = 0;
 pub const BLOOM_STEP_DOWN: u32 = 1;
 pub const BLOOM_STEP_UP: u32 = 2;
+
+/// Steps of the compute post pass (its push constant): HDR to display values, FXAA, upscale.
+pub const POST_STEP_TONEMAP: u32 = 0;
+pub const POST_STEP_FXAA: u32 = 1;
+pub const POST_STEP_UPSCALE: u32 = 2;
 
 /// Debug view: bloom's contribution alone (what is added to the image before tonemapping).
 pub const VIEW_BLOOM: u32 = 12;

@@ -9,8 +9,8 @@ use super::frame_data::View;
 use super::profile::{Summary, Timeline};
 use crate::vk::{GpuInfo, ValidationCounts};
 
-/// 2: `frame_graph` added. 3: `profile` added.
-pub const SCHEMA_VERSION: u32 = 3;
+/// 2: `frame_graph` added. 3: `profile` added. 4: `render_scale` and `render_size` added.
+pub const SCHEMA_VERSION: u32 = 4;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct PassStat {
@@ -35,6 +35,10 @@ pub struct Stats {
     pub scene: String,
     /// [width, height] in pixels.
     pub size: [u32; 2],
+    /// The render size's fraction of `size` at the last frame (`render_scale`; auto changes
+    /// it), and the size the scene was rendered at then.
+    pub render_scale: f32,
+    pub render_size: [u32; 2],
     pub frames: u64,
     pub view: View,
     /// Effects the scene asked for.
@@ -67,6 +71,9 @@ pub struct Stats {
     /// casters the shadow map drew (0 without shadows).
     pub draws_drawn: u64,
     pub shadow_casters_drawn: u64,
+    /// The static casters' shadow cache (`shadow_cache=on`; null off or without shadows):
+    /// how often it was drawn again, and what the last frame drew, copied and blurred.
+    pub shadow_cache: Option<super::shadow_cache::ShadowCacheStats>,
     /// Reading and decoding the scene's files (headless renders), in milliseconds.
     pub scene_load_ms: Option<f64>,
     /// Creating the renderer: uploading the scene (textures with their mips, geometry) and

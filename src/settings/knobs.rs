@@ -192,6 +192,17 @@ pub fn knobs() -> &'static [Knob] {
                 |s, v| s.culling = v,
             ),
             Knob::choice(
+                "light_pass",
+                vec![
+                    ("auto", None),
+                    ("split", Some(LightPass::Split)),
+                    ("fused", Some(LightPass::Fused)),
+                ],
+                "lighting as a culling pass then a shading pass (split), or one pass culling in shared \
+                 memory (fused); auto: split on CPU drivers, fused on GPUs (default auto)",
+                |s, v| s.light_pass = v,
+            ),
+            Knob::choice(
                 "diffuse",
                 vec![("burley", Diffuse::Burley), ("lambert", Diffuse::Lambert)],
                 "diffuse BRDF term: Burley, renormalised (default) or Lambert",
@@ -272,6 +283,12 @@ pub fn knobs() -> &'static [Knob] {
                 "how far from the camera the sun's shadow map reaches (default 40)",
                 |s, v| s.shadow.distance = v,
             ),
+            Knob::choice(
+                "shadow_cache",
+                ON_OFF.to_vec(),
+                "static casters cached, only moving ones drawn each frame (default on; off = every caster every frame)",
+                |s, v| s.shadow.cache = v,
+            ),
             Knob::number("bloom", "number", NonNegative, "bloom intensity, for scenes with the bloom effect (default 0.8)", |s, v| {
                 s.bloom.intensity = v
             }),
@@ -301,6 +318,38 @@ pub fn knobs() -> &'static [Knob] {
                 QUALITY_PRESETS.to_vec(),
                 "a preset of the knobs below, chosen on the bench's measured fronts (docs/bench)",
                 |s, pairs| pairs.iter().try_for_each(|pair| s.apply(pair)),
+            ),
+            Knob::choice(
+                "post",
+                vec![("compute", PostMode::Compute), ("raster", PostMode::Raster)],
+                "tonemap, FXAA and upscale in compute passes (default compute) or raster passes (the reference)",
+                |s, v| s.post = v,
+            ),
+            Knob::other(
+                "render_scale",
+                "0.5..=1 or auto",
+                "scene render size over the output size, upscaled by the post pass (default 1; auto holds frame_target_ms)",
+                |s, value| {
+                    if value == "auto" {
+                        s.render_scale = RenderScaleSetting::Auto;
+                        return Ok(());
+                    }
+                    let v: f32 = value.parse().ok().filter(|v: &f32| v.is_finite()).with_context(|| {
+                        format!("--set render_scale={value}: expected a number from {MIN_RENDER_SCALE} to 1, or auto")
+                    })?;
+                    if !(MIN_RENDER_SCALE..=1.0).contains(&v) {
+                        bail!("--set render_scale={value}: expected a number from {MIN_RENDER_SCALE} to 1, or auto");
+                    }
+                    s.render_scale = RenderScaleSetting::Fixed(v);
+                    Ok(())
+                },
+            ),
+            Knob::number(
+                "frame_target_ms",
+                "ms",
+                Positive,
+                "GPU frame time render_scale=auto holds (default 33.3)",
+                |s, v| s.frame_target_ms = v,
             ),
             Knob::choice(
                 "draw_culling",

@@ -34,6 +34,8 @@ pub struct Settings {
     pub anim_time: Option<f32>,
     /// Light culling: per-tile lists (default) or none (every light at every pixel).
     pub culling: Culling,
+    /// How the lighting pass is dispatched (None: chosen by the device, `LightPass::for_device`).
+    pub light_pass: Option<LightPass>,
     /// Point lights to draw: the scene's, trimmed or extended deterministically to this many.
     pub lights: Option<usize>,
     /// Light-culling tile edge in pixels: 8, 16 (default) or 32.
@@ -63,7 +65,36 @@ pub struct Settings {
     pub diffuse: Diffuse,
     /// Skip draws outside the camera's frustum (G-buffer) and the sun's map (shadows).
     pub draw_culling: bool,
+    /// Post-processing (tonemap, FXAA, upscale) in compute (default) or the raster passes.
+    pub post: PostMode,
+    /// The scene's render size relative to the output (`--set render_scale`).
+    pub render_scale: RenderScaleSetting,
+    /// The GPU frame time `render_scale=auto` holds, in milliseconds.
+    pub frame_target_ms: f32,
 }
+
+/// Where post-processing runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PostMode {
+    /// Compute passes writing a storage image, copied into the output (default).
+    #[default]
+    Compute,
+    /// The full-screen raster passes (tonemap, fxaa): the reference and the fallback.
+    Raster,
+}
+
+/// The scene's render size: a fixed fraction of the output, or one a controller picks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RenderScaleSetting {
+    /// In [MIN_RENDER_SCALE, 1].
+    Fixed(f32),
+    /// Held at the frame time target (`frame_target_ms`) by `render::render_scale`.
+    Auto,
+}
+
+/// The smallest render scale accepted: below half the output's size the upscale blurs more
+/// than the time saved is worth.
+pub const MIN_RENDER_SCALE: f32 = 0.5;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum IblMode {
@@ -106,6 +137,9 @@ pub struct ShadowSettings {
     pub bleed_reduction: f32,
     /// How far from the camera (m) the map covers.
     pub distance: f32,
+    /// Static casters drawn once into a cache and only the moving ones each frame
+    /// (`shadow_cache`; off draws every caster every frame, the reference).
+    pub cache: bool,
 }
 
 impl Default for ShadowSettings {
@@ -118,6 +152,7 @@ impl Default for ShadowSettings {
             min_variance: 1e-6,
             bleed_reduction: 0.3,
             distance: 40.0,
+            cache: true,
         }
     }
 }
@@ -174,6 +209,29 @@ pub enum Culling {
     None,
 }
 
+/// The lighting pass's two forms: the same culling test and shading, dispatched differently.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightPass {
+    /// A culling pass (one invocation per tile, lists in an image), then a shading pass (one
+    /// invocation per pixel): no shared memory, no barriers.
+    Split,
+    /// One workgroup per tile culls into shared memory and shades its pixels.
+    Fused,
+}
+
+impl LightPass {
+    /// `light_pass=auto`: on a CPU driver (lavapipe) the fused form's barriers and shared
+    /// atomics cost more than they save (docs/perf.md); GPUs keep the fused form until the
+    /// bench says otherwise.
+    pub fn for_device(device_type: &str) -> LightPass {
+        if device_type == "cpu" {
+            LightPass::Split
+        } else {
+            LightPass::Fused
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Diffuse {
     #[default]
@@ -194,6 +252,7 @@ impl Default for Settings {
             anim: None,
             anim_time: None,
             culling: Culling::Tiled,
+            light_pass: None,
             lights: None,
             overlay: false,
             // The renderer's TILE_SIZE (render/uniforms.rs checks that they agree).
@@ -209,6 +268,9 @@ impl Default for Settings {
             sky_size: 256,
             diffuse: Diffuse::Burley,
             draw_culling: true,
+            post: PostMode::Compute,
+            render_scale: RenderScaleSetting::Fixed(1.0),
+            frame_target_ms: 33.3,
         }
     }
 }

@@ -22,6 +22,8 @@ pub struct Swapchain {
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub present_mode: vk::PresentModeKHR,
+    /// The images take transfers in (TRANSFER_DST), as the compute post pass's copy needs.
+    pub transfer_dst: bool,
 }
 
 /// How presented images reach the screen (`--set present=...`).
@@ -104,6 +106,13 @@ impl Swapchain {
         .into_iter()
         .find(|c| caps.supported_composite_alpha.contains(*c))
         .ok_or_else(|| VkError::Unsupported("the surface supports no composite alpha mode".into()))?;
+        // The compute post pass copies its result in; without TRANSFER_DST the renderer falls
+        // back to the raster post passes, which draw into the images.
+        let transfer_dst = caps.supported_usage_flags.contains(vk::ImageUsageFlags::TRANSFER_DST);
+        let mut usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        if transfer_dst {
+            usage |= vk::ImageUsageFlags::TRANSFER_DST;
+        }
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(surface.raw)
             .min_image_count(image_count)
@@ -111,7 +120,7 @@ impl Swapchain {
             .image_color_space(format.color_space)
             .image_extent(extent)
             .image_array_layers(1)
-            .image_usage(vk::ImageUsageFlags::COLOR_ATTACHMENT)
+            .image_usage(usage)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
             .pre_transform(caps.current_transform)
             .composite_alpha(composite)
@@ -133,6 +142,7 @@ impl Swapchain {
             format: format.format,
             extent,
             present_mode,
+            transfer_dst,
         };
         sc.images = unsafe { sc.loader.get_swapchain_images(raw) }.vk("getting swapchain images")?;
         for (i, img) in sc.images.clone().into_iter().enumerate() {

@@ -40,6 +40,11 @@ impl WindowDriver for Script {
 /// The scripted run, with `effects` as the scene's effects (so each post chain reaches the
 /// swapchain). One per test binary: winit makes one event loop per process.
 pub fn run(effects: &str) {
+    run_with(effects, &[]);
+}
+
+/// As `run`, with knobs besides (`post=raster`, `render_scale=...`).
+pub fn run_with(effects: &str, pairs: &[&str]) {
     if !super::common::window_test_can_run() {
         return;
     }
@@ -56,12 +61,15 @@ pub fn run(effects: &str) {
         DriverAction::Exit,
     ];
     let script = Script { steps, next: 0, frames_at_step: 0, ticks_at_step: 0, paused_ticks_seen: 0 };
+    let mut all = vec![format!("effects={effects}")];
+    all.extend(pairs.iter().map(|p| p.to_string()));
+    let settings = Settings::from_pairs(&all).unwrap();
     let args = PlayArgs {
         scene: None,
         width: 128,
         height: 96,
         view: View::Lit,
-        settings: Settings::from_pairs(&[format!("effects={effects}")]).unwrap(),
+        settings: settings.clone(),
         device: common::validated(),
         game: None,
         cli_pairs: Vec::new(),
@@ -80,5 +88,9 @@ pub fn run(effects: &str) {
     assert_eq!(stats.size, [160, 100], "the renderer follows the last resize");
     assert!(!stats.passes.iter().any(|p| p.name == "readback"), "a window frame has no read-back pass");
     assert!(!stats.targets.iter().any(|t| t == "readback" || t == "output"), "{:?}", stats.targets);
-    assert_eq!(stats.passes.iter().any(|p| p.name == "fxaa"), effects.contains("fxaa"));
+    // Raster post draws into the swapchain image; compute post copies its result in.
+    let raster = settings.post == yamidama::settings::PostMode::Raster;
+    assert_eq!(stats.passes.iter().any(|p| p.name == "fxaa"), raster && effects.contains("fxaa"));
+    assert_eq!(stats.passes.iter().any(|p| p.name == "post_copy"), !raster, "{:?}", stats.passes);
+    assert!((0.5..=1.0).contains(&stats.render_scale), "{}", stats.render_scale);
 }

@@ -48,6 +48,7 @@ const ALL_KNOBS: &[&str] = &[
     "shadow_moments",
     "shadow_blur",
     "shadow_filter",
+    "shadow_cache",
     "fxaa",
     "bloom_levels",
     "ibl",
@@ -88,6 +89,8 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
         "shadow_moments" => each(vec!["32", "16"]),
         "shadow_blur" => each(pick(&["0", "2", "4", "8"], &["0", "4"])),
         "shadow_filter" => each(pick(&["vsm", "hard", "pcf2", "pcf5"], &["vsm", "pcf2"])),
+        // The same images either way; on, frames after the first draw only the moving casters.
+        "shadow_cache" => each(vec!["on", "off"]),
         "fxaa" => {
             let mut v = vec![variant("fxaa", "off", &["-fxaa"])];
             for p in pick(&["low", "medium", "high"], &["medium"]) {
@@ -161,7 +164,7 @@ pub(super) fn scenes(file: Option<&str>, quick: bool) -> Vec<BenchScene> {
             file: Some(format!("{root}/showcase.toml")),
             effects: None,
             views: vec![([1.2, 2.4, 21.5], [0.4, 1.6, 14.0]), ([-4.0, 1.8, 19.0], [1.0, 1.0, 14.0])],
-            knobs: vec!["shadow_size", "shadow_moments", "shadow_blur", "shadow_filter"],
+            knobs: vec!["shadow_size", "shadow_moments", "shadow_blur", "shadow_filter", "shadow_cache"],
             base: Vec::new(),
         },
     ]

@@ -81,7 +81,12 @@ impl Output {
             self.renderer = None;
             // The game's HUD and menus need the UI atlas on the GPU.
             let overlay = settings.overlay.then(|| OverlayImage::of(&crate::ui::Atlas::build()));
-            let options = RendererOptions { width: w, height: h, output, view, settings: settings.clone(), overlay };
+            let mut settings = settings.clone();
+            if !sc.transfer_dst && settings.post == crate::settings::PostMode::Compute {
+                log::warn!("the surface's images take no transfers (TRANSFER_DST): post=raster");
+                settings.post = crate::settings::PostMode::Raster;
+            }
+            let options = RendererOptions { width: w, height: h, output, view, settings, overlay };
             let mut r = Renderer::new(&gpu, scene, options)?;
             r.bind_outputs(&sc.views)?;
             self.renderer = Some(r);

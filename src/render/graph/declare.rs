@@ -17,23 +17,46 @@ pub struct TargetId(pub(super) u16);
 pub enum Size {
     /// The screen's (the output's) size.
     Screen,
-    /// The screen halved `n` times, at least 1x1 (bloom's chain).
+    /// The render size: the screen's times the render scale (`render_scale`), which the
+    /// scene's targets follow while the output and the post targets keep the screen's.
+    Scaled,
+    /// The render size halved `n` times, at least 1x1 (bloom's chain, part of the scene).
     Halved(u32),
     /// Its own size whatever the screen (the shadow map, the environment's cubes).
     Fixed(u32, u32),
+    /// A block of `block` texels per `tile` x `tile` tile of the render size (the lighting
+    /// pass's per-tile light lists).
+    PerTile { tile: u32, block: (u32, u32) },
 }
 
 impl Size {
+    /// The size at render scale 1.
     pub fn extent(self, screen: vk::Extent2D) -> vk::Extent2D {
+        self.extent_scaled(screen, screen)
+    }
+
+    /// The size with the screen's and the render size.
+    pub fn extent_scaled(self, screen: vk::Extent2D, render: vk::Extent2D) -> vk::Extent2D {
         match self {
             Size::Screen => screen,
+            Size::Scaled => render,
             Size::Halved(n) => vk::Extent2D {
-                width: screen.width.checked_shr(n).unwrap_or(0).max(1),
-                height: screen.height.checked_shr(n).unwrap_or(0).max(1),
+                width: render.width.checked_shr(n).unwrap_or(0).max(1),
+                height: render.height.checked_shr(n).unwrap_or(0).max(1),
             },
             Size::Fixed(width, height) => vk::Extent2D { width, height },
+            Size::PerTile { tile, block } => vk::Extent2D {
+                width: render.width.div_ceil(tile.max(1)).max(1) * block.0,
+                height: render.height.div_ceil(tile.max(1)).max(1) * block.1,
+            },
         }
     }
+}
+
+/// The render size at `scale` of the screen: each side rounded, at least 1.
+pub fn render_extent(screen: vk::Extent2D, scale: f32) -> vk::Extent2D {
+    let side = |n: u32| ((n as f32 * scale).round() as u32).clamp(1, n.max(1));
+    vk::Extent2D { width: side(screen.width), height: side(screen.height) }
 }
 
 /// What a target is made of.
@@ -64,12 +87,13 @@ pub struct TargetDesc {
 }
 
 impl TargetDesc {
-    /// A screen-sized image of one level.
+    /// An image of one level at the render size (`Size::Scaled`: the scene's targets; the
+    /// output and the post targets say `.sized(Size::Screen)`).
     pub const fn screen(name: &'static str, format: vk::Format) -> Self {
         TargetDesc {
             name,
             format,
-            size: Size::Screen,
+            size: Size::Scaled,
             mips: 1,
             cube: false,
             category: "render_targets",
@@ -188,6 +212,9 @@ pub struct StepDecl {
     pub bindings: Vec<(&'static str, Bind)>,
     /// Uses that are not bindings nor attachments (copies): target, access.
     pub uses: Vec<(TargetId, Access)>,
+    /// Targets the step writes only part of (a rectangle copied or stored): their old
+    /// contents are kept rather than discarded (the shadow cache's persistent maps).
+    pub keep: Vec<TargetId>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -287,6 +314,13 @@ impl PassDecl {
         self
     }
 
+    /// Keeps `target`'s old contents through this step's writes to it (which then cover
+    /// only part of it): no write of the step discards it.
+    pub fn keep(mut self, target: TargetId) -> Self {
+        self.step().keep.push(target);
+        self
+    }
+
     /// Starts the pass's next dependent step: the graph places the barriers between them.
     pub fn next_step(mut self) -> Self {
         self.steps.push(StepDecl::default());
@@ -320,6 +354,9 @@ impl PassDecl {
         }
         for (t, access) in &self.steps[step].uses {
             uses.push((*t, *access, access.is_write()));
+        }
+        for (t, _, discard) in &mut uses {
+            *discard &= !self.steps[step].keep.contains(t);
         }
         uses
     }

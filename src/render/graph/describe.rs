@@ -42,6 +42,7 @@ pub(super) fn describe<'a>(
     targets: &[TargetDesc],
     decls: impl Iterator<Item = &'a PassDecl>,
     screen: vk::Extent2D,
+    render: vk::Extent2D,
     external_output: bool,
 ) -> FrameDescription {
     // A swapchain image starts as the frame finds it: acquired, its semaphore waited at
@@ -94,7 +95,7 @@ pub(super) fn describe<'a>(
         .zip(used)
         .filter(|(_, used)| *used)
         .map(|(t, _)| {
-            let e = t.size.extent(screen);
+            let e = t.size.extent_scaled(screen, render);
             TargetDescription {
                 name: t.name.to_string(),
                 format: format!("{:?}", t.format),

@@ -14,7 +14,9 @@ use std::sync::Arc;
 
 use ash::vk;
 
-pub use declare::{Bind, ExternalImage, Filter, Load, PassDecl, PassKind, Size, TargetDesc, TargetId, TargetKind};
+pub use declare::{
+    render_extent, Bind, ExternalImage, Filter, Load, PassDecl, PassKind, Size, TargetDesc, TargetId, TargetKind,
+};
 pub use targets::Targets;
 
 use crate::vk::barrier::{Access, BarrierBatch, ResourceState, Target};
@@ -78,11 +80,13 @@ type MakePass<'a, F> = Box<dyn FnOnce(&PassSetup<'_>) -> VkResult<Box<dyn PassRe
 pub struct FramePlan<'a, F: Frame> {
     targets: Vec<TargetDesc>,
     passes: Vec<(PassDecl, MakePass<'a, F>)>,
+    /// The render size over the screen's (`Size::Scaled` targets), 1 unless set.
+    render_scale: f32,
 }
 
 impl<'a, F: Frame> Default for FramePlan<'a, F> {
     fn default() -> Self {
-        FramePlan { targets: Vec::new(), passes: Vec::new() }
+        FramePlan { targets: Vec::new(), passes: Vec::new(), render_scale: 1.0 }
     }
 }
 
@@ -109,6 +113,11 @@ impl<'a, F: Frame> FramePlan<'a, F> {
         self.passes.iter().map(|(d, _)| d.name).collect()
     }
 
+    /// The render size's fraction of the screen's, which the `Size::Scaled` targets follow.
+    pub fn set_render_scale(&mut self, scale: f32) {
+        self.render_scale = scale;
+    }
+
     pub fn decls(&self) -> impl Iterator<Item = &PassDecl> {
         self.passes.iter().map(|(d, _)| d)
     }
@@ -116,7 +125,8 @@ impl<'a, F: Frame> FramePlan<'a, F> {
     /// The passes, targets and barriers this plan records at a screen size, without a GPU;
     /// `external_output`: the output is a swapchain image (acquired before the first pass).
     pub fn describe(&self, screen: vk::Extent2D, external_output: bool) -> describe::FrameDescription {
-        describe::describe(&self.targets, self.decls(), screen, external_output)
+        let render = render_extent(screen, self.render_scale);
+        describe::describe(&self.targets, self.decls(), screen, render, external_output)
     }
 }
 
@@ -168,6 +178,8 @@ pub struct Graph<F: Frame> {
     /// The output is a swapchain image set each frame rather than a target of ours.
     external_output: bool,
     samplers: Samplers,
+    /// The render size's fraction of the screen's (`Size::Scaled` targets).
+    render_scale: f32,
 }
 
 impl<F: Frame> Graph<F> {
@@ -181,7 +193,7 @@ impl<F: Frame> Graph<F> {
         extent: vk::Extent2D,
         external_output: bool,
     ) -> VkResult<Graph<F>> {
-        let FramePlan { targets: descs, passes } = plan;
+        let FramePlan { targets: descs, passes, render_scale } = plan;
         let mut usage = vec![vk::ImageUsageFlags::empty(); descs.len()];
         let mut used = vec![false; descs.len()];
         for (decl, _) in &passes {
@@ -196,7 +208,8 @@ impl<F: Frame> Graph<F> {
                 }
             }
         }
-        let targets = Targets::allocate(gpu, &descs, &usage, &used, extent, external_output)?;
+        let render = render_extent(extent, render_scale);
+        let targets = Targets::allocate(gpu, &descs, &usage, &used, extent, render, external_output)?;
         let trilinear = Sampler::trilinear_clamp(gpu, "graph sampler (trilinear)")?;
         let samplers = Samplers {
             nearest: Sampler::nearest_clamp(gpu, "graph sampler (nearest)")?,
@@ -246,7 +259,18 @@ impl<F: Frame> Graph<F> {
             });
         }
         let states = vec![ResourceState::undefined(); descs.len()];
-        Ok(Graph { gpu: gpu.clone(), nodes, targets, descs, usage, used, states, external_output, samplers })
+        Ok(Graph {
+            gpu: gpu.clone(),
+            nodes,
+            targets,
+            descs,
+            usage,
+            used,
+            states,
+            external_output,
+            samplers,
+            render_scale,
+        })
     }
 
     /// Makes the pipelines of the passes `which` picks again from `plan`, a fresh plan of the
@@ -292,11 +316,23 @@ impl<F: Frame> Graph<F> {
     /// Re-creates every target at a new size (the old ones are released once the frames using
     /// them finish) and binds the passes again.
     pub fn resize(&mut self, extent: vk::Extent2D, outputs: &[vk::ImageView]) -> VkResult<()> {
+        let render = render_extent(extent, self.render_scale);
         self.targets =
-            Targets::allocate(&self.gpu, &self.descs, &self.usage, &self.used, extent, self.external_output)?;
+            Targets::allocate(&self.gpu, &self.descs, &self.usage, &self.used, extent, render, self.external_output)?;
         // New images start undefined; remembering the old ones' states would be wrong.
         self.states.iter_mut().for_each(|s| *s = ResourceState::undefined());
         self.bind(outputs)
+    }
+
+    /// A new render scale: the `Size::Scaled` targets are made again at the new render size
+    /// (as a resize makes them), the others too.
+    pub fn set_render_scale(&mut self, scale: f32, outputs: &[vk::ImageView]) -> VkResult<()> {
+        self.render_scale = scale;
+        self.resize(self.targets.extent, outputs)
+    }
+
+    pub fn render_scale(&self) -> f32 {
+        self.render_scale
     }
 
     /// Makes the framebuffers and writes the descriptor sets for the current targets.
@@ -507,7 +543,8 @@ impl<F: Frame> Graph<F> {
 
     /// The passes, targets and barriers this graph records.
     pub fn describe(&self) -> describe::FrameDescription {
-        describe::describe(&self.descs, self.nodes.iter().map(|n| &n.decl), self.targets.extent, self.external_output)
+        let (screen, render) = (self.targets.extent, self.targets.render);
+        describe::describe(&self.descs, self.nodes.iter().map(|n| &n.decl), screen, render, self.external_output)
     }
 }
 

@@ -13,8 +13,11 @@ use crate::vk::{Gpu, VkResult};
 
 /// What passes may use while recording.
 pub struct Targets {
-    /// The screen's size, which `Size::Screen` and `Size::Halved` targets follow.
+    /// The screen's size, which `Size::Screen` targets follow.
     pub extent: vk::Extent2D,
+    /// The render size (the screen's times the render scale), which `Size::Scaled` and
+    /// `Size::Halved` targets follow.
+    pub render: vk::Extent2D,
     descs: Vec<TargetDesc>,
     images: Vec<Option<Image>>,
     buffers: Vec<Option<Buffer>>,
@@ -26,19 +29,21 @@ pub struct Targets {
 
 impl Targets {
     /// Allocates every target that some access names. `usage` is each target's union of
-    /// usages; `external_output` leaves the output to the swapchain.
+    /// usages; `render` the render size; `external_output` leaves the output to the swapchain.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn allocate(
         gpu: &Arc<Gpu>,
         descs: &[TargetDesc],
         usage: &[vk::ImageUsageFlags],
         used: &[bool],
         extent: vk::Extent2D,
+        render: vk::Extent2D,
         external_output: bool,
     ) -> VkResult<Targets> {
         let mut images = Vec::new();
         let mut buffers = Vec::new();
         for (i, desc) in descs.iter().enumerate() {
-            let size = desc.size.extent(extent);
+            let size = desc.size.extent_scaled(extent, render);
             let (mut image, mut buffer) = (None, None);
             match desc.kind {
                 _ if !used[i] => {}
@@ -49,12 +54,17 @@ impl Targets {
                 TargetKind::Output if external_output => {}
                 TargetKind::Image | TargetKind::Output => {
                     // TRANSFER_SRC on every target keeps each one inspectable (copy_to_host).
-                    let mut d = ImageDesc::render_target(
-                        desc.format,
-                        size.width,
-                        size.height,
-                        usage[i] | vk::ImageUsageFlags::TRANSFER_SRC,
-                    );
+                    let mut usage = usage[i] | vk::ImageUsageFlags::TRANSFER_SRC;
+                    // Every image gets a view, which needs a usage views have: one only copied
+                    // into (the output behind the compute post pass's copy) is made sampled.
+                    let viewable = vk::ImageUsageFlags::SAMPLED
+                        | vk::ImageUsageFlags::STORAGE
+                        | vk::ImageUsageFlags::COLOR_ATTACHMENT
+                        | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
+                    if !usage.intersects(viewable) {
+                        usage |= vk::ImageUsageFlags::SAMPLED;
+                    }
+                    let mut d = ImageDesc::render_target(desc.format, size.width, size.height, usage);
                     d.mip_levels = desc.mips;
                     d.cube = desc.cube;
                     d.category = desc.category;
@@ -66,6 +76,7 @@ impl Targets {
         }
         Ok(Targets {
             extent,
+            render,
             descs: descs.to_vec(),
             images,
             buffers,
@@ -128,9 +139,9 @@ impl Targets {
         self.raw_image(id).map(|image| Target::Image(image, aspect))
     }
 
-    /// A target's own size (the screen's, or its fixed one).
+    /// A target's own size (the screen's, the render size, or its fixed one).
     pub fn extent_of(&self, id: TargetId) -> vk::Extent2D {
-        self.desc(id).size.extent(self.extent)
+        self.desc(id).size.extent_scaled(self.extent, self.render)
     }
 
     /// Names of the targets that exist.

@@ -9,8 +9,12 @@ pub mod forward;
 pub mod fullscreen;
 pub mod fxaa;
 pub mod gbuffer;
+pub mod light_cull;
+pub mod light_data;
 pub mod lighting;
 pub mod overlay;
+pub mod post;
+pub mod post_copy;
 pub mod readback;
 pub mod shadow_blur;
 pub mod shadow_map;
@@ -27,10 +31,13 @@ pub fn all_pipeline_layouts() -> Vec<&'static PipelineLayoutDesc> {
         &shadow_map::LAYOUT,
         &shadow_blur::LAYOUT,
         &lighting::LAYOUT,
+        &lighting::LISTED_LAYOUT,
+        &light_cull::LAYOUT,
         &forward::LAYOUT,
         &bloom::LAYOUT,
         &tonemap::LAYOUT,
         &fxaa::LAYOUT,
+        &post::LAYOUT,
         &overlay::LAYOUT,
         &environment::LAYOUT,
     ]
