@@ -193,3 +193,48 @@ fn blinding_emission_beside_a_light_shows_white() {
     }
     assert!(bright > f.hdr.len() / 16, "the emissive scene covers only {bright} pixels");
 }
+
+/// The lighting pass's two forms (`light_pass=split`: a culling pass, then shading from its
+/// lists; `fused`: one pass culling in shared memory) cull with the same test and shade with
+/// the same code: the same statistics, at every tile size, lit and in the views that show the
+/// lists. The split form sums a tile's lights in ascending order, the fused one in the order
+/// its invocations found them, which is ascending when the tile's invocations test each light
+/// once (fewer lights than invocations, as the fortress's 66 at tile 16): there the images are
+/// the same bit for bit; with more lights they agree to the rounding of the sum's order.
+#[test]
+fn the_split_and_fused_forms_agree() {
+    use yamidama::render::frame_data::View;
+    use yamidama::settings::LightPass;
+    let cases = [(16, View::Lit, None), (16, View::Lit, Some(300)), (8, View::Lit, Some(300)), (32, View::Lit, Some(300))];
+    let views = [(16, View::Lights, Some(300)), (16, View::Shadow, None)];
+    for (tile, view, lights) in cases.into_iter().chain(views) {
+        let render = |form: LightPass| {
+            frame(None, Culling::Tiled, |a| {
+                a.scene = fortress();
+                a.settings.camera = Some(([0.0, 2.2, -3.0], [1.5, 2.6, -30.0]));
+                a.settings.lights = lights;
+                a.settings.tile = tile;
+                a.settings.light_pass = Some(form);
+                a.view = view;
+            })
+        };
+        let (split, fused) = (render(LightPass::Split), render(LightPass::Fused));
+        let what = format!("tile {tile}, view {view:?}, lights {lights:?}");
+        if tile * tile >= 66 && lights.is_none() {
+            assert!(split.image == fused.image && split.hdr == fused.hdr, "{what}: the forms differ");
+        }
+        let worst = split.image.iter().zip(&fused.image).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+        assert!(worst <= 1, "{what}: the forms' images differ by up to {worst}/255");
+        // The HDR target is half floats: a sum in another order may round to the next one.
+        for (a, b) in split.hdr.iter().zip(&fused.hdr) {
+            assert!((a - b).abs() <= 1e-3 * b.abs().max(1.0), "{what}: HDR {a} vs {b}");
+        }
+        let (s, f) = (&split.stats.lights, &fused.stats.lights);
+        assert_eq!(
+            (s.light_evaluations, s.tiles_shaded, &s.lights_per_tile_histogram, s.lights_per_tile_max),
+            (f.light_evaluations, f.tiles_shaded, &f.lights_per_tile_histogram, f.lights_per_tile_max),
+            "{what}"
+        );
+        assert!(s.light_evaluations > 0, "{what}");
+    }
+}

@@ -259,9 +259,10 @@ fn shadow_targets_and_passes_exist_only_with_the_effect() {
             a.settings.apply("shadow_size=512").unwrap();
             a.settings.apply(&format!("shadow_filter={filter}")).unwrap();
             a.settings.apply(&format!("shadow_moments={bits}")).unwrap();
+            a.settings.apply("shadow_cache=off").unwrap();
         }
     };
-    // VSM: depth (4 bytes), moments and the blur's intermediate (8 bytes each, or 4 at 16 bits).
+    // Without the shadow cache (render/shadow_cache.rs; below with it). VSM: depth (4 bytes), moments and the blur's intermediate (8 bytes each, or 4 at 16 bits).
     let vsm = shoot(&s, setup("vsm", "32")).stats;
     assert_eq!(memory(&vsm), size * size * (4 + 8 + 8));
     assert!(vsm.targets.iter().any(|t| t == "shadow.moments") && vsm.targets.iter().any(|t| t == "shadow.blur"));
@@ -271,6 +272,22 @@ fn shadow_targets_and_passes_exist_only_with_the_effect() {
     let pcf = shoot(&s, setup("pcf5", "32")).stats;
     assert_eq!(memory(&pcf), size * size * 4);
     assert_eq!(names(&pcf), ["gbuffer", "shadow_map", "lighting", "tonemap", "readback"]);
+    // The cache doubles the maps (the static casters' depth and moments besides the frame's)
+    // and keeps the blurred moments of both.
+    let cached = |filter: &'static str| {
+        move |a: &mut RenderArgs| {
+            setup(filter, "32")(a);
+            a.settings.apply("shadow_cache=on").unwrap();
+        }
+    };
+    let vsm = shoot(&s, cached("vsm")).stats;
+    assert_eq!(memory(&vsm), size * size * (2 * (4 + 8) + 8 + 2 * 8));
+    let pcf = shoot(&s, cached("pcf5")).stats;
+    assert_eq!(memory(&pcf), size * size * 2 * 4);
+    assert_eq!(
+        names(&pcf),
+        ["gbuffer", "shadow_cache", "shadow_restore", "shadow_map", "lighting", "tonemap", "readback"]
+    );
     // Without the effect: no shadow target, no shadow memory, no shadow pass.
     s.effects.clear();
     let none = shoot(&s, setup("vsm", "32")).stats;

@@ -50,6 +50,8 @@ const ALL_KNOBS: &[&str] = &[
     "shadow_filter",
     "shadow_cache",
     "fxaa",
+    "post",
+    "render_scale",
     "bloom_levels",
     "ibl",
     "diffuse",
@@ -98,6 +100,9 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
             }
             v
         }
+        // The same image within rounding either way (tests/post_compute.rs); the time differs.
+        "post" => each(vec!["compute", "raster"]),
+        "render_scale" => each(pick(&["1", "0.75", "0.5"], &["1", "0.5"])),
         "bloom_levels" => each(pick(&["3", "6", "8"], &["3", "6"])),
         "ibl" => each(vec!["prefiltered", "mip"]),
         "diffuse" => each(vec!["burley", "lambert"]),
