@@ -284,10 +284,8 @@ fn shadow_targets_and_passes_exist_only_with_the_effect() {
     assert_eq!(memory(&vsm), size * size * (2 * (4 + 8) + 8 + 2 * 8));
     let pcf = shoot(&s, cached("pcf5")).stats;
     assert_eq!(memory(&pcf), size * size * 2 * 4);
-    assert_eq!(
-        names(&pcf),
-        ["gbuffer", "shadow_cache", "shadow_restore", "shadow_map", "lighting", "tonemap", "readback"]
-    );
+    let shadow_passes: Vec<String> = names(&pcf).into_iter().filter(|n| n.starts_with("shadow")).collect();
+    assert_eq!(shadow_passes, ["shadow_cache", "shadow_restore", "shadow_map"]);
     // Without the effect: no shadow target, no shadow memory, no shadow pass.
     s.effects.clear();
     let none = shoot(&s, setup("vsm", "32")).stats;

@@ -1,5 +1,4 @@
 #version 460
-#extension GL_KHR_shader_subgroup_ballot : require
 // Lighting pass (compute), the second half of the split form (`light_pass=split`): one
 // invocation per pixel, no shared memory and no barriers. Each pixel reads its tile's list
 // from `tile_lists` (light_cull.comp) and is shaded exactly as the fused form shades it
@@ -40,12 +39,9 @@ layout(set = 1, binding = 13) uniform usampler2D tile_lists;
 
 ivec2 list_base;
 
-// A workgroup (8 x 8 pixels, aligned) lies in one tile, so every invocation of a subgroup reads
-// the same list: taking the first active one's entry tells the compiler so, and a CPU driver
-// then loads each light once for the subgroup instead of once per invocation.
 uint listed_light(uint k) {
     uint e = k + 1u;
-    return subgroupBroadcastFirst(texelFetch(tile_lists, list_base + ivec2(e % LIST_WIDTH, e / LIST_WIDTH), 0).r);
+    return texelFetch(tile_lists, list_base + ivec2(e % LIST_WIDTH, e / LIST_WIDTH), 0).r;
 }
 #include "deferred_shade.glsl"
 
@@ -57,7 +53,7 @@ void main() {
     float depth = texelFetch(g_depth, pixel, 0).r;
     uint rows = (LIST_CAPACITY + LIST_WIDTH) / LIST_WIDTH;
     list_base = (pixel / int(TILE)) * ivec2(LIST_WIDTH, rows);
-    uint listed = subgroupBroadcastFirst(min(texelFetch(tile_lists, list_base, 0).r, LIST_CAPACITY));
+    uint listed = depth > 0.0 ? min(texelFetch(tile_lists, list_base, 0).r, LIST_CAPACITY) : 0u;
     vec3 result;
     if (shade_pixel(pixel, depth, listed, true, result)) {
         imageStore(hdr_out, pixel, vec4(result, 1.0));

@@ -32,7 +32,8 @@ pub fn plan<'a>(
     let g = gbuffer::add(&mut plan, features);
     // The map, its cache and its blur (shadow_map.rs).
     let shadow = features.shadows.map(|s| shadow_map::add(&mut plan, features, &s));
-    let light_data = light_data::add(&mut plan, features.lights);
+    // Without lights nothing reads the lights' image: the lighting pass binds a placeholder.
+    let light_data = (features.lights > 0).then(|| light_data::add(&mut plan, features.lights));
     let tile_lists = features.light_lists.map(|lists| light_cull::add(&mut plan, &lists, &g));
     let hdr = lighting::add(&mut plan, features, &g, shadow.as_ref(), env, light_data, tile_lists);
     if features.forward() {

@@ -2,10 +2,15 @@
 //!
 //! The map covers the bounding sphere of the camera's frustum from the near plane to the
 //! shadow distance. A sphere's size does not change as the camera turns, so the map's texels
-//! keep their size in the world; its centre is then snapped to whole texels of a light-space
-//! grid fixed in the world, so a moving camera moves the map by whole texels and shadow
-//! edges do not swim. The depth range spans the scene's bounds towards the sun (casters
-//! outside the view still cast) and stops at the far side of the sphere.
+//! keep their size in the world; its centre is then snapped to a light-space grid fixed in the
+//! world, so a moving camera moves the map by whole texels and shadow edges do not swim.
+//!
+//! The grid is coarse, SNAP_TEXELS texels, and the map is that much wider than the sphere: the
+//! map (and its depth range, snapped the same way) then stays put while the camera moves
+//! within a step, so the shadow cache (shadow_cache.rs), which must redraw the static casters
+//! whenever the projection changes, redraws once a step instead of on every frame a walking
+//! camera moves a texel. The depth range spans the scene's bounds towards the sun (casters
+//! outside the view still cast) and stops past the far side of the sphere.
 
 use glam::{Mat4, Vec3, Vec4Swizzles};
 
@@ -40,6 +45,10 @@ pub fn frustum_sphere(camera: &Camera, aspect: f32, distance: f32) -> (Vec3, f32
     (centre, (radius * 16.0).ceil() / 16.0)
 }
 
+/// The step, in texels, by which the map's centre moves (see the module's comment): at 2048
+/// texels the map is 3% wider than the sphere, at 1024 6.7%.
+pub const SNAP_TEXELS: f32 = 32.0;
+
 /// The sun's view (from the world origin, looking along the light).
 fn light_view(towards_sun: Vec3) -> Mat4 {
     let dir = -towards_sun.normalize_or(Vec3::Y);
@@ -58,14 +67,21 @@ pub fn fit(
 ) -> ShadowFit {
     let (centre, radius) = frustum_sphere(camera, aspect, distance);
     let view = light_view(towards_sun);
-    let texel = 2.0 * radius / map_size.max(1) as f32;
+    // The centre moves in steps of SNAP_TEXELS, so the sphere is at most half a step off it:
+    // the map's half-width is the radius and that half step, in texels of the wider map.
+    let size = map_size.max(1) as f32;
+    let steps_across = (size / SNAP_TEXELS).max(2.0);
+    let half = radius * steps_across / (steps_across - 1.0);
+    let texel = 2.0 * half / size;
+    let step = SNAP_TEXELS.min(size / 2.0) * texel;
     let c = view.transform_point3(centre);
-    let snap = |x: f32| (x / texel).round() * texel;
+    let snap = |x: f32| (x / step).round() * step;
     let (cx, cy) = (snap(c.x), snap(c.y));
     // Light-space z of the scene's corners (the view looks down -z: larger z is nearer the sun).
     let (lo, hi) = scene_bounds;
-    let mut z_max = c.z + radius;
-    let mut z_min = c.z - radius;
+    // The depth range moves in steps too (the same length), past the sphere's either side.
+    let mut z_max = ((c.z + radius) / step).ceil() * step;
+    let mut z_min = ((c.z - radius) / step).floor() * step;
     let mut nearest_caster = f32::NEG_INFINITY;
     for i in 0..8 {
         let p = Vec3::new(
@@ -82,10 +98,10 @@ pub fn fit(
     z_max += 1.0;
     z_min -= 1.0;
     let proj = glam::camera::rh::proj::directx::orthographic(
-        cx - radius,
-        cx + radius,
-        cy - radius,
-        cy + radius,
+        cx - half,
+        cx + half,
+        cy - half,
+        cy + half,
         -z_max,
         -z_min,
     );
@@ -125,7 +141,8 @@ mod tests {
             let high = centre + SUN.normalize() * 15.0;
             let z = to_map(&f, 2048, high).z;
             assert!((0.0..=1.0).contains(&z), "caster depth {z}");
-            assert!((f.texel_m - 2.0 * radius / 2048.0).abs() < 1e-6);
+            let steps = 2048.0 / SNAP_TEXELS;
+            assert!((f.texel_m - 2.0 * radius * steps / (steps - 1.0) / 2048.0).abs() < 1e-6);
         }
     }
 
@@ -145,6 +162,24 @@ mod tests {
                 let d = x - r;
                 assert!((d - d.round()).abs() < 2e-3, "moved by {d} texels: not a whole number");
             }
+        }
+    }
+
+    #[test]
+    fn the_map_holds_still_while_the_camera_moves_within_a_step() {
+        let at = |x: f32| fit(&camera(Vec3::new(x, 2.0, 0.0), 0.3), 1.5, SUN, 30.0, 1024, BOUNDS);
+        let first = at(0.0);
+        // 32 texels of a 1024 map over a ~30 m sphere are about 2 m: small steps keep the map.
+        let same = (1..20).filter(|i| at(*i as f32 * 0.01).view_proj == first.view_proj).count();
+        assert!(same >= 15, "the map moved on {} of 19 steps of 1 cm", 19 - same);
+        // Walking 20 m moves it, and every view point stays inside.
+        let far = at(20.0);
+        assert_ne!(far.view_proj, first.view_proj);
+        let cam = camera(Vec3::new(20.0, 2.0, 0.0), 0.3);
+        let (centre, radius) = frustum_sphere(&cam, 1.5, 30.0);
+        for p in [centre + Vec3::X * radius * 0.99, centre - Vec3::Z * radius * 0.99, centre] {
+            let m = to_map(&far, 1024, p);
+            assert!((0.0..=1024.0).contains(&m.x) && (0.0..=1024.0).contains(&m.y), "{p} -> {m}");
         }
     }
 

@@ -43,6 +43,7 @@ const ALL_KNOBS: &[&str] = &[
     "lights (brute force)",
     "tile",
     "culling",
+    "light_pass",
     "position",
     "shadow_size",
     "shadow_moments",
@@ -86,6 +87,8 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
         }
         "tile" => each(pick(&["8", "16", "32"], &["8", "16"])),
         "culling" => each(pick(&["tiled", "planes", "none"], &["tiled", "none"])),
+        // The same lights in each tile, shaded by the same code (tests/lighting.rs).
+        "light_pass" => each(vec!["split", "fused"]),
         "position" => each(vec!["reconstructed", "stored"]),
         "shadow_size" => each(pick(&["512", "1024", "2048", "4096"], &["512", "2048"])),
         "shadow_moments" => each(vec!["32", "16"]),
@@ -161,7 +164,7 @@ pub(super) fn scenes(file: Option<&str>, quick: bool) -> Vec<BenchScene> {
                 ([0.0, 14.0, 26.0], [0.0, 0.0, -4.0]),  // over the courtyard towards the halls
                 ([8.0, 9.0, -6.0], [-2.0, 0.0, -24.0]), // down into the first hall
             ],
-            knobs: vec!["tile", "culling", "position", "diffuse", "quality"],
+            knobs: vec!["tile", "culling", "light_pass", "position", "diffuse", "quality"],
             base: vec![format!("lights={STRESS_LIGHTS}")],
         },
         BenchScene {

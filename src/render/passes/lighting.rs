@@ -92,7 +92,7 @@ pub fn add(
     g: &Gbuffer,
     shadow: Option<&ShadowMap>,
     env: &EnvironmentViews,
-    light_data: TargetId,
+    light_data: Option<TargetId>,
     tile_lists: Option<TargetId>,
 ) -> TargetId {
     let hdr = plan.target(TargetDesc::screen("hdr", vk::Format::R16G16B16A16_SFLOAT));
@@ -106,7 +106,8 @@ pub fn add(
     let layout = if tile_lists.is_some() { &LISTED_LAYOUT } else { &LAYOUT };
     let mut decl = PassDecl::compute(NAME, layout)
         .sample("g_depth", g.depth)
-        .sample("light_data", light_data)
+        // Without lights (never read) the depth target.
+        .sample("light_data", light_data.unwrap_or(g.depth))
         .sample("g_albedo", g.albedo)
         .sample("g_normal", g.normal)
         .sample("g_material", g.material)

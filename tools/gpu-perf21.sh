@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Issue 21's GPU figures (docs/perf.md, "Performance part 1"): the fortress at 1920x1080 with
+# its effect list, today's binary (.gpu/yamidama-old) beside the new one (.gpu/yamidama), three
+# runs of 200 frames per configuration, alternating binaries, plus the new knobs one at a time.
+# Run on the GPU machine from the project root after gpu-prep.sh filled .gpu/ and the old
+# binary was copied to .gpu/yamidama-old:  bash tools/gpu-perf21.sh   (results under $OUT)
+set -u
+. "$(dirname "$0")/progress.sh"
+out=${OUT:-out/gpu21}
+mkdir -p "$out"
+here=$(pwd)/.gpu
+# run.sh's environment, once, then each binary directly.
+for f in "$here"/deb/*.deb; do dpkg -x "$f" / 2>/dev/null; done
+ldconfig 2>/dev/null || true
+icd=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+[ -f "$icd" ] && export VK_DRIVER_FILES="$icd" VK_ICD_FILENAMES="$icd"
+export LD_LIBRARY_PATH="$here/lib:/usr/local/nvidia/lib64:/usr/local/nvidia/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$out/gpu.txt" 2>&1 || true
+configs=(
+  "old|old|"
+  "new|new|"
+  "new-split|new|--set light_pass=split"
+  "new-fused|new|--set light_pass=fused"
+  "new-raster-post|new|--set post=raster"
+  "new-nocache|new|--set shadow_cache=off"
+  "new-scale075|new|--set render_scale=0.75"
+  "new-scale05|new|--set render_scale=0.5"
+  "old-low|old|--set quality=low"
+  "new-low|new|--set quality=low"
+  "old-high|old|--set quality=high"
+  "new-high|new|--set quality=high"
+  "new-pcf2|new|--set shadow_filter=pcf2"
+  "old-1024|old|--set lights=1024 --set effects="
+  "new-1024-fused|new|--set lights=1024 --set effects= --set light_pass=fused"
+  "new-1024-split|new|--set lights=1024 --set effects= --set light_pass=split"
+  "old-4096|old|--set lights=4096 --set effects="
+  "new-4096-fused|new|--set lights=4096 --set effects= --set light_pass=fused"
+  "new-4096-split|new|--set lights=4096 --set effects= --set light_pass=split"
+)
+steps=$(( ${#configs[@]} * 3 )) k=0
+for i in 1 2 3; do
+  for c in "${configs[@]}"; do
+    IFS='|' read -r name bin args <<< "$c"
+    k=$((k + 1)); progress "$k" "$steps" "$name, run $i"
+    exe="$here/yamidama"; [ "$bin" = old ] && exe="$here/yamidama-old"
+    # shellcheck disable=SC2086
+    "$exe" render --scene assets/scenes/fortress.toml --size 1920x1080 --frames 200 --set validation=off \
+      $args --stats-json "$out/$name-$i.json" --out "$out/$name.png" > "$out/$name-$i.log" 2>&1 || echo "$name run $i failed"
+  done
+done
+# Validation on NVIDIA, the new defaults and the split form.
+for extra in "" "--set light_pass=split --set render_scale=0.75"; do
+  "$here/yamidama" render --scene assets/scenes/fortress.toml --size 1920x1080 --frames 10 --set validation=on $extra \
+    --stats-json "$out/validated${extra:+-split}.json" --out "$out/validated.png" > "$out/validated${extra:+-split}.log" 2>&1
+done
+echo "done: $(cat "$out/gpu.txt")"
