@@ -26,8 +26,12 @@ fn fortress() -> Scene {
 }
 
 fn shoot(scene: &Scene, size: (u32, u32), pairs: &[&str]) -> (image::RgbaImage, Stats) {
+    shoot_frames(scene, size, pairs, 2)
+}
+
+fn shoot_frames(scene: &Scene, size: (u32, u32), pairs: &[&str], frames: u32) -> (image::RgbaImage, Stats) {
     let mut args: RenderArgs = small_render(size.0, size.1);
-    args.frames = 2;
+    args.frames = frames;
     for p in pairs {
         args.settings.apply(p).unwrap();
     }
@@ -118,8 +122,14 @@ fn odd_output_sizes_render_at_every_scale_and_auto_stays_in_range() {
         assert_eq!(st.render_size, render, "{pairs:?}");
         assert!(img.pixels().any(|p| p.0[..3].iter().any(|c| *c > 16)), "{pairs:?}: black");
     }
-    let (_, st) = shoot(&scene, (101, 57), &["render_scale=auto", "frame_target_ms=0.001"]);
-    assert!((0.5..=1.0).contains(&st.render_scale), "{}", st.render_scale);
+    // A target no device meets: once the controller has its samples (8 frames) it steps down,
+    // and the targets follow (the stats are the last frame's).
+    let (img, st) = shoot_frames(&scene, (101, 57), &["render_scale=auto", "frame_target_ms=0.001"], 16);
+    if !st.passes.is_empty() {
+        assert!(st.render_scale < 1.0 && st.render_scale >= 0.5, "auto kept {}", st.render_scale);
+        assert!(st.render_size[0] < 101 && st.render_size[1] < 57, "{:?}", st.render_size);
+    }
+    assert!(img.pixels().any(|p| p.0[..3].iter().any(|c| *c > 16)), "auto: black");
     assert!(names(&st).contains(&"post"));
 }
 

@@ -164,7 +164,9 @@ fn signature(e: Effect) -> (&'static [&'static str], &'static [&'static str], Op
         Effect::Ibl => (&[], &[], None),
         // Its pass is the forward pass, shared with the sky: checked below.
         Effect::Particles => (&[], &[], Some("particles")),
-        Effect::Fxaa => (&["fxaa"], &["ldr"], None),
+        // A step of the compute post pass, reading the tonemapped image it needs at scale 1
+        // (post=raster: the fxaa pass and its `ldr` target).
+        Effect::Fxaa => (&[], &["post.ldr"], None),
         Effect::Shadows => (
             &["shadow_map", "shadow_blur_h", "shadow_blur_v"],
             &["shadow.depth", "shadow.moments"],
@@ -230,9 +232,9 @@ fn each_scene_gets_exactly_the_passes_targets_and_memory_its_effects_need() {
         }
         let forward = on.contains(&Effect::Sky) || on.contains(&Effect::Particles);
         assert_eq!(passes.contains(&"forward"), forward, "{label}: the forward pass");
-        // The core frame is always there, in order.
-        let core: Vec<&str> =
-            passes.iter().copied().filter(|p| ["gbuffer", "lighting", "tonemap", "readback"].contains(p)).collect();
-        assert_eq!(core, ["gbuffer", "lighting", "tonemap", "readback"], "{label}");
+        // The core frame is always there, in order (post in compute, copied into the output).
+        let core_passes = ["gbuffer", "lighting", "post", "post_copy", "readback"];
+        let core: Vec<&str> = passes.iter().copied().filter(|p| core_passes.contains(p)).collect();
+        assert_eq!(core, core_passes, "{label}");
     }
 }

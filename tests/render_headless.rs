@@ -61,7 +61,7 @@ fn demo_frame_is_plausible_and_validation_clean() {
 
     // Every pass has a GPU time, measured over the frames.
     let names: Vec<_> = out.stats.passes.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["gbuffer", "lighting", "forward", "tonemap", "readback"]);
+    assert_eq!(names, ["gbuffer", "lighting", "forward", "post", "post_copy", "readback"]);
     for p in &out.stats.passes {
         let ms = p.gpu_ms.unwrap_or_else(|| panic!("pass {} has no GPU time", p.name));
         assert!(ms.is_finite() && ms >= 0.0 && p.samples >= 1, "{}: {ms} ms over {} frames", p.name, p.samples);
@@ -105,7 +105,7 @@ fn a_scene_without_sky_never_creates_the_sky_pass() {
     let out = render_scene(&scene, &args, &[]).expect("render");
     assert_no_validation_messages(&out.stats, &out.validation_messages);
     let names: Vec<_> = out.stats.passes.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["gbuffer", "lighting", "tonemap", "readback"]);
+    assert_eq!(names, ["gbuffer", "lighting", "post", "post_copy", "readback"]);
     assert!(out.stats.effects.is_empty());
     // With no sky the empty pixels stay black; with it they are not.
     assert_eq!(out.image.get_pixel(24, 0).0, [0, 0, 0, 255]);
@@ -359,10 +359,10 @@ fn the_effects_knob_decides_which_passes_exist() {
         (out.stats.passes.iter().map(|p| p.name.clone()).collect::<Vec<_>>(), out.stats.effects)
     };
     let (none, effects) = passes("");
-    assert_eq!(none, ["gbuffer", "lighting", "tonemap", "readback"]);
+    assert_eq!(none, ["gbuffer", "lighting", "post", "post_copy", "readback"]);
     assert!(effects.is_empty());
     let (sky, effects) = passes("sky");
-    assert_eq!(sky, ["gbuffer", "lighting", "forward", "tonemap", "readback"]);
+    assert_eq!(sky, ["gbuffer", "lighting", "forward", "post", "post_copy", "readback"]);
     assert_eq!(effects, ["sky"]);
     assert!(yamidama::settings::Settings::from_pairs(&["effects=sky,bogus"]).is_err());
 }
@@ -416,7 +416,8 @@ fn fxaa_smooths_edges_and_leaves_flat_regions() {
     };
     for preset in ["low", "medium", "high"] {
         let (aa, stats) = run("sky,fxaa", preset);
-        assert!(stats.passes.iter().any(|p| p.name == "fxaa") && stats.targets.iter().any(|t| t == "ldr"));
+        // FXAA is a step of the compute post pass, over its tonemapped image.
+        assert!(stats.passes.iter().any(|p| p.name == "post") && stats.targets.iter().any(|t| t == "post.ldr"));
         let pixels = (plain.width() * plain.height()) as usize;
         let same =
             plain.pixels().zip(aa.pixels()).filter(|(a, b)| (0..3).all(|k| a.0[k].abs_diff(b.0[k]) <= 1)).count();

@@ -1,6 +1,8 @@
 //! Shader hot reload refuses what would break the frame (Xvfb, lavapipe, validation on): a
 //! syntax error saved in an include, a shader that compiles but no longer fits its pass's
-//! declared layout, and one whose outputs no longer match its pipeline, each keep the old pipeline (the window goes on showing the same image)
+//! declared layout, and a compute shader whose workgroup size changed (its dispatches were
+//! counted for the old one; a fragment shader's changed outputs are refused alike,
+//! src/app/shader_watch.rs's tests), each keep the old pipeline (the window goes on showing the same image)
 //! and report `path:line: error` until fixed; fixing them reloads cleanly.
 
 mod common;
@@ -44,7 +46,8 @@ fn a_broken_shader_keeps_the_old_pipeline_and_says_where() {
         Step {
             what: "a binding the layout does not have",
             edit: Box::new(|dir| {
-                replace_in(dir, "deferred/lighting.comp", "binding = 4", "binding = 9");
+                // The lighting pass's inputs (its HDR target's binding), shared by both forms.
+                replace_in(dir, "include/lighting_inputs.glsl", "binding = 4", "binding = 9");
             }),
             seen: Box::new(|o, base| {
                 let refused = o.shader_errors.iter().any(|l| l.contains("lighting.comp") && l.contains("does not fit"));
@@ -53,25 +56,23 @@ fn a_broken_shader_keeps_the_old_pipeline_and_says_where() {
         },
         Step {
             what: "the binding put back",
-            edit: Box::new(|dir| replace_in(dir, "deferred/lighting.comp", "binding = 9", "binding = 4")),
+            edit: Box::new(|dir| replace_in(dir, "include/lighting_inputs.glsl", "binding = 9", "binding = 4")),
             seen: Box::new(|o, base| o.shader_errors.is_empty() && o.probe.as_ref() == Some(&base.hdr)),
         },
         Step {
-            what: "a colour output the pass has no attachment for",
+            what: "a workgroup size the dispatches were not counted for",
             edit: Box::new(|dir| {
-                replace_in(dir, "post/tonemap.frag", "layout(location = 0) out", "layout(location = 1) out");
+                replace_in(dir, "post/post.comp", "local_size_x = 8,", "local_size_x = 4,");
             }),
             seen: Box::new(|o, base| {
                 let refused =
-                    o.shader_errors.iter().any(|l| l.contains("tonemap.frag") && l.contains("outputs changed"));
+                    o.shader_errors.iter().any(|l| l.contains("post.comp") && l.contains("workgroup size changed"));
                 refused && o.probe.as_ref() == Some(&base.hdr)
             }),
         },
         Step {
-            what: "the output put back",
-            edit: Box::new(|dir| {
-                replace_in(dir, "post/tonemap.frag", "layout(location = 1) out", "layout(location = 0) out")
-            }),
+            what: "the workgroup size put back",
+            edit: Box::new(|dir| replace_in(dir, "post/post.comp", "local_size_x = 4,", "local_size_x = 8,")),
             seen: Box::new(|o, _| o.shader_errors.is_empty()),
         },
     ];

@@ -78,7 +78,9 @@ fn run(scene: &Scene, settings: &[&str], steps: &[Step]) -> Run {
             r.apply(FrameInput { draw_transforms: vec![(draw, t)], ..Default::default() });
         }
         if *step == Step::MoveCamera {
-            camera.position += camera.right() * 1.0;
+            // Far enough to move the map by a step of its coarse grid (shadow_fit::SNAP_TEXELS:
+            // about 3 m at 512 texels here); smaller moves keep the map and the cache.
+            camera.position += camera.right() * 8.0;
         }
         r.render_offscreen(&camera).expect("frame");
         out.images.push(r.read_output().expect("read back"));

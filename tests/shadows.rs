@@ -271,7 +271,7 @@ fn shadow_targets_and_passes_exist_only_with_the_effect() {
     // PCF: the depth map alone, no blur.
     let pcf = shoot(&s, setup("pcf5", "32")).stats;
     assert_eq!(memory(&pcf), size * size * 4);
-    assert_eq!(names(&pcf), ["gbuffer", "shadow_map", "lighting", "tonemap", "readback"]);
+    assert_eq!(names(&pcf), ["gbuffer", "shadow_map", "lighting", "post", "post_copy", "readback"]);
     // The cache doubles the maps (the static casters' depth and moments besides the frame's)
     // and keeps the blurred moments of both.
     let cached = |filter: &'static str| {
@@ -292,7 +292,7 @@ fn shadow_targets_and_passes_exist_only_with_the_effect() {
     assert_eq!(memory(&none), 0);
     assert!(!none.gpu_memory_bytes.contains_key("shadow_maps"));
     assert!(none.targets.iter().all(|t| !t.starts_with("shadow")), "{:?}", none.targets);
-    assert_eq!(names(&none), ["gbuffer", "lighting", "tonemap", "readback"]);
+    assert_eq!(names(&none), ["gbuffer", "lighting", "post", "post_copy", "readback"]);
 }
 
 /// The moments a fragment writes and the blur's tap accumulation (shadow.glsl), driven with

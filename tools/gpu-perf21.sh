@@ -9,6 +9,10 @@ set -u
 out=${OUT:-out/gpu21}
 mkdir -p "$out"
 here=$(pwd)/.gpu
+# The binaries may travel compressed (the carried tree is size-limited).
+for b in yamidama yamidama-old; do
+  [ -f "$here/$b.gz" ] && gunzip -f "$here/$b.gz" && chmod +x "$here/$b"
+done
 # run.sh's environment, once, then each binary directly.
 for f in "$here"/deb/*.deb; do dpkg -x "$f" / 2>/dev/null; done
 ldconfig 2>/dev/null || true

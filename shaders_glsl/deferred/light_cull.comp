@@ -4,15 +4,12 @@
 // barriers (a CPU driver runs a workgroup's invocations in turn, and each barrier and shared
 // atomic there costs more than the shading). It reads the tile's depths for their range, tests
 // every light's sphere against the tile's frustum slice (tile_cull.glsl, the fused form's test)
-// and writes the survivors, in ascending order, into the tile's block of `tile_lists`: entry 0
-// the count found, entries 1..LIST_CAPACITY the light indices (block LIST_WIDTH entries wide).
+// and writes the survivors, in ascending order, into the tile's block of `tile_lists`
+// (tile_list.glsl).
 #include "frame.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-// Tile edge in pixels; list block width in entries; lights kept per tile (<= MAX_LIGHTS_PER_TILE).
-layout(constant_id = 0) const uint TILE = TILE_SIZE;
-layout(constant_id = 1) const uint LIST_WIDTH = 32;
-layout(constant_id = 2) const uint LIST_CAPACITY = MAX_LIGHTS_PER_TILE;
+#include "tile_list.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D g_depth;
 layout(set = 1, binding = 1, r32ui) uniform writeonly uimage2D tile_lists;
@@ -51,8 +48,7 @@ void main() {
             }
         }
     }
-    uint rows = (LIST_CAPACITY + LIST_WIDTH) / LIST_WIDTH;
-    ivec2 base = ivec2(tile) * ivec2(LIST_WIDTH, rows);
+    ivec2 base = tile_list_base(tile);
     uint found = 0u;
     if (lit > 0u) {
         TileFrustum tf = tile_frustum(vec2(lo), vec2(hi), d_near, d_far);
@@ -62,13 +58,12 @@ void main() {
             vec4 sphere = light_spheres.spheres[i];
             if (sphere.w > 0.0 && sphere_in_tile(sphere.xyz, sphere.w, tf, box_test)) {
                 if (found < LIST_CAPACITY) {
-                    uint e = found + 1u;
-                    imageStore(tile_lists, base + ivec2(e % LIST_WIDTH, e / LIST_WIDTH), uvec4(i));
+                    imageStore(tile_lists, tile_list_entry(base, found + 1u), uvec4(i));
                 }
                 found++;
             }
         }
-        count_tile(found, min(found, LIST_CAPACITY), lit, true);
+        count_tile(found, min(found, LIST_CAPACITY), lit, true, LIST_CAPACITY);
     }
     imageStore(tile_lists, base, uvec4(found));
 }

@@ -14,26 +14,7 @@
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_x_id = 0, local_size_y_id = 1) in;
 #define TILE gl_WorkGroupSize.x
 
-// Set 1 (per pass).
-layout(set = 1, binding = 0) uniform sampler2D g_depth;
-layout(set = 1, binding = 1) uniform sampler2D g_albedo;
-layout(set = 1, binding = 2) uniform sampler2D g_normal;
-layout(set = 1, binding = 3) uniform sampler2D g_material;
-layout(set = 1, binding = 4, rgba16f) uniform writeonly image2D hdr_out;
-layout(set = 1, binding = 5) uniform sampler2D g_emission;
-layout(set = 1, binding = 6) uniform sampler2D g_position;  // position=stored only
-// The sun's shadow map (shadows effect): blurred VSM moments through a linear sampler, or the
-// depth map for the hard and PCF tests. Without shadows, a placeholder never read.
-layout(set = 1, binding = 7) uniform sampler2D shadow_map;
-#include "sun_shadow.glsl"
-// Image-based lighting (ibl effect): the sky cube with its plain mips, the GGX-prefiltered
-// cube (roughness by level), diffuse irradiance, the split-sum table (n.v, roughness) -> (A, B).
-layout(set = 1, binding = 8) uniform samplerCube sky_cube;
-layout(set = 1, binding = 9) uniform samplerCube prefiltered_cube;
-layout(set = 1, binding = 10) uniform samplerCube irradiance_cube;
-layout(set = 1, binding = 11) uniform sampler2D brdf_lut;
-// The lights, three RGBA32F texels each (light_data.glsl).
-layout(set = 1, binding = 12) uniform sampler2D light_data;
+#include "lighting_inputs.glsl"
 
 // Set 0 binding 5: statistics (LIGHT_STAT_* words, zeroed per frame).
 layout(set = 0, binding = 5, std430) buffer LightStats {
@@ -108,7 +89,7 @@ void main() {
     barrier();
     uint listed = tiled ? min(tile_count, MAX_LIGHTS_PER_TILE) : light_count;
     if (local == 0u && has_geometry) {
-        count_tile(tile_count, listed, tile_lit_pixels, tiled);
+        count_tile(tile_count, listed, tile_lit_pixels, tiled, MAX_LIGHTS_PER_TILE);
     }
     if (!inside) {
         return;

@@ -2,7 +2,7 @@
 // shared memory and shades in one dispatch; deferred/lighting_listed.comp shades from the
 // lists deferred/light_cull.comp wrote): the debug views, the sun with its shadow, the point
 // lights of the pixel's list, ambient or image-based lighting. The compute forms store the
-// result, the fragment form (lighting_listed.frag) outputs it.
+// result.
 //
 // The includer declares the G-buffer and environment bindings (g_depth ... brdf_lut,
 // shadow_map before sun_shadow.glsl), `light_data` (light_data.glsl), and `uint listed_light(uint k)`: the

@@ -75,9 +75,10 @@ bool sphere_in_tile(vec3 c, float r, TileFrustum f, bool box) {
 }
 
 // Statistics of one tile with geometry: overflow, evaluations (64-bit as two words), lights
-// per tile and their histogram. `found` lights passed the test, `listed` were kept.
-void count_tile(uint found, uint listed, uint lit_pixels, bool tiled) {
-    if (tiled && found > MAX_LIGHTS_PER_TILE) {
+// per tile and their histogram. `found` lights passed the test, `listed` were kept of a list
+// holding `capacity`.
+void count_tile(uint found, uint listed, uint lit_pixels, bool tiled, uint capacity) {
+    if (tiled && found > capacity) {
         atomicAdd(light_stats.words[LIGHT_STAT_OVERFLOW_TILES], 1u);
     }
     uint evals = listed * lit_pixels;

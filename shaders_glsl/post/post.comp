@@ -59,7 +59,8 @@ void main() {
     if (MODE == POST_STEP_TONEMAP) {
         c = linear_to_srgb(post_display(texelFetch(src, p, 0).rgb, bloom_in, uv));
     } else if (MODE == POST_STEP_FXAA) {
-        c = fxaa(src, uv, 1.0 / vec2(size), PRESET);
+        // FXAA works in the source's texels (it and the destination have one size here).
+        c = fxaa(src, uv, 1.0 / vec2(textureSize(src, 0)), PRESET);
     } else {
         c = catmull_rom(uv);
     }

@@ -150,7 +150,23 @@ impl LightLists {
     pub fn rows(&self) -> u32 {
         (self.capacity + self.width) / self.width
     }
+
+    /// The lists' image at a render size, in texels (graph::Size::PerTile).
+    pub fn image_extent(&self, render: (u32, u32)) -> (u32, u32) {
+        (render.0.div_ceil(self.tile) * self.width, render.1.div_ceil(self.tile) * self.rows())
+    }
+
+    /// Whether the lists' image at `render` fits a device whose largest image side is
+    /// `max_side`, and the shading pass's 8x8 workgroups lie in one tile each.
+    pub fn fits(&self, render: (u32, u32), max_side: u32) -> bool {
+        let (w, h) = self.image_extent(render);
+        self.tile % 8 == 0 && w <= max_side && h <= max_side
+    }
 }
+
+/// The largest output the split lighting form is planned for (the lists' image must fit the
+/// device's image limits when the window grows; an 8K screen).
+pub const LIST_CHECK_EXTENT: (u32, u32) = (7680, 4320);
 
 impl Features {
     /// `overlay`: the game's HUD and menus are drawn (the renderer was given their texture).
@@ -165,10 +181,11 @@ impl Features {
         let s = &settings.shadow;
         let post_compute = settings.post == PostMode::Compute;
         // Only the compute post pass upscales: raster post renders at the output's size.
-        let (scale, upscale) = match (settings.render_scale, post_compute) {
+        let offscreen = output == OutputKind::Offscreen;
+        let (scale, upscale) = match (settings.render_scale.for_output(offscreen), post_compute) {
             (_, false) => (1.0, false),
             (RenderScaleSetting::Fixed(s), true) => (s, s < 1.0),
-            (RenderScaleSetting::Auto, true) => (1.0, true),
+            (RenderScaleSetting::Auto | RenderScaleSetting::ByOutput, true) => (1.0, true),
         };
         Features {
             output,
@@ -198,12 +215,16 @@ impl Features {
     }
 
     /// Chooses the lighting pass's form for this device (`light_pass=auto`) and sizes the
-    /// split form's lists for the scene's `lights`. Without this the fused form runs.
-    pub fn with_light_pass(mut self, settings: &Settings, device_type: &str, lights: usize) -> Features {
+    /// split form's lists for the scene's `lights`; `max_image_2d` is the device's largest
+    /// image side. Without this the fused form runs.
+    pub fn with_light_pass(mut self, settings: &Settings, device_type: &str, max_image_2d: u32, lights: usize) -> Features {
         let form = settings.light_pass.unwrap_or_else(|| LightPass::for_device(device_type));
-        // culling=none (the reference) has no lists: the fused form's brute-force path.
-        self.light_lists = (form == LightPass::Split && settings.culling != Culling::None)
-            .then(|| LightLists::new(self.tile, lights));
+        let lists = LightLists::new(self.tile, lights);
+        // culling=none (the reference) has no lists: the fused form's brute-force path. So
+        // does a device whose images could not hold the lists of an 8K output, and a scene
+        // without lights (nothing to cull).
+        let fits = lists.fits(LIST_CHECK_EXTENT, max_image_2d) && lights > 0;
+        self.light_lists = (form == LightPass::Split && settings.culling != Culling::None && fits).then_some(lists);
         self.lights = lights.min(u32::MAX as usize) as u32;
         self
     }

@@ -34,7 +34,7 @@ pub fn plan<'a>(
     let shadow = features.shadows.map(|s| shadow_map::add(&mut plan, features, &s));
     // Without lights nothing reads the lights' image: the lighting pass binds a placeholder.
     let light_data = (features.lights > 0).then(|| light_data::add(&mut plan, features.lights));
-    let tile_lists = features.light_lists.map(|lists| light_cull::add(&mut plan, &lists, &g));
+    let tile_lists = features.light_lists.map(|lists| (lists, light_cull::add(&mut plan, &lists, &g)));
     let hdr = lighting::add(&mut plan, features, &g, shadow.as_ref(), env, light_data, tile_lists);
     if features.forward() {
         forward::add(&mut plan, features, hdr, g.depth, env);

@@ -84,7 +84,8 @@ pub const FRAME_BINDINGS: &[BindingDesc] = &[
     // Morph targets' displacements (the scene's, static) and this frame's target weights.
     BindingDesc::new(2, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "morph"),
     BindingDesc::new(3, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::VERTEX, "morph_weights"),
-    // The point and spot lights, and the light-culling statistics the lighting pass counts.
+    // The point and spot lights (the light_data pass copies them into an image: a CPU driver
+    // loads a storage buffer one invocation at a time), and the light-culling statistics.
     BindingDesc::new(4, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "lights"),
     BindingDesc::new(5, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::COMPUTE, "light_stats"),
     // Each light's bounding sphere in view space, written per frame: what culling reads.

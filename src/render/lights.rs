@@ -1,4 +1,5 @@
-//! The point and spot lights as the lighting pass reads them (set 0 binding 4), and the
+//! The point and spot lights as the renderer stores them (set 0 `lights`, which the light_data
+//! pass copies into the image the lighting pass reads), and the
 //! `lights=N` knob: a scene's own lights, then extra ones placed deterministically inside its
 //! bounds until there are N (or the first N when the scene has more).
 

@@ -154,7 +154,7 @@ impl Renderer {
         let skinned = scene_gpu.skin_vertices.is_some();
         let gpu_lights = lights::scene_lights(scene, settings.lights);
         let features = Features::resolve(&scene.effects, &settings, options.output, skinned, options.overlay.is_some())
-            .with_light_pass(&settings, &gpu.info.device_type, gpu_lights.len());
+            .with_light_pass(&settings, &gpu.info.device_type, gpu.limits.max_image_dimension2_d, gpu_lights.len());
         let shadow_cache = features.shadows.filter(|s| s.cache).map(|s| {
             shadow_cache::ShadowCache::new(scene, &scene_gpu.draws, s.size, s.blurred().then_some(s.blur_radius))
         });
@@ -262,16 +262,17 @@ impl Renderer {
     /// The controller for `render_scale=auto`, or a note on a scale raster post cannot do.
     fn new_scale_control(&self) -> Option<render_scale::Controller> {
         use crate::settings::RenderScaleSetting;
-        match (self.settings.render_scale, self.features.post_compute) {
+        match (self.settings.render_scale.for_output(self.features.offscreen()), self.features.post_compute) {
             (RenderScaleSetting::Fixed(s), false) if s < 1.0 => {
                 log::warn!("render_scale={s} needs post=compute (its upscale); rendering at the output's size");
                 None
             }
-            (RenderScaleSetting::Auto, false) => {
+            // Asked for (not the window's default, which raster post quietly keeps at 1).
+            (RenderScaleSetting::Auto, false) if self.settings.render_scale == RenderScaleSetting::Auto => {
                 log::warn!("render_scale=auto needs post=compute (its upscale); rendering at the output's size");
                 None
             }
-            (RenderScaleSetting::Auto, true) => Some(render_scale::Controller::new(
+            (RenderScaleSetting::Auto | RenderScaleSetting::ByOutput, true) => Some(render_scale::Controller::new(
                 f64::from(self.settings.frame_target_ms),
                 self.features.render_scale.0,
             )),

@@ -328,7 +328,7 @@ pub fn knobs() -> &'static [Knob] {
             Knob::other(
                 "render_scale",
                 "0.5..=1 or auto",
-                "scene render size over the output size, upscaled by the post pass (default 1; auto holds frame_target_ms)",
+                "scene render size over the output size, upscaled by the post pass; auto holds frame_target_ms (default: auto in a window, 1 offscreen)",
                 |s, value| {
                     if value == "auto" {
                         s.render_scale = RenderScaleSetting::Auto;

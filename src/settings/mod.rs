@@ -90,6 +90,20 @@ pub enum RenderScaleSetting {
     Fixed(f32),
     /// Held at the frame time target (`frame_target_ms`) by `render::render_scale`.
     Auto,
+    /// Without a `--set`: `Auto` in a window, where a player wants the frame rate held, and 1
+    /// offscreen, where `render`, the bench and the tests want the same image every time.
+    ByOutput,
+}
+
+impl RenderScaleSetting {
+    /// The setting for a window's frames (`offscreen` false) or offscreen ones.
+    pub fn for_output(self, offscreen: bool) -> RenderScaleSetting {
+        match self {
+            RenderScaleSetting::ByOutput if offscreen => RenderScaleSetting::Fixed(1.0),
+            RenderScaleSetting::ByOutput => RenderScaleSetting::Auto,
+            other => other,
+        }
+    }
 }
 
 /// The smallest render scale accepted: below half the output's size the upscale blurs more
@@ -269,7 +283,7 @@ impl Default for Settings {
             diffuse: Diffuse::Burley,
             draw_culling: true,
             post: PostMode::Compute,
-            render_scale: RenderScaleSetting::Fixed(1.0),
+            render_scale: RenderScaleSetting::ByOutput,
             frame_target_ms: 33.3,
         }
     }

@@ -9,6 +9,22 @@ use super::device::Gpu;
 use super::error::{VkError, VkResult, VkResultExt};
 use super::surface::Surface;
 
+/// Whether a copy of RGBA8 bytes as they are can fill an image of `format` (four 8-bit channels
+/// in RGBA or BGRA order): what the compute post pass's copy into the output needs; other
+/// formats are blitted.
+pub fn takes_rgba8_copy(format: vk::Format) -> bool {
+    use vk::Format as F;
+    matches!(
+        format,
+        F::R8G8B8A8_UNORM
+            | F::R8G8B8A8_SRGB
+            | F::B8G8R8A8_UNORM
+            | F::B8G8R8A8_SRGB
+            | F::A8B8G8R8_UNORM_PACK32
+            | F::A8B8G8R8_SRGB_PACK32
+    )
+}
+
 pub struct Swapchain {
     gpu: Arc<Gpu>,
     /// The surface outlives every swapchain made from it.
@@ -108,7 +124,13 @@ impl Swapchain {
         .ok_or_else(|| VkError::Unsupported("the surface supports no composite alpha mode".into()))?;
         // The compute post pass copies its result in; without TRANSFER_DST the renderer falls
         // back to the raster post passes, which draw into the images.
-        let transfer_dst = caps.supported_usage_flags.contains(vk::ImageUsageFlags::TRANSFER_DST);
+        // A format the copy cannot take (not 8-bit RGBA) is blitted, which needs BLIT_DST.
+        let blit_ok = takes_rgba8_copy(format.format) || {
+            // SAFETY: a query on the instance's physical device.
+            let props = unsafe { gpu.instance.raw.get_physical_device_format_properties(gpu.physical, format.format) };
+            props.optimal_tiling_features.contains(vk::FormatFeatureFlags::BLIT_DST)
+        };
+        let transfer_dst = caps.supported_usage_flags.contains(vk::ImageUsageFlags::TRANSFER_DST) && blit_ok;
         let mut usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
         if transfer_dst {
             usage |= vk::ImageUsageFlags::TRANSFER_DST;

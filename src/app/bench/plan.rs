@@ -132,7 +132,18 @@ pub(super) fn scenes(file: Option<&str>, quick: bool) -> Vec<BenchScene> {
             file: None,
             effects: Some("sky,shadows,bloom,ibl"),
             views: Vec::new(),
-            knobs: vec!["lights", "lights (brute force)", "culling", "shadow_filter", "fxaa", "ibl"],
+            knobs: vec![
+                "lights",
+                "lights (brute force)",
+                "culling",
+                "light_pass",
+                "shadow_filter",
+                "shadow_cache",
+                "fxaa",
+                "post",
+                "render_scale",
+                "ibl",
+            ],
             base: Vec::new(),
         }];
     }

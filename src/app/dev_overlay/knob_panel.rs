@@ -64,15 +64,15 @@ fn rows() -> &'static [Row] {
             live: false,
         },
         Row { key: "fxaa", values: Words, live: false },
-        Row { key: "culling", values: Words, live: true },
+        Row { key: "culling", values: Words, live: false },
         Row {
             key: "lights",
             values: Ladder(&[0.0, 8.0, 32.0, 128.0, 512.0, 2048.0, 8192.0], |s| s.lights.map(|n| n as f64)),
             live: false,
         },
         Row { key: "tile", values: Words, live: false },
-        Row { key: "ibl", values: Words, live: true },
-        Row { key: "diffuse", values: Words, live: true },
+        Row { key: "ibl", values: Words, live: false },
+        Row { key: "diffuse", values: Words, live: false },
         Row { key: "draw_culling", values: Words, live: true },
     ];
     ROWS
@@ -275,5 +275,9 @@ mod tests {
         assert!(apply_change("shadow_size=1024", &mut s, None).unwrap());
         assert_eq!(s.shadow.size, 1024);
         assert!(apply_change("shadow_size=3", &mut s, None).is_err());
+        // The lighting pipelines are specialised on these: a rebuild, not a uniform.
+        for pair in ["culling=none", "ibl=mip", "diffuse=lambert"] {
+            assert!(apply_change(pair, &mut s, None).unwrap(), "{pair}");
+        }
     }
 }

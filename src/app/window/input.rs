@@ -85,10 +85,11 @@ pub(super) fn poll_pads(pads: &mut gilrs::Gilrs, game: &mut GameSession) {
     }
 }
 
-/// The debug keys: V cycles the debug views; C switches light culling (tiled, brute force).
-/// F1 and F2, the profiler and the knob panel, are the dev overlay's (`app/dev_overlay/`),
-/// which takes them before the game or the fly camera sees them.
-pub(super) fn debug_key(code: KeyCode, r: &mut Renderer) {
+/// The debug keys: V cycles the debug views; C switches light culling (tiled, brute force),
+/// which the lighting pipelines are specialised on: true when the renderer must be rebuilt
+/// with `r.settings`. F1 and F2, the profiler and the knob panel, are the dev overlay's
+/// (`app/dev_overlay/`), which takes them before the game or the fly camera sees them.
+pub(super) fn debug_key(code: KeyCode, r: &mut Renderer) -> bool {
     match code {
         KeyCode::KeyV => {
             let i = View::ALL.iter().position(|v| *v == r.view).unwrap_or(0);
@@ -97,7 +98,9 @@ pub(super) fn debug_key(code: KeyCode, r: &mut Renderer) {
         KeyCode::F9 => crate::app::capture::request_next_frame(), // RenderDoc: app/capture.rs
         KeyCode::KeyC => {
             r.settings.culling = if r.settings.culling == Culling::Tiled { Culling::None } else { Culling::Tiled };
+            return true;
         }
         _ => {}
     }
+    false
 }

@@ -349,8 +349,17 @@ impl ApplicationHandler for App {
                     }
                     if pressed {
                         // V and C, the debug keys, in the game and the viewer alike.
-                        if let Some(r) = self.output.as_mut().and_then(|o| o.renderer.as_mut()) {
-                            input::debug_key(code, r);
+                        if let Some(out) = self.output.as_mut() {
+                            let rebuild = out.renderer.as_mut().is_some_and(|r| {
+                                let rebuild = input::debug_key(code, r);
+                                // A rebuilt renderer keeps the new culling.
+                                self.args.settings.culling = r.settings.culling;
+                                rebuild
+                            });
+                            if rebuild {
+                                out.renderer = None;
+                                self.needs_swapchain = true;
+                            }
                         }
                     }
                     match event.state {

@@ -42,6 +42,7 @@ pub fn constants(lists: &LightLists) -> [(u32, u32); 3] {
 /// Declares the lists' image (R32_UINT, a block per tile of the render size) and the pass
 /// that fills it from the G-buffer's depth; returns the image.
 pub fn add(plan: &mut FramePlan<'_, MainFrame>, lists: &LightLists, g: &Gbuffer) -> TargetId {
+    // LightLists::image_extent's size, following the render size.
     let size = Size::PerTile { tile: lists.tile, block: (lists.width, lists.rows()) };
     let target = plan.target(TargetDesc::screen("light.tiles", vk::Format::R32_UINT).sized(size));
     let decl = PassDecl::compute(NAME, &LAYOUT).sample("g_depth", g.depth).storage("tile_lists", target);
@@ -62,9 +63,9 @@ struct CullDispatch {
 
 impl PassRecord<MainFrame> for CullDispatch {
     fn record(&mut self, ctx: &RecordContext<'_, '_, MainFrame>) {
-        // The step writes the lists' image: one block per tile.
-        let tiles_x = ctx.extent.width / self.lists.width;
-        let tiles_y = ctx.extent.height / self.lists.rows();
+        // One invocation per tile of the render size.
+        let render = ctx.targets.render;
+        let (tiles_x, tiles_y) = (render.width.div_ceil(self.lists.tile), render.height.div_ceil(self.lists.tile));
         // SAFETY: recording outside a render pass; the graph bound the sets for this layout.
         unsafe {
             let d = &ctx.gpu.raw;

@@ -1,6 +1,6 @@
 //! Lighting pass (compute), tiled deferred, in one of two forms with the same culling test
 //! and shading (deferred_shade.glsl). Fused (`light_pass=fused`): one workgroup per tile culls
-//! the scene's point lights (set 0 binding 4) in shared memory and shades its pixels with the
+//! the scene's point lights (the light_data pass's image) in shared memory and shades its pixels with the
 //! BRDF over the survivors, the sun and ambient, into the HDR target; `culling=none` shades
 //! every light at every pixel (the reference). Split (`light_pass=split`): the light_cull pass
 //! wrote each tile's list into an image, and one invocation per pixel shades over its tile's
@@ -13,7 +13,7 @@ use super::light_cull;
 use super::gbuffer::Gbuffer;
 use super::shadow_map::ShadowMap;
 use crate::render::environment::EnvironmentViews;
-use crate::render::features::{Features, KEY_FROM_FRAME};
+use crate::render::features::{Features, LightLists, KEY_FROM_FRAME};
 use crate::render::frame_data::{MainFrame, View, FRAME_BINDINGS};
 use crate::render::graph::{PassRecord, PassSetup, RecordContext};
 use crate::render::shared_constants::VIEW_LIT;
@@ -93,7 +93,7 @@ pub fn add(
     shadow: Option<&ShadowMap>,
     env: &EnvironmentViews,
     light_data: Option<TargetId>,
-    tile_lists: Option<TargetId>,
+    tile_lists: Option<(LightLists, TargetId)>,
 ) -> TargetId {
     let hdr = plan.target(TargetDesc::screen("hdr", vk::Format::R16G16B16A16_SFLOAT));
     let external = |view| ExternalImage { view, sampler: env.sampler };
@@ -120,7 +120,7 @@ pub fn add(
         .external("prefiltered_cube", external(env.prefiltered))
         .external("irradiance_cube", external(env.irradiance))
         .external("brdf_lut", external(env.brdf_lut));
-    if let (Some(lists), Some(image)) = (features.light_lists, tile_lists) {
+    if let Some((lists, image)) = tile_lists {
         decl = decl.sample("tile_lists", image);
         let features = *features;
         plan.add(decl, move |setup| {

@@ -14,18 +14,7 @@ use crate::vk::barrier::Access;
 pub const NAME: &str = "post_copy";
 
 /// Whether a copy (bytes as they are) can fill an output of `format` from RGBA8 bytes.
-pub fn copies(format: vk::Format) -> bool {
-    use vk::Format as F;
-    matches!(
-        format,
-        F::R8G8B8A8_UNORM
-            | F::R8G8B8A8_SRGB
-            | F::B8G8R8A8_UNORM
-            | F::B8G8R8A8_SRGB
-            | F::A8B8G8R8_UNORM_PACK32
-            | F::A8B8G8R8_SRGB_PACK32
-    )
-}
+pub use crate::vk::swapchain::takes_rgba8_copy as copies;
 
 /// Whether the post pass must write BGRA for the copy into `format`.
 pub fn swizzles(format: vk::Format) -> bool {
