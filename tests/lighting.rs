@@ -205,7 +205,8 @@ fn blinding_emission_beside_a_light_shows_white() {
 fn the_split_and_fused_forms_agree() {
     use yamidama::render::frame_data::View;
     use yamidama::settings::LightPass;
-    let cases = [(16, View::Lit, None), (16, View::Lit, Some(300)), (8, View::Lit, Some(300)), (32, View::Lit, Some(300))];
+    let cases =
+        [(16, View::Lit, None), (16, View::Lit, Some(300)), (8, View::Lit, Some(300)), (32, View::Lit, Some(300))];
     let views = [(16, View::Lights, Some(300)), (16, View::Shadow, None)];
     for (tile, view, lights) in cases.into_iter().chain(views) {
         let render = |form: LightPass| {

@@ -5,14 +5,16 @@
 use ash::vk;
 
 use super::passes::OutputKind;
+use super::render_scale::RenderScale;
 use super::shared_constants::{
     CULLING_NONE, CULLING_PLANES, CULLING_TILED, FRAME_FLAG_BLOOM, FRAME_FLAG_SHADOWS, FRAME_FLAG_SKY_PASS, IBL_MIP,
     IBL_NONE, IBL_PREFILTERED, MAX_LIGHTS_PER_TILE, SHADOW_FILTER_HARD, SHADOW_FILTER_PCF2, SHADOW_FILTER_PCF5,
     SHADOW_FILTER_VSM,
 };
 use crate::scene::{Effect, Effects};
-use super::render_scale::RenderScale;
-use crate::settings::{Culling, Diffuse, IblMode, LightPass, PositionMode, PostMode, RenderScaleSetting, Settings, ShadowFilter};
+use crate::settings::{
+    Culling, Diffuse, IblMode, LightPass, PositionMode, PostMode, RenderScaleSetting, Settings, ShadowFilter,
+};
 
 /// The sun's shadow map, when the scene has the `shadows` effect.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -160,7 +162,7 @@ impl LightLists {
     /// `max_side`, and the shading pass's 8x8 workgroups lie in one tile each.
     pub fn fits(&self, render: (u32, u32), max_side: u32) -> bool {
         let (w, h) = self.image_extent(render);
-        self.tile % 8 == 0 && w <= max_side && h <= max_side
+        self.tile.is_multiple_of(8) && w <= max_side && h <= max_side
     }
 }
 
@@ -217,7 +219,13 @@ impl Features {
     /// Chooses the lighting pass's form for this device (`light_pass=auto`) and sizes the
     /// split form's lists for the scene's `lights`; `max_image_2d` is the device's largest
     /// image side. Without this the fused form runs.
-    pub fn with_light_pass(mut self, settings: &Settings, device_type: &str, max_image_2d: u32, lights: usize) -> Features {
+    pub fn with_light_pass(
+        mut self,
+        settings: &Settings,
+        device_type: &str,
+        max_image_2d: u32,
+        lights: usize,
+    ) -> Features {
         let form = settings.light_pass.unwrap_or_else(|| LightPass::for_device(device_type));
         let lists = LightLists::new(self.tile, lights);
         // culling=none (the reference) has no lists: the fused form's brute-force path. So

@@ -6,10 +6,12 @@
 use super::environment::EnvironmentViews;
 use super::features::Features;
 use super::frame_data::MainFrame;
-use super::graph::{ExternalImage, FramePlan, TargetDesc, TargetId, TargetKind};
 use super::graph::Size;
+use super::graph::{ExternalImage, FramePlan, TargetDesc, TargetId, TargetKind};
 use super::passes::post;
-use super::passes::{bloom, forward, fxaa, gbuffer, light_cull, light_data, lighting, overlay, readback, shadow_map, tonemap};
+use super::passes::{
+    bloom, forward, fxaa, gbuffer, light_cull, light_data, lighting, overlay, readback, shadow_map, tonemap,
+};
 
 /// The targets the renderer itself reads: the output, and its read-back copy offscreen.
 #[derive(Clone, Copy, Debug)]

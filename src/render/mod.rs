@@ -14,8 +14,8 @@ pub mod particles;
 pub mod passes;
 pub mod posing;
 pub mod profile;
-pub mod render_scale;
 mod reload;
+pub mod render_scale;
 pub mod scene_gpu;
 pub mod shader_test;
 pub mod shadow_cache;
@@ -447,7 +447,8 @@ impl Renderer {
         if let Some(cache) = &mut self.shadow_cache {
             // The cache's image: made again (resize, render scale), the cache is drawn again.
             let t = &self.graph.targets;
-            let image = t.find("shadow.cache.depth").and_then(|id| t.image(id)).map_or(0, |i| vk::Handle::as_raw(i.raw));
+            let image =
+                t.find("shadow.cache.depth").and_then(|id| t.image(id)).map_or(0, |i| vk::Handle::as_raw(i.raw));
             let weights = &self.posing.morph_weights;
             cache.update(&self.scene.draws, &self.shadow_visible, shadow_view_proj, &posed.palette, weights, image);
         }

@@ -97,14 +97,8 @@ pub fn fit(
     // A metre's margin each way keeps casters on the bounds off the clip planes.
     z_max += 1.0;
     z_min -= 1.0;
-    let proj = glam::camera::rh::proj::directx::orthographic(
-        cx - half,
-        cx + half,
-        cy - half,
-        cy + half,
-        -z_max,
-        -z_min,
-    );
+    let proj =
+        glam::camera::rh::proj::directx::orthographic(cx - half, cx + half, cy - half, cy + half, -z_max, -z_min);
     ShadowFit { view_proj: proj * view, texel_m: texel, depth_range_m: z_max - z_min }
 }
 

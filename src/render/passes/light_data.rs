@@ -27,7 +27,8 @@ pub fn size(lights: u32) -> (u32, u32) {
 /// Declares the image and the copy into it; returns the image.
 pub fn add(plan: &mut FramePlan<'_, MainFrame>, lights: u32) -> TargetId {
     let (w, h) = size(lights);
-    let desc = TargetDesc::screen("light.data", vk::Format::R32G32B32A32_SFLOAT).sized(Size::Fixed(w, h)).category("lights");
+    let desc =
+        TargetDesc::screen("light.data", vk::Format::R32G32B32A32_SFLOAT).sized(Size::Fixed(w, h)).category("lights");
     let image = plan.target(desc);
     let decl = PassDecl::transfer(NAME).uses(image, Access::TransferDst);
     plan.add(decl, move |_| {

@@ -9,15 +9,15 @@
 use ash::vk;
 
 use super::compute::ComputeDispatch;
-use super::light_cull;
 use super::gbuffer::Gbuffer;
+use super::light_cull;
 use super::shadow_map::ShadowMap;
 use crate::render::environment::EnvironmentViews;
 use crate::render::features::{Features, LightLists, KEY_FROM_FRAME};
 use crate::render::frame_data::{MainFrame, View, FRAME_BINDINGS};
+use crate::render::graph::{Bind, ExternalImage, Filter, FramePlan, PassDecl, TargetDesc, TargetId};
 use crate::render::graph::{PassRecord, PassSetup, RecordContext};
 use crate::render::shared_constants::VIEW_LIT;
-use crate::render::graph::{Bind, ExternalImage, Filter, FramePlan, PassDecl, TargetDesc, TargetId};
 use crate::vk::descriptors::BindingDesc;
 use crate::vk::pipeline::PipelineLayoutDesc;
 use crate::vk::{VkError, VkResult};
