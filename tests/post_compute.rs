@@ -105,6 +105,11 @@ fn a_smaller_render_scale_renders_smaller_and_upscales_close_to_full_size() {
             let p = psnr(&img, &full);
             eprintln!("{name} at render_scale {scale}: PSNR {p:.1} dB against scale 1");
             assert!(p >= bound, "{name} at render_scale {scale}: PSNR {p:.1} dB under {bound}");
+            // The one-tap filter: a different image, within 2 dB of Catmull-Rom's.
+            let (bilinear, _) = shoot(&scene, (128, 72), &[&format!("render_scale={scale}"), "upscale=bilinear"]);
+            let pb = psnr(&bilinear, &full);
+            eprintln!("{name} at render_scale {scale}, bilinear: PSNR {pb:.1} dB against scale 1");
+            assert!(bilinear != img && pb >= bound - 2.0, "{name} at {scale}, bilinear: PSNR {pb:.1} dB");
         }
     }
 }

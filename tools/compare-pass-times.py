@@ -16,9 +16,12 @@ import sys
 import tempfile
 
 
-def run(binary, scene, size, frames, out):
+def run(binary, scene, size, frames, out, pairs=()):
+    """One run: each pass's median GPU ms, and the device's name. `pairs` are `--set` knobs."""
     cmd = [binary, "render", "--scene", scene, "--size", size, "--frames", str(frames),
            "--out", os.path.join(out, "frame.png"), "--stats-json", os.path.join(out, "s.json")]
+    for p in pairs:
+        cmd += ["--set", p]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     stats = json.load(open(os.path.join(out, "s.json")))
     return {p["name"]: p["gpu_ms"] for p in stats["passes"] if p["gpu_ms"] is not None}, stats["device"]["name"]

@@ -8,10 +8,9 @@ sum without the read-back.
     tools/perf21.py OLD_BIN NEW_BIN [--runs 3] [--frames 10] [--size 640x360]
 """
 import argparse
-import json
+import importlib.util
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
@@ -29,15 +28,15 @@ CONFIGS = [
 ]
 
 
+# One run of a binary: compare-pass-times.py's (each pass's median GPU ms, and the device).
+_spec = importlib.util.spec_from_file_location("compare_pass_times", os.path.join(os.path.dirname(__file__),
+                                                                                 "compare-pass-times.py"))
+_compare = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_compare)
+
+
 def run(binary, pairs, size, frames, out):
-    cmd = [binary, "render", "--scene", "assets/scenes/fortress.toml", "--size", size, "--frames", str(frames),
-           "--set", "validation=off", "--out", os.path.join(out, "frame.png"),
-           "--stats-json", os.path.join(out, "s.json")]
-    for p in pairs:
-        cmd += ["--set", p]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    stats = json.load(open(os.path.join(out, "s.json")))
-    return {p["name"]: p["gpu_ms"] for p in stats["passes"] if p["gpu_ms"] is not None}, stats["device"]["name"]
+    return _compare.run(binary, "assets/scenes/fortress.toml", size, frames, out, ["validation=off", *pairs])
 
 
 def main():

@@ -5,7 +5,8 @@
 //   render size, or at the output's when it is the last step;
 // - fxaa: fxaa.glsl over the tonemapped image, at its size;
 // - upscale: the render-sized image to the output's size, Catmull-Rom bicubic in nine bilinear
-//   taps (the two middle taps of each axis, whose weights are both positive, folded into one).
+//   taps (the two middle taps of each axis, whose weights are both positive, folded into one),
+//   or one bilinear tap (upscale=bilinear: a third of the step's time on lavapipe).
 // The last step swizzles to BGRA when the output is BGRA (a copy then moves the bytes as they
 // are into the output).
 #include "frame.glsl"
@@ -19,6 +20,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(constant_id = 0) const uint MODE = POST_STEP_TONEMAP;
 layout(constant_id = 1) const uint PRESET = 0;   // FXAA's: 0 low, 1 medium, 2 high
 layout(constant_id = 2) const uint SWIZZLE = 0;  // 1: write BGRA (the last step, into a BGRA output)
+layout(constant_id = 3) const uint BILINEAR = 0; // 1: the upscale takes one bilinear tap (upscale=bilinear)
 
 layout(set = 1, binding = 0) uniform sampler2D src;       // linear, clamped
 layout(set = 1, binding = 1) uniform sampler2D bloom_in;  // tonemap with the bloom effect (else never read)
@@ -61,6 +63,8 @@ void main() {
     } else if (MODE == POST_STEP_FXAA) {
         // FXAA works in the source's texels (it and the destination have one size here).
         c = fxaa(src, uv, 1.0 / vec2(textureSize(src, 0)), PRESET);
+    } else if (BILINEAR != 0u) {
+        c = textureLod(src, uv, 0.0).rgb;
     } else {
         c = catmull_rom(uv);
     }

@@ -76,6 +76,8 @@ pub struct Features {
     pub render_scale: RenderScale,
     /// The post pass upscales: a render scale below 1, or auto (which may pick one).
     pub upscale: bool,
+    /// With the upscale: one bilinear tap instead of Catmull-Rom's nine (`upscale=bilinear`).
+    pub upscale_bilinear: bool,
     /// Per-tile light lists from a culling pass (`light_pass=split`, culling on).
     pub light_lists: Option<LightLists>,
     /// What the lighting shader branches on besides the view.
@@ -210,6 +212,7 @@ impl Features {
             post_compute,
             render_scale: RenderScale(scale),
             upscale,
+            upscale_bilinear: settings.upscale_bilinear,
             light_lists: None,
             shading: ShadingKey::new(settings, on(Effect::Ibl)),
             lights: 0,

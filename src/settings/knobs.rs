@@ -325,6 +325,12 @@ pub fn knobs() -> &'static [Knob] {
                 "tonemap, FXAA and upscale in compute passes (default compute) or raster passes (the reference)",
                 |s, v| s.post = v,
             ),
+            Knob::choice(
+                "upscale",
+                vec![("catmull_rom", false), ("bilinear", true)],
+                "the upscale's filter below render scale 1: Catmull-Rom bicubic, nine taps (default) or bilinear, one",
+                |s, v| s.upscale_bilinear = v,
+            ),
             Knob::other(
                 "render_scale",
                 "0.5..=1 or auto",

@@ -69,6 +69,8 @@ pub struct Settings {
     pub post: PostMode,
     /// The scene's render size relative to the output (`--set render_scale`).
     pub render_scale: RenderScaleSetting,
+    /// The upscale's filter: Catmull-Rom (default) or bilinear (one tap, for weak devices).
+    pub upscale_bilinear: bool,
     /// The GPU frame time `render_scale=auto` holds, in milliseconds.
     pub frame_target_ms: f32,
 }
@@ -284,6 +286,7 @@ impl Default for Settings {
             draw_culling: true,
             post: PostMode::Compute,
             render_scale: RenderScaleSetting::ByOutput,
+            upscale_bilinear: false,
             frame_target_ms: 33.3,
         }
     }
@@ -294,9 +297,13 @@ impl Default for Settings {
 /// was faster and closer to the reference than VSM on both, so the shadow map's size is the
 /// main axis; prefiltered IBL, Burley diffuse, reconstructed positions and tiled culling cost
 /// nothing over their alternatives and are closer, so every preset keeps them (the defaults).
-/// `ultra` takes the most accurate setting of each knob measured.
+/// `ultra` takes the most accurate setting of each knob measured. `low` is the preset for
+/// software and weak drivers: in a window the render scale follows the frame time (auto, the
+/// window's default) and its upscale takes one bilinear tap, 3.4 of the post pass's 7.4 ms
+/// less on lavapipe at 640x360 for 1 to 2 dB of PSNR (docs/perf.md). The shadow cache, the
+/// compute post pass and the lighting form chosen by device are every preset's (the defaults).
 pub const QUALITY_PRESETS: &[(&str, &[&str])] = &[
-    ("low", &["shadow_filter=pcf2", "shadow_size=1024", "bloom_levels=3", "fxaa=low"]),
+    ("low", &["shadow_filter=pcf2", "shadow_size=1024", "bloom_levels=3", "fxaa=low", "upscale=bilinear"]),
     ("medium", &["shadow_filter=pcf2", "shadow_size=2048", "bloom_levels=6", "fxaa=low"]),
     ("high", &["shadow_filter=pcf2", "shadow_size=4096", "bloom_levels=6", "fxaa=low"]),
     ("ultra", &["shadow_filter=hard", "shadow_size=4096", "bloom_levels=6", "fxaa=high"]),

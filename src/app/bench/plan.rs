@@ -53,6 +53,7 @@ const ALL_KNOBS: &[&str] = &[
     "fxaa",
     "post",
     "render_scale",
+    "upscale",
     "bloom_levels",
     "ibl",
     "diffuse",
@@ -106,6 +107,11 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
         // The same image within rounding either way (tests/post_compute.rs); the time differs.
         "post" => each(vec!["compute", "raster"]),
         "render_scale" => each(pick(&["1", "0.75", "0.5"], &["1", "0.5"])),
+        // The filters at the smallest scale, where they differ most.
+        "upscale" => ["catmull_rom", "bilinear"]
+            .into_iter()
+            .map(|f| variant(knob, f, &["render_scale=0.5", &format!("upscale={f}")]))
+            .collect(),
         "bloom_levels" => each(pick(&["3", "6", "8"], &["3", "6"])),
         "ibl" => each(vec!["prefiltered", "mip"]),
         "diffuse" => each(vec!["burley", "lambert"]),
@@ -142,6 +148,7 @@ pub(super) fn scenes(file: Option<&str>, quick: bool) -> Vec<BenchScene> {
                 "fxaa",
                 "post",
                 "render_scale",
+                "upscale",
                 "ibl",
             ],
             base: Vec::new(),

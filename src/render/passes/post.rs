@@ -115,7 +115,12 @@ pub fn add(
             _ => src,
         };
         decl = decl.sample_linear("src", src).sample_linear("bloom_in", bloom_in).storage("dst", dst);
-        constants.push([s.mode, features.fxaa.unwrap_or(0), u32::from(swizzle && s.dst == Image::Out)]);
+        constants.push([
+            s.mode,
+            features.fxaa.unwrap_or(0),
+            u32::from(swizzle && s.dst == Image::Out),
+            u32::from(features.upscale_bilinear),
+        ]);
     }
     plan.add(decl, move |setup| Ok(Box::new(PostSteps::new(setup, &constants)?)));
     let out = id(plan, Image::Out);
@@ -123,19 +128,19 @@ pub fn add(
 }
 
 /// One pipeline per step, post/post.comp specialised to the step's mode (constant 0), FXAA
-/// preset (1) and swizzle (2).
+/// preset (1), swizzle (2) and upscale filter (3).
 struct PostSteps {
     pipelines: Vec<Pipeline>,
 }
 
 impl PostSteps {
-    fn new(setup: &PassSetup<'_>, steps: &[[u32; 3]]) -> VkResult<Self> {
+    fn new(setup: &PassSetup<'_>, steps: &[[u32; 4]]) -> VkResult<Self> {
         let layout = setup.layout.expect("a compute pass has a layout");
         let pipelines = steps
             .iter()
             .enumerate()
             .map(|(i, c)| {
-                let constants = [(0, c[0]), (1, c[1]), (2, c[2])];
+                let constants = [(0, c[0]), (1, c[1]), (2, c[2]), (3, c[3])];
                 let name = format!("{NAME} pipeline (step {i})");
                 setup.cache.compute_specialized(layout, LAYOUT.shaders[0], &name, &constants)
             })
