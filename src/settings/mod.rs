@@ -300,7 +300,9 @@ impl Default for Settings {
 /// `ultra` takes the most accurate setting of each knob measured. `low` is the preset for
 /// software and weak drivers: in a window the render scale follows the frame time (auto, the
 /// window's default) and its upscale takes one bilinear tap, 3.4 of the post pass's 7.4 ms
-/// less on lavapipe at 640x360 for 1 to 2 dB of PSNR (docs/perf.md). The shadow cache, the
+/// less on lavapipe at 640x360 at the same PSNR against the full-size frame (28.9 dB against
+/// Catmull-Rom's 28.7 in the demo at scale 0.5; PSNR does not see the bicubic's sharper
+/// edges: docs/perf.md). The shadow cache, the
 /// compute post pass and the lighting form chosen by device are every preset's (the defaults).
 pub const QUALITY_PRESETS: &[(&str, &[&str])] = &[
     ("low", &["shadow_filter=pcf2", "shadow_size=1024", "bloom_levels=3", "fxaa=low", "upscale=bilinear"]),

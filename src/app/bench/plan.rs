@@ -112,7 +112,7 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
             .into_iter()
             .map(|f| variant(knob, f, &["render_scale=0.5", &format!("upscale={f}")]))
             .collect(),
-        "bloom_levels" => each(pick(&["3", "6", "8"], &["3", "6"])),
+        "bloom_levels" => each(pick(&["1", "3", "6", "8"], &["3", "6"])),
         "ibl" => each(vec!["prefiltered", "mip"]),
         "diffuse" => each(vec!["burley", "lambert"]),
         "quality" => each(QUALITY_PRESETS.iter().map(|(q, _)| *q).collect()),

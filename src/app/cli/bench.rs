@@ -25,7 +25,7 @@ pub struct BenchOpts {
     /// [default: 20; 3 with --quick].
     #[arg(long)]
     pub frames: Option<u32>,
-    /// A quick look, the test suite's run: a few settings of six knobs on the built-in demo, at
+    /// A quick look, the test suite's run: a few settings of ten knobs on the built-in demo, at
     /// 160x90 and 3 frames unless --size and --frames say otherwise, references 2x2
     /// supersampled with 256 lights at most. About half a minute on lavapipe (2 CPU cores);
     /// on a GPU, little more than its 13 half-second warm-ups. The full bench on lavapipe:
