@@ -172,6 +172,7 @@ pub(crate) fn draw_scene(
         d.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
         d.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
         let mut bound: Option<(bool, bool)> = None;
+        let mut bound_material = None;
         for (i, draw) in scene.draws.iter().enumerate() {
             // Culled draws are skipped; a missing flag draws (never lose geometry).
             if !visible.get(i).copied().unwrap_or(true) {
@@ -194,8 +195,11 @@ pub(crate) fn draw_scene(
                 }
                 _ => draw.vertex_offset,
             };
-            if materials {
+            // Bound only when it changes (no effect measured on lavapipe's per-draw cost,
+            // about 40 us a draw in the fortress: docs/perf.md).
+            if materials && bound_material != Some(draw.material_set) {
                 d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 2, &[draw.material_set], &[]);
+                bound_material = Some(draw.material_set);
             }
             d.cmd_push_constants(cmd, layout, push_stages, 0, draw.push.as_bytes());
             d.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, vertex_offset, 0);
