@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Issue 21's GPU figures (docs/perf.md, "Performance part 1"): the fortress at 1920x1080 with
-# its effect list, today's binary (.gpu/yamidama-old) beside the new one (.gpu/yamidama), three
-# runs of 200 frames per configuration, alternating binaries, plus the new knobs one at a time.
+# its effect list, today's binary (.gpu/yamidama-old) beside the new one (.gpu/yamidama), RUNS
+# (default 2) runs of 200 frames per configuration, alternating binaries, plus the new knobs one at a time.
 # Run on the GPU machine from the project root after gpu-prep.sh filled .gpu/ and the old
 # binary was copied to .gpu/yamidama-old:  bash tools/gpu-perf21.sh   (results under $OUT)
 set -u
@@ -24,25 +24,18 @@ configs=(
   "old|old|"
   "new|new|"
   "new-split|new|--set light_pass=split"
-  "new-fused|new|--set light_pass=fused"
-  "new-raster-post|new|--set post=raster"
   "new-nocache|new|--set shadow_cache=off"
+  "new-raster-post|new|--set post=raster"
   "new-scale075|new|--set render_scale=0.75"
-  "new-scale05|new|--set render_scale=0.5"
   "old-low|old|--set quality=low"
   "new-low|new|--set quality=low"
-  "old-high|old|--set quality=high"
-  "new-high|new|--set quality=high"
-  "new-pcf2|new|--set shadow_filter=pcf2"
   "old-1024|old|--set lights=1024 --set effects="
   "new-1024-fused|new|--set lights=1024 --set effects= --set light_pass=fused"
   "new-1024-split|new|--set lights=1024 --set effects= --set light_pass=split"
-  "old-4096|old|--set lights=4096 --set effects="
-  "new-4096-fused|new|--set lights=4096 --set effects= --set light_pass=fused"
-  "new-4096-split|new|--set lights=4096 --set effects= --set light_pass=split"
 )
-steps=$(( ${#configs[@]} * 3 )) k=0
-for i in 1 2 3; do
+runs=${RUNS:-2}
+steps=$(( ${#configs[@]} * runs )) k=0
+for i in $(seq "$runs"); do
   for c in "${configs[@]}"; do
     IFS='|' read -r name bin args <<< "$c"
     k=$((k + 1)); progress "$k" "$steps" "$name, run $i"
