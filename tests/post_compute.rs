@@ -152,3 +152,22 @@ fn render_scales_outside_half_to_one_and_words_other_than_auto_are_refused() {
     assert!(err.contains("render_scale=0.3: expected a number from 0.5 to 1, or auto"), "{err}");
     assert!(Settings::from_pairs(&["post=fast"]).unwrap_err().to_string().contains("compute or raster"));
 }
+
+/// A render-scale change remakes the targets that follow the render size and keeps the others:
+/// the shadow maps and their cache survive it, so the last frame of a run whose scale `auto`
+/// lowered is the frame a run fixed at that scale makes, and the static casters were drawn once.
+#[test]
+fn a_new_render_scale_keeps_the_shadow_cache() {
+    let scene = fortress();
+    let (auto, st) = shoot_frames(&scene, (101, 57), &["render_scale=auto", "frame_target_ms=0.001"], 16);
+    if st.passes.is_empty() {
+        return; // no timestamps: auto never moves
+    }
+    assert!(st.render_scale < 1.0, "auto kept {}", st.render_scale);
+    let cache = st.shadow_cache.as_ref().expect("the fortress casts shadows through the cache");
+    assert_eq!(cache.redraws, 1, "the static casters were drawn again after the scale changed");
+    let fixed = format!("render_scale={}", st.render_scale);
+    let (same, fs) = shoot_frames(&scene, (101, 57), &[&fixed], 16);
+    assert_eq!(fs.render_size, st.render_size);
+    assert!(auto == same, "the frame after a scale change differs from one rendered at that scale");
+}

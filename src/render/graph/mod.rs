@@ -317,15 +317,29 @@ impl<F: Frame> Graph<F> {
     /// them finish) and binds the passes again.
     pub fn resize(&mut self, extent: vk::Extent2D, outputs: &[vk::ImageView]) -> VkResult<()> {
         let render = render_extent(extent, self.render_scale);
-        self.targets =
-            Targets::allocate(&self.gpu, &self.descs, &self.usage, &self.used, extent, render, self.external_output)?;
-        // New images start undefined; remembering the old ones' states would be wrong.
-        self.states.iter_mut().for_each(|s| *s = ResourceState::undefined());
+        // Targets whose size does not change are kept, contents and state (a new render scale
+        // keeps the shadow maps and their cache); new images start undefined.
+        let (targets, kept) = Targets::allocate_keeping(
+            &self.gpu,
+            &self.descs,
+            &self.usage,
+            &self.used,
+            extent,
+            render,
+            self.external_output,
+            Some(&mut self.targets),
+        )?;
+        self.targets = targets;
+        for (s, kept) in self.states.iter_mut().zip(kept) {
+            if !kept {
+                *s = ResourceState::undefined();
+            }
+        }
         self.bind(outputs)
     }
 
-    /// A new render scale: the `Size::Scaled` targets are made again at the new render size
-    /// (as a resize makes them), the others too.
+    /// A new render scale: the targets that follow the render size are made again at it (as
+    /// a resize makes them); the others are kept.
     pub fn set_render_scale(&mut self, scale: f32, outputs: &[vk::ImageView]) -> VkResult<()> {
         self.render_scale = scale;
         self.resize(self.targets.extent, outputs)

@@ -40,10 +40,46 @@ impl Targets {
         render: vk::Extent2D,
         external_output: bool,
     ) -> VkResult<Targets> {
+        Self::allocate_keeping(gpu, descs, usage, used, extent, render, external_output, None).map(|(t, _)| t)
+    }
+
+    /// As `allocate`, taking from `old` (the same plan's targets at another size) every image
+    /// and buffer whose size is unchanged: a new render scale keeps the shadow maps, their
+    /// cache and the other fixed-size targets with their contents. Returns which were kept.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn allocate_keeping(
+        gpu: &Arc<Gpu>,
+        descs: &[TargetDesc],
+        usage: &[vk::ImageUsageFlags],
+        used: &[bool],
+        extent: vk::Extent2D,
+        render: vk::Extent2D,
+        external_output: bool,
+        mut old: Option<&mut Targets>,
+    ) -> VkResult<(Targets, Vec<bool>)> {
         let mut images = Vec::new();
         let mut buffers = Vec::new();
+        let mut kept = vec![false; descs.len()];
+        let mut level_views = BTreeMap::new();
         for (i, desc) in descs.iter().enumerate() {
             let size = desc.size.extent_scaled(extent, render);
+            if let Some(o) = old.as_deref_mut() {
+                let same = o.descs.get(i).is_some_and(|d| d.size.extent_scaled(o.extent, o.render) == size);
+                let has = o.images.get(i).is_some_and(Option::is_some) || o.buffers.get(i).is_some_and(Option::is_some);
+                if same && has && used[i] {
+                    images.push(o.images[i].take());
+                    buffers.push(o.buffers[i].take());
+                    kept[i] = true;
+                    let id = TargetId(i as u16);
+                    let levels: Vec<_> = o.level_views.keys().filter(|(t, _)| *t == id).copied().collect();
+                    for key in levels {
+                        if let Some(v) = o.level_views.remove(&key) {
+                            level_views.insert(key, v);
+                        }
+                    }
+                    continue;
+                }
+            }
             let (mut image, mut buffer) = (None, None);
             match desc.kind {
                 _ if !used[i] => {}
@@ -74,15 +110,9 @@ impl Targets {
             images.push(image);
             buffers.push(buffer);
         }
-        Ok(Targets {
-            extent,
-            render,
-            descs: descs.to_vec(),
-            images,
-            buffers,
-            level_views: BTreeMap::new(),
-            external_output: None,
-        })
+        let targets =
+            Targets { extent, render, descs: descs.to_vec(), images, buffers, level_views, external_output: None };
+        Ok((targets, kept))
     }
 
     pub fn desc(&self, id: TargetId) -> &TargetDesc {
