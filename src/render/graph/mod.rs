@@ -209,7 +209,8 @@ impl<F: Frame> Graph<F> {
             }
         }
         let render = render_extent(extent, render_scale);
-        let targets = Targets::allocate(gpu, &descs, &usage, &used, extent, render, external_output)?;
+        let (targets, _) =
+            Targets::allocate_keeping(gpu, &descs, &usage, &used, extent, render, external_output, None)?;
         let trilinear = Sampler::trilinear_clamp(gpu, "graph sampler (trilinear)")?;
         let samplers = Samplers {
             nearest: Sampler::nearest_clamp(gpu, "graph sampler (nearest)")?,

@@ -30,21 +30,8 @@ pub struct Targets {
 impl Targets {
     /// Allocates every target that some access names. `usage` is each target's union of
     /// usages; `render` the render size; `external_output` leaves the output to the swapchain.
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn allocate(
-        gpu: &Arc<Gpu>,
-        descs: &[TargetDesc],
-        usage: &[vk::ImageUsageFlags],
-        used: &[bool],
-        extent: vk::Extent2D,
-        render: vk::Extent2D,
-        external_output: bool,
-    ) -> VkResult<Targets> {
-        Self::allocate_keeping(gpu, descs, usage, used, extent, render, external_output, None).map(|(t, _)| t)
-    }
-
-    /// As `allocate`, taking from `old` (the same plan's targets at another size) every image
-    /// and buffer whose size is unchanged: a new render scale keeps the shadow maps, their
+    /// With `old` (the same plan's targets at another size) every image and buffer whose size
+    /// is unchanged is taken from it instead: a new render scale keeps the shadow maps, their
     /// cache and the other fixed-size targets with their contents. Returns which were kept.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn allocate_keeping(
