@@ -314,9 +314,9 @@ impl Renderer {
     pub fn resize(&mut self, width: u32, height: u32, outputs: &[vk::ImageView]) -> VkResult<()> {
         let outputs = if self.features.offscreen() { &[] } else { outputs };
         self.outputs = outputs.to_vec();
-        if let Some(c) = &mut self.shadow_cache {
-            c.invalidate();
-        }
+        // The shadow cache needs no word: its images keep their size and contents through a
+        // resize, a new aspect changes the map's fit (which redraws it), and images made again
+        // show in their identity (`prepare`).
         self.graph.resize(vk::Extent2D { width, height }, outputs)
     }
 
@@ -445,7 +445,7 @@ impl Renderer {
             &self.posing.hidden,
         );
         if let Some(cache) = &mut self.shadow_cache {
-            // The cache's image: made again (resize, render scale), the cache is drawn again.
+            // The cache's image: made again (a new graph), the cache is drawn again.
             let t = &self.graph.targets;
             let image =
                 t.find("shadow.cache.depth").and_then(|id| t.image(id)).map_or(0, |i| vk::Handle::as_raw(i.raw));
