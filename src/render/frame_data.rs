@@ -201,6 +201,8 @@ pub struct FrameData<'a> {
     /// Per scene draw: inside the camera's frustum, and inside the sun's map (culling.rs).
     pub visible: &'a [bool],
     pub shadow_visible: &'a [bool],
+    /// The static batches the G-buffer and shadow passes draw in place of their members.
+    pub batches: &'a super::static_batches::BatchUse,
     /// What the frame shows (the lighting pass picks its pipeline by it).
     pub view: View,
     /// This frame's light buffer (set 0 `lights`) and its lights, which the light_data pass

@@ -21,6 +21,7 @@ pub mod shader_test;
 pub mod shadow_cache;
 pub mod shadow_fit;
 pub mod shared_constants;
+pub mod static_batches;
 pub mod stats;
 pub mod uniforms;
 
@@ -116,6 +117,12 @@ pub struct Renderer {
     /// Which draws the camera's frustum and the sun's map hold this frame (culling).
     draw_visible: Vec<bool>,
     shadow_visible: Vec<bool>,
+    /// Which static batches the passes draw this frame (static_batches.rs).
+    batch_use: static_batches::BatchUse,
+    /// The G-buffer's draw calls in the last frame (after culling and batching), and the
+    /// batches intact.
+    draw_calls: u64,
+    batch_intact: u64,
     /// The static casters' cache (`shadow_cache=on`): what the shadow passes redraw.
     shadow_cache: Option<shadow_cache::ShadowCache>,
     scene_name: String,
@@ -150,7 +157,7 @@ impl Renderer {
         let settings = options.settings;
         let cache = PipelineCache::load(gpu)?;
         let frames = Frames::new(gpu)?;
-        let scene_gpu = SceneGpu::upload(gpu, scene)?;
+        let scene_gpu = SceneGpu::upload(gpu, scene, settings.static_batching)?;
         let skinned = scene_gpu.skin_vertices.is_some();
         let gpu_lights = lights::scene_lights(scene, settings.lights);
         let features = Features::resolve(&scene.effects, &settings, options.output, skinned, options.overlay.is_some())
@@ -240,6 +247,9 @@ impl Renderer {
             overlay,
             draw_visible: Vec::new(),
             shadow_visible: Vec::new(),
+            batch_use: Default::default(),
+            draw_calls: 0,
+            batch_intact: 0,
             shadow_cache,
             scene_name: scene.name.clone(),
             sun: scene.sun,
@@ -452,6 +462,19 @@ impl Renderer {
             let weights = &self.posing.morph_weights;
             cache.update(&self.scene.draws, &self.shadow_visible, shadow_view_proj, &posed.palette, weights, image);
         }
+        let batches = &self.scene.batches;
+        let intact = batches.intact(&self.scene.draws, &self.posing.hidden);
+        self.batch_intact = intact.iter().filter(|i| **i).count() as u64;
+        self.batch_use = static_batches::BatchUse {
+            gbuffer: batches.usable(&intact, &self.draw_visible, None),
+            shadow: batches.usable(&intact, &self.shadow_visible, None),
+            shadow_static: match &self.shadow_cache {
+                Some(c) => batches.usable(&intact, &c.plan.static_draws, Some(&c.plan.dynamic_draws)),
+                None => Vec::new(),
+            },
+        };
+        self.draw_calls =
+            batches.recorded(&self.scene.draws, &self.draw_visible, &self.batch_use.gbuffer).count() as u64;
         Ok((particles, quads))
     }
 
@@ -466,6 +489,7 @@ impl Renderer {
             overlay_quads,
             visible: &self.draw_visible,
             shadow_visible: &self.shadow_visible,
+            batches: &self.batch_use,
             view: self.view,
             lights: (self.slots.slots[slot].lights.raw, self.lights.count),
             shadow_cache: self.shadow_cache.as_ref().map(|c| &c.plan),
@@ -626,6 +650,13 @@ impl Renderer {
             particles: self.particles.as_ref().map(|p| p.system.stats.clone()).unwrap_or_default(),
             draws_drawn: count(&self.draw_visible),
             shadow_casters_drawn: count(&self.shadow_visible),
+            draw_calls: self.draw_calls,
+            static_batches: stats::StaticBatchStats {
+                batches: self.scene.batches.batches.len() as u64,
+                batched_draws: self.scene.batches.batch_of.iter().filter(|b| b.is_some()).count() as u64,
+                intact: self.batch_intact,
+                drawn: count(&self.batch_use.gbuffer),
+            },
             shadow_cache: self.shadow_cache.as_ref().map(|c| c.stats.clone()),
             joints: self.posing.joint_count() as u64,
             scene_load_ms: None,

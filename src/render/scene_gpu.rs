@@ -120,6 +120,8 @@ pub struct SceneGpu {
     /// Weights over all morphed draws.
     pub morph_weight_count: usize,
     pub draws: Vec<GpuDraw>,
+    /// Static draws merged into fewer draws (`static_batching=on`; empty off).
+    pub batches: super::static_batches::StaticBatches,
     pub triangle_count: u64,
     /// Scene images, then the two 1x1 white defaults.
     _textures: Vec<Image>,
@@ -197,7 +199,9 @@ pub fn check_against_device(scene: &Scene, max_image_dimension: u32) -> VkResult
 }
 
 impl SceneGpu {
-    pub fn upload(gpu: &Arc<Gpu>, scene: &Scene) -> VkResult<SceneGpu> {
+    /// Uploads `scene`; with `batching`, its static draws are also merged into batches
+    /// (static_batches.rs), whose pre-placed vertices follow the meshes' in the buffers.
+    pub fn upload(gpu: &Arc<Gpu>, scene: &Scene, batching: bool) -> VkResult<SceneGpu> {
         check_against_device(scene, gpu.limits.max_image_dimension2_d)?;
         let mut vertices: Vec<Vertex> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
@@ -376,6 +380,15 @@ impl SceneGpu {
                 })
             })
             .collect();
+        let batches = if batching {
+            let (batches, geometry) =
+                super::static_batches::StaticBatches::build(scene, &draws, vertices.len(), indices.len());
+            vertices.extend_from_slice(&geometry.vertices);
+            indices.extend_from_slice(&geometry.indices);
+            batches
+        } else {
+            Default::default()
+        };
         // SAFETY (both casts): Vertex is repr(C) f32 data; u32 has no invalid bit patterns.
         let vbytes = unsafe {
             std::slice::from_raw_parts(vertices.as_ptr().cast::<u8>(), std::mem::size_of_val(vertices.as_slice()))
@@ -439,6 +452,7 @@ impl SceneGpu {
             morph_draws,
             morph_weight_count,
             draws,
+            batches,
             triangle_count,
             _textures: textures,
             _samplers: samplers,

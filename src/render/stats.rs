@@ -10,7 +10,20 @@ use super::profile::{Summary, Timeline};
 use crate::vk::{GpuInfo, ValidationCounts};
 
 /// 2: `frame_graph` added. 3: `profile` added. 4: `render_scale` and `render_size` added.
-pub const SCHEMA_VERSION: u32 = 4;
+/// 5: `draw_calls` and `static_batches` added.
+pub const SCHEMA_VERSION: u32 = 5;
+
+/// `static_batches` in `--stats-json` (docs/stats.md).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct StaticBatchStats {
+    /// Batches made at upload, and the draws merged into them.
+    pub batches: u64,
+    pub batched_draws: u64,
+    /// Of the last frame: batches whole (no member moved or hidden), and those the G-buffer
+    /// drew in place of their members.
+    pub intact: u64,
+    pub drawn: u64,
+}
 
 #[derive(Clone, Debug, Serialize)]
 pub struct PassStat {
@@ -71,6 +84,11 @@ pub struct Stats {
     /// casters the shadow map drew (0 without shadows).
     pub draws_drawn: u64,
     pub shadow_casters_drawn: u64,
+    /// The G-buffer's draw calls in the last frame: the drawn draws, with each static batch
+    /// drawn counted once for its members.
+    pub draw_calls: u64,
+    /// The static draws merged into batches (`static_batching=on`).
+    pub static_batches: StaticBatchStats,
     /// The static casters' shadow cache (`shadow_cache=on`; null off or without shadows):
     /// how often it was drawn again, and what the last frame drew, copied and blurred.
     pub shadow_cache: Option<super::shadow_cache::ShadowCacheStats>,

@@ -364,6 +364,12 @@ pub fn knobs() -> &'static [Knob] {
                 |s, v| s.draw_culling = v,
             ),
             Knob::choice(
+                "static_batching",
+                ON_OFF.to_vec(),
+                "static draws of one model sharing a material merged into fewer draws (default on)",
+                |s, v| s.static_batching = v,
+            ),
+            Knob::choice(
                 "shading",
                 ON_OFF.to_vec(),
                 "point-light shading; off times light culling alone (measurement mode)",

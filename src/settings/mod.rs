@@ -65,6 +65,9 @@ pub struct Settings {
     pub diffuse: Diffuse,
     /// Skip draws outside the camera's frustum (G-buffer) and the sun's map (shadows).
     pub draw_culling: bool,
+    /// Static draws of one model sharing a material merged into fewer draws at upload
+    /// (`static_batching`; off draws each as the scene lists it, the reference).
+    pub static_batching: bool,
     /// Post-processing (tonemap, FXAA, upscale) in compute (default) or the raster passes.
     pub post: PostMode,
     /// The scene's render size relative to the output (`--set render_scale`).
@@ -284,6 +287,7 @@ impl Default for Settings {
             sky_size: 256,
             diffuse: Diffuse::Burley,
             draw_culling: true,
+            static_batching: true,
             post: PostMode::Compute,
             render_scale: RenderScaleSetting::ByOutput,
             upscale_bilinear: false,

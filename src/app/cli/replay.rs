@@ -71,6 +71,10 @@ pub struct ReplayOpts {
     /// A knob for the screenshot's renderer, KEY=VALUE (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// In a window: when the replay ends, write the last renderer's stats as JSON here
+    /// (render's schema, docs/stats.md; `cpu_frame_ms` and `passes` are medians over the run).
+    #[arg(long, value_name = "FILE")]
+    pub stats_json: Option<PathBuf>,
 }
 
 /// "X,Z[,WAIT] ..." as points on the floor and seconds to stand at each (at most 64).
@@ -124,6 +128,9 @@ pub fn run(opts: &ReplayOpts) -> Result<()> {
         pilot: opts.pilot.clone(),
         from_checkpoint: opts.from_checkpoint,
     };
+    if let (Some(_), Some(path)) = (opts.screenshot_at, &opts.stats_json) {
+        anyhow::bail!("--stats-json {}: written by a replay in a window, not with --screenshot-at", path.display());
+    }
     if let Some(at) = opts.screenshot_at {
         let settings = Settings::from_pairs(&opts.set)?;
         let device = DeviceOptions::new(None, &settings);
@@ -152,8 +159,20 @@ pub fn run(opts: &ReplayOpts) -> Result<()> {
                 ms(s.gpu_frame_ms)
             );
         }
+        if let Some(path) = &opts.stats_json {
+            match &report.stats {
+                Some(stats) => crate::app::write_stats(path, stats)?,
+                None => eprintln!("no stats to write to {}: no frame was rendered", path.display()),
+            }
+        }
         println!("{}", report.outcome.unwrap_or_else(|| "outcome: timeout".into()));
         return Ok(());
+    }
+    if let Some(path) = &opts.stats_json {
+        anyhow::bail!(
+            "--stats-json {}: a replay without a window renders nothing (run it with a display, or under xvfb-run)",
+            path.display()
+        );
     }
     let out = crate::app::replay::run_headless(&args)?;
     println!("{out}");

@@ -74,6 +74,7 @@ fn rows() -> &'static [Row] {
         Row { key: "ibl", values: Words, live: false },
         Row { key: "diffuse", values: Words, live: false },
         Row { key: "draw_culling", values: Words, live: true },
+        Row { key: "static_batching", values: Words, live: false },
     ];
     ROWS
 }

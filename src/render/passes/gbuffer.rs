@@ -147,16 +147,25 @@ impl GbufferPass {
 impl PassRecord<MainFrame> for GbufferPass {
     fn record(&mut self, ctx: &RecordContext<'_, '_, MainFrame>) {
         let f = ctx.frame;
-        draw_scene(&ctx.gpu.raw, ctx.cmd, f.scene, ctx.layout, true, f.visible, |skinned, double_sided| {
-            self.pipelines[skinned as usize][double_sided as usize].as_ref().map(|p| p.raw)
-        });
+        draw_scene(
+            &ctx.gpu.raw,
+            ctx.cmd,
+            f.scene,
+            ctx.layout,
+            true,
+            f.visible,
+            &f.batches.gbuffer,
+            |skinned, double_sided| self.pipelines[skinned as usize][double_sided as usize].as_ref().map(|p| p.raw),
+        );
     }
 }
 
-/// Draws every mesh of the scene with the pipeline `pipeline(skinned, double_sided)` picks
-/// (draws it gives none for are skipped), of the draws `visible` keeps: vertex streams, the
-/// draw's push constants and, with `materials`, its material set (set 2). Shared by the
-/// G-buffer and shadow-map passes.
+/// Draws the meshes of the scene with the pipeline `pipeline(skinned, double_sided)` picks
+/// (draws it gives none for are skipped): of the draws `visible` keeps, with the static
+/// batches `batches` allows (`StaticBatches::usable`; empty: none) standing in for their
+/// members: vertex streams, the draw's push constants and, with `materials`, its material
+/// set (set 2). Shared by the G-buffer and shadow-map passes.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn draw_scene(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -164,6 +173,7 @@ pub(crate) fn draw_scene(
     layout: vk::PipelineLayout,
     materials: bool,
     visible: &[bool],
+    batches: &[bool],
     pipeline: impl Fn(bool, bool) -> Option<vk::Pipeline>,
 ) {
     let push_stages = LAYOUT.push_constants.map(|p| p.0).unwrap_or_default();
@@ -173,11 +183,14 @@ pub(crate) fn draw_scene(
         d.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
         let mut bound: Option<(bool, bool)> = None;
         let mut bound_material = None;
-        for (i, draw) in scene.draws.iter().enumerate() {
-            // Culled draws are skipped; a missing flag draws (never lose geometry).
-            if !visible.get(i).copied().unwrap_or(true) {
-                continue;
-            }
+        let mut order: Vec<_> = scene.batches.recorded(&scene.draws, visible, batches).collect();
+        if materials {
+            // Grouped by pipeline and material (stable: the scene's order within a group):
+            // lavapipe pays for each change of textures (at 64x36, the fortress's batched
+            // G-buffer pass took 6.3 ms in the scene's order and 4.0 grouped: docs/perf.md).
+            order.sort_by_key(|d| (d.skinned.is_some(), d.double_sided, vk::Handle::as_raw(d.material_set)));
+        }
+        for draw in order {
             let key = (draw.skinned.is_some(), draw.double_sided);
             if bound != Some(key) {
                 let Some(p) = pipeline(key.0, key.1) else { continue };
@@ -196,7 +209,7 @@ pub(crate) fn draw_scene(
                 _ => draw.vertex_offset,
             };
             // Bound only when it changes (no effect measured on lavapipe's per-draw cost,
-            // about 40 us a draw in the fortress: docs/perf.md).
+            // about 40 us a draw in the fortress: docs/perf.md; batching cuts the draws).
             if materials && bound_material != Some(draw.material_set) {
                 d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 2, &[draw.material_set], &[]);
                 bound_material = Some(draw.material_set);

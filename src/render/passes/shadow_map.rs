@@ -201,8 +201,8 @@ impl ShadowMapPass {
         Ok(ShadowMapPass { pipelines, casters, moments })
     }
 
-    fn draw(&self, ctx: &RecordContext<'_, '_, MainFrame>, which: &[bool]) {
-        draw_scene(&ctx.gpu.raw, ctx.cmd, ctx.frame.scene, ctx.layout, false, which, |skinned, _| {
+    fn draw(&self, ctx: &RecordContext<'_, '_, MainFrame>, which: &[bool], batches: &[bool]) {
+        draw_scene(&ctx.gpu.raw, ctx.cmd, ctx.frame.scene, ctx.layout, false, which, batches, |skinned, _| {
             self.pipelines[skinned as usize].as_ref().map(|p| p.raw)
         });
     }
@@ -213,7 +213,7 @@ impl PassRecord<MainFrame> for ShadowMapPass {
         let f = ctx.frame;
         let (plan, d) = (f.shadow_cache, &ctx.gpu.raw);
         match (self.casters, plan) {
-            (Casters::All, _) => self.draw(ctx, f.shadow_visible),
+            (Casters::All, _) => self.draw(ctx, f.shadow_visible, &f.batches.shadow),
             (Casters::Static, Some(p)) if p.redraw => {
                 // As the reference's render pass clears its map; the attachments are kept on
                 // the frames that do not redraw.
@@ -239,7 +239,7 @@ impl PassRecord<MainFrame> for ShadowMapPass {
                 }];
                 // SAFETY: inside the render pass the graph began over these attachments.
                 unsafe { d.cmd_clear_attachments(ctx.cmd, &clears, &rect) };
-                self.draw(ctx, &p.static_draws);
+                self.draw(ctx, &p.static_draws, &f.batches.shadow_static);
             }
             (Casters::Moving, Some(p)) => {
                 let Some(r) = p.scissor else { return };
@@ -247,7 +247,8 @@ impl PassRecord<MainFrame> for ShadowMapPass {
                 let scissor = [rect2d(r)];
                 // SAFETY: inside the render pass; the graph sets the scissor again per pass.
                 unsafe { d.cmd_set_scissor(ctx.cmd, 0, &scissor) };
-                self.draw(ctx, &p.dynamic_draws);
+                // Batches hold no moving caster.
+                self.draw(ctx, &p.dynamic_draws, &[]);
             }
             _ => {}
         }
