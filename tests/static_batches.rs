@@ -161,3 +161,37 @@ fn a_batched_draw_moved_or_hidden_breaks_its_batch_and_nothing_else() {
     let (moved, hidden) = (differing(&on[0].0, &on[1].0, 0), differing(&on[0].0, &on[2].0, 0));
     assert!(moved > 30 && hidden > 30, "the draw's move changed {moved} pixels, its hiding {hidden}");
 }
+
+#[test]
+fn a_figures_skinned_parts_cast_one_shadow_draw_with_the_same_shadows() {
+    // The showcase: the figures play their clips in the courtyard, frame after frame.
+    let scene = scene_file::load(&PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/showcase.toml")))
+        .expect("the showcase");
+    let ctx = create_context(&common::validated(), Vec::new(), false).expect("a Vulkan device");
+    let camera = Camera::looking_at(scene.camera.position, scene.camera.target, scene.camera.fov_y_degrees);
+    for cache in ["on", "off"] {
+        let mut runs = Vec::new();
+        for batching in ["on", "off"] {
+            let pairs =
+                [format!("static_batching={batching}"), format!("shadow_cache={cache}"), "shadow_size=512".into()];
+            let settings = Settings::from_pairs(&pairs).unwrap();
+            let mut r = offscreen_renderer(&ctx.gpu, &scene, (160, 90), View::Lit, &settings).expect("renderer");
+            let mut images = Vec::new();
+            for _ in 0..4 {
+                r.render_offscreen(&camera).expect("frame");
+                images.push(r.read_output().expect("read back"));
+            }
+            runs.push((images, r.stats().static_batches));
+        }
+        let (on, off) = (&runs[0], &runs[1]);
+        eprintln!("shadow_cache={cache}: {:?}", on.1);
+        assert!(on.1.caster_batches >= 3, "the hero, the soldier and the boss: {:?}", on.1);
+        for (f, (a, b)) in on.0.iter().zip(&off.0).enumerate() {
+            let d = differing(a, b, 8);
+            assert!(d as f64 <= MAX_DIFFERING * (160.0 * 90.0), "shadow_cache={cache}, frame {f}: {d} pixels differ");
+        }
+        // The figures move: the frames differ from each other (their shadows with them).
+        assert!(differing(&on.0[0], &on.0[3], 0) > 0);
+    }
+    common::assert_context_clean(ctx);
+}

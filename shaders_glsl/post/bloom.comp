@@ -10,9 +10,8 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
-layout(push_constant, std430) uniform Step {
-    uint mode;
-} pc;
+// The step (BLOOM_STEP_*), one pipeline each (bloom.rs).
+layout(constant_id = 0) const uint MODE = BLOOM_STEP_DOWN;
 
 layout(set = 1, binding = 0) uniform sampler2D src;  // linear, clamped
 layout(set = 1, binding = 1) uniform sampler2D add;  // up steps: the down level of dst's size
@@ -31,7 +30,7 @@ void main() {
     vec2 uv = (vec2(p) + 0.5) / vec2(size);
     vec2 t = 1.0 / vec2(textureSize(src, 0));
     vec3 result;
-    if (pc.mode == BLOOM_STEP_UP) {
+    if (MODE == BLOOM_STEP_UP) {
         vec3 s = tap(uv + t * vec2(-1, -1)) + 2.0 * tap(uv + t * vec2(0, -1)) + tap(uv + t * vec2(1, -1))
                + 2.0 * tap(uv + t * vec2(-1, 0)) + 4.0 * tap(uv) + 2.0 * tap(uv + t * vec2(1, 0))
                + tap(uv + t * vec2(-1, 1)) + 2.0 * tap(uv + t * vec2(0, 1)) + tap(uv + t * vec2(1, 1));
@@ -44,7 +43,7 @@ void main() {
         vec3 l = tap(uv + t * vec2(-1, 1)), m = tap(uv + t * vec2(1, 1));
         vec3 boxes[5] = vec3[5]((j + k + l + m) * 0.25, (a + b + d + e) * 0.25, (b + c + e + f) * 0.25,
                                 (d + e + g + h) * 0.25, (e + f + h + i) * 0.25);
-        bool first = pc.mode == BLOOM_STEP_PREFILTER;
+        bool first = MODE == BLOOM_STEP_PREFILTER;
         if (first) {
             for (int n = 0; n < 5; n++) {
                 boxes[n] = bloom_bright_pass(boxes[n], frame.post.y, frame.post.z);

@@ -466,10 +466,16 @@ impl Renderer {
         let intact = batches.intact(&self.scene.draws, &self.posing.hidden);
         self.batch_intact = intact.iter().filter(|i| **i).count() as u64;
         self.batch_use = static_batches::BatchUse {
-            gbuffer: batches.usable(&intact, &self.draw_visible, None),
-            shadow: batches.usable(&intact, &self.shadow_visible, None),
+            gbuffer: batches.usable(&intact, &self.draw_visible, None, true),
+            shadow: batches.usable(&intact, &self.shadow_visible, None, false),
+            // The cache takes no batch holding a moving caster, the moving pass none holding
+            // a cached one.
             shadow_static: match &self.shadow_cache {
-                Some(c) => batches.usable(&intact, &c.plan.static_draws, Some(&c.plan.dynamic_draws)),
+                Some(c) => batches.usable(&intact, &c.plan.static_draws, Some(&c.plan.dynamic_draws), false),
+                None => Vec::new(),
+            },
+            shadow_moving: match &self.shadow_cache {
+                Some(c) => batches.usable(&intact, &c.plan.dynamic_draws, Some(&c.plan.static_draws), false),
                 None => Vec::new(),
             },
         };
@@ -654,6 +660,7 @@ impl Renderer {
             static_batches: stats::StaticBatchStats {
                 batches: self.scene.batches.batches.len() as u64,
                 batched_draws: self.scene.batches.batch_of.iter().filter(|b| b.is_some()).count() as u64,
+                caster_batches: self.scene.batches.batches.iter().filter(|b| b.casters_only).count() as u64,
                 intact: self.batch_intact,
                 drawn: count(&self.batch_use.gbuffer),
             },

@@ -381,10 +381,11 @@ impl SceneGpu {
             })
             .collect();
         let batches = if batching {
-            let (batches, geometry) =
-                super::static_batches::StaticBatches::build(scene, &draws, vertices.len(), indices.len());
+            let base = (vertices.len(), indices.len(), skin_vertices.len());
+            let (batches, geometry) = super::static_batches::StaticBatches::build(scene, &draws, base);
             vertices.extend_from_slice(&geometry.vertices);
             indices.extend_from_slice(&geometry.indices);
+            skin_vertices.extend_from_slice(&geometry.skin);
             batches
         } else {
             Default::default()

@@ -35,7 +35,11 @@ pub struct StaticBatch {
     /// GPU draws merged, in draw order; the batch is recorded where its first member was.
     pub members: Vec<usize>,
     /// Each member's model matrix when merged (bits): intact while they are unchanged.
+    /// Empty for skinned casters, whose joints place them (their model matrix is unused).
     models: Vec<[u32; 16]>,
+    /// A figure's skinned parts merged for the shadow passes only (their materials differ):
+    /// the G-buffer draws the members.
+    pub casters_only: bool,
 }
 
 /// The scene's batches, and which batch each GPU draw belongs to.
@@ -54,11 +58,16 @@ pub struct BatchUse {
     pub shadow: Vec<bool>,
     /// The cache's static casters (on its redraws).
     pub shadow_static: Vec<bool>,
+    /// The moving casters over the cache (the skinned figures).
+    pub shadow_moving: Vec<bool>,
 }
 
 /// What the batches add to the scene's buffers (appended after the meshes' own data).
 pub struct BatchGeometry {
     pub vertices: Vec<Vertex>,
+    /// The skinned casters' joints and weights, one per vertex of theirs (appended to the
+    /// skin buffer).
+    pub skin: Vec<crate::anim::SkinVertex>,
     /// Indices local to each batch's vertices (the batch's `vertex_offset` places them).
     pub indices: Vec<u32>,
 }
@@ -106,9 +115,12 @@ fn place(v: &Vertex, model: Mat4, normal_matrix: Mat3, mirror: bool) -> Vertex {
 impl StaticBatches {
     /// Groups `draws` (the GPU draws of `scene`) into batches of at least two members:
     /// static draws (no skin, morph targets or rig) of one placed model with one material,
-    /// in one cell. Returns the batches and the geometry to append; `vertex_base` and
-    /// `index_base` are where that geometry will start in the scene's buffers.
-    pub fn build(scene: &Scene, draws: &[GpuDraw], vertex_base: usize, index_base: usize) -> (Self, BatchGeometry) {
+    /// in one cell; and, for the shadow passes, the skinned parts of one figure (one model,
+    /// rig and skin, no morph targets). Returns the batches and the geometry to append;
+    /// `base` is where that geometry will start in the scene's buffers (vertices, indices,
+    /// skin vertices).
+    pub fn build(scene: &Scene, draws: &[GpuDraw], base: (usize, usize, usize)) -> (Self, BatchGeometry) {
+        let (vertex_base, index_base, skin_base) = base;
         let model_of =
             |scene_draw: usize| scene.models.iter().position(|m| m.draws.contains(&scene_draw)).unwrap_or(usize::MAX);
         let mut groups: Vec<(GroupKey, Vec<usize>)> = Vec::new();
@@ -141,7 +153,7 @@ impl StaticBatches {
             groups[at].1.push(g);
         }
         let mut out = StaticBatches { batches: Vec::new(), batch_of: vec![None; draws.len()] };
-        let mut geometry = BatchGeometry { vertices: Vec::new(), indices: Vec::new() };
+        let mut geometry = BatchGeometry { vertices: Vec::new(), indices: Vec::new(), skin: Vec::new() };
         for (_, members) in groups.into_iter().filter(|(_, m)| m.len() >= 2) {
             let first_vertex = geometry.vertices.len();
             let first_index = geometry.indices.len();
@@ -175,9 +187,69 @@ impl StaticBatches {
                 },
                 members,
                 models,
+                casters_only: false,
             });
         }
+        out.add_skinned_casters(scene, draws, (vertex_base, index_base, skin_base), &mut geometry);
         (out, geometry)
+    }
+
+    /// The skinned casters of one figure merged: same model, rig, skin and joint base.
+    fn add_skinned_casters(
+        &mut self,
+        scene: &Scene,
+        draws: &[GpuDraw],
+        (vertex_base, index_base, skin_base): (usize, usize, usize),
+        geometry: &mut BatchGeometry,
+    ) {
+        let model_of =
+            |scene_draw: usize| scene.models.iter().position(|m| m.draws.contains(&scene_draw)).unwrap_or(usize::MAX);
+        let mut groups: Vec<((usize, usize, Option<usize>, u32), Vec<usize>)> = Vec::new();
+        for (g, d) in draws.iter().enumerate() {
+            let Some(sd) = scene.draws.get(d.scene_draw) else { continue };
+            let (Some(anim), Some(mesh)) = (sd.anim, scene.meshes.get(sd.mesh)) else { continue };
+            let skinned = d.skinned.is_some() && mesh.skin.len() == mesh.vertices.len();
+            if !skinned || d.push.skin[3] & 0xff != 0 || d.index_count == 0 || mesh.vertices.len() > MAX_MEMBER_VERTICES
+            {
+                continue;
+            }
+            let key = (model_of(d.scene_draw), anim.rig, anim.skin, d.push.skin[0]);
+            match groups.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, members)) => members.push(g),
+                None => groups.push((key, vec![g])),
+            }
+        }
+        for (_, members) in groups.into_iter().filter(|(_, m)| m.len() >= 2) {
+            let (first_vertex, first_index, first_skin) =
+                (geometry.vertices.len(), geometry.indices.len(), geometry.skin.len());
+            for &g in &members {
+                let mesh = &scene.meshes[scene.draws[draws[g].scene_draw].mesh];
+                let local_base = (geometry.vertices.len() - first_vertex) as u32;
+                geometry.vertices.extend_from_slice(&mesh.vertices);
+                geometry.skin.extend_from_slice(&mesh.skin);
+                geometry.indices.extend(mesh.indices.iter().map(|i| i + local_base));
+                self.batch_of[g] = Some(self.batches.len());
+            }
+            let lead = &draws[members[0]];
+            let vertex_bytes = ((vertex_base + first_vertex) * std::mem::size_of::<Vertex>()) as u64;
+            let skin_bytes = ((skin_base + first_skin) * std::mem::size_of::<crate::anim::SkinVertex>()) as u64;
+            self.batches.push(StaticBatch {
+                draw: GpuDraw {
+                    first_index: (index_base + first_index) as u32,
+                    index_count: (geometry.indices.len() - first_index) as u32,
+                    vertex_offset: 0,
+                    push: lead.push,
+                    material_set: lead.material_set,
+                    double_sided: lead.double_sided,
+                    scene_draw: lead.scene_draw,
+                    skinned: Some((vertex_bytes, skin_bytes)),
+                    local_bounds: None,
+                },
+                members,
+                models: Vec::new(),
+                casters_only: true,
+            });
+        }
     }
 
     /// Per batch: whole this frame (every member at its merged place, none hidden).
@@ -185,23 +257,29 @@ impl StaticBatches {
         self.batches
             .iter()
             .map(|b| {
-                b.members.iter().zip(&b.models).all(|(&g, m)| {
-                    !hidden.get(g).copied().unwrap_or(false) && draws.get(g).is_some_and(|d| bits(&d.push.model) == *m)
-                })
+                let shown = b.members.iter().all(|&g| !hidden.get(g).copied().unwrap_or(false));
+                let placed = b.casters_only
+                    || b.members
+                        .iter()
+                        .zip(&b.models)
+                        .all(|(&g, m)| draws.get(g).is_some_and(|d| bits(&d.push.model) == *m));
+                shown && placed
             })
             .collect()
     }
 
     /// Per batch: a pass drawing the GPU draws `which` (and none of `left_out`) draws the
-    /// batch in place of its members: it is intact, holds a draw the pass draws, and none it
-    /// must leave out.
-    pub fn usable(&self, intact: &[bool], which: &[bool], left_out: Option<&[bool]>) -> Vec<bool> {
+    /// batch in place of its members: it is of a kind the pass takes (`shading`: the
+    /// G-buffer, which needs the members' one material; casters-only batches otherwise),
+    /// intact, holds a draw the pass draws, and none it must leave out.
+    pub fn usable(&self, intact: &[bool], which: &[bool], left_out: Option<&[bool]>, shading: bool) -> Vec<bool> {
         let flag = |v: &[bool], g: usize| v.get(g).copied().unwrap_or(false);
         self.batches
             .iter()
             .zip(intact)
             .map(|(b, &whole)| {
-                whole
+                !(shading && b.casters_only)
+                    && whole
                     && b.members.iter().any(|&g| flag(which, g))
                     && left_out.is_none_or(|l| b.members.iter().all(|&g| !flag(l, g)))
             })
@@ -276,7 +354,7 @@ mod tests {
     fn batches_merge_only_draws_that_share_everything_but_their_place() {
         let scene = crate::scene::demo::demo();
         let draws = gpu_draws(&scene);
-        let (b, geometry) = StaticBatches::build(&scene, &draws, 1000, 2000);
+        let (b, geometry) = StaticBatches::build(&scene, &draws, (1000, 2000, 0));
         assert!(!b.batches.is_empty());
         for batch in &b.batches {
             assert!(batch.members.len() >= 2);
@@ -317,7 +395,7 @@ mod tests {
         draws[1].skinned = Some((0, 0));
         draws[2].push.skin[3] = 1;
         scene.draws[3].anim = Some(crate::anim::DrawAnim { rig: 0, node: 0, skin: None });
-        let (b, _) = StaticBatches::build(&scene, &draws, 0, 0);
+        let (b, _) = StaticBatches::build(&scene, &draws, (0, 0, 0));
         assert_eq!(&b.batch_of[1..4], &[None, None, None]);
         // The spheres (48 x 24 segments) are small enough; a mesh past the limit is not.
         let sphere = scene.draws.iter().position(|d| d.mesh == 2).unwrap();
@@ -325,7 +403,7 @@ mod tests {
         let v = scene.meshes[2].vertices[0];
         scene.meshes[2].vertices.resize(MAX_MEMBER_VERTICES + 1, v);
         let draws = gpu_draws(&scene);
-        let (b, _) = StaticBatches::build(&scene, &draws, 0, 0);
+        let (b, _) = StaticBatches::build(&scene, &draws, (0, 0, 0));
         assert_eq!(b.batch_of[sphere], None);
     }
 
@@ -333,7 +411,7 @@ mod tests {
     fn a_batch_stands_in_only_while_whole_and_wanted() {
         let scene = crate::scene::demo::demo();
         let mut draws = gpu_draws(&scene);
-        let (b, _) = StaticBatches::build(&scene, &draws, 0, 0);
+        let (b, _) = StaticBatches::build(&scene, &draws, (0, 0, 0));
         let k = b.batch_of.iter().position(Option::is_some).unwrap();
         let batch = b.batch_of[k].unwrap();
         let members = b.batches[batch].members.clone();
@@ -342,19 +420,19 @@ mod tests {
         let calls = |draws: &[GpuDraw], which: &[bool], usable: &[bool]| b.recorded(draws, which, usable).count();
         let intact = b.intact(&draws, &[]);
         assert!(intact.iter().all(|i| *i));
-        let usable = b.usable(&intact, &all, None);
+        let usable = b.usable(&intact, &all, None, true);
         let merged: usize = b.batches.iter().map(|x| x.members.len() - 1).sum();
         assert_eq!(calls(&draws, &all, &usable), n - merged);
         // Only one member wanted (the rest culled): the batch still stands in for it.
         let mut one = vec![false; n];
         one[members[1]] = true;
-        let u = b.usable(&intact, &one, None);
+        let u = b.usable(&intact, &one, None, true);
         assert!(u[batch]);
         assert_eq!(b.recorded(&draws, &one, &u).map(|d| d.index_count).sum::<u32>(), b.batches[batch].draw.index_count);
         // A member the pass leaves out: the members are drawn one by one.
         let mut out = vec![false; n];
         out[members[0]] = true;
-        assert!(!b.usable(&intact, &all, Some(&out))[batch]);
+        assert!(!b.usable(&intact, &all, Some(&out), true)[batch]);
         // Hidden, or moved: broken; moved back: whole again.
         let mut hidden = vec![false; n];
         hidden[members[0]] = true;
@@ -363,7 +441,7 @@ mod tests {
         draws[members[0]].push.model[12] += 0.5;
         let broken = b.intact(&draws, &[]);
         assert!(!broken[batch] && broken.iter().filter(|i| !**i).count() == 1);
-        let u = b.usable(&broken, &all, None);
+        let u = b.usable(&broken, &all, None, true);
         assert_eq!(calls(&draws, &all, &u), n - merged + members.len() - 1);
         draws[members[0]].push.model = rest;
         assert!(b.intact(&draws, &[])[batch]);

@@ -19,6 +19,8 @@ pub struct StaticBatchStats {
     /// Batches made at upload, and the draws merged into them.
     pub batches: u64,
     pub batched_draws: u64,
+    /// Of `batches`, those merging a figure's skinned parts for the shadow passes only.
+    pub caster_batches: u64,
     /// Of the last frame: batches whole (no member moved or hidden), and those the G-buffer
     /// drew in place of their members.
     pub intact: u64,

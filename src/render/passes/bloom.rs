@@ -43,7 +43,7 @@ pub static LAYOUT: PipelineLayoutDesc = PipelineLayoutDesc {
     name: NAME,
     shaders: &["post/bloom.comp"],
     sets: &[FRAME_BINDINGS, BINDINGS],
-    push_constants: Some((CS, 4)),
+    push_constants: None,
 };
 
 /// The HDR image the chain starts from, or a level of one of its two chains.
@@ -105,10 +105,10 @@ pub fn add(plan: &mut FramePlan<'_, MainFrame>, hdr: TargetId, levels: u32) -> T
             .bind("add", Bind::Sampled(id(s.add.unwrap_or(s.src)), Filter::Nearest))
             .storage("dst", id(s.dst));
     }
-    let push = steps.iter().map(|s| s.mode.to_le_bytes().to_vec()).collect();
-    plan.add(decl, move |setup| {
-        Ok(Box::new(ComputeDispatch::new(setup, &LAYOUT, 0, &[])?.with_group(8).with_push(push)))
-    });
+    // One pipeline per step, specialised to its mode (constant 0): a mode read at run time
+    // made a CPU driver run the down and the up filter at every pixel of every step.
+    let modes: Vec<Vec<(u32, u32)>> = steps.iter().map(|s| vec![(0, s.mode)]).collect();
+    plan.add(decl, move |setup| Ok(Box::new(ComputeDispatch::per_step(setup, &LAYOUT, 0, &modes)?.with_group(8))));
     steps.last().map_or(down[0], |s| id(s.dst))
 }
 

@@ -1,5 +1,6 @@
-//! The shared body of compute passes over an image: one pipeline, and per step a dispatch
-//! covering what the step writes (the graph has bound the sets and placed the barriers).
+//! The shared body of compute passes over an image: one pipeline (or one per step), and per
+//! step a dispatch covering what the step writes (the graph has bound the sets and placed
+//! the barriers).
 
 use ash::vk;
 
@@ -9,7 +10,9 @@ use crate::vk::pipeline::{Pipeline, PipelineLayoutDesc};
 use crate::vk::VkResult;
 
 pub struct ComputeDispatch {
-    pipeline: Pipeline,
+    /// One pipeline for every step, or one per step (specialised to the step: on a CPU
+    /// driver a branch on a push constant runs both sides).
+    pipelines: Vec<Pipeline>,
     /// Workgroup edge in pixels (the shader's local size).
     group: u32,
     /// Push constants per step (none when empty).
@@ -31,7 +34,27 @@ impl ComputeDispatch {
             &format!("{} pipeline", desc.name),
             constants,
         )?;
-        Ok(ComputeDispatch { pipeline, group: SCREEN_GROUP_SIZE, push: Vec::new() })
+        Ok(ComputeDispatch { pipelines: vec![pipeline], group: SCREEN_GROUP_SIZE, push: Vec::new() })
+    }
+
+    /// One pipeline per step: the layout's `shader`-th shader with step i's specialization
+    /// constants `steps[i]`.
+    pub fn per_step(
+        setup: &PassSetup<'_>,
+        desc: &'static PipelineLayoutDesc,
+        shader: usize,
+        steps: &[Vec<(u32, u32)>],
+    ) -> VkResult<Self> {
+        let layout = setup.layout.expect("a compute pass has a layout");
+        let pipelines = steps
+            .iter()
+            .enumerate()
+            .map(|(i, constants)| {
+                let name = format!("{} pipeline (step {i})", desc.name);
+                setup.cache.compute_specialized(layout, desc.shaders[shader], &name, constants)
+            })
+            .collect::<VkResult<_>>()?;
+        Ok(ComputeDispatch { pipelines, group: SCREEN_GROUP_SIZE, push: Vec::new() })
     }
 
     /// For shaders whose workgroup is `group` x `group` pixels (the lighting pass's tiles).
@@ -51,9 +74,16 @@ impl<F: Frame> PassRecord<F> for ComputeDispatch {
     fn record(&mut self, ctx: &RecordContext<'_, '_, F>) {
         let d = &ctx.gpu.raw;
         let groups = |n: u32| n.div_ceil(self.group);
+        let pipeline = match self.pipelines.as_slice() {
+            [one] => one,
+            per_step => match per_step.get(ctx.step) {
+                Some(p) => p,
+                None => return,
+            },
+        };
         // SAFETY: recording outside a render pass; the graph bound the sets for this layout.
         unsafe {
-            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
+            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
             if let Some(push) = self.push.get(ctx.step) {
                 d.cmd_push_constants(ctx.cmd, ctx.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             }

@@ -6,16 +6,14 @@
 
 use ash::vk;
 
+use super::compute::ComputeDispatch;
 use super::post_copy;
 use crate::render::features::Features;
 use crate::render::frame_data::{MainFrame, FRAME_BINDINGS};
-use crate::render::graph::{
-    Frame, FramePlan, PassDecl, PassRecord, PassSetup, RecordContext, Size, TargetDesc, TargetId,
-};
-use crate::render::shared_constants::{POST_STEP_FXAA, POST_STEP_TONEMAP, POST_STEP_UPSCALE, SCREEN_GROUP_SIZE};
+use crate::render::graph::{FramePlan, PassDecl, Size, TargetDesc, TargetId};
+use crate::render::shared_constants::{POST_STEP_FXAA, POST_STEP_TONEMAP, POST_STEP_UPSCALE};
 use crate::vk::descriptors::BindingDesc;
-use crate::vk::pipeline::{Pipeline, PipelineLayoutDesc};
-use crate::vk::VkResult;
+use crate::vk::pipeline::PipelineLayoutDesc;
 
 pub const NAME: &str = "post";
 
@@ -122,43 +120,13 @@ pub fn add(
             u32::from(features.upscale_bilinear),
         ]);
     }
-    plan.add(decl, move |setup| Ok(Box::new(PostSteps::new(setup, &constants)?)));
+    // One pipeline per step, post/post.comp specialised to the step's mode (constant 0), FXAA
+    // preset (1), swizzle (2) and upscale filter (3).
+    let steps: Vec<Vec<(u32, u32)>> =
+        constants.iter().map(|c| vec![(0, c[0]), (1, c[1]), (2, c[2]), (3, c[3])]).collect();
+    plan.add(decl, move |setup| Ok(Box::new(ComputeDispatch::per_step(setup, &LAYOUT, 0, &steps)?)));
     let out = id(plan, Image::Out);
     post_copy::add(plan, out, output);
-}
-
-/// One pipeline per step, post/post.comp specialised to the step's mode (constant 0), FXAA
-/// preset (1), swizzle (2) and upscale filter (3).
-struct PostSteps {
-    pipelines: Vec<Pipeline>,
-}
-
-impl PostSteps {
-    fn new(setup: &PassSetup<'_>, steps: &[[u32; 4]]) -> VkResult<Self> {
-        let layout = setup.layout.expect("a compute pass has a layout");
-        let pipelines = steps
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let constants = [(0, c[0]), (1, c[1]), (2, c[2]), (3, c[3])];
-                let name = format!("{NAME} pipeline (step {i})");
-                setup.cache.compute_specialized(layout, LAYOUT.shaders[0], &name, &constants)
-            })
-            .collect::<VkResult<_>>()?;
-        Ok(PostSteps { pipelines })
-    }
-}
-
-impl<F: Frame> PassRecord<F> for PostSteps {
-    fn record(&mut self, ctx: &RecordContext<'_, '_, F>) {
-        let Some(pipeline) = self.pipelines.get(ctx.step) else { return };
-        let groups = |n: u32| n.div_ceil(SCREEN_GROUP_SIZE);
-        // SAFETY: recording outside a render pass; the graph bound the sets for this layout.
-        unsafe {
-            ctx.gpu.raw.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
-            ctx.gpu.raw.cmd_dispatch(ctx.cmd, groups(ctx.extent.width), groups(ctx.extent.height), 1);
-        }
-    }
 }
 
 #[cfg(test)]

@@ -247,8 +247,7 @@ impl PassRecord<MainFrame> for ShadowMapPass {
                 let scissor = [rect2d(r)];
                 // SAFETY: inside the render pass; the graph sets the scissor again per pass.
                 unsafe { d.cmd_set_scissor(ctx.cmd, 0, &scissor) };
-                // Batches hold no moving caster.
-                self.draw(ctx, &p.dynamic_draws, &[]);
+                self.draw(ctx, &p.dynamic_draws, &f.batches.shadow_moving);
             }
             _ => {}
         }
