@@ -139,6 +139,15 @@ fn hostile_replays_are_refused_quickly() {
         (vec!["replay", &endless_name, "--headless", "--max-seconds", "1e30"], "--max-seconds".into()),
         (vec!["replay", &endless_name, "--headless", "--screenshot-at", "NaN"], "--screenshot-at".into()),
         (vec!["replay", &endless_name, "--headless", "--extra-soldiers", "100000"], "--extra-soldiers".into()),
+        // Stats come from a window's renderer: nothing renders headless or for a screenshot.
+        (
+            vec!["replay", &endless_name, "--headless", "--stats-json", "s.json"],
+            "--stats-json s.json: a replay without a window renders nothing".into(),
+        ),
+        (
+            vec!["replay", &endless_name, "--screenshot-at", "1", "--stats-json", "s.json"],
+            "--stats-json s.json: written by a replay in a window, not with --screenshot-at".into(),
+        ),
     ];
     for (args, want) in cases {
         let t0 = std::time::Instant::now();

@@ -140,6 +140,9 @@ pub struct Renderer {
     /// The frame the headless clock counts from (`restart_clock`).
     clock_base: u64,
     started: Instant,
+    /// When the last windowed frame began: `render_scale=auto` on a CPU driver holds the time
+    /// between frames (the game's work shares the cores with the driver's).
+    last_window_frame: Option<Instant>,
 }
 
 impl Renderer {
@@ -262,6 +265,7 @@ impl Renderer {
             scale_control: None,
             clock_base: 0,
             started: Instant::now(),
+            last_window_frame: None,
         };
         r.save_pipeline_cache();
         let mut r = r;
@@ -296,16 +300,18 @@ impl Renderer {
     }
 
     /// `render_scale=auto`: gives the controller the frame just finished (its passes' GPU
-    /// times) and, when it picks a new scale, makes the scaled targets again (as a resize
-    /// does; the old ones go once the frames in flight finish).
-    fn adjust_render_scale(&mut self, finished: &[(&'static str, f64)]) -> VkResult<()> {
+    /// times, or on a CPU driver the time between windowed frames, `interval`, when longer)
+    /// and, when it picks a new scale, makes the scaled targets again (as a resize does; the
+    /// old ones go once the frames in flight finish).
+    fn adjust_render_scale(&mut self, finished: &[(&'static str, f64)], interval: Option<f64>) -> VkResult<()> {
         let Some(control) = &mut self.scale_control else { return Ok(()) };
         if finished.is_empty() {
             return Ok(());
         }
-        let frame_ms: f64 = finished.iter().map(|(_, ms)| ms).sum();
+        let gpu_ms: f64 = finished.iter().map(|(_, ms)| ms).sum();
+        let frame_ms = render_scale::held_frame_ms(gpu_ms, interval, self.gpu.info.device_type == "cpu");
         if let Some(scale) = control.observe(self.started.elapsed().as_secs_f64(), frame_ms) {
-            log::info!("render_scale=auto: {scale} (GPU frame {frame_ms:.1} ms)");
+            log::info!("render_scale=auto: {scale} (frame {frame_ms:.1} ms, GPU {gpu_ms:.1})");
             self.features.render_scale = render_scale::RenderScale(scale);
             self.graph.set_render_scale(scale, &self.outputs)?;
         }
@@ -512,7 +518,7 @@ impl Renderer {
         let t0 = Instant::now();
         let (slot, times) = self.frames.begin()?;
         let (slot, cmd) = (slot.index, slot.cmd);
-        self.adjust_render_scale(&times)?;
+        self.adjust_render_scale(&times, None)?;
         self.timings.record_gpu(times);
         crate::profiling::phase!(phase, "render.commands");
         let recording = Instant::now();
@@ -535,7 +541,8 @@ impl Renderer {
         let t0 = Instant::now();
         let (slot, times) = self.frames.begin()?;
         let (slot, cmd, acquire_sem) = (slot.index, slot.cmd, slot.image_available);
-        self.adjust_render_scale(&times)?;
+        let interval = self.last_window_frame.replace(t0).map(|last| (t0 - last).as_secs_f64() * 1000.0);
+        self.adjust_render_scale(&times, interval)?;
         self.timings.record_gpu(times);
         crate::profiling::phase!(phase, "render.acquire");
         let (image_index, suboptimal) = match swapchain.acquire(acquire_sem)? {

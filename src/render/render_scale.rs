@@ -1,6 +1,7 @@
-//! `render_scale=auto`: a controller that holds the GPU frame time at a target
+//! `render_scale=auto`: a controller that holds the frame time at a target
 //! (`frame_target_ms`) by changing the render scale in sixteenths within [0.5, 1]. It reads
-//! the frame times the timestamps already measure, changes at most once per `MIN_INTERVAL_S`,
+//! the frame times the renderer gives it (the timestamps' GPU frame; on a CPU driver the
+//! time between windowed frames when longer), changes at most once per `MIN_INTERVAL_S`,
 //! and moves up only with headroom to spare (hysteresis), so a frame time near the target
 //! does not flip the scale back and forth.
 
@@ -100,6 +101,18 @@ impl Controller {
     }
 }
 
+/// The frame time the controller holds: the GPU's (`gpu_ms`), or on a CPU driver the time
+/// between windowed frames (`interval`) when longer. There the game's own work and the
+/// driver's share the cores, so a smaller scale also shortens what the timestamps do not
+/// see; on a GPU a frame bound by the CPU (or by vsync) gains nothing from a smaller scale.
+/// A pause longer than a second (a menu, a dragged window) says nothing of the frame.
+pub fn held_frame_ms(gpu_ms: f64, interval: Option<f64>, cpu_driver: bool) -> f64 {
+    match interval.filter(|ms| cpu_driver && ms.is_finite() && *ms < 1000.0) {
+        Some(ms) => gpu_ms.max(ms),
+        None => gpu_ms,
+    }
+}
+
 fn median(v: &VecDeque<f64>) -> f64 {
     let mut s: Vec<f64> = v.iter().copied().collect();
     s.sort_by(f64::total_cmp);
@@ -109,6 +122,19 @@ fn median(v: &VecDeque<f64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cpu_driver_holds_the_time_between_frames_a_gpu_its_own() {
+        // lavapipe: the game's 3.5 ms outside the timestamps count.
+        assert_eq!(held_frame_ms(33.4, Some(36.9), true), 36.9);
+        assert_eq!(held_frame_ms(33.4, Some(20.0), true), 33.4);
+        // A GPU held at vsync (16.7 ms between frames) or by the CPU: its own time.
+        assert_eq!(held_frame_ms(5.0, Some(16.7), false), 5.0);
+        // Offscreen, a pause, or a broken clock: the GPU's.
+        assert_eq!(held_frame_ms(30.0, None, true), 30.0);
+        assert_eq!(held_frame_ms(30.0, Some(2500.0), true), 30.0);
+        assert_eq!(held_frame_ms(30.0, Some(f64::NAN), true), 30.0);
+    }
 
     /// Runs `seconds` of frames at 60 per second whose GPU time at scale s is
     /// `fixed + scaled * s^2` (times a deterministic wobble of `noise`), delivered two frames

@@ -27,6 +27,10 @@ pub const CELL_METRES: f32 = 32.0;
 /// merging, and its copy would cost memory.
 pub const MAX_MEMBER_VERTICES: usize = 4096;
 
+/// The most vertices all batches copy (about 90 MB): a scene of many small meshes keeps the
+/// rest unmerged rather than doubling its geometry without bound.
+pub const MAX_BATCHED_VERTICES: usize = 1 << 20;
+
 /// One merged draw and the draws it stands for.
 pub struct StaticBatch {
     /// The merged draw: its indices and pre-placed vertices (identity model), the members'
@@ -112,6 +116,19 @@ fn place(v: &Vertex, model: Mat4, normal_matrix: Mat3, mirror: bool) -> Vertex {
     }
 }
 
+/// The placed model a scene draw belongs to (`usize::MAX`: none).
+fn model_of(scene: &Scene, scene_draw: usize) -> usize {
+    scene.models.iter().position(|m| m.draws.contains(&scene_draw)).unwrap_or(usize::MAX)
+}
+
+/// Whether merging `members` keeps the copied vertices (`copied` so far) within
+/// `MAX_BATCHED_VERTICES`.
+fn within_budget(scene: &Scene, draws: &[GpuDraw], members: &[usize], copied: usize) -> bool {
+    let added: usize =
+        members.iter().map(|&g| scene.meshes[scene.draws[draws[g].scene_draw].mesh].vertices.len()).sum();
+    copied + added <= MAX_BATCHED_VERTICES
+}
+
 impl StaticBatches {
     /// Groups `draws` (the GPU draws of `scene`) into batches of at least two members:
     /// static draws (no skin, morph targets or rig) of one placed model with one material,
@@ -121,8 +138,6 @@ impl StaticBatches {
     /// skin vertices).
     pub fn build(scene: &Scene, draws: &[GpuDraw], base: (usize, usize, usize)) -> (Self, BatchGeometry) {
         let (vertex_base, index_base, skin_base) = base;
-        let model_of =
-            |scene_draw: usize| scene.models.iter().position(|m| m.draws.contains(&scene_draw)).unwrap_or(usize::MAX);
         let mut groups: Vec<(GroupKey, Vec<usize>)> = Vec::new();
         let mut group_index = std::collections::HashMap::new();
         for (g, d) in draws.iter().enumerate() {
@@ -140,7 +155,7 @@ impl StaticBatches {
                 continue;
             }
             let key = GroupKey {
-                model: model_of(d.scene_draw),
+                model: model_of(scene, d.scene_draw),
                 double_sided: d.double_sided,
                 material_set: ash::vk::Handle::as_raw(d.material_set),
                 push: push_key(d),
@@ -155,6 +170,9 @@ impl StaticBatches {
         let mut out = StaticBatches { batches: Vec::new(), batch_of: vec![None; draws.len()] };
         let mut geometry = BatchGeometry { vertices: Vec::new(), indices: Vec::new(), skin: Vec::new() };
         for (_, members) in groups.into_iter().filter(|(_, m)| m.len() >= 2) {
+            if !within_budget(scene, draws, &members, geometry.vertices.len()) {
+                continue;
+            }
             let first_vertex = geometry.vertices.len();
             let first_index = geometry.indices.len();
             let mut models = Vec::with_capacity(members.len());
@@ -202,9 +220,9 @@ impl StaticBatches {
         (vertex_base, index_base, skin_base): (usize, usize, usize),
         geometry: &mut BatchGeometry,
     ) {
-        let model_of =
-            |scene_draw: usize| scene.models.iter().position(|m| m.draws.contains(&scene_draw)).unwrap_or(usize::MAX);
-        let mut groups: Vec<((usize, usize, Option<usize>, u32), Vec<usize>)> = Vec::new();
+        // (placed model, rig, skin, first joint in the palette) and the members.
+        type CasterKey = (usize, usize, Option<usize>, u32);
+        let mut groups: Vec<(CasterKey, Vec<usize>)> = Vec::new();
         for (g, d) in draws.iter().enumerate() {
             let Some(sd) = scene.draws.get(d.scene_draw) else { continue };
             let (Some(anim), Some(mesh)) = (sd.anim, scene.meshes.get(sd.mesh)) else { continue };
@@ -213,13 +231,16 @@ impl StaticBatches {
             {
                 continue;
             }
-            let key = (model_of(d.scene_draw), anim.rig, anim.skin, d.push.skin[0]);
+            let key = (model_of(scene, d.scene_draw), anim.rig, anim.skin, d.push.skin[0]);
             match groups.iter_mut().find(|(k, _)| *k == key) {
                 Some((_, members)) => members.push(g),
                 None => groups.push((key, vec![g])),
             }
         }
         for (_, members) in groups.into_iter().filter(|(_, m)| m.len() >= 2) {
+            if !within_budget(scene, draws, &members, geometry.vertices.len()) {
+                continue;
+            }
             let (first_vertex, first_index, first_skin) =
                 (geometry.vertices.len(), geometry.indices.len(), geometry.skin.len());
             for &g in &members {

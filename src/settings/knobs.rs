@@ -354,7 +354,7 @@ pub fn knobs() -> &'static [Knob] {
                 "frame_target_ms",
                 "ms",
                 Positive,
-                "GPU frame time render_scale=auto holds (default 33.3)",
+                "frame time render_scale=auto holds: the GPU's, and on a CPU driver the time between frames (default 33.3)",
                 |s, v| s.frame_target_ms = v,
             ),
             Knob::choice(

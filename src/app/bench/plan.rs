@@ -50,6 +50,7 @@ const ALL_KNOBS: &[&str] = &[
     "shadow_blur",
     "shadow_filter",
     "shadow_cache",
+    "static_batching",
     "fxaa",
     "post",
     "render_scale",
@@ -97,6 +98,8 @@ pub(super) fn knob_variants(knob: &'static str, quick: bool) -> Vec<Variant> {
         "shadow_filter" => each(pick(&["vsm", "hard", "pcf2", "pcf5"], &["vsm", "pcf2"])),
         // The same images either way; on, frames after the first draw only the moving casters.
         "shadow_cache" => each(vec!["on", "off"]),
+        // The same draws in fewer calls (tests/static_batches.rs); the time differs.
+        "static_batching" => each(vec!["on", "off"]),
         "fxaa" => {
             let mut v = vec![variant("fxaa", "off", &["-fxaa"])];
             for p in pick(&["low", "medium", "high"], &["medium"]) {
@@ -190,7 +193,14 @@ pub(super) fn scenes(file: Option<&str>, quick: bool) -> Vec<BenchScene> {
             file: Some(format!("{root}/showcase.toml")),
             effects: None,
             views: vec![([1.2, 2.4, 21.5], [0.4, 1.6, 14.0]), ([-4.0, 1.8, 19.0], [1.0, 1.0, 14.0])],
-            knobs: vec!["shadow_size", "shadow_moments", "shadow_blur", "shadow_filter", "shadow_cache"],
+            knobs: vec![
+                "shadow_size",
+                "shadow_moments",
+                "shadow_blur",
+                "shadow_filter",
+                "shadow_cache",
+                "static_batching",
+            ],
             base: Vec::new(),
         },
     ]
