@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Issue 21's GPU figures (docs/perf.md, "Performance part 1"): the fortress at 1920x1080 with
 # its effect list, today's binary (.gpu/yamidama-old) beside the new one (.gpu/yamidama), RUNS
-# (default 2) runs of 200 frames per configuration, alternating binaries, plus the new knobs one at a time.
+# (default 2) runs of FRAMES (default 200) frames per configuration, alternating binaries, plus the new knobs one at a time.
 # Run on the GPU machine from the project root after gpu-prep.sh filled .gpu/ and the old
 # binary was copied to .gpu/yamidama-old:  bash tools/gpu-perf21.sh   (results under $OUT)
 set -u
@@ -34,6 +34,15 @@ configs=(
   "new-1024-split|new|--set lights=1024 --set effects= --set light_pass=split"
 )
 runs=${RUNS:-2}
+frames=${FRAMES:-200}
+# ONLY="old new ...": just those configurations (a short device budget).
+if [ -n "${ONLY:-}" ]; then
+  kept=()
+  for c in "${configs[@]}"; do
+    case " $ONLY " in *" ${c%%|*} "*) kept+=("$c") ;; esac
+  done
+  configs=("${kept[@]}")
+fi
 steps=$(( ${#configs[@]} * runs )) k=0
 for i in $(seq "$runs"); do
   for c in "${configs[@]}"; do
@@ -41,7 +50,7 @@ for i in $(seq "$runs"); do
     k=$((k + 1)); progress "$k" "$steps" "$name, run $i"
     exe="$here/yamidama"; [ "$bin" = old ] && exe="$here/yamidama-old"
     # shellcheck disable=SC2086
-    "$exe" render --scene assets/scenes/fortress.toml --size 1920x1080 --frames 200 --set validation=off \
+    "$exe" render --scene assets/scenes/fortress.toml --size 1920x1080 --frames "$frames" --set validation=off \
       $args --stats-json "$out/$name-$i.json" --out "$out/$name.png" > "$out/$name-$i.log" 2>&1 || echo "$name run $i failed"
   done
 done
