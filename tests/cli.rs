@@ -142,7 +142,7 @@ fn hostile_replays_are_refused_quickly() {
         // Stats come from a window's renderer: nothing renders headless or for a screenshot.
         (
             vec!["replay", &endless_name, "--headless", "--stats-json", "s.json"],
-            "--stats-json s.json: a replay without a window renders nothing".into(),
+            "--stats-json s.json: this replay renders nothing".into(),
         ),
         (
             vec!["replay", &endless_name, "--screenshot-at", "1", "--stats-json", "s.json"],

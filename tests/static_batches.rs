@@ -25,9 +25,9 @@ fn differing(a: &image::RgbaImage, b: &image::RgbaImage, tolerance: u8) -> usize
     a.pixels().zip(b.pixels()).filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > tolerance)).count()
 }
 
-/// At most this share of the pixels may differ, by more than 8/255: an edge or a depth tie
-/// the pre-placed vertices round the other way (measured: 0 to 0.1% in these views).
-const MAX_DIFFERING: f64 = 0.005;
+/// At most this share of the pixels may differ at all: an edge or a depth tie the pre-placed
+/// vertices round the other way (measured: none in these views on lavapipe). 14 of 160x90.
+const MAX_DIFFERING: f64 = 0.001;
 
 #[test]
 fn batched_frames_match_unbatched_ones_in_fewer_draw_calls() {
@@ -44,7 +44,7 @@ fn batched_frames_match_unbatched_ones_in_fewer_draw_calls() {
         };
         let (on, off) = (shot("on"), shot("off"));
         let n = (on.image.width() * on.image.height()) as f64;
-        let d = differing(&on.image, &off.image, 8);
+        let d = differing(&on.image, &off.image, 0);
         eprintln!(
             "{camera}: {d} pixels differ; draw calls {} (batched) against {} of {} draws; {:?}",
             on.stats.draw_calls, off.stats.draw_calls, on.stats.draws, on.stats.static_batches
@@ -110,7 +110,8 @@ fn a_batched_draw_moved_or_hidden_breaks_its_batch_and_nothing_else() {
             r.apply(FrameInput { draw_transforms: vec![(d, Some(scene.draws[d].transform))], ..Default::default() });
             // The night's stone is dark: any change of a channel counts.
             let d = differing(&shown, &hidden, 0);
-            b.intact < b.batches && d > 30
+            // Well above what batched and unbatched frames may differ by (14).
+            b.intact < b.batches && d > 40
         });
         visible.expect("a batched draw near the view that shows")
     };
@@ -153,13 +154,13 @@ fn a_batched_draw_moved_or_hidden_breaks_its_batch_and_nothing_else() {
     assert!(on[3].2 == on[0].2 && on[4].2 == on[0].2);
     let n = (160 * 90) as f64;
     for (f, (a, b)) in on.iter().zip(off).enumerate() {
-        let d = differing(&a.0, &b.0, 8);
+        let d = differing(&a.0, &b.0, 0);
         eprintln!("frame {f} ({}): {d} pixels differ from the unbatched renderer's", steps[f].0);
         assert!(d as f64 <= MAX_DIFFERING * n, "frame {f} ({}): {d} pixels differ", steps[f].0);
     }
     // The move and the hiding show (the test would prove nothing if the draw were off-screen).
     let (moved, hidden) = (differing(&on[0].0, &on[1].0, 0), differing(&on[0].0, &on[2].0, 0));
-    assert!(moved > 30 && hidden > 30, "the draw's move changed {moved} pixels, its hiding {hidden}");
+    assert!(moved > 40 && hidden > 40, "the draw's move changed {moved} pixels, its hiding {hidden}");
 }
 
 #[test]
@@ -186,8 +187,10 @@ fn a_figures_skinned_parts_cast_one_shadow_draw_with_the_same_shadows() {
         let (on, off) = (&runs[0], &runs[1]);
         eprintln!("shadow_cache={cache}: {:?}", on.1);
         assert!(on.1.caster_batches >= 3, "the hero, the soldier and the boss: {:?}", on.1);
+        assert!(on.1.shadow_drawn >= 3, "the figures' casters drawn merged: {:?}", on.1);
+        assert_eq!(off.1.shadow_drawn, 0);
         for (f, (a, b)) in on.0.iter().zip(&off.0).enumerate() {
-            let d = differing(a, b, 8);
+            let d = differing(a, b, 0);
             assert!(d as f64 <= MAX_DIFFERING * (160.0 * 90.0), "shadow_cache={cache}, frame {f}: {d} pixels differ");
         }
         // The figures move: the frames differ from each other (their shadows with them).

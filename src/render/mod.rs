@@ -143,6 +143,8 @@ pub struct Renderer {
     /// When the last windowed frame began: `render_scale=auto` on a CPU driver holds the time
     /// between frames (the game's work shares the cores with the driver's).
     last_window_frame: Option<Instant>,
+    /// How long the last windowed frame waited to acquire its image (not counted as work).
+    last_acquire_wait: std::time::Duration,
 }
 
 impl Renderer {
@@ -266,6 +268,7 @@ impl Renderer {
             clock_base: 0,
             started: Instant::now(),
             last_window_frame: None,
+            last_acquire_wait: std::time::Duration::ZERO,
         };
         r.save_pipeline_cache();
         let mut r = r;
@@ -541,11 +544,19 @@ impl Renderer {
         let t0 = Instant::now();
         let (slot, times) = self.frames.begin()?;
         let (slot, cmd, acquire_sem) = (slot.index, slot.cmd, slot.image_available);
-        let interval = self.last_window_frame.replace(t0).map(|last| (t0 - last).as_secs_f64() * 1000.0);
+        // The time since the last frame less what it spent waiting for a swapchain image (the
+        // display's refresh, with FIFO presentation): the work a frame takes.
+        let interval = self
+            .last_window_frame
+            .replace(t0)
+            .map(|last| (t0 - last).saturating_sub(self.last_acquire_wait).as_secs_f64() * 1000.0);
         self.adjust_render_scale(&times, interval)?;
         self.timings.record_gpu(times);
         crate::profiling::phase!(phase, "render.acquire");
-        let (image_index, suboptimal) = match swapchain.acquire(acquire_sem)? {
+        let acquiring = Instant::now();
+        let acquired = swapchain.acquire(acquire_sem)?;
+        self.last_acquire_wait = acquiring.elapsed();
+        let (image_index, suboptimal) = match acquired {
             Acquired::Image(i, suboptimal) => (i, suboptimal),
             // Nothing was submitted; the slot's recording is discarded by the next begin.
             Acquired::OutOfDate => return Ok(FrameOutcome::RecreateSwapchain),
@@ -670,6 +681,13 @@ impl Renderer {
                 caster_batches: self.scene.batches.batches.iter().filter(|b| b.casters_only).count() as u64,
                 intact: self.batch_intact,
                 drawn: count(&self.batch_use.gbuffer),
+                shadow_drawn: match &self.shadow_cache {
+                    None => count(&self.batch_use.shadow),
+                    Some(c) => {
+                        count(&self.batch_use.shadow_moving)
+                            + if c.plan.redraw { count(&self.batch_use.shadow_static) } else { 0 }
+                    }
+                },
             },
             shadow_cache: self.shadow_cache.as_ref().map(|c| c.stats.clone()),
             joints: self.posing.joint_count() as u64,

@@ -102,7 +102,7 @@ impl Controller {
 }
 
 /// The frame time the controller holds: the GPU's (`gpu_ms`), or on a CPU driver the time
-/// between windowed frames (`interval`) when longer. There the game's own work and the
+/// between windowed frames less their wait for a swapchain image (`interval`) when longer. There the game's own work and the
 /// driver's share the cores, so a smaller scale also shortens what the timestamps do not
 /// see; on a GPU a frame bound by the CPU (or by vsync) gains nothing from a smaller scale.
 /// A pause longer than a second (a menu, a dragged window) says nothing of the frame.

@@ -116,9 +116,17 @@ fn place(v: &Vertex, model: Mat4, normal_matrix: Mat3, mirror: bool) -> Vertex {
     }
 }
 
-/// The placed model a scene draw belongs to (`usize::MAX`: none).
-fn model_of(scene: &Scene, scene_draw: usize) -> usize {
-    scene.models.iter().position(|m| m.draws.contains(&scene_draw)).unwrap_or(usize::MAX)
+/// Per scene draw: the placed model it belongs to (`usize::MAX`: none).
+fn models_of(scene: &Scene) -> Vec<usize> {
+    let mut of = vec![usize::MAX; scene.draws.len()];
+    for (m, model) in scene.models.iter().enumerate() {
+        for d in model.draws.clone() {
+            if let Some(slot) = of.get_mut(d) {
+                *slot = m;
+            }
+        }
+    }
+    of
 }
 
 /// Whether merging `members` keeps the copied vertices (`copied` so far) within
@@ -138,6 +146,7 @@ impl StaticBatches {
     /// skin vertices).
     pub fn build(scene: &Scene, draws: &[GpuDraw], base: (usize, usize, usize)) -> (Self, BatchGeometry) {
         let (vertex_base, index_base, skin_base) = base;
+        let model_of = models_of(scene);
         let mut groups: Vec<(GroupKey, Vec<usize>)> = Vec::new();
         let mut group_index = std::collections::HashMap::new();
         for (g, d) in draws.iter().enumerate() {
@@ -146,7 +155,9 @@ impl StaticBatches {
             let model = Mat4::from_cols_array(&d.push.model);
             let movable = sd.anim.is_some() || d.skinned.is_some() || d.push.skin[3] & 0xff != 0;
             let Some(bounds) = d.local_bounds.filter(|_| !movable) else { continue };
-            if mesh.vertices.len() > MAX_MEMBER_VERTICES || !model.is_finite() || d.index_count == 0 {
+            // A singular model (a zero scale) has no normal matrix: drawn alone, as it was.
+            let invertible = Mat3::from_mat4(model).determinant().abs() > f32::MIN_POSITIVE;
+            if mesh.vertices.len() > MAX_MEMBER_VERTICES || !model.is_finite() || !invertible || d.index_count == 0 {
                 continue;
             }
             let (lo, hi) = super::culling::world_bounds(model, bounds);
@@ -155,7 +166,7 @@ impl StaticBatches {
                 continue;
             }
             let key = GroupKey {
-                model: model_of(scene, d.scene_draw),
+                model: model_of.get(d.scene_draw).copied().unwrap_or(usize::MAX),
                 double_sided: d.double_sided,
                 material_set: ash::vk::Handle::as_raw(d.material_set),
                 push: push_key(d),
@@ -220,6 +231,7 @@ impl StaticBatches {
         (vertex_base, index_base, skin_base): (usize, usize, usize),
         geometry: &mut BatchGeometry,
     ) {
+        let model_of = models_of(scene);
         // (placed model, rig, skin, first joint in the palette) and the members.
         type CasterKey = (usize, usize, Option<usize>, u32);
         let mut groups: Vec<(CasterKey, Vec<usize>)> = Vec::new();
@@ -231,7 +243,7 @@ impl StaticBatches {
             {
                 continue;
             }
-            let key = (model_of(scene, d.scene_draw), anim.rig, anim.skin, d.push.skin[0]);
+            let key = (model_of.get(d.scene_draw).copied().unwrap_or(usize::MAX), anim.rig, anim.skin, d.push.skin[0]);
             match groups.iter_mut().find(|(k, _)| *k == key) {
                 Some((_, members)) => members.push(g),
                 None => groups.push((key, vec![g])),
@@ -377,7 +389,7 @@ mod tests {
         let draws = gpu_draws(&scene);
         let (b, geometry) = StaticBatches::build(&scene, &draws, (1000, 2000, 0));
         assert!(!b.batches.is_empty());
-        for batch in &b.batches {
+        for batch in b.batches.iter().filter(|x| !x.casters_only) {
             assert!(batch.members.len() >= 2);
             let lead = &draws[batch.members[0]];
             let mut indices = 0;
@@ -396,7 +408,13 @@ mod tests {
             let at = batch.draw.first_index as usize - 2000;
             let base = batch.draw.vertex_offset as usize - 1000;
             let own = &geometry.indices[at..at + indices as usize];
-            let next = b.batches.iter().map(|x| x.draw.vertex_offset as usize - 1000).filter(|o| *o > base).min();
+            let next = b
+                .batches
+                .iter()
+                .filter(|x| !x.casters_only)
+                .map(|x| x.draw.vertex_offset as usize - 1000)
+                .filter(|o| *o > base)
+                .min();
             let end = next.unwrap_or(geometry.vertices.len());
             assert!(own.iter().all(|i| base + (*i as usize) < end), "an index outside its batch");
         }

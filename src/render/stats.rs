@@ -25,6 +25,9 @@ pub struct StaticBatchStats {
     /// drew in place of their members.
     pub intact: u64,
     pub drawn: u64,
+    /// Of the last frame: batches the shadow passes drew in place of their members (the
+    /// figures' merged casters among them).
+    pub shadow_drawn: u64,
 }
 
 #[derive(Clone, Debug, Serialize)]

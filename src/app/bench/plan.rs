@@ -193,14 +193,8 @@ pub(super) fn scenes(file: Option<&str>, quick: bool) -> Vec<BenchScene> {
             file: Some(format!("{root}/showcase.toml")),
             effects: None,
             views: vec![([1.2, 2.4, 21.5], [0.4, 1.6, 14.0]), ([-4.0, 1.8, 19.0], [1.0, 1.0, 14.0])],
-            knobs: vec![
-                "shadow_size",
-                "shadow_moments",
-                "shadow_blur",
-                "shadow_filter",
-                "shadow_cache",
-                "static_batching",
-            ],
+            // The shadow knobs, and the batches (the figures' parts merged as casters).
+            knobs: ALL_KNOBS.iter().copied().filter(|k| k.starts_with("shadow_") || *k == "static_batching").collect(),
             base: Vec::new(),
         },
     ]

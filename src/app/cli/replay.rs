@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 
 use super::script_sources;
@@ -159,18 +159,18 @@ pub fn run(opts: &ReplayOpts) -> Result<()> {
                 ms(s.gpu_frame_ms)
             );
         }
-        if let Some(path) = &opts.stats_json {
-            match &report.stats {
-                Some(stats) => crate::app::write_stats(path, stats)?,
-                None => eprintln!("no stats to write to {}: no frame was rendered", path.display()),
-            }
-        }
         println!("{}", report.outcome.unwrap_or_else(|| "outcome: timeout".into()));
+        if let Some(path) = &opts.stats_json {
+            let stats = report.stats.as_ref().with_context(|| {
+                format!("--stats-json {}: no frame was rendered, so there are no stats", path.display())
+            })?;
+            crate::app::write_stats(path, stats)?;
+        }
         return Ok(());
     }
     if let Some(path) = &opts.stats_json {
         anyhow::bail!(
-            "--stats-json {}: a replay without a window renders nothing (run it with a display, or under xvfb-run)",
+            "--stats-json {}: this replay renders nothing (without a display, with --headless or --record-autopilot); stats come from a replay in a window (xvfb-run gives one)",
             path.display()
         );
     }

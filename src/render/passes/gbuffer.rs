@@ -184,8 +184,9 @@ pub(crate) fn draw_scene(
         let mut bound: Option<(bool, bool)> = None;
         let mut bound_material = None;
         let mut order: Vec<_> = scene.batches.recorded(&scene.draws, visible, batches).collect();
-        if materials {
-            // Grouped by pipeline and material (stable: the scene's order within a group):
+        if materials && !scene.batches.batches.is_empty() {
+            // With batches (`static_batching=off` keeps the scene's order, the reference),
+            // grouped by pipeline and material (stable: the scene's order within a group):
             // lavapipe pays for each change of textures (at 64x36, the fortress's batched
             // G-buffer pass took 6.3 ms in the scene's order and 4.0 grouped: docs/perf.md).
             order.sort_by_key(|d| (d.skinned.is_some(), d.double_sided, vk::Handle::as_raw(d.material_set)));
