@@ -1,8 +1,8 @@
 //! Static batches: draws of one placed model that share a material and a cell of space,
 //! merged at upload into one draw of vertices already placed in the world.
 //!
-//! Why: on lavapipe a draw costs about 40 us whatever it holds; the fortress's ~200 small
-//! draws were 9-12 ms of the G-buffer pass even at 64x36 (docs/perf.md), so a level built of
+//! Why: on lavapipe a draw costs 40 to 120 us whatever it holds; the fortress's ~200 small
+//! draws were 9-17 ms of the G-buffer pass even at 64x36 (docs/perf.md), so a level built of
 //! many small static pieces paid for its draw count, not for its triangles.
 //!
 //! A batch stands in for its members only while it is *intact*: every member where it was
@@ -120,10 +120,10 @@ fn place(v: &Vertex, model: Mat4, normal_matrix: Mat3, mirror: bool) -> Vertex {
 fn models_of(scene: &Scene) -> Vec<usize> {
     let mut of = vec![usize::MAX; scene.draws.len()];
     for (m, model) in scene.models.iter().enumerate() {
-        for d in model.draws.clone() {
-            if let Some(slot) = of.get_mut(d) {
-                *slot = m;
-            }
+        let n = of.len();
+        let start = model.draws.start.min(n);
+        for slot in &mut of[start..model.draws.end.clamp(start, n)] {
+            *slot = m;
         }
     }
     of
